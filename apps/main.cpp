@@ -1,0 +1,155 @@
+// The `habanero` command line. Results go to stdout (JSON with --json), logs to stderr.
+// Exit codes: 0 success, 2 bad input (flags, model files, overrides), 1 internal error.
+#include <CLI/CLI.hpp>
+#include <iostream>
+#include <optional>
+
+#include "apps/model_set.h"
+#include "apps/simulate.h"
+#include "core/error.h"
+
+namespace {
+
+using habanero::core::UsageError;
+
+/// Parses "a,b[,c...]" into exactly n finite numbers; throws UsageError naming the flag.
+std::vector<double> parse_list(const std::string& flag, const std::string& text, std::size_t n,
+                               const char* shape) {
+  std::vector<double> out;
+  std::size_t start = 0;
+  while (true) {
+    const auto comma = text.find(',', start);
+    const auto item = text.substr(start, comma == std::string::npos ? comma : comma - start);
+    const auto v = habanero::core::parse_number(item);
+    if (!v) {
+      throw UsageError(flag + " '" + text + "': '" + item + "' is not a number (expected " +
+                       shape + ")");
+    }
+    out.push_back(*v);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  if (out.size() != n) {
+    throw UsageError(flag + " '" + text + "': expected " + std::to_string(n) + " numbers (" +
+                     shape + "), got " + std::to_string(out.size()));
+  }
+  return out;
+}
+
+void add_model_options(CLI::App* cmd, habanero::app::ModelSources& src) {
+  cmd->add_option("--models", src.models_dir, "Folder of model files")->check(CLI::ExistingDirectory);
+  cmd->add_option("--robot", src.robot_file, "Robot model file (default models/epuck.xml)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--physics", src.physics_file, "Physics model file (default models/physics.xml)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--set", src.overrides,
+                  "Override a model parameter, PATH=VALUE (e.g. epuck.wheels.radius=0.0205); "
+                  "repeatable")
+      ->type_name("PATH=VALUE");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Habanero: physics-accurate simulation and automatic design of pheromone-laying "
+               "e-puck swarms"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "habanero 0.1.0");
+
+  // simulate
+  habanero::app::SimulateOptions sim;
+  std::string wheels = "0,0", pose, noise = "on";
+  bool json = false;
+  int robots = 0;
+  double duration = 0;
+  auto* s = app.add_subcommand("simulate", "Run one simulation");
+  s->add_option("--mission", sim.sources.mission, "Mission name or file (open, octagon, ...)")
+      ->capture_default_str();
+  add_model_options(s, sim.sources);
+  auto* robots_opt = s->add_option("--robots", robots, "Number of robots (default: the mission's)")
+                         ->check(CLI::Range(1, 1000));
+  auto* duration_opt =
+      s->add_option("--duration", duration, "Run length in seconds (default: the mission's)")
+          ->check(CLI::PositiveNumber);
+  s->add_option("--seed", sim.seed, "Master seed of all random streams")->capture_default_str();
+  s->add_option("--noise", noise, "Sensor and actuator noise")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
+  s->add_option("--wheels", wheels, "Built-in controller: constant wheel speeds L,R in m/s")
+      ->capture_default_str();
+  s->add_option("--pose", pose, "Start pose of robot 0: x,y,yaw (m, m, rad)");
+  s->add_option("--trace", sim.trace_file, "Write a CSV trace (t,robot,x,y,z,yaw,pitch,roll,"
+                                           "v_left,v_right) per robot per control step");
+  s->add_flag("--json", json, "Print the result as one JSON object on stdout");
+
+  // validate
+  std::vector<std::string> validate_files;
+  auto* v = app.add_subcommand("validate", "Check model files and report every problem found");
+  v->add_option("files", validate_files, "Model files (physics, epuck, arena or mission)")
+      ->required();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "habanero: " << e.what() << "\n";
+    std::cerr << "Run with --help for more information.\n";
+    return 2;
+  }
+
+  try {
+    if (*s) {
+      const auto w = parse_list("--wheels", wheels, 2, "L,R in m/s");
+      sim.wheel_left = w[0];
+      sim.wheel_right = w[1];
+      if (!pose.empty()) {
+        const auto p = parse_list("--pose", pose, 3, "x,y,yaw in m, m, rad");
+        sim.pose = habanero::world::Pose2{p[0], p[1], p[2]};
+      }
+      sim.noise = noise == "on";
+      if (*robots_opt) sim.robots = robots;
+      if (*duration_opt) sim.duration = duration;
+      const auto result = habanero::app::run_simulate(sim);
+      if (json) {
+        std::cout << result.dump() << "\n";
+      } else {
+        std::cout << "mission " << result["mission"].get<std::string>() << ", seed "
+                  << result["seed"] << ", " << result["robots"] << " robots, "
+                  << result["steps"] << " steps in " << result["wall_seconds"].get<double>()
+                  << " s, score " << result["score"] << ", warnings " << result["warnings"]
+                  << "\n";
+      }
+      return 0;
+    }
+    if (*v) {
+      int bad = 0;
+      for (const auto& f : validate_files) {
+        const auto problems = habanero::app::validate_model_file(f);
+        if (problems.empty()) {
+          std::cout << f << ": ok\n";
+        } else {
+          ++bad;
+          for (const auto& p : problems) std::cout << p << "\n";
+          std::cout << f << ": " << problems.size() << " problem"
+                    << (problems.size() == 1 ? "" : "s") << "\n";
+        }
+      }
+      return bad ? 2 : 0;
+    }
+  } catch (const habanero::core::ModelError& e) {
+    std::cerr << "habanero: invalid model:\n" << e.what() << "\n";
+    return 2;
+  } catch (const habanero::core::UsageError& e) {
+    std::cerr << "habanero: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "habanero: internal error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

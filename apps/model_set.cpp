@@ -1,0 +1,143 @@
+#include "apps/model_set.h"
+
+#include <cstdio>
+#include <sstream>
+
+#include "core/error.h"
+#include "core/random.h"
+
+namespace habanero::app {
+
+std::filesystem::path resolve_mission(const std::filesystem::path& models_dir,
+                                      const std::string& mission) {
+  if (mission.find('/') != std::string::npos || mission.ends_with(".xml")) {
+    if (!std::filesystem::exists(mission)) {
+      throw core::UsageError("--mission: no such file '" + mission + "'");
+    }
+    return mission;
+  }
+  const auto path = models_dir / "missions" / (mission + ".xml");
+  if (std::filesystem::exists(path)) return path;
+  std::string known;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(models_dir / "missions", ec)) {
+    if (e.path().extension() == ".xml") {
+      known += std::string(known.empty() ? "" : ", ") + e.path().stem().string();
+    }
+  }
+  throw core::UsageError("--mission: unknown mission '" + mission + "' (known: " + known +
+                         "; or give a path to a mission file)");
+}
+
+namespace {
+
+void apply_overrides(std::vector<core::ModelDocument*> docs,
+                     const std::vector<std::string>& overrides, bool final_pass,
+                     std::vector<bool>& applied) {
+  for (std::size_t i = 0; i < overrides.size(); ++i) {
+    if (applied[i]) continue;
+    const std::string& o = overrides[i];
+    const auto eq = o.find('=');
+    if (eq == std::string::npos || eq == 0) {
+      throw core::UsageError("--set '" + o + "': expected PATH=VALUE, e.g. epuck.wheels.radius=0.0205");
+    }
+    const std::string path = o.substr(0, eq);
+    const std::string value = o.substr(eq + 1);
+    for (auto* d : docs) {
+      if (d->apply_override(path, value)) {
+        applied[i] = true;
+        break;
+      }
+    }
+    if (!applied[i] && final_pass) {
+      const auto dot = path.find('.');
+      if (dot == std::string::npos) {
+        throw core::UsageError("--set " + o + ": unknown path: expected ROOT.ELEMENT.ATTRIBUTE");
+      }
+      throw core::UsageError("--set " + o + ": unknown path: '" + path.substr(0, dot) +
+                             "' is not a model (one of: physics, epuck, mission, arena)");
+    }
+  }
+}
+
+}  // namespace
+
+ModelSet load_model_set(const ModelSources& sources) {
+  const auto physics_file =
+      sources.physics_file.empty() ? sources.models_dir / "physics.xml" : sources.physics_file;
+  const auto robot_file =
+      sources.robot_file.empty() ? sources.models_dir / "epuck.xml" : sources.robot_file;
+  const auto mission_file = resolve_mission(sources.models_dir, sources.mission);
+
+  ModelSet set;
+  set.documents.push_back(core::ModelDocument::load_file(physics_file));
+  set.documents.push_back(core::ModelDocument::load_file(robot_file));
+  set.documents.push_back(core::ModelDocument::load_file(mission_file));
+  std::vector<bool> applied(sources.overrides.size(), false);
+  // The mission names its arena: apply the first documents' overrides before loading it.
+  apply_overrides({&set.documents[0], &set.documents[1], &set.documents[2]}, sources.overrides,
+                  false, applied);
+  set.scenario = world::load_scenario_model(set.documents[2]);
+  if (!std::filesystem::exists(set.scenario.arena_file)) {
+    throw core::ModelError(mission_file.string() + ": <arena> file '" +
+                           set.scenario.arena_file.string() + "' does not exist");
+  }
+  set.documents.push_back(core::ModelDocument::load_file(set.scenario.arena_file));
+  apply_overrides({&set.documents[3]}, sources.overrides, true, applied);
+
+  set.physics = world::load_physics_model(set.documents[0]);
+  set.robot = epuck::load_epuck_model(set.documents[1]);
+  set.scenario = world::load_scenario_model(set.documents[2]);
+  set.arena = world::load_arena_model(set.documents[3]);
+
+  std::uint64_t h = core::fnv1a64("habanero-model-v1");
+  for (const auto& d : set.documents) h = core::fnv1a64(d.canonical(), h);
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  set.hash = buf;
+  return set;
+}
+
+std::vector<std::string> validate_model_file(const std::filesystem::path& file) {
+  std::vector<std::string> problems;
+  auto collect = [&](const core::ModelError& e) {
+    std::istringstream lines(e.what());
+    for (std::string l; std::getline(lines, l);) problems.push_back(l);
+  };
+  try {
+    const auto doc = core::ModelDocument::load_file(file);
+    const std::string root = doc.root_name();
+    if (root == "physics") {
+      world::load_physics_model(doc);
+    } else if (root == "epuck") {
+      epuck::load_epuck_model(doc);
+    } else if (root == "arena") {
+      world::load_arena_model(doc);
+    } else if (root == "mission") {
+      world::ScenarioModel s;
+      try {
+        s = world::load_scenario_model(doc);
+      } catch (const core::ModelError& e) {
+        collect(e);
+      }
+      if (!s.arena_file.empty()) {
+        if (std::filesystem::exists(s.arena_file)) {
+          const auto sub = validate_model_file(s.arena_file);
+          problems.insert(problems.end(), sub.begin(), sub.end());
+        } else {
+          problems.push_back(file.string() + ": <arena> file '" + s.arena_file.string() +
+                             "' does not exist");
+        }
+      }
+    } else {
+      problems.push_back(file.string() + ":" + std::to_string(doc.root()->GetLineNum()) +
+                         ": unknown kind of model <" + root +
+                         "> (expected physics, epuck, arena or mission)");
+    }
+  } catch (const core::ModelError& e) {
+    collect(e);
+  }
+  return problems;
+}
+
+}  // namespace habanero::app

@@ -1,0 +1,49 @@
+#pragma once
+// The resolved model of a run: physics, robot, mission and arena documents after `--set`
+// overrides, and the parameter structs compiled from them.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "core/model.h"
+#include "robots/epuck/epuck_model.h"
+#include "world/arena.h"
+#include "world/physics_model.h"
+#include "world/scenario.h"
+
+namespace habanero::app {
+
+struct ModelSources {
+  /// Folder of the shipped model files.
+  std::filesystem::path models_dir = HABANERO_MODELS_DIR;
+  /// A mission name (models/missions/NAME.xml) or a path to a mission file.
+  std::string mission = "open";
+  /// Empty: models/epuck.xml, models/physics.xml.
+  std::filesystem::path robot_file;
+  std::filesystem::path physics_file;
+  /// PATH=VALUE overrides; PATH starts with a document's root element name.
+  std::vector<std::string> overrides;
+};
+
+struct ModelSet {
+  std::vector<core::ModelDocument> documents;  // physics, epuck, mission, arena
+  world::PhysicsModel physics;
+  epuck::EpuckModel robot;
+  world::ScenarioModel scenario;
+  world::ArenaModel arena;
+  /// FNV-1a 64 of the documents' canonical forms, hex: the provenance of a result.
+  std::string hash;
+};
+
+/// Resolves a mission name or path to a file; throws UsageError naming the known missions.
+std::filesystem::path resolve_mission(const std::filesystem::path& models_dir,
+                                      const std::string& mission);
+
+/// Loads, overrides and compiles every document; throws ModelError / UsageError.
+ModelSet load_model_set(const ModelSources& sources);
+
+/// Checks one model file of any kind (by its root element) and returns every problem found,
+/// empty when it is valid. A mission file's arena is checked too.
+std::vector<std::string> validate_model_file(const std::filesystem::path& file);
+
+}  // namespace habanero::app

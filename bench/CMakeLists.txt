@@ -1,0 +1,2 @@
+add_executable(bench_physics bench_physics.cpp)
+target_link_libraries(bench_physics PRIVATE habanero_epuck)

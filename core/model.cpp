@@ -1,0 +1,344 @@
+#include "core/model.h"
+
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "core/error.h"
+
+namespace habanero::core {
+
+namespace {
+
+std::string format_number(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+}  // namespace
+
+bool Range::contains(double v) const {
+  if (lo_open ? !(v > lo) : !(v >= lo)) return false;
+  if (hi_open ? !(v < hi) : !(v <= hi)) return false;
+  return true;
+}
+
+std::string Range::describe() const {
+  const bool has_lo = std::isfinite(lo);
+  const bool has_hi = std::isfinite(hi);
+  if (has_lo && has_hi) {
+    return "must be in " + std::string(lo_open ? "(" : "[") + format_number(lo) + ", " +
+           format_number(hi) + (hi_open ? ")" : "]");
+  }
+  if (has_lo) return std::string(lo_open ? "must be > " : "must be >= ") + format_number(lo);
+  if (has_hi) return std::string(hi_open ? "must be < " : "must be <= ") + format_number(hi);
+  return "must be a finite number";
+}
+
+std::optional<double> parse_number(std::string_view text) {
+  while (!text.empty() && (text.front() == ' ' || text.front() == '\t')) text.remove_prefix(1);
+  while (!text.empty() && (text.back() == ' ' || text.back() == '\t')) text.remove_suffix(1);
+  if (!text.empty() && text.front() == '+') text.remove_prefix(1);
+  if (text.empty()) return std::nullopt;
+  double v = 0.0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (ec != std::errc() || end != text.data() + text.size() || !std::isfinite(v)) {
+    return std::nullopt;
+  }
+  return v;
+}
+
+// ---------------------------------------------------------------------------------------------
+// ModelDocument
+
+ModelDocument ModelDocument::load_file(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ModelError(path.string() + ": cannot open model file");
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  return parse(buffer.str(), path.string());
+}
+
+ModelDocument ModelDocument::parse(std::string_view text, std::string name) {
+  ModelDocument d;
+  d.file_ = std::move(name);
+  d.doc_ = std::make_shared<tinyxml2::XMLDocument>();
+  const auto rc = d.doc_->Parse(text.data(), text.size());
+  if (rc != tinyxml2::XML_SUCCESS) {
+    const char* detail = d.doc_->ErrorStr();
+    throw ModelError(d.file_ + ":" + std::to_string(d.doc_->ErrorLineNum()) +
+                     ": broken XML: " + (detail ? detail : "parse error"));
+  }
+  if (d.doc_->RootElement() == nullptr) {
+    throw ModelError(d.file_ + ":1: broken XML: no root element");
+  }
+  return d;
+}
+
+std::string ModelDocument::root_name() const { return doc_->RootElement()->Name(); }
+
+bool ModelDocument::apply_override(std::string_view path, std::string_view value) {
+  std::vector<std::string> segments;
+  std::size_t start = 0;
+  while (true) {
+    const auto dot = path.find('.', start);
+    segments.emplace_back(path.substr(start, dot == std::string_view::npos ? dot : dot - start));
+    if (dot == std::string_view::npos) break;
+    start = dot + 1;
+  }
+  if (segments.size() < 2 || segments.front() != root_name()) return false;
+  tinyxml2::XMLElement* element = doc_->RootElement();
+  std::string walked = segments.front();
+  for (std::size_t i = 1; i + 1 < segments.size(); ++i) {
+    std::string name = segments[i];
+    int index = 0;
+    if (const auto bracket = name.find('['); bracket != std::string::npos) {
+      const auto close = name.find(']', bracket);
+      const auto parsed = parse_number(std::string_view(name).substr(
+          bracket + 1, close == std::string::npos ? std::string::npos : close - bracket - 1));
+      if (close != name.size() - 1 || !parsed || *parsed < 0 || *parsed != std::floor(*parsed)) {
+        throw UsageError("--set " + std::string(path) + ": bad element index in '" + name + "'");
+      }
+      index = static_cast<int>(*parsed);
+      name = name.substr(0, bracket);
+    }
+    tinyxml2::XMLElement* next = element->FirstChildElement(name.c_str());
+    for (int k = 0; k < index && next; ++k) next = next->NextSiblingElement(name.c_str());
+    if (next == nullptr) {
+      std::string known;
+      for (auto* c = element->FirstChildElement(); c; c = c->NextSiblingElement()) {
+        known += std::string(known.empty() ? "" : ", ") + c->Name();
+      }
+      throw UsageError("--set " + std::string(path) + ": unknown path: <" + walked +
+                       "> in " + file_ + " has no element '" + segments[i] + "'" +
+                       (known.empty() ? "" : " (it has: " + known + ")"));
+    }
+    element = next;
+    walked += "." + segments[i];
+  }
+  const std::string& attribute = segments.back();
+  if (attribute.empty()) throw UsageError("--set " + std::string(path) + ": empty attribute name");
+  element->SetAttribute(attribute.c_str(), std::string(value).c_str());
+  overrides_.push_back({element, attribute, std::string(path)});
+  return true;
+}
+
+std::optional<std::string> ModelDocument::override_of(const tinyxml2::XMLElement* element,
+                                                      std::string_view attribute) const {
+  for (const auto& o : overrides_) {
+    if (o.element == element && o.attribute == attribute) return o.path;
+  }
+  return std::nullopt;
+}
+
+namespace {
+void canonical_element(const tinyxml2::XMLElement* e, std::string& out) {
+  out += '<';
+  out += e->Name();
+  for (auto* a = e->FirstAttribute(); a; a = a->Next()) {
+    out += ' ';
+    out += a->Name();
+    out += "=\"";
+    out += a->Value();
+    out += '"';
+  }
+  out += '>';
+  for (auto* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) canonical_element(c, out);
+  out += "</";
+  out += e->Name();
+  out += '>';
+}
+}  // namespace
+
+std::string ModelDocument::canonical() const {
+  std::string out;
+  canonical_element(doc_->RootElement(), out);
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// ModelNode
+
+int ModelNode::line() const { return element_ ? element_->GetLineNum() : 0; }
+std::string ModelNode::name() const { return element_ ? element_->Name() : ""; }
+
+void ModelNode::error(const std::string& message) const { reader_->error(element_, message); }
+
+void ModelNode::attribute_error(const char* attribute, const std::string& rule) const {
+  if (!element_) return;
+  const char* v = element_->Attribute(attribute);
+  std::string msg = "<" + name() + "> attribute '" + attribute + "' = '" + (v ? v : "") + "'";
+  if (auto o = reader_->document().override_of(element_, attribute)) {
+    msg += " (from --set " + *o + ")";
+  }
+  error(msg + ": " + rule);
+}
+
+bool ModelNode::has(const char* attribute) const {
+  return element_ && element_->Attribute(attribute) != nullptr;
+}
+
+const char* ModelNode::raw(const char* attribute, bool required) const {
+  if (!element_) return nullptr;
+  reader_->seen_attributes_.emplace(element_, attribute);
+  const char* v = element_->Attribute(attribute);
+  if (!v && required) error("<" + name() + "> is missing required attribute '" + attribute + "'");
+  return v;
+}
+
+double ModelNode::number(const char* attribute, const Range& range) const {
+  const char* v = raw(attribute, true);
+  if (!v) return std::isfinite(range.lo) ? range.lo : 0.0;
+  const auto parsed = parse_number(v);
+  if (!parsed) {
+    attribute_error(attribute, "not a number");
+    return std::isfinite(range.lo) ? range.lo : 0.0;
+  }
+  if (!range.contains(*parsed)) attribute_error(attribute, range.describe());
+  return *parsed;
+}
+
+double ModelNode::number(const char* attribute, double fallback, const Range& range) const {
+  if (!element_ || !element_->Attribute(attribute)) {
+    raw(attribute, false);
+    return fallback;
+  }
+  return number(attribute, range);
+}
+
+int ModelNode::integer(const char* attribute, int lo, int hi) const {
+  const char* v = raw(attribute, true);
+  if (!v) return lo;
+  const auto parsed = parse_number(v);
+  if (!parsed || *parsed != std::floor(*parsed)) {
+    attribute_error(attribute, "not an integer");
+    return lo;
+  }
+  if (*parsed < lo || *parsed > hi) {
+    attribute_error(attribute, Range::between(lo, hi).describe());
+    return lo;
+  }
+  return static_cast<int>(*parsed);
+}
+
+int ModelNode::integer(const char* attribute, int fallback, int lo, int hi) const {
+  if (!element_ || !element_->Attribute(attribute)) {
+    raw(attribute, false);
+    return fallback;
+  }
+  return integer(attribute, lo, hi);
+}
+
+std::string ModelNode::text(const char* attribute) const {
+  const char* v = raw(attribute, true);
+  return v ? v : "";
+}
+
+std::string ModelNode::text(const char* attribute, std::string fallback) const {
+  const char* v = raw(attribute, false);
+  return v ? v : fallback;
+}
+
+std::string ModelNode::choice(const char* attribute,
+                              std::initializer_list<std::string_view> options,
+                              std::optional<std::string> fallback) const {
+  const char* v = raw(attribute, !fallback.has_value());
+  if (!v) return fallback.value_or(options.size() ? std::string(*options.begin()) : "");
+  for (auto o : options) {
+    if (o == v) return v;
+  }
+  std::string list;
+  for (auto o : options) list += std::string(list.empty() ? "" : ", ") + std::string(o);
+  attribute_error(attribute, "must be one of: " + list);
+  return std::string(*options.begin());
+}
+
+bool ModelNode::flag(const char* attribute, bool fallback) const {
+  const char* v = raw(attribute, false);
+  if (!v) return fallback;
+  const std::string s = v;
+  if (s == "true" || s == "on" || s == "1") return true;
+  if (s == "false" || s == "off" || s == "0") return false;
+  attribute_error(attribute, "must be true or false");
+  return fallback;
+}
+
+ModelNode ModelNode::child(const char* name) const {
+  if (!element_) return {reader_, nullptr};
+  const auto* c = element_->FirstChildElement(name);
+  if (!c) {
+    error("<" + this->name() + "> is missing required element <" + name + ">");
+    return {reader_, nullptr};
+  }
+  if (const auto* again = c->NextSiblingElement(name)) {
+    reader_->error(again, "<" + std::string(name) + "> may appear only once inside <" +
+                              this->name() + "> (first at line " +
+                              std::to_string(c->GetLineNum()) + ")");
+    reader_->seen_elements_.insert(again);
+  }
+  reader_->seen_elements_.insert(c);
+  return {reader_, c};
+}
+
+std::optional<ModelNode> ModelNode::optional_child(const char* name) const {
+  if (!element_ || !element_->FirstChildElement(name)) return std::nullopt;
+  return child(name);
+}
+
+std::vector<ModelNode> ModelNode::children(const char* name) const {
+  std::vector<ModelNode> out;
+  if (!element_) return out;
+  for (auto* c = element_->FirstChildElement(name); c; c = c->NextSiblingElement(name)) {
+    reader_->seen_elements_.insert(c);
+    out.emplace_back(reader_, c);
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// ModelReader
+
+ModelNode ModelReader::root(const char* name) {
+  const auto* r = document_.root();
+  seen_elements_.insert(r);
+  if (std::string(r->Name()) != name) {
+    error(r, "root element is <" + std::string(r->Name()) + ">, expected <" + name + ">");
+  }
+  return {this, r};
+}
+
+void ModelReader::error(const tinyxml2::XMLElement* at, const std::string& message) {
+  const int line = at ? at->GetLineNum() : 0;
+  problems_.push_back(document_.file() + ":" + std::to_string(line) + ": " + message);
+}
+
+void ModelReader::report_unknown(const tinyxml2::XMLElement* element) {
+  for (auto* a = element->FirstAttribute(); a; a = a->Next()) {
+    if (!seen_attributes_.count({element, a->Name()})) {
+      std::string msg = "<" + std::string(element->Name()) + "> has unknown attribute '" +
+                        a->Name() + "'";
+      if (auto o = document_.override_of(element, a->Name())) msg += " (from --set " + *o + ")";
+      error(element, msg);
+    }
+  }
+  for (auto* c = element->FirstChildElement(); c; c = c->NextSiblingElement()) {
+    if (!seen_elements_.count(c)) {
+      error(c, "unknown element <" + std::string(c->Name()) + "> inside <" + element->Name() +
+                   ">");
+    } else {
+      report_unknown(c);
+    }
+  }
+}
+
+void ModelReader::finish() {
+  if (seen_elements_.count(document_.root())) report_unknown(document_.root());
+  if (problems_.empty()) return;
+  std::string message;
+  for (const auto& p : problems_) message += (message.empty() ? "" : "\n") + p;
+  throw ModelError(message);
+}
+
+}  // namespace habanero::core

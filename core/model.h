@@ -1,0 +1,148 @@
+#pragma once
+// Model files: XML documents compiled into immutable parameter structs.
+//
+// A ModelDocument is a parsed file plus the overrides given on the command line (`--set
+// PATH=VALUE`, PATH = root.element[.element...].attribute, an element may carry a 0-based index
+// among its same-named siblings: `arena.box[3].x`). A ModelReader walks one document for a
+// loader, records every problem it meets instead of stopping at the first, and at finish() also
+// reports every element or attribute that no loader asked for (a misspelt name is an error, not
+// silently ignored). Messages are "file:line: <element> ...: value: rule" and tests pin them.
+#include <tinyxml2.h>
+
+#include <filesystem>
+#include <initializer_list>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+namespace habanero::core {
+
+/// An admissible interval for a number, with its description for error messages.
+struct Range {
+  double lo = -std::numeric_limits<double>::infinity();
+  double hi = std::numeric_limits<double>::infinity();
+  bool lo_open = false;
+  bool hi_open = false;
+
+  static Range any() { return {}; }
+  static Range positive() { return {0.0, std::numeric_limits<double>::infinity(), true, false}; }
+  static Range non_negative() { return {0.0, std::numeric_limits<double>::infinity()}; }
+  static Range between(double a, double b) { return {a, b}; }
+  static Range at_least(double a) { return {a, std::numeric_limits<double>::infinity()}; }
+  bool contains(double v) const;
+  /// "must be > 0", "must be in [0, 1]", ...
+  std::string describe() const;
+};
+
+/// Parses a decimal number strictly (the whole string, finite); nullopt otherwise.
+std::optional<double> parse_number(std::string_view text);
+
+class ModelDocument {
+ public:
+  /// Reads and parses `path`; throws ModelError "path:line: XML error: ..." on broken XML.
+  static ModelDocument load_file(const std::filesystem::path& path);
+  /// Parses `text` as if it were the file `name` (tests, embedded defaults).
+  static ModelDocument parse(std::string_view text, std::string name);
+
+  const std::string& file() const { return file_; }
+  std::string root_name() const;
+  const tinyxml2::XMLElement* root() const { return doc_->RootElement(); }
+
+  /// Applies `path=value` if the path's first segment names this document's root element;
+  /// returns false otherwise. Throws UsageError if an element on the path does not exist.
+  /// A missing final attribute is created: the loader then accepts it or reports it unknown.
+  bool apply_override(std::string_view path, std::string_view value);
+  /// True if `attribute` of `element` was set by an override (used to word error messages).
+  std::optional<std::string> override_of(const tinyxml2::XMLElement* element,
+                                         std::string_view attribute) const;
+
+  /// Elements and attributes in document order, comments and layout dropped: what the model
+  /// means, for hashing a resolved model.
+  std::string canonical() const;
+
+ private:
+  std::shared_ptr<tinyxml2::XMLDocument> doc_;
+  std::string file_;
+  struct Override {
+    const tinyxml2::XMLElement* element;
+    std::string attribute;
+    std::string path;
+  };
+  std::vector<Override> overrides_;
+};
+
+class ModelReader;
+
+/// One element of a document being read. Accessors record a problem in the reader and return
+/// a harmless fallback when a value is missing or invalid, so a loader runs to the end and
+/// every problem of a file is reported at once.
+class ModelNode {
+ public:
+  ModelNode(ModelReader* reader, const tinyxml2::XMLElement* element)
+      : reader_(reader), element_(element) {}
+
+  bool valid() const { return element_ != nullptr; }
+  int line() const;
+  std::string name() const;
+
+  /// Required number in `range`.
+  double number(const char* attribute, const Range& range = Range::any()) const;
+  /// Optional number in `range`, `fallback` when absent.
+  double number(const char* attribute, double fallback, const Range& range) const;
+  /// Required integer in [lo, hi].
+  int integer(const char* attribute, int lo, int hi) const;
+  int integer(const char* attribute, int fallback, int lo, int hi) const;
+  std::string text(const char* attribute) const;
+  std::string text(const char* attribute, std::string fallback) const;
+  /// One of `options`; `fallback` when absent (pass nullopt to make it required).
+  std::string choice(const char* attribute, std::initializer_list<std::string_view> options,
+                     std::optional<std::string> fallback = std::nullopt) const;
+  bool flag(const char* attribute, bool fallback) const;
+  bool has(const char* attribute) const;
+
+  /// Exactly one child `name` (a problem if missing or repeated; an invalid node is returned
+  /// when missing).
+  ModelNode child(const char* name) const;
+  /// At most one child `name`.
+  std::optional<ModelNode> optional_child(const char* name) const;
+  std::vector<ModelNode> children(const char* name) const;
+
+  /// Records a problem located at this element.
+  void error(const std::string& message) const;
+  /// Records a problem about one attribute of this element, quoting its value.
+  void attribute_error(const char* attribute, const std::string& rule) const;
+
+ private:
+  const char* raw(const char* attribute, bool required) const;
+  ModelReader* reader_;
+  const tinyxml2::XMLElement* element_;
+};
+
+class ModelReader {
+ public:
+  explicit ModelReader(const ModelDocument& document) : document_(document) {}
+
+  /// The root element, which must be called `name`.
+  ModelNode root(const char* name);
+  void error(const tinyxml2::XMLElement* at, const std::string& message);
+  /// Reports elements and attributes no loader asked for, then throws ModelError listing every
+  /// problem if there is any.
+  void finish();
+  const std::vector<std::string>& problems() const { return problems_; }
+  const ModelDocument& document() const { return document_; }
+
+ private:
+  friend class ModelNode;
+  void report_unknown(const tinyxml2::XMLElement* element);
+  const ModelDocument& document_;
+  std::set<const tinyxml2::XMLElement*> seen_elements_;
+  std::set<std::pair<const tinyxml2::XMLElement*, std::string>> seen_attributes_;
+  std::vector<std::string> problems_;
+};
+
+}  // namespace habanero::core

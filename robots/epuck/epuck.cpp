@@ -1,0 +1,193 @@
+#include "robots/epuck/epuck.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+namespace habanero::epuck {
+
+namespace {
+std::string stream_name(int index, const char* what) {
+  return "robot/" + std::to_string(index) + "/" + what;
+}
+}  // namespace
+
+Epuck::Epuck(world::World& world, const EpuckModel& model, int index, const world::Pose2& start,
+             std::uint64_t seed, bool noise)
+    : world_(world),
+      model_(model),
+      index_(index),
+      noise_(noise),
+      wheel_random_(seed, stream_name(index, "wheels")),
+      proximity_random_(seed, stream_name(index, "proximity")),
+      ground_random_(seed, stream_name(index, "ground")) {
+  const auto& m = model_;
+  dWorldID w = world_.ode_world();
+  body_surface_ = {world_.physics().robot_wall_friction, index};
+  tyre_surface_ = {m.tyre_friction, index};
+  skid_surface_ = {0.0, index};
+
+  // Robot frame at the start pose; the chassis body sits at the centre of mass.
+  dMatrix3 rot;
+  dRFromAxisAndAngle(rot, 0, 0, 1, start.yaw);
+  const double c = std::cos(start.yaw), s = std::sin(start.yaw);
+  auto at = [&](double fx, double fy, double fz) {
+    return Eigen::Vector3d(start.x + c * fx - s * fy, start.y + s * fx + c * fy, fz);
+  };
+
+  chassis_ = dBodyCreate(w);
+  dMass mass;
+  const double chassis_mass = m.mass - 2 * m.wheel_mass;
+  dMassSetParameters(&mass, chassis_mass, 0, 0, 0, m.inertia.x(), m.inertia.y(), m.inertia.z(), 0,
+                     0, 0);
+  dBodySetMass(chassis_, &mass);
+  const Eigen::Vector3d com = at(m.com_x, 0, m.com_height);
+  dBodySetPosition(chassis_, com.x(), com.y(), com.z());
+  dBodySetRotation(chassis_, rot);
+
+  body_geom_ = dCreateCylinder(world_.robot_space(), m.body_radius, m.body_height);
+  dGeomSetBody(body_geom_, chassis_);
+  dGeomSetOffsetPosition(body_geom_, -m.com_x, 0, m.clearance + m.body_height / 2 - m.com_height);
+  dGeomSetData(body_geom_, &body_surface_);
+
+  for (int k = 0; k < 2; ++k) {
+    const double x = k == 0 ? m.skid_front_x : m.skid_back_x;
+    skid_geoms_[k] = dCreateSphere(nullptr, m.skid_radius);
+    dGeomSetBody(skid_geoms_[k], chassis_);
+    dGeomSetOffsetPosition(skid_geoms_[k], x - m.com_x, 0, m.skid_radius - m.com_height);
+    dGeomSetData(skid_geoms_[k], &skid_surface_);
+    world_.add_floor_geom(skid_geoms_[k]);
+  }
+
+  const Eigen::Vector3d axis(-s, c, 0);  // robot +y, the left
+  for (int k = 0; k < 2; ++k) {
+    const double side = k == 0 ? 0.5 : -0.5;  // left wheel at +y
+    const Eigen::Vector3d p = at(0, side * m.wheel_separation, m.wheel_radius);
+    wheels_[k] = dBodyCreate(w);
+    dMass wm;
+    dMassSetSphereTotal(&wm, m.wheel_mass, m.wheel_radius);
+    dBodySetMass(wheels_[k], &wm);
+    dBodySetPosition(wheels_[k], p.x(), p.y(), p.z());
+    dBodySetRotation(wheels_[k], rot);
+    wheel_geoms_[k] = dCreateSphere(nullptr, m.wheel_radius);
+    dGeomSetBody(wheel_geoms_[k], wheels_[k]);
+    dGeomSetData(wheel_geoms_[k], &tyre_surface_);
+    world_.add_floor_geom(wheel_geoms_[k]);
+
+    hinges_[k] = dJointCreateHinge(w, nullptr);
+    dJointAttach(hinges_[k], wheels_[k], chassis_);
+    dJointSetHingeAnchor(hinges_[k], p.x(), p.y(), p.z());
+    dJointSetHingeAxis(hinges_[k], axis.x(), axis.y(), axis.z());
+    dJointSetHingeParam(hinges_[k], dParamFMax, m.max_torque);
+    dJointSetHingeParam(hinges_[k], dParamVel, 0.0);
+  }
+  for (auto& v : ground_history_) v = 1.0;  // RM 4.1 pads the history with white
+}
+
+Epuck::~Epuck() {
+  // The world may outlive the robot: remove what the robot put into it.
+  for (auto g : {body_geom_, skid_geoms_[0], skid_geoms_[1], wheel_geoms_[0], wheel_geoms_[1]}) {
+    if (g) dGeomDestroy(g);
+  }
+  for (auto j : hinges_) {
+    if (j) dJointDestroy(j);
+  }
+  for (auto b : {chassis_, wheels_[0], wheels_[1]}) {
+    if (b) dBodyDestroy(b);
+  }
+}
+
+void Epuck::set_wheels(double left, double right) {
+  const double lim = model_.command_limit;
+  cmd_left_ = std::isfinite(left) ? std::clamp(left, -lim, lim) : 0.0;
+  cmd_right_ = std::isfinite(right) ? std::clamp(right, -lim, lim) : 0.0;
+}
+
+void Epuck::apply_motors() {
+  const double cmd[2] = {cmd_left_, cmd_right_};
+  for (int k = 0; k < 2; ++k) {
+    double v = cmd[k];
+    // RM 4.1: v += v N(0, sigma). Both streams advance every step whatever the command, so
+    // the sequence of numbers does not depend on the controller's choices.
+    if (noise_ && model_.wheel_noise > 0) v += v * model_.wheel_noise * wheel_random_.gaussian();
+    v = std::clamp(v, -model_.max_speed, model_.max_speed);
+    dJointSetHingeParam(hinges_[k], dParamVel, v / model_.wheel_radius);
+  }
+}
+
+void Epuck::sense() {
+  const auto& m = model_;
+  for (int i = 0; i < 8; ++i) {
+    const double a = m.proximity_angles[i];
+    const Eigen::Vector3d dir_robot(std::cos(a), std::sin(a), 0);
+    const Eigen::Vector3d origin =
+        to_world(Eigen::Vector3d(m.body_radius * dir_robot.x(), m.body_radius * dir_robot.y(),
+                                 m.proximity_height));
+    const double d = world_.cast_ray(origin, direction_to_world(dir_robot), m.proximity_range,
+                                     index_);
+    double v = m.proximity_response(d);
+    if (noise_ && m.proximity_noise > 0) {
+      v = std::clamp(v + proximity_random_.uniform(-m.proximity_noise, m.proximity_noise), 0.0,
+                     1.0);
+    }
+    proximity_[i] = v;
+  }
+
+  const int window = m.ground_window;
+  int black = 0, white = 0;
+  for (int j = 0; j < 3; ++j) {
+    const Eigen::Vector3d p = to_world({m.ground_positions[j].x(), m.ground_positions[j].y(), 0});
+    double v = world_.arena().reflectance_at({p.x(), p.y()});
+    if (noise_ && m.ground_noise > 0) {
+      v = std::clamp(v + ground_random_.uniform(-m.ground_noise, m.ground_noise), 0.0, 1.0);
+    }
+    ground_raw_[j] = v;
+    ground_history_[static_cast<std::size_t>(j * window + ground_head_)] = v;
+  }
+  ground_head_ = (ground_head_ + 1) % window;
+  for (int k = 0; k < 3 * window; ++k) {
+    const double v = ground_history_[static_cast<std::size_t>(k)];
+    if (v < m.ground_black) ++black;
+    if (v > m.ground_white) ++white;
+  }
+  ground_filtered_ = black > m.ground_majority ? 0.0 : white > m.ground_majority ? 1.0 : 0.5;
+}
+
+Eigen::Vector3d Epuck::to_world(const Eigen::Vector3d& p) const {
+  // Robot frame origin = centre of mass shifted back by (com_x, 0, com_height).
+  const Eigen::Vector3d local(p.x() - model_.com_x, p.y(), p.z() - model_.com_height);
+  dVector3 out;
+  dBodyGetRelPointPos(chassis_, local.x(), local.y(), local.z(), out);
+  return {out[0], out[1], out[2]};
+}
+
+Eigen::Vector3d Epuck::direction_to_world(const Eigen::Vector3d& v) const {
+  dVector3 out;
+  dBodyVectorToWorld(chassis_, v.x(), v.y(), v.z(), out);
+  return {out[0], out[1], out[2]};
+}
+
+Pose3 Epuck::pose() const {
+  const Eigen::Vector3d o = to_world(Eigen::Vector3d::Zero());
+  const dReal* r = dBodyGetRotation(chassis_);  // row-major 3x4
+  Pose3 p;
+  p.x = o.x();
+  p.y = o.y();
+  p.z = o.z();
+  p.yaw = std::atan2(r[4], r[0]);
+  p.pitch = std::asin(std::clamp(-r[8], -1.0, 1.0));
+  p.roll = std::atan2(r[9], r[10]);
+  return p;
+}
+
+Eigen::Vector3d Epuck::planar_velocity() const {
+  const Eigen::Vector3d o(-model_.com_x, 0, -model_.com_height);
+  dVector3 v;
+  dBodyGetRelPointVel(chassis_, o.x(), o.y(), o.z(), v);
+  const dReal* w = dBodyGetAngularVel(chassis_);
+  return {v[0], v[1], w[2]};
+}
+
+double Epuck::wheel_rate(int wheel) const { return dJointGetHingeAngleRate(hinges_[wheel]); }
+
+}  // namespace habanero::epuck

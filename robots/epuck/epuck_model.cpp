@@ -1,0 +1,128 @@
+#include "robots/epuck/epuck_model.h"
+
+#include <algorithm>
+#include <string>
+
+namespace habanero::epuck {
+
+double EpuckModel::proximity_response(double d) const {
+  if (d >= proximity_range) return 0.0;
+  double v = 0.0;
+  if (proximity_curve == Curve::kRm41) {
+    v = rm41_a * d * d + rm41_b * d + rm41_c;
+  } else {
+    const auto& t = proximity_table;
+    if (d <= t.front().distance) {
+      v = t.front().value;
+    } else if (d >= t.back().distance) {
+      v = t.back().value;
+    } else {
+      const auto hi = std::upper_bound(t.begin(), t.end(), d, [](double x, const auto& p) {
+        return x < p.distance;
+      });
+      const auto lo = hi - 1;
+      const double f = (d - lo->distance) / (hi->distance - lo->distance);
+      v = lo->value + f * (hi->value - lo->value);
+    }
+  }
+  return std::clamp(v, 0.0, 1.0);
+}
+
+EpuckModel load_epuck_model(const core::ModelDocument& document) {
+  using core::Range;
+  core::ModelReader reader(document);
+  auto root = reader.root("epuck");
+  EpuckModel m;
+
+  auto body = root.child("body");
+  m.mass = body.number("mass", Range::positive());
+  m.body_radius = body.number("radius", Range::positive());
+  m.body_height = body.number("height", Range::positive());
+  m.clearance = body.number("clearance", Range::non_negative());
+  m.com_x = body.number("com_x", 0.0, Range::any());
+  m.com_height = body.number("com_height", Range::positive());
+  m.inertia = {body.number("ixx", Range::positive()), body.number("iyy", Range::positive()),
+               body.number("izz", Range::positive())};
+
+  auto wheels = root.child("wheels");
+  m.wheel_radius = wheels.number("radius", Range::positive());
+  m.wheel_separation = wheels.number("separation", Range::positive());
+  m.wheel_mass = wheels.number("mass", Range::positive());
+  m.tyre_friction = wheels.number("friction", Range::non_negative());
+  m.max_torque = wheels.number("max_torque", Range::positive());
+  m.max_speed = wheels.number("max_speed", Range::positive());
+  m.command_limit = wheels.number("command_limit", Range::positive());
+  if (body.valid() && wheels.valid() && m.mass <= 2 * m.wheel_mass) {
+    body.attribute_error("mass", "must exceed the two wheels' mass");
+  }
+
+  auto skids = root.child("skids");
+  m.skid_radius = skids.number("radius", Range::positive());
+  m.skid_front_x = skids.number("front_x", Range::positive());
+  m.skid_back_x = skids.number("back_x", Range(Range::any().lo, 0.0, false, true));
+
+  auto prox = root.child("proximity");
+  m.proximity_height = prox.number("height", Range::positive());
+  m.proximity_range = prox.number("range", Range::positive());
+  const auto sensors = prox.children("sensor");
+  if (prox.valid() && sensors.size() != 8) {
+    prox.error("<proximity> needs exactly 8 <sensor> elements, found " +
+               std::to_string(sensors.size()));
+  }
+  for (std::size_t i = 0; i < sensors.size() && i < 8; ++i) {
+    m.proximity_angles[i] = sensors[i].number("angle");
+  }
+  const std::string curve = prox.choice("curve", {"rm41", "table"}, "rm41");
+  if (curve == "rm41") {
+    m.proximity_curve = EpuckModel::Curve::kRm41;
+    auto q = prox.child("rm41");
+    m.rm41_a = q.number("a");
+    m.rm41_b = q.number("b");
+    m.rm41_c = q.number("c");
+    if (auto t = prox.optional_child("table")) {
+      for (const auto& p : t->children("point")) (void)p.number("distance"), (void)p.number("value");
+    }
+  } else {
+    m.proximity_curve = EpuckModel::Curve::kTable;
+    if (auto q = prox.optional_child("rm41")) {
+      (void)q->number("a"), (void)q->number("b"), (void)q->number("c");
+    }
+    auto t = prox.child("table");
+    double last = -1.0;
+    for (const auto& p : t.children("point")) {
+      ProximityCurvePoint pt{p.number("distance", Range::non_negative()),
+                             p.number("value", Range::between(0, 1))};
+      if (pt.distance <= last) p.attribute_error("distance", "must increase from point to point");
+      last = pt.distance;
+      m.proximity_table.push_back(pt);
+    }
+    if (t.valid() && m.proximity_table.size() < 2) t.error("<table> needs at least 2 <point>");
+  }
+
+  auto ground = root.child("ground");
+  const auto gs = ground.children("sensor");
+  if (ground.valid() && gs.size() != 3) {
+    ground.error("<ground> needs exactly 3 <sensor> elements, found " + std::to_string(gs.size()));
+  }
+  for (std::size_t i = 0; i < gs.size() && i < 3; ++i) {
+    m.ground_positions[i] = {gs[i].number("x"), gs[i].number("y")};
+  }
+  auto filter = ground.child("filter");
+  m.ground_window = filter.integer("window", 1, 100);
+  m.ground_majority = filter.integer("majority", 0, 300);
+  m.ground_black = filter.number("black", Range::between(0, 1));
+  m.ground_white = filter.number("white", Range::between(0, 1));
+  if (filter.valid() && m.ground_majority >= 3 * m.ground_window) {
+    filter.attribute_error("majority", "must be below 3 x window");
+  }
+
+  auto noise = root.child("noise");
+  m.wheel_noise = noise.number("wheels", Range::non_negative());
+  m.proximity_noise = noise.number("proximity", Range::non_negative());
+  m.ground_noise = noise.number("ground", Range::non_negative());
+
+  reader.finish();
+  return m;
+}
+
+}  // namespace habanero::epuck

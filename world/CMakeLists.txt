@@ -1,0 +1,8 @@
+add_library(habanero_world
+  arena.cpp
+  physics_model.cpp
+  scenario.cpp
+  world.cpp
+)
+target_include_directories(habanero_world PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(habanero_world PUBLIC habanero_core PkgConfig::ODE Threads::Threads)

@@ -1,0 +1,160 @@
+#include "world/arena.h"
+
+#include <algorithm>
+
+namespace habanero::world {
+
+const char* to_string(LedColour c) {
+  switch (c) {
+    case LedColour::kOff: return "off";
+    case LedColour::kRed: return "red";
+    case LedColour::kGreen: return "green";
+    case LedColour::kBlue: return "blue";
+    case LedColour::kCyan: return "cyan";
+    case LedColour::kMagenta: return "magenta";
+    case LedColour::kYellow: return "yellow";
+    case LedColour::kWhite: return "white";
+  }
+  return "off";
+}
+
+LedColour BoxSpec::colour_at(double t) const {
+  LedColour c = initial_colour;
+  for (const auto& s : schedule) {
+    if (s.time <= t) c = s.colour;
+  }
+  return c;
+}
+
+bool FloorPatch::contains(const Eigen::Vector2d& p) const {
+  if (shape == Shape::kDisc) return (p - centre).squaredNorm() <= radius * radius;
+  // Even-odd ray crossing test.
+  bool inside = false;
+  const std::size_t n = vertices.size();
+  for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
+    const auto& a = vertices[i];
+    const auto& b = vertices[j];
+    if ((a.y() > p.y()) != (b.y() > p.y()) &&
+        p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x()) {
+      inside = !inside;
+    }
+  }
+  return inside;
+}
+
+double ArenaModel::reflectance_at(const Eigen::Vector2d& p) const {
+  if (p.x() < floor_x_min || p.x() > floor_x_max || p.y() < floor_y_min || p.y() > floor_y_max) {
+    return 0.0;
+  }
+  for (auto it = patches.rbegin(); it != patches.rend(); ++it) {
+    if (it->contains(p)) return it->reflectance;
+  }
+  return floor_reflectance;
+}
+
+double reflectance_of(const std::string& name, bool* ok) {
+  // RM 4.1 ground sensor levels: black 0, grey 0.5, white 1 (grey level / 255 of the floor).
+  *ok = true;
+  if (name == "white") return 1.0;
+  if (name == "grey" || name == "gray") return 0.5;
+  if (name == "black") return 0.0;
+  *ok = false;
+  return 1.0;
+}
+
+namespace {
+
+LedColour parse_colour(const core::ModelNode& node, const char* attribute) {
+  const std::string s = node.choice(
+      attribute, {"off", "red", "green", "blue", "cyan", "magenta", "yellow", "white"}, "off");
+  for (LedColour c : {LedColour::kOff, LedColour::kRed, LedColour::kGreen, LedColour::kBlue,
+                      LedColour::kCyan, LedColour::kMagenta, LedColour::kYellow,
+                      LedColour::kWhite}) {
+    if (s == to_string(c)) return c;
+  }
+  return LedColour::kOff;
+}
+
+double patch_reflectance(const core::ModelNode& node) {
+  if (node.has("reflectance")) {
+    if (node.has("colour")) node.error("<patch> takes either 'colour' or 'reflectance', not both");
+    return node.number("reflectance", core::Range::between(0, 1));
+  }
+  const std::string c = node.text("colour");
+  bool ok = false;
+  const double r = reflectance_of(c, &ok);
+  if (!ok && node.has("colour")) node.attribute_error("colour", "must be white, grey or black");
+  return r;
+}
+
+}  // namespace
+
+ArenaModel load_arena_model(const core::ModelDocument& document) {
+  using core::Range;
+  core::ModelReader reader(document);
+  auto root = reader.root("arena");
+  ArenaModel a;
+  a.name = root.text("name");
+
+  auto floor = root.child("floor");
+  a.floor_x_min = floor.number("x_min");
+  a.floor_x_max = floor.number("x_max");
+  a.floor_y_min = floor.number("y_min");
+  a.floor_y_max = floor.number("y_max");
+  if (floor.valid() && a.floor_x_max <= a.floor_x_min) floor.attribute_error("x_max", "must be > x_min");
+  if (floor.valid() && a.floor_y_max <= a.floor_y_min) floor.attribute_error("y_max", "must be > y_min");
+  a.floor_reflectance = patch_reflectance(floor);
+
+  for (const auto& p : root.children("patch")) {
+    FloorPatch patch;
+    patch.reflectance = patch_reflectance(p);
+    const std::string shape = p.choice("shape", {"disc", "polygon"});
+    if (shape == "disc") {
+      patch.shape = FloorPatch::Shape::kDisc;
+      patch.centre = {p.number("x"), p.number("y")};
+      patch.radius = p.number("radius", Range::positive());
+    } else {
+      patch.shape = FloorPatch::Shape::kPolygon;
+      for (const auto& v : p.children("vertex")) patch.vertices.emplace_back(v.number("x"), v.number("y"));
+      if (patch.vertices.size() < 3) p.error("<patch shape=\"polygon\"> needs at least 3 <vertex>");
+    }
+    a.patches.push_back(std::move(patch));
+  }
+
+  for (const auto& b : root.children("box")) {
+    BoxSpec box;
+    box.name = b.text("name", "box" + std::to_string(a.boxes.size()));
+    box.x = b.number("x");
+    box.y = b.number("y");
+    box.yaw = b.number("yaw", 0.0, Range::any());
+    box.size_x = b.number("size_x", Range::positive());
+    box.size_y = b.number("size_y", Range::positive());
+    box.size_z = b.number("size_z", Range::positive());
+    // Boxes stand on the floor unless lifted.
+    box.z = b.number("z", box.size_z / 2, Range::any());
+    if (auto leds = b.optional_child("leds")) {
+      box.has_leds = true;
+      box.initial_colour = parse_colour(*leds, "colour");
+      box.led_height = leds->number("height", Range::non_negative());
+      double last = -1.0;
+      for (const auto& s : leds->children("switch")) {
+        ColourSwitch cs;
+        cs.time = s.number("t", Range::non_negative());
+        cs.colour = parse_colour(s, "colour");
+        if (cs.time < last) s.attribute_error("t", "switch times must not decrease");
+        last = cs.time;
+        box.schedule.push_back(cs);
+      }
+    }
+    a.boxes.push_back(std::move(box));
+  }
+
+  for (const auto& c : root.children("cylinder")) {
+    a.cylinders.push_back({c.number("x"), c.number("y"), c.number("radius", Range::positive()),
+                           c.number("height", Range::positive())});
+  }
+  reader.finish();
+  return a;
+}
+
+}  // namespace habanero::world

@@ -1,0 +1,51 @@
+#pragma once
+// Solver and contact parameters of the rigid-body simulation (models/physics.xml).
+#include <string>
+
+#include "core/model.h"
+
+namespace habanero::world {
+
+enum class Solver { kStep, kQuickStep };
+
+/// How contacts between two robots enter the solver.
+///  kCoupled: one contact joint between the two bodies (exact; touching robots form one ODE
+///            island, whose dense dWorldStep cost grows with the cube of its size);
+///  kSplit:   each robot gets its own contact against the other treated as moving but
+///            unyielding during the sub-step, so every robot stays its own island.
+enum class RobotContacts { kCoupled, kSplit };
+
+struct PhysicsModel {
+  /// Control step, seconds (RM 4.1: 100 ms).
+  double control_step = 0.1;
+  /// Physics sub-step, seconds; control_step must be an integer multiple of it.
+  double substep = 0.02;
+  Solver solver = Solver::kStep;
+  /// Iterations of dWorldQuickStep (solver = quickstep only).
+  int quickstep_iterations = 20;
+  /// Islands with more bodies than this are stepped with QuickStep even when solver = step
+  /// (0 disables the hybrid).
+  int quickstep_island_bodies = 0;
+  /// Gravitational acceleration, m/s^2 (downwards).
+  double gravity = 9.81;
+  /// Global error reduction parameter and constraint force mixing of the joints.
+  double erp = 0.2;
+  double cfm = 1e-9;
+  /// Contact error reduction and mixing (ODE soft_erp, soft_cfm).
+  double contact_erp = 0.2;
+  double contact_cfm = 1e-9;
+  /// Depth of allowed penetration before contacts push back, metres.
+  double contact_surface_layer = 0.0;
+  /// Maximum velocity with which contacts correct penetration, m/s.
+  double max_correcting_velocity = 0.1;
+  /// Coulomb coefficients (dContactApprox1) between a robot's body and walls, and between robots.
+  double robot_wall_friction = 0.3;
+  double robot_robot_friction = 0.3;
+  RobotContacts robot_contacts = RobotContacts::kCoupled;
+
+  int substeps_per_control_step() const;
+};
+
+PhysicsModel load_physics_model(const core::ModelDocument& document);
+
+}  // namespace habanero::world

@@ -1,0 +1,70 @@
+#include "world/scenario.h"
+
+#include <cmath>
+#include <numbers>
+
+#include "core/error.h"
+
+namespace habanero::world {
+
+ScenarioModel load_scenario_model(const core::ModelDocument& document) {
+  using core::Range;
+  core::ModelReader reader(document);
+  auto root = reader.root("mission");
+  ScenarioModel s;
+  s.name = root.text("name");
+  const std::string arena = root.child("arena").text("file");
+  s.arena_file = std::filesystem::path(document.file()).parent_path() / arena;
+  auto run = root.child("run");
+  s.robots = run.integer("robots", 1, 1000);
+  s.duration = run.number("duration", Range::positive());
+  auto start = root.child("start");
+  s.start.shape = start.choice("shape", {"ellipse", "rectangle"}) == "ellipse"
+                      ? StartRegion::Shape::kEllipse
+                      : StartRegion::Shape::kRectangle;
+  s.start.x = start.number("x");
+  s.start.y = start.number("y");
+  s.start.half_x = start.number("half_x", Range::non_negative());
+  s.start.half_y = start.number("half_y", Range::non_negative());
+  const std::string yaw = start.text("yaw", "random");
+  if (yaw == "random") {
+    s.start.random_yaw = true;
+  } else {
+    s.start.random_yaw = false;
+    s.start.yaw = start.number("yaw");
+  }
+  s.start.min_separation = start.number("min_separation", 0.08, Range::non_negative());
+  reader.finish();
+  return s;
+}
+
+std::vector<Pose2> place_robots(const StartRegion& region, int n, core::RandomStream& random) {
+  std::vector<Pose2> poses;
+  poses.reserve(static_cast<std::size_t>(n));
+  constexpr int kAttemptsPerRobot = 10000;
+  for (int i = 0; i < n; ++i) {
+    bool placed = false;
+    for (int attempt = 0; attempt < kAttemptsPerRobot && !placed; ++attempt) {
+      double u = random.uniform(-1, 1), v = random.uniform(-1, 1);
+      if (region.shape == StartRegion::Shape::kEllipse && u * u + v * v > 1) continue;
+      Pose2 p{region.x + u * region.half_x, region.y + v * region.half_y, region.yaw};
+      if (region.random_yaw) p.yaw = random.uniform(-std::numbers::pi, std::numbers::pi);
+      placed = true;
+      for (const auto& q : poses) {
+        if (std::hypot(p.x - q.x, p.y - q.y) < region.min_separation) {
+          placed = false;
+          break;
+        }
+      }
+      if (placed) poses.push_back(p);
+    }
+    if (!placed) {
+      throw core::UsageError("cannot place " + std::to_string(n) +
+                             " robots in the start region without overlap (placed " +
+                             std::to_string(i) + ")");
+    }
+  }
+  return poses;
+}
+
+}  // namespace habanero::world

@@ -1,0 +1,46 @@
+#pragma once
+// A scenario (mission file without its objective, which the automode layer adds): which arena,
+// how many robots for how long by default, and where they start.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "core/model.h"
+#include "core/random.h"
+
+namespace habanero::world {
+
+/// Planar pose: position in metres, yaw in radians (counter-clockwise from +x).
+struct Pose2 {
+  double x = 0.0, y = 0.0, yaw = 0.0;
+};
+
+struct StartRegion {
+  enum class Shape { kEllipse, kRectangle } shape = Shape::kEllipse;
+  /// Centre and half-extents (semi-axes of the ellipse, half sides of the rectangle), metres.
+  double x = 0.0, y = 0.0, half_x = 0.0, half_y = 0.0;
+  /// Random yaw in [-pi, pi) when true, else `yaw`.
+  bool random_yaw = true;
+  double yaw = 0.0;
+  /// Minimum distance between two robots' centres at the start, metres.
+  double min_separation = 0.08;
+};
+
+struct ScenarioModel {
+  std::string name;
+  std::filesystem::path arena_file;
+  int robots = 1;
+  /// Run length, seconds.
+  double duration = 10.0;
+  StartRegion start;
+};
+
+/// Loads the scenario part of a mission file; the arena path is resolved against the file's
+/// folder.
+ScenarioModel load_scenario_model(const core::ModelDocument& document);
+
+/// Start poses for `n` robots drawn uniformly in the region, rejecting overlaps. Throws
+/// UsageError if the robots do not fit after many attempts.
+std::vector<Pose2> place_robots(const StartRegion& region, int n, core::RandomStream& random);
+
+}  // namespace habanero::world

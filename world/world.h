@@ -1,0 +1,84 @@
+#pragma once
+// The ODE world of one simulation: bodies, the collision spaces, contact generation and the
+// physics sub-step. Immutable models in, all mutable physical state owned here; several
+// Worlds may live in one process and on several threads at once.
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "world/arena.h"
+#include "world/ode.h"
+#include "world/physics_model.h"
+
+namespace habanero::world {
+
+/// Contact properties of a geom (attached with dGeomSetData). The friction of a contact is the
+/// smaller of its two surfaces' coefficients (Coulomb, dContactApprox1: a coefficient, not a
+/// force bound).
+struct Surface {
+  double friction = 0.0;
+  /// Index of the robot the geom belongs to, -1 for the arena.
+  int robot = -1;
+};
+
+class World {
+ public:
+  World(const PhysicsModel& physics, const ArenaModel& arena);
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+  ~World();
+
+  const PhysicsModel& physics() const { return physics_; }
+  const ArenaModel& arena() const { return arena_; }
+  dWorldID ode_world() const { return world_.get(); }
+  /// Space of the robots' bodies (one geom per robot chassis).
+  dSpaceID robot_space() const { return robot_space_.get(); }
+  /// Space of walls, blocks and obstacles (no bodies).
+  dSpaceID static_space() const { return static_space_.get(); }
+
+  /// Registers a geom that touches the floor (wheel, caster): it is collided directly with the
+  /// floor plane, which is cheaper than going through a space (physics.md §2).
+  void add_floor_geom(dGeomID geom);
+
+  /// One physics sub-step of length physics().substep.
+  void substep();
+  /// Simulated time, seconds.
+  double time() const { return time_; }
+
+  /// Distance along the ray from `origin` in unit direction `dir` to the first surface within
+  /// `length`, ignoring geoms of robot `self`; `length` itself when nothing is hit.
+  double cast_ray(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double length,
+                  int self) const;
+
+  /// Numerical problems seen (non-finite state, ODE step failure); counted, never thrown.
+  int warnings() const { return warnings_; }
+  void warn(const std::string& what);
+  const std::vector<std::string>& warning_messages() const { return warning_messages_; }
+
+  /// Number of contact joints created in the last sub-step.
+  int last_contact_count() const { return last_contacts_; }
+
+ private:
+  static void near_callback(void* data, dGeomID a, dGeomID b);
+  void collide_pair(dGeomID a, dGeomID b);
+  void add_contact(dGeomID a, dGeomID b, const dContactGeom& geom, double friction);
+
+  PhysicsModel physics_;
+  ArenaModel arena_;
+  OdeWorld world_;
+  OdeSpace robot_space_;
+  OdeSpace static_space_;
+  OdeJointGroup contacts_;
+  OdeGeom floor_plane_;
+  Surface floor_surface_;
+  Surface static_surface_;
+  std::vector<dGeomID> floor_geoms_;
+  double time_ = 0.0;
+  long substeps_ = 0;
+  int warnings_ = 0;
+  int last_contacts_ = 0;
+  std::vector<std::string> warning_messages_;
+  mutable OdeGeom ray_;
+};
+
+}  // namespace habanero::world
