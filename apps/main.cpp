@@ -1,6 +1,9 @@
 // The `habanero` command line. Results go to stdout (JSON with --json), logs to stderr.
 // Exit codes: 0 success, 2 bad input (flags, model files, overrides), 1 internal error.
 #include <CLI/CLI.hpp>
+#include <atomic>
+#include <charconv>
+#include <csignal>
 #include <iostream>
 #include <optional>
 
@@ -11,6 +14,10 @@
 namespace {
 
 using habanero::core::UsageError;
+
+// Set by SIGINT/SIGTERM; long runs poll it and unwind so no output is left half-written.
+std::atomic<bool> g_stop{false};
+extern "C" void on_signal(int) { g_stop.store(true); }
 
 /// Parses "a,b[,c...]" into exactly n finite numbers; throws UsageError naming the flag.
 std::vector<double> parse_list(const std::string& flag, const std::string& text, std::size_t n,
@@ -34,6 +41,15 @@ std::vector<double> parse_list(const std::string& flag, const std::string& text,
                      shape + "), got " + std::to_string(out.size()));
   }
   return out;
+}
+
+std::uint64_t parse_seed(const std::string& text) {
+  std::uint64_t v = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (text.empty() || ec != std::errc() || end != text.data() + text.size()) {
+    throw UsageError("--seed '" + text + "': expected an integer in 0 .. 18446744073709551615");
+  }
+  return v;
 }
 
 void add_model_options(CLI::App* cmd, habanero::app::ModelSources& src) {
@@ -71,7 +87,9 @@ int main(int argc, char** argv) {
   auto* duration_opt =
       s->add_option("--duration", duration, "Run length in seconds (default: the mission's)")
           ->check(CLI::PositiveNumber);
-  s->add_option("--seed", sim.seed, "Master seed of all random streams")->capture_default_str();
+  std::string seed = "1";
+  s->add_option("--seed", seed, "Master seed of all random streams (0 .. 2^64-1)")
+      ->capture_default_str();
   s->add_option("--noise", noise, "Sensor and actuator noise")
       ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
@@ -102,8 +120,11 @@ int main(int argc, char** argv) {
     return 2;
   }
 
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
   try {
     if (*s) {
+      sim.stop = &g_stop;
       const auto w = parse_list("--wheels", wheels, 2, "L,R in m/s");
       sim.wheel_left = w[0];
       sim.wheel_right = w[1];
@@ -112,6 +133,7 @@ int main(int argc, char** argv) {
         sim.pose = habanero::world::Pose2{p[0], p[1], p[2]};
       }
       sim.noise = noise == "on";
+      sim.seed = parse_seed(seed);
       if (*robots_opt) sim.robots = robots;
       if (*duration_opt) sim.duration = duration;
       const auto result = habanero::app::run_simulate(sim);
@@ -141,6 +163,9 @@ int main(int argc, char** argv) {
       }
       return bad ? 2 : 0;
     }
+  } catch (const habanero::core::Interrupted&) {
+    std::cerr << "habanero: interrupted; partial outputs removed\n";
+    return 130;
   } catch (const habanero::core::ModelError& e) {
     std::cerr << "habanero: invalid model:\n" << e.what() << "\n";
     return 2;

@@ -63,6 +63,7 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
   const long steps = std::lround(duration / models.physics.control_step);
   const auto control = [&](epuck::Epuck& r, double) { r.set_wheels(o.wheel_left, o.wheel_right); };
   for (long k = 0; k < steps; ++k) {
+    if (o.stop && o.stop->load(std::memory_order_relaxed)) throw core::Interrupted();
     swarm.step(control);
     if (trace || extra_sink) {
       for (const auto& r : swarm.robots()) {

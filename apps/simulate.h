@@ -1,5 +1,6 @@
 #pragma once
 // `habanero simulate`: one run of a scenario with a built-in controller, optional trace.
+#include <atomic>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -20,6 +21,8 @@ struct SimulateOptions {
   double wheel_left = 0.0, wheel_right = 0.0;
   /// CSV trace path; empty for none.
   std::string trace_file;
+  /// Polled once per control step; when it becomes true the run throws core::Interrupted.
+  const std::atomic<bool>* stop = nullptr;
 };
 
 struct TraceRow {

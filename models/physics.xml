@@ -13,9 +13,11 @@
   <!-- Joint error reduction and mixing: ODE defaults (ERP 0.2) with a stiffer CFM than ODE's
        1e-5 so the hinges do not sag under the chassis (guess, checked by the at-rest test). -->
   <joints erp="0.2" cfm="1e-9"/>
-  <!-- Contacts: nearly rigid; penetration is corrected at up to 0.1 m/s. robot_wall_friction and
+  <!-- Contacts: nearly rigid; penetration is corrected at up to 0.1 m/s. margin: speculative
+       contact distance of robot bodies, at least 2 x 0.129 m/s x substep (two robots at full
+       speed head-on) so that no sub-step can carry a body into another. robot_wall_friction and
        robot_robot_friction: plastic on painted wood / plastic, guesses (ARGoS's chipmunk e-puck
        uses 0.7 for tyres, nothing for the body); calibrate against tracking data. -->
   <contact erp="0.2" cfm="1e-9" surface_layer="0.0" max_correcting_velocity="0.1"
-           robot_wall_friction="0.3" robot_robot_friction="0.3" robot_contacts="coupled"/>
+           robot_wall_friction="0.3" robot_robot_friction="0.3" margin="0.006"/>
 </physics>

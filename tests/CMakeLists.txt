@@ -1,1 +1,17 @@
+# One executable per module; every test is registered with CTest through gtest_discover_tests.
+function(habanero_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gmock GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}")
+endfunction()
 
+habanero_test(test_core SOURCES core/test_model.cpp core/test_random.cpp
+              LIBS habanero_core LABELS core)
+habanero_test(test_epuck SOURCES epuck/test_motion.cpp epuck/test_sensors.cpp
+              epuck/test_determinism.cpp epuck/test_models.cpp
+              LIBS habanero_app LABELS epuck)
+habanero_test(test_cli SOURCES apps/test_cli.cpp LIBS habanero_app LABELS cli)
+target_compile_definitions(test_cli PRIVATE HABANERO_BINARY="$<TARGET_FILE:habanero>")
+add_dependencies(test_cli habanero)

@@ -23,6 +23,11 @@ struct GeomDeleter {
   void operator()(dxGeom* g) const { dGeomDestroy(g); }
 };
 
+struct ThreadingDeleter {
+  void operator()(dxThreadingImplementation* t) const { dThreadingFreeImplementation(t); }
+};
+
+using OdeThreading = std::unique_ptr<dxThreadingImplementation, ThreadingDeleter>;
 using OdeWorld = std::unique_ptr<dxWorld, WorldDeleter>;
 using OdeSpace = std::unique_ptr<dxSpace, SpaceDeleter>;
 using OdeJointGroup = std::unique_ptr<dxJointGroup, JointGroupDeleter>;

@@ -42,9 +42,7 @@ PhysicsModel load_physics_model(const core::ModelDocument& document) {
   m.max_correcting_velocity = contact.number("max_correcting_velocity", Range::positive());
   m.robot_wall_friction = contact.number("robot_wall_friction", Range::non_negative());
   m.robot_robot_friction = contact.number("robot_robot_friction", Range::non_negative());
-  m.robot_contacts = contact.choice("robot_contacts", {"coupled", "split"}, "coupled") == "coupled"
-                         ? RobotContacts::kCoupled
-                         : RobotContacts::kSplit;
+  m.contact_margin = contact.number("margin", Range::non_negative());
   reader.finish();
   return m;
 }

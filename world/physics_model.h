@@ -8,13 +8,6 @@ namespace habanero::world {
 
 enum class Solver { kStep, kQuickStep };
 
-/// How contacts between two robots enter the solver.
-///  kCoupled: one contact joint between the two bodies (exact; touching robots form one ODE
-///            island, whose dense dWorldStep cost grows with the cube of its size);
-///  kSplit:   each robot gets its own contact against the other treated as moving but
-///            unyielding during the sub-step, so every robot stays its own island.
-enum class RobotContacts { kCoupled, kSplit };
-
 struct PhysicsModel {
   /// Control step, seconds (RM 4.1: 100 ms).
   double control_step = 0.1;
@@ -41,7 +34,9 @@ struct PhysicsModel {
   /// Coulomb coefficients (dContactApprox1) between a robot's body and walls, and between robots.
   double robot_wall_friction = 0.3;
   double robot_robot_friction = 0.3;
-  RobotContacts robot_contacts = RobotContacts::kCoupled;
+  /// Speculative contact margin of robot bodies, metres: contacts exist from this gap on. It
+  /// must exceed the distance two robots close in one sub-step (2 x 0.129 m/s x substep).
+  double contact_margin = 0.006;
 
   int substeps_per_control_step() const;
 };

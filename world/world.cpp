@@ -27,6 +27,9 @@ World::World(const PhysicsModel& physics, const ArenaModel& arena)
     : physics_(physics), arena_(arena) {
   ensure_ode_ready();
   world_.reset(dWorldCreate());
+  threading_.reset(dThreadingAllocateSelfThreadedImplementation());
+  dWorldSetStepThreadingImplementation(
+      world_.get(), dThreadingImplementationGetFunctions(threading_.get()), threading_.get());
   dWorldSetGravity(world_.get(), 0, 0, -physics_.gravity);
   dWorldSetERP(world_.get(), physics_.erp);
   dWorldSetCFM(world_.get(), physics_.cfm);
@@ -38,7 +41,10 @@ World::World(const PhysicsModel& physics, const ArenaModel& arena)
 
   robot_space_.reset(dHashSpaceCreate(nullptr));
   dHashSpaceSetLevels(robot_space_.get(), -6, -2);  // cells of 1/64 m .. 1/4 m
-  dSpaceSetCleanup(robot_space_.get(), 0);          // robots own their geoms
+  dSpaceSetCleanup(robot_space_.get(), 0);          // the proxies are owned by robot_bodies_
+  sensor_space_.reset(dHashSpaceCreate(nullptr));
+  dHashSpaceSetLevels(sensor_space_.get(), -6, -2);
+  dSpaceSetCleanup(sensor_space_.get(), 0);  // robots own their geoms
   static_space_.reset(dHashSpaceCreate(nullptr));
   dHashSpaceSetLevels(static_space_.get(), -6, 1);
   dSpaceSetCleanup(static_space_.get(), 1);
@@ -67,9 +73,28 @@ World::World(const PhysicsModel& physics, const ArenaModel& arena)
   dGeomRaySetClosestHit(ray_.get(), 1);
 }
 
+void World::add_robot_body(int robot, dBodyID body, double radius, double height,
+                           const Eigen::Vector3d& offset, const Surface* surface) {
+  if (robot >= static_cast<int>(robot_bodies_.size())) {
+    robot_bodies_.resize(static_cast<std::size_t>(robot) + 1);
+  }
+  auto& rb = robot_bodies_[static_cast<std::size_t>(robot)];
+  rb.body = body;
+  rb.radius = radius;
+  rb.height = height;
+  rb.proxy.reset(dCreateCylinder(robot_space_.get(), radius + physics_.contact_margin,
+                                 height + 2 * physics_.contact_margin));
+  dGeomSetBody(rb.proxy.get(), body);
+  dGeomSetOffsetPosition(rb.proxy.get(), offset.x(), offset.y(), offset.z());
+  dGeomSetData(rb.proxy.get(), const_cast<Surface*>(surface));
+}
+
 World::~World() {
   // Contacts reference bodies: empty the group before the world (and its bodies) goes.
   if (contacts_) dJointGroupEmpty(contacts_.get());
+  // Proxies belong to bodies of this world: destroy them while the world exists.
+  robot_bodies_.clear();
+  if (world_) dWorldSetStepThreadingImplementation(world_.get(), nullptr, nullptr);
 }
 
 void World::add_floor_geom(dGeomID geom) { floor_geoms_.push_back(geom); }
@@ -98,6 +123,125 @@ void World::add_contact(dGeomID a, dGeomID b, const dContactGeom& geom, double f
   ++last_contacts_;
 }
 
+void World::add_speculative_contact(dBodyID b1, dBodyID b2, const Eigen::Vector3d& pos,
+                                    const Eigen::Vector3d& normal, double depth,
+                                    double friction) {
+  dContact c{};
+  for (int k = 0; k < 3; ++k) {
+    c.geom.pos[k] = pos[k];
+    c.geom.normal[k] = normal[k];
+  }
+  c.surface.mode = dContactSoftERP | dContactSoftCFM;
+  if (friction > 0) {
+    c.surface.mode |= dContactApprox1;
+    c.surface.mu = friction;
+  }
+  c.surface.soft_erp = physics_.contact_erp;
+  c.surface.soft_cfm = physics_.contact_cfm;
+  if (depth >= 0) {
+    c.geom.depth = depth;
+  } else {
+    // A gap: ODE's normal row then reads "separation speed >= motionN" (its error term is zero
+    // for a non-positive depth), so the bodies may close at most the gap in this sub-step.
+    c.geom.depth = 0;
+    c.surface.mode |= dContactMotionN;
+    c.surface.motionN = depth / physics_.substep;
+  }
+  dJointID j = dJointCreateContact(world_.get(), contacts_.get(), &c);
+  dJointAttach(j, b1, b2);
+  ++last_contacts_;
+}
+
+namespace {
+// Vertical extent [lo, hi] of an upright cylinder centred at c.
+inline std::pair<double, double> z_range(const dReal* c, double height) {
+  return {c[2] - height / 2, c[2] + height / 2};
+}
+}  // namespace
+
+void World::robot_robot(int a, int b) {
+  const auto& ra = robot_bodies_[static_cast<std::size_t>(a)];
+  const auto& rb = robot_bodies_[static_cast<std::size_t>(b)];
+  const dReal* ca = dGeomGetPosition(ra.proxy.get());
+  const dReal* cb = dGeomGetPosition(rb.proxy.get());
+  Eigen::Vector2d d(ca[0] - cb[0], ca[1] - cb[1]);
+  const double dist = d.norm();
+  const double depth = ra.radius + rb.radius - dist;
+  if (depth < -physics_.contact_margin) return;
+  const auto [alo, ahi] = z_range(ca, ra.height);
+  const auto [blo, bhi] = z_range(cb, rb.height);
+  const double lo = std::max(alo, blo), hi = std::min(ahi, bhi);
+  if (hi < lo) return;
+  const Eigen::Vector2d n = dist > 1e-12 ? Eigen::Vector2d(d / dist) : Eigen::Vector2d(1, 0);
+  // Midway between the two surfaces along the line of centres.
+  const Eigen::Vector2d p = Eigen::Vector2d(cb[0], cb[1]) + n * (rb.radius + (dist - ra.radius - rb.radius) / 2);
+  const Eigen::Vector3d normal(n.x(), n.y(), 0);
+  for (double z : {lo, hi}) {
+    add_speculative_contact(ra.body, rb.body, {p.x(), p.y(), z}, normal, depth,
+                            physics_.robot_robot_friction);
+  }
+}
+
+void World::robot_static(int robot, dGeomID other) {
+  const auto& rb = robot_bodies_[static_cast<std::size_t>(robot)];
+  const dReal* c = dGeomGetPosition(rb.proxy.get());
+  const dReal* o = dGeomGetPosition(other);
+  const auto [rlo, rhi] = z_range(c, rb.height);
+  Eigen::Vector2d n, surface_point;
+  double depth = 0, olo = 0, ohi = 0;
+  if (dGeomGetClass(other) == dBoxClass) {
+    dVector3 len;
+    dGeomBoxGetLengths(other, len);
+    const dReal* r = dGeomGetRotation(other);  // 3x4 row-major; boxes only turn about z
+    const Eigen::Vector2d ex(r[0], r[4]), ey(r[1], r[5]);
+    const Eigen::Vector2d rel(c[0] - o[0], c[1] - o[1]);
+    const Eigen::Vector2d local(rel.dot(ex), rel.dot(ey));
+    const Eigen::Vector2d half(len[0] / 2, len[1] / 2);
+    const Eigen::Vector2d q = local.cwiseMax(-half).cwiseMin(half);
+    Eigen::Vector2d n_local;
+    if (q == local) {
+      // Centre inside the box: leave through the nearest face.
+      const Eigen::Vector2d room = half - local.cwiseAbs();
+      const int axis = room.x() < room.y() ? 0 : 1;
+      n_local = Eigen::Vector2d::Zero();
+      n_local[axis] = local[axis] >= 0 ? 1 : -1;
+      depth = rb.radius + room[axis];
+      Eigen::Vector2d face = local;
+      face[axis] = n_local[axis] * half[axis];
+      surface_point = Eigen::Vector2d(o[0], o[1]) + face.x() * ex + face.y() * ey;
+    } else {
+      const Eigen::Vector2d delta = local - q;
+      const double dist = delta.norm();
+      n_local = delta / dist;
+      depth = rb.radius - dist;
+      surface_point = Eigen::Vector2d(o[0], o[1]) + q.x() * ex + q.y() * ey;
+    }
+    n = n_local.x() * ex + n_local.y() * ey;
+    olo = o[2] - len[2] / 2;
+    ohi = o[2] + len[2] / 2;
+  } else if (dGeomGetClass(other) == dCylinderClass) {
+    dReal radius = 0, length = 0;
+    dGeomCylinderGetParams(other, &radius, &length);
+    const Eigen::Vector2d d(c[0] - o[0], c[1] - o[1]);
+    const double dist = d.norm();
+    n = dist > 1e-12 ? Eigen::Vector2d(d / dist) : Eigen::Vector2d(1, 0);
+    depth = rb.radius + radius - dist;
+    surface_point = Eigen::Vector2d(o[0], o[1]) + n * radius;
+    olo = o[2] - length / 2;
+    ohi = o[2] + length / 2;
+  } else {
+    return;
+  }
+  if (depth < -physics_.contact_margin) return;
+  const double lo = std::max(rlo, olo), hi = std::min(rhi, ohi);
+  if (hi < lo) return;
+  const Eigen::Vector3d normal(n.x(), n.y(), 0);
+  for (double z : {lo, hi}) {
+    add_speculative_contact(rb.body, nullptr, {surface_point.x(), surface_point.y(), z}, normal,
+                            depth, physics_.robot_wall_friction);
+  }
+}
+
 void World::collide_pair(dGeomID a, dGeomID b) {
   dBodyID ba = dGeomGetBody(a);
   dBodyID bb = dGeomGetBody(b);
@@ -105,14 +249,17 @@ void World::collide_pair(dGeomID a, dGeomID b) {
   const Surface* sa = surface_of(a);
   const Surface* sb = surface_of(b);
   if (sa && sb && sa->robot >= 0 && sa->robot == sb->robot) return;  // parts of one robot
+  if (sa && sa->proxy) {
+    if (sb && sb->proxy) return robot_robot(sa->robot, sb->robot);
+    return robot_static(sa->robot, b);
+  }
+  if (sb && sb->proxy) return robot_static(sb->robot, a);
   constexpr int kMaxContacts = 4;
   dContactGeom contacts[kMaxContacts];
   const int n = dCollide(a, b, kMaxContacts, contacts, sizeof(dContactGeom));
   if (n <= 0) return;
   const double friction = std::min(sa ? sa->friction : 0.0, sb ? sb->friction : 0.0);
-  const bool robot_robot = sa && sb && sa->robot >= 0 && sb->robot >= 0;
-  const double mu = robot_robot ? physics_.robot_robot_friction : friction;
-  for (int i = 0; i < n; ++i) add_contact(a, b, contacts[i], mu);
+  for (int i = 0; i < n; ++i) add_contact(a, b, contacts[i], friction);
 }
 
 void World::near_callback(void* data, dGeomID a, dGeomID b) {
@@ -155,7 +302,7 @@ double World::cast_ray(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir
   dGeomRaySet(ray, origin.x(), origin.y(), origin.z(), dir.x(), dir.y(), dir.z());
   RayQuery q{self, length};
   dSpaceCollide2(ray, reinterpret_cast<dGeomID>(static_space_.get()), &q, &ray_callback);
-  dSpaceCollide2(ray, reinterpret_cast<dGeomID>(robot_space_.get()), &q, &ray_callback);
+  dSpaceCollide2(ray, reinterpret_cast<dGeomID>(sensor_space_.get()), &q, &ray_callback);
   return q.best;
 }
 

@@ -19,6 +19,8 @@ struct Surface {
   double friction = 0.0;
   /// Index of the robot the geom belongs to, -1 for the arena.
   int robot = -1;
+  /// True for a robot's broad-phase proxy (its contacts are computed by the world).
+  bool proxy = false;
 };
 
 class World {
@@ -31,10 +33,18 @@ class World {
   const PhysicsModel& physics() const { return physics_; }
   const ArenaModel& arena() const { return arena_; }
   dWorldID ode_world() const { return world_.get(); }
-  /// Space of the robots' bodies (one geom per robot chassis).
-  dSpaceID robot_space() const { return robot_space_.get(); }
+  /// Space of the robots' bodies as the proximity rays see them (exact cylinders).
+  dSpaceID sensor_space() const { return sensor_space_.get(); }
   /// Space of walls, blocks and obstacles (no bodies).
   dSpaceID static_space() const { return static_space_.get(); }
+
+  /// Registers robot `robot`'s body: an upright cylinder of `radius` and `height` on `body`,
+  /// centred at `offset` from the body's origin. Its contacts with walls, obstacles and other
+  /// robots are computed here as upright-cylinder contacts with a speculative margin (contacts
+  /// are created before the surfaces touch and let them close exactly the remaining gap in one
+  /// sub-step, Catto 2013), so fast robots do not sink into walls or each other.
+  void add_robot_body(int robot, dBodyID body, double radius, double height,
+                      const Eigen::Vector3d& offset, const Surface* surface);
 
   /// Registers a geom that touches the floor (wheel, caster): it is collided directly with the
   /// floor plane, which is cheaper than going through a space (physics.md §2).
@@ -62,11 +72,27 @@ class World {
   static void near_callback(void* data, dGeomID a, dGeomID b);
   void collide_pair(dGeomID a, dGeomID b);
   void add_contact(dGeomID a, dGeomID b, const dContactGeom& geom, double friction);
+  /// A contact whose signed depth may be negative (a gap): it then only limits the approach.
+  void add_speculative_contact(dBodyID b1, dBodyID b2, const Eigen::Vector3d& pos,
+                               const Eigen::Vector3d& normal, double depth, double friction);
+  void robot_robot(int a, int b);
+  void robot_static(int robot, dGeomID other);
 
+  struct RobotBody {
+    dBodyID body = nullptr;
+    double radius = 0, height = 0;
+    OdeGeom proxy;  // radius + margin, in robot_space_: the broad phase
+  };
+  std::vector<RobotBody> robot_bodies_;
   PhysicsModel physics_;
   ArenaModel arena_;
+  // ODE's default stepping "threading" is one process-wide object with fake mutexes: worlds
+  // stepped on two threads at once corrupt it. Each world gets its own self-threaded one.
+  // Declared before world_ so that it is destroyed after it.
+  OdeThreading threading_;
   OdeWorld world_;
-  OdeSpace robot_space_;
+  OdeSpace robot_space_;   // robots' contact proxies (broad phase only)
+  OdeSpace sensor_space_;  // robots' exact bodies, for rays
   OdeSpace static_space_;
   OdeJointGroup contacts_;
   OdeGeom floor_plane_;

@@ -26,6 +26,7 @@ Epuck::Epuck(world::World& world, const EpuckModel& model, int index, const worl
   body_surface_ = {world_.physics().robot_wall_friction, index};
   tyre_surface_ = {m.tyre_friction, index};
   skid_surface_ = {0.0, index};
+  proxy_surface_ = {world_.physics().robot_wall_friction, index, true};
 
   // Robot frame at the start pose; the chassis body sits at the centre of mass.
   dMatrix3 rot;
@@ -45,10 +46,13 @@ Epuck::Epuck(world::World& world, const EpuckModel& model, int index, const worl
   dBodySetPosition(chassis_, com.x(), com.y(), com.z());
   dBodySetRotation(chassis_, rot);
 
-  body_geom_ = dCreateCylinder(world_.robot_space(), m.body_radius, m.body_height);
+  const Eigen::Vector3d body_offset(-m.com_x, 0, m.clearance + m.body_height / 2 - m.com_height);
+  body_geom_ = dCreateCylinder(world_.sensor_space(), m.body_radius, m.body_height);
   dGeomSetBody(body_geom_, chassis_);
-  dGeomSetOffsetPosition(body_geom_, -m.com_x, 0, m.clearance + m.body_height / 2 - m.com_height);
+  dGeomSetOffsetPosition(body_geom_, body_offset.x(), body_offset.y(), body_offset.z());
   dGeomSetData(body_geom_, &body_surface_);
+  world_.add_robot_body(index, chassis_, m.body_radius, m.body_height, body_offset,
+                        &proxy_surface_);
 
   for (int k = 0; k < 2; ++k) {
     const double x = k == 0 ? m.skid_front_x : m.skid_back_x;

@@ -78,6 +78,7 @@ class Epuck {
   world::Surface body_surface_;
   world::Surface tyre_surface_;
   world::Surface skid_surface_;
+  world::Surface proxy_surface_;
   dBodyID chassis_ = nullptr;
   std::array<dBodyID, 2> wheels_{};
   std::array<dJointID, 2> hinges_{};

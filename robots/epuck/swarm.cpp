@@ -9,6 +9,12 @@ namespace habanero::epuck {
 Swarm::Swarm(const world::PhysicsModel& physics, const world::ArenaModel& arena,
              const EpuckModel& robot, const world::StartRegion& start, const SwarmSetup& setup)
     : world_(std::make_unique<world::World>(physics, arena)) {
+  if (physics.contact_margin < 2 * robot.max_speed * physics.substep) {
+    throw core::ModelError("physics contact margin " + std::to_string(physics.contact_margin) +
+                           " m is below the gap two robots at full speed close in one sub-step (" +
+                           std::to_string(2 * robot.max_speed * physics.substep) +
+                           " m = 2 x max_speed x substep): raise physics.contact.margin");
+  }
   std::vector<world::Pose2> poses = setup.poses;
   if (poses.empty()) {
     core::RandomStream placement(setup.seed, "start/poses");

@@ -1,0 +1,8 @@
+# The photochromic floor: material model, exact kinetics, sparse field, appearance.
+# Pure C++ and Eigen: no ODE, no OpenCV (architecture.md, layers).
+add_library(habanero_photochromic
+  material.cpp
+  field.cpp
+)
+target_include_directories(habanero_photochromic PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(habanero_photochromic PUBLIC habanero_core)

@@ -1,0 +1,300 @@
+#include "photochromic/field.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace habanero::photochromic {
+
+namespace {
+
+// Column and row indices stay well inside int, and block coordinates inside 27 bits (the
+// batch sort key packs two of them with a 6-bit slot into 64 bits).
+constexpr double kMaxCellsAlong = 1 << 30;
+
+std::string format(double v) {
+  std::ostringstream s;
+  s.precision(17);
+  s << v;
+  return s.str();
+}
+
+std::string describe(CellIndex c) {
+  return "(" + std::to_string(c.ix) + ", " + std::to_string(c.iy) + ")";
+}
+
+// Number of cells of side `cell` covering `length`: exact quotients that rounding has pushed
+// just above an integer (20 m / 2 mm = 10000.000000000002) do not add a sliver column.
+int cells_along(double length, double cell, const char* axis) {
+  const double n = length / cell;
+  if (!(n <= kMaxCellsAlong)) {
+    throw std::invalid_argument(std::string("photochromic field: ") + axis + " extent / cell size = " +
+                                format(n) + ": too many cells");
+  }
+  const double nearest = std::round(n);
+  const double count = std::abs(n - nearest) <= 1e-9 * std::max(1.0, n) ? nearest : std::ceil(n);
+  return std::max(1, static_cast<int>(count));
+}
+
+}  // namespace
+
+PhotochromicField::PhotochromicField(const PhotochromicMaterial& material, double x_min,
+                                     double x_max, double y_min, double y_max, double cell_size)
+    : material_(material),
+      x_min_(x_min),
+      x_max_(x_max),
+      y_min_(y_min),
+      y_max_(y_max),
+      cell_size_(cell_size),
+      temperature_(material.temperature) {
+  const auto problems = material.validate();
+  if (!problems.empty()) {
+    std::string message = "photochromic field: invalid material";
+    for (const auto& p : problems) message += "\n  " + p;
+    throw std::invalid_argument(message);
+  }
+  const bool finite = std::isfinite(x_min) && std::isfinite(x_max) && std::isfinite(y_min) &&
+                      std::isfinite(y_max) && std::isfinite(cell_size);
+  if (!finite || !(x_max > x_min) || !(y_max > y_min) || !(cell_size > 0)) {
+    throw std::invalid_argument("photochromic field: rectangle [" + format(x_min) + ", " +
+                                format(x_max) + "] x [" + format(y_min) + ", " + format(y_max) +
+                                "] with cell size " + format(cell_size) +
+                                ": needs finite x_min < x_max, y_min < y_max, cell size > 0");
+  }
+  columns_ = cells_along(x_max - x_min, cell_size, "x");
+  rows_ = cells_along(y_max - y_min, cell_size, "y");
+  for (int p = 0; p < kPopulations; ++p) share_[p] = material_.share(static_cast<Population>(p));
+  update_rates();
+}
+
+void PhotochromicField::update_rates() {
+  for (int p = 0; p < kPopulations; ++p) {
+    fading_rate_[p] = material_.fading_rate(static_cast<Population>(p), temperature_);
+  }
+}
+
+std::optional<CellIndex> PhotochromicField::cell_at(const Eigen::Vector2d& p) const {
+  if (!(p.x() >= x_min_ && p.x() <= x_max_ && p.y() >= y_min_ && p.y() <= y_max_)) {
+    return std::nullopt;
+  }
+  // A point on the far edge belongs to the last cell.
+  const int ix = std::min(columns_ - 1, static_cast<int>(std::floor((p.x() - x_min_) / cell_size_)));
+  const int iy = std::min(rows_ - 1, static_cast<int>(std::floor((p.y() - y_min_) / cell_size_)));
+  return CellIndex{ix, iy};
+}
+
+Eigen::Vector2d PhotochromicField::cell_centre(CellIndex cell) const {
+  return {x_min_ + (cell.ix + 0.5) * cell_size_, y_min_ + (cell.iy + 0.5) * cell_size_};
+}
+
+void PhotochromicField::check_cell(CellIndex cell) const {
+  if (!contains(cell)) {
+    throw std::out_of_range("photochromic field: cell " + describe(cell) + " outside the " +
+                            std::to_string(columns_) + " x " + std::to_string(rows_) + " grid");
+  }
+}
+
+void PhotochromicField::check_read_time(const CellState& state, double t) const {
+  if (!(t >= state.time) || !std::isfinite(t)) {
+    throw std::invalid_argument("photochromic field: time " + format(t) +
+                                " s is before the cell's last update at " + format(state.time) +
+                                " s (the field cannot look back)");
+  }
+}
+
+const CellState* PhotochromicField::find(CellIndex cell) const {
+  const auto it = block_of_.find(block_key(cell));
+  if (it == block_of_.end()) return nullptr;
+  const Block& block = blocks_[it->second];
+  const int k = slot(cell);
+  return ((block.touched >> k) & 1u) ? &block.cells[k] : nullptr;
+}
+
+CellState& PhotochromicField::touch(CellIndex cell, double t) {
+  const auto [it, inserted] =
+      block_of_.try_emplace(block_key(cell), static_cast<std::uint32_t>(blocks_.size()));
+  if (inserted) {
+    blocks_.emplace_back();
+    blocks_.back().origin = {cell.ix & ~(kBlockSide - 1), cell.iy & ~(kBlockSide - 1)};
+  }
+  Block& block = blocks_[it->second];
+  const int k = slot(cell);
+  if (!((block.touched >> k) & 1u)) {
+    block.touched |= std::uint64_t{1} << k;
+    CellState& fresh = block.cells[k];
+    for (int p = 0; p < kPopulations; ++p) fresh.population[p] = {0.0, share_[p]};
+    fresh.time = t;
+    ++touched_;
+  }
+  return block.cells[k];
+}
+
+void PhotochromicField::advance(CellState& state, double k_uv, double t_begin,
+                                double t_end) const {
+  const double beta = material_.fatigue_per_conversion;
+  for (int p = 0; p < kPopulations; ++p) {
+    // Dark since the last update, then lit: two exact pieces of a piecewise-constant irradiance.
+    PopulationState s =
+        evolve_population(state.population[p], 0.0, fading_rate_[p], beta, t_begin - state.time);
+    state.population[p] = evolve_population(s, k_uv, fading_rate_[p], beta, t_end - t_begin);
+  }
+  state.time = t_end;
+}
+
+void PhotochromicField::expose(CellIndex cell, double irradiance, double t_begin,
+                               double t_end) {
+  check_cell(cell);
+  if (!(irradiance >= 0) || !std::isfinite(irradiance)) {
+    throw std::invalid_argument("photochromic field: irradiance " + format(irradiance) +
+                                " W/m^2 on cell " + describe(cell) + ": must be finite and >= 0");
+  }
+  if (!std::isfinite(t_begin) || !std::isfinite(t_end) || !(t_end >= t_begin)) {
+    throw std::invalid_argument("photochromic field: exposure [" + format(t_begin) + ", " +
+                                format(t_end) + "] s: needs finite t_begin <= t_end");
+  }
+  if (const CellState* existing = find(cell)) check_read_time(*existing, t_begin);
+  // A cell in the dark needs no update: its state is evaluated exactly when read.
+  if (irradiance == 0 || t_end == t_begin) return;
+  advance(touch(cell, t_begin), material_.colouring_per_irradiance * irradiance, t_begin, t_end);
+}
+
+void PhotochromicField::expose(std::span<const CellDose> doses, double t_begin, double t_end) {
+  if (!std::isfinite(t_begin) || !std::isfinite(t_end) || !(t_end > t_begin)) {
+    throw std::invalid_argument("photochromic field: exposure [" + format(t_begin) + ", " +
+                                format(t_end) + "] s: needs finite t_begin < t_end");
+  }
+  pending_.clear();
+  for (const CellDose& d : doses) {
+    check_cell(d.cell);
+    if (!(d.dose >= 0) || !std::isfinite(d.dose)) {
+      throw std::invalid_argument("photochromic field: dose " + format(d.dose) +
+                                  " J/m^2 on cell " + describe(d.cell) +
+                                  ": must be finite and >= 0");
+    }
+    if (d.dose == 0) continue;
+    const auto bx = static_cast<std::uint64_t>(d.cell.ix >> kBlockShift);
+    const auto by = static_cast<std::uint64_t>(d.cell.iy >> kBlockShift);
+    pending_.push_back({(by << 33) | (bx << 6) | static_cast<std::uint64_t>(slot(d.cell)),
+                        d.cell, d.dose});
+  }
+  // Sorting by cell, then by dose, makes the sums of repeated cells (several LEDs or robots on
+  // one cell) independent of the caller's order, so the field is too.
+  std::sort(pending_.begin(), pending_.end(), [](const Pending& a, const Pending& b) {
+    return a.order != b.order ? a.order < b.order : a.dose < b.dose;
+  });
+  std::size_t merged = 0;
+  for (std::size_t i = 0; i < pending_.size(); ++i) {
+    if (merged > 0 && pending_[merged - 1].order == pending_[i].order) {
+      pending_[merged - 1].dose += pending_[i].dose;
+    } else {
+      pending_[merged++] = pending_[i];
+    }
+  }
+  pending_.resize(merged);
+  for (const Pending& p : pending_) {
+    if (const CellState* existing = find(p.cell)) check_read_time(*existing, t_begin);
+  }
+  const double duration = t_end - t_begin;
+  for (const Pending& p : pending_) {
+    const double k_uv = material_.colouring_per_irradiance * (p.dose / duration);
+    advance(touch(p.cell, t_begin), k_uv, t_begin, t_end);
+  }
+}
+
+double PhotochromicField::coloured_fraction(CellIndex cell, double t) const {
+  const auto parts = population_fractions(cell, t);
+  double x = 0.0;
+  for (double part : parts) x += part;
+  return x;
+}
+
+std::array<double, kPopulations> PhotochromicField::population_fractions(CellIndex cell,
+                                                                         double t) const {
+  check_cell(cell);
+  std::array<double, kPopulations> x{};
+  const CellState* state = find(cell);
+  if (state == nullptr) return x;
+  check_read_time(*state, t);
+  const double beta = material_.fatigue_per_conversion;
+  for (int p = 0; p < kPopulations; ++p) {
+    // The same dark step settle() applies, so lazy and eager reads agree to rounding.
+    x[p] = evolve_population(state->population[p], 0.0, fading_rate_[p], beta, t - state->time)
+               .coloured;
+  }
+  return x;
+}
+
+double PhotochromicField::colourable_fraction(CellIndex cell) const {
+  check_cell(cell);
+  const CellState* state = find(cell);
+  if (state == nullptr) return 1.0;
+  double c = 0.0;
+  for (const auto& p : state->population) c += p.colourable;
+  return c;
+}
+
+void PhotochromicField::settle(double t) {
+  if (!std::isfinite(t)) throw std::invalid_argument("photochromic field: settle time " + format(t));
+  for_each_touched([&](CellIndex cell) { check_read_time(*find(cell), t); });
+  const double beta = material_.fatigue_per_conversion;
+  for (Block& block : blocks_) {
+    for (int k = 0; k < kBlockCells; ++k) {
+      if (!((block.touched >> k) & 1u)) continue;
+      CellState& state = block.cells[k];
+      for (int p = 0; p < kPopulations; ++p) {
+        state.population[p] =
+            evolve_population(state.population[p], 0.0, fading_rate_[p], beta, t - state.time);
+      }
+      state.time = t;
+    }
+  }
+}
+
+void PhotochromicField::set_temperature(double kelvin, double t) {
+  if (!material_.arrhenius) {
+    throw std::invalid_argument("photochromic field: set_temperature(" + format(kelvin) +
+                                " K) on a material without Arrhenius parameters");
+  }
+  if (!(kelvin > 0) || !std::isfinite(kelvin)) {
+    throw std::invalid_argument("photochromic field: temperature " + format(kelvin) +
+                                " K: must be > 0");
+  }
+  settle(t);
+  temperature_ = kelvin;
+  update_rates();
+}
+
+std::size_t PhotochromicField::storage_bytes() const {
+  // Hash nodes hold the key, the value and a next pointer; buckets are one pointer each.
+  using Node = std::pair<const std::uint64_t, std::uint32_t>;
+  return sizeof(*this) + blocks_.capacity() * sizeof(Block) +
+         block_of_.bucket_count() * sizeof(void*) +
+         block_of_.size() * (sizeof(Node) + sizeof(void*)) + pending_.capacity() * sizeof(Pending);
+}
+
+Eigen::Vector3d reflectance(const PhotochromicMaterial& material, double coloured_fraction) {
+  Eigen::Vector3d r;
+  for (int c = 0; c < 3; ++c) {
+    r[c] = material.white_reflectance[c] *
+           std::pow(10.0, -2.0 * material.coloured_density[c] * coloured_fraction);
+  }
+  return r;
+}
+
+double green_drop(const PhotochromicMaterial& material, double coloured_fraction) {
+  // 1 − 10^(−z) via expm1 keeps precision for the faint colours near the threshold's tail.
+  return -std::expm1(-2.0 * material.coloured_density[1] * coloured_fraction * std::log(10.0));
+}
+
+bool detectable(const PhotochromicMaterial& material, double coloured_fraction) {
+  return green_drop(material, coloured_fraction) > material.detection_green_drop;
+}
+
+double detection_fraction(const PhotochromicMaterial& material) {
+  return -std::log10(1.0 - material.detection_green_drop) / (2.0 * material.coloured_density[1]);
+}
+
+}  // namespace habanero::photochromic

@@ -1,0 +1,64 @@
+#pragma once
+// Exact evolution of one pigment population under constant UV irradiance (physics.md §3).
+//
+// For a population with coloured fraction x and colourable fraction c (fractions of the cell's
+// whole pigment), photo-colouring rate k_uv, thermal fading rate k and fatigue β:
+//
+//     d/dt [x, c] = M [x, c],   M = [ −(k_uv + k)   k_uv  ]
+//                                   [   β k_uv     −β k_uv ]
+//
+// a linear system with constant coefficients while the irradiance is constant, so a step of any
+// length is exact: [x, c](t + Δt) = e^{M Δt} [x, c](t). Cases:
+//   dark (k_uv = 0):   x e^{−k Δt}, c unchanged — what the field evaluates lazily at read time;
+//   no fatigue (β = 0): x_pss + (x − x_pss) e^{−(k_uv + k) Δt}, x_pss = c k_uv / (k_uv + k);
+//   fatigue:           Putzer's formula e^{MΔt} = e^{λ₁Δt} I + φ (M − λ₁ I), φ = (e^{λ₂Δt} −
+//                      e^{λ₁Δt}) / (λ₂ − λ₁), with λ₁ < λ₂ <= 0 the eigenvalues of M.
+// Every term is written as a sum of non-negative parts (expm1 for 1 − e^{−z}, the small
+// eigenvalue as det M / λ₁), so the result keeps full relative precision even for tiny doses
+// and tiny β. Templated on the scalar so a calibration can differentiate it (Ceres jets).
+#include <cmath>
+
+namespace habanero::photochromic {
+
+template <typename T>
+struct PopulationStateT {
+  T coloured;    ///< coloured fraction of the cell's pigment held by this population
+  T colourable;  ///< fraction of the cell's pigment in this population still able to colour
+};
+using PopulationState = PopulationStateT<double>;
+
+/// State of a population after `dt` seconds under photo-colouring rate `k_uv` (1/s), thermal
+/// fading rate `k_th` (1/s, > 0) and fatigue `beta` (colourable pigment lost per conversion).
+template <typename T>
+PopulationStateT<T> evolve_population(const PopulationStateT<T>& s, const T& k_uv,
+                                      const T& k_th, const T& beta, double dt) {
+  using std::exp;
+  using std::expm1;
+  using std::sqrt;
+  if (!(k_uv > T(0))) {
+    // Dark: thermal reversion only; no conversions, so no fatigue.
+    return {s.coloured * exp(-k_th * dt), s.colourable};
+  }
+  const T a = k_uv + k_th;
+  const T b = beta * k_uv;
+  if (!(b > T(0))) {
+    const T decay = exp(-a * dt);
+    const T rise = -expm1(-a * dt);  // 1 − e^{−a dt}, exact for short steps
+    return {s.coloured * decay + (k_uv * s.colourable / a) * rise, s.colourable};
+  }
+  // Eigenvalues of M: −(a + b)/2 ± q, q = sqrt(((a − b)/2)^2 + b k_uv) >= (a − b)/2 = h > 0
+  // (a − b = k_th + (1 − β) k_uv >= k_th > 0), so they are real and distinct.
+  const T h = (a - b) / 2.0;
+  const T q = sqrt(h * h + b * k_uv);
+  const T lambda1 = -(a + b) / 2.0 - q;     // fast mode, < 0
+  const T lambda2 = (b * k_th) / lambda1;   // slow mode: λ₁λ₂ = det M = β k_uv k_th
+  const T e1 = exp(lambda1 * dt);
+  const T phi = -exp(lambda2 * dt) * expm1(-2.0 * q * dt) / (2.0 * q);  // λ₂ − λ₁ = 2q
+  // M − λ₁ I; −a − λ₁ = q − h = b k_uv / (q + h) and −b − λ₁ = h + q, all entries >= 0.
+  const T m00 = b * k_uv / (q + h);
+  const T m11 = h + q;
+  return {e1 * s.coloured + phi * (m00 * s.coloured + k_uv * s.colourable),
+          e1 * s.colourable + phi * (b * s.coloured + m11 * s.colourable)};
+}
+
+}  // namespace habanero::photochromic

@@ -1,0 +1,177 @@
+// The command line as a user meets it: exit codes, messages, JSON, trace files.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+namespace {
+
+using ::testing::HasSubstr;
+namespace fs = std::filesystem;
+
+struct Result {
+  int code;
+  std::string out;  // stdout and stderr together
+};
+
+Result run(const std::string& args) {
+  const std::string cmd = std::string(HABANERO_BINARY) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  while (std::size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+  const int status = pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+fs::path scratch(const std::string& name) {
+  const auto dir = fs::temp_directory_path() / ("habanero-cli-" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  return dir / name;
+}
+
+TEST(Cli, SimulateJsonHasTheContractFields) {
+  const auto r = run("simulate --wheels 0.1,0.1 --duration 2 --json");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* k : {"mission", "seed", "score", "steps", "wall_seconds", "warnings",
+                        "model_hash"}) {
+    EXPECT_TRUE(j.contains(k)) << k;
+  }
+  EXPECT_EQ(j["steps"], 20);
+  EXPECT_EQ(j["warnings"], 0);
+  EXPECT_EQ(j["mission"], "open");
+}
+
+TEST(Cli, SetChangesTheModelHash) {
+  const auto a = nlohmann::json::parse(run("simulate --duration 0.1 --json").out);
+  const auto b = nlohmann::json::parse(
+      run("simulate --duration 0.1 --json --set epuck.wheels.radius=0.0204").out);
+  EXPECT_NE(a["model_hash"], b["model_hash"]);
+}
+
+struct BadCase {
+  const char* args;
+  const char* message;
+};
+
+class CliRejects : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(CliRejects, WithMessageAndExitCode2) {
+  const auto r = run(GetParam().args);
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_THAT(r.out, HasSubstr(GetParam().message));
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    BadInput, CliRejects,
+    ::testing::Values(
+        BadCase{"simulate --robots 0", "--robots"},
+        BadCase{"simulate --robots x", "--robots"},
+        BadCase{"simulate --duration -1", "--duration"},
+        BadCase{"simulate --wheels a,b", "--wheels 'a,b': 'a' is not a number"},
+        BadCase{"simulate --wheels 0.1", "expected 2 numbers"},
+        BadCase{"simulate --wheels 0.5,0.5", "outside the commanded range"},
+        BadCase{"simulate --pose 1,2", "--pose '1,2': expected 3 numbers"},
+        BadCase{"simulate --noise maybe", "--noise"},
+        BadCase{"simulate --seed -3", "--seed"},
+        BadCase{"simulate --mission nowhere", "unknown mission 'nowhere' (known:"},
+        BadCase{"simulate --set foo.bar=1", "'foo' is not a model"},
+        BadCase{"simulate --set epuck.wheel.radius=1", "no element 'wheel'"},
+        BadCase{"simulate --set epuck.body.mass=-1", "<body> attribute 'mass' = '-1' (from --set "
+                                                     "epuck.body.mass): must be > 0"},
+        BadCase{"simulate --set epuck.body.mass", "expected PATH=VALUE"},
+        BadCase{"simulate --frobnicate", "frobnicate"},
+        BadCase{"simulate --trace /nonexistent-dir/t.csv", "cannot write"},
+        BadCase{"validate /nonexistent.xml", "nonexistent.xml"},
+        BadCase{"", "subcommand"}));
+
+TEST(Cli, TraceHasHeaderAndOneRowPerRobotPerStep) {
+  const auto path = scratch("trace.csv");
+  const auto r = run("simulate --mission octagon --robots 3 --duration 1 --trace " + path.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::ifstream in(path);
+  std::string header;
+  std::getline(in, header);
+  EXPECT_EQ(header, "t,robot,x,y,z,yaw,pitch,roll,v_left,v_right");
+  int rows = 0;
+  for (std::string l; std::getline(in, l);) ++rows;
+  EXPECT_EQ(rows, 3 * 10);
+}
+
+TEST(Cli, FailedRunLeavesNoFileAndKeepsAnOldOne) {
+  const auto path = scratch("kept.csv");
+  { std::ofstream(path) << "old\n"; }
+  const auto r = run("simulate --set epuck.body.mass=-1 --trace " + path.string());
+  EXPECT_EQ(r.code, 2);
+  std::ifstream in(path);
+  std::string l;
+  std::getline(in, l);
+  EXPECT_EQ(l, "old");
+  for (const auto& e : fs::directory_iterator(path.parent_path())) {
+    EXPECT_THAT(e.path().filename().string(), ::testing::Not(HasSubstr(".tmp-")));
+  }
+}
+
+TEST(Cli, InterruptedRunLeavesNoHalfWrittenTrace) {
+  const auto path = scratch("interrupted.csv");
+  fs::remove(path);
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    std::freopen("/dev/null", "w", stderr);
+    execl(HABANERO_BINARY, HABANERO_BINARY, "simulate", "--mission", "octagon", "--duration",
+          "100000", "--trace", path.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Wait until the run is writing its temporary trace, then interrupt it.
+  const auto tmp = path.string() + ".tmp-" + std::to_string(pid);
+  for (int i = 0; i < 500 && !fs::exists(tmp); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_TRUE(fs::exists(tmp));
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  kill(pid, SIGINT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  EXPECT_FALSE(fs::exists(path));
+  EXPECT_FALSE(fs::exists(tmp));
+}
+
+TEST(Cli, ValidateReportsEveryProblemWithLines) {
+  const auto path = scratch("bad-epuck.xml");
+  {
+    std::ofstream out(path);
+    out << "<epuck>\n"
+           "  <body mass=\"-1\" radius=\"0.035\" height=\"0.045\" clearance=\"0.002\"\n"
+           "        com_height=\"0.0155\" ixx=\"1e-4\" iyy=\"1e-4\" izz=\"1e-4\"/>\n"
+           "  <wheels radius=\"0.0205\"/>\n"
+           "  <gearbox/>\n"
+           "</epuck>\n";
+  }
+  const auto r = run("validate " + path.string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.out, HasSubstr("bad-epuck.xml:2: <body> attribute 'mass' = '-1': must be > 0"));
+  EXPECT_THAT(r.out, HasSubstr("bad-epuck.xml:4: <wheels> is missing required attribute 'separation'"));
+  EXPECT_THAT(r.out, HasSubstr("bad-epuck.xml:5: unknown element <gearbox>"));
+  EXPECT_THAT(r.out, HasSubstr("is missing required element <proximity>"));
+}
+
+TEST(Cli, ValidateAcceptsTheShippedModels) {
+  const auto r = run(std::string("validate ") + HABANERO_MODELS_DIR + "/epuck.xml " +
+                     HABANERO_MODELS_DIR + "/missions/octagon.xml");
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("octagon.xml: ok"));
+}
+
+}  // namespace

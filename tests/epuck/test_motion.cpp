@@ -1,0 +1,163 @@
+// Motion acceptance of the ODE e-puck against differential-drive kinematics (noise off).
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "tests/epuck/scene.h"
+
+namespace habanero::testing {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180;
+
+TEST(EpuckMotion, StraightLineTenSecondsAtTenCentimetresPerSecond) {
+  const auto m = shipped_models();
+  auto swarm = make_swarm(m, arena_from(kOpenFloor), {{0, 0, 0.3}});
+  auto& r = *swarm->robots()[0];
+  const auto start = r.pose();
+  for (int k = 0; k < 100; ++k) swarm->step(constant_wheels(0.1, 0.1));
+  const auto end = r.pose();
+  const Eigen::Vector2d d(end.x - start.x, end.y - start.y);
+  const Eigen::Vector2d heading(std::cos(0.3), std::sin(0.3));
+  const double along = d.dot(heading);
+  const double lateral = std::abs(heading.x() * d.y() - heading.y() * d.x());
+  EXPECT_NEAR(d.norm(), 1.0, 0.01) << "distance within 1 % of 1.000 m";
+  EXPECT_NEAR(along, 1.0, 0.01);
+  EXPECT_LT(lateral, 0.005) << "lateral drift below 5 mm";
+  RecordProperty("distance_m", std::to_string(d.norm()));
+}
+
+TEST(EpuckMotion, RotationInPlaceAtKinematicRate) {
+  const auto m = shipped_models();
+  auto swarm = make_swarm(m, arena_from(kOpenFloor), {{0, 0, 0}});
+  auto& r = *swarm->robots()[0];
+  // Spin up for one control step, then measure the unwrapped yaw over 5 s.
+  swarm->step(constant_wheels(0.05, -0.05));
+  double yaw = r.pose().yaw, turned = 0;
+  const auto p0 = r.pose();
+  for (int k = 0; k < 50; ++k) {
+    swarm->step(constant_wheels(0.05, -0.05));
+    const double y = r.pose().yaw;
+    turned += wrap_angle(y - yaw);
+    yaw = y;
+  }
+  const double rate = turned / 5.0;
+  const double expected = -2 * 0.05 / m.robot.wheel_separation;  // clockwise
+  EXPECT_NEAR(rate / expected, 1.0, 0.01) << "rate " << rate << " expected " << expected;
+  const auto p1 = r.pose();
+  EXPECT_LT(std::hypot(p1.x - p0.x, p1.y - p0.y), 0.002) << "turns in place";
+}
+
+// Least-squares circle through points (Kasa fit): returns centre and radius.
+Eigen::Vector3d fit_circle(const std::vector<Eigen::Vector2d>& pts) {
+  Eigen::MatrixXd a(pts.size(), 3);
+  Eigen::VectorXd b(pts.size());
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    a(i, 0) = 2 * pts[i].x();
+    a(i, 1) = 2 * pts[i].y();
+    a(i, 2) = 1;
+    b(i) = pts[i].squaredNorm();
+  }
+  const Eigen::Vector3d s = a.colPivHouseholderQr().solve(b);
+  return {s(0), s(1), std::sqrt(s(2) + s(0) * s(0) + s(1) * s(1))};
+}
+
+TEST(EpuckMotion, ArcHasKinematicTurningRadius) {
+  const auto m = shipped_models();
+  auto swarm = make_swarm(m, arena_from(kOpenFloor), {{0, 0, 0}});
+  auto& r = *swarm->robots()[0];
+  const double vl = 0.05, vr = 0.10;
+  swarm->step(constant_wheels(vl, vr));
+  std::vector<Eigen::Vector2d> pts;
+  for (int k = 0; k < 80; ++k) {
+    swarm->step(constant_wheels(vl, vr));
+    pts.emplace_back(r.pose().x, r.pose().y);
+  }
+  const double expected = m.robot.wheel_separation / 2 * (vr + vl) / (vr - vl);
+  const auto c = fit_circle(pts);
+  EXPECT_NEAR(c.z() / expected, 1.0, 0.02) << "radius " << c.z() << " expected " << expected;
+  // Counter-clockwise arc: centre on the robot's left at the start.
+  EXPECT_NEAR(c.y(), expected, 0.02 * expected);
+}
+
+TEST(EpuckMotion, AtRestSixtySecondsNoDriftNoTiltNoJitter) {
+  const auto m = shipped_models();
+  auto swarm = make_swarm(m, arena_from(kOpenFloor), {{0.2, -0.1, 1.0}});
+  auto& r = *swarm->robots()[0];
+  swarm->step(constant_wheels(0, 0));  // let contacts settle for one step
+  const auto p0 = r.pose();
+  double max_step = 0, max_speed = 0;
+  auto prev = p0;
+  for (int k = 0; k < 600; ++k) {
+    swarm->step(constant_wheels(0, 0));
+    const auto p = r.pose();
+    ASSERT_LT(std::abs(p.pitch), 0.5 * kDeg);
+    ASSERT_LT(std::abs(p.roll), 0.5 * kDeg);
+    max_step = std::max(max_step, std::hypot(p.x - prev.x, p.y - prev.y));
+    max_speed = std::max(max_speed, r.planar_velocity().head<2>().norm());
+    prev = p;
+  }
+  const auto p1 = r.pose();
+  EXPECT_LT(std::hypot(p1.x - p0.x, p1.y - p0.y), 0.0005);
+  EXPECT_LT(std::abs(wrap_angle(p1.yaw - p0.yaw)), 0.001);
+  // No jitter: nothing moves more than a micrometre in a control step.
+  EXPECT_LT(max_step, 1e-6);
+  EXPECT_LT(max_speed, 1e-5);
+}
+
+constexpr const char* kWallArena =
+    "<arena name=\"wall\"><floor x_min=\"-10\" x_max=\"10\" y_min=\"-10\" y_max=\"10\" "
+    "colour=\"white\"/>"
+    "<box x=\"0.205\" y=\"0\" size_x=\"0.01\" size_y=\"1\" size_z=\"0.1\"/></arena>";
+
+TEST(EpuckMotion, IntoAWallNoPenetrationStaysUprightWheelsSlip) {
+  const auto m = shipped_models();
+  auto swarm = make_swarm(m, arena_from(kWallArena), {{0.0, 0.0, 0.0}});
+  auto& r = *swarm->robots()[0];
+  const double face = 0.2;  // wall's near face
+  double worst = -1, max_tilt = 0;
+  for (int k = 0; k < 100; ++k) {
+    swarm->step(constant_wheels(0.12, 0.12));
+    const auto p = r.pose();
+    // The body is a vertical cylinder of the model's radius around the robot frame origin.
+    worst = std::max(worst, p.x + m.robot.body_radius - face);
+    max_tilt = std::max({max_tilt, std::abs(p.pitch), std::abs(p.roll)});
+  }
+  EXPECT_LT(worst, 0.001) << "penetration below 1 mm";
+  // It does reach the wall (speculative contacts must not hold it off at their margin).
+  EXPECT_GT(r.pose().x + m.robot.body_radius - face, -0.0005);
+  EXPECT_LT(max_tilt, 5 * kDeg) << "stays upright";
+  // Blocked against the wall: the robot is still, its wheels keep turning (they slip).
+  const auto v = r.planar_velocity();
+  EXPECT_LT(std::abs(v.x()), 0.002);
+  const double commanded_rate = 0.12 / m.robot.wheel_radius;
+  for (int w = 0; w < 2; ++w) {
+    EXPECT_GT(r.wheel_rate(w) / commanded_rate, 0.9) << "wheel " << w << " slips";
+  }
+  RecordProperty("max_penetration_mm", std::to_string(worst * 1000));
+}
+
+TEST(EpuckMotion, TwoRobotsHeadOnDoNotInterpenetrate) {
+  const auto m = shipped_models();
+  auto swarm =
+      make_swarm(m, arena_from(kOpenFloor), {{-0.06, 0.0, 0.0}, {0.06, 0.0, std::numbers::pi}});
+  double min_gap = 1;
+  for (int k = 0; k < 100; ++k) {
+    swarm->step(constant_wheels(0.12, 0.12));
+    const auto a = swarm->robots()[0]->pose(), b = swarm->robots()[1]->pose();
+    min_gap = std::min(min_gap, std::hypot(a.x - b.x, a.y - b.y) - 2 * m.robot.body_radius);
+  }
+  EXPECT_GT(min_gap, -0.001) << "interpenetration below 1 mm";
+  EXPECT_LT(min_gap, 0.0005) << "they do meet";
+  RecordProperty("min_gap_mm", std::to_string(min_gap * 1000));
+  for (auto& r : swarm->robots()) {
+    EXPECT_LT(std::abs(r->pose().pitch), 5 * kDeg);
+    EXPECT_LT(std::abs(r->pose().roll), 5 * kDeg);
+  }
+}
+
+}  // namespace
+}  // namespace habanero::testing
