@@ -1,2 +1,3 @@
+# Benchmarks: plain timed executables that print per-unit costs; not run as tests.
 add_executable(bench_physics bench_physics.cpp)
-target_link_libraries(bench_physics PRIVATE habanero_epuck)
+target_link_libraries(bench_physics PRIVATE habanero_app)

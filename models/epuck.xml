@@ -24,8 +24,11 @@
           max_speed="0.129" command_limit="0.12"/>
   <!-- Frictionless support points under the front and back of the body (the e-puck rests on
        its body edge there; a skid with friction froze the robot in the prototype).
-       Positions and radius: guesses. -->
-  <skids radius="0.004" front_x="0.03" back_x="-0.03"/>
+       Positions and radius: guesses. clearance 0.0002: guess; the centre of mass hangs below
+       the axle, so a level robot rests on its wheels alone and a skid touches only past
+       atan(0.0002 / 0.03) = 0.4 degrees of pitch (braking, bumps); resting skids would add two
+       constraint rows per robot to every physics step. -->
+  <skids radius="0.004" front_x="0.03" back_x="-0.03" clearance="0.0002"/>
   <!-- IR proximity: 8 rays from the body edge, height 0.033 (Webots), range 0.05 beyond which
        RM 4.1 reads 0. Headings are the angles RM 4.1 reports (reference.md §1):
        pi/10.5884, pi/3.5999, pi/2, pi/1.2, pi/0.8571, pi/0.6667, pi/0.5806, pi/0.5247.

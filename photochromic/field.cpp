@@ -31,8 +31,8 @@ std::string describe(CellIndex c) {
 int cells_along(double length, double cell, const char* axis) {
   const double n = length / cell;
   if (!(n <= kMaxCellsAlong)) {
-    throw std::invalid_argument(std::string("photochromic field: ") + axis + " extent / cell size = " +
-                                format(n) + ": too many cells");
+    throw std::invalid_argument(std::string("photochromic field: ") + axis +
+                                " extent / cell size = " + format(n) + ": too many cells");
   }
   const double nearest = std::round(n);
   const double count = std::abs(n - nearest) <= 1e-9 * std::max(1.0, n) ? nearest : std::ceil(n);
@@ -81,7 +81,8 @@ std::optional<CellIndex> PhotochromicField::cell_at(const Eigen::Vector2d& p) co
     return std::nullopt;
   }
   // A point on the far edge belongs to the last cell.
-  const int ix = std::min(columns_ - 1, static_cast<int>(std::floor((p.x() - x_min_) / cell_size_)));
+  const int ix =
+      std::min(columns_ - 1, static_cast<int>(std::floor((p.x() - x_min_) / cell_size_)));
   const int iy = std::min(rows_ - 1, static_cast<int>(std::floor((p.y() - y_min_) / cell_size_)));
   return CellIndex{ix, iy};
 }
@@ -132,8 +133,7 @@ CellState& PhotochromicField::touch(CellIndex cell, double t) {
   return block.cells[k];
 }
 
-void PhotochromicField::advance(CellState& state, double k_uv, double t_begin,
-                                double t_end) const {
+void PhotochromicField::advance(CellState& state, double k_uv, double t_begin, double t_end) const {
   const double beta = material_.fatigue_per_conversion;
   for (int p = 0; p < kPopulations; ++p) {
     // Dark since the last update, then lit: two exact pieces of a piecewise-constant irradiance.
@@ -144,8 +144,7 @@ void PhotochromicField::advance(CellState& state, double k_uv, double t_begin,
   state.time = t_end;
 }
 
-void PhotochromicField::expose(CellIndex cell, double irradiance, double t_begin,
-                               double t_end) {
+void PhotochromicField::expose(CellIndex cell, double irradiance, double t_begin, double t_end) {
   check_cell(cell);
   if (!(irradiance >= 0) || !std::isfinite(irradiance)) {
     throw std::invalid_argument("photochromic field: irradiance " + format(irradiance) +
@@ -170,15 +169,14 @@ void PhotochromicField::expose(std::span<const CellDose> doses, double t_begin, 
   for (const CellDose& d : doses) {
     check_cell(d.cell);
     if (!(d.dose >= 0) || !std::isfinite(d.dose)) {
-      throw std::invalid_argument("photochromic field: dose " + format(d.dose) +
-                                  " J/m^2 on cell " + describe(d.cell) +
-                                  ": must be finite and >= 0");
+      throw std::invalid_argument("photochromic field: dose " + format(d.dose) + " J/m^2 on cell " +
+                                  describe(d.cell) + ": must be finite and >= 0");
     }
     if (d.dose == 0) continue;
     const auto bx = static_cast<std::uint64_t>(d.cell.ix >> kBlockShift);
     const auto by = static_cast<std::uint64_t>(d.cell.iy >> kBlockShift);
-    pending_.push_back({(by << 33) | (bx << 6) | static_cast<std::uint64_t>(slot(d.cell)),
-                        d.cell, d.dose});
+    pending_.push_back(
+        {(by << 33) | (bx << 6) | static_cast<std::uint64_t>(slot(d.cell)), d.cell, d.dose});
   }
   // Sorting by cell, then by dose, makes the sums of repeated cells (several LEDs or robots on
   // one cell) independent of the caller's order, so the field is too.
@@ -237,7 +235,8 @@ double PhotochromicField::colourable_fraction(CellIndex cell) const {
 }
 
 void PhotochromicField::settle(double t) {
-  if (!std::isfinite(t)) throw std::invalid_argument("photochromic field: settle time " + format(t));
+  if (!std::isfinite(t))
+    throw std::invalid_argument("photochromic field: settle time " + format(t));
   for_each_touched([&](CellIndex cell) { check_read_time(*find(cell), t); });
   const double beta = material_.fatigue_per_conversion;
   for (Block& block : blocks_) {

@@ -52,8 +52,8 @@ class PhotochromicField {
   /// A field over [x_min, x_max] × [y_min, y_max] (metres) of square cells of side `cell_size`
   /// (metres); the last column and row extend past x_max, y_max when the size does not divide
   /// the rectangle. Throws std::invalid_argument on a bad rectangle or material.
-  PhotochromicField(const PhotochromicMaterial& material, double x_min, double x_max,
-                    double y_min, double y_max, double cell_size);
+  PhotochromicField(const PhotochromicMaterial& material, double x_min, double x_max, double y_min,
+                    double y_max, double cell_size);
 
   const PhotochromicMaterial& material() const { return material_; }
 
@@ -123,8 +123,8 @@ class PhotochromicField {
   static constexpr int kBlockSide = 1 << kBlockShift;
   static constexpr int kBlockCells = kBlockSide * kBlockSide;
   struct Block {
-    CellIndex origin;              // first cell of the block
-    std::uint64_t touched = 0;     // bit k: cell k has received UV
+    CellIndex origin;           // first cell of the block
+    std::uint64_t touched = 0;  // bit k: cell k has received UV
     std::array<CellState, kBlockCells> cells{};
   };
 

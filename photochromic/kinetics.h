@@ -30,8 +30,8 @@ using PopulationState = PopulationStateT<double>;
 /// State of a population after `dt` seconds under photo-colouring rate `k_uv` (1/s), thermal
 /// fading rate `k_th` (1/s, > 0) and fatigue `beta` (colourable pigment lost per conversion).
 template <typename T>
-PopulationStateT<T> evolve_population(const PopulationStateT<T>& s, const T& k_uv,
-                                      const T& k_th, const T& beta, double dt) {
+PopulationStateT<T> evolve_population(const PopulationStateT<T>& s, const T& k_uv, const T& k_th,
+                                      const T& beta, double dt) {
   using std::exp;
   using std::expm1;
   using std::sqrt;
@@ -50,8 +50,8 @@ PopulationStateT<T> evolve_population(const PopulationStateT<T>& s, const T& k_u
   // (a − b = k_th + (1 − β) k_uv >= k_th > 0), so they are real and distinct.
   const T h = (a - b) / 2.0;
   const T q = sqrt(h * h + b * k_uv);
-  const T lambda1 = -(a + b) / 2.0 - q;     // fast mode, < 0
-  const T lambda2 = (b * k_th) / lambda1;   // slow mode: λ₁λ₂ = det M = β k_uv k_th
+  const T lambda1 = -(a + b) / 2.0 - q;    // fast mode, < 0
+  const T lambda2 = (b * k_th) / lambda1;  // slow mode: λ₁λ₂ = det M = β k_uv k_th
   const T e1 = exp(lambda1 * dt);
   const T phi = -exp(lambda2 * dt) * expm1(-2.0 * q * dt) / (2.0 * q);  // λ₂ − λ₁ = 2q
   // M − λ₁ I; −a − λ₁ = q − h = b k_uv / (q + h) and −b − λ₁ = h + q, all entries >= 0.

@@ -43,8 +43,8 @@ double PhotochromicMaterial::fading_rate(Population p, double kelvin) const {
 std::vector<std::string> PhotochromicMaterial::validate() const {
   std::vector<std::string> problems;
   auto check = [&](const char* field, double value, const core::Range& range) {
-    if (!range.contains(value)) problems.push_back(std::string(field) + " = " + format(value) +
-                                                   ": " + range.describe());
+    if (!range.contains(value))
+      problems.push_back(std::string(field) + " = " + format(value) + ": " + range.describe());
   };
   check("colouring_per_irradiance", colouring_per_irradiance, core::Range::non_negative());
   check("fast_share", fast_share, fraction_range());
@@ -79,8 +79,8 @@ PhotochromicMaterial load_photochromic_material(const core::ModelDocument& docum
   m.name = root.text("name", "");
 
   // k_uv = 0 is a floor that never colours: legal (a control surface), so >= 0.
-  m.colouring_per_irradiance = root.child("colouring").number("per_irradiance",
-                                                              Range::non_negative());
+  m.colouring_per_irradiance =
+      root.child("colouring").number("per_irradiance", Range::non_negative());
 
   auto fading = root.child("fading");
   m.fast_share = fading.number("fast_share", fraction_range());

@@ -30,8 +30,7 @@ inline constexpr double kGasConstant = 8.314462618;
 
 /// exp(−E_a/R · (1/T − 1/T_ref)): how much faster a thermally activated rate runs at
 /// `temperature` than at `reference_temperature` (Arrhenius law; kelvin, J/mol).
-double arrhenius_factor(double activation_energy, double reference_temperature,
-                        double temperature);
+double arrhenius_factor(double activation_energy, double reference_temperature, double temperature);
 
 struct PhotochromicMaterial {
   /// Name of the material (informative).

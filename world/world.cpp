@@ -153,10 +153,22 @@ void World::add_speculative_contact(dBodyID b1, dBodyID b2, const Eigen::Vector3
 }
 
 namespace {
-// Vertical extent [lo, hi] of an upright cylinder centred at c.
+
+// Vertical extent [lo, hi] of a (nearly) upright cylinder centred at c.
 inline std::pair<double, double> z_range(const dReal* c, double height) {
   return {c[2] - height / 2, c[2] + height / 2};
 }
+
+// Where the axis of a body's cylinder (the body's z axis, through c) crosses height z. A tilted
+// cylinder's horizontal section at z is then taken as the circle around that point: exact for
+// an upright body, an ellipse of axis ratio cos(tilt) otherwise (1e-4 off at 1 degree).
+inline Eigen::Vector2d axis_at(const dReal* c, dBodyID body, double z) {
+  const dReal* r = dBodyGetRotation(body);
+  const double uz = r[10];
+  const double t = (z - c[2]) / uz;
+  return {c[0] + r[2] * t, c[1] + r[6] * t};
+}
+
 }  // namespace
 
 void World::robot_robot(int a, int b) {
@@ -164,80 +176,103 @@ void World::robot_robot(int a, int b) {
   const auto& rb = robot_bodies_[static_cast<std::size_t>(b)];
   const dReal* ca = dGeomGetPosition(ra.proxy.get());
   const dReal* cb = dGeomGetPosition(rb.proxy.get());
-  Eigen::Vector2d d(ca[0] - cb[0], ca[1] - cb[1]);
-  const double dist = d.norm();
-  const double depth = ra.radius + rb.radius - dist;
-  if (depth < -physics_.contact_margin) return;
   const auto [alo, ahi] = z_range(ca, ra.height);
   const auto [blo, bhi] = z_range(cb, rb.height);
   const double lo = std::max(alo, blo), hi = std::min(ahi, bhi);
   if (hi < lo) return;
-  const Eigen::Vector2d n = dist > 1e-12 ? Eigen::Vector2d(d / dist) : Eigen::Vector2d(1, 0);
-  // Midway between the two surfaces along the line of centres.
-  const Eigen::Vector2d p = Eigen::Vector2d(cb[0], cb[1]) + n * (rb.radius + (dist - ra.radius - rb.radius) / 2);
-  const Eigen::Vector3d normal(n.x(), n.y(), 0);
+  // A line contact along the common height, as two points at its ends: the horizontal
+  // distance between the axes is linear in height, so the ends bound it. (One point is not
+  // enough: a body struck at its top swings its bottom through the other.)
   for (double z : {lo, hi}) {
-    add_speculative_contact(ra.body, rb.body, {p.x(), p.y(), z}, normal, depth,
-                            physics_.robot_robot_friction);
+    const Eigen::Vector2d pa = axis_at(ca, ra.body, z), pb = axis_at(cb, rb.body, z);
+    const Eigen::Vector2d d = pa - pb;
+    const double dist = d.norm();
+    const double depth = ra.radius + rb.radius - dist;
+    if (depth < -physics_.contact_margin) continue;
+    const Eigen::Vector2d n = dist > 1e-12 ? Eigen::Vector2d(d / dist) : Eigen::Vector2d(1, 0);
+    // Midway between the two surfaces along the line of centres.
+    const Eigen::Vector2d p = pb + n * (rb.radius + (dist - ra.radius - rb.radius) / 2);
+    add_speculative_contact(ra.body, rb.body, {p.x(), p.y(), z}, Eigen::Vector3d(n.x(), n.y(), 0),
+                            depth, physics_.robot_robot_friction);
   }
 }
+
+namespace {
+
+// Signed depth of a circle (centre c, radius) in an oriented rectangle (centre o, axes ex, ey,
+// half sizes), with the outward normal and the touching point on the rectangle's boundary.
+double circle_in_rectangle(const Eigen::Vector2d& c, double radius, const Eigen::Vector2d& o,
+                           const Eigen::Vector2d& ex, const Eigen::Vector2d& ey,
+                           const Eigen::Vector2d& half, Eigen::Vector2d* normal,
+                           Eigen::Vector2d* point) {
+  const Eigen::Vector2d rel = c - o;
+  const Eigen::Vector2d local(rel.dot(ex), rel.dot(ey));
+  const Eigen::Vector2d q = local.cwiseMax(-half).cwiseMin(half);
+  Eigen::Vector2d n_local = Eigen::Vector2d::Zero();
+  double depth;
+  if (q == local) {
+    // Centre inside: leave through the nearest face.
+    const Eigen::Vector2d room = half - local.cwiseAbs();
+    const int axis = room.x() < room.y() ? 0 : 1;
+    n_local[axis] = local[axis] >= 0 ? 1 : -1;
+    depth = radius + room[axis];
+    Eigen::Vector2d face = local;
+    face[axis] = n_local[axis] * half[axis];
+    *point = o + face.x() * ex + face.y() * ey;
+  } else {
+    const Eigen::Vector2d delta = local - q;
+    const double dist = delta.norm();
+    n_local = delta / dist;
+    depth = radius - dist;
+    *point = o + q.x() * ex + q.y() * ey;
+  }
+  *normal = n_local.x() * ex + n_local.y() * ey;
+  return depth;
+}
+
+}  // namespace
 
 void World::robot_static(int robot, dGeomID other) {
   const auto& rb = robot_bodies_[static_cast<std::size_t>(robot)];
   const dReal* c = dGeomGetPosition(rb.proxy.get());
   const dReal* o = dGeomGetPosition(other);
   const auto [rlo, rhi] = z_range(c, rb.height);
-  Eigen::Vector2d n, surface_point;
-  double depth = 0, olo = 0, ohi = 0;
-  if (dGeomGetClass(other) == dBoxClass) {
-    dVector3 len;
+  const int cls = dGeomGetClass(other);
+  double olo = 0, ohi = 0;
+  dVector3 len{};
+  dReal cyl_radius = 0;
+  if (cls == dBoxClass) {
     dGeomBoxGetLengths(other, len);
-    const dReal* r = dGeomGetRotation(other);  // 3x4 row-major; boxes only turn about z
-    const Eigen::Vector2d ex(r[0], r[4]), ey(r[1], r[5]);
-    const Eigen::Vector2d rel(c[0] - o[0], c[1] - o[1]);
-    const Eigen::Vector2d local(rel.dot(ex), rel.dot(ey));
-    const Eigen::Vector2d half(len[0] / 2, len[1] / 2);
-    const Eigen::Vector2d q = local.cwiseMax(-half).cwiseMin(half);
-    Eigen::Vector2d n_local;
-    if (q == local) {
-      // Centre inside the box: leave through the nearest face.
-      const Eigen::Vector2d room = half - local.cwiseAbs();
-      const int axis = room.x() < room.y() ? 0 : 1;
-      n_local = Eigen::Vector2d::Zero();
-      n_local[axis] = local[axis] >= 0 ? 1 : -1;
-      depth = rb.radius + room[axis];
-      Eigen::Vector2d face = local;
-      face[axis] = n_local[axis] * half[axis];
-      surface_point = Eigen::Vector2d(o[0], o[1]) + face.x() * ex + face.y() * ey;
-    } else {
-      const Eigen::Vector2d delta = local - q;
-      const double dist = delta.norm();
-      n_local = delta / dist;
-      depth = rb.radius - dist;
-      surface_point = Eigen::Vector2d(o[0], o[1]) + q.x() * ex + q.y() * ey;
-    }
-    n = n_local.x() * ex + n_local.y() * ey;
     olo = o[2] - len[2] / 2;
     ohi = o[2] + len[2] / 2;
-  } else if (dGeomGetClass(other) == dCylinderClass) {
-    dReal radius = 0, length = 0;
-    dGeomCylinderGetParams(other, &radius, &length);
-    const Eigen::Vector2d d(c[0] - o[0], c[1] - o[1]);
-    const double dist = d.norm();
-    n = dist > 1e-12 ? Eigen::Vector2d(d / dist) : Eigen::Vector2d(1, 0);
-    depth = rb.radius + radius - dist;
-    surface_point = Eigen::Vector2d(o[0], o[1]) + n * radius;
+  } else if (cls == dCylinderClass) {
+    dReal length = 0;
+    dGeomCylinderGetParams(other, &cyl_radius, &length);
     olo = o[2] - length / 2;
     ohi = o[2] + length / 2;
   } else {
     return;
   }
-  if (depth < -physics_.contact_margin) return;
   const double lo = std::max(rlo, olo), hi = std::min(rhi, ohi);
   if (hi < lo) return;
-  const Eigen::Vector3d normal(n.x(), n.y(), 0);
+  // A line contact as two points at the ends of the common height, as in robot_robot().
   for (double z : {lo, hi}) {
-    add_speculative_contact(rb.body, nullptr, {surface_point.x(), surface_point.y(), z}, normal,
+    const Eigen::Vector2d axis = axis_at(c, rb.body, z);
+    Eigen::Vector2d n, p;
+    double depth;
+    if (cls == dBoxClass) {
+      const dReal* r = dGeomGetRotation(other);  // 3x4 row-major; boxes only turn about z
+      depth = circle_in_rectangle(axis, rb.radius, {o[0], o[1]}, {r[0], r[4]}, {r[1], r[5]},
+                                  {len[0] / 2, len[1] / 2}, &n, &p);
+    } else {
+      const Eigen::Vector2d d = axis - Eigen::Vector2d(o[0], o[1]);
+      const double dist = d.norm();
+      n = dist > 1e-12 ? Eigen::Vector2d(d / dist) : Eigen::Vector2d(1, 0);
+      depth = rb.radius + cyl_radius - dist;
+      p = Eigen::Vector2d(o[0], o[1]) + n * cyl_radius;
+    }
+    if (depth < -physics_.contact_margin) continue;
+    add_speculative_contact(rb.body, nullptr, {p.x(), p.y(), z}, Eigen::Vector3d(n.x(), n.y(), 0),
                             depth, physics_.robot_wall_friction);
   }
 }

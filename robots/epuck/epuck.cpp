@@ -58,7 +58,8 @@ Epuck::Epuck(world::World& world, const EpuckModel& model, int index, const worl
     const double x = k == 0 ? m.skid_front_x : m.skid_back_x;
     skid_geoms_[k] = dCreateSphere(nullptr, m.skid_radius);
     dGeomSetBody(skid_geoms_[k], chassis_);
-    dGeomSetOffsetPosition(skid_geoms_[k], x - m.com_x, 0, m.skid_radius - m.com_height);
+    dGeomSetOffsetPosition(skid_geoms_[k], x - m.com_x, 0,
+                           m.skid_radius + m.skid_clearance - m.com_height);
     dGeomSetData(skid_geoms_[k], &skid_surface_);
     world_.add_floor_geom(skid_geoms_[k]);
   }

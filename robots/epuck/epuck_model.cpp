@@ -60,6 +60,7 @@ EpuckModel load_epuck_model(const core::ModelDocument& document) {
   m.skid_radius = skids.number("radius", Range::positive());
   m.skid_front_x = skids.number("front_x", Range::positive());
   m.skid_back_x = skids.number("back_x", Range(Range::any().lo, 0.0, false, true));
+  m.skid_clearance = skids.number("clearance", Range::non_negative());
 
   auto prox = root.child("proximity");
   m.proximity_height = prox.number("height", Range::positive());

@@ -36,6 +36,7 @@ struct EpuckModel {
   double skid_radius = 0.0;   ///< m
   double skid_front_x = 0.0;  ///< m ahead of the axle
   double skid_back_x = 0.0;   ///< m (negative: behind the axle)
+  double skid_clearance = 0.0;  ///< gap between a skid and the floor when level, m
 
   // Proximity sensors.
   std::array<double, 8> proximity_angles{};  ///< headings in the robot frame, rad

@@ -144,11 +144,17 @@ TEST(EpuckMotion, TwoRobotsHeadOnDoNotInterpenetrate) {
   const auto m = shipped_models();
   auto swarm =
       make_swarm(m, arena_from(kOpenFloor), {{-0.06, 0.0, 0.0}, {0.06, 0.0, std::numbers::pi}});
+  // The bodies are cylinders from `clearance` to `clearance + height` along each robot's own z
+  // axis; at impact they pitch a little, so compare their axes at the bottom and at the top.
+  const auto& r = m.robot;
   double min_gap = 1;
   for (int k = 0; k < 100; ++k) {
     swarm->step(constant_wheels(0.12, 0.12));
-    const auto a = swarm->robots()[0]->pose(), b = swarm->robots()[1]->pose();
-    min_gap = std::min(min_gap, std::hypot(a.x - b.x, a.y - b.y) - 2 * m.robot.body_radius);
+    for (double z : {r.clearance, r.clearance + r.body_height}) {
+      const auto a = swarm->robots()[0]->to_world({0, 0, z});
+      const auto b = swarm->robots()[1]->to_world({0, 0, z});
+      min_gap = std::min(min_gap, (a - b).head<2>().norm() - 2 * r.body_radius);
+    }
   }
   EXPECT_GT(min_gap, -0.001) << "interpenetration below 1 mm";
   EXPECT_LT(min_gap, 0.0005) << "they do meet";
