@@ -37,6 +37,7 @@ find_package(Threads REQUIRED)
 set(HABANERO_MODELS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/models")
 
 add_subdirectory(core)
+add_subdirectory(photochromic)
 add_subdirectory(world)
 add_subdirectory(robots/epuck)
 add_subdirectory(apps)

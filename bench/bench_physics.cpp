@@ -3,6 +3,7 @@
 //   bench_physics            the two reference cases at the shipped settings:
 //                            8 robots, 180 s, octagon, random walk; and 8 robots in one pile
 //   bench_physics --frontier sub-step and solver vs motion accuracy vs cost
+//   bench_physics --free | --pile   one case, once (for profilers)
 //
 // Figures are per-unit costs (microseconds per robot per control step, per physics sub-step)
 // and ratios (real-time factor), so they compare across machines.
@@ -233,6 +234,14 @@ Accuracy accuracy(const app::ModelSet& m) {
 
 int main(int argc, char** argv) {
   const bool frontier = argc > 1 && std::strcmp(argv[1], "--frontier") == 0;
+  const bool only_free = argc > 1 && std::strcmp(argv[1], "--free") == 0;
+  const bool only_pile = argc > 1 && std::strcmp(argv[1], "--pile") == 0;
+  if (only_free || only_pile) {  // one case once, for profilers
+    const auto octagon = models({}, "octagon");
+    if (only_free) print_cost("free: 8 robots octagon RW", free_case(octagon, 1));
+    if (only_pile) print_cost("pile: 8 robots touching", pile_case(octagon, 1));
+    return 0;
+  }
   if (!frontier) {
     const auto octagon = models({}, "octagon");
     std::printf("Shipped settings: solver %s, sub-step %.3f s (%d per control step)\n",

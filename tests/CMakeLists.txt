@@ -15,3 +15,4 @@ habanero_test(test_epuck SOURCES epuck/test_motion.cpp epuck/test_sensors.cpp
 habanero_test(test_cli SOURCES apps/test_cli.cpp LIBS habanero_app LABELS cli)
 target_compile_definitions(test_cli PRIVATE HABANERO_BINARY="$<TARGET_FILE:habanero>")
 add_dependencies(test_cli habanero)
+add_subdirectory(photochromic)

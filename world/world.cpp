@@ -58,6 +58,7 @@ World::World(const PhysicsModel& physics, const ArenaModel& arena)
 
   for (const auto& b : arena_.boxes) {
     dGeomID g = dCreateBox(static_space_.get(), b.size_x, b.size_y, b.size_z);
+    statics_.push_back(g);
     dGeomSetPosition(g, b.x, b.y, b.z);
     dMatrix3 r;
     dRFromAxisAndAngle(r, 0, 0, 1, b.yaw);
@@ -66,8 +67,14 @@ World::World(const PhysicsModel& physics, const ArenaModel& arena)
   }
   for (const auto& c : arena_.cylinders) {
     dGeomID g = dCreateCylinder(static_space_.get(), c.radius, c.height);
+    statics_.push_back(g);
     dGeomSetPosition(g, c.x, c.y, c.height / 2);
     dGeomSetData(g, &static_surface_);
+  }
+  for (dGeomID g : statics_) {
+    dReal aabb[6];
+    dGeomGetAABB(g, aabb);
+    static_boxes_.push_back({aabb[0], aabb[1], aabb[2], aabb[3]});
   }
   ray_.reset(dCreateRay(nullptr, 1.0));
   dGeomRaySetClosestHit(ray_.get(), 1);
@@ -305,8 +312,20 @@ void World::substep() {
   last_contacts_ = 0;
   for (dGeomID g : floor_geoms_) collide_pair(g, floor_plane_.get());
   dSpaceCollide(robot_space_.get(), this, &World::near_callback);
-  dSpaceCollide2(reinterpret_cast<dGeomID>(robot_space_.get()),
-                 reinterpret_cast<dGeomID>(static_space_.get()), this, &World::near_callback);
+  // Robots against the arena: a plain sweep over the static bounding boxes, cheaper than ODE's
+  // space-against-space test for the tens of wall blocks of an arena (measured: bench_physics).
+  for (std::size_t i = 0; i < robot_bodies_.size(); ++i) {
+    const auto& rb = robot_bodies_[i];
+    if (!rb.proxy) continue;
+    dReal a[6];
+    dGeomGetAABB(rb.proxy.get(), a);
+    for (std::size_t k = 0; k < statics_.size(); ++k) {
+      const auto& b = static_boxes_[k];
+      if (a[0] <= b[1] && a[1] >= b[0] && a[2] <= b[3] && a[3] >= b[2]) {
+        robot_static(static_cast<int>(i), statics_[k]);
+      }
+    }
+  }
   const int ok = physics_.solver == Solver::kStep
                      ? dWorldStep(world_.get(), physics_.substep)
                      : dWorldQuickStep(world_.get(), physics_.substep);
@@ -329,6 +348,22 @@ void ray_callback(void* data, dGeomID ray, dGeomID other) {
   if (dCollide(ray, other, 1, &c, sizeof(dContactGeom)) > 0) q->best = std::min(q->best, c.depth);
 }
 }  // namespace
+
+bool World::anything_within(int robot, double reach) const {
+  const auto& rb = robot_bodies_[static_cast<std::size_t>(robot)];
+  const dReal* c = dGeomGetPosition(rb.proxy.get());
+  const double r = rb.radius + reach;
+  for (const auto& b : static_boxes_) {
+    if (c[0] - r <= b[1] && c[0] + r >= b[0] && c[1] - r <= b[3] && c[1] + r >= b[2]) return true;
+  }
+  for (std::size_t i = 0; i < robot_bodies_.size(); ++i) {
+    if (static_cast<int>(i) == robot || !robot_bodies_[i].proxy) continue;
+    const dReal* o = dGeomGetPosition(robot_bodies_[i].proxy.get());
+    const double lim = r + robot_bodies_[i].radius;
+    if ((c[0] - o[0]) * (c[0] - o[0]) + (c[1] - o[1]) * (c[1] - o[1]) <= lim * lim) return true;
+  }
+  return false;
+}
 
 double World::cast_ray(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double length,
                        int self) const {

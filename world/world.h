@@ -3,6 +3,7 @@
 // physics sub-step. Immutable models in, all mutable physical state owned here; several
 // Worlds may live in one process and on several threads at once.
 #include <Eigen/Core>
+#include <array>
 #include <string>
 #include <vector>
 
@@ -60,6 +61,10 @@ class World {
   double cast_ray(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double length,
                   int self) const;
 
+  /// False when no wall, obstacle or other robot comes within `reach` of robot `robot`'s body
+  /// (a cheap test that lets a robot skip casting its proximity rays).
+  bool anything_within(int robot, double reach) const;
+
   /// Numerical problems seen (non-finite state, ODE step failure); counted, never thrown.
   int warnings() const { return warnings_; }
   void warn(const std::string& what);
@@ -99,6 +104,8 @@ class World {
   Surface floor_surface_;
   Surface static_surface_;
   std::vector<dGeomID> floor_geoms_;
+  std::vector<dGeomID> statics_;                   // walls, blocks, obstacles
+  std::vector<std::array<double, 4>> static_boxes_;  // their x/y bounding boxes (they never move)
   double time_ = 0.0;
   long substeps_ = 0;
   int warnings_ = 0;

@@ -122,14 +122,19 @@ void Epuck::apply_motors() {
 
 void Epuck::sense() {
   const auto& m = model_;
+  // Rays are cast only when something is within reach; the noise is drawn either way so the
+  // stream does not depend on the scene.
+  const bool near = world_.anything_within(index_, m.proximity_range);
   for (int i = 0; i < 8; ++i) {
-    const double a = m.proximity_angles[i];
-    const Eigen::Vector3d dir_robot(std::cos(a), std::sin(a), 0);
-    const Eigen::Vector3d origin =
-        to_world(Eigen::Vector3d(m.body_radius * dir_robot.x(), m.body_radius * dir_robot.y(),
-                                 m.proximity_height));
-    const double d = world_.cast_ray(origin, direction_to_world(dir_robot), m.proximity_range,
-                                     index_);
+    double d = m.proximity_range;
+    if (near) {
+      const double a = m.proximity_angles[i];
+      const Eigen::Vector3d dir_robot(std::cos(a), std::sin(a), 0);
+      const Eigen::Vector3d origin =
+          to_world(Eigen::Vector3d(m.body_radius * dir_robot.x(), m.body_radius * dir_robot.y(),
+                                   m.proximity_height));
+      d = world_.cast_ray(origin, direction_to_world(dir_robot), m.proximity_range, index_);
+    }
     double v = m.proximity_response(d);
     if (noise_ && m.proximity_noise > 0) {
       v = std::clamp(v + proximity_random_.uniform(-m.proximity_noise, m.proximity_noise), 0.0,
