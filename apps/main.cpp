@@ -58,6 +58,9 @@ void add_model_options(CLI::App* cmd, habanero::app::ModelSources& src) {
       ->check(CLI::ExistingFile);
   cmd->add_option("--physics", src.physics_file, "Physics model file (default models/physics.xml)")
       ->check(CLI::ExistingFile);
+  cmd->add_option("--material", src.material_file,
+                  "Photochromic floor material file (default models/floor/phormica.xml)")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--set", src.overrides,
                   "Override a model parameter, PATH=VALUE (e.g. epuck.wheels.radius=0.0205); "
                   "repeatable")

@@ -55,7 +55,7 @@ void apply_overrides(std::vector<core::ModelDocument*> docs,
         throw core::UsageError("--set " + o + ": unknown path: expected ROOT.ELEMENT.ATTRIBUTE");
       }
       throw core::UsageError("--set " + o + ": unknown path: '" + path.substr(0, dot) +
-                             "' is not a model (one of: physics, epuck, mission, arena)");
+                             "' is not a model (one of: physics, epuck, material, mission, arena)");
     }
   }
 }
@@ -69,26 +69,32 @@ ModelSet load_model_set(const ModelSources& sources) {
       sources.robot_file.empty() ? sources.models_dir / "epuck.xml" : sources.robot_file;
   const auto mission_file = resolve_mission(sources.models_dir, sources.mission);
 
+  const auto material_file = sources.material_file.empty()
+                                 ? sources.models_dir / "floor" / "phormica.xml"
+                                 : sources.material_file;
+
   ModelSet set;
   set.documents.push_back(core::ModelDocument::load_file(physics_file));
   set.documents.push_back(core::ModelDocument::load_file(robot_file));
+  set.documents.push_back(core::ModelDocument::load_file(material_file));
   set.documents.push_back(core::ModelDocument::load_file(mission_file));
   std::vector<bool> applied(sources.overrides.size(), false);
   // The mission names its arena: apply the first documents' overrides before loading it.
-  apply_overrides({&set.documents[0], &set.documents[1], &set.documents[2]}, sources.overrides,
-                  false, applied);
-  set.scenario = world::load_scenario_model(set.documents[2]);
+  apply_overrides({&set.documents[0], &set.documents[1], &set.documents[2], &set.documents[3]},
+                  sources.overrides, false, applied);
+  set.scenario = world::load_scenario_model(set.documents[3]);
   if (!std::filesystem::exists(set.scenario.arena_file)) {
     throw core::ModelError(mission_file.string() + ": <arena> file '" +
                            set.scenario.arena_file.string() + "' does not exist");
   }
   set.documents.push_back(core::ModelDocument::load_file(set.scenario.arena_file));
-  apply_overrides({&set.documents[3]}, sources.overrides, true, applied);
+  apply_overrides({&set.documents[4]}, sources.overrides, true, applied);
 
   set.physics = world::load_physics_model(set.documents[0]);
   set.robot = epuck::load_epuck_model(set.documents[1]);
-  set.scenario = world::load_scenario_model(set.documents[2]);
-  set.arena = world::load_arena_model(set.documents[3]);
+  set.material = photochromic::load_photochromic_material(set.documents[2]);
+  set.scenario = world::load_scenario_model(set.documents[3]);
+  set.arena = world::load_arena_model(set.documents[4]);
 
   std::uint64_t h = core::fnv1a64("habanero-model-v1");
   for (const auto& d : set.documents) h = core::fnv1a64(d.canonical(), h);
@@ -111,6 +117,8 @@ std::vector<std::string> validate_model_file(const std::filesystem::path& file) 
       world::load_physics_model(doc);
     } else if (root == "epuck") {
       epuck::load_epuck_model(doc);
+    } else if (root == "material") {
+      photochromic::load_photochromic_material(doc);
     } else if (root == "arena") {
       world::load_arena_model(doc);
     } else if (root == "mission") {
@@ -132,7 +140,7 @@ std::vector<std::string> validate_model_file(const std::filesystem::path& file) 
     } else {
       problems.push_back(file.string() + ":" + std::to_string(doc.root()->GetLineNum()) +
                          ": unknown kind of model <" + root +
-                         "> (expected physics, epuck, arena or mission)");
+                         "> (expected physics, epuck, material, arena or mission)");
     }
   } catch (const core::ModelError& e) {
     collect(e);

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/model.h"
+#include "photochromic/material.h"
 #include "robots/epuck/epuck_model.h"
 #include "world/arena.h"
 #include "world/physics_model.h"
@@ -21,14 +22,17 @@ struct ModelSources {
   /// Empty: models/epuck.xml, models/physics.xml.
   std::filesystem::path robot_file;
   std::filesystem::path physics_file;
+  /// Empty: models/floor/phormica.xml.
+  std::filesystem::path material_file;
   /// PATH=VALUE overrides; PATH starts with a document's root element name.
   std::vector<std::string> overrides;
 };
 
 struct ModelSet {
-  std::vector<core::ModelDocument> documents;  // physics, epuck, mission, arena
+  std::vector<core::ModelDocument> documents;  // physics, epuck, material, mission, arena
   world::PhysicsModel physics;
   epuck::EpuckModel robot;
+  photochromic::PhotochromicMaterial material;
   world::ScenarioModel scenario;
   world::ArenaModel arena;
   /// FNV-1a 64 of the documents' canonical forms, hex: the provenance of a result.

@@ -52,7 +52,8 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
   setup.seed = o.seed;
   setup.noise = o.noise;
   setup.pose0 = o.pose;
-  epuck::Swarm swarm(models.physics, models.arena, models.robot, models.scenario.start, setup);
+  epuck::Swarm swarm(models.physics, models.arena, models.robot, models.scenario.start, setup,
+                     &models.material);
 
   std::unique_ptr<core::AtomicFile> trace;
   if (!o.trace_file.empty()) {

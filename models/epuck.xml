@@ -56,8 +56,11 @@
   </proximity>
   <!-- Ground sensors: 3 downward sensors 3 cm ahead, 9 mm apart (RM 4.1, reference.md §1).
        RM 4.1 filter: last 5 readings of the 3 sensors; black if more than 10 are below 0.1,
-       white if more than 10 are above 0.95, grey otherwise. -->
-  <ground>
+       white if more than 10 are above 0.95, grey otherwise.
+       magenta_darkening 0.1: guess. The ground sensors work in the near infrared, where a
+       magenta dye (absorbing green) changes reflectance little; the reading over coating of
+       coloured fraction x is grey level x (1 - 0.1 x). Calibrate on the real floor. -->
+  <ground magenta_darkening="0.1">
     <sensor x="0.03" y="-0.009"/>
     <sensor x="0.03" y="0.0"/>
     <sensor x="0.03" y="0.009"/>

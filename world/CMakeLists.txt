@@ -5,4 +5,4 @@ add_library(habanero_world
   world.cpp
 )
 target_include_directories(habanero_world PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(habanero_world PUBLIC habanero_core PkgConfig::ODE Threads::Threads)
+target_link_libraries(habanero_world PUBLIC habanero_core habanero_photochromic PkgConfig::ODE Threads::Threads)

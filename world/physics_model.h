@@ -37,6 +37,8 @@ struct PhysicsModel {
   /// Speculative contact margin of robot bodies, metres: contacts exist from this gap on. It
   /// must exceed the distance two robots close in one sub-step (2 x 0.129 m/s x substep).
   double contact_margin = 0.006;
+  /// Cell side of the photochromic floor field, metres.
+  double floor_cell_size = 0.0025;
 
   int substeps_per_control_step() const;
 };

@@ -23,8 +23,14 @@ const Surface* surface_of(dGeomID g) { return static_cast<const Surface*>(dGeomG
 
 }  // namespace
 
-World::World(const PhysicsModel& physics, const ArenaModel& arena)
+World::World(const PhysicsModel& physics, const ArenaModel& arena,
+             const photochromic::PhotochromicMaterial* floor)
     : physics_(physics), arena_(arena) {
+  if (floor) {
+    floor_field_ = std::make_unique<photochromic::PhotochromicField>(
+        *floor, arena_.floor_x_min, arena_.floor_x_max, arena_.floor_y_min, arena_.floor_y_max,
+        physics_.floor_cell_size);
+  }
   ensure_ode_ready();
   world_.reset(dWorldCreate());
   threading_.reset(dThreadingAllocateSelfThreadedImplementation());
@@ -348,6 +354,18 @@ void ray_callback(void* data, dGeomID ray, dGeomID other) {
   if (dCollide(ray, other, 1, &c, sizeof(dContactGeom)) > 0) q->best = std::min(q->best, c.depth);
 }
 }  // namespace
+
+double World::coloured_fraction(const Eigen::Vector2d& p, double t) const {
+  if (!floor_field_) return 0.0;
+  const auto cell = floor_field_->cell_at(p);
+  return cell ? floor_field_->coloured_fraction(*cell, t) : 0.0;
+}
+
+Eigen::Vector3d World::floor_rgb(const Eigen::Vector2d& p, double t) const {
+  const double grey = arena_.reflectance_at(p);
+  if (!floor_field_) return Eigen::Vector3d::Constant(grey);
+  return grey * photochromic::reflectance(floor_field_->material(), coloured_fraction(p, t));
+}
 
 bool World::anything_within(int robot, double reach) const {
   const auto& rb = robot_bodies_[static_cast<std::size_t>(robot)];

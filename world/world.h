@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "photochromic/field.h"
 #include "world/arena.h"
 #include "world/ode.h"
 #include "world/physics_model.h"
@@ -26,7 +27,10 @@ struct Surface {
 
 class World {
  public:
-  World(const PhysicsModel& physics, const ArenaModel& arena);
+  /// `floor` is the photochromic coating of the whole floor; without one the floor never
+  /// colours (UV falls on it without effect).
+  World(const PhysicsModel& physics, const ArenaModel& arena,
+        const photochromic::PhotochromicMaterial* floor = nullptr);
   World(const World&) = delete;
   World& operator=(const World&) = delete;
   ~World();
@@ -64,6 +68,15 @@ class World {
   /// False when no wall, obstacle or other robot comes within `reach` of robot `robot`'s body
   /// (a cheap test that lets a robot skip casting its proximity rays).
   bool anything_within(int robot, double reach) const;
+
+  /// The photochromic field over the arena's floor extent, or nullptr.
+  photochromic::PhotochromicField* floor_field() { return floor_field_.get(); }
+  const photochromic::PhotochromicField* floor_field() const { return floor_field_.get(); }
+  /// Coloured fraction of the coating at p, time t (0 off the field or without coating).
+  double coloured_fraction(const Eigen::Vector2d& p, double t) const;
+  /// RGB reflectance of the floor at p, time t: the arena's grey level times the coating's
+  /// appearance (white coating without a field).
+  Eigen::Vector3d floor_rgb(const Eigen::Vector2d& p, double t) const;
 
   /// Numerical problems seen (non-finite state, ODE step failure); counted, never thrown.
   int warnings() const { return warnings_; }
@@ -112,6 +125,7 @@ class World {
   int last_contacts_ = 0;
   std::vector<std::string> warning_messages_;
   mutable OdeGeom ray_;
+  std::unique_ptr<photochromic::PhotochromicField> floor_field_;
 };
 
 }  // namespace habanero::world

@@ -148,6 +148,9 @@ void Epuck::sense() {
   for (int j = 0; j < 3; ++j) {
     const Eigen::Vector3d p = to_world({m.ground_positions[j].x(), m.ground_positions[j].y(), 0});
     double v = world_.arena().reflectance_at({p.x(), p.y()});
+    if (m.ground_magenta_darkening > 0) {
+      v *= 1.0 - m.ground_magenta_darkening * world_.coloured_fraction({p.x(), p.y()}, world_.time());
+    }
     if (noise_ && m.ground_noise > 0) {
       v = std::clamp(v + ground_random_.uniform(-m.ground_noise, m.ground_noise), 0.0, 1.0);
     }

@@ -108,6 +108,7 @@ EpuckModel load_epuck_model(const core::ModelDocument& document) {
   for (std::size_t i = 0; i < gs.size() && i < 3; ++i) {
     m.ground_positions[i] = {gs[i].number("x"), gs[i].number("y")};
   }
+  m.ground_magenta_darkening = ground.number("magenta_darkening", Range::between(0, 1));
   auto filter = ground.child("filter");
   m.ground_window = filter.integer("window", 1, 100);
   m.ground_majority = filter.integer("majority", 0, 300);

@@ -53,6 +53,9 @@ struct EpuckModel {
   int ground_majority = 10;     ///< more than this many of the window*3 values decide
   double ground_black = 0.1;    ///< a value below is black
   double ground_white = 0.95;   ///< a value above is white
+  /// Relative drop of a ground sensor's reading over fully coloured (magenta) coating: the
+  /// reading is grey level x (1 - magenta_darkening x coloured fraction).
+  double ground_magenta_darkening = 0.0;
 
   // Noise (RM 4.1).
   double wheel_noise = 0.0;      ///< sigma of multiplicative Gaussian on wheel speed

@@ -7,8 +7,9 @@
 namespace habanero::epuck {
 
 Swarm::Swarm(const world::PhysicsModel& physics, const world::ArenaModel& arena,
-             const EpuckModel& robot, const world::StartRegion& start, const SwarmSetup& setup)
-    : world_(std::make_unique<world::World>(physics, arena)) {
+             const EpuckModel& robot, const world::StartRegion& start, const SwarmSetup& setup,
+             const photochromic::PhotochromicMaterial* floor)
+    : world_(std::make_unique<world::World>(physics, arena, floor)) {
   if (physics.contact_margin < 2 * robot.max_speed * physics.substep) {
     throw core::ModelError("physics contact margin " + std::to_string(physics.contact_margin) +
                            " m is below the gap two robots at full speed close in one sub-step (" +

@@ -27,8 +27,10 @@ using ControlFn = std::function<void(Epuck& robot, double t)>;
 
 class Swarm {
  public:
+  /// `floor`: the photochromic coating (nullptr: the floor never colours).
   Swarm(const world::PhysicsModel& physics, const world::ArenaModel& arena,
-        const EpuckModel& robot, const world::StartRegion& start, const SwarmSetup& setup);
+        const EpuckModel& robot, const world::StartRegion& start, const SwarmSetup& setup,
+        const photochromic::PhotochromicMaterial* floor = nullptr);
 
   world::World& world() { return *world_; }
   const world::World& world() const { return *world_; }

@@ -159,9 +159,9 @@ TEST(EpuckMotion, TwoRobotsHeadOnDoNotInterpenetrate) {
   EXPECT_GT(min_gap, -0.001) << "interpenetration below 1 mm";
   EXPECT_LT(min_gap, 0.0005) << "they do meet";
   RecordProperty("min_gap_mm", std::to_string(min_gap * 1000));
-  for (auto& r : swarm->robots()) {
-    EXPECT_LT(std::abs(r->pose().pitch), 5 * kDeg);
-    EXPECT_LT(std::abs(r->pose().roll), 5 * kDeg);
+  for (auto& robot : swarm->robots()) {
+    EXPECT_LT(std::abs(robot->pose().pitch), 5 * kDeg);
+    EXPECT_LT(std::abs(robot->pose().roll), 5 * kDeg);
   }
 }
 
