@@ -5,14 +5,15 @@
 // different states interleaved), as long as every key appears once. It is strict where the
 // original parser (atoi/strtod, "Error while parsing.") was not: every rule broken is an
 // FsmError whose message names the offending token, where it is and the rule, e.g.
-//   FSM string, token 17 ('--n0x0' at character 64): destination 3 out of range: state 0 of 3
+//   FSM string, token 11 ('--n0x0' at character 46): destination 3 out of range: state 0 of 3
 //   can go to 0..1
+// (the example of reference.md §3 with "--n0x0 3"). A value error names its key's token.
 // Token indices and character positions are 1-based (the first character of the string is
 // character 1), like compiler columns. For the argv form the position is the argument
 // (1-based index into the vector) and, when that argument holds several tokens because a shell
 // quoted them together, the character within it.
 //
-// Decisions where the grammar leaves room (documented in docs and pinned by tests):
+// Decisions where the grammar leaves room (pinned by tests/automode/test_fsm_string.cpp):
 // - A parameter the state's behaviour or the transition's condition does not use (--rwm1 for a
 //   Stop state, --l0x0 for condition 6) is rejected: irace never produces one, so it signals a
 //   string written by hand for another behaviour. FsmParseOptions::allow_extra_parameters

@@ -12,6 +12,7 @@ habanero_test(test_core SOURCES core/test_model.cpp core/test_random.cpp
 habanero_test(test_epuck SOURCES epuck/test_motion.cpp epuck/test_sensors.cpp
               epuck/test_determinism.cpp epuck/test_models.cpp
               LIBS habanero_app LABELS epuck)
+habanero_test(test_world SOURCES world/test_arena.cpp LIBS habanero_app LABELS world)
 habanero_test(test_cli SOURCES apps/test_cli.cpp LIBS habanero_app LABELS cli)
 target_compile_definitions(test_cli PRIVATE HABANERO_BINARY="$<TARGET_FILE:habanero>")
 add_dependencies(test_cli habanero)
