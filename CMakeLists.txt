@@ -40,6 +40,7 @@ add_subdirectory(core)
 add_subdirectory(photochromic)
 add_subdirectory(world)
 add_subdirectory(robots/epuck)
+add_subdirectory(automode)
 add_subdirectory(apps)
 
 if(HABANERO_BUILD_TESTS)

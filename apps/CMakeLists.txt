@@ -3,7 +3,7 @@ add_library(habanero_app
   simulate.cpp
 )
 target_include_directories(habanero_app PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(habanero_app PUBLIC habanero_epuck habanero_photochromic nlohmann_json::nlohmann_json)
+target_link_libraries(habanero_app PUBLIC habanero_epuck habanero_automode habanero_photochromic nlohmann_json::nlohmann_json)
 
 add_executable(habanero main.cpp)
 target_link_libraries(habanero PRIVATE habanero_app CLI11::CLI11)

@@ -82,7 +82,7 @@ ModelSet load_model_set(const ModelSources& sources) {
   // The mission names its arena: apply the first documents' overrides before loading it.
   apply_overrides({&set.documents[0], &set.documents[1], &set.documents[2], &set.documents[3]},
                   sources.overrides, false, applied);
-  set.scenario = world::load_scenario_model(set.documents[3]);
+  set.scenario = automode::load_mission_model(set.documents[3]).scenario;
   if (!std::filesystem::exists(set.scenario.arena_file)) {
     throw core::ModelError(mission_file.string() + ": <arena> file '" +
                            set.scenario.arena_file.string() + "' does not exist");
@@ -93,7 +93,8 @@ ModelSet load_model_set(const ModelSources& sources) {
   set.physics = world::load_physics_model(set.documents[0]);
   set.robot = epuck::load_epuck_model(set.documents[1]);
   set.material = photochromic::load_photochromic_material(set.documents[2]);
-  set.scenario = world::load_scenario_model(set.documents[3]);
+  set.mission = automode::load_mission_model(set.documents[3]);
+  set.scenario = set.mission.scenario;
   set.arena = world::load_arena_model(set.documents[4]);
 
   std::uint64_t h = core::fnv1a64("habanero-model-v1");
@@ -124,7 +125,7 @@ std::vector<std::string> validate_model_file(const std::filesystem::path& file) 
     } else if (root == "mission") {
       world::ScenarioModel s;
       try {
-        s = world::load_scenario_model(doc);
+        s = automode::load_mission_model(doc).scenario;
       } catch (const core::ModelError& e) {
         collect(e);
       }

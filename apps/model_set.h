@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/model.h"
+#include "automode/mission.h"
 #include "photochromic/material.h"
 #include "robots/epuck/epuck_model.h"
 #include "world/arena.h"
@@ -33,7 +34,8 @@ struct ModelSet {
   world::PhysicsModel physics;
   epuck::EpuckModel robot;
   photochromic::PhotochromicMaterial material;
-  world::ScenarioModel scenario;
+  world::ScenarioModel scenario;  // == mission.scenario
+  automode::MissionModel mission;
   world::ArenaModel arena;
   /// FNV-1a 64 of the documents' canonical forms, hex: the provenance of a result.
   std::string hash;

@@ -7,14 +7,12 @@
 
 namespace habanero::world {
 
-ScenarioModel load_scenario_model(const core::ModelDocument& document) {
+ScenarioModel read_scenario(const core::ModelNode& root, const std::string& file) {
   using core::Range;
-  core::ModelReader reader(document);
-  auto root = reader.root("mission");
   ScenarioModel s;
   s.name = root.text("name");
   const std::string arena = root.child("arena").text("file");
-  s.arena_file = std::filesystem::path(document.file()).parent_path() / arena;
+  s.arena_file = std::filesystem::path(file).parent_path() / arena;
   auto run = root.child("run");
   s.robots = run.integer("robots", 1, 1000);
   s.duration = run.number("duration", Range::positive());
@@ -34,7 +32,6 @@ ScenarioModel load_scenario_model(const core::ModelDocument& document) {
     s.start.yaw = start.number("yaw");
   }
   s.start.min_separation = start.number("min_separation", 0.08, Range::non_negative());
-  reader.finish();
   return s;
 }
 

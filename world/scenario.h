@@ -35,9 +35,10 @@ struct ScenarioModel {
   StartRegion start;
 };
 
-/// Loads the scenario part of a mission file; the arena path is resolved against the file's
-/// folder.
-ScenarioModel load_scenario_model(const core::ModelDocument& document);
+/// Reads the scenario part of a mission file's root element (<arena>, <run>, <start>); the
+/// arena path is resolved against the folder of `file`. The caller owns the reader (and reads
+/// the rest of the mission: objective, lights) and calls finish().
+ScenarioModel read_scenario(const core::ModelNode& root, const std::string& file);
 
 /// Start poses for `n` robots drawn uniformly in the region, rejecting overlaps. Throws
 /// UsageError if the robots do not fit after many attempts.

@@ -1,0 +1,10 @@
+# AutoMoDe-Habanero: RM 4.1, modules, probabilistic FSMs and their strings, missions.
+add_library(habanero_automode
+  controller.cpp
+  fsm_spec.cpp
+  fsm_string.cpp
+  mission.cpp
+  modules.cpp
+)
+target_include_directories(habanero_automode PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(habanero_automode PUBLIC habanero_world Eigen3::Eigen)

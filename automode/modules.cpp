@@ -1,0 +1,165 @@
+#include "automode/modules.h"
+
+#include <cmath>
+#include <numbers>
+
+namespace habanero::automode {
+
+std::array<double, 8> rm41_proximity_angles() {
+  constexpr double pi = std::numbers::pi;
+  return {pi / 10.5884, pi / 3.5999, pi / 2,      pi / 1.2,
+          pi / 0.8571,  pi / 0.6667, pi / 0.5806, pi / 0.5247};
+}
+
+Eigen::Vector2d proximity_vector(const Rm41Input& in) {
+  Eigen::Vector2d v = Eigen::Vector2d::Zero();
+  for (int i = 0; i < 8; ++i) {
+    v += in.proximity[i] * Eigen::Vector2d(std::cos(in.proximity_angle[i]),
+                                           std::sin(in.proximity_angle[i]));
+  }
+  const double n = v.norm();
+  return n > 1.0 ? Eigen::Vector2d(v / n) : v;
+}
+
+void wheels_towards(const Eigen::Vector2d& direction, Rm41Output& out) {
+  if (direction.squaredNorm() == 0.0) {
+    out.left = out.right = kMaxWheelSpeed;
+    return;
+  }
+  double t = std::atan2(direction.y(), direction.x());
+  if (t < 0) t += 2 * std::numbers::pi;
+  double left, right;
+  if (t > 0 && t < std::numbers::pi) {
+    right = 1;
+    left = std::cos(t);
+  } else {
+    left = 1;
+    right = std::cos(t);
+  }
+  out.left = kMaxWheelSpeed * left;
+  out.right = kMaxWheelSpeed * right;
+}
+
+namespace {
+bool in_window(const Rm41Blob& b, FieldOfView fov) {
+  if (b.distance < kBlobMinDistance || b.distance > kBlobMaxDistance) return false;
+  return fov == FieldOfView::kOmnidirectional || std::abs(b.angle) <= kFrontFov;
+}
+}  // namespace
+
+Eigen::Vector2d attraction(const Rm41Input& in, BlobColour colour, FieldOfView fov) {
+  Eigen::Vector2d s = Eigen::Vector2d::Zero();
+  for (const auto& b : in.blobs) {
+    if (b.colour != colour || !in_window(b, fov)) continue;
+    const double w = 1.0 / (b.distance * 100.0 + 1.0);
+    s += w * Eigen::Vector2d(std::cos(b.angle), std::sin(b.angle));
+  }
+  return s;
+}
+
+bool sees(const Rm41Input& in, BlobColour colour, FieldOfView fov) {
+  for (const auto& b : in.blobs) {
+    if (b.colour == colour && in_window(b, fov)) return true;
+  }
+  return false;
+}
+
+BlobColour blob_colour(TargetColour c) {
+  return c == TargetColour::kGreen ? BlobColour::kGreen : BlobColour::kBlue;
+}
+
+int uv_leds(PheromoneTrail t) {
+  switch (t) {
+    case PheromoneTrail::kNone: return 0;
+    case PheromoneTrail::kThin: return 3;
+    case PheromoneTrail::kThick: return 9;
+  }
+  return 0;
+}
+
+void Behaviour::reset() {
+  turn_steps_ = 0;
+  turn_direction_ = 1;
+}
+
+void Behaviour::step(const Rm41Input& in, core::RandomStream& random, Rm41Output& out) {
+  out.uv_leds = uv_leds(spec_.trail);
+  const Eigen::Vector2d prox = proximity_vector(in);
+  switch (spec_.id) {
+    case BehaviourId::kExploration: {
+      if (turn_steps_ <= 0) {
+        const double a = std::atan2(prox.y(), prox.x());
+        if (prox.norm() >= 0.1 && a >= -std::numbers::pi / 2 && a <= std::numbers::pi / 2) {
+          // Obstacle ahead: turn away from it, without looking again, for U{0..rwm-1} steps.
+          turn_steps_ = static_cast<int>(random.below(static_cast<std::uint64_t>(spec_.random_walk)));
+          turn_direction_ = a < 0 ? 1 : -1;  // obstacle on the right: turn left
+        }
+      }
+      if (turn_steps_ > 0) {
+        --turn_steps_;
+        out.left = -turn_direction_ * kMaxWheelSpeed;
+        out.right = turn_direction_ * kMaxWheelSpeed;
+      } else {
+        out.left = out.right = kMaxWheelSpeed;
+      }
+      return;
+    }
+    case BehaviourId::kStop:
+      out.left = out.right = 0.0;
+      return;
+    case BehaviourId::kGoToColour:
+    case BehaviourId::kGoToPheromone: {
+      const BlobColour c = spec_.id == BehaviourId::kGoToColour ? blob_colour(spec_.colour)
+                                                                : BlobColour::kMagenta;
+      const Eigen::Vector2d s = attraction(in, c, spec_.fov);
+      const Eigen::Vector2d goal =
+          s.squaredNorm() > 0 ? Eigen::Vector2d(spec_.velocity * s.normalized())
+                              : Eigen::Vector2d::Zero();
+      wheels_towards(goal - 6.0 * prox, out);
+      return;
+    }
+    case BehaviourId::kAvoidColour:
+    case BehaviourId::kAvoidPheromone: {
+      const BlobColour c = spec_.id == BehaviourId::kAvoidColour ? blob_colour(spec_.colour)
+                                                                 : BlobColour::kMagenta;
+      const Eigen::Vector2d s = attraction(in, c, spec_.fov);
+      const Eigen::Vector2d away = s.squaredNorm() > 0
+                                       ? Eigen::Vector2d(-spec_.velocity * s.normalized())
+                                       : Eigen::Vector2d(1, 0);
+      wheels_towards(away - 5.0 * prox, out);
+      return;
+    }
+    case BehaviourId::kWaggle: {
+      if (options_.legacy_waggle) {
+        out.left = kMaxWheelSpeed;
+        out.right = -kMaxWheelSpeed;
+        return;
+      }
+      if (turn_steps_ <= 0) {
+        turn_steps_ = 1 + static_cast<int>(
+                              random.below(static_cast<std::uint64_t>(options_.waggle_max_steps)));
+        turn_direction_ = random.bernoulli(0.5) ? 1 : -1;
+      }
+      --turn_steps_;
+      out.left = -turn_direction_ * kMaxWheelSpeed;
+      out.right = turn_direction_ * kMaxWheelSpeed;
+      return;
+    }
+  }
+}
+
+bool condition_fires(const ConditionSpec& spec, const Rm41Input& in, core::RandomStream& random) {
+  bool trigger = false;
+  switch (spec.id) {
+    case ConditionId::kBlackFloor: trigger = in.ground <= 0.1; break;
+    case ConditionId::kGrayFloor: trigger = in.ground > 0.1 && in.ground < 0.95; break;
+    case ConditionId::kWhiteFloor: trigger = in.ground >= 0.95; break;
+    case ConditionId::kFixedProbabilityAlt:
+    case ConditionId::kFixedProbability: trigger = true; break;
+    case ConditionId::kColourDetected: trigger = sees(in, blob_colour(spec.colour), spec.fov); break;
+    case ConditionId::kPheromoneDetected: trigger = sees(in, BlobColour::kMagenta, spec.fov); break;
+  }
+  return trigger && random.bernoulli(spec.probability);
+}
+
+}  // namespace habanero::automode
