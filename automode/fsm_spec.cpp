@@ -100,26 +100,40 @@ bool condition_uses_fov(ConditionId id) {
 
 std::string_view behaviour_name(BehaviourId id) {
   switch (id) {
-    case BehaviourId::kExploration: return "Exploration";
-    case BehaviourId::kStop: return "Stop";
-    case BehaviourId::kGoToColour: return "Go-to-Colour";
-    case BehaviourId::kAvoidColour: return "Avoid-Colour";
-    case BehaviourId::kWaggle: return "Waggle";
-    case BehaviourId::kGoToPheromone: return "Go-to-Pheromone";
-    case BehaviourId::kAvoidPheromone: return "Avoid-Pheromone";
+    case BehaviourId::kExploration:
+      return "Exploration";
+    case BehaviourId::kStop:
+      return "Stop";
+    case BehaviourId::kGoToColour:
+      return "Go-to-Colour";
+    case BehaviourId::kAvoidColour:
+      return "Avoid-Colour";
+    case BehaviourId::kWaggle:
+      return "Waggle";
+    case BehaviourId::kGoToPheromone:
+      return "Go-to-Pheromone";
+    case BehaviourId::kAvoidPheromone:
+      return "Avoid-Pheromone";
   }
   return "unknown";
 }
 
 std::string_view condition_name(ConditionId id) {
   switch (id) {
-    case ConditionId::kBlackFloor: return "Black-Floor";
-    case ConditionId::kGrayFloor: return "Gray-Floor";
-    case ConditionId::kWhiteFloor: return "White-Floor";
-    case ConditionId::kFixedProbabilityAlt: return "Fixed-Probability";
-    case ConditionId::kFixedProbability: return "Fixed-Probability";
-    case ConditionId::kColourDetected: return "Colour-Detected";
-    case ConditionId::kPheromoneDetected: return "Pheromone-Detected";
+    case ConditionId::kBlackFloor:
+      return "Black-Floor";
+    case ConditionId::kGrayFloor:
+      return "Gray-Floor";
+    case ConditionId::kWhiteFloor:
+      return "White-Floor";
+    case ConditionId::kFixedProbabilityAlt:
+      return "Fixed-Probability";
+    case ConditionId::kFixedProbability:
+      return "Fixed-Probability";
+    case ConditionId::kColourDetected:
+      return "Colour-Detected";
+    case ConditionId::kPheromoneDetected:
+      return "Pheromone-Detected";
   }
   return "unknown";
 }

@@ -19,9 +19,9 @@ namespace {
 
 struct Token {
   std::string_view text;
-  int index = 0;          // 1-based among all tokens
-  int argument = 0;       // 1-based argv index; 0 when parsing a single string
-  int column = 0;         // 1-based character within the string or the argument
+  int index = 0;     // 1-based among all tokens
+  int argument = 0;  // 1-based argv index; 0 when parsing a single string
+  int column = 0;    // 1-based character within the string or the argument
   bool whole_argument = false;
 };
 
@@ -190,10 +190,7 @@ class Parser {
  public:
   Parser(std::vector<Token> tokens, bool argv_form, const FsmParseOptions& options,
          std::vector<std::string>* warnings)
-      : tokens_(std::move(tokens)),
-        argv_form_(argv_form),
-        options_(options),
-        warnings_(warnings) {}
+      : tokens_(std::move(tokens)), argv_form_(argv_form), options_(options), warnings_(warnings) {}
 
   FsmSpec parse() {
     read_entries();
@@ -271,8 +268,8 @@ class Parser {
     if (is_real_kind(e.key.kind)) {
       double v = 0.0;
       const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
-      if (r.ptr != text.data() + text.size() || (r.ec != std::errc{} &&
-                                                 r.ec != std::errc::result_out_of_range)) {
+      if (r.ptr != text.data() + text.size() ||
+          (r.ec != std::errc{} && r.ec != std::errc::result_out_of_range)) {
         fail(e.key_token, "value '" + shown + "' is not a real number");
       }
       if (r.ec == std::errc::result_out_of_range) {
@@ -302,25 +299,46 @@ class Parser {
     e.integer = v;
     const auto check = [&](std::string_view name, int lo, int hi, std::string_view note = "") {
       if (v < lo || v > hi) {
-        fail(e.key_token, std::string(name) + " " + shown + " out of range " +
-                              std::to_string(lo) + ".." + std::to_string(hi) +
-                              std::string(note));
+        fail(e.key_token, std::string(name) + " " + shown + " out of range " + std::to_string(lo) +
+                              ".." + std::to_string(hi) + std::string(note));
       }
     };
     switch (e.key.kind) {
-      case Kind::kNumStates: check("nstates", 1, kMaxStates); break;
-      case Kind::kBehaviour: check("behaviour id", 0, 6); break;
-      case Kind::kRandomWalk: check("rwm", 1, 100); break;
-      case Kind::kColour: check("clr", 2, 3, " (2 green, 3 blue)"); break;
-      case Kind::kFov: check("fov", 0, 1); break;
-      case Kind::kTrail: check("phe", 0, 2); break;
-      case Kind::kNumTransitions: check("transition count", 1, kMaxTransitionsPerState); break;
-      case Kind::kDestination: break;  // its range depends on --nstates: pass 2
-      case Kind::kCondition: check("condition id", 0, 6); break;
-      case Kind::kTargetColour: check("l", 2, 3, " (2 green, 3 blue)"); break;
-      case Kind::kConditionFov: check("f", 0, 1); break;
+      case Kind::kNumStates:
+        check("nstates", 1, kMaxStates);
+        break;
+      case Kind::kBehaviour:
+        check("behaviour id", 0, 6);
+        break;
+      case Kind::kRandomWalk:
+        check("rwm", 1, 100);
+        break;
+      case Kind::kColour:
+        check("clr", 2, 3, " (2 green, 3 blue)");
+        break;
+      case Kind::kFov:
+        check("fov", 0, 1);
+        break;
+      case Kind::kTrail:
+        check("phe", 0, 2);
+        break;
+      case Kind::kNumTransitions:
+        check("transition count", 1, kMaxTransitionsPerState);
+        break;
+      case Kind::kDestination:
+        break;  // its range depends on --nstates: pass 2
+      case Kind::kCondition:
+        check("condition id", 0, 6);
+        break;
+      case Kind::kTargetColour:
+        check("l", 2, 3, " (2 green, 3 blue)");
+        break;
+      case Kind::kConditionFov:
+        check("f", 0, 1);
+        break;
       case Kind::kVelocity:
-      case Kind::kProbability: break;  // reals, handled above
+      case Kind::kProbability:
+        break;  // reals, handled above
     }
   }
 
@@ -361,17 +379,25 @@ class Parser {
 
     for (const Key& k : order_) {
       if (k.kind != Kind::kNumStates && k.state >= n) {
-        fail(entries_.at(k).key_token,
-             "state index " + std::to_string(k.state) + " out of range: " + nstates_text +
-                 " gives states 0.." + std::to_string(n - 1));
+        fail(entries_.at(k).key_token, "state index " + std::to_string(k.state) +
+                                           " out of range: " + nstates_text + " gives states 0.." +
+                                           std::to_string(n - 1));
       }
     }
     if (n == 1) {
       for (const Key& k : order_) {
         if (k.kind == Kind::kNumTransitions || is_transition_kind(k.kind)) {
-          fail(entries_.at(k).key_token,
-               "a 1-state machine (--nstates 1) has no transitions");
+          fail(entries_.at(k).key_token, "a 1-state machine (--nstates 1) has no transitions");
         }
+      }
+    }
+
+    for (const Key& k : order_) {
+      const Entry& e = entries_.at(k);
+      if (k.kind == Kind::kDestination && (e.integer < 0 || e.integer > n - 2)) {
+        fail(e.key_token, "destination " + std::string(tokens_[e.value_token].text) +
+                              " out of range: state " + std::to_string(k.state) + " of " +
+                              std::to_string(n) + " can go to 0.." + std::to_string(n - 2));
       }
     }
 
@@ -382,15 +408,15 @@ class Parser {
       const std::string si = std::to_string(i);
       const Entry* s = find(Kind::kBehaviour, i);
       if (s == nullptr) {
-        fail(nstates->key_token, "missing --s" + si + ": state " + si + " of " +
-                                     std::to_string(n) + " has no behaviour");
+        fail(nstates->key_token, "missing --s" + si + ": state " + si + " of " + std::to_string(n) +
+                                     " has no behaviour");
       }
       spec.states[i].behaviour.id = static_cast<BehaviourId>(s->integer);
       if (n > 1) {
         const Entry* c = find(Kind::kNumTransitions, i);
         if (c == nullptr) {
-          fail(s->key_token, "missing --n" + si + ": state " + si + " of a " +
-                                 std::to_string(n) + "-state machine needs 1..4 transitions");
+          fail(s->key_token, "missing --n" + si + ": state " + si + " of a " + std::to_string(n) +
+                                 "-state machine needs 1..4 transitions");
         }
         counts[i] = c->integer;
       }
@@ -400,17 +426,9 @@ class Parser {
       if (is_transition_kind(k.kind) && k.transition >= counts[k.state]) {
         const std::string si = std::to_string(k.state);
         fail(entries_.at(k).key_token,
-             "transition index " + std::to_string(k.transition) + " out of range: --n" + si +
-                 " " + std::to_string(counts[k.state]) + " gives transitions 0.." +
+             "transition index " + std::to_string(k.transition) + " out of range: --n" + si + " " +
+                 std::to_string(counts[k.state]) + " gives transitions 0.." +
                  std::to_string(counts[k.state] - 1));
-      }
-    }
-    for (const Key& k : order_) {
-      const Entry& e = entries_.at(k);
-      if (k.kind == Kind::kDestination && (e.integer < 0 || e.integer > n - 2)) {
-        fail(e.key_token, "destination " + std::string(tokens_[e.value_token].text) +
-                              " out of range: state " + std::to_string(k.state) + " of " +
-                              std::to_string(n) + " can go to 0.." + std::to_string(n - 2));
       }
     }
 
@@ -421,9 +439,9 @@ class Parser {
         const std::string sij = si + "x" + std::to_string(j);
         const Entry* d = find(Kind::kDestination, i, j);
         if (d == nullptr) {
-          fail(find(Kind::kNumTransitions, i)->key_token,
-               "missing --n" + sij + ": state " + si + " has " + std::to_string(counts[i]) +
-                   " transitions");
+          fail(find(Kind::kNumTransitions, i)->key_token, "missing --n" + sij + ": state " + si +
+                                                              " has " + std::to_string(counts[i]) +
+                                                              " transitions");
         }
         const Entry* c = find(Kind::kCondition, i, j);
         if (c == nullptr) {
@@ -466,9 +484,8 @@ class Parser {
       const auto need = [&](Kind kind) -> const Entry& {
         const Entry* e = find(kind, i);
         if (e == nullptr) {
-          fail(s_token, "missing " + spell(Key{kind, i, 0}) + ": " + describe(b.id) +
-                            " of state " + std::to_string(i) + " needs " +
-                            std::string(prefix_of(kind)));
+          fail(s_token, "missing " + spell(Key{kind, i, 0}) + ": " + describe(b.id) + " of state " +
+                            std::to_string(i) + " needs " + std::string(prefix_of(kind)));
         }
         return *e;
       };
@@ -490,9 +507,8 @@ class Parser {
           const Entry* e = find(kind, i, j);
           if (e == nullptr) {
             fail(entries_.at(ck).key_token,
-                 "missing " + spell(Key{kind, i, j}) + ": " + describe(c.id) +
-                     " of transition " + transition_name(ck) + " needs " +
-                     std::string(prefix_of(kind)));
+                 "missing " + spell(Key{kind, i, j}) + ": " + describe(c.id) + " of transition " +
+                     transition_name(ck) + " needs " + std::string(prefix_of(kind)));
           }
           return *e;
         };

@@ -48,8 +48,7 @@ FsmSpec parse_fsm(std::string_view text, const FsmParseOptions& options = {},
 
 /// The same format given as separate argv tokens, as irace passes them; an argument may hold
 /// several whitespace-separated tokens (a quoted string). Throws FsmError.
-FsmSpec parse_fsm(const std::vector<std::string>& argv_tokens,
-                  const FsmParseOptions& options = {},
+FsmSpec parse_fsm(const std::vector<std::string>& argv_tokens, const FsmParseOptions& options = {},
                   std::vector<std::string>* warnings = nullptr);
 
 /// The canonical string: --nstates, then per state --s<i>, its behaviour parameters (rwm, clr,
