@@ -38,6 +38,7 @@ set(HABANERO_MODELS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/models")
 
 add_subdirectory(core)
 add_subdirectory(photochromic)
+add_subdirectory(optics)
 add_subdirectory(world)
 add_subdirectory(robots/epuck)
 add_subdirectory(automode)

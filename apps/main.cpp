@@ -101,6 +101,21 @@ int main(int argc, char** argv) {
   s->add_option("--pose", pose, "Start pose of robot 0: x,y,yaw (m, m, rad)");
   s->add_option("--trace", sim.trace_file, "Write a CSV trace (t,robot,x,y,z,yaw,pitch,roll,"
                                            "v_left,v_right) per robot per control step");
+  std::string uv = "none";
+  double uv_for = -1;
+  s->add_option("--uv", uv, "Built-in controller: UV module none|thin|thick")
+      ->check(CLI::IsMember({"none", "thin", "thick"}))
+      ->capture_default_str();
+  s->add_option("--uv-for", uv_for, "Keep the UV module on for the first SEC seconds only")
+      ->check(CLI::NonNegativeNumber);
+  s->add_option("--floor-out", sim.floor_out,
+                "Write the floor's coloured fraction at the end as a 16-bit PNG, a pixel a cell");
+  s->add_option("--camera-dump", sim.camera_dump, "Write camera images into this folder");
+  s->add_option("--camera-robot", sim.camera_robot, "Robot whose camera is dumped")
+      ->capture_default_str();
+  s->add_option("--camera-every", sim.camera_every, "Dump every N control steps")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   s->add_flag("--json", json, "Print the result as one JSON object on stdout");
 
   // validate
@@ -136,6 +151,10 @@ int main(int argc, char** argv) {
         sim.pose = habanero::world::Pose2{p[0], p[1], p[2]};
       }
       sim.noise = noise == "on";
+      sim.uv = uv == "thick" ? habanero::epuck::UvMode::kThick
+               : uv == "thin" ? habanero::epuck::UvMode::kThin
+                              : habanero::epuck::UvMode::kNone;
+      if (uv_for >= 0) sim.uv_for = uv_for;
       sim.seed = parse_seed(seed);
       if (*robots_opt) sim.robots = robots;
       if (*duration_opt) sim.duration = duration;

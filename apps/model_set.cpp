@@ -55,7 +55,8 @@ void apply_overrides(std::vector<core::ModelDocument*> docs,
         throw core::UsageError("--set " + o + ": unknown path: expected ROOT.ELEMENT.ATTRIBUTE");
       }
       throw core::UsageError("--set " + o + ": unknown path: '" + path.substr(0, dot) +
-                             "' is not a model (one of: physics, epuck, material, mission, arena)");
+                             "' is not a model (one of: physics, epuck, material, uv_module, camera, mission, "
+                             "arena)");
     }
   }
 }
@@ -74,28 +75,33 @@ ModelSet load_model_set(const ModelSources& sources) {
                                  : sources.material_file;
 
   ModelSet set;
-  set.documents.push_back(core::ModelDocument::load_file(physics_file));
-  set.documents.push_back(core::ModelDocument::load_file(robot_file));
-  set.documents.push_back(core::ModelDocument::load_file(material_file));
-  set.documents.push_back(core::ModelDocument::load_file(mission_file));
+  for (const auto& f : {physics_file, robot_file, material_file,
+                        sources.models_dir / "optics" / "uv-ring.xml",
+                        sources.models_dir / "optics" / "camera.xml", mission_file}) {
+    set.documents.push_back(core::ModelDocument::load_file(f));
+  }
+  enum { kPhysics, kRobot, kMaterial, kUv, kCamera, kMission, kArena };
   std::vector<bool> applied(sources.overrides.size(), false);
   // The mission names its arena: apply the first documents' overrides before loading it.
-  apply_overrides({&set.documents[0], &set.documents[1], &set.documents[2], &set.documents[3]},
-                  sources.overrides, false, applied);
-  set.scenario = automode::load_mission_model(set.documents[3]).scenario;
+  std::vector<core::ModelDocument*> first;
+  for (auto& d : set.documents) first.push_back(&d);
+  apply_overrides(first, sources.overrides, false, applied);
+  set.scenario = automode::load_mission_model(set.documents[kMission]).scenario;
   if (!std::filesystem::exists(set.scenario.arena_file)) {
     throw core::ModelError(mission_file.string() + ": <arena> file '" +
                            set.scenario.arena_file.string() + "' does not exist");
   }
   set.documents.push_back(core::ModelDocument::load_file(set.scenario.arena_file));
-  apply_overrides({&set.documents[4]}, sources.overrides, true, applied);
+  apply_overrides({&set.documents[kArena]}, sources.overrides, true, applied);
 
-  set.physics = world::load_physics_model(set.documents[0]);
-  set.robot = epuck::load_epuck_model(set.documents[1]);
-  set.material = photochromic::load_photochromic_material(set.documents[2]);
-  set.mission = automode::load_mission_model(set.documents[3]);
+  set.physics = world::load_physics_model(set.documents[kPhysics]);
+  set.robot = epuck::load_epuck_model(set.documents[kRobot]);
+  set.material = photochromic::load_photochromic_material(set.documents[kMaterial]);
+  set.uv = optics::load_uv_module_model(set.documents[kUv]);
+  set.camera = optics::load_camera_model(set.documents[kCamera]);
+  set.mission = automode::load_mission_model(set.documents[kMission]);
   set.scenario = set.mission.scenario;
-  set.arena = world::load_arena_model(set.documents[4]);
+  set.arena = world::load_arena_model(set.documents[kArena]);
 
   std::uint64_t h = core::fnv1a64("habanero-model-v1");
   for (const auto& d : set.documents) h = core::fnv1a64(d.canonical(), h);
@@ -120,6 +126,10 @@ std::vector<std::string> validate_model_file(const std::filesystem::path& file) 
       epuck::load_epuck_model(doc);
     } else if (root == "material") {
       photochromic::load_photochromic_material(doc);
+    } else if (root == "uv_module") {
+      optics::load_uv_module_model(doc);
+    } else if (root == "camera") {
+      optics::load_camera_model(doc);
     } else if (root == "arena") {
       world::load_arena_model(doc);
     } else if (root == "mission") {
@@ -141,7 +151,7 @@ std::vector<std::string> validate_model_file(const std::filesystem::path& file) 
     } else {
       problems.push_back(file.string() + ":" + std::to_string(doc.root()->GetLineNum()) +
                          ": unknown kind of model <" + root +
-                         "> (expected physics, epuck, material, arena or mission)");
+                         "> (expected physics, epuck, material, uv_module, camera, arena or mission)");
     }
   } catch (const core::ModelError& e) {
     collect(e);

@@ -7,6 +7,8 @@
 
 #include "core/model.h"
 #include "automode/mission.h"
+#include "optics/camera_model.h"
+#include "optics/uv_module.h"
 #include "photochromic/material.h"
 #include "robots/epuck/epuck_model.h"
 #include "world/arena.h"
@@ -30,10 +32,13 @@ struct ModelSources {
 };
 
 struct ModelSet {
-  std::vector<core::ModelDocument> documents;  // physics, epuck, material, mission, arena
+  // physics, epuck, material, uv_module, camera, mission, arena
+  std::vector<core::ModelDocument> documents;
   world::PhysicsModel physics;
   epuck::EpuckModel robot;
   photochromic::PhotochromicMaterial material;
+  optics::UvModuleModel uv;
+  optics::CameraModel camera;
   world::ScenarioModel scenario;  // == mission.scenario
   automode::MissionModel mission;
   world::ArenaModel arena;

@@ -1,6 +1,7 @@
 #pragma once
 // `habanero simulate`: one run of a scenario with a built-in controller, optional trace.
 #include <atomic>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -19,8 +20,18 @@ struct SimulateOptions {
   std::optional<world::Pose2> pose;
   /// Constant wheel speeds for every robot, m/s (the built-in test controller).
   double wheel_left = 0.0, wheel_right = 0.0;
+  /// UV module of every robot under the built-in controller, and for how long (s; infinite:
+  /// the whole run).
+  epuck::UvMode uv = epuck::UvMode::kNone;
+  double uv_for = std::numeric_limits<double>::infinity();
   /// CSV trace path; empty for none.
   std::string trace_file;
+  /// PNG of the floor's coloured fraction at the end (one pixel per cell); empty for none.
+  std::string floor_out;
+  /// Camera images of robot `camera_robot` every `camera_every` control steps into this folder.
+  std::string camera_dump;
+  int camera_robot = 0;
+  int camera_every = 1;
   /// Polled once per control step; when it becomes true the run throws core::Interrupted.
   const std::atomic<bool>* stop = nullptr;
 };
@@ -38,6 +49,12 @@ using TraceSink = std::function<void(const TraceRow&)>;
 /// Runs the simulation; returns the result object printed by --json. Throws UsageError or
 /// ModelError on bad input, before anything is written.
 nlohmann::json run_simulate(const SimulateOptions& options, const TraceSink& extra_sink = {});
+
+/// Encodes the coloured fraction of the floor at time t as a 16-bit grey PNG (65535 = fully
+/// coloured; north up: row 0 is the largest y). The whole floor when it has at most 16 M
+/// cells, else the box of the cells that received UV (plus 8 cells), so a 20 x 20 m floor does
+/// not make a 64 M-pixel file. Throws UsageError when there is no floor field.
+std::vector<unsigned char> floor_png(const world::World& world, double t);
 
 /// Writes a trace row as CSV (shortest round-trip decimal form of each double).
 void write_trace_row(std::ostream& out, const TraceRow& row);

@@ -11,6 +11,7 @@ packages=(
   libgtest-dev libgmock-dev
   libcli11-dev
   nlohmann-json3-dev
+  libopencv-dev       # camera rendering and perception, images, video
 )
 
 missing=()

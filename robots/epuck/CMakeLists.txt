@@ -4,4 +4,4 @@ add_library(habanero_epuck
   swarm.cpp
 )
 target_include_directories(habanero_epuck PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(habanero_epuck PUBLIC habanero_world)
+target_link_libraries(habanero_epuck PUBLIC habanero_world habanero_optics)

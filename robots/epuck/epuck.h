@@ -6,8 +6,10 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <vector>
 
 #include "core/random.h"
+#include "optics/perception_blobs.h"
 #include "robots/epuck/epuck_model.h"
 #include "world/scenario.h"
 #include "world/world.h"
@@ -61,6 +63,9 @@ class Epuck {
   const std::array<double, 3>& ground_raw() const { return ground_raw_; }
   /// RM 4.1 ground value after the majority filter: 0 black, 0.5 grey, 1 white.
   double ground() const { return ground_filtered_; }
+  /// Blobs the camera pipeline found after the last step (empty while cameras are off).
+  const std::vector<optics::Blob>& blobs() const { return blobs_; }
+  std::vector<optics::Blob>& mutable_blobs() { return blobs_; }
 
   /// World position of a point given in the robot frame.
   Eigen::Vector3d to_world(const Eigen::Vector3d& p) const;
@@ -92,6 +97,7 @@ class Epuck {
   std::array<double, 3 * 100> ground_history_{};
   int ground_head_ = 0;
   double ground_filtered_ = 1.0;
+  std::vector<optics::Blob> blobs_;
 };
 
 }  // namespace habanero::epuck

@@ -1,6 +1,8 @@
 #include "robots/epuck/swarm.h"
 
+#include <chrono>
 #include <cmath>
+#include <optional>
 
 #include "core/error.h"
 
@@ -8,8 +10,11 @@ namespace habanero::epuck {
 
 Swarm::Swarm(const world::PhysicsModel& physics, const world::ArenaModel& arena,
              const EpuckModel& robot, const world::StartRegion& start, const SwarmSetup& setup,
-             const photochromic::PhotochromicMaterial* floor)
-    : world_(std::make_unique<world::World>(physics, arena, floor)) {
+             const photochromic::PhotochromicMaterial* floor, const SwarmOptics& optics)
+    : world_(std::make_unique<world::World>(physics, arena, floor)),
+      noise_(setup.noise),
+      seed_(setup.seed),
+      camera_model_(optics.camera) {
   if (physics.contact_margin < 2 * robot.max_speed * physics.substep) {
     throw core::ModelError("physics contact margin " + std::to_string(physics.contact_margin) +
                            " m is below the gap two robots at full speed close in one sub-step (" +
@@ -31,6 +36,165 @@ Swarm::Swarm(const world::PhysicsModel& physics, const world::ArenaModel& arena,
                                               setup.seed, setup.noise));
   }
   for (auto& r : robots_) r->sense();
+
+  if (optics.uv && world_->floor_field()) {
+    optics::RobotOccluder occluder;
+    occluder.body_radius = robot.body_radius;
+    occluder.body_bottom = robot.clearance;
+    occluder.body_top = robot.clearance + robot.body_height;
+    occluder.wheel_radius = robot.wheel_radius;
+    occluder.wheel_separation = robot.wheel_separation;
+    occluder.wheel_width = 0.0;  // discs in their mid-planes: the O-ring tyres are thin
+    footprint_ = std::make_unique<optics::UvFootprint>(*optics.uv, occluder,
+                                                       physics.floor_cell_size);
+    grid_ = optics::FloorGrid::of(*world_->floor_field());
+  }
+  if (camera_model_) {
+    camera_ = std::make_unique<optics::OmniCamera>(*camera_model_);
+    detector_ = std::make_unique<optics::BlobDetector>(*camera_model_);
+    const auto& arena_model = world_->arena();
+    auto grey = [&arena_model](const Eigen::Vector2d& p) { return arena_model.reflectance_at(p); };
+    if (world_->floor_field()) {
+      floor_view_ = std::make_unique<optics::PhotochromicFloor>(*world_->floor_field(), grey);
+    } else {
+      plain_floor_view_ = std::make_unique<optics::FunctionFloor>([grey](const Eigen::Vector2d& p) {
+        const auto g = static_cast<float>(grey(p));
+        return optics::Rgb{g, g, g};
+      });
+    }
+    for (const auto& b : arena_model.boxes) {
+      optics::SceneBox sb;
+      sb.x = b.x;
+      sb.y = b.y;
+      sb.z = b.z;
+      sb.yaw = b.yaw;
+      sb.size_x = b.size_x;
+      sb.size_y = b.size_y;
+      sb.size_z = b.size_z;
+      sb.led_height = b.led_height;
+      scene_boxes_.push_back(sb);
+    }
+    for (std::size_t i = 0; i < robots_.size(); ++i) {
+      camera_noise_.emplace_back(setup.seed, "robot/" + std::to_string(i) + "/camera");
+    }
+  }
+}
+
+void Swarm::set_cameras(bool on) {
+  if (on && !camera_) throw core::UsageError("cameras requested but no camera model was given");
+  cameras_on_ = on;
+  if (on) perceive_all();
+}
+
+namespace {
+
+optics::UvMode optics_mode(UvMode m) {
+  switch (m) {
+    case UvMode::kNone: return optics::UvMode::kOff;
+    case UvMode::kThin: return optics::UvMode::kThin;
+    case UvMode::kThick: return optics::UvMode::kThick;
+  }
+  return optics::UvMode::kOff;
+}
+
+std::optional<optics::BlobColour> blob_colour(world::LedColour c) {
+  switch (c) {
+    case world::LedColour::kRed: return optics::BlobColour::kRed;
+    case world::LedColour::kGreen: return optics::BlobColour::kGreen;
+    case world::LedColour::kBlue: return optics::BlobColour::kBlue;
+    case world::LedColour::kCyan: return optics::BlobColour::kCyan;
+    case world::LedColour::kYellow: return optics::BlobColour::kYellow;
+    case world::LedColour::kMagenta: return optics::BlobColour::kMagenta;
+    case world::LedColour::kOff:
+    case world::LedColour::kWhite: return std::nullopt;
+  }
+  return std::nullopt;
+}
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+}  // namespace
+
+void Swarm::lay_uv(const std::vector<optics::PlanarPose>& before, double t0, double t1) {
+  doses_.clear();
+  for (std::size_t i = 0; i < robots_.size(); ++i) {
+    const auto& r = *robots_[i];
+    if (r.uv() == UvMode::kNone) continue;
+    const Pose3 p = r.pose();
+    const auto kernel = footprint_->kernel(optics_mode(r.uv()), p.pitch, p.roll);
+    sweep_.sweep(*kernel, before[i], {p.x, p.y, p.yaw}, t1 - t0, grid_, doses_);
+  }
+  if (!doses_.empty()) world_->floor_field()->expose(doses_, t0, t1);
+}
+
+void Swarm::update_scene() {
+  const double t = world_->time();
+  const auto& boxes = world_->arena().boxes;
+  for (std::size_t k = 0; k < boxes.size(); ++k) {
+    const auto c = boxes[k].has_leds ? blob_colour(boxes[k].colour_at(t)) : std::nullopt;
+    scene_boxes_[k].has_leds = c.has_value();
+    if (c) scene_boxes_[k].led = optics::led_emission(*c);
+  }
+  scene_robots_.resize(robots_.size());
+  for (std::size_t i = 0; i < robots_.size(); ++i) {
+    const auto& m = robots_[i]->model();
+    const Pose3 p = robots_[i]->pose();
+    auto& c = scene_robots_[i];
+    c.x = p.x;
+    c.y = p.y;
+    c.radius = m.body_radius;
+    c.bottom = m.clearance;
+    c.top = m.clearance + m.body_height;
+  }
+  if (floor_view_) floor_view_->set_time(t);
+}
+
+void Swarm::render_camera(int i, cv::Mat& image) {
+  if (!camera_) throw core::UsageError("no camera model");
+  update_scene();
+  others_.clear();
+  for (std::size_t k = 0; k < scene_robots_.size(); ++k) {
+    if (static_cast<int>(k) != i) others_.push_back(scene_robots_[k]);
+  }
+  optics::CameraScene scene;
+  scene.boxes = scene_boxes_;
+  scene.cylinders = others_;
+  scene.floor = floor_view_ ? static_cast<const optics::FloorAppearance*>(floor_view_.get())
+                            : plain_floor_view_.get();
+  const Pose3 p = robots_[static_cast<std::size_t>(i)]->pose();
+  const optics::ViewerPose viewer{p.x, p.y, p.yaw};
+  if (noise_) {
+    camera_->render(scene, viewer, image, camera_noise_[static_cast<std::size_t>(i)]);
+  } else {
+    camera_->render(scene, viewer, image);
+  }
+}
+
+void Swarm::perceive_all() {
+  for (std::size_t i = 0; i < robots_.size(); ++i) {
+    const auto t0 = Clock::now();
+    render_camera(static_cast<int>(i), image_);
+    const auto t1 = Clock::now();
+    detector_->detect(image_, robots_[i]->mutable_blobs());
+    if (timing_on_) {
+      timing_.camera += std::chrono::duration<double>(t1 - t0).count();
+      timing_.perception += seconds_since(t1);
+    }
+  }
+}
+
+double Swarm::coloured_area() const {
+  const auto* field = world_->floor_field();
+  if (!field) return 0.0;
+  const double t = world_->time();
+  std::size_t n = 0;
+  field->for_each_touched([&](photochromic::CellIndex c) {
+    if (photochromic::detectable(field->material(), field->coloured_fraction(c, t))) ++n;
+  });
+  return static_cast<double>(n) * field->cell_size() * field->cell_size();
 }
 
 void Swarm::step(const ControlFn& control) {
@@ -40,10 +204,36 @@ void Swarm::step(const ControlFn& control) {
     r->apply_motors();
   }
   const int n = world_->physics().substeps_per_control_step();
-  for (int k = 0; k < n; ++k) world_->substep();
+  bool laying = false;
+  if (footprint_) {
+    for (auto& r : robots_) laying = laying || r->uv() != UvMode::kNone;
+  }
+  double floor_seconds = 0;
+  const auto started = Clock::now();
+  for (int k = 0; k < n; ++k) {
+    if (laying) {
+      before_.resize(robots_.size());
+      for (std::size_t i = 0; i < robots_.size(); ++i) {
+        const Pose3 p = robots_[i]->pose();
+        before_[i] = {p.x, p.y, p.yaw};
+      }
+    }
+    const double t0 = world_->time();
+    world_->substep();
+    if (laying) {
+      const auto f0 = Clock::now();
+      lay_uv(before_, t0, world_->time());
+      if (timing_on_) floor_seconds += seconds_since(f0);
+    }
+  }
   ++steps_;
   check_state();
   for (auto& r : robots_) r->sense();
+  if (timing_on_) {
+    timing_.floor += floor_seconds;
+    timing_.physics += seconds_since(started) - floor_seconds;
+  }
+  if (cameras_on_) perceive_all();
 }
 
 void Swarm::check_state() {

@@ -6,6 +6,12 @@
 #include <optional>
 #include <vector>
 
+#include <opencv2/core.hpp>
+
+#include "optics/camera_render.h"
+#include "optics/perception_blobs.h"
+#include "optics/uv_dose.h"
+#include "optics/uv_footprint.h"
 #include "robots/epuck/epuck.h"
 #include "world/scenario.h"
 
@@ -21,6 +27,15 @@ struct SwarmSetup {
   std::vector<world::Pose2> poses;
 };
 
+/// The e-puck's optical devices; each may be absent.
+struct SwarmOptics {
+  /// The UV ring: robots with their UV module on colour the floor (needs a floor material).
+  const optics::UvModuleModel* uv = nullptr;
+  /// The omnidirectional turret: when enabled, every robot's camera image is rendered and
+  /// perceived after each control step (Epuck::blobs()).
+  const optics::CameraModel* camera = nullptr;
+};
+
 /// Reads robot's sensors and sets its actuators for the coming control step; t is the time at
 /// the start of the step, seconds.
 using ControlFn = std::function<void(Epuck& robot, double t)>;
@@ -30,7 +45,8 @@ class Swarm {
   /// `floor`: the photochromic coating (nullptr: the floor never colours).
   Swarm(const world::PhysicsModel& physics, const world::ArenaModel& arena,
         const EpuckModel& robot, const world::StartRegion& start, const SwarmSetup& setup,
-        const photochromic::PhotochromicMaterial* floor = nullptr);
+        const photochromic::PhotochromicMaterial* floor = nullptr,
+        const SwarmOptics& optics = {});
 
   world::World& world() { return *world_; }
   const world::World& world() const { return *world_; }
@@ -40,13 +56,62 @@ class Swarm {
   /// One control step: control, physics sub-steps, sensing, checks for numerical trouble.
   void step(const ControlFn& control);
   long steps() const { return steps_; }
+
+  /// Cameras render and perceive after every step (off by default: only controllers that look
+  /// need them). Requires SwarmOptics::camera.
+  void set_cameras(bool on);
+  bool cameras() const { return cameras_on_; }
+  /// Renders robot i's camera image now (a polar image, see optics/camera_render.h), with the
+  /// robot's camera noise if noise is on.
+  void render_camera(int i, cv::Mat& image);
+  /// The arena's blocks, robots and floor as the camera sees them at the current time.
+  const optics::CameraModel* camera_model() const { return camera_model_; }
+  /// Floor area the camera would detect as magenta now, m^2 (0 without a floor field).
+  double coloured_area() const;
+  /// Cost split of the last steps, seconds accumulated since construction.
+  struct Timing {
+    double physics = 0, floor = 0, camera = 0, perception = 0;
+  };
+  const Timing& timing() const { return timing_; }
+  /// Collects the split above (a few clock reads per step); off by default.
+  void set_timing(bool on) { timing_on_ = on; }
   double time() const { return static_cast<double>(steps_) * world_->physics().control_step; }
 
  private:
   void check_state();
+  void lay_uv(const std::vector<optics::PlanarPose>& before, double t0, double t1);
+  void update_scene();
+  void perceive_all();
+
   std::unique_ptr<world::World> world_;
   std::vector<std::unique_ptr<Epuck>> robots_;
   long steps_ = 0;
+  bool noise_ = true;
+  std::uint64_t seed_ = 1;
+
+  // UV laying.
+  std::unique_ptr<optics::UvFootprint> footprint_;
+  optics::UvDoseSweep sweep_;
+  optics::FloorGrid grid_;
+  std::vector<photochromic::CellDose> doses_;
+  std::vector<optics::PlanarPose> before_;
+
+  // Cameras.
+  const optics::CameraModel* camera_model_ = nullptr;
+  std::unique_ptr<optics::OmniCamera> camera_;
+  std::unique_ptr<optics::BlobDetector> detector_;
+  std::unique_ptr<optics::PhotochromicFloor> floor_view_;
+  std::unique_ptr<optics::FunctionFloor> plain_floor_view_;
+  std::vector<optics::SceneBox> scene_boxes_;
+  std::vector<optics::SceneCylinder> scene_robots_;
+  std::vector<optics::SceneCylinder> others_;
+  std::vector<core::RandomStream> camera_noise_;
+  cv::Mat image_;
+  std::vector<optics::Blob> blobs_scratch_;
+  bool cameras_on_ = false;
+
+  bool timing_on_ = false;
+  Timing timing_;
 };
 
 }  // namespace habanero::epuck

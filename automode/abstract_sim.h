@@ -1,0 +1,165 @@
+#pragma once
+// The `abstract` fidelity profile: the ORIGINAL ARGoS abstraction of the Habanero experiments
+// (reference.md §1, §6; physics.md §5), kept so that reality-gap studies can compare it with
+// the physics-accurate profile on the same controllers and missions.
+//
+// What it models, per 100 ms control step, and nothing more:
+//  - kinematic 2D differential drive with RM 4.1's multiplicative wheel noise, integrated
+//    exactly (unicycle arc), no dynamics, no slip;
+//  - robots as circles, obstacles as oriented rectangles and circles, overlaps resolved by
+//    pushing bodies apart (position-based, a few Gauss-Seidel sweeps);
+//  - proximity as 2D rays through the RM 4.1 quadratic curve, ground through RM 4.1's majority
+//    filter over the arena's patches;
+//  - the pheromone as the original's binary grid of virtual floor LEDs (3 cm pitch, 400-step
+//    timer, stamped around the robot centre), which ground sensors do not see;
+//  - the camera as an oracle returning every magenta cell and lit LED in range, exact bearing
+//    and distance, no pixels, no noise.
+// All constants live in models/profiles/abstract.xml (AbstractProfile) and models/epuck.xml
+// (EpuckModel: sensor angles, curve, ground positions and filter, noise levels).
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "automode/rm41.h"
+#include "automode/simulation.h"
+#include "core/model.h"
+#include "core/random.h"
+#include "robots/epuck/epuck_model.h"
+#include "world/arena.h"
+#include "world/scenario.h"
+
+namespace habanero::automode {
+
+/// Constants of the ARGoS abstraction (models/profiles/abstract.xml; sources there).
+struct AbstractProfile {
+  // Robot geometry (ARGoS e-puck, reference.md §1).
+  double body_radius = 0.035;       ///< m
+  double wheel_separation = 0.053;  ///< m between the wheels
+
+  /// Control step, s (RM 4.1: 10 steps per second). Pheromone timers count these steps.
+  double control_step = 0.1;
+
+  // Collisions.
+  int collision_iterations = 4;      ///< Gauss-Seidel sweeps over all contacts per step
+  double overlap_tolerance = 0.001;  ///< residual overlap counted as a warning, m
+
+  // Pheromone grid (reference.md §6).
+  double pheromone_pitch = 0.03;        ///< cell side, m
+  int pheromone_timer = 400;            ///< steps a stamped cell stays magenta
+  double thin_stamp_radius = 0.02;      ///< m around the robot centre, 3 UV LEDs
+  double thick_stamp_radius = 0.045;    ///< m around the robot centre, 9 UV LEDs
+
+  // Omnidirectional camera oracle (physics.md §5).
+  double camera_range = 0.335;  ///< horizontal distance from the robot centre, m
+
+  /// LEDs of a lit block, as positions along the block's long side in units of its length
+  /// (0 = middle, +-0.5 = ends), on the face toward the centre of the floor.
+  std::vector<double> led_positions = {-0.25, 0.25};
+};
+
+/// Reads a <profile kind="abstract"> document; throws core::ModelError listing every problem
+/// with file and line.
+AbstractProfile load_abstract_profile(const core::ModelDocument& document);
+
+class AbstractSimulation : public SwarmSimulation {
+ public:
+  /// `arena` is the lit arena (mission schedule written into its blocks); it is copied. Start
+  /// poses are drawn from `start` with the stream "start/poses" unless `poses` is given (its
+  /// size must equal `robots`). Throws core::UsageError on inconsistent arguments.
+  AbstractSimulation(const AbstractProfile& profile, const epuck::EpuckModel& robot,
+                     const world::ArenaModel& arena, const world::StartRegion& start, int robots,
+                     std::uint64_t seed, bool noise,
+                     std::optional<std::vector<world::Pose2>> poses = std::nullopt);
+
+  int robots() const override { return static_cast<int>(robots_.size()); }
+  void read(int i, Rm41Input& in) override;
+  void write(int i, const Rm41Output& out) override;
+  void step() override;
+  double time() const override { return static_cast<double>(steps_) * profile_.control_step; }
+  RobotView view(int i) const override;
+  const world::ArenaModel& arena() const override { return arena_; }
+  Eigen::Vector3d floor_rgb(const Eigen::Vector2d& p) const override;
+  double floor_coloured_area() const override;
+  int warnings() const override { return warnings_; }
+
+  /// Planar pose of robot i (centre, yaw in (-pi, pi]).
+  world::Pose2 pose(int i) const;
+  /// Control steps done.
+  long steps() const { return steps_; }
+  /// Whether the pheromone cell containing p is magenta now (false off the grid).
+  bool magenta_at(const Eigen::Vector2d& p) const;
+
+ private:
+  struct Robot {
+    Robot(std::uint64_t seed, int index, int ground_window);
+    Eigen::Vector2d position = Eigen::Vector2d::Zero();  // m
+    double yaw = 0.0;                                    // rad
+    double left = 0.0, right = 0.0;                      // commanded wheel speeds, m/s
+    int uv_leds = 0;
+    core::RandomStream wheel_random;
+    core::RandomStream proximity_random;
+    core::RandomStream ground_random;
+    std::array<double, 8> proximity{};
+    std::vector<double> ground_history;  // 3 sensors x window, sensor-major ring buffers
+    int ground_head = 0;
+    double ground = 1.0;
+    std::vector<Rm41Blob> blobs;  // reused every step: no allocation once warm
+  };
+  /// A box as the 2D geometry needs it.
+  struct Box {
+    Eigen::Vector2d centre;
+    Eigen::Vector2d axis_x, axis_y;  // unit axes of the box frame in the world
+    double half_x, half_y;           // m
+    double bound;                    // radius of the circumscribed circle, m
+  };
+  struct Led {
+    Eigen::Vector2d position;  // m, on the block's face
+    int box;                   // index into arena_.boxes / boxes_
+  };
+
+  Robot& robot_at(int i);
+  const Robot& robot_at(int i) const;
+  void move(Robot& r);
+  void resolve_collisions();
+  void stamp_pheromone();
+  void sense(int i);
+  void sense_proximity(int i);
+  void sense_ground(Robot& r);
+  void sense_blobs(int i);
+  /// Distance along the ray o + t u (|u| = 1), t in [0, max], to the first of the obstacles
+  /// gathered in near_robots_ / near_boxes_ / near_cylinders_; `max` when nothing is hit.
+  double cast_ray(const Eigen::Vector2d& o, const Eigen::Vector2d& u, double max) const;
+  /// Whether the segment a-b crosses a robot other than `self`, or an obstacle other than box
+  /// `own_box`.
+  bool segment_blocked(const Eigen::Vector2d& a, const Eigen::Vector2d& b, int self,
+                       int own_box) const;
+  /// Grid index of the cell containing p, -1 off the grid.
+  int cell_of(const Eigen::Vector2d& p) const;
+  bool cell_magenta(int cell) const { return expiry_[static_cast<std::size_t>(cell)] > steps_; }
+
+  AbstractProfile profile_;
+  epuck::EpuckModel model_;
+  world::ArenaModel arena_;
+  bool noise_;
+  std::vector<Robot> robots_;
+  std::vector<Box> boxes_;
+  std::vector<Led> leds_;
+  std::vector<BlobColour> led_colour_;  // per LED this step (valid where led_lit_)
+  std::vector<char> led_lit_;
+  // Obstacles within reach of the robot being sensed (scratch, reused).
+  std::vector<int> near_robots_, near_boxes_, near_cylinders_;
+
+  // Pheromone grid: cell (ix, iy) has centre (x0 + (ix + 1/2) pitch, y0 + (iy + 1/2) pitch).
+  // A cell is magenta while steps_ < expiry, which equals the original's per-tick countdown
+  // of a 400-tick timer without touching every cell every step.
+  double grid_x0_ = 0.0, grid_y0_ = 0.0;
+  int grid_nx_ = 0, grid_ny_ = 0;
+  std::vector<long> expiry_;
+
+  long steps_ = 0;
+  int warnings_ = 0;
+};
+
+}  // namespace habanero::automode

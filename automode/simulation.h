@@ -1,0 +1,48 @@
+#pragma once
+// One simulated run of a swarm in a fidelity profile, as the control software and the mission
+// see it: RM 4.1 in and out per robot, a control step at a time. The physics profile (ODE
+// e-pucks, photochromic floor, rendered camera) and the abstract profile (the original ARGoS
+// abstraction) both implement it, so the same controllers and objectives run in either.
+#include <Eigen/Core>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "automode/rm41.h"
+#include "world/arena.h"
+
+namespace habanero::automode {
+
+/// What a top-down view needs to draw one robot.
+struct RobotView {
+  Eigen::Vector2d position = Eigen::Vector2d::Zero();  ///< m
+  double yaw = 0.0;                                    ///< rad
+  double radius = 0.035;                               ///< m
+  int uv_leds = 0;                                     ///< 0, 3, 9
+};
+
+class SwarmSimulation {
+ public:
+  virtual ~SwarmSimulation() = default;
+  virtual int robots() const = 0;
+  /// RM 4.1 inputs of robot i as sensed at the end of the last control step.
+  virtual void read(int i, Rm41Input& in) = 0;
+  /// RM 4.1 outputs of robot i for the coming control step.
+  virtual void write(int i, const Rm41Output& out) = 0;
+  /// One 100 ms control step of the whole swarm (actuation, physics, floor, sensing).
+  virtual void step() = 0;
+  /// Simulated time, s.
+  virtual double time() const = 0;
+  virtual RobotView view(int i) const = 0;
+  /// The arena, with this run's LED schedule.
+  virtual const world::ArenaModel& arena() const = 0;
+  /// Floor colour seen from above at p (RGB in [0, 1]), for pictures.
+  virtual Eigen::Vector3d floor_rgb(const Eigen::Vector2d& p) const = 0;
+  /// Area of floor the camera would detect as magenta now, m^2.
+  virtual double floor_coloured_area() const = 0;
+  /// Numerical problems seen so far.
+  virtual int warnings() const = 0;
+};
+
+}  // namespace habanero::automode

@@ -1,0 +1,78 @@
+<?xml version="1.0"?>
+<!-- The e-puck's omnidirectional camera turret (optics::CameraModel, physics.md §5).
+     Units: metres, radians, real-image pixels (the robot's 352 x 288 image), 8-bit levels.
+
+     Projection: the real robot converts a blob's pixel radius rho (from the mirror centre, in a
+     352 x 288 image where the mirror disc has a 140 px radius) into a floor distance with the
+     fit d_cm = alpha * beta^rho. This model takes that fit as the mirror's profile: the pixel at
+     radius rho sees, from the optical centre at the mount height h, along the ray that meets the
+     floor at d(rho), i.e. theta(rho) = atan(d(rho) / h) from the nadir. Every ray points below
+     the horizon (d(140 px) = 2.48 m, 87 deg from the nadir); walls and robots are seen where a
+     ray meets them before the floor. Inside rho(4.5 cm) = 33.8 px (20 deg from the nadir; the
+     ARGoS model's 70 deg aperture is 90 - 20) the image shows the robot itself and is masked.
+
+     Rendered images are polar: one row per bearing (counter-clockwise, row 0 straight ahead),
+     one column per radial step between the self mask and outer_radius. A blob's distance is the
+     floor fit at its centroid radius scaled by (h - z) / h, z the height of what shows the colour:
+     0 for the pheromone, the LEDs' height for lit blocks. -->
+<camera name="epuck-omnidirectional">
+  <!-- height 0.122: turret camera height of the ARGoS e-puck model and RM 4.1 (physics.md §1,
+       reference.md §1). -->
+  <mount height="0.122"/>
+  <!-- alpha_cm 1.25455, beta 1.03848: the published distance fit of one configuration of the
+       real robot's camera software (physics.md §5); mirror_radius 140: its image's mirror disc.
+       self_mask_distance 0.045: RM 4.1 uses blobs from 4.5 cm on (reference.md §1); the turret
+       and body fill the image inside it (guess: the exact edge of the self-image is not
+       published). -->
+  <projection alpha_cm="1.25455" beta="1.03848" mirror_radius="140" self_mask_distance="0.045"/>
+  <!-- Rendering resolution, chosen from bench/bench_camera (speed and blob error per sampling):
+       72 bearings (5 deg rows) and 26 radial columns of 3.0 px (11 % of the distance per
+       column, blob distances within a few %). outer_radius 112 px sees the floor out to 0.86 m
+       and an LED band at 0.067 m out to 0.32 m: every blob the behaviours use (4.5-30 cm). -->
+  <sampling bearings="72" radial_bins="26" outer_radius="112"/>
+  <!-- The real image, for reading recorded images: 352 x 288 (physics.md §5); centre and the
+       direction of the robot's front in the image: guesses (image centre, front up, not
+       mirrored) to be measured on a recorded image of a known scene. -->
+  <mirror_image width="352" height="288" centre_x="175.5" centre_y="143.5"
+                forward_angle="1.5707963" mirrored="false"/>
+  <!-- illumination 1, exposure 1: the white coating (reflectance 0.85, models/floor) images
+       at level 217, unsaturated as an auto-exposed camera keeps it (guess). led_radiance 1:
+       a lit LED saturates its channels (guess: LEDs outshine the floor). -->
+  <radiometry illumination="1" exposure="1" led_radiance="1"/>
+  <!-- Noise levels: guesses for a small CMOS sensor, to calibrate on recorded images.
+       pixel_sigma 2 levels: typical read + shot noise at mid grey. gain_sigma 0.03: frame-to-
+       frame auto-exposure jitter. white_balance_sigma 0.02 per channel: with the magenta window
+       below (saturation >= 26, i.e. 10 % colour) a white floor turns magenta only when two
+       channels drift by > 2.5 sigma in opposite directions. blur_sigma 0: the optics' blur
+       (~1 px) is a third of a radial column at this sampling. -->
+  <noise enabled="true" pixel_sigma="2" gain_sigma="0.03" white_balance_sigma="0.02"
+         blur_sigma="0"/>
+  <!-- HSV windows on OpenCV's 8-bit scale (hue = degrees / 2). The real robots' thresholds are
+       not published (physics.md §5): these are guesses centred on the primaries (red 0, yellow
+       30, green 60, cyan 90, blue 120, magenta 150), each +-10..15 wide, with hue_min > hue_max
+       wrapping through 0.
+       LEDs: saturation >= 100 and value >= 100 (a lit LED is bright and saturated, a grey or
+       white surface is not). Magenta (the pheromone, hue ~ 153-156 for the coating of
+       models/floor/phormica.xml): saturation >= 26 = 10 % of 255, matching that file's
+       detection green_drop 0.10 (for a magenta tint of white, saturation ~ green drop); value
+       >= 40 rejects dark floor, where noise alone makes hues random.
+       min_area 10 px^2 (real image): rejects isolated noise pixels of a real image; a 3 cm spot
+       at 30 cm covers ~ 17 px^2 (guess). max_area 100000: no upper limit (the whole disc is
+       61575 px^2; guess: the real limits are not published).
+       height: what shows the colour, metres above the floor: LEDs of the arena blocks at 0.067
+       (reference.md §5); the pheromone on the floor (0). A magenta LED is read as pheromone. -->
+  <blobs connectivity="8">
+    <colour name="red" hue_min="170" hue_max="10" saturation_min="100" saturation_max="255"
+            value_min="100" value_max="255" min_area="10" max_area="100000" height="0.067"/>
+    <colour name="yellow" hue_min="20" hue_max="40" saturation_min="100" saturation_max="255"
+            value_min="100" value_max="255" min_area="10" max_area="100000" height="0.067"/>
+    <colour name="green" hue_min="45" hue_max="75" saturation_min="100" saturation_max="255"
+            value_min="100" value_max="255" min_area="10" max_area="100000" height="0.067"/>
+    <colour name="cyan" hue_min="80" hue_max="100" saturation_min="100" saturation_max="255"
+            value_min="100" value_max="255" min_area="10" max_area="100000" height="0.067"/>
+    <colour name="blue" hue_min="105" hue_max="130" saturation_min="100" saturation_max="255"
+            value_min="100" value_max="255" min_area="10" max_area="100000" height="0.067"/>
+    <colour name="magenta" hue_min="135" hue_max="168" saturation_min="26" saturation_max="255"
+            value_min="40" value_max="255" min_area="10" max_area="100000" height="0"/>
+  </blobs>
+</camera>

@@ -1,0 +1,15 @@
+# Optics: the UV ring's ray-traced footprint and swept dose; the omnidirectional camera
+# (rendering and perception). Uses OpenCV; knows nothing of ODE (architecture.md, layers).
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+add_library(habanero_optics
+  camera_mirror.cpp
+  camera_model.cpp
+  camera_render.cpp
+  camera_scene.cpp
+  perception_blobs.cpp
+  uv_dose.cpp
+  uv_footprint.cpp
+  uv_module.cpp
+)
+target_include_directories(habanero_optics PUBLIC ${PROJECT_SOURCE_DIR} ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(habanero_optics PUBLIC habanero_photochromic habanero_core ${OpenCV_LIBS})

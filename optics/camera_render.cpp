@@ -1,0 +1,377 @@
+#include "optics/camera_render.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace habanero::optics {
+
+namespace {
+
+constexpr int kNoiseTableBits = 12;
+constexpr int kNoiseTableSize = 1 << kNoiseTableBits;
+
+// Inverse of the standard normal CDF, Acklam's rational approximation (relative error below
+// 1.2e-9 over (0, 1)): far below the 8-bit quantisation the noise is added before.
+double normal_quantile(double p) {
+  static constexpr double a[] = {-3.969683028665376e+01, 2.209460984245205e+02,
+                                 -2.759285104469687e+02, 1.383577518672690e+02,
+                                 -3.066479806614716e+01, 2.506628277459239e+00};
+  static constexpr double b[] = {-5.447609879822406e+01, 1.615858368580409e+02,
+                                 -1.556989798598866e+02, 6.680131188771972e+01,
+                                 -1.328068155288572e+01};
+  static constexpr double c[] = {-7.784894002430293e-03, -3.223964580411365e-01,
+                                 -2.400758277161838e+00, -2.549732539343734e+00,
+                                 4.374664141464968e+00,  2.938163982698783e+00};
+  static constexpr double d[] = {7.784695709041462e-03, 3.224671290700398e-01,
+                                 2.445134137142996e+00, 3.754408661907416e+00};
+  constexpr double kLow = 0.02425;
+  if (p < kLow) {
+    const double q = std::sqrt(-2.0 * std::log(p));
+    return (((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) /
+           ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1.0);
+  }
+  if (p > 1.0 - kLow) return -normal_quantile(1.0 - p);
+  const double q = p - 0.5;
+  const double r = q * q;
+  return (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * q /
+         (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1.0);
+}
+
+Rgb scaled(const Rgb& c, double s) {
+  return {static_cast<float>(c.r * s), static_cast<float>(c.g * s), static_cast<float>(c.b * s)};
+}
+
+std::string join(const std::vector<std::string>& lines) {
+  std::string s;
+  for (const auto& l : lines) s += (s.empty() ? "" : "; ") + l;
+  return s;
+}
+
+}  // namespace
+
+OmniCamera::OmniCamera(const CameraModel& model) : model_(model) {
+  if (const auto problems = model.validate(); !problems.empty()) {
+    throw std::invalid_argument("camera model: " + join(problems));
+  }
+  max_distance_ = model_.floor_distance(model_.outer_radius);
+  column_distance_.resize(model_.radial_bins);
+  for (int i = 0; i < model_.radial_bins; ++i) {
+    column_distance_[i] = model_.floor_distance(model_.column_radius(i));
+  }
+  row_cos_.resize(model_.bearings);
+  row_sin_.resize(model_.bearings);
+  for (int j = 0; j < model_.bearings; ++j) {
+    row_cos_[j] = std::cos(model_.row_bearing(j));
+    row_sin_[j] = std::sin(model_.row_bearing(j));
+  }
+  // Quantiles at the centres of 4096 equal-probability bins: an exact Gaussian shape drawn with
+  // 12 random bits per sample, tails cut at 3.5 sigma (ample for 8-bit sensor noise).
+  noise_table_.resize(kNoiseTableSize);
+  for (int k = 0; k < kNoiseTableSize; ++k) {
+    noise_table_[k] = static_cast<float>(model_.noise.pixel_sigma *
+                                         normal_quantile((k + 0.5) / kNoiseTableSize));
+  }
+  hits_.resize(static_cast<std::size_t>(model_.bearings) * kMaxHits);
+  hit_count_.resize(model_.bearings);
+  const int pixels = model_.bearings * model_.radial_bins;
+  floor_points_.reserve(pixels);
+  floor_pixels_.reserve(pixels);
+  floor_rgb_.reserve(pixels);
+  radiance_.create(model_.bearings, model_.radial_bins, CV_32FC3);
+}
+
+void OmniCamera::render(const CameraScene& scene, const ViewerPose& pose, cv::Mat& out) {
+  draw(scene, pose);
+  expose(out, nullptr);
+}
+
+void OmniCamera::render(const CameraScene& scene, const ViewerPose& pose, cv::Mat& out,
+                        core::RandomStream& noise) {
+  draw(scene, pose);
+  expose(out, model_.noise.enabled ? &noise : nullptr);
+}
+
+void OmniCamera::render(const CameraScene& scene, const ViewerPose& pose, cv::Mat& out,
+                        std::uint64_t seed) {
+  core::RandomStream noise(seed);
+  render(scene, pose, out, noise);
+}
+
+bool OmniCamera::row_span(const ViewerPose& pose, double cx, double cy, double radius,
+                          int* first, int* count) const {
+  const double dx = cx - pose.x;
+  const double dy = cy - pose.y;
+  const double distance = std::hypot(dx, dy);
+  if (distance - radius > max_distance_) return false;  // beyond the image's outer edge
+  const int n = model_.bearings;
+  if (distance <= radius) {  // the viewer is inside the bounding circle: any row may hit
+    *first = 0;
+    *count = n;
+    return true;
+  }
+  const double half_width = std::asin(radius / distance);
+  const double bearing = std::atan2(dy, dx) - pose.yaw;
+  const double step = 2.0 * std::numbers::pi / n;
+  const int lo = static_cast<int>(std::ceil((bearing - half_width) / step));
+  const int hi = static_cast<int>(std::floor((bearing + half_width) / step));
+  if (hi < lo) return false;  // thinner than a row: falls between two rays
+  *count = std::min(hi - lo + 1, n);
+  *first = ((lo % n) + n) % n;
+  return true;
+}
+
+void OmniCamera::add_hit(int row, const Hit& hit) {
+  Hit* list = &hits_[static_cast<std::size_t>(row) * kMaxHits];
+  int& count = hit_count_[row];
+  int k = 0;
+  if (count < kMaxHits) {
+    k = count++;
+  } else {
+    if (list[kMaxHits - 1].t_in <= hit.t_in) return;
+    k = kMaxHits - 1;
+  }
+  // Insertion keeps the row sorted by entry distance; the farthest falls off a full list.
+  while (k > 0 && list[k - 1].t_in > hit.t_in) {
+    list[k] = list[k - 1];
+    --k;
+  }
+  list[k] = hit;
+}
+
+void OmniCamera::cast_boxes(const CameraScene& scene, const ViewerPose& pose) {
+  const double h = model_.height;
+  const double cos_yaw = std::cos(pose.yaw);
+  const double sin_yaw = std::sin(pose.yaw);
+  for (const SceneBox& box : scene.boxes) {
+    const double bottom = box.z - 0.5 * box.size_z;
+    const double top = box.z + 0.5 * box.size_z;
+    if (top <= 0.0 || bottom >= h) continue;  // under the floor or above every ray
+    int first = 0, count = 0;
+    if (!row_span(pose, box.x, box.y, 0.5 * std::hypot(box.size_x, box.size_y), &first, &count)) {
+      continue;
+    }
+    Occluder occ;
+    occ.bottom = static_cast<float>(bottom);
+    occ.top = static_cast<float>(top);
+    occ.body = scaled(box.body, model_.illumination);
+    const bool lit = box.has_leds && box.led_band_height > 0.0;
+    if (lit) {
+      occ.led = scaled(box.led, model_.led_radiance);
+      occ.led_lo = static_cast<float>(box.led_height - 0.5 * box.led_band_height);
+      occ.led_hi = static_cast<float>(box.led_height + 0.5 * box.led_band_height);
+    }
+    const int index = static_cast<int>(occluders_.size());
+    occluders_.push_back(occ);
+
+    // Viewer and ray directions in the box's frame; a slab test per row.
+    const double c = std::cos(box.yaw);
+    const double s = std::sin(box.yaw);
+    const double ox = c * (pose.x - box.x) + s * (pose.y - box.y);
+    const double oy = -s * (pose.x - box.x) + c * (pose.y - box.y);
+    const double half[2] = {0.5 * box.size_x, 0.5 * box.size_y};
+    const double origin[2] = {ox, oy};
+    const int long_axis = box.size_x >= box.size_y ? 0 : 1;
+    const double length = 2.0 * half[long_axis];
+    for (int r = 0; r < count; ++r) {
+      const int row = (first + r) % model_.bearings;
+      // World direction of the row, then into the box frame.
+      const double ux = cos_yaw * row_cos_[row] - sin_yaw * row_sin_[row];
+      const double uy = sin_yaw * row_cos_[row] + cos_yaw * row_sin_[row];
+      const double dir[2] = {c * ux + s * uy, -s * ux + c * uy};
+      double t0 = -std::numeric_limits<double>::infinity();
+      double t1 = std::numeric_limits<double>::infinity();
+      int entry_axis = 0;
+      bool miss = false;
+      for (int a = 0; a < 2; ++a) {
+        if (std::abs(dir[a]) < 1e-12) {
+          if (std::abs(origin[a]) > half[a]) miss = true;
+          continue;
+        }
+        double ta = (-half[a] - origin[a]) / dir[a];
+        double tb = (half[a] - origin[a]) / dir[a];
+        if (ta > tb) std::swap(ta, tb);
+        if (ta > t0) {
+          t0 = ta;
+          entry_axis = a;
+        }
+        t1 = std::min(t1, tb);
+      }
+      if (miss || t1 < std::max(t0, 0.0)) continue;
+      Hit hit;
+      hit.t_in = static_cast<float>(std::max(t0, 0.0));
+      hit.t_out = static_cast<float>(t1);
+      hit.occluder = index;
+      if (lit) {
+        if (box.led_count <= 0) {
+          hit.led = true;
+        } else if (entry_axis != long_axis && t0 >= 0.0) {
+          // Entered through a long face: is the point along it inside one of the patches?
+          const double along = origin[long_axis] + t0 * dir[long_axis];
+          const double pitch = length / box.led_count;
+          const int k = std::clamp(static_cast<int>(std::floor((along + 0.5 * length) / pitch)), 0,
+                                   box.led_count - 1);
+          const double centre = -0.5 * length + (k + 0.5) * pitch;
+          hit.led = std::abs(along - centre) <= 0.5 * box.led_width;
+        }
+      }
+      add_hit(row, hit);
+    }
+  }
+}
+
+void OmniCamera::cast_cylinders(const CameraScene& scene, const ViewerPose& pose) {
+  const double h = model_.height;
+  const double cos_yaw = std::cos(pose.yaw);
+  const double sin_yaw = std::sin(pose.yaw);
+  for (const SceneCylinder& cyl : scene.cylinders) {
+    if (cyl.top <= 0.0 || cyl.bottom >= h || cyl.radius <= 0.0) continue;
+    const double fx = pose.x - cyl.x;
+    const double fy = pose.y - cyl.y;
+    const double cc = fx * fx + fy * fy - cyl.radius * cyl.radius;
+    if (cc <= 0.0) continue;  // the viewer stands inside it: it is the viewer's own body
+    int first = 0, count = 0;
+    if (!row_span(pose, cyl.x, cyl.y, cyl.radius, &first, &count)) continue;
+    Occluder occ;
+    occ.bottom = static_cast<float>(cyl.bottom);
+    occ.top = static_cast<float>(cyl.top);
+    occ.body = scaled(cyl.colour, model_.illumination);
+    const int index = static_cast<int>(occluders_.size());
+    occluders_.push_back(occ);
+    for (int r = 0; r < count; ++r) {
+      const int row = (first + r) % model_.bearings;
+      const double ux = cos_yaw * row_cos_[row] - sin_yaw * row_sin_[row];
+      const double uy = sin_yaw * row_cos_[row] + cos_yaw * row_sin_[row];
+      const double b = fx * ux + fy * uy;
+      const double disc = b * b - cc;
+      if (disc < 0.0 || b >= 0.0) continue;  // misses, or lies behind (cc > 0: both roots < 0)
+      const double root = std::sqrt(disc);
+      Hit hit;
+      hit.t_in = static_cast<float>(-b - root);
+      hit.t_out = static_cast<float>(-b + root);
+      hit.occluder = index;
+      add_hit(row, hit);
+    }
+  }
+}
+
+void OmniCamera::draw(const CameraScene& scene, const ViewerPose& pose) {
+  if (scene.floor == nullptr) throw std::invalid_argument("OmniCamera::render: scene has no floor");
+  occluders_.clear();
+  std::fill(hit_count_.begin(), hit_count_.end(), 0);
+  cast_boxes(scene, pose);
+  cast_cylinders(scene, pose);
+
+  const int rows = model_.bearings;
+  const int cols = model_.radial_bins;
+  const double h = model_.height;
+  const double cos_yaw = std::cos(pose.yaw);
+  const double sin_yaw = std::sin(pose.yaw);
+  floor_points_.clear();
+  floor_pixels_.clear();
+  for (int row = 0; row < rows; ++row) {
+    const double ux = cos_yaw * row_cos_[row] - sin_yaw * row_sin_[row];
+    const double uy = sin_yaw * row_cos_[row] + cos_yaw * row_sin_[row];
+    const Hit* hits = &hits_[static_cast<std::size_t>(row) * kMaxHits];
+    const int n_hits = hit_count_[row];
+    auto* pixel = radiance_.ptr<cv::Vec3f>(row);
+    for (int col = 0; col < cols; ++col) {
+      const double d = column_distance_[col];
+      const Rgb* colour = nullptr;
+      for (int k = 0; k < n_hits; ++k) {
+        const Hit& hit = hits[k];
+        if (hit.t_in >= d) break;  // the floor comes first; later hits are farther still
+        const Occluder& occ = occluders_[hit.occluder];
+        // The ray falls linearly from h at the camera to 0 at floor distance d.
+        const double z = h * (1.0 - hit.t_in / d);
+        if (z > occ.top) {
+          // Passes over the side: onto the top face if it descends to it inside the footprint.
+          if (d * (1.0 - occ.top / h) <= hit.t_out) {
+            colour = &occ.body;
+            break;
+          }
+          continue;
+        }
+        if (z >= occ.bottom) {
+          colour = hit.led && z >= occ.led_lo && z <= occ.led_hi ? &occ.led : &occ.body;
+          break;
+        }
+        // Under a raised object: it cannot see the underside, go on.
+      }
+      if (colour != nullptr) {
+        pixel[col] = cv::Vec3f(colour->r, colour->g, colour->b);
+      } else {
+        floor_points_.emplace_back(pose.x + d * ux, pose.y + d * uy);
+        floor_pixels_.push_back(row * cols + col);
+      }
+    }
+  }
+  floor_rgb_.resize(floor_points_.size());
+  scene.floor->reflectance(floor_points_, floor_rgb_);
+  auto* base = radiance_.ptr<cv::Vec3f>(0);
+  const float light = static_cast<float>(model_.illumination);
+  for (std::size_t k = 0; k < floor_pixels_.size(); ++k) {
+    const Rgb& r = floor_rgb_[k];
+    base[floor_pixels_[k]] = cv::Vec3f(r.r * light, r.g * light, r.b * light);
+  }
+}
+
+void OmniCamera::expose(cv::Mat& out, core::RandomStream* noise) {
+  const CameraNoise& nm = model_.noise;
+  const cv::Mat* source = &radiance_;
+  if (noise != nullptr && nm.blur_sigma > 0.0) {
+    // The blur is given in real-image pixels; in the polar layout it becomes a radial sigma of
+    // blur / step columns and a bearing sigma of blur / (ρ Δφ) rows, taken at the annulus's mid
+    // radius (an approximation: the true angular extent shrinks with ρ). Rows wrap around.
+    const double step = model_.radial_step();
+    const double mid = 0.5 * (model_.inner_radius() + model_.outer_radius);
+    const double sigma_col = nm.blur_sigma / step;
+    const double sigma_row = nm.blur_sigma / (mid * 2.0 * std::numbers::pi / model_.bearings);
+    const int half_rows = std::min(model_.bearings, static_cast<int>(std::ceil(3.0 * sigma_row)));
+    const int half_cols = static_cast<int>(std::ceil(3.0 * sigma_col));
+    cv::copyMakeBorder(radiance_, padded_, half_rows, half_rows, 0, 0, cv::BORDER_WRAP);
+    cv::GaussianBlur(padded_, blurred_, cv::Size(2 * half_cols + 1, 2 * half_rows + 1), sigma_col,
+                     sigma_row, cv::BORDER_REPLICATE);
+    blurred_ = blurred_.rowRange(half_rows, half_rows + model_.bearings);
+    source = &blurred_;
+  }
+  double gain[3] = {1.0, 1.0, 1.0};
+  if (noise != nullptr) {
+    const double exposure_gain = std::max(0.0, 1.0 + nm.gain_sigma * noise->gaussian());
+    for (double& g : gain) {
+      g = exposure_gain * std::max(0.0, 1.0 + nm.white_balance_sigma * noise->gaussian());
+    }
+  }
+  float scale[3];
+  for (int c = 0; c < 3; ++c) scale[c] = static_cast<float>(255.0 * model_.exposure * gain[c]);
+
+  out.create(model_.bearings, model_.radial_bins, CV_8UC3);
+  const bool pixel_noise = noise != nullptr && nm.pixel_sigma > 0.0;
+  std::uint64_t bits = 0;
+  int bits_left = 0;
+  for (int row = 0; row < model_.bearings; ++row) {
+    const auto* in = source->ptr<cv::Vec3f>(row);
+    auto* px = out.ptr<cv::Vec3b>(row);
+    for (int col = 0; col < model_.radial_bins; ++col) {
+      for (int c = 0; c < 3; ++c) {
+        float v = in[col][c] * scale[c];
+        if (pixel_noise) {
+          if (bits_left < kNoiseTableBits) {
+            bits = noise->next_u64();
+            bits_left = 64;
+          }
+          v += noise_table_[bits & (kNoiseTableSize - 1)];
+          bits >>= kNoiseTableBits;
+          bits_left -= kNoiseTableBits;
+        }
+        v = std::clamp(v, 0.0f, 255.0f);
+        px[col][c] = static_cast<std::uint8_t>(v + 0.5f);
+      }
+    }
+  }
+}
+
+}  // namespace habanero::optics

@@ -1,0 +1,96 @@
+#pragma once
+// Rendering the omnidirectional camera's image (polar layout, camera_model.h) of a CameraScene.
+//
+// Cost model: a frame is one pass over the image's bearing rows. Each object is first culled
+// to the rows its bounding circle spans (one atan2 per object), and only those rows get an
+// exact 2-D ray cast (slab test for boxes, quadratic for circles); walls and robots are upright,
+// so that 2-D cast decides, for every pixel of the row, whether its ray meets the object's
+// side (at the height the ray has there), passes over it onto its top or beyond, or reaches the
+// floor first. Floor pixels are collected over the whole frame and resolved by one call to the
+// FloorAppearance. Pixel → ray tables (floor distance per radial column, direction per bearing
+// row in the robot frame) are built once; a frame costs a rotation by the viewer's yaw plus the
+// look-ups. Objects whose footprints overlap (a box standing on a box) are not resolved against
+// each other: the nearer footprint along the ray wins.
+//
+// One OmniCamera keeps its scratch buffers between frames: use one per thread (or per robot).
+#include <opencv2/core.hpp>
+
+#include <cstdint>
+#include <vector>
+
+#include "core/random.h"
+#include "optics/camera_model.h"
+#include "optics/camera_scene.h"
+
+namespace habanero::optics {
+
+class OmniCamera {
+ public:
+  /// Throws std::invalid_argument listing the model's problems (CameraModel::validate()).
+  explicit OmniCamera(const CameraModel& model);
+
+  const CameraModel& model() const { return model_; }
+
+  /// Renders the noise-free image: `out` becomes CV_8UC3, RGB channel order (not OpenCV's
+  /// default BGR), model().bearings rows × model().radial_bins columns. Deterministic.
+  /// Throws std::invalid_argument if the scene has no floor.
+  void render(const CameraScene& scene, const ViewerPose& pose, cv::Mat& out);
+  /// Renders with the model's noise, drawn from `noise` (the robot's camera stream, advanced by
+  /// the frame). With the model's noise disabled this is the noise-free image and `noise` is not
+  /// touched.
+  void render(const CameraScene& scene, const ViewerPose& pose, cv::Mat& out,
+              core::RandomStream& noise);
+  /// The same with a stream seeded by `seed` for this frame only.
+  void render(const CameraScene& scene, const ViewerPose& pose, cv::Mat& out, std::uint64_t seed);
+
+  /// Floor samples the last frame asked the FloorAppearance for (for benchmarks).
+  int last_floor_samples() const { return static_cast<int>(floor_points_.size()); }
+
+ private:
+  // An object in view this frame, with what the per-pixel test needs.
+  struct Occluder {
+    float bottom = 0.0f;  // metres above the floor
+    float top = 0.0f;
+    Rgb body;      // radiance of the sides and top
+    Rgb led;       // radiance of the lit band
+    float led_lo = 0.0f;  // band, metres above the floor
+    float led_hi = 0.0f;
+  };
+  // Where one bearing row's ray crosses one occluder's footprint.
+  struct Hit {
+    float t_in = 0.0f;  // horizontal distances from the viewer, metres
+    float t_out = 0.0f;
+    int occluder = 0;
+    bool led = false;  // the side hit at t_in lies in a lit LED's horizontal extent
+  };
+  static constexpr int kMaxHits = 8;  // per row; more than 8 objects along a ray: keep nearest
+
+  void draw(const CameraScene& scene, const ViewerPose& pose);
+  void cast_boxes(const CameraScene& scene, const ViewerPose& pose);
+  void cast_cylinders(const CameraScene& scene, const ViewerPose& pose);
+  void add_hit(int row, const Hit& hit);
+  // Rows [first, last] (may wrap, may be all) the bounding circle (centre, radius) spans.
+  bool row_span(const ViewerPose& pose, double cx, double cy, double radius, int* first,
+                int* count) const;
+  void expose(cv::Mat& out, core::RandomStream* noise);
+
+  CameraModel model_;
+  double max_distance_ = 0.0;           // floor distance at the outer edge, metres
+  std::vector<double> column_distance_;  // floor distance of each radial column, metres
+  std::vector<double> row_cos_;          // bearing of each row, robot frame
+  std::vector<double> row_sin_;
+  std::vector<float> noise_table_;  // 4096 quantiles of N(0, pixel_sigma²)
+
+  // Per-frame scratch, kept to avoid reallocating.
+  std::vector<Occluder> occluders_;
+  std::vector<Hit> hits_;  // kMaxHits per row, sorted by t_in
+  std::vector<int> hit_count_;
+  std::vector<Eigen::Vector2d> floor_points_;
+  std::vector<int> floor_pixels_;
+  std::vector<Rgb> floor_rgb_;
+  cv::Mat radiance_;  // CV_32FC3
+  cv::Mat padded_;
+  cv::Mat blurred_;
+};
+
+}  // namespace habanero::optics

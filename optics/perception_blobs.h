@@ -1,0 +1,79 @@
+#pragma once
+// Blob perception on an omnidirectional camera image: what the real robot runs on its image.
+//
+// 1. RGB → HSV (OpenCV 8-bit scale: hue 0–180, saturation and value 0–255).
+// 2. Per colour, the HSV window of the camera model (cv::inRange; a red window wraps through 0).
+// 3. Connected components of each colour's mask (cv::connectedComponents, 4 or 8 neighbours),
+//    joined across the polar image's seam (the last bearing row touches the first).
+// 4. Each component's area and centroid are computed in the *real image's* pixel coordinates
+//    — every polar pixel stands for the cell ρ Δρ Δφ of the mirror disc — so area limits and
+//    centroids mean the same at any rendering resolution and for a resampled real image. The
+//    centroid is the Cartesian moment centroid, as on the robot; a blob that surrounds the
+//    robot (a robot standing in a large pheromone patch) therefore has its centroid near the
+//    centre and a distance below the 4.5 cm the behaviours use.
+// 5. Bearing = the centroid's image angle (robot frame, counter-clockwise, 0 ahead) and
+//    distance = the floor fit at the centroid's radius, scaled for the colour's height:
+//    d = α β^ρ (h − z)/h (CameraModel::distance_at_height; z = 0 for the pheromone, the LED
+//    height for lit blocks).
+#include <opencv2/core.hpp>
+
+#include <optional>
+#include <vector>
+
+#include "optics/camera_mirror.h"
+#include "optics/camera_model.h"
+
+namespace habanero::optics {
+
+struct Blob {
+  BlobColour colour = BlobColour::kRed;
+  /// Bearing of the centroid in the robot frame, radians in (−π, π], counter-clockwise,
+  /// 0 straight ahead.
+  double angle = 0.0;
+  /// Horizontal distance from the camera axis, metres.
+  double distance = 0.0;
+  /// Area, pixels² of the real image.
+  double area = 0.0;
+  /// Radius of the centroid, real-image pixels.
+  double pixel_radius = 0.0;
+};
+
+/// Perception with scratch buffers kept between frames (one per thread or robot).
+class BlobDetector {
+ public:
+  /// Throws std::invalid_argument listing the model's problems.
+  explicit BlobDetector(const CameraModel& model);
+
+  /// Blobs of a polar image (CV_8UC3 RGB, bearings × radial_bins), by colour (BlobColour
+  /// order) then by first pixel in row-major order. Throws std::invalid_argument on a wrong
+  /// size or type.
+  void detect(const cv::Mat& polar, std::vector<Blob>& blobs);
+  /// Blobs of a real camera image (the model's mirror_image geometry, RGB): resampled into the
+  /// polar layout, then detect().
+  void detect_mirror_image(const cv::Mat& mirror, std::vector<Blob>& blobs);
+
+ private:
+  int find(int label);
+
+  CameraModel model_;
+  std::optional<MirrorImageMapper> mapper_;  // built on the first real image
+  std::vector<double> column_radius_;  // real-image pixels
+  std::vector<double> column_area_;    // real-image pixels² of one cell of the column
+  std::vector<double> row_cos_;
+  std::vector<double> row_sin_;
+  // Scratch.
+  cv::Mat polar_;
+  cv::Mat hsv_;
+  cv::Mat mask_;
+  cv::Mat mask_wrap_;
+  cv::Mat labels_;
+  std::vector<int> parent_;
+  std::vector<double> sums_;  // per label: area, Σ area·x, Σ area·y
+};
+
+/// Convenience for single images: BlobDetector(model).detect(polar).
+std::vector<Blob> perceive(const cv::Mat& polar, const CameraModel& model);
+/// Convenience for single real images: BlobDetector(model).detect_mirror_image(mirror).
+std::vector<Blob> perceive_mirror_image(const cv::Mat& mirror, const CameraModel& model);
+
+}  // namespace habanero::optics

@@ -1,0 +1,823 @@
+// Tests of the omnidirectional camera: blobs of the pheromone and of lit blocks found at the
+// bearing and distance where the scene puts them, occlusion by robots, the robot's own body never
+// seen, noise determinism and levels, the real-image path (mirror image → polar → blobs), the
+// photochromic floor adapter, and the camera model loader's error messages.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "core/error.h"
+#include "core/model.h"
+#include "core/random.h"
+#include "optics/camera_mirror.h"
+#include "optics/camera_model.h"
+#include "optics/camera_render.h"
+#include "optics/camera_scene.h"
+#include "optics/perception_blobs.h"
+#include "photochromic/field.h"
+#include "photochromic/material.h"
+
+namespace habanero::optics {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::Not;
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kDegree = kPi / 180.0;
+
+const std::filesystem::path kModels = HABANERO_MODELS_DIR;
+
+CameraModel shipped_model() {
+  return load_camera_model(core::ModelDocument::load_file(kModels / "optics/camera.xml"));
+}
+
+// The shipped model without noise: tests of geometry must not depend on random draws.
+CameraModel clean_model() {
+  CameraModel m = shipped_model();
+  m.noise.enabled = false;
+  return m;
+}
+
+// White coating (models/floor/phormica.xml: 0.85) and the coating at x = 0.9 (its
+// Beer–Lambert colour with densities r 0.08, g 0.5, b 0.12).
+const Rgb kWhite{0.85f, 0.85f, 0.85f};
+Rgb magenta_coating() {
+  const double x = 0.9;
+  auto channel = [&](double density) {
+    return static_cast<float>(0.85 * std::pow(10.0, -2.0 * density * x));
+  };
+  return {channel(0.08), channel(0.5), channel(0.12)};
+}
+
+struct Disc {
+  Eigen::Vector2d centre;
+  double radius;  // metres
+};
+
+// A white floor with magenta discs.
+FunctionFloor spotted_floor(std::vector<Disc> discs) {
+  const Rgb magenta = magenta_coating();
+  return FunctionFloor([discs, magenta](const Eigen::Vector2d& p) {
+    for (const Disc& d : discs) {
+      if ((p - d.centre).norm() <= d.radius) return magenta;
+    }
+    return kWhite;
+  });
+}
+
+// The viewer used by most tests: off the origin and turned, so that robot-frame bearings are
+// not world bearings.
+const ViewerPose kViewer{0.1, -0.2, 0.7};
+
+// World point at robot-frame bearing `bearing` (rad) and distance `distance` (m) from kViewer.
+Eigen::Vector2d at(double bearing, double distance) {
+  return {kViewer.x + distance * std::cos(kViewer.yaw + bearing),
+          kViewer.y + distance * std::sin(kViewer.yaw + bearing)};
+}
+
+// A small lit block (3 × 3 × 10 cm) centred at bearing/distance, one face turned to the viewer.
+SceneBox lit_block(double bearing, double distance, BlobColour colour) {
+  SceneBox box;
+  const Eigen::Vector2d c = at(bearing, distance);
+  box.x = c.x();
+  box.y = c.y();
+  box.z = 0.05;
+  box.yaw = kViewer.yaw + bearing;
+  box.size_x = 0.03;
+  box.size_y = 0.03;
+  box.size_z = 0.1;
+  box.has_leds = true;
+  box.led = led_emission(colour);
+  return box;
+}
+
+// Another e-puck: body radius 0.035 m (physics.md §1), turret top above the camera (guess).
+SceneCylinder robot_at(const Eigen::Vector2d& p) {
+  SceneCylinder c;
+  c.x = p.x();
+  c.y = p.y();
+  c.radius = 0.035;
+  c.bottom = 0.0;
+  c.top = 0.13;
+  return c;
+}
+
+double angle_error(double a, double b) { return std::abs(std::remainder(a - b, 2.0 * kPi)); }
+
+std::vector<Blob> look(OmniCamera& camera, const CameraScene& scene,
+                       const ViewerPose& pose = kViewer) {
+  cv::Mat image;
+  camera.render(scene, pose, image);
+  return perceive(image, camera.model());
+}
+
+bool identical(const cv::Mat& a, const cv::Mat& b) {
+  return a.size() == b.size() && a.type() == b.type() && cv::norm(a, b, cv::NORM_INF) == 0.0;
+}
+
+std::string describe(const std::vector<Blob>& blobs) {
+  std::string s;
+  for (const Blob& b : blobs) {
+    s += std::string(to_string(b.colour)) + " at " + std::to_string(b.angle / kDegree) +
+         " deg, " + std::to_string(b.distance) + " m, " + std::to_string(b.area) + " px2; ";
+  }
+  return s.empty() ? "no blobs" : s;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Projection
+
+TEST(CameraModel, ShippedFileLoadsAndIsValid) {
+  const CameraModel m = shipped_model();
+  EXPECT_EQ(m.name, "epuck-omnidirectional");
+  EXPECT_DOUBLE_EQ(m.height, 0.122);
+  EXPECT_DOUBLE_EQ(m.alpha_cm, 1.25455);
+  EXPECT_DOUBLE_EQ(m.beta, 1.03848);
+  EXPECT_DOUBLE_EQ(m.window(BlobColour::kMagenta).height, 0.0);
+  EXPECT_DOUBLE_EQ(m.window(BlobColour::kGreen).height, 0.067);
+  EXPECT_TRUE(m.noise.enabled);
+  EXPECT_TRUE(m.validate().empty());
+}
+
+TEST(CameraModel, ProjectionIsThePublishedFit) {
+  const CameraModel m = shipped_model();
+  // d_cm = 1.25455 · 1.03848^ρ at a few radii, computed by hand.
+  EXPECT_NEAR(m.floor_distance(0.0), 0.0125455, 1e-9);
+  EXPECT_NEAR(m.floor_distance(100.0), 0.0125455 * std::pow(1.03848, 100.0), 1e-12);
+  EXPECT_NEAR(m.radius_of(m.floor_distance(84.07)), 84.07, 1e-9);
+  // The self mask edge: 4.5 cm at 33.83 px, 20.2° from the nadir (70° "aperture").
+  EXPECT_NEAR(m.inner_radius(), 33.83, 0.01);
+  EXPECT_NEAR(std::atan(0.045 / m.height) / kDegree, 20.25, 0.01);
+  // An LED at 0.067 m seen at the radius whose floor distance is d is at d (0.122−0.067)/0.122.
+  EXPECT_NEAR(m.distance_at_height(m.radius_of(0.5), 0.067), 0.5 * 0.055 / 0.122, 1e-12);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Blobs where the scene puts them
+
+struct Target {
+  double bearing;   // rad, robot frame
+  double distance;  // m
+};
+
+class MagentaSpot : public ::testing::TestWithParam<Target> {};
+
+TEST_P(MagentaSpot, DetectedAtItsBearingAndDistance) {
+  const Target t = GetParam();
+  OmniCamera camera(clean_model());
+  const FunctionFloor floor = spotted_floor({{at(t.bearing, t.distance), 0.015}});
+  const auto blobs = look(camera, CameraScene{{}, {}, &floor});
+  ASSERT_EQ(blobs.size(), 1u) << describe(blobs);
+  EXPECT_EQ(blobs[0].colour, BlobColour::kMagenta);
+  EXPECT_LE(angle_error(blobs[0].angle, t.bearing), 5.0 * kDegree) << describe(blobs);
+  EXPECT_NEAR(blobs[0].distance, t.distance, 0.10 * t.distance) << describe(blobs);
+}
+
+INSTANTIATE_TEST_SUITE_P(FiveToThirtyCentimetres, MagentaSpot,
+                         ::testing::Values(Target{0.0, 0.10}, Target{0.4, 0.06},
+                                           Target{-1.2, 0.15}, Target{2.0, 0.20},
+                                           Target{3.1, 0.25}, Target{-2.6, 0.30},
+                                           Target{1.0, 0.12}, Target{-0.3, 0.28}));
+
+struct ColouredTarget {
+  double bearing;
+  double distance;  // of the block's centre, m
+  BlobColour colour;
+};
+
+class LitBlock : public ::testing::TestWithParam<ColouredTarget> {};
+
+TEST_P(LitBlock, DetectedAtItsBearingAndDistance) {
+  const ColouredTarget t = GetParam();
+  OmniCamera camera(clean_model());
+  const FunctionFloor floor = spotted_floor({});
+  const std::vector<SceneBox> boxes = {lit_block(t.bearing, t.distance, t.colour)};
+  const auto blobs = look(camera, CameraScene{boxes, {}, &floor});
+  ASSERT_EQ(blobs.size(), 1u) << describe(blobs);
+  EXPECT_EQ(blobs[0].colour, t.colour) << describe(blobs);
+  EXPECT_LE(angle_error(blobs[0].angle, t.bearing), 5.0 * kDegree) << describe(blobs);
+  // What the camera sees is the LED on the face turned to it, half a block nearer.
+  const double face = t.distance - 0.015;
+  EXPECT_NEAR(blobs[0].distance, face, 0.10 * face) << describe(blobs);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    TenToThirtyCentimetres, LitBlock,
+    ::testing::Values(ColouredTarget{0.0, 0.10, BlobColour::kGreen},
+                      ColouredTarget{1.3, 0.15, BlobColour::kBlue},
+                      ColouredTarget{-0.8, 0.20, BlobColour::kRed},
+                      ColouredTarget{2.9, 0.25, BlobColour::kCyan},
+                      ColouredTarget{-2.2, 0.30, BlobColour::kYellow},
+                      ColouredTarget{0.5, 0.22, BlobColour::kGreen}));
+
+TEST(LitBlock, ArenaWallBlockFaceOnIsOneBlobAtItsFace) {
+  // An arena block (0.01 × 0.25 × 0.1 m, LEDs at 0.067 m) square to the line of sight: its
+  // band spans ±32° at 20 cm; the blob centroid must stay at its foot of perpendicular.
+  OmniCamera camera(clean_model());
+  const FunctionFloor floor = spotted_floor({});
+  for (double distance : {0.2, 0.3}) {
+    const double bearing = -1.0;
+    SceneBox wall;
+    const Eigen::Vector2d c = at(bearing, distance + 0.005);
+    wall.x = c.x();
+    wall.y = c.y();
+    wall.z = 0.05;
+    wall.yaw = kViewer.yaw + bearing;  // thin along the line of sight
+    wall.size_x = 0.01;
+    wall.size_y = 0.25;
+    wall.size_z = 0.1;
+    wall.has_leds = true;
+    wall.led = led_emission(BlobColour::kGreen);
+    const std::vector<SceneBox> boxes = {wall};
+    const auto blobs = look(camera, CameraScene{boxes, {}, &floor});
+    ASSERT_EQ(blobs.size(), 1u) << describe(blobs);
+    EXPECT_EQ(blobs[0].colour, BlobColour::kGreen);
+    EXPECT_LE(angle_error(blobs[0].angle, bearing), 5.0 * kDegree) << describe(blobs);
+    EXPECT_NEAR(blobs[0].distance, distance, 0.10 * distance) << describe(blobs);
+  }
+}
+
+TEST(LitBlock, UnlitBlockAndGreyRobotAreNoBlobs) {
+  OmniCamera camera(clean_model());
+  const FunctionFloor floor = spotted_floor({});
+  SceneBox dark = lit_block(0.3, 0.15, BlobColour::kGreen);
+  dark.has_leds = false;
+  const std::vector<SceneBox> boxes = {dark};
+  const std::vector<SceneCylinder> robots = {robot_at(at(-1.5, 0.12))};
+  EXPECT_TRUE(look(camera, CameraScene{boxes, robots, &floor}).empty());
+}
+
+TEST(LitBlock, DiscreteLedsGiveOneBlobEach) {
+  // ARGoS-style: two LED patches on a 25 cm block seen face-on at 20 cm, at ±6.25 cm along it.
+  OmniCamera camera(clean_model());
+  const FunctionFloor floor = spotted_floor({});
+  SceneBox wall;
+  const Eigen::Vector2d c = at(0.0, 0.205);
+  wall.x = c.x();
+  wall.y = c.y();
+  wall.z = 0.05;
+  wall.yaw = kViewer.yaw;
+  wall.size_x = 0.01;
+  wall.size_y = 0.25;
+  wall.size_z = 0.1;
+  wall.has_leds = true;
+  wall.led = led_emission(BlobColour::kBlue);
+  wall.led_count = 2;
+  wall.led_width = 0.03;
+  const std::vector<SceneBox> boxes = {wall};
+  const auto blobs = look(camera, CameraScene{boxes, {}, &floor});
+  ASSERT_EQ(blobs.size(), 2u) << describe(blobs);
+  const double expected = std::atan2(0.0625, 0.2);
+  std::vector<double> angles = {blobs[0].angle, blobs[1].angle};
+  std::sort(angles.begin(), angles.end());
+  EXPECT_LE(angle_error(angles[0], -expected), 5.0 * kDegree) << describe(blobs);
+  EXPECT_LE(angle_error(angles[1], expected), 5.0 * kDegree) << describe(blobs);
+}
+
+TEST(Perception, BlobAcrossTheImageSeamIsOneBlob) {
+  // Bearing −2.5° lies between the last row (−5°) and the first (0°): a 3 cm spot at 15 cm
+  // covers both; without joining the seam it would come out as two blobs.
+  OmniCamera camera(clean_model());
+  const FunctionFloor floor = spotted_floor({{at(-2.5 * kDegree, 0.15), 0.015}});
+  const auto blobs = look(camera, CameraScene{{}, {}, &floor});
+  ASSERT_EQ(blobs.size(), 1u) << describe(blobs);
+  EXPECT_LE(angle_error(blobs[0].angle, -2.5 * kDegree), 3.0 * kDegree) << describe(blobs);
+}
+
+TEST(Perception, SeveralBlobsOfSeveralColours) {
+  OmniCamera camera(clean_model());
+  const FunctionFloor floor = spotted_floor({{at(1.0, 0.1), 0.015}, {at(-2.0, 0.2), 0.015}});
+  const std::vector<SceneBox> boxes = {lit_block(2.5, 0.2, BlobColour::kGreen),
+                                       lit_block(-0.5, 0.25, BlobColour::kBlue)};
+  const auto blobs = look(camera, CameraScene{boxes, {}, &floor});
+  ASSERT_EQ(blobs.size(), 4u) << describe(blobs);
+  // Ordered by colour: green, blue, then the two magenta spots.
+  EXPECT_EQ(blobs[0].colour, BlobColour::kGreen);
+  EXPECT_EQ(blobs[1].colour, BlobColour::kBlue);
+  EXPECT_EQ(blobs[2].colour, BlobColour::kMagenta);
+  EXPECT_EQ(blobs[3].colour, BlobColour::kMagenta);
+}
+
+TEST(Perception, RejectsAnImageOfTheWrongShape) {
+  const CameraModel m = clean_model();
+  BlobDetector detector(m);
+  std::vector<Blob> blobs;
+  cv::Mat wrong(m.bearings + 1, m.radial_bins, CV_8UC3, cv::Scalar::all(200));
+  EXPECT_THROW(detector.detect(wrong, blobs), std::invalid_argument);
+  cv::Mat grey(m.bearings, m.radial_bins, CV_8UC1, cv::Scalar::all(200));
+  EXPECT_THROW(detector.detect(grey, blobs), std::invalid_argument);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Occlusion and the viewer's own body
+
+TEST(Occlusion, RobotInBetweenHidesTheBlock) {
+  OmniCamera camera(clean_model());
+  const FunctionFloor floor = spotted_floor({});
+  const double bearing = 0.9;
+  const std::vector<SceneBox> boxes = {lit_block(bearing, 0.30, BlobColour::kGreen)};
+  ASSERT_EQ(look(camera, CameraScene{boxes, {}, &floor}).size(), 1u);  // visible alone
+  const std::vector<SceneCylinder> robots = {robot_at(at(bearing, 0.15))};
+  const auto blobs = look(camera, CameraScene{boxes, robots, &floor});
+  EXPECT_TRUE(blobs.empty()) << describe(blobs);
+}
+
+TEST(Occlusion, RobotHidesThePheromoneBehindItButNotBeforeIt) {
+  OmniCamera camera(clean_model());
+  const double bearing = -2.0;
+  const FunctionFloor floor =
+      spotted_floor({{at(bearing, 0.08), 0.012}, {at(bearing, 0.28), 0.015}});
+  const std::vector<SceneCylinder> robots = {robot_at(at(bearing, 0.17))};
+  const auto blobs = look(camera, CameraScene{{}, robots, &floor});
+  ASSERT_EQ(blobs.size(), 1u) << describe(blobs);
+  EXPECT_NEAR(blobs[0].distance, 0.08, 0.008) << describe(blobs);
+}
+
+TEST(Occlusion, LowObstacleHidesTheFloorJustBehindItOnly) {
+  // A 4 cm high box at 10–14 cm: from 12.2 cm up the camera's rays fall behind it onto the floor
+  // beyond (shadow: 14 cm · 0.122 / (0.122 − 0.04) = 20.8 cm), so a spot at 26 cm is seen.
+  OmniCamera camera(clean_model());
+  const double bearing = 0.5;
+  SceneBox low;
+  const Eigen::Vector2d c = at(bearing, 0.12);
+  low.x = c.x();
+  low.y = c.y();
+  low.z = 0.02;
+  low.yaw = kViewer.yaw + bearing;
+  low.size_x = 0.04;
+  low.size_y = 0.10;
+  low.size_z = 0.04;
+  const std::vector<SceneBox> boxes = {low};
+  const FunctionFloor hidden = spotted_floor({{at(bearing, 0.175), 0.012}});
+  EXPECT_TRUE(look(camera, CameraScene{boxes, {}, &hidden}).empty());
+  const FunctionFloor seen = spotted_floor({{at(bearing, 0.26), 0.015}});
+  const auto blobs = look(camera, CameraScene{boxes, {}, &seen});
+  ASSERT_EQ(blobs.size(), 1u) << describe(blobs);
+  EXPECT_NEAR(blobs[0].distance, 0.26, 0.026);
+}
+
+TEST(SelfImage, EmptySceneHasNoBlobs) {
+  OmniCamera camera(clean_model());
+  const FunctionFloor floor = spotted_floor({});
+  for (double yaw : {0.0, 1.0, -2.5}) {
+    const auto blobs = look(camera, CameraScene{{}, {}, &floor}, {0.3, 0.1, yaw});
+    EXPECT_TRUE(blobs.empty()) << describe(blobs);
+  }
+}
+
+TEST(SelfImage, PheromoneUnderTheRobotIsNotSeenButJustOutsideIs) {
+  OmniCamera camera(clean_model());
+  // Under the robot: a 4 cm disc centred on the viewer (a fresh trail it stands on).
+  const FunctionFloor under = spotted_floor({{at(0.0, 0.0), 0.04}});
+  const auto none = look(camera, CameraScene{{}, {}, &under});
+  EXPECT_TRUE(none.empty()) << describe(none);
+  // Just beyond the 4.5 cm mask.
+  const FunctionFloor beside = spotted_floor({{at(1.0, 0.06), 0.012}});
+  const auto blobs = look(camera, CameraScene{{}, {}, &beside});
+  ASSERT_EQ(blobs.size(), 1u) << describe(blobs);
+  EXPECT_NEAR(blobs[0].distance, 0.06, 0.006);
+}
+
+TEST(SelfImage, OwnBodyInTheSceneIsNeverDrawn) {
+  OmniCamera camera(clean_model());
+  const FunctionFloor floor = spotted_floor({{at(0.5, 0.2), 0.015}});
+  SceneCylinder self = robot_at({kViewer.x, kViewer.y});
+  self.colour = led_emission(BlobColour::kRed);  // it would be a blob all around if drawn
+  const std::vector<SceneCylinder> with_self = {self};
+  cv::Mat alone, with;
+  camera.render(CameraScene{{}, {}, &floor}, kViewer, alone);
+  camera.render(CameraScene{{}, with_self, &floor}, kViewer, with);
+  EXPECT_TRUE(identical(alone, with));
+}
+
+TEST(SelfImage, TouchingRobotFillsTheViewOnItsSide) {
+  // A robot touching the viewer (centres 7 cm apart) hides a spot right behind it.
+  OmniCamera camera(clean_model());
+  const FunctionFloor floor = spotted_floor({{at(0.0, 0.12), 0.015}});
+  const std::vector<SceneCylinder> robots = {robot_at(at(0.0, 0.07))};
+  EXPECT_TRUE(look(camera, CameraScene{{}, robots, &floor}).empty());
+}
+
+// ---------------------------------------------------------------------------------------------
+// Noise
+
+// A scene with floor, a lit block and a robot, for image comparisons.
+struct BusyScene {
+  FunctionFloor floor = spotted_floor({{at(1.0, 0.15), 0.02}});
+  std::vector<SceneBox> boxes = {lit_block(-1.0, 0.2, BlobColour::kGreen)};
+  std::vector<SceneCylinder> robots = {robot_at(at(2.5, 0.2))};
+  CameraScene scene() const { return CameraScene{boxes, robots, &floor}; }
+};
+
+TEST(Noise, OffGivesTheSameImageEveryTime) {
+  CameraModel m = shipped_model();
+  m.noise.enabled = false;
+  OmniCamera camera(m);
+  BusyScene s;
+  cv::Mat a, b, c;
+  camera.render(s.scene(), kViewer, a);
+  core::RandomStream stream(7);
+  camera.render(s.scene(), kViewer, b, stream);
+  camera.render(s.scene(), kViewer, c, std::uint64_t{8});
+  EXPECT_TRUE(identical(a, b));
+  EXPECT_TRUE(identical(a, c));
+  // Disabled noise draws nothing: the stream is where a fresh one is.
+  core::RandomStream fresh(7);
+  EXPECT_EQ(stream.next_u64(), fresh.next_u64());
+}
+
+TEST(Noise, SameSeedSameImageOtherSeedOtherImage) {
+  OmniCamera camera(shipped_model());
+  BusyScene s;
+  cv::Mat clean, a, b, c;
+  camera.render(s.scene(), kViewer, clean);
+  camera.render(s.scene(), kViewer, a, std::uint64_t{42});
+  camera.render(s.scene(), kViewer, b, std::uint64_t{42});
+  camera.render(s.scene(), kViewer, c, std::uint64_t{43});
+  EXPECT_TRUE(identical(a, b));
+  EXPECT_FALSE(identical(a, c));
+  EXPECT_FALSE(identical(a, clean));
+  // The same holds through a stream: two streams with one seed give equal frame sequences.
+  core::RandomStream s1(5, "robot/1/camera"), s2(5, "robot/1/camera");
+  cv::Mat f1, f2;
+  for (int k = 0; k < 3; ++k) {
+    camera.render(s.scene(), kViewer, f1, s1);
+    camera.render(s.scene(), kViewer, f2, s2);
+    EXPECT_TRUE(identical(f1, f2));
+  }
+  EXPECT_FALSE(identical(f1, a));
+}
+
+TEST(Noise, PixelNoiseHasTheModelsStandardDeviation) {
+  CameraModel m = shipped_model();
+  m.noise.pixel_sigma = 3.0;
+  m.noise.gain_sigma = 0.0;
+  m.noise.white_balance_sigma = 0.0;
+  OmniCamera camera(m);
+  // Reflectance 0.8: level 204.0 exactly (no rounding bias in the clean image), far from clipping.
+  const FunctionFloor floor([](const Eigen::Vector2d&) { return Rgb{0.8f, 0.8f, 0.8f}; });
+  cv::Mat clean, noisy;
+  camera.render(CameraScene{{}, {}, &floor}, kViewer, clean);
+  ASSERT_EQ(clean.at<cv::Vec3b>(0, 0), cv::Vec3b(204, 204, 204));
+  double sum = 0.0, sum2 = 0.0;
+  int n = 0;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    camera.render(CameraScene{{}, {}, &floor}, kViewer, noisy, seed);
+    cv::Mat diff;
+    noisy.convertTo(diff, CV_64FC3);
+    cv::Mat base;
+    clean.convertTo(base, CV_64FC3);
+    diff -= base;
+    const cv::Scalar s = cv::sum(diff);
+    const cv::Scalar s2 = cv::sum(diff.mul(diff));
+    sum += s[0] + s[1] + s[2];
+    sum2 += s2[0] + s2[1] + s2[2];
+    n += diff.rows * diff.cols * 3;
+  }
+  const double mean = sum / n;
+  // Rounding to levels adds 1/12 level² of variance.
+  const double sd = std::sqrt(sum2 / n - mean * mean);
+  EXPECT_NEAR(mean, 0.0, 0.05);
+  EXPECT_NEAR(sd, std::sqrt(9.0 + 1.0 / 12.0), 0.1);
+}
+
+TEST(Noise, GainAndWhiteBalanceShiftWholeChannels) {
+  CameraModel m = shipped_model();
+  m.noise.pixel_sigma = 0.0;
+  m.noise.gain_sigma = 0.1;
+  m.noise.white_balance_sigma = 0.05;
+  OmniCamera camera(m);
+  const FunctionFloor floor = spotted_floor({});
+  cv::Mat noisy;
+  camera.render(CameraScene{{}, {}, &floor}, kViewer, noisy, std::uint64_t{3});
+  // Uniform floor, no pixel noise: each channel is one value over the whole image...
+  std::vector<cv::Mat> channels;
+  cv::split(noisy, channels);
+  double lo, hi;
+  for (const auto& ch : channels) {
+    cv::minMaxLoc(ch, &lo, &hi);
+    EXPECT_EQ(lo, hi);
+  }
+  // ... but not the clean 217 in all three.
+  const cv::Vec3b p = noisy.at<cv::Vec3b>(0, 0);
+  EXPECT_FALSE(p[0] == 217 && p[1] == 217 && p[2] == 217);
+}
+
+TEST(Noise, BlurSoftensEdgesAndKeepsBlobs) {
+  CameraModel m = shipped_model();
+  m.noise.pixel_sigma = 0.0;
+  m.noise.gain_sigma = 0.0;
+  m.noise.white_balance_sigma = 0.0;
+  m.noise.blur_sigma = 2.0;
+  OmniCamera camera(m);
+  BusyScene s;
+  cv::Mat sharp, blurred;
+  camera.render(s.scene(), kViewer, sharp);
+  camera.render(s.scene(), kViewer, blurred, std::uint64_t{1});
+  EXPECT_FALSE(identical(sharp, blurred));
+  const auto blobs = perceive(blurred, m);
+  int green = 0, magenta = 0;
+  for (const Blob& b : blobs) {
+    green += b.colour == BlobColour::kGreen;
+    magenta += b.colour == BlobColour::kMagenta;
+  }
+  EXPECT_EQ(green, 1) << describe(blobs);
+  EXPECT_EQ(magenta, 1) << describe(blobs);
+}
+
+TEST(Noise, DefaultNoiseMakesNoFalseBlobs) {
+  // 200 noisy frames of a blob-free scene (white and grey floor, dark block, robots).
+  OmniCamera camera(shipped_model());
+  const FunctionFloor floor([](const Eigen::Vector2d& p) {
+    const float grey = p.x() > 0.2 ? 0.4f : 0.85f;
+    return Rgb{grey, grey, grey};
+  });
+  SceneBox dark = lit_block(0.3, 0.15, BlobColour::kGreen);
+  dark.has_leds = false;
+  const std::vector<SceneBox> boxes = {dark};
+  const std::vector<SceneCylinder> robots = {robot_at(at(-1.5, 0.12)), robot_at(at(2.0, 0.3))};
+  core::RandomStream stream(11, "robot/0/camera");
+  cv::Mat image;
+  BlobDetector detector(camera.model());
+  std::vector<Blob> blobs;
+  int false_blobs = 0;
+  for (int k = 0; k < 200; ++k) {
+    camera.render(CameraScene{boxes, robots, &floor}, kViewer, image, stream);
+    detector.detect(image, blobs);
+    false_blobs += static_cast<int>(blobs.size());
+    if (!blobs.empty() && false_blobs < 10) ADD_FAILURE() << "frame " << k << ": " << describe(blobs);
+  }
+  EXPECT_EQ(false_blobs, 0);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The real-image path
+
+TEST(MirrorImage, RealImageOfTheSameSceneGivesTheSameBlobs) {
+  // A fine polar rendering (1° × 1 px, as fine as the real sensor) drawn as a 352 × 288 mirror
+  // image stands in for a real image; the default detector must read it like its own render.
+  CameraModel fine = clean_model();
+  fine.bearings = 360;
+  fine.radial_bins = 78;
+  OmniCamera fine_camera(fine);
+  BusyScene s;
+  cv::Mat polar_fine, mirror;
+  fine_camera.render(s.scene(), kViewer, polar_fine);
+  MirrorImageMapper(fine).to_mirror(polar_fine, mirror);
+  ASSERT_EQ(mirror.cols, 352);
+  ASSERT_EQ(mirror.rows, 288);
+
+  const CameraModel m = clean_model();
+  const auto from_real = perceive_mirror_image(mirror, m);
+  OmniCamera camera(m);
+  const auto from_render = look(camera, s.scene());
+  ASSERT_EQ(from_real.size(), 2u) << describe(from_real);
+  ASSERT_EQ(from_render.size(), 2u) << describe(from_render);
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_EQ(from_real[k].colour, from_render[k].colour);
+    EXPECT_LE(angle_error(from_real[k].angle, from_render[k].angle), 3.0 * kDegree);
+    EXPECT_NEAR(from_real[k].distance, from_render[k].distance, 0.05 * from_render[k].distance);
+  }
+}
+
+TEST(MirrorImage, FrontIsUpAndTheMaskIsBlack) {
+  // With the shipped geometry (front up, not mirrored) a spot straight ahead is above the centre
+  // and one to the left (bearing +90°) is left of it.
+  const CameraModel m = clean_model();
+  OmniCamera camera(m);
+  const FunctionFloor floor = spotted_floor({{at(0.0, 0.15), 0.02}, {at(kPi / 2, 0.15), 0.02}});
+  cv::Mat polar, mirror;
+  camera.render(CameraScene{{}, {}, &floor}, kViewer, polar);
+  MirrorImageMapper(m).to_mirror(polar, mirror);
+  const double rho = m.radius_of(0.15);
+  const auto ahead = mirror.at<cv::Vec3b>(static_cast<int>(143.5 - rho), 175);
+  const auto left = mirror.at<cv::Vec3b>(143, static_cast<int>(175.5 - rho));
+  const auto right = mirror.at<cv::Vec3b>(143, static_cast<int>(175.5 + rho));
+  EXPECT_LT(ahead[1], 100);  // magenta: green is dark
+  EXPECT_LT(left[1], 100);
+  EXPECT_GT(right[1], 200);  // white floor
+  EXPECT_EQ(mirror.at<cv::Vec3b>(143, 176), cv::Vec3b(0, 0, 0));  // self mask
+}
+
+TEST(MirrorImage, RejectsAnImageOfTheWrongSize) {
+  const CameraModel m = clean_model();
+  cv::Mat small(100, 100, CV_8UC3, cv::Scalar::all(0));
+  EXPECT_THROW(perceive_mirror_image(small, m), std::invalid_argument);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The photochromic floor
+
+TEST(PhotochromicFloor, FreshTrailIsSeenAndFadesAway) {
+  const auto material = photochromic::load_photochromic_material(
+      core::ModelDocument::load_file(kModels / "floor/phormica.xml"));
+  photochromic::PhotochromicField field(material, -0.6, 0.6, -0.85, 0.85, 0.005);
+  // A 3 cm wide spot exposed for 0.3 s at 20 W/m² (the file's trail arithmetic).
+  const Eigen::Vector2d centre = at(-0.7, 0.2);
+  const auto middle = field.cell_at(centre);
+  ASSERT_TRUE(middle.has_value());
+  for (int dx = -3; dx <= 3; ++dx) {
+    for (int dy = -3; dy <= 3; ++dy) {
+      field.expose({middle->ix + dx, middle->iy + dy}, 20.0, 0.0, 0.3);
+    }
+  }
+  PhotochromicFloor floor(field, {});
+  OmniCamera camera(clean_model());
+  floor.set_time(0.3);
+  const auto fresh = look(camera, CameraScene{{}, {}, &floor});
+  ASSERT_EQ(fresh.size(), 1u) << describe(fresh);
+  EXPECT_EQ(fresh[0].colour, BlobColour::kMagenta);
+  EXPECT_LE(angle_error(fresh[0].angle, -0.7), 5.0 * kDegree);
+  EXPECT_NEAR(fresh[0].distance, 0.2, 0.02);
+  floor.set_time(60.0);  // past the ~50 s the trail lasts
+  const auto faded = look(camera, CameraScene{{}, {}, &floor});
+  EXPECT_TRUE(faded.empty()) << describe(faded);
+}
+
+TEST(PhotochromicFloor, GreyPatchesDarkenTheBase) {
+  const auto material = photochromic::load_photochromic_material(
+      core::ModelDocument::load_file(kModels / "floor/phormica.xml"));
+  photochromic::PhotochromicField field(material, -1.0, 1.0, -1.0, 1.0, 0.01);
+  PhotochromicFloor floor(field, [](const Eigen::Vector2d& p) { return p.x() < 0 ? 0.5 : 1.0; });
+  const std::vector<Eigen::Vector2d> points = {{-0.5, 0.0}, {0.5, 0.0}};
+  std::vector<Rgb> out(2);
+  floor.reflectance(points, out);
+  EXPECT_FLOAT_EQ(out[0].g, 0.425f);
+  EXPECT_FLOAT_EQ(out[1].g, 0.85f);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The model file loader
+
+std::vector<std::string> valid_lines() {
+  return {
+      R"(<?xml version="1.0"?>)",
+      R"(<camera name="test">)",
+      R"(  <mount height="0.122"/>)",
+      R"(  <projection alpha_cm="1.25455" beta="1.03848" mirror_radius="140" self_mask_distance="0.045"/>)",
+      R"(  <sampling bearings="72" radial_bins="26" outer_radius="112"/>)",
+      R"(  <mirror_image width="352" height="288" centre_x="175.5" centre_y="143.5" forward_angle="1.5707963" mirrored="false"/>)",
+      R"(  <radiometry illumination="1" exposure="1" led_radiance="1"/>)",
+      R"(  <noise enabled="true" pixel_sigma="2" gain_sigma="0.03" white_balance_sigma="0.02" blur_sigma="0"/>)",
+      R"(  <blobs connectivity="8">)",
+      R"(    <colour name="red" hue_min="170" hue_max="10" saturation_min="100" saturation_max="255" value_min="100" value_max="255" min_area="10" max_area="100000" height="0.067"/>)",
+      R"(    <colour name="yellow" hue_min="20" hue_max="40" saturation_min="100" saturation_max="255" value_min="100" value_max="255" min_area="10" max_area="100000" height="0.067"/>)",
+      R"(    <colour name="green" hue_min="45" hue_max="75" saturation_min="100" saturation_max="255" value_min="100" value_max="255" min_area="10" max_area="100000" height="0.067"/>)",
+      R"(    <colour name="cyan" hue_min="80" hue_max="100" saturation_min="100" saturation_max="255" value_min="100" value_max="255" min_area="10" max_area="100000" height="0.067"/>)",
+      R"(    <colour name="blue" hue_min="105" hue_max="130" saturation_min="100" saturation_max="255" value_min="100" value_max="255" min_area="10" max_area="100000" height="0.067"/>)",
+      R"(    <colour name="magenta" hue_min="135" hue_max="168" saturation_min="26" saturation_max="255" value_min="40" value_max="255" min_area="10" max_area="100000" height="0"/>)",
+      R"(  </blobs>)",
+      R"(</camera>)",
+  };
+}
+
+std::string join(const std::vector<std::string>& lines) {
+  std::string s;
+  for (const auto& l : lines) s += l + "\n";
+  return s;
+}
+
+// Replaces `from` by `to` in line `line` (1-based).
+std::vector<std::string> edited(int line, const std::string& from, const std::string& to) {
+  auto lines = valid_lines();
+  auto& l = lines.at(line - 1);
+  const auto at_pos = l.find(from);
+  EXPECT_NE(at_pos, std::string::npos) << from;
+  if (at_pos != std::string::npos) l.replace(at_pos, from.size(), to);
+  return lines;
+}
+
+// The ModelError message of loading `text` as "bad.xml", or "" if it loads.
+std::string load_error(const std::string& text) {
+  try {
+    load_camera_model(core::ModelDocument::parse(text, "bad.xml"));
+  } catch (const core::ModelError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(CameraModelFile, ValidTextLoadsLikeTheShippedFile) {
+  const CameraModel a = load_camera_model(core::ModelDocument::parse(join(valid_lines()), "ok"));
+  const CameraModel b = shipped_model();
+  EXPECT_EQ(a.bearings, b.bearings);
+  EXPECT_EQ(a.radial_bins, b.radial_bins);
+  EXPECT_DOUBLE_EQ(a.outer_radius, b.outer_radius);
+  for (int c = 0; c < kBlobColours; ++c) {
+    EXPECT_EQ(a.windows[c].hue_min, b.windows[c].hue_min) << c;
+    EXPECT_EQ(a.windows[c].hue_max, b.windows[c].hue_max) << c;
+    EXPECT_EQ(a.windows[c].saturation_min, b.windows[c].saturation_min) << c;
+  }
+}
+
+TEST(CameraModelFile, BadNumbersAreReportedWithTheirLine) {
+  EXPECT_THAT(load_error(join(edited(4, R"(beta="1.03848")", R"(beta="1")"))),
+              HasSubstr("bad.xml:4: <projection> attribute 'beta' = '1': must be > 1"));
+  EXPECT_THAT(load_error(join(edited(3, R"(height="0.122")", R"(height="-0.1")"))),
+              HasSubstr("bad.xml:3: <mount> attribute 'height' = '-0.1': must be > 0"));
+  EXPECT_THAT(load_error(join(edited(5, R"(bearings="72")", R"(bearings="7.5")"))),
+              HasSubstr("bad.xml:5: <sampling> attribute 'bearings' = '7.5': not an integer"));
+  EXPECT_THAT(load_error(join(edited(5, R"(bearings="72")", R"(bearings="4")"))),
+              HasSubstr("bad.xml:5: <sampling> attribute 'bearings' = '4': must be in [8, 4096]"));
+  EXPECT_THAT(load_error(join(edited(8, R"(pixel_sigma="2")", R"(pixel_sigma="abc")"))),
+              HasSubstr("bad.xml:8: <noise> attribute 'pixel_sigma' = 'abc': not a number"));
+  EXPECT_THAT(
+      load_error(join(edited(12, R"(hue_min="45")", R"(hue_min="200")"))),
+      HasSubstr("bad.xml:12: <colour> attribute 'hue_min' = '200': must be in [0, 180]"));
+}
+
+TEST(CameraModelFile, InconsistentValuesAreReportedWithTheirLine) {
+  EXPECT_THAT(load_error(join(edited(5, R"(outer_radius="112")", R"(outer_radius="150")"))),
+              HasSubstr("bad.xml:5: <sampling> attribute 'outer_radius' = '150': must be <= the "
+                        "mirror radius (140 px)"));
+  EXPECT_THAT(load_error(join(edited(5, R"(outer_radius="112")", R"(outer_radius="30")"))),
+              HasSubstr("bad.xml:5: <sampling> attribute 'outer_radius' = '30': must be > the "
+                        "self mask's radius"));
+  EXPECT_THAT(
+      load_error(join(edited(11, R"(saturation_max="255")", R"(saturation_max="90")"))),
+      HasSubstr("bad.xml:11: <colour> attribute 'saturation_min' = '100': must be <= "
+                "saturation_max (90)"));
+  EXPECT_THAT(load_error(join(edited(13, R"(max_area="100000")", R"(max_area="5")"))),
+              HasSubstr("bad.xml:13: <colour> attribute 'max_area' = '5': must be >= min_area"));
+  EXPECT_THAT(load_error(join(edited(14, R"(height="0.067")", R"(height="0.2")"))),
+              HasSubstr("bad.xml:14: <colour> attribute 'height' = '0.2': must be < the camera "
+                        "height"));
+  EXPECT_THAT(load_error(join(edited(9, R"(connectivity="8")", R"(connectivity="6")"))),
+              HasSubstr("bad.xml:9: <blobs> attribute 'connectivity' = '6': must be 4 or 8"));
+}
+
+TEST(CameraModelFile, EveryProblemOfAFileIsReportedAtOnce) {
+  auto lines = edited(4, R"(beta="1.03848")", R"(beta="0.9")");
+  lines[7].replace(lines[7].find(R"(gain_sigma="0.03")"), 17, R"(gain_sigma="2")");
+  const std::string error = load_error(join(lines));
+  EXPECT_THAT(error, HasSubstr("bad.xml:4: <projection> attribute 'beta'"));
+  EXPECT_THAT(error, HasSubstr("bad.xml:8: <noise> attribute 'gain_sigma' = '2': must be in [0, 1]"));
+}
+
+TEST(CameraModelFile, ColoursMustEachAppearOnce) {
+  // Line 13 (cyan) turned into a second green.
+  const std::string twice = load_error(join(edited(13, R"(name="cyan")", R"(name="green")")));
+  EXPECT_THAT(twice, HasSubstr("bad.xml:13: <colour name=\"green\"> appears twice (first at line 12)"));
+  EXPECT_THAT(twice, HasSubstr("bad.xml:9: <blobs> is missing <colour name=\"cyan\">"));
+  const std::string unknown = load_error(join(edited(13, R"(name="cyan")", R"(name="violet")")));
+  EXPECT_THAT(unknown, HasSubstr("bad.xml:13: <colour> attribute 'name' = 'violet': must be one of"));
+  EXPECT_THAT(unknown, Not(HasSubstr("appears twice")));
+}
+
+TEST(CameraModelFile, UnknownAndMissingNamesAreReported) {
+  EXPECT_THAT(load_error(join(edited(7, R"(exposure="1")", R"(exposure="1" iso="100")"))),
+              HasSubstr("bad.xml:7: <radiometry> has unknown attribute 'iso'"));
+  auto lines = valid_lines();
+  lines.erase(lines.begin() + 5);  // <mirror_image>
+  EXPECT_THAT(load_error(join(lines)),
+              HasSubstr("bad.xml:2: <camera> is missing required element <mirror_image>"));
+  EXPECT_THAT(load_error(join(edited(3, R"(height="0.122")", R"(hieght="0.122")"))),
+              HasSubstr("bad.xml:3: <mount> is missing required attribute 'height'"));
+}
+
+TEST(CameraModelFile, NoiseIsOptional) {
+  auto lines = valid_lines();
+  lines.erase(lines.begin() + 7);  // <noise>
+  const CameraModel m = load_camera_model(core::ModelDocument::parse(join(lines), "quiet.xml"));
+  EXPECT_FALSE(m.noise.enabled);
+}
+
+TEST(CameraModelFile, OverridesOfTheShippedFileAreNamedInTheError) {
+  auto document = core::ModelDocument::load_file(kModels / "optics/camera.xml");
+  ASSERT_TRUE(document.apply_override("camera.sampling.bearings", "3"));
+  try {
+    load_camera_model(document);
+    FAIL() << "expected core::ModelError";
+  } catch (const core::ModelError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("camera.xml:"));
+    EXPECT_THAT(e.what(), HasSubstr("(from --set camera.sampling.bearings): must be in [8, 4096]"));
+  }
+}
+
+TEST(CameraModelCode, ValidateNamesFieldValueAndRule) {
+  CameraModel m = shipped_model();
+  m.bearings = 4;
+  m.windows[static_cast<int>(BlobColour::kBlue)].value_min = 300;
+  const auto problems = m.validate();
+  EXPECT_THAT(problems, ::testing::Contains(HasSubstr("bearings = 4: must be in [8, 4096]")));
+  EXPECT_THAT(problems,
+              ::testing::Contains(HasSubstr("windows.blue.value_min = 300: must be in [0, 255]")));
+  EXPECT_THROW(OmniCamera camera(m), std::invalid_argument);
+  EXPECT_THROW(BlobDetector detector(m), std::invalid_argument);
+}
+
+TEST(CameraModelCode, RenderNeedsAFloor) {
+  OmniCamera camera(clean_model());
+  cv::Mat image;
+  EXPECT_THROW(camera.render(CameraScene{}, kViewer, image), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace habanero::optics
