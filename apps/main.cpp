@@ -9,6 +9,7 @@
 
 #include "apps/model_set.h"
 #include "apps/simulate.h"
+#include "automode/fsm_string.h"
 #include "core/error.h"
 
 namespace {
@@ -117,6 +118,17 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   s->add_flag("--json", json, "Print the result as one JSON object on stdout");
+  std::string fsm, controller = "wheels", profile = "physics";
+  bool legacy_waggle = false;
+  s->add_option("--fsm", fsm, "Control software: an AutoMoDe FSM string (quote it)");
+  auto* controller_opt =
+      s->add_option("--controller", controller, "Built-in controller: wheels or random-walk")
+          ->check(CLI::IsMember({"wheels", "random-walk"}));
+  s->add_option("--profile", profile, "Fidelity profile: physics or abstract")
+      ->capture_default_str();
+  s->add_flag("--legacy-waggle", legacy_waggle,
+              "Waggle spins for ever as in the original code (default: the paper's random "
+              "periods)");
 
   // validate
   std::vector<std::string> validate_files;
@@ -143,21 +155,31 @@ int main(int argc, char** argv) {
   try {
     if (*s) {
       sim.stop = &g_stop;
+      auto& c = sim.controller;
       const auto w = parse_list("--wheels", wheels, 2, "L,R in m/s");
-      sim.wheel_left = w[0];
-      sim.wheel_right = w[1];
+      c.left = w[0];
+      c.right = w[1];
+      c.uv_leds = uv == "thick" ? 9 : uv == "thin" ? 3 : 0;
+      if (uv_for >= 0) c.uv_for = uv_for;
+      if (!fsm.empty() && *controller_opt) {
+        throw UsageError("--fsm and --controller exclude each other");
+      }
+      if (!fsm.empty()) {
+        c.kind = habanero::app::ControllerChoice::Kind::kFsm;
+        c.fsm = habanero::automode::parse_fsm(fsm);
+      } else if (controller == "random-walk") {
+        c.kind = habanero::app::ControllerChoice::Kind::kRandomWalk;
+      }
+      c.modules.legacy_waggle = legacy_waggle;
       if (!pose.empty()) {
         const auto p = parse_list("--pose", pose, 3, "x,y,yaw in m, m, rad");
-        sim.pose = habanero::world::Pose2{p[0], p[1], p[2]};
+        sim.run.pose = habanero::world::Pose2{p[0], p[1], p[2]};
       }
-      sim.noise = noise == "on";
-      sim.uv = uv == "thick" ? habanero::epuck::UvMode::kThick
-               : uv == "thin" ? habanero::epuck::UvMode::kThin
-                              : habanero::epuck::UvMode::kNone;
-      if (uv_for >= 0) sim.uv_for = uv_for;
-      sim.seed = parse_seed(seed);
-      if (*robots_opt) sim.robots = robots;
-      if (*duration_opt) sim.duration = duration;
+      sim.run.noise = noise == "on";
+      sim.run.seed = parse_seed(seed);
+      sim.run.profile = profile;
+      if (*robots_opt) sim.run.robots = robots;
+      if (*duration_opt) sim.run.duration = duration;
       const auto result = habanero::app::run_simulate(sim);
       if (json) {
         std::cout << result.dump() << "\n";
@@ -165,7 +187,9 @@ int main(int argc, char** argv) {
         std::cout << "mission " << result["mission"].get<std::string>() << ", seed "
                   << result["seed"] << ", " << result["robots"] << " robots, "
                   << result["steps"] << " steps in " << result["wall_seconds"].get<double>()
-                  << " s, score " << result["score"] << ", warnings " << result["warnings"]
+                  << " s, score " << result["score"] << " ("
+                  << result["objective"].get<std::string>() << ", "
+                  << result["sense"].get<std::string>() << "), warnings " << result["warnings"]
                   << "\n";
       }
       return 0;

@@ -1,4 +1,5 @@
 #include "apps/simulate.h"
+#include "automode/physics_sim.h"
 
 #include <algorithm>
 #include <charconv>
@@ -78,92 +79,94 @@ void write_bytes(const std::string& path, const std::vector<unsigned char>& byte
 nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sink) {
   const auto started = std::chrono::steady_clock::now();
   const ModelSet models = load_model_set(o.sources);
-
-  const int robots = o.robots.value_or(models.scenario.robots);
-  const double duration = o.duration.value_or(models.scenario.duration);
-  if (robots < 1) throw core::UsageError("--robots: must be at least 1, got " + std::to_string(robots));
-  if (!(duration > 0)) throw core::UsageError("--duration: must be > 0 seconds");
-  const double lim = models.robot.command_limit;
-  for (double v : {o.wheel_left, o.wheel_right}) {
-    if (!(std::abs(v) <= lim)) {
-      throw core::UsageError("--wheels: " + std::to_string(v) +
-                             " m/s is outside the commanded range [-" + std::to_string(lim) +
-                             ", " + std::to_string(lim) + "] m/s of the robot model");
+  const auto& c = o.controller;
+  if (c.kind == ControllerChoice::Kind::kWheels) {
+    const double lim = models.robot.command_limit;
+    for (double v : {c.left, c.right}) {
+      if (!(std::abs(v) <= lim)) {
+        throw core::UsageError("--wheels: " + std::to_string(v) +
+                               " m/s is outside the commanded range [-" + std::to_string(lim) +
+                               ", " + std::to_string(lim) + "] m/s of the robot model");
+      }
     }
   }
-
-  epuck::SwarmSetup setup;
-  setup.robots = robots;
-  setup.seed = o.seed;
-  setup.noise = o.noise;
-  setup.pose0 = o.pose;
+  const int robots = o.run.robots.value_or(models.scenario.robots);
   if (!o.camera_dump.empty()) {
     if (o.camera_robot < 0 || o.camera_robot >= robots) {
       throw core::UsageError("--camera-robot: " + std::to_string(o.camera_robot) +
                              " is not a robot of this run (0.." + std::to_string(robots - 1) + ")");
     }
     if (o.camera_every < 1) throw core::UsageError("--camera-every: must be at least 1");
+  }
+  PreparedRun run = prepare_run(models, o.run, c.needs_camera());
+  auto* physics = dynamic_cast<automode::PhysicsSimulation*>(run.sim.get());
+  if (!o.camera_dump.empty()) {
+    if (!physics) throw core::UsageError("--camera-dump: only the physics profile renders images");
     std::error_code ec;
     std::filesystem::create_directories(o.camera_dump, ec);
     if (ec || !std::filesystem::is_directory(o.camera_dump)) {
       throw core::UsageError("--camera-dump: cannot create folder '" + o.camera_dump + "'");
     }
   }
-  epuck::SwarmOptics optics{&models.uv, &models.camera};
-  epuck::Swarm swarm(models.physics, models.arena, models.robot, models.scenario.start, setup,
-                     &models.material, optics);
+  if (!o.floor_out.empty() && !physics) {
+    throw core::UsageError("--floor-out: only the physics profile has a photochromic floor");
+  }
 
   std::unique_ptr<core::AtomicFile> trace;
   if (!o.trace_file.empty()) {
     trace = std::make_unique<core::AtomicFile>(o.trace_file);
     trace->stream() << kTraceHeader << '\n';
   }
-
-  const long steps = std::lround(duration / models.physics.control_step);
-  const auto control = [&](epuck::Epuck& r, double t) {
-    r.set_wheels(o.wheel_left, o.wheel_right);
-    r.set_uv(t < o.uv_for ? o.uv : epuck::UvMode::kNone);
-  };
   cv::Mat camera_image;
-  for (long k = 0; k < steps; ++k) {
-    if (o.stop && o.stop->load(std::memory_order_relaxed)) throw core::Interrupted();
-    swarm.step(control);
-    if (!o.camera_dump.empty() && (k + 1) % o.camera_every == 0) {
-      swarm.render_camera(o.camera_robot, camera_image);
+  long step = 0;
+  const auto observer = [&](const automode::SwarmSimulation& sim, const std::vector<int>&) {
+    ++step;
+    if (!o.camera_dump.empty() && step % o.camera_every == 0) {
+      physics->swarm().render_camera(o.camera_robot, camera_image);
       std::vector<unsigned char> png;
       cv::imencode(".png", camera_image, png);
       char name[64];
-      std::snprintf(name, sizeof name, "robot%d-step%06ld.png", o.camera_robot, k + 1);
+      std::snprintf(name, sizeof name, "robot%d-step%06ld.png", o.camera_robot, step);
       write_bytes((std::filesystem::path(o.camera_dump) / name).string(), png);
     }
     if (trace || extra_sink) {
-      for (const auto& r : swarm.robots()) {
-        const TraceRow row{swarm.time(), r->index(), r->pose(), r->commanded_left(),
-                           r->commanded_right()};
+      for (int i = 0; i < sim.robots(); ++i) {
+        const auto v = sim.view(i);
+        const TraceRow row{sim.time(), i,
+                           epuck::Pose3{v.position.x(), v.position.y(), v.z, v.yaw, v.pitch,
+                                        v.roll},
+                           v.v_left, v.v_right};
         if (trace) write_trace_row(trace->stream(), row);
         if (extra_sink) extra_sink(row);
       }
     }
-  }
+  };
+  const auto result =
+      automode::run_mission(*run.sim, models.mission.objective, run.events,
+                            controller_factory(c), o.run.seed, run.steps, observer, o.stop);
   if (trace) trace->commit();
-  if (!o.floor_out.empty()) write_bytes(o.floor_out, floor_png(swarm.world(), swarm.time()));
+  if (!o.floor_out.empty()) {
+    write_bytes(o.floor_out, floor_png(physics->swarm().world(), physics->time()));
+  }
 
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   nlohmann::json j;
   j["mission"] = models.scenario.name;
-  j["seed"] = o.seed;
-  j["score"] = 0.0;
-  j["objective"] = "none";
-  j["steps"] = steps;
-  j["robots"] = robots;
-  j["duration"] = duration;
-  j["noise"] = o.noise;
+  j["seed"] = o.run.seed;
+  j["score"] = result.score;
+  j["objective"] = automode::to_string(models.mission.objective.kind);
+  j["sense"] = automode::to_string(models.mission.objective.sense);
+  j["cost"] = result.cost;
+  j["steps"] = result.steps;
+  j["robots"] = run.robots;
+  j["duration"] = static_cast<double>(run.steps) * models.physics.control_step;
+  j["noise"] = o.run.noise;
   j["wall_seconds"] = wall;
-  j["warnings"] = swarm.world().warnings();
+  j["warnings"] = result.warnings;
   j["model_hash"] = models.hash;
-  j["profile"] = "physics";
-  j["floor_coloured_area_m2"] = swarm.coloured_area();
+  j["profile"] = run.profile;
+  j["floor_coloured_area_m2"] = result.floor_coloured_area;
   return j;
 }
 

@@ -6,6 +6,7 @@
 #include <optional>
 #include <string>
 
+#include "apps/mission_run.h"
 #include "apps/model_set.h"
 #include "robots/epuck/swarm.h"
 
@@ -13,17 +14,8 @@ namespace habanero::app {
 
 struct SimulateOptions {
   ModelSources sources;
-  std::optional<int> robots;
-  std::optional<double> duration;
-  std::uint64_t seed = 1;
-  bool noise = true;
-  std::optional<world::Pose2> pose;
-  /// Constant wheel speeds for every robot, m/s (the built-in test controller).
-  double wheel_left = 0.0, wheel_right = 0.0;
-  /// UV module of every robot under the built-in controller, and for how long (s; infinite:
-  /// the whole run).
-  epuck::UvMode uv = epuck::UvMode::kNone;
-  double uv_for = std::numeric_limits<double>::infinity();
+  RunSetup run;
+  ControllerChoice controller;
   /// CSV trace path; empty for none.
   std::string trace_file;
   /// PNG of the floor's coloured fraction at the end (one pixel per cell); empty for none.

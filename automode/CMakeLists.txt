@@ -5,6 +5,8 @@ add_library(habanero_automode
   fsm_string.cpp
   mission.cpp
   modules.cpp
+  physics_sim.cpp
+  run.cpp
 )
 target_include_directories(habanero_automode PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(habanero_automode PUBLIC habanero_world Eigen3::Eigen)
+target_link_libraries(habanero_automode PUBLIC habanero_epuck habanero_world Eigen3::Eigen)

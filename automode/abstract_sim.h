@@ -20,6 +20,7 @@
 #include <array>
 #include <cstdint>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "automode/rm41.h"
@@ -42,14 +43,15 @@ struct AbstractProfile {
   double control_step = 0.1;
 
   // Collisions.
-  int collision_iterations = 4;      ///< Gauss-Seidel sweeps over all contacts per step
+  int collision_iterations = 16;     ///< at most this many Gauss-Seidel sweeps per step
+  double contact_margin = 0.035;     ///< broad-phase margin beyond touching, m
   double overlap_tolerance = 0.001;  ///< residual overlap counted as a warning, m
 
   // Pheromone grid (reference.md §6).
-  double pheromone_pitch = 0.03;        ///< cell side, m
-  int pheromone_timer = 400;            ///< steps a stamped cell stays magenta
-  double thin_stamp_radius = 0.02;      ///< m around the robot centre, 3 UV LEDs
-  double thick_stamp_radius = 0.045;    ///< m around the robot centre, 9 UV LEDs
+  double pheromone_pitch = 0.03;      ///< cell side, m
+  int pheromone_timer = 400;          ///< steps a stamped cell stays magenta
+  double thin_stamp_radius = 0.02;    ///< m around the robot centre, 3 UV LEDs
+  double thick_stamp_radius = 0.045;  ///< m around the robot centre, 9 UV LEDs
 
   // Omnidirectional camera oracle (physics.md §5).
   double camera_range = 0.335;  ///< horizontal distance from the robot centre, m
@@ -119,11 +121,20 @@ class AbstractSimulation : public SwarmSimulation {
     int box;                   // index into arena_.boxes / boxes_
   };
 
+  /// Throws core::UsageError unless 0 <= i < robots().
+  void check_index(int i) const;
   Robot& robot_at(int i);
   const Robot& robot_at(int i) const;
   void move(Robot& r);
   void resolve_collisions();
+  /// Moves a robot centre p out of box b / cylinder c; returns the overlap removed, m.
+  double push_out_of_box(Eigen::Vector2d& p, const Box& b) const;
+  double push_out_of_cylinder(Eigen::Vector2d& p, const world::CylinderSpec& c) const;
+  /// Signed distance from p to the outline of b (negative inside), m.
+  static double box_gap(const Eigen::Vector2d& p, const Box& b);
   void stamp_pheromone();
+  /// Colours of the block LEDs at time().
+  void update_leds();
   void sense(int i);
   void sense_proximity(int i);
   void sense_ground(Robot& r);
@@ -148,6 +159,9 @@ class AbstractSimulation : public SwarmSimulation {
   std::vector<Led> leds_;
   std::vector<BlobColour> led_colour_;  // per LED this step (valid where led_lit_)
   std::vector<char> led_lit_;
+  // Contacts the collision sweeps visit this step: robot pairs, and (robot, obstacle) with
+  // obstacle = box index or boxes + cylinder index (scratch, reused).
+  std::vector<std::pair<int, int>> contact_pairs_, contact_statics_;
   // Obstacles within reach of the robot being sensed (scratch, reused).
   std::vector<int> near_robots_, near_boxes_, near_cylinders_;
 

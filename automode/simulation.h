@@ -20,6 +20,8 @@ struct RobotView {
   double yaw = 0.0;                                    ///< rad
   double radius = 0.035;                               ///< m
   int uv_leds = 0;                                     ///< 0, 3, 9
+  double z = 0.0, pitch = 0.0, roll = 0.0;             ///< m, rad (0 in 2D profiles)
+  double v_left = 0.0, v_right = 0.0;                  ///< commanded wheel speeds, m/s
 };
 
 class SwarmSimulation {

@@ -41,9 +41,6 @@ double normal_quantile(double p) {
          (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1.0);
 }
 
-Rgb scaled(const Rgb& c, double s) {
-  return {static_cast<float>(c.r * s), static_cast<float>(c.g * s), static_cast<float>(c.b * s)};
-}
 
 std::string join(const std::vector<std::string>& lines) {
   std::string s;
@@ -85,14 +82,12 @@ OmniCamera::OmniCamera(const CameraModel& model) : model_(model) {
 }
 
 void OmniCamera::render(const CameraScene& scene, const ViewerPose& pose, cv::Mat& out) {
-  draw(scene, pose);
-  expose(out, nullptr);
+  frame(scene, pose, out, nullptr);
 }
 
 void OmniCamera::render(const CameraScene& scene, const ViewerPose& pose, cv::Mat& out,
                         core::RandomStream& noise) {
-  draw(scene, pose);
-  expose(out, model_.noise.enabled ? &noise : nullptr);
+  frame(scene, pose, out, model_.noise.enabled ? &noise : nullptr);
 }
 
 void OmniCamera::render(const CameraScene& scene, const ViewerPose& pose, cv::Mat& out,
@@ -157,10 +152,10 @@ void OmniCamera::cast_boxes(const CameraScene& scene, const ViewerPose& pose) {
     Occluder occ;
     occ.bottom = static_cast<float>(bottom);
     occ.top = static_cast<float>(top);
-    occ.body = scaled(box.body, model_.illumination);
+    occ.body = levels(box.body, model_.illumination);
     const bool lit = box.has_leds && box.led_band_height > 0.0;
     if (lit) {
-      occ.led = scaled(box.led, model_.led_radiance);
+      occ.led = levels(box.led, model_.led_radiance);
       occ.led_lo = static_cast<float>(box.led_height - 0.5 * box.led_band_height);
       occ.led_hi = static_cast<float>(box.led_height + 0.5 * box.led_band_height);
     }
@@ -238,7 +233,7 @@ void OmniCamera::cast_cylinders(const CameraScene& scene, const ViewerPose& pose
     Occluder occ;
     occ.bottom = static_cast<float>(cyl.bottom);
     occ.top = static_cast<float>(cyl.top);
-    occ.body = scaled(cyl.colour, model_.illumination);
+    occ.body = levels(cyl.colour, model_.illumination);
     const int index = static_cast<int>(occluders_.size());
     occluders_.push_back(occ);
     for (int r = 0; r < count; ++r) {
@@ -270,74 +265,72 @@ void OmniCamera::draw(const CameraScene& scene, const ViewerPose& pose) {
   const double h = model_.height;
   const double cos_yaw = std::cos(pose.yaw);
   const double sin_yaw = std::sin(pose.yaw);
-  floor_points_.clear();
-  floor_pixels_.clear();
+  const double* distance = column_distance_.data();
+  // Sized for the worst case (all floor) once; filled by index.
+  floor_points_.resize(static_cast<std::size_t>(rows) * cols);
+  floor_pixels_.resize(floor_points_.size());
+  int n_floor = 0;
   for (int row = 0; row < rows; ++row) {
     const double ux = cos_yaw * row_cos_[row] - sin_yaw * row_sin_[row];
     const double uy = sin_yaw * row_cos_[row] + cos_yaw * row_sin_[row];
     const Hit* hits = &hits_[static_cast<std::size_t>(row) * kMaxHits];
     const int n_hits = hit_count_[row];
+    // Columns nearer than the first footprint see the floor whatever the heights.
+    const float first_hit = n_hits > 0 ? hits[0].t_in : std::numeric_limits<float>::infinity();
     auto* pixel = radiance_.ptr<cv::Vec3f>(row);
     for (int col = 0; col < cols; ++col) {
-      const double d = column_distance_[col];
+      const double d = distance[col];
       const Rgb* colour = nullptr;
-      for (int k = 0; k < n_hits; ++k) {
-        const Hit& hit = hits[k];
-        if (hit.t_in >= d) break;  // the floor comes first; later hits are farther still
-        const Occluder& occ = occluders_[hit.occluder];
-        // The ray falls linearly from h at the camera to 0 at floor distance d.
-        const double z = h * (1.0 - hit.t_in / d);
-        if (z > occ.top) {
-          // Passes over the side: onto the top face if it descends to it inside the footprint.
-          if (d * (1.0 - occ.top / h) <= hit.t_out) {
-            colour = &occ.body;
+      if (d > first_hit) {
+        for (int k = 0; k < n_hits; ++k) {
+          const Hit& hit = hits[k];
+          if (hit.t_in >= d) break;  // the floor comes first; later hits are farther still
+          const Occluder& occ = occluders_[hit.occluder];
+          // The ray falls linearly from h at the camera to 0 at floor distance d.
+          const double z = h * (1.0 - hit.t_in / d);
+          if (z > occ.top) {
+            // Passes over the side: onto the top face if it descends to it inside the footprint.
+            if (d * (1.0 - occ.top / h) <= hit.t_out) {
+              colour = &occ.body;
+              break;
+            }
+            continue;
+          }
+          if (z >= occ.bottom) {
+            colour = hit.led && z >= occ.led_lo && z <= occ.led_hi ? &occ.led : &occ.body;
             break;
           }
-          continue;
+          // Under a raised object: it cannot see the underside, go on.
         }
-        if (z >= occ.bottom) {
-          colour = hit.led && z >= occ.led_lo && z <= occ.led_hi ? &occ.led : &occ.body;
-          break;
-        }
-        // Under a raised object: it cannot see the underside, go on.
       }
       if (colour != nullptr) {
         pixel[col] = cv::Vec3f(colour->r, colour->g, colour->b);
       } else {
-        floor_points_.emplace_back(pose.x + d * ux, pose.y + d * uy);
-        floor_pixels_.push_back(row * cols + col);
+        floor_points_[n_floor] = Eigen::Vector2d(pose.x + d * ux, pose.y + d * uy);
+        floor_pixels_[n_floor] = row * cols + col;
+        ++n_floor;
       }
     }
   }
-  floor_rgb_.resize(floor_points_.size());
+  floor_points_.resize(n_floor);
+  floor_pixels_.resize(n_floor);
+  floor_rgb_.resize(n_floor);
   scene.floor->reflectance(floor_points_, floor_rgb_);
   auto* base = radiance_.ptr<cv::Vec3f>(0);
   const float light = static_cast<float>(model_.illumination);
-  for (std::size_t k = 0; k < floor_pixels_.size(); ++k) {
+  const float sr = light * level_scale_[0];
+  const float sg = light * level_scale_[1];
+  const float sb = light * level_scale_[2];
+  for (int k = 0; k < n_floor; ++k) {
     const Rgb& r = floor_rgb_[k];
-    base[floor_pixels_[k]] = cv::Vec3f(r.r * light, r.g * light, r.b * light);
+    base[floor_pixels_[k]] = cv::Vec3f(r.r * sr, r.g * sg, r.b * sb);
   }
 }
 
-void OmniCamera::expose(cv::Mat& out, core::RandomStream* noise) {
+void OmniCamera::frame(const CameraScene& scene, const ViewerPose& pose, cv::Mat& out,
+                       core::RandomStream* noise) {
   const CameraNoise& nm = model_.noise;
-  const cv::Mat* source = &radiance_;
-  if (noise != nullptr && nm.blur_sigma > 0.0) {
-    // The blur is given in real-image pixels; in the polar layout it becomes a radial sigma of
-    // blur / step columns and a bearing sigma of blur / (ρ Δφ) rows, taken at the annulus's mid
-    // radius (an approximation: the true angular extent shrinks with ρ). Rows wrap around.
-    const double step = model_.radial_step();
-    const double mid = 0.5 * (model_.inner_radius() + model_.outer_radius);
-    const double sigma_col = nm.blur_sigma / step;
-    const double sigma_row = nm.blur_sigma / (mid * 2.0 * std::numbers::pi / model_.bearings);
-    const int half_rows = std::min(model_.bearings, static_cast<int>(std::ceil(3.0 * sigma_row)));
-    const int half_cols = static_cast<int>(std::ceil(3.0 * sigma_col));
-    cv::copyMakeBorder(radiance_, padded_, half_rows, half_rows, 0, 0, cv::BORDER_WRAP);
-    cv::GaussianBlur(padded_, blurred_, cv::Size(2 * half_cols + 1, 2 * half_rows + 1), sigma_col,
-                     sigma_row, cv::BORDER_REPLICATE);
-    blurred_ = blurred_.rowRange(half_rows, half_rows + model_.bearings);
-    source = &blurred_;
-  }
+  // Gains first: auto-exposure and white balance act on the whole frame.
   double gain[3] = {1.0, 1.0, 1.0};
   if (noise != nullptr) {
     const double exposure_gain = std::max(0.0, 1.0 + nm.gain_sigma * noise->gaussian());
@@ -345,33 +338,60 @@ void OmniCamera::expose(cv::Mat& out, core::RandomStream* noise) {
       g = exposure_gain * std::max(0.0, 1.0 + nm.white_balance_sigma * noise->gaussian());
     }
   }
-  float scale[3];
-  for (int c = 0; c < 3; ++c) scale[c] = static_cast<float>(255.0 * model_.exposure * gain[c]);
+  for (int c = 0; c < 3; ++c) {
+    level_scale_[c] = static_cast<float>(255.0 * model_.exposure * gain[c]);
+  }
+  draw(scene, pose);
+  cv::Mat* levels = &radiance_;
+  if (noise != nullptr && nm.blur_sigma > 0.0) {
+    blur();
+    levels = &blurred_;
+  }
+  if (noise != nullptr && nm.pixel_sigma > 0.0) add_pixel_noise(*levels, *noise);
+  // Saturating, round-to-nearest conversion to 8 bits (SIMD in OpenCV).
+  levels->convertTo(out, CV_8U);
+}
 
-  out.create(model_.bearings, model_.radial_bins, CV_8UC3);
-  const bool pixel_noise = noise != nullptr && nm.pixel_sigma > 0.0;
-  std::uint64_t bits = 0;
-  int bits_left = 0;
-  for (int row = 0; row < model_.bearings; ++row) {
-    const auto* in = source->ptr<cv::Vec3f>(row);
-    auto* px = out.ptr<cv::Vec3b>(row);
-    for (int col = 0; col < model_.radial_bins; ++col) {
-      for (int c = 0; c < 3; ++c) {
-        float v = in[col][c] * scale[c];
-        if (pixel_noise) {
-          if (bits_left < kNoiseTableBits) {
-            bits = noise->next_u64();
-            bits_left = 64;
-          }
-          v += noise_table_[bits & (kNoiseTableSize - 1)];
-          bits >>= kNoiseTableBits;
-          bits_left -= kNoiseTableBits;
-        }
-        v = std::clamp(v, 0.0f, 255.0f);
-        px[col][c] = static_cast<std::uint8_t>(v + 0.5f);
-      }
+void OmniCamera::blur() {
+  // The blur is given in real-image pixels; in the polar layout it becomes a radial sigma of
+  // blur / step columns and a bearing sigma of blur / (ρ Δφ) rows, taken at the annulus's mid
+  // radius (an approximation: the true angular extent shrinks with ρ). Rows wrap around.
+  const double sigma = model_.noise.blur_sigma;
+  const double mid = 0.5 * (model_.inner_radius() + model_.outer_radius);
+  const double sigma_col = sigma / model_.radial_step();
+  const double sigma_row = sigma / (mid * 2.0 * std::numbers::pi / model_.bearings);
+  const int half_rows = std::min(model_.bearings, static_cast<int>(std::ceil(3.0 * sigma_row)));
+  const int half_cols = static_cast<int>(std::ceil(3.0 * sigma_col));
+  cv::copyMakeBorder(radiance_, padded_, half_rows, half_rows, 0, 0, cv::BORDER_WRAP);
+  cv::GaussianBlur(padded_, blurred_, cv::Size(2 * half_cols + 1, 2 * half_rows + 1), sigma_col,
+                   sigma_row, cv::BORDER_REPLICATE);
+  blurred_ = blurred_.rowRange(half_rows, half_rows + model_.bearings).clone();
+}
+
+void OmniCamera::add_pixel_noise(cv::Mat& levels, core::RandomStream& noise) const {
+  // The frame's pixel noise comes from an inline SplitMix64 (Steele, Lea & Flood 2014) seeded by
+  // one draw of the caller's stream: the stream advances by one value per frame whatever the
+  // resolution, and a pixel costs no out-of-line call. Five 12-bit table indices per draw.
+  constexpr int kPerDraw = 64 / kNoiseTableBits;
+  std::uint64_t state = noise.next_u64();
+  auto next = [&state] {
+    std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+  };
+  float* v = levels.ptr<float>(0);  // radiance_ and blurred_ are continuous
+  const int n = static_cast<int>(levels.total()) * 3;
+  const float* table = noise_table_.data();
+  int k = 0;
+  for (; k + kPerDraw <= n; k += kPerDraw) {
+    std::uint64_t bits = next();
+    for (int j = 0; j < kPerDraw; ++j, bits >>= kNoiseTableBits) {
+      v[k + j] += table[bits & (kNoiseTableSize - 1)];
     }
   }
+  std::uint64_t bits = next();
+  for (; k < n; ++k, bits >>= kNoiseTableBits) v[k] += table[bits & (kNoiseTableSize - 1)];
 }
 
 }  // namespace habanero::optics

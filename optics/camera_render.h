@@ -15,6 +15,7 @@
 // One OmniCamera keeps its scratch buffers between frames: use one per thread (or per robot).
 #include <opencv2/core.hpp>
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -65,6 +66,12 @@ class OmniCamera {
   };
   static constexpr int kMaxHits = 8;  // per row; more than 8 objects along a ray: keep nearest
 
+  // One frame: per-frame gains, radiance, blur, pixel noise, 8-bit conversion. No noise at all
+  // when `noise` is null.
+  void frame(const CameraScene& scene, const ViewerPose& pose, cv::Mat& out,
+             core::RandomStream* noise);
+  // Fills radiance_ with each pixel's level before noise and quantisation (255 · exposure ·
+  // gains · radiance).
   void draw(const CameraScene& scene, const ViewerPose& pose);
   void cast_boxes(const CameraScene& scene, const ViewerPose& pose);
   void cast_cylinders(const CameraScene& scene, const ViewerPose& pose);
@@ -72,7 +79,14 @@ class OmniCamera {
   // Rows [first, last] (may wrap, may be all) the bounding circle (centre, radius) spans.
   bool row_span(const ViewerPose& pose, double cx, double cy, double radius, int* first,
                 int* count) const;
-  void expose(cv::Mat& out, core::RandomStream* noise);
+  // 8-bit levels of a surface or LED colour times `factor` (illumination or LED radiance).
+  Rgb levels(const Rgb& colour, double factor) const {
+    return {static_cast<float>(colour.r * factor) * level_scale_[0],
+            static_cast<float>(colour.g * factor) * level_scale_[1],
+            static_cast<float>(colour.b * factor) * level_scale_[2]};
+  }
+  void blur();
+  void add_pixel_noise(cv::Mat& levels, core::RandomStream& noise) const;
 
   CameraModel model_;
   double max_distance_ = 0.0;           // floor distance at the outer edge, metres
@@ -88,7 +102,8 @@ class OmniCamera {
   std::vector<Eigen::Vector2d> floor_points_;
   std::vector<int> floor_pixels_;
   std::vector<Rgb> floor_rgb_;
-  cv::Mat radiance_;  // CV_32FC3
+  std::array<float, 3> level_scale_{};  // this frame's 255 · exposure · gain_c
+  cv::Mat radiance_;  // CV_32FC3, in 8-bit levels
   cv::Mat padded_;
   cv::Mat blurred_;
 };

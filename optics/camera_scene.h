@@ -8,7 +8,6 @@
 #include <span>
 
 #include "optics/camera_model.h"
-#include "photochromic/field.h"
 
 namespace habanero::optics {
 
@@ -89,27 +88,6 @@ class FunctionFloor : public FloorAppearance {
 
  private:
   std::function<Rgb(const Eigen::Vector2d&)> f_;
-};
-
-/// The arena floor: a base reflectance factor (grey patches: 1 white, 0 black or off the floor)
-/// under the photochromic coating, R_c = grey(p) · R_coating,c(x(p, t)) with the coating's
-/// Beer–Lambert appearance (physics.md §3, photochromic::reflectance). Off the field's rectangle
-/// the coating is taken as uncoloured.
-class PhotochromicFloor : public FloorAppearance {
- public:
-  /// `grey` may be empty (a uniformly white base). The field must outlive this object.
-  PhotochromicFloor(const photochromic::PhotochromicField& field,
-                    std::function<double(const Eigen::Vector2d&)> grey);
-  /// Time at which the coating is read, seconds (>= every cell's last exposure).
-  void set_time(double t) { time_ = t; }
-  void reflectance(std::span<const Eigen::Vector2d> points, std::span<Rgb> out) const override;
-
- private:
-  const photochromic::PhotochromicField& field_;
-  std::function<double(const Eigen::Vector2d&)> grey_;
-  double time_ = 0.0;
-  Eigen::Vector3d white_;       // white_reflectance of the material
-  Eigen::Vector3d log_factor_;  // −2 ln(10) density_c: R_c = white_c exp(log_factor_c x)
 };
 
 /// Everything in view. Spans refer to the caller's storage for the duration of a render.

@@ -1,13 +1,25 @@
 #include "optics/perception_blobs.h"
 
+#include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <numbers>
 #include <stdexcept>
 #include <string>
 
 namespace habanero::optics {
+
+namespace {
+
+// OpenCV's fixed-point precision for 8-bit RGB → HSV.
+constexpr int kHsvShift = 12;
+constexpr int kHsvHalf = 1 << (kHsvShift - 1);
+
+}  // namespace
 
 BlobDetector::BlobDetector(const CameraModel& model) : model_(model) {
   if (const auto problems = model.validate(); !problems.empty()) {
@@ -28,6 +40,130 @@ BlobDetector::BlobDetector(const CameraModel& model) : model_(model) {
     row_cos_[j] = std::cos(model_.row_bearing(j));
     row_sin_[j] = std::sin(model_.row_bearing(j));
   }
+  // OpenCV's RGB2HSV_b tables for the 0–180 hue range (imgproc color_hsv): cvRound of
+  // (255 << 12) / v and (180 << 12) / (6 diff).
+  for (int i = 1; i < 256; ++i) {
+    saturation_divisor_[i] = cvRound((255 << kHsvShift) / (1.0 * i));
+    hue_divisor_[i] = cvRound((180 << kHsvShift) / (6.0 * i));
+  }
+  any_saturation_min_ = 255;
+  any_value_min_ = 255;
+  for (const ColourWindow& w : model_.windows) {
+    any_saturation_min_ = std::min(any_saturation_min_, w.saturation_min);
+    any_value_min_ = std::min(any_value_min_, w.value_min);
+  }
+}
+
+void BlobDetector::classify(const cv::Mat& image) {
+  classes_.create(image.size(), CV_8U);
+  counts_.fill(0);
+  const auto& windows = model_.windows;
+  // Pass 1, branch-free so the compiler vectorises it: a superset of the pixels whose rounded
+  // saturation can reach the lowest saturation_min. OpenCV's s = round(diff · round(255·4096/v)
+  // / 4096) >= s_min implies diff · 255 >= (s_min − 0.54) v, hence the test with s_min − 1.
+  const int s_floor = std::max(0, any_saturation_min_ - 1);
+  const int v_floor = any_value_min_;
+  // Continuous images (all rendered ones) are one long row.
+  const bool flat = image.isContinuous() && classes_.isContinuous();
+  const int rows = flat ? 1 : image.rows;
+  const int cols = flat ? image.rows * image.cols : image.cols;
+  for (int y = 0; y < rows; ++y) {
+    const std::uint8_t* __restrict px = image.ptr<std::uint8_t>(y);
+    std::uint8_t* __restrict out = classes_.ptr<std::uint8_t>(y);
+    int x = 0;
+#if CV_SIMD128
+    // 16 pixels at a time with OpenCV's universal intrinsics (SSE2 on any x86-64).
+    const cv::v_uint16x8 s_floor16 = cv::v_setall_u16(static_cast<std::uint16_t>(s_floor));
+    const cv::v_uint16x8 k255 = cv::v_setall_u16(255);
+    const cv::v_uint8x16 v_floor8 = cv::v_setall_u8(static_cast<std::uint8_t>(v_floor));
+    const cv::v_uint8x16 one = cv::v_setall_u8(1);
+    for (; x + 16 <= cols; x += 16) {
+      cv::v_uint8x16 r, g, b;
+      cv::v_load_deinterleave(px + 3 * x, r, g, b);
+      const cv::v_uint8x16 v = cv::v_max(r, cv::v_max(g, b));
+      const cv::v_uint8x16 diff = v - cv::v_min(r, cv::v_min(g, b));
+      cv::v_uint16x8 d0, d1, v0, v1;
+      cv::v_expand(diff, d0, d1);
+      cv::v_expand(v, v0, v1);
+      // diff · 255 and s_floor · v stay below 65536.
+      const cv::v_uint8x16 saturated = cv::v_pack(cv::v_mul_wrap(d0, k255) >= cv::v_mul_wrap(v0, s_floor16),
+                                             cv::v_mul_wrap(d1, k255) >= cv::v_mul_wrap(v1, s_floor16));
+      cv::v_store(out + x, saturated & (v >= v_floor8) & one);
+    }
+#endif
+    for (; x < cols; ++x) {
+      const int r = px[3 * x], g = px[3 * x + 1], b = px[3 * x + 2];
+      const int v = std::max(r, std::max(g, b));
+      const int diff = v - std::min(r, std::min(g, b));
+      out[x] = static_cast<std::uint8_t>((diff * 255 >= s_floor * v) & (v >= v_floor));
+    }
+  }
+  // Pass 2, on the candidates only: OpenCV's exact integer HSV and every window.
+  for (int y = 0; y < rows; ++y) {
+    const std::uint8_t* px = image.ptr<std::uint8_t>(y);
+    std::uint8_t* out = classes_.ptr<std::uint8_t>(y);
+    for (int x = 0; x < cols; ++x) {
+      // Candidates are rare: step over eight non-candidates at a time.
+      if ((x & 7) == 0 && x + 8 <= cols) {
+        std::uint64_t eight;
+        std::memcpy(&eight, out + x, sizeof eight);
+        if (eight == 0) {
+          x += 7;
+          continue;
+        }
+      }
+      if (out[x] == 0) continue;
+      const int r = px[3 * x], g = px[3 * x + 1], b = px[3 * x + 2];
+      const int v = std::max(r, std::max(g, b));
+      const int diff = v - std::min(r, std::min(g, b));
+      const int sat = (diff * saturation_divisor_[v] + kHsvHalf) >> kHsvShift;
+      // OpenCV's integer hue: sector offset 0 (max red), 2 diff (green), 4 diff (blue).
+      int hue = v == r ? g - b : v == g ? b - r + 2 * diff : r - g + 4 * diff;
+      hue = (hue * hue_divisor_[diff] + kHsvHalf) >> kHsvShift;
+      if (hue < 0) hue += 180;
+      std::uint8_t bits = 0;
+      for (int c = 0; c < kBlobColours; ++c) {
+        const ColourWindow& w = windows[c];
+        const bool in_hue = w.hue_min <= w.hue_max ? hue >= w.hue_min && hue <= w.hue_max
+                                                   : hue >= w.hue_min || hue <= w.hue_max;
+        if (in_hue && sat >= w.saturation_min && sat <= w.saturation_max && v >= w.value_min &&
+            v <= w.value_max) {
+          bits |= static_cast<std::uint8_t>(1u << c);
+          ++counts_[c];
+        }
+      }
+      out[x] = bits;
+    }
+  }
+}
+
+void BlobDetector::extract_mask(int colour, cv::Mat& mask) const {
+  mask.create(classes_.size(), CV_8U);
+  const std::uint8_t bit = static_cast<std::uint8_t>(1u << colour);
+  const bool flat = classes_.isContinuous() && mask.isContinuous();
+  const int rows = flat ? 1 : classes_.rows;
+  const int cols = flat ? classes_.rows * classes_.cols : classes_.cols;
+  for (int y = 0; y < rows; ++y) {
+    const std::uint8_t* __restrict in = classes_.ptr<std::uint8_t>(y);
+    std::uint8_t* __restrict out = mask.ptr<std::uint8_t>(y);
+    int x = 0;
+#if CV_SIMD128
+    const cv::v_uint8x16 bits = cv::v_setall_u8(bit);
+    const cv::v_uint8x16 zero = cv::v_setzero_u8();
+    for (; x + 16 <= cols; x += 16) {
+      cv::v_store(out + x, (cv::v_load(in + x) & bits) != zero);  // 0xFF where set
+    }
+#endif
+    for (; x < cols; ++x) out[x] = (in[x] & bit) ? 255 : 0;
+  }
+}
+
+void BlobDetector::colour_mask(const cv::Mat& image, BlobColour c, cv::Mat& mask) {
+  if (image.type() != CV_8UC3) {
+    throw std::invalid_argument("BlobDetector::colour_mask: expected an 8-bit 3-channel image");
+  }
+  classify(image);
+  extract_mask(static_cast<int>(c), mask);
 }
 
 int BlobDetector::find(int label) {
@@ -53,20 +189,11 @@ void BlobDetector::detect(const cv::Mat& polar, std::vector<Blob>& blobs) {
                                 " x " + std::to_string(cols) +
                                 " (bearings x radial bins) 8-bit 3-channel image");
   }
-  cv::cvtColor(polar, hsv_, cv::COLOR_RGB2HSV);
+  classify(polar);
   for (int c = 0; c < kBlobColours; ++c) {
     const ColourWindow& w = model_.windows[c];
-    if (w.hue_min <= w.hue_max) {
-      cv::inRange(hsv_, cv::Scalar(w.hue_min, w.saturation_min, w.value_min),
-                  cv::Scalar(w.hue_max, w.saturation_max, w.value_max), mask_);
-    } else {  // wraps through hue 0
-      cv::inRange(hsv_, cv::Scalar(w.hue_min, w.saturation_min, w.value_min),
-                  cv::Scalar(255, w.saturation_max, w.value_max), mask_);
-      cv::inRange(hsv_, cv::Scalar(0, w.saturation_min, w.value_min),
-                  cv::Scalar(w.hue_max, w.saturation_max, w.value_max), mask_wrap_);
-      cv::bitwise_or(mask_, mask_wrap_, mask_);
-    }
-    if (cv::countNonZero(mask_) == 0) continue;  // the common case: skip the labelling
+    if (counts_[c] == 0) continue;  // the common case: skip the labelling
+    extract_mask(c, mask_);
     const int n = cv::connectedComponents(mask_, labels_, model_.connectivity, CV_32S);
 
     // The seam: row 0 (bearing 0) and row rows−1 (bearing −Δφ) are neighbours.
@@ -114,6 +241,22 @@ void BlobDetector::detect(const cv::Mat& polar, std::vector<Blob>& blobs) {
       blob.distance = model_.distance_at_height(blob.pixel_radius, w.height);
       blobs.push_back(blob);
     }
+  }
+}
+
+void colour_mask_opencv(const cv::Mat& image, const ColourWindow& w, cv::Mat& mask) {
+  cv::Mat hsv;
+  cv::cvtColor(image, hsv, cv::COLOR_RGB2HSV);
+  if (w.hue_min <= w.hue_max) {
+    cv::inRange(hsv, cv::Scalar(w.hue_min, w.saturation_min, w.value_min),
+                cv::Scalar(w.hue_max, w.saturation_max, w.value_max), mask);
+  } else {  // wraps through hue 0
+    cv::Mat low;
+    cv::inRange(hsv, cv::Scalar(w.hue_min, w.saturation_min, w.value_min),
+                cv::Scalar(255, w.saturation_max, w.value_max), mask);
+    cv::inRange(hsv, cv::Scalar(0, w.saturation_min, w.value_min),
+                cv::Scalar(w.hue_max, w.saturation_max, w.value_max), low);
+    cv::bitwise_or(mask, low, mask);
   }
 }
 

@@ -3,6 +3,11 @@
 //
 // 1. RGB → HSV (OpenCV 8-bit scale: hue 0–180, saturation and value 0–255).
 // 2. Per colour, the HSV window of the camera model (cv::inRange; a red window wraps through 0).
+//    Steps 1–2 are defined by colour_mask_opencv() (cv::cvtColor + cv::inRange). BlobDetector
+//    computes the same masks in one fused pass with OpenCV's own integer HSV arithmetic, which
+//    skips the hue of the (many) pixels too grey or too dark for every window: 10 µs of
+//    cvtColor and 7 inRange passes become ~2 µs on a 72 × 26 image. A test checks that both
+//    give identical masks for all 2^24 colours.
 // 3. Connected components of each colour's mask (cv::connectedComponents, 4 or 8 neighbours),
 //    joined across the polar image's seam (the last bearing row touches the first).
 // 4. Each component's area and centroid are computed in the *real image's* pixel coordinates
@@ -17,6 +22,7 @@
 //    height for lit blocks).
 #include <opencv2/core.hpp>
 
+#include <array>
 #include <optional>
 #include <vector>
 
@@ -52,7 +58,14 @@ class BlobDetector {
   /// polar layout, then detect().
   void detect_mirror_image(const cv::Mat& mirror, std::vector<Blob>& blobs);
 
+  /// The fused pass's mask of colour `c` for any CV_8UC3 RGB image (255 inside the window, 0
+  /// outside), equal to colour_mask_opencv(); for tests and inspection.
+  void colour_mask(const cv::Mat& image, BlobColour c, cv::Mat& mask);
+
  private:
+  // Bit c of classes_ is set where the pixel lies in window c; counts_[c] such pixels.
+  void classify(const cv::Mat& image);
+  void extract_mask(int colour, cv::Mat& mask) const;
   int find(int label);
 
   CameraModel model_;
@@ -61,15 +74,24 @@ class BlobDetector {
   std::vector<double> column_area_;    // real-image pixels² of one cell of the column
   std::vector<double> row_cos_;
   std::vector<double> row_sin_;
+  // OpenCV's RGB → HSV tables (hsv_shift = 12): s = diff·sdiv[v], h = h6·hdiv[diff], rounded.
+  std::array<int, 256> saturation_divisor_{};
+  std::array<int, 256> hue_divisor_{};
+  int any_saturation_min_ = 0;  // the lowest saturation_min and value_min of all windows
+  int any_value_min_ = 0;
   // Scratch.
   cv::Mat polar_;
-  cv::Mat hsv_;
+  cv::Mat classes_;  // CV_8U
+  std::array<int, kBlobColours> counts_{};
   cv::Mat mask_;
-  cv::Mat mask_wrap_;
   cv::Mat labels_;
   std::vector<int> parent_;
   std::vector<double> sums_;  // per label: area, Σ area·x, Σ area·y
 };
+
+/// Steps 1–2 by the book: cv::cvtColor(RGB → HSV) then cv::inRange (two ranges OR'ed for a
+/// window that wraps through hue 0). `image`: CV_8UC3 RGB of any size; `mask`: CV_8U, 255 inside.
+void colour_mask_opencv(const cv::Mat& image, const ColourWindow& window, cv::Mat& mask);
 
 /// Convenience for single images: BlobDetector(model).detect(polar).
 std::vector<Blob> perceive(const cv::Mat& polar, const CameraModel& model);

@@ -188,8 +188,8 @@ void UvDoseSweep::deposit(const UvKernel& kernel, std::size_t first, std::size_t
     float* const line = g + b * width;
     const bool row_on = iy >= 0 && iy < grid.rows;
     for (long a = 0; a < width; ++a) {
-      const double dose = line[a];
-      if (dose == 0.0) continue;
+      const float dose = line[a];
+      if (dose == 0.0f) continue;
       line[a] = 0.0f;
       const long ix = base_u + a;
       if (row_on && ix >= 0 && ix < grid.columns) {

@@ -15,7 +15,9 @@
 // the cells that fall off the field; the cost is a half-cell blur.
 //
 // The doses of one sweep are summed per cell in a scratch grid over the swept box (held by the
-// sweeper and reused: no allocation in steady state), so each floor cell appears once per sweep.
+// sweeper and reused: no allocation in steady state), so each floor cell appears once per sweep
+// (a path longer than the kernel, a pose jump, goes through the scratch grid in kernel-sized
+// pieces, and a cell may then appear once per piece).
 #include <cstddef>
 #include <cstdint>
 #include <vector>

@@ -343,12 +343,16 @@ UvKernel UvFootprint::trace(UvMode mode, double pitch, double roll) const {
   }
 
   // Keep the cells above the cutoff, row by row (the order the sweep's scratch grid is laid
-  // out in), and a dense copy over their index box.
+  // out in), even columns of a row before its odd ones: the sweep adds each cell to a 2 × 2
+  // block of floor cells, and blocks two columns apart do not overlap, so successive additions
+  // never wait for the previous one's store. Plus a dense copy over their index box.
   int ki0 = i1 + 1, ki1 = i0 - 1, kj0 = j1 + 1, kj1 = j0 - 1;
   k.min_cx_ = k.min_cy_ = std::numeric_limits<double>::infinity();
   k.max_cx_ = k.max_cy_ = -std::numeric_limits<double>::infinity();
   for (int j = j0; j <= j1; ++j) {
-    for (int i = i0; i <= i1; ++i) {
+    for (int q = 0; q <= i1 - i0; ++q) {
+      const int half = (i1 - i0 + 2) / 2;
+      const int i = i0 + (q < half ? 2 * q : 2 * (q - half) + 1);
       const double e = dense[static_cast<std::size_t>(j - j0) * (i1 - i0 + 1) + (i - i0)];
       if (e == 0.0) continue;
       const double cx = i + 0.5;

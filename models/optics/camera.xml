@@ -41,11 +41,12 @@
   <radiometry illumination="1" exposure="1" led_radiance="1"/>
   <!-- Noise levels: guesses for a small CMOS sensor, to calibrate on recorded images.
        pixel_sigma 2 levels: typical read + shot noise at mid grey. gain_sigma 0.03: frame-to-
-       frame auto-exposure jitter. white_balance_sigma 0.02 per channel: with the magenta window
-       below (saturation >= 26, i.e. 10 % colour) a white floor turns magenta only when two
-       channels drift by > 2.5 sigma in opposite directions. blur_sigma 0: the optics' blur
-       (~1 px) is a third of a radial column at this sampling. -->
-  <noise enabled="true" pixel_sigma="2" gain_sigma="0.03" white_balance_sigma="0.02"
+       frame auto-exposure jitter. white_balance_sigma 0.01 per channel and frame: the magenta
+       window below accepts a 10 % tint (saturation >= 26), and at 0.02 a white floor took that
+       tint in 1 frame of 30 (bench_camera, 2000 frames); at 0.01 no false blob on white in 2000
+       frames, 0.0015 per frame on a 0.7 grey, 0.03 on 0.55. blur_sigma 0: the optics' blur
+       (~1 px, guess) is a third of a radial column at this sampling. -->
+  <noise enabled="true" pixel_sigma="2" gain_sigma="0.03" white_balance_sigma="0.01"
          blur_sigma="0"/>
   <!-- HSV windows on OpenCV's 8-bit scale (hue = degrees / 2). The real robots' thresholds are
        not published (physics.md §5): these are guesses centred on the primaries (red 0, yellow
@@ -55,7 +56,10 @@
        white surface is not). Magenta (the pheromone, hue ~ 153-156 for the coating of
        models/floor/phormica.xml): saturation >= 26 = 10 % of 255, matching that file's
        detection green_drop 0.10 (for a magenta tint of white, saturation ~ green drop); value
-       >= 40 rejects dark floor, where noise alone makes hues random.
+       >= 120 (47 % of white): on darker floor the sensor noise alone reaches a 10 % saturation
+       with random hues (a 0.4 grey gave a false blob per frame with value >= 40, none with
+       120), so pheromone over floor darker than that is not seen (guess). The deepest
+       magenta of the coating on white has value 153.
        min_area 10 px^2 (real image): rejects isolated noise pixels of a real image; a 3 cm spot
        at 30 cm covers ~ 17 px^2 (guess). max_area 100000: no upper limit (the whole disc is
        61575 px^2; guess: the real limits are not published).
@@ -73,6 +77,6 @@
     <colour name="blue" hue_min="105" hue_max="130" saturation_min="100" saturation_max="255"
             value_min="100" value_max="255" min_area="10" max_area="100000" height="0.067"/>
     <colour name="magenta" hue_min="135" hue_max="168" saturation_min="26" saturation_max="255"
-            value_min="40" value_max="255" min_area="10" max_area="100000" height="0"/>
+            value_min="120" value_max="255" min_area="10" max_area="100000" height="0"/>
   </blobs>
 </camera>

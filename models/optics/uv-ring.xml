@@ -16,9 +16,9 @@
      at 0.1 m/s, i.e. a dose of 6 J/m^2 per pass, which is what its kinetics arithmetic
      (k_uv t ~ 3, 95 % of saturation) rests on. With the beam and height below, one LED's spot is
      about 1 cm across (not 3 cm), so matching the dose puts the peak irradiance near 60 W/m^2:
-     the dose per pass (the quantity the kinetics sees when k_uv >> k_th) is kept, the spot is
-     shorter and brighter. The shipped power gives 6.0 J/m^2 on the thick trail's centre line
-     (peak cell irradiance 59 W/m^2, about 0.3 J/m^2 more on the thin trail's centre).
+     the dose per pass (what the kinetics sees while k_uv >> k_th) is kept, the spot is shorter
+     and brighter. The shipped power gives 6.0 J/m^2 on the thick trail's centre line (5.9 on the
+     thin trail's) and a peak cell irradiance of 58 W/m^2 under the thick footprint.
 -->
 <uv_module name="uv-ring">
   <!-- pwm 200: the duty cycle the Habanero scenarios set (physics.md §4). Radiant power is
@@ -31,10 +31,10 @@
          compact (about 1 cm across).
        half_angle 30: guess, a 60 degree viewing angle (Lambertian order m = 4.82), between the
          narrow 5 mm UV LEDs (15-30 degrees) and bare SMD emitters (120 degrees) on datasheets.
-       power 0.0062 W radiant at full PWM: chosen for the 6 J/m^2 thick-trail dose above; it is
-         in the range of small 365-405 nm LEDs at 20 mA (a few mW).
+       power 0.0065 W radiant at full PWM (5.1 mW at pwm 200): chosen for the 6 J/m^2
+         thick-trail dose above; small 365-405 nm LEDs give a few mW at 20 mA.
        axis "0 0 -1": straight down (the row faces the floor, physics.md §4). -->
-  <leds z="0.010" half_angle="30" power="0.0062" axis="0 0 -1">
+  <leds z="0.010" half_angle="30" power="0.0065" axis="0 0 -1">
     <!-- x -0.040: the original simulator's virtual LEDs (physics.md §4), just behind the
          0.035 m body. y: nine LEDs evenly spread between the original's outer virtual LEDs at
          +-0.0312, a pitch of 0.0078 (guess). Listed left to right seen from above. -->
@@ -54,9 +54,9 @@
   <!-- Numerical settings of the traced footprint (optics/uv_footprint.h), not physics:
        supersampling 4: 4 x 4 rays per LED per cell; the cell mean is then within 0.3 % of the
          exact mean for 2-3 mm cells (test "SingleLedMatchesThePointSourceLaw").
-       relative_cutoff 1e-4: cells below 1e-4 of an LED's peak (about 6 mW/m^2 here) are
+       relative_cutoff 1e-4: cells below 1e-4 of an LED's peak I0/h^2 (4.7 mW/m^2 here) are
          dropped. Even a robot standing still for ever could not make them visible: with the
-         phormica constants the photostationary colour at 6 mW/m^2 is x = 0.036, below the
+         phormica constants the photostationary colour at 4.7 mW/m^2 is x = 0.028, below the
          camera's detection fraction 0.046.
        tilt_step 0.5: tilted kernels are traced per 0.5 degree bin of pitch and roll (a 0.5
          degree tilt moves the LEDs' height by 0.35 mm, 3.5 %).

@@ -1,0 +1,79 @@
+#include "apps/mission_run.h"
+
+#include <cmath>
+
+#include "automode/physics_sim.h"
+#include "core/error.h"
+
+namespace habanero::app {
+
+namespace {
+
+// Constant wheels and UV for --wheels runs: the foundation's test controller.
+class ConstantController : public automode::Controller {
+ public:
+  explicit ConstantController(const ControllerChoice& c) : c_(c) {}
+  void step(const automode::Rm41Input&, automode::Rm41Output& out) override {
+    out.left = c_.left;
+    out.right = c_.right;
+    out.uv_leds = static_cast<double>(steps_) * 0.1 < c_.uv_for ? c_.uv_leds : 0;
+    ++steps_;
+  }
+
+ private:
+  ControllerChoice c_;
+  long steps_ = 0;
+};
+
+}  // namespace
+
+automode::ControllerFactory controller_factory(const ControllerChoice& choice) {
+  return [choice](int, core::RandomStream random) -> std::unique_ptr<automode::Controller> {
+    switch (choice.kind) {
+      case ControllerChoice::Kind::kWheels:
+        return std::make_unique<ConstantController>(choice);
+      case ControllerChoice::Kind::kFsm:
+        return std::make_unique<automode::FsmController>(choice.fsm, random, choice.modules);
+      case ControllerChoice::Kind::kRandomWalk:
+        return std::make_unique<automode::RandomWalkController>(random, choice.random_walk_steps);
+    }
+    return nullptr;
+  };
+}
+
+PreparedRun prepare_run(const ModelSet& models, const RunSetup& setup, bool cameras) {
+  PreparedRun run;
+  run.robots = setup.robots.value_or(models.scenario.robots);
+  const double duration = setup.duration.value_or(models.scenario.duration);
+  if (run.robots < 1) {
+    throw core::UsageError("--robots: must be at least 1, got " + std::to_string(run.robots));
+  }
+  if (!(duration > 0)) throw core::UsageError("--duration: must be > 0 seconds");
+  run.steps = std::lround(duration / models.physics.control_step);
+  run.events = automode::draw_events(models.mission, models.arena, setup.seed);
+  const auto arena = automode::lit_arena(models.mission, run.events, models.arena);
+
+  epuck::SwarmSetup swarm;
+  swarm.robots = run.robots;
+  swarm.seed = setup.seed;
+  swarm.noise = setup.noise;
+  swarm.pose0 = setup.pose;
+  if (setup.profile == "physics") {
+    automode::PhysicsSetup ps;
+    ps.physics = &models.physics;
+    ps.robot = &models.robot;
+    ps.floor = &models.material;
+    ps.uv = &models.uv;
+    ps.camera = &models.camera;
+    ps.cameras = cameras || setup.cameras;
+    run.sim = std::make_unique<automode::PhysicsSimulation>(ps, arena, models.scenario.start,
+                                                            swarm);
+    run.profile = "physics";
+  } else {
+    throw core::UsageError("--profile: unknown profile '" + setup.profile +
+                           "' (known: physics)");
+  }
+  return run;
+}
+
+}  // namespace habanero::app

@@ -1,0 +1,59 @@
+#pragma once
+// One run of a mission as the command line asks for it: resolved models, a fidelity profile,
+// a controller on every robot, the objective. Shared by simulate, evaluate and the design loop.
+#include <atomic>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "apps/model_set.h"
+#include "automode/fsm_spec.h"
+#include "automode/run.h"
+#include "automode/simulation.h"
+#include "robots/epuck/epuck.h"
+
+namespace habanero::app {
+
+struct ControllerChoice {
+  enum class Kind { kWheels, kFsm, kRandomWalk } kind = Kind::kWheels;
+  automode::FsmSpec fsm;
+  /// kWheels: constant wheel speeds (m/s) and UV module, on for the first uv_for seconds.
+  double left = 0.0, right = 0.0;
+  int uv_leds = 0;
+  double uv_for = std::numeric_limits<double>::infinity();
+  /// kRandomWalk: most control steps of one turn.
+  int random_walk_steps = 20;
+  /// Paper vs original-code semantics of the modules.
+  automode::ModuleOptions modules;
+  bool needs_camera() const { return kind == Kind::kFsm; }
+};
+
+/// `physics`, `abstract`, or a profile file.
+enum class ProfileKind { kPhysics, kAbstract };
+
+struct RunSetup {
+  std::optional<int> robots;
+  std::optional<double> duration;
+  std::uint64_t seed = 1;
+  bool noise = true;
+  std::optional<world::Pose2> pose;
+  std::string profile = "physics";
+  /// Render cameras even if the controller does not need them (camera dumps).
+  bool cameras = false;
+};
+
+/// The swarm simulation of one run, built for its seed: lights drawn and written into the
+/// arena, robots placed.
+struct PreparedRun {
+  int robots = 0;
+  long steps = 0;
+  automode::MissionEvents events;
+  std::unique_ptr<automode::SwarmSimulation> sim;
+  std::string profile;
+};
+
+PreparedRun prepare_run(const ModelSet& models, const RunSetup& setup, bool cameras);
+
+automode::ControllerFactory controller_factory(const ControllerChoice& choice);
+
+}  // namespace habanero::app

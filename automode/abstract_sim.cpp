@@ -1,0 +1,698 @@
+#include "automode/abstract_sim.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <string>
+#include <utility>
+
+#include "core/error.h"
+
+namespace habanero::automode {
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+/// Sweeps stop once no contact needed a correction larger than this, m: rounding level, not a
+/// model constant.
+constexpr double kConverged = 1e-12;
+
+std::string stream_name(int index, const char* what) {
+  return "robot/" + std::to_string(index) + "/" + what;
+}
+
+/// Wraps an angle into (-pi, pi].
+double wrap(double a) {
+  a = std::remainder(a, 2 * kPi);
+  return a <= -kPi ? a + 2 * kPi : a;
+}
+
+/// RM 4.1 reports the six colours the camera classifies; an unlit or white LED is no blob.
+std::optional<BlobColour> blob_colour(world::LedColour c) {
+  switch (c) {
+    case world::LedColour::kRed:
+      return BlobColour::kRed;
+    case world::LedColour::kGreen:
+      return BlobColour::kGreen;
+    case world::LedColour::kBlue:
+      return BlobColour::kBlue;
+    case world::LedColour::kCyan:
+      return BlobColour::kCyan;
+    case world::LedColour::kYellow:
+      return BlobColour::kYellow;
+    case world::LedColour::kMagenta:
+      return BlobColour::kMagenta;
+    case world::LedColour::kOff:
+    case world::LedColour::kWhite:
+      return std::nullopt;
+  }
+  return std::nullopt;
+}
+
+/// Clips the parameter interval [t0, t1] of p + t d to the slab |x| <= h of one axis; false if
+/// the interval becomes empty.
+bool clip_slab(double p, double d, double h, double& t0, double& t1) {
+  if (d == 0.0) return std::abs(p) <= h;
+  double a = (-h - p) / d, b = (h - p) / d;
+  if (a > b) std::swap(a, b);
+  t0 = std::max(t0, a);
+  t1 = std::min(t1, b);
+  return t0 <= t1;
+}
+
+/// First parameter t in [0, t_max] at which p + t d enters the circle (c, radius), t = 0 when p
+/// is inside; nullopt when it misses. |d| need not be 1: t is in units of d.
+std::optional<double> ray_circle(const Eigen::Vector2d& p, const Eigen::Vector2d& d, double t_max,
+                                 const Eigen::Vector2d& c, double radius) {
+  const Eigen::Vector2d m = p - c;
+  const double cc = m.squaredNorm() - radius * radius;
+  if (cc <= 0.0) return 0.0;
+  const double a = d.squaredNorm();
+  const double b = m.dot(d);
+  if (b >= 0.0 || a == 0.0) return std::nullopt;  // outside and moving away
+  const double disc = b * b - a * cc;
+  if (disc < 0.0) return std::nullopt;
+  const double t = (-b - std::sqrt(disc)) / a;
+  if (t > t_max) return std::nullopt;
+  return t;
+}
+
+/// Indices i in [0, n) of the grid cells whose centres origin + (i + 1/2) pitch lie within
+/// [c - half, c + half]; empty (first > second) when none.
+std::pair<int, int> cells_within(double c, double half, double origin, double pitch, int n) {
+  // Clamped before the conversion so that a robot far off the floor cannot overflow an int.
+  const double lo =
+      std::clamp(std::ceil((c - half - origin) / pitch - 0.5), -1.0, static_cast<double>(n));
+  const double hi =
+      std::clamp(std::floor((c + half - origin) / pitch - 0.5), -1.0, static_cast<double>(n));
+  return {std::max(0, static_cast<int>(lo)), std::min(n - 1, static_cast<int>(hi))};
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// Profile
+
+AbstractProfile load_abstract_profile(const core::ModelDocument& document) {
+  using core::Range;
+  core::ModelReader reader(document);
+  auto root = reader.root("profile");
+  root.choice("kind", {"abstract"});
+  AbstractProfile p;
+
+  auto body = root.child("robot");
+  p.body_radius = body.number("radius", Range::positive());
+  p.wheel_separation = body.number("wheel_separation", Range::positive());
+
+  p.control_step = root.child("step").number("control", Range::positive());
+
+  auto collisions = root.child("collisions");
+  p.collision_iterations = collisions.integer("iterations", 1, 1000);
+  p.contact_margin = collisions.number("margin", Range::non_negative());
+  p.overlap_tolerance = collisions.number("tolerance", Range::positive());
+
+  auto pheromone = root.child("pheromone");
+  p.pheromone_pitch = pheromone.number("pitch", Range::positive());
+  p.pheromone_timer = pheromone.integer("timer", 1, 1000000);
+  p.thin_stamp_radius = pheromone.number("thin_radius", Range::non_negative());
+  p.thick_stamp_radius = pheromone.number("thick_radius", Range::non_negative());
+  if (pheromone.valid() && p.thin_stamp_radius > p.thick_stamp_radius) {
+    pheromone.attribute_error("thin_radius", "must not exceed thick_radius (" +
+                                                 std::to_string(p.thick_stamp_radius) + " m)");
+  }
+
+  auto camera = root.child("camera");
+  p.camera_range = camera.number("range", Range::positive());
+
+  auto leds = root.child("leds");
+  p.led_positions.clear();
+  if (leds.valid()) {
+    for (const auto& led : leds.children("led")) {
+      p.led_positions.push_back(led.number("along", Range::between(-0.5, 0.5)));
+    }
+    if (p.led_positions.empty()) leds.error("<leds> needs at least one <led along=...>");
+  }
+  reader.finish();
+  return p;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Simulation
+
+AbstractSimulation::Robot::Robot(std::uint64_t seed, int index, int ground_window)
+    : wheel_random(seed, stream_name(index, "wheels")),
+      proximity_random(seed, stream_name(index, "proximity")),
+      ground_random(seed, stream_name(index, "ground")),
+      // RM 4.1 pads the ground history with white, so a robot starting on black reads white,
+      // then grey, before black.
+      ground_history(static_cast<std::size_t>(3 * ground_window), 1.0) {}
+
+AbstractSimulation::AbstractSimulation(const AbstractProfile& profile,
+                                       const epuck::EpuckModel& robot,
+                                       const world::ArenaModel& arena,
+                                       const world::StartRegion& start, int robots,
+                                       std::uint64_t seed, bool noise,
+                                       std::optional<std::vector<world::Pose2>> poses)
+    : profile_(profile), model_(robot), arena_(arena), noise_(noise) {
+  if (robots < 1) throw core::UsageError("abstract simulation needs at least one robot");
+  if (model_.ground_window < 1) throw core::UsageError("e-puck ground filter window must be >= 1");
+  if (profile_.led_positions.empty()) throw core::UsageError("abstract profile has no LED layout");
+  std::vector<world::Pose2> start_poses;
+  if (poses) {
+    if (static_cast<int>(poses->size()) != robots) {
+      throw core::UsageError("start poses given for " + std::to_string(poses->size()) +
+                             " robots, expected " + std::to_string(robots));
+    }
+    start_poses = std::move(*poses);
+  } else {
+    core::RandomStream placement(seed, "start/poses");
+    start_poses = world::place_robots(start, robots, placement);
+  }
+
+  robots_.reserve(start_poses.size());
+  for (std::size_t i = 0; i < start_poses.size(); ++i) {
+    robots_.emplace_back(seed, static_cast<int>(i), model_.ground_window);
+    Robot& r = robots_.back();
+    r.position = {start_poses[i].x, start_poses[i].y};
+    r.yaw = wrap(start_poses[i].yaw);
+  }
+
+  // Boxes in the form the 2D geometry uses, and the LEDs of every block that has them.
+  const Eigen::Vector2d floor_centre(0.5 * (arena_.floor_x_min + arena_.floor_x_max),
+                                     0.5 * (arena_.floor_y_min + arena_.floor_y_max));
+  for (std::size_t b = 0; b < arena_.boxes.size(); ++b) {
+    const auto& spec = arena_.boxes[b];
+    Box box;
+    box.centre = {spec.x, spec.y};
+    box.axis_x = {std::cos(spec.yaw), std::sin(spec.yaw)};
+    box.axis_y = {-box.axis_x.y(), box.axis_x.x()};
+    box.half_x = 0.5 * spec.size_x;
+    box.half_y = 0.5 * spec.size_y;
+    box.bound = std::hypot(box.half_x, box.half_y);
+    boxes_.push_back(box);
+    if (!spec.has_leds) continue;
+    // The original's blocks carry their LEDs on the face that looks into the arena; the floor's
+    // centre stands for "inward", which holds for the octagon's convex ring of walls.
+    const bool long_y = box.half_y >= box.half_x;
+    const Eigen::Vector2d along = long_y ? box.axis_y : box.axis_x;
+    const Eigen::Vector2d normal = long_y ? box.axis_x : box.axis_y;
+    const double half_long = long_y ? box.half_y : box.half_x;
+    const double half_short = long_y ? box.half_x : box.half_y;
+    const double side = normal.dot(floor_centre - box.centre) >= 0.0 ? 1.0 : -1.0;
+    for (double a : profile_.led_positions) {
+      leds_.push_back({box.centre + along * (2 * half_long * a) + normal * (side * half_short),
+                       static_cast<int>(b)});
+    }
+  }
+  led_colour_.assign(leds_.size(), BlobColour::kRed);
+  led_lit_.assign(leds_.size(), 0);
+
+  // Pheromone grid over the floor's extent; the last row and column may overhang it.
+  const double pitch = profile_.pheromone_pitch;
+  grid_x0_ = arena_.floor_x_min;
+  grid_y0_ = arena_.floor_y_min;
+  grid_nx_ = std::max(
+      0, static_cast<int>(std::ceil((arena_.floor_x_max - arena_.floor_x_min) / pitch - 1e-9)));
+  grid_ny_ = std::max(
+      0, static_cast<int>(std::ceil((arena_.floor_y_max - arena_.floor_y_min) / pitch - 1e-9)));
+  expiry_.assign(static_cast<std::size_t>(grid_nx_) * static_cast<std::size_t>(grid_ny_), 0);
+
+  // Capacity for the worst case (every cell of the camera disc magenta, every LED seen), so
+  // that the step never allocates.
+  const double cells_across = 2 * profile_.camera_range / pitch + 2;
+  const auto max_blobs = static_cast<std::size_t>(cells_across * cells_across) + leds_.size();
+  for (auto& r : robots_) r.blobs.reserve(max_blobs);
+  near_robots_.reserve(robots_.size());
+  contact_pairs_.reserve(robots_.size() * (robots_.size() - 1) / 2);
+  contact_statics_.reserve(robots_.size() * (boxes_.size() + arena_.cylinders.size()));
+  near_boxes_.reserve(boxes_.size());
+  near_cylinders_.reserve(arena_.cylinders.size());
+
+  update_leds();
+  for (int i = 0; i < this->robots(); ++i) sense(i);
+}
+
+void AbstractSimulation::check_index(int i) const {
+  if (i < 0 || i >= robots()) {
+    throw core::UsageError("robot index " + std::to_string(i) + " out of range [0, " +
+                           std::to_string(robots()) + ")");
+  }
+}
+
+AbstractSimulation::Robot& AbstractSimulation::robot_at(int i) {
+  check_index(i);
+  return robots_[static_cast<std::size_t>(i)];
+}
+
+const AbstractSimulation::Robot& AbstractSimulation::robot_at(int i) const {
+  check_index(i);
+  return robots_[static_cast<std::size_t>(i)];
+}
+
+void AbstractSimulation::read(int i, Rm41Input& in) {
+  const Robot& r = robot_at(i);
+  in.proximity = r.proximity;
+  in.proximity_angle = model_.proximity_angles;
+  in.ground = r.ground;
+  in.blobs.assign(r.blobs.begin(), r.blobs.end());
+}
+
+void AbstractSimulation::write(int i, const Rm41Output& out) {
+  Robot& r = robot_at(i);
+  if (out.uv_leds != 0 && out.uv_leds != 3 && out.uv_leds != 9) {
+    throw core::UsageError("robot " + std::to_string(i) + ": uv_leds = " +
+                           std::to_string(out.uv_leds) + ": must be 0, 3 or 9 (RM 4.1)");
+  }
+  const double lim = model_.command_limit;
+  auto command = [&](double v) {
+    if (std::isfinite(v)) return std::clamp(v, -lim, lim);
+    ++warnings_;  // a controller produced a bad number: stop that wheel, keep the run going
+    return 0.0;
+  };
+  r.left = command(out.left);
+  r.right = command(out.right);
+  r.uv_leds = out.uv_leds;
+}
+
+RobotView AbstractSimulation::view(int i) const {
+  const Robot& r = robot_at(i);
+  RobotView v;
+  v.position = r.position;
+  v.yaw = r.yaw;
+  v.radius = profile_.body_radius;
+  v.uv_leds = r.uv_leds;
+  return v;
+}
+
+world::Pose2 AbstractSimulation::pose(int i) const {
+  const Robot& r = robot_at(i);
+  return {r.position.x(), r.position.y(), r.yaw};
+}
+
+void AbstractSimulation::step() {
+  for (auto& r : robots_) move(r);
+  resolve_collisions();
+  ++steps_;
+  stamp_pheromone();
+  update_leds();
+  for (int i = 0; i < robots(); ++i) sense(i);
+}
+
+void AbstractSimulation::update_leds() {
+  // LED colours are a property of the arena at this instant: evaluate each block once, not
+  // once per robot.
+  const double t = time();
+  for (std::size_t k = 0; k < leds_.size(); ++k) {
+    const auto c = blob_colour(arena_.boxes[static_cast<std::size_t>(leds_[k].box)].colour_at(t));
+    led_lit_[k] = c.has_value();
+    if (c) led_colour_[k] = *c;
+  }
+}
+
+void AbstractSimulation::move(Robot& r) {
+  double vl = r.left, vr = r.right;
+  if (noise_ && model_.wheel_noise > 0) {
+    // RM 4.1: v += v N(0, sigma). Both numbers are drawn every step whatever the command, so
+    // the stream does not depend on what the controller does.
+    vl += vl * model_.wheel_noise * r.wheel_random.gaussian();
+    vr += vr * model_.wheel_noise * r.wheel_random.gaussian();
+  }
+  // Exact unicycle integration over the step at constant wheel speeds. The arc of turn dtheta
+  // and length v dt has the chord v dt sinc(dtheta / 2) along the mean heading; written so, it
+  // needs no special case for straight motion and loses no precision on large radii.
+  const double dt = profile_.control_step;
+  const double v = 0.5 * (vl + vr);
+  const double dtheta = (vr - vl) / profile_.wheel_separation * dt;
+  const double h = 0.5 * dtheta;
+  const double sinc = std::abs(h) < 1e-4 ? 1.0 - h * h / 6.0 : std::sin(h) / h;
+  const double chord = v * dt * sinc;
+  r.position += Eigen::Vector2d(std::cos(r.yaw + h), std::sin(r.yaw + h)) * chord;
+  r.yaw = wrap(r.yaw + dtheta);
+}
+
+void AbstractSimulation::resolve_collisions() {
+  const double rad = profile_.body_radius;
+  const double margin = profile_.contact_margin;
+  const int n = robots();
+  const int n_boxes = static_cast<int>(boxes_.size());
+  const auto& cylinders = arena_.cylinders;
+
+  // Broad phase, once per step: the contacts the sweeps will visit. Pushes move a robot by
+  // less than `margin` within one step except in deep piles; a contact missed that way shows
+  // in the final check below as a warning.
+  contact_pairs_.clear();
+  contact_statics_.clear();
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector2d& p = robots_[static_cast<std::size_t>(i)].position;
+    for (int j = i + 1; j < n; ++j) {
+      const double s = 2 * rad + margin;
+      if ((robots_[static_cast<std::size_t>(j)].position - p).squaredNorm() < s * s) {
+        contact_pairs_.emplace_back(i, j);
+      }
+    }
+    for (int b = 0; b < n_boxes; ++b) {
+      const Box& box = boxes_[static_cast<std::size_t>(b)];
+      const double s = box.bound + rad + margin;
+      if ((box.centre - p).squaredNorm() < s * s) contact_statics_.emplace_back(i, b);
+    }
+    for (std::size_t c = 0; c < cylinders.size(); ++c) {
+      const double s = cylinders[c].radius + rad + margin;
+      if ((Eigen::Vector2d(cylinders[c].x, cylinders[c].y) - p).squaredNorm() < s * s) {
+        contact_statics_.emplace_back(i, n_boxes + static_cast<int>(c));
+      }
+    }
+  }
+  if (contact_pairs_.empty() && contact_statics_.empty()) return;
+
+  // Position-based resolution, Gauss-Seidel: each contact is corrected with the positions the
+  // previous corrections left. Robot-robot corrections are shared equally along the line of
+  // centres (the original's robots have equal mass); obstacles do not move. Static contacts
+  // come last in a sweep so that a sweep never ends with a robot inside a wall.
+  double worst = 0.0;
+  for (int sweep = 0; sweep < profile_.collision_iterations; ++sweep) {
+    worst = 0.0;
+    for (const auto& [i, j] : contact_pairs_) {
+      Robot& a = robots_[static_cast<std::size_t>(i)];
+      Robot& b = robots_[static_cast<std::size_t>(j)];
+      const Eigen::Vector2d d = b.position - a.position;
+      const double dist2 = d.squaredNorm();
+      if (dist2 >= 4 * rad * rad) continue;
+      const double dist = std::sqrt(dist2);
+      // Coincident centres have no line of centres: separate along x, lower index to -x.
+      const Eigen::Vector2d normal = dist > 0 ? Eigen::Vector2d(d / dist) : Eigen::Vector2d(1, 0);
+      const double overlap = 2 * rad - dist;
+      a.position -= normal * (0.5 * overlap);
+      b.position += normal * (0.5 * overlap);
+      worst = std::max(worst, overlap);
+    }
+    for (const auto& [i, k] : contact_statics_) {
+      Robot& r = robots_[static_cast<std::size_t>(i)];
+      const double overlap =
+          k < n_boxes
+              ? push_out_of_box(r.position, boxes_[static_cast<std::size_t>(k)])
+              : push_out_of_cylinder(r.position, cylinders[static_cast<std::size_t>(k - n_boxes)]);
+      worst = std::max(worst, overlap);
+    }
+    if (worst < kConverged) return;
+  }
+
+  // Sweeps ran out before convergence: measure what is left over every pair, not only the
+  // candidates (a deep pile may have pushed a robot into one the broad phase did not list).
+  double left = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector2d& p = robots_[static_cast<std::size_t>(i)].position;
+    for (int j = i + 1; j < n; ++j) {
+      left = std::max(left, 2 * rad - (robots_[static_cast<std::size_t>(j)].position - p).norm());
+    }
+    for (const auto& b : boxes_) left = std::max(left, rad - box_gap(p, b));
+    for (const auto& c : cylinders) {
+      left = std::max(left, rad + c.radius - (p - Eigen::Vector2d(c.x, c.y)).norm());
+    }
+  }
+  if (left > profile_.overlap_tolerance) ++warnings_;
+}
+
+double AbstractSimulation::box_gap(const Eigen::Vector2d& p, const Box& b) {
+  const Eigen::Vector2d d = p - b.centre;
+  const double px = d.dot(b.axis_x), py = d.dot(b.axis_y);
+  const double gx = std::abs(px) - b.half_x, gy = std::abs(py) - b.half_y;
+  if (gx <= 0.0 && gy <= 0.0) return std::max(gx, gy);  // inside: minus the depth
+  return std::hypot(std::max(gx, 0.0), std::max(gy, 0.0));
+}
+
+double AbstractSimulation::push_out_of_box(Eigen::Vector2d& p, const Box& b) const {
+  const double rad = profile_.body_radius;
+  const Eigen::Vector2d d = p - b.centre;
+  const double px = d.dot(b.axis_x), py = d.dot(b.axis_y);
+  const double qx = std::clamp(px, -b.half_x, b.half_x);
+  const double qy = std::clamp(py, -b.half_y, b.half_y);
+  double nx = px, ny = py, overlap = 0.0;
+  if (qx != px || qy != py) {
+    // Centre outside: push along the line from the nearest point of the outline.
+    const double gx = px - qx, gy = py - qy;
+    const double dist = std::hypot(gx, gy);
+    if (dist >= rad) return 0.0;
+    overlap = rad - dist;
+    nx = qx + gx / dist * rad;
+    ny = qy + gy / dist * rad;
+  } else {
+    // Centre inside: a robot moves at most 1.2 cm per step, so only a push by other robots
+    // gets it there. Leave by the nearest face.
+    const double pen_x = b.half_x - std::abs(px), pen_y = b.half_y - std::abs(py);
+    if (pen_x <= pen_y) {
+      nx = (px >= 0 ? 1.0 : -1.0) * (b.half_x + rad);
+      overlap = pen_x + rad;
+    } else {
+      ny = (py >= 0 ? 1.0 : -1.0) * (b.half_y + rad);
+      overlap = pen_y + rad;
+    }
+  }
+  p = b.centre + b.axis_x * nx + b.axis_y * ny;
+  return overlap;
+}
+
+double AbstractSimulation::push_out_of_cylinder(Eigen::Vector2d& p,
+                                                const world::CylinderSpec& c) const {
+  const Eigen::Vector2d centre(c.x, c.y);
+  const Eigen::Vector2d d = p - centre;
+  const double reach = profile_.body_radius + c.radius;
+  const double dist2 = d.squaredNorm();
+  if (dist2 >= reach * reach) return 0.0;
+  const double dist = std::sqrt(dist2);
+  const Eigen::Vector2d normal = dist > 0 ? Eigen::Vector2d(d / dist) : Eigen::Vector2d(1, 0);
+  p = centre + normal * reach;
+  return reach - dist;
+}
+
+void AbstractSimulation::stamp_pheromone() {
+  const double pitch = profile_.pheromone_pitch;
+  const long expiry = steps_ + profile_.pheromone_timer;
+  for (const auto& r : robots_) {
+    if (r.uv_leds == 0) continue;
+    // The original lit the virtual floor LEDs around the robot centre, not under the rear UV
+    // LEDs (reference.md §6).
+    const double radius = r.uv_leds == 9 ? profile_.thick_stamp_radius : profile_.thin_stamp_radius;
+    const double r2 = radius * radius;
+    const auto [iy0, iy1] = cells_within(r.position.y(), radius, grid_y0_, pitch, grid_ny_);
+    const auto [ix0, ix1] = cells_within(r.position.x(), radius, grid_x0_, pitch, grid_nx_);
+    for (int iy = iy0; iy <= iy1; ++iy) {
+      const double dy = grid_y0_ + (iy + 0.5) * pitch - r.position.y();
+      for (int ix = ix0; ix <= ix1; ++ix) {
+        const double dx = grid_x0_ + (ix + 0.5) * pitch - r.position.x();
+        if (dx * dx + dy * dy <= r2) {
+          expiry_[static_cast<std::size_t>(iy) * static_cast<std::size_t>(grid_nx_) +
+                  static_cast<std::size_t>(ix)] = expiry;
+        }
+      }
+    }
+  }
+}
+
+void AbstractSimulation::sense(int i) {
+  sense_proximity(i);
+  sense_ground(robots_[static_cast<std::size_t>(i)]);
+  sense_blobs(i);
+}
+
+void AbstractSimulation::sense_proximity(int i) {
+  Robot& r = robots_[static_cast<std::size_t>(i)];
+  const double rad = profile_.body_radius;
+  const double range = model_.proximity_range;
+  // Every ray starts on the body edge and ends within rad + range of the centre: only what
+  // reaches into that disc can be hit.
+  const double reach = rad + range;
+  near_robots_.clear();
+  near_boxes_.clear();
+  near_cylinders_.clear();
+  for (int j = 0; j < robots(); ++j) {
+    if (j == i) continue;
+    const double s = reach + rad;
+    if ((robots_[static_cast<std::size_t>(j)].position - r.position).squaredNorm() < s * s) {
+      near_robots_.push_back(j);
+    }
+  }
+  for (std::size_t b = 0; b < boxes_.size(); ++b) {
+    const double s = reach + boxes_[b].bound;
+    if ((boxes_[b].centre - r.position).squaredNorm() < s * s) {
+      near_boxes_.push_back(static_cast<int>(b));
+    }
+  }
+  for (std::size_t c = 0; c < arena_.cylinders.size(); ++c) {
+    const auto& cyl = arena_.cylinders[c];
+    const double s = reach + cyl.radius;
+    if ((Eigen::Vector2d(cyl.x, cyl.y) - r.position).squaredNorm() < s * s) {
+      near_cylinders_.push_back(static_cast<int>(c));
+    }
+  }
+  const bool near = !near_robots_.empty() || !near_boxes_.empty() || !near_cylinders_.empty();
+  for (int k = 0; k < 8; ++k) {
+    double d = range;
+    if (near) {
+      const double a = r.yaw + model_.proximity_angles[static_cast<std::size_t>(k)];
+      const Eigen::Vector2d u(std::cos(a), std::sin(a));
+      d = cast_ray(r.position + u * rad, u, range);
+    }
+    double v = model_.proximity_response(d);
+    // Drawn whether or not anything is near, so the stream does not depend on the scene.
+    if (noise_ && model_.proximity_noise > 0) {
+      v = std::clamp(
+          v + r.proximity_random.uniform(-model_.proximity_noise, model_.proximity_noise), 0.0,
+          1.0);
+    }
+    r.proximity[static_cast<std::size_t>(k)] = v;
+  }
+}
+
+double AbstractSimulation::cast_ray(const Eigen::Vector2d& o, const Eigen::Vector2d& u,
+                                    double max) const {
+  double best = max;
+  for (int j : near_robots_) {
+    const auto t =
+        ray_circle(o, u, best, robots_[static_cast<std::size_t>(j)].position, profile_.body_radius);
+    if (t) best = std::min(best, *t);
+  }
+  for (int c : near_cylinders_) {
+    const auto& cyl = arena_.cylinders[static_cast<std::size_t>(c)];
+    const auto t = ray_circle(o, u, best, Eigen::Vector2d(cyl.x, cyl.y), cyl.radius);
+    if (t) best = std::min(best, *t);
+  }
+  for (int bi : near_boxes_) {
+    const Box& b = boxes_[static_cast<std::size_t>(bi)];
+    const Eigen::Vector2d p = o - b.centre;
+    double t0 = 0.0, t1 = best;
+    if (clip_slab(p.dot(b.axis_x), u.dot(b.axis_x), b.half_x, t0, t1) &&
+        clip_slab(p.dot(b.axis_y), u.dot(b.axis_y), b.half_y, t0, t1)) {
+      best = std::min(best, t0);
+    }
+  }
+  return best;
+}
+
+void AbstractSimulation::sense_ground(Robot& r) {
+  const int window = model_.ground_window;
+  const double c = std::cos(r.yaw), s = std::sin(r.yaw);
+  for (int j = 0; j < 3; ++j) {
+    const Eigen::Vector2d& g = model_.ground_positions[static_cast<std::size_t>(j)];
+    const Eigen::Vector2d p =
+        r.position + Eigen::Vector2d(c * g.x() - s * g.y(), s * g.x() + c * g.y());
+    // The pheromone is invisible to the ground sensors in this profile, as in the original.
+    double v = arena_.reflectance_at(p);
+    if (noise_ && model_.ground_noise > 0) {
+      v = std::clamp(v + r.ground_random.uniform(-model_.ground_noise, model_.ground_noise), 0.0,
+                     1.0);
+    }
+    r.ground_history[static_cast<std::size_t>(j * window + r.ground_head)] = v;
+  }
+  r.ground_head = (r.ground_head + 1) % window;
+  int black = 0, white = 0;
+  for (double v : r.ground_history) {
+    if (v < model_.ground_black) ++black;
+    if (v > model_.ground_white) ++white;
+  }
+  r.ground = black > model_.ground_majority ? 0.0 : white > model_.ground_majority ? 1.0 : 0.5;
+}
+
+void AbstractSimulation::sense_blobs(int i) {
+  Robot& r = robots_[static_cast<std::size_t>(i)];
+  r.blobs.clear();
+  const double range = profile_.camera_range;
+  const double range2 = range * range;
+  const double c = std::cos(r.yaw), s = std::sin(r.yaw);
+  auto add = [&](BlobColour colour, double dx, double dy, double d) {
+    // Bearing in the robot frame: rotate the offset by -yaw, then one atan2.
+    double a = std::atan2(-s * dx + c * dy, c * dx + s * dy);
+    if (a <= -kPi) a = kPi;
+    r.blobs.push_back({colour, a, d});
+  };
+
+  // Magenta cells: only the rows and columns of the camera's disc, not the whole grid.
+  const double pitch = profile_.pheromone_pitch;
+  const double x = r.position.x(), y = r.position.y();
+  const auto [iy0, iy1] = cells_within(y, range, grid_y0_, pitch, grid_ny_);
+  for (int iy = iy0; iy <= iy1; ++iy) {
+    const double dy = grid_y0_ + (iy + 0.5) * pitch - y;
+    const double half = std::sqrt(std::max(0.0, range2 - dy * dy));
+    const auto [ix0, ix1] = cells_within(x, half, grid_x0_, pitch, grid_nx_);
+    const long* row =
+        expiry_.data() + static_cast<std::size_t>(iy) * static_cast<std::size_t>(grid_nx_);
+    for (int ix = ix0; ix <= ix1; ++ix) {
+      if (row[ix] <= steps_) continue;
+      const double dx = grid_x0_ + (ix + 0.5) * pitch - x;
+      const double d2 = dx * dx + dy * dy;
+      if (d2 > range2) continue;  // rounding at the disc's edge
+      add(BlobColour::kMagenta, dx, dy, std::sqrt(d2));
+    }
+  }
+
+  // LEDs of lit blocks, unless a robot or another obstacle stands in the line of sight.
+  for (std::size_t k = 0; k < leds_.size(); ++k) {
+    if (!led_lit_[k]) continue;
+    const Eigen::Vector2d d = leds_[k].position - r.position;
+    const double d2 = d.squaredNorm();
+    if (d2 > range2) continue;
+    if (segment_blocked(r.position, leds_[k].position, i, leds_[k].box)) continue;
+    add(led_colour_[k], d.x(), d.y(), std::sqrt(d2));
+  }
+}
+
+bool AbstractSimulation::segment_blocked(const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                                         int self, int own_box) const {
+  const Eigen::Vector2d d = b - a;
+  // The far end lies on the LED's own face; stop just short of it so that touching a
+  // neighbouring block at that point is no occlusion.
+  constexpr double kEnd = 1.0 - 1e-9;
+  for (int j = 0; j < robots(); ++j) {
+    if (j == self) continue;
+    if (ray_circle(a, d, kEnd, robots_[static_cast<std::size_t>(j)].position,
+                   profile_.body_radius)) {
+      return true;
+    }
+  }
+  for (const auto& cyl : arena_.cylinders) {
+    if (ray_circle(a, d, kEnd, Eigen::Vector2d(cyl.x, cyl.y), cyl.radius)) return true;
+  }
+  const double len = std::sqrt(d.squaredNorm());
+  for (std::size_t bi = 0; bi < boxes_.size(); ++bi) {
+    if (static_cast<int>(bi) == own_box) continue;
+    const Box& box = boxes_[bi];
+    // Cheap rejection: the box's circumscribed circle must come within reach of the segment.
+    const Eigen::Vector2d m = box.centre - a;
+    if (m.squaredNorm() > (len + box.bound) * (len + box.bound)) continue;
+    double t0 = 0.0, t1 = kEnd;
+    const Eigen::Vector2d p = a - box.centre;
+    if (clip_slab(p.dot(box.axis_x), d.dot(box.axis_x), box.half_x, t0, t1) &&
+        clip_slab(p.dot(box.axis_y), d.dot(box.axis_y), box.half_y, t0, t1)) {
+      return true;
+    }
+  }
+  return false;
+}
+
+int AbstractSimulation::cell_of(const Eigen::Vector2d& p) const {
+  const double pitch = profile_.pheromone_pitch;
+  const double fx = std::floor((p.x() - grid_x0_) / pitch);
+  const double fy = std::floor((p.y() - grid_y0_) / pitch);
+  if (!(fx >= 0 && fy >= 0 && fx < grid_nx_ && fy < grid_ny_)) return -1;
+  return static_cast<int>(fy) * grid_nx_ + static_cast<int>(fx);
+}
+
+bool AbstractSimulation::magenta_at(const Eigen::Vector2d& p) const {
+  const int cell = cell_of(p);
+  return cell >= 0 && cell_magenta(cell);
+}
+
+Eigen::Vector3d AbstractSimulation::floor_rgb(const Eigen::Vector2d& p) const {
+  // A display colour, not a physical quantity: the abstract floor has no optics, a cell is
+  // either magenta or not.
+  if (magenta_at(p)) return {0.8, 0.2, 0.8};
+  const double g = arena_.reflectance_at(p);
+  return {g, g, g};
+}
+
+double AbstractSimulation::floor_coloured_area() const {
+  const long count =
+      std::count_if(expiry_.begin(), expiry_.end(), [this](long e) { return e > steps_; });
+  return static_cast<double>(count) * profile_.pheromone_pitch * profile_.pheromone_pitch;
+}
+
+}  // namespace habanero::automode

@@ -1,0 +1,70 @@
+#include "automode/physics_sim.h"
+
+namespace habanero::automode {
+
+PhysicsSimulation::PhysicsSimulation(const PhysicsSetup& s, const world::ArenaModel& arena,
+                                     const world::StartRegion& start,
+                                     const epuck::SwarmSetup& swarm)
+    : swarm_(*s.physics, arena, *s.robot, start, swarm, s.floor,
+             epuck::SwarmOptics{s.uv, s.camera}) {
+  angles_ = s.robot->proximity_angles;
+  if (s.cameras && s.camera) swarm_.set_cameras(true);
+}
+
+namespace {
+BlobColour to_rm41(optics::BlobColour c) {
+  switch (c) {
+    case optics::BlobColour::kRed: return BlobColour::kRed;
+    case optics::BlobColour::kGreen: return BlobColour::kGreen;
+    case optics::BlobColour::kBlue: return BlobColour::kBlue;
+    case optics::BlobColour::kCyan: return BlobColour::kCyan;
+    case optics::BlobColour::kYellow: return BlobColour::kYellow;
+    case optics::BlobColour::kMagenta: return BlobColour::kMagenta;
+  }
+  return BlobColour::kRed;
+}
+}  // namespace
+
+void PhysicsSimulation::read(int i, Rm41Input& in) {
+  const auto& r = *swarm_.robots()[static_cast<std::size_t>(i)];
+  in.proximity = r.proximity();
+  in.proximity_angle = angles_;
+  in.ground = r.ground();
+  in.blobs.clear();
+  for (const auto& b : r.blobs()) in.blobs.push_back({to_rm41(b.colour), b.angle, b.distance});
+}
+
+void PhysicsSimulation::write(int i, const Rm41Output& out) {
+  auto& r = *swarm_.robots()[static_cast<std::size_t>(i)];
+  r.set_wheels(out.left, out.right);
+  r.set_uv(out.uv_leds >= 9   ? epuck::UvMode::kThick
+           : out.uv_leds >= 3 ? epuck::UvMode::kThin
+                              : epuck::UvMode::kNone);
+}
+
+void PhysicsSimulation::step() {
+  // Actuators were set by write(); the swarm's control callback has nothing left to do.
+  swarm_.step([](epuck::Epuck&, double) {});
+}
+
+RobotView PhysicsSimulation::view(int i) const {
+  const auto& r = *swarm_.robots()[static_cast<std::size_t>(i)];
+  const auto p = r.pose();
+  RobotView v;
+  v.position = {p.x, p.y};
+  v.yaw = p.yaw;
+  v.radius = r.model().body_radius;
+  v.uv_leds = static_cast<int>(r.uv());
+  v.z = p.z;
+  v.pitch = p.pitch;
+  v.roll = p.roll;
+  v.v_left = r.commanded_left();
+  v.v_right = r.commanded_right();
+  return v;
+}
+
+Eigen::Vector3d PhysicsSimulation::floor_rgb(const Eigen::Vector2d& p) const {
+  return swarm_.world().floor_rgb(p, swarm_.time());
+}
+
+}  // namespace habanero::automode

@@ -1,0 +1,43 @@
+#pragma once
+// The physics profile: ODE e-pucks, photochromic floor laid by the UV ring, and the rendered
+// omnidirectional camera with the perception pipeline a real robot runs.
+#include <memory>
+
+#include "automode/simulation.h"
+#include "robots/epuck/swarm.h"
+
+namespace habanero::automode {
+
+struct PhysicsSetup {
+  const world::PhysicsModel* physics = nullptr;
+  const epuck::EpuckModel* robot = nullptr;
+  const photochromic::PhotochromicMaterial* floor = nullptr;
+  const optics::UvModuleModel* uv = nullptr;
+  const optics::CameraModel* camera = nullptr;
+  /// Render and perceive the cameras (controllers that never look can skip them).
+  bool cameras = true;
+};
+
+class PhysicsSimulation : public SwarmSimulation {
+ public:
+  PhysicsSimulation(const PhysicsSetup& setup, const world::ArenaModel& arena,
+                    const world::StartRegion& start, const epuck::SwarmSetup& swarm);
+  int robots() const override { return static_cast<int>(swarm_.robots().size()); }
+  void read(int i, Rm41Input& in) override;
+  void write(int i, const Rm41Output& out) override;
+  void step() override;
+  double time() const override { return swarm_.time(); }
+  RobotView view(int i) const override;
+  const world::ArenaModel& arena() const override { return swarm_.world().arena(); }
+  Eigen::Vector3d floor_rgb(const Eigen::Vector2d& p) const override;
+  double floor_coloured_area() const override { return swarm_.coloured_area(); }
+  int warnings() const override { return swarm_.world().warnings(); }
+
+  epuck::Swarm& swarm() { return swarm_; }
+
+ private:
+  epuck::Swarm swarm_;
+  std::array<double, 8> angles_{};
+};
+
+}  // namespace habanero::automode

@@ -1,0 +1,90 @@
+#pragma once
+// The arena floor as the camera sees it: a base reflectance factor (grey patches: 1 white,
+// 0 black or off the floor) under the photochromic coating,
+//     R_c = grey(p) · R_white,c · 10^(−2 density_c x(p, t))     (physics.md §3),
+// with x the coating's coloured fraction (photochromic::PhotochromicField). Off the field's
+// rectangle the coating is taken as uncoloured.
+//
+// Two adapters with the same output:
+// * PhotochromicFloor reads the field for every floor pixel. Always current, but a field read
+//   (hash look-up of the cell's block plus the closed-form dark decay) costs ~40–65 ns, and a
+//   frame has ~1,000–1,500 floor pixels: the floor then costs more than the rest of the camera.
+// * MirroredPhotochromicFloor keeps a dense copy of the field in the form the dark kinetics
+//   makes cheap to read. In the dark each population decays as x_p(t) = x_p(t₀) e^{−k_p (t−t₀)},
+//   so storing A_p = x_p(t₀) e^{k_p (t₀−T)} for an epoch T turns every read at time t into
+//   Σ_p A_p · D_p with D_p = e^{−k_p (t−T)} computed once per frame: a cell index, a load and
+//   two multiplies. The price: after every field.expose() the caller must refresh() the
+//   exposed cells (their state changed under UV, which only the field can compute).
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <span>
+#include <vector>
+
+#include "optics/camera_scene.h"
+#include "photochromic/field.h"
+
+namespace habanero::optics {
+
+/// Reflectance factor of the floor beneath the coating at a world point (metres): grey patches.
+using FloorGrey = std::function<double(const Eigen::Vector2d&)>;
+
+/// Reads the field at every sample.
+class PhotochromicFloor : public FloorAppearance {
+ public:
+  /// `grey` may be empty (a uniformly white base). The field must outlive this object.
+  PhotochromicFloor(const photochromic::PhotochromicField& field, FloorGrey grey);
+  /// Time at which the coating is read, seconds (>= every cell's last exposure).
+  void set_time(double t) { time_ = t; }
+  void reflectance(std::span<const Eigen::Vector2d> points, std::span<Rgb> out) const override;
+
+ private:
+  const photochromic::PhotochromicField& field_;
+  FloorGrey grey_;
+  double time_ = 0.0;
+  std::vector<Rgb> table_;  // coating reflectance vs x, see coating_table()
+};
+
+/// A dense mirror of the field, exact in the dark, refreshed where UV falls.
+class MirroredPhotochromicFloor : public FloorAppearance {
+ public:
+  /// Mirrors `field` as it is at time `t` (seconds, >= every cell's last update): reads every
+  /// touched cell once. `grey` (may be empty: white) is sampled once at every cell centre, so
+  /// patch edges are resolved to the field's cell size. The field must outlive this object.
+  MirroredPhotochromicFloor(const photochromic::PhotochromicField& field, const FloorGrey& grey,
+                            double t);
+
+  /// Must follow every field.expose(): re-reads the exposed cells at `t_end` (seconds, the end
+  /// of that exposure).
+  void refresh(std::span<const photochromic::CellDose> doses, double t_end);
+  void refresh(photochromic::CellIndex cell, double t_end);
+
+  /// Time at which the coating is read, seconds (>= every refresh). Re-reads the whole field if
+  /// its fading rates changed (set_temperature). Throws std::logic_error if the field holds
+  /// cells this mirror never saw (an exposure without refresh()).
+  void set_time(double t);
+  void reflectance(std::span<const Eigen::Vector2d> points, std::span<Rgb> out) const override;
+
+  /// Coloured fraction of the mirrored cell at the time of set_time() (for tests).
+  double coloured_fraction(photochromic::CellIndex cell) const;
+
+ private:
+  void rebuild(double t);
+  void rebase(double t);
+  void store(photochromic::CellIndex cell, double t);
+
+  const photochromic::PhotochromicField& field_;
+  FloorGrey grey_;  // off the field only
+  std::array<double, photochromic::kPopulations> rate_{};   // 1/s, as mirrored
+  double epoch_ = 0.0;                                       // T, seconds
+  std::array<double, photochromic::kPopulations> decay_{};  // e^{−k_p (t − T)} at set_time
+  double time_ = 0.0;
+  std::vector<std::array<double, photochromic::kPopulations>> amplitude_;  // A_p per cell
+  std::vector<float> cell_grey_;
+  std::vector<std::uint8_t> seen_;  // 1 if the cell was mirrored after an exposure
+  std::size_t seen_count_ = 0;
+  std::vector<Rgb> table_;
+};
+
+}  // namespace habanero::optics
