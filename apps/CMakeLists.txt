@@ -1,4 +1,5 @@
 add_library(habanero_app
+  evaluate.cpp
   mission_run.cpp
   model_set.cpp
   simulate.cpp

@@ -5,9 +5,13 @@
 #include <charconv>
 #include <csignal>
 #include <iostream>
+#include <memory>
 #include <optional>
+#include <tuple>
 
+#include "apps/evaluate.h"
 #include "apps/model_set.h"
+#include "core/atomic_file.h"
 #include "apps/simulate.h"
 #include "automode/fsm_string.h"
 #include "core/error.h"
@@ -130,6 +134,34 @@ int main(int argc, char** argv) {
               "Waggle spins for ever as in the original code (default: the paper's random "
               "periods)");
 
+  // evaluate
+  habanero::app::EvaluateOptions ev;
+  std::string ev_seeds = "1..10", ev_noise = "on", ev_profile = "physics";
+  int ev_robots = 0;
+  double ev_duration = 0;
+  auto* e = app.add_subcommand("evaluate", "Run controllers of a file on a range of seeds");
+  e->add_option("--mission", ev.sources.mission, "Mission name or file")->required();
+  e->add_option("--controllers", ev.controllers_file,
+                "File with one FSM string (or random-walk) per line; # comments")
+      ->required();
+  e->add_option("--seeds", ev_seeds, "Seed range A..B (inclusive)")->capture_default_str();
+  e->add_option("-j,--jobs", ev.jobs, "Parallel runs (threads)")
+      ->check(CLI::Range(1, 1024))
+      ->capture_default_str();
+  e->add_option("--out", ev.out, "CSV file (default: stdout)");
+  e->add_option("--profile", ev_profile, "Fidelity profile: physics, abstract or a file")
+      ->capture_default_str();
+  e->add_option("--noise", ev_noise, "Sensor and actuator noise")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
+  auto* ev_robots_opt = e->add_option("--robots", ev_robots, "Number of robots")
+                            ->check(CLI::Range(1, 1000));
+  auto* ev_duration_opt =
+      e->add_option("--duration", ev_duration, "Run length, s")->check(CLI::PositiveNumber);
+  bool ev_quiet = false;
+  e->add_flag("--quiet", ev_quiet, "No progress on stderr");
+  add_model_options(e, ev.sources);
+
   // validate
   std::vector<std::string> validate_files;
   auto* v = app.add_subcommand("validate", "Check model files and report every problem found");
@@ -177,7 +209,7 @@ int main(int argc, char** argv) {
       }
       sim.run.noise = noise == "on";
       sim.run.seed = parse_seed(seed);
-      sim.run.profile = profile;
+      sim.sources.profile = profile;
       if (*robots_opt) sim.run.robots = robots;
       if (*duration_opt) sim.run.duration = duration;
       const auto result = habanero::app::run_simulate(sim);
@@ -191,6 +223,27 @@ int main(int argc, char** argv) {
                   << result["objective"].get<std::string>() << ", "
                   << result["sense"].get<std::string>() << "), warnings " << result["warnings"]
                   << "\n";
+      }
+      return 0;
+    }
+    if (*e) {
+      ev.stop = &g_stop;
+      std::tie(ev.first_seed, ev.last_seed) = habanero::app::parse_seed_range(ev_seeds);
+      ev.sources.profile = ev_profile;
+      ev.run.noise = ev_noise == "on";
+      if (*ev_robots_opt) ev.run.robots = ev_robots;
+      if (*ev_duration_opt) ev.run.duration = ev_duration;
+      ev.progress = !ev_quiet;
+      // Open the output first so a bad path fails before hours of simulation.
+      std::unique_ptr<habanero::core::AtomicFile> out;
+      if (!ev.out.empty()) out = std::make_unique<habanero::core::AtomicFile>(ev.out);
+      const auto rows = habanero::app::run_evaluate(ev);
+      const auto csv = habanero::app::evaluation_csv(rows);
+      if (out) {
+        out->stream() << csv;
+        out->commit();
+      } else {
+        std::cout << csv;
       }
       return 0;
     }

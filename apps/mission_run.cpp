@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "automode/abstract_sim.h"
 #include "automode/physics_sim.h"
 #include "core/error.h"
 
@@ -58,7 +59,7 @@ PreparedRun prepare_run(const ModelSet& models, const RunSetup& setup, bool came
   swarm.seed = setup.seed;
   swarm.noise = setup.noise;
   swarm.pose0 = setup.pose;
-  if (setup.profile == "physics") {
+  if (models.profile_kind == "physics") {
     automode::PhysicsSetup ps;
     ps.physics = &models.physics;
     ps.robot = &models.robot;
@@ -70,8 +71,14 @@ PreparedRun prepare_run(const ModelSet& models, const RunSetup& setup, bool came
                                                             swarm);
     run.profile = "physics";
   } else {
-    throw core::UsageError("--profile: unknown profile '" + setup.profile +
-                           "' (known: physics)");
+    // The same start poses as the physics profile draws ("start/poses"), robot 0 overridden.
+    core::RandomStream placement(setup.seed, "start/poses");
+    auto poses = world::place_robots(models.scenario.start, run.robots, placement);
+    if (setup.pose) poses[0] = *setup.pose;
+    run.sim = std::make_unique<automode::AbstractSimulation>(
+        models.abstract, models.robot, arena, models.scenario.start, run.robots, setup.seed,
+        setup.noise, poses);
+    run.profile = "abstract";
   }
   return run;
 }

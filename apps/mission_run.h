@@ -37,7 +37,6 @@ struct RunSetup {
   std::uint64_t seed = 1;
   bool noise = true;
   std::optional<world::Pose2> pose;
-  std::string profile = "physics";
   /// Render cameras even if the controller does not need them (camera dumps).
   bool cameras = false;
 };

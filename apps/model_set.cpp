@@ -55,10 +55,27 @@ void apply_overrides(std::vector<core::ModelDocument*> docs,
         throw core::UsageError("--set " + o + ": unknown path: expected ROOT.ELEMENT.ATTRIBUTE");
       }
       throw core::UsageError("--set " + o + ": unknown path: '" + path.substr(0, dot) +
-                             "' is not a model (one of: physics, epuck, material, uv_module, camera, mission, "
-                             "arena)");
+                             "' is not a model (one of: physics, epuck, material, uv_module, camera, "
+                             "profile, mission, arena)");
     }
   }
+}
+
+std::string profile_kind(const core::ModelDocument& doc) {
+  const char* kind = doc.root()->Attribute("kind");
+  const std::string k = kind ? kind : "";
+  if (doc.root_name() != "profile" || (k != "physics" && k != "abstract")) {
+    throw core::ModelError(doc.file() + ":" + std::to_string(doc.root()->GetLineNum()) +
+                           ": a profile is <profile kind=\"physics|abstract\">, found <" +
+                           doc.root_name() + (kind ? " kind=\"" + k + "\"" : "") + ">");
+  }
+  return k;
+}
+
+void check_physics_profile(const core::ModelDocument& doc) {
+  core::ModelReader reader(doc);
+  reader.root("profile").choice("kind", {"physics"});
+  reader.finish();
 }
 
 }  // namespace
@@ -74,13 +91,22 @@ ModelSet load_model_set(const ModelSources& sources) {
                                  ? sources.models_dir / "floor" / "phormica.xml"
                                  : sources.material_file;
 
+  std::filesystem::path profile_file = sources.profile;
+  if (sources.profile == "physics" || sources.profile == "abstract") {
+    profile_file = sources.models_dir / "profiles" / (sources.profile + ".xml");
+  } else if (!std::filesystem::exists(profile_file)) {
+    throw core::UsageError("--profile: '" + sources.profile +
+                           "' is neither physics, abstract nor an existing profile file");
+  }
+
   ModelSet set;
   for (const auto& f : {physics_file, robot_file, material_file,
                         sources.models_dir / "optics" / "uv-ring.xml",
-                        sources.models_dir / "optics" / "camera.xml", mission_file}) {
+                        sources.models_dir / "optics" / "camera.xml", profile_file,
+                        mission_file}) {
     set.documents.push_back(core::ModelDocument::load_file(f));
   }
-  enum { kPhysics, kRobot, kMaterial, kUv, kCamera, kMission, kArena };
+  enum { kPhysics, kRobot, kMaterial, kUv, kCamera, kProfile, kMission, kArena };
   std::vector<bool> applied(sources.overrides.size(), false);
   // The mission names its arena: apply the first documents' overrides before loading it.
   std::vector<core::ModelDocument*> first;
@@ -99,6 +125,12 @@ ModelSet load_model_set(const ModelSources& sources) {
   set.material = photochromic::load_photochromic_material(set.documents[kMaterial]);
   set.uv = optics::load_uv_module_model(set.documents[kUv]);
   set.camera = optics::load_camera_model(set.documents[kCamera]);
+  set.profile_kind = profile_kind(set.documents[kProfile]);
+  if (set.profile_kind == "abstract") {
+    set.abstract = automode::load_abstract_profile(set.documents[kProfile]);
+  } else {
+    check_physics_profile(set.documents[kProfile]);
+  }
   set.mission = automode::load_mission_model(set.documents[kMission]);
   set.scenario = set.mission.scenario;
   set.arena = world::load_arena_model(set.documents[kArena]);
@@ -130,6 +162,12 @@ std::vector<std::string> validate_model_file(const std::filesystem::path& file) 
       optics::load_uv_module_model(doc);
     } else if (root == "camera") {
       optics::load_camera_model(doc);
+    } else if (root == "profile") {
+      if (profile_kind(doc) == "abstract") {
+        automode::load_abstract_profile(doc);
+      } else {
+        check_physics_profile(doc);
+      }
     } else if (root == "arena") {
       world::load_arena_model(doc);
     } else if (root == "mission") {
@@ -151,7 +189,8 @@ std::vector<std::string> validate_model_file(const std::filesystem::path& file) 
     } else {
       problems.push_back(file.string() + ":" + std::to_string(doc.root()->GetLineNum()) +
                          ": unknown kind of model <" + root +
-                         "> (expected physics, epuck, material, uv_module, camera, arena or mission)");
+                         "> (expected physics, epuck, material, uv_module, camera, profile, arena or "
+                         "mission)");
     }
   } catch (const core::ModelError& e) {
     collect(e);

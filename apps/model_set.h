@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/model.h"
+#include "automode/abstract_sim.h"
 #include "automode/mission.h"
 #include "optics/camera_model.h"
 #include "optics/uv_module.h"
@@ -27,18 +28,23 @@ struct ModelSources {
   std::filesystem::path physics_file;
   /// Empty: models/floor/phormica.xml.
   std::filesystem::path material_file;
+  /// Fidelity profile: `physics`, `abstract` (models/profiles/NAME.xml) or a profile file.
+  std::string profile = "physics";
   /// PATH=VALUE overrides; PATH starts with a document's root element name.
   std::vector<std::string> overrides;
 };
 
 struct ModelSet {
-  // physics, epuck, material, uv_module, camera, mission, arena
+  // physics, epuck, material, uv_module, camera, profile, mission, arena
   std::vector<core::ModelDocument> documents;
   world::PhysicsModel physics;
   epuck::EpuckModel robot;
   photochromic::PhotochromicMaterial material;
   optics::UvModuleModel uv;
   optics::CameraModel camera;
+  /// The profile's kind ("physics" or "abstract") and, for the abstract one, its parameters.
+  std::string profile_kind = "physics";
+  automode::AbstractProfile abstract;
   world::ScenarioModel scenario;  // == mission.scenario
   automode::MissionModel mission;
   world::ArenaModel arena;

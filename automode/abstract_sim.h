@@ -12,8 +12,9 @@
 //    filter over the arena's patches;
 //  - the pheromone as the original's binary grid of virtual floor LEDs (3 cm pitch, 400-step
 //    timer, stamped around the robot centre), which ground sensors do not see;
-//  - the camera as an oracle returning every magenta cell and lit LED in range, exact bearing
-//    and distance, no pixels, no noise.
+//  - the camera as an oracle returning every magenta cell and every lit LED in range (an LED
+//    only when no other robot or obstacle cuts the line of sight), exact bearing and
+//    distance, no pixels, no noise.
 // All constants live in models/profiles/abstract.xml (AbstractProfile) and models/epuck.xml
 // (EpuckModel: sensor angles, curve, ground positions and filter, noise levels).
 #include <Eigen/Core>

@@ -119,20 +119,23 @@ void bench(double cell) {
   const double construct_ms = seconds_since(t0) * 1e3;
   // Re-tracing for a tilt (one bin), and the per-step cost of asking the cache.
   const auto t1 = Clock::now();
-  footprint.kernel(optics::UvMode::kThick, 1.0 * std::numbers::pi / 180.0, 0.5 * std::numbers::pi / 180.0);
+  footprint.kernel(optics::UvMode::kThick, 1.0 * std::numbers::pi / 180.0,
+                   0.5 * std::numbers::pi / 180.0);
   const double retrace_ms = seconds_since(t1) * 1e3;
   const auto t2 = Clock::now();
   constexpr int kLookups = 100000;
   std::size_t sink = 0;
   for (int k = 0; k < kLookups; ++k) {
-    sink += footprint.kernel(optics::UvMode::kThick, (1.0 + 1e-6 * k) * std::numbers::pi / 180.0,
-                             0.5 * std::numbers::pi / 180.0)
+    sink += footprint
+                .kernel(optics::UvMode::kThick, (1.0 + 1e-6 * k) * std::numbers::pi / 180.0,
+                        0.5 * std::numbers::pi / 180.0)
                 ->size();
   }
   const double lookup_ns = seconds_since(t2) / kLookups * 1e9;
-  std::printf("cell %.1f mm: both level kernels traced in %.1f ms; one tilted thick kernel "
-              "%.1f ms; cached lookup %.0f ns (%zu)\n",
-              cell * 1e3, construct_ms, retrace_ms, lookup_ns, sink % 7);
+  std::printf(
+      "cell %.1f mm: both level kernels traced in %.1f ms; one tilted thick kernel "
+      "%.1f ms; cached lookup %.0f ns (%zu)\n",
+      cell * 1e3, construct_ms, retrace_ms, lookup_ns, sink % 7);
 
   const Motion motions[] = {{"straight 0.12 m/s", 0.12, 0.12, false},
                             {"random arcs", 0.12, 0.12, true},
@@ -142,15 +145,15 @@ void bench(double cell) {
     std::printf("  %-5s kernel %5zu cells (peak %.1f W/m^2, %.1f%% of the power on the floor)\n",
                 mode == optics::UvMode::kThin ? "thin" : "thick", kernel.size(),
                 kernel.peak_irradiance(),
-                100.0 * kernel.floor_power() /
-                    (mode == optics::UvMode::kThin ? 3.0 : 9.0) /
+                100.0 * kernel.floor_power() / (mode == optics::UvMode::kThin ? 3.0 : 9.0) /
                     model.radiant_power(*model.led(1)));
     for (const Motion& motion : motions) {
       const SweepCost c = run(kernel, motion, cell, material);
-      std::printf("    %-18s %6.2f us per sweep per robot, %5.0f doses, %4.1f samples; field "
-                  "expose of them %6.1f us\n",
-                  motion.name, c.us_per_sweep, c.doses_per_sweep, c.samples_per_sweep,
-                  c.us_expose_per_sweep);
+      std::printf(
+          "    %-18s %6.2f us per sweep per robot, %5.0f doses, %4.1f samples; field "
+          "expose of them %6.1f us\n",
+          motion.name, c.us_per_sweep, c.doses_per_sweep, c.samples_per_sweep,
+          c.us_expose_per_sweep);
     }
   }
 }

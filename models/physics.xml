@@ -20,8 +20,10 @@
        uses 0.7 for tyres, nothing for the body); calibrate against tracking data. -->
   <contact erp="0.2" cfm="1e-9" surface_layer="0.0" max_correcting_velocity="0.1"
            robot_wall_friction="0.3" robot_robot_friction="0.3" margin="0.006"/>
-  <!-- Photochromic floor grid. 2.5 mm cells: a thin trail (3 LEDs, about 3 cm wide) spans a
-       dozen cells and the camera's floor pixels at 4.5-30 cm cover 2-20 mm; memory grows with
-       the cells lit, not the arena (photochromic/field.h). Guess from those two scales. -->
-  <floor_field cell_size="0.0025"/>
+  <!-- Photochromic floor grid. 5 mm cells: finer than the camera's floor pixels beyond 6 cm
+       (72 bearings: 26 mm at 30 cm) and 5 cells across a thin trail's 24 mm half-maximum width.
+       Memory grows with the cells lit, not the arena (photochromic/field.h). Measured trade-off
+       (docs/pheromone.md): 2.5 mm cells made a laying swarm's floor 2.2 times dearer with the
+       same visible area to 0.6 %. -->
+  <floor_field cell_size="0.005"/>
 </physics>

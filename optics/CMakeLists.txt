@@ -2,6 +2,7 @@
 # (rendering and perception). Uses OpenCV; knows nothing of ODE (architecture.md, layers).
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 add_library(habanero_optics
+  camera_floor.cpp
   camera_mirror.cpp
   camera_model.cpp
   camera_render.cpp
@@ -12,4 +13,7 @@ add_library(habanero_optics
   uv_module.cpp
 )
 target_include_directories(habanero_optics PUBLIC ${PROJECT_SOURCE_DIR} ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(habanero_optics PUBLIC habanero_photochromic habanero_core ${OpenCV_LIBS})
+# Only the modules used: linking all of OpenCV costs tens of ms of dynamic relocation at every
+# start of the program (irace starts one per evaluation).
+target_link_libraries(habanero_optics PUBLIC habanero_photochromic habanero_core opencv_core
+                      opencv_imgproc opencv_imgcodecs)

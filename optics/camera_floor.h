@@ -8,7 +8,7 @@
 // Two adapters with the same output:
 // * PhotochromicFloor reads the field for every floor pixel. Always current, but a field read
 //   (hash look-up of the cell's block plus the closed-form dark decay) costs ~40–65 ns, and a
-//   frame has ~1,000–1,500 floor pixels: the floor then costs more than the rest of the camera.
+//   frame has ~1,200 floor pixels: 60 µs, five times the rest of the camera.
 // * MirroredPhotochromicFloor keeps a dense copy of the field in the form the dark kinetics
 //   makes cheap to read. In the dark each population decays as x_p(t) = x_p(t₀) e^{−k_p (t−t₀)},
 //   so storing A_p = x_p(t₀) e^{k_p (t₀−T)} for an epoch T turns every read at time t into
@@ -51,7 +51,8 @@ class MirroredPhotochromicFloor : public FloorAppearance {
  public:
   /// Mirrors `field` as it is at time `t` (seconds, >= every cell's last update): reads every
   /// touched cell once. `grey` (may be empty: white) is sampled once at every cell centre, so
-  /// patch edges are resolved to the field's cell size. The field must outlive this object.
+  /// patch edges are resolved to the field's cell size and grey levels to 1/255. The field must
+  /// outlive this object.
   MirroredPhotochromicFloor(const photochromic::PhotochromicField& field, const FloorGrey& grey,
                             double t);
 
@@ -70,19 +71,40 @@ class MirroredPhotochromicFloor : public FloorAppearance {
   double coloured_fraction(photochromic::CellIndex cell) const;
 
  private:
+  // Cells are stored in 8 × 8 tiles (4 cm at 5 mm cells, one tile = 8 cache lines) so that the
+  // samples of one ray, centimetres apart, share lines; 8 bytes per cell keep a 1.2 × 1.7 m
+  // floor at 650 KB. With the cell index computed inline, a sample costs ~7 ns against ~60 ns
+  // for a field read (bench_camera's swarm scene).
+  static constexpr int kTileShift = 3;
+  std::size_t slot(photochromic::CellIndex cell) const {
+    const int tile = (cell.iy >> kTileShift) * tiles_x_ + (cell.ix >> kTileShift);
+    return (static_cast<std::size_t>(tile) << (2 * kTileShift)) +
+           (((cell.iy & ((1 << kTileShift) - 1)) << kTileShift) |
+            (cell.ix & ((1 << kTileShift) - 1)));
+  }
   void rebuild(double t);
   void rebase(double t);
   void store(photochromic::CellIndex cell, double t);
 
   const photochromic::PhotochromicField& field_;
   FloorGrey grey_;  // off the field only
+  // The field's grid, for an inlined cell_at(): origin and far edges (metres), cell size (m).
+  double x_min_ = 0.0;
+  double y_min_ = 0.0;
+  double x_max_ = 0.0;
+  double y_max_ = 0.0;
+  double cell_size_ = 0.0;
+  double inverse_cell_ = 0.0;  // 1/m
+  int tiles_x_ = 0;
   std::array<double, photochromic::kPopulations> rate_{};   // 1/s, as mirrored
-  double epoch_ = 0.0;                                       // T, seconds
+  double epoch_ = 0.0;                                      // T, seconds
   std::array<double, photochromic::kPopulations> decay_{};  // e^{−k_p (t − T)} at set_time
-  double time_ = 0.0;
-  std::vector<std::array<double, photochromic::kPopulations>> amplitude_;  // A_p per cell
-  std::vector<float> cell_grey_;
-  std::vector<std::uint8_t> seen_;  // 1 if the cell was mirrored after an exposure
+  std::array<float, photochromic::kPopulations> decay_f_{};
+  // A_p per cell, float: x is needed to ~1e-4 (a tenth of an 8-bit level) and A_p D_p stays
+  // within float range between rebases (e^60).
+  std::vector<std::array<float, photochromic::kPopulations>> amplitude_;
+  std::vector<std::uint8_t> cell_grey_;  // grey in 1/255 steps (half a level at most)
+  std::vector<std::uint8_t> seen_;       // 1 if the cell was mirrored after an exposure
   std::size_t seen_count_ = 0;
   std::vector<Rgb> table_;
 };

@@ -1,9 +1,8 @@
 #include "optics/camera_mirror.h"
 
-#include <opencv2/imgproc.hpp>
-
 #include <cmath>
 #include <numbers>
+#include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <string>
 
@@ -78,17 +77,15 @@ void MirrorImageMapper::to_polar(const cv::Mat& mirror, cv::Mat& polar) {
   }
   cv::remap(mirror, fine_, map_x_, map_y_, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
   // INTER_AREA with an integer factor is the plain mean of each 4 × 4 block.
-  cv::resize(fine_, polar, cv::Size(model_.radial_bins, model_.bearings), 0.0, 0.0,
-             cv::INTER_AREA);
+  cv::resize(fine_, polar, cv::Size(model_.radial_bins, model_.bearings), 0.0, 0.0, cv::INTER_AREA);
 }
 
 void MirrorImageMapper::to_mirror(const cv::Mat& polar, cv::Mat& mirror) const {
   if (polar.type() != CV_8UC3 || polar.rows != model_.bearings ||
       polar.cols != model_.radial_bins) {
-    throw std::invalid_argument("MirrorImageMapper::to_mirror: expected a " +
-                                std::to_string(model_.bearings) + " x " +
-                                std::to_string(model_.radial_bins) +
-                                " (bearings x radial bins) 8-bit 3-channel image");
+    throw std::invalid_argument(
+        "MirrorImageMapper::to_mirror: expected a " + std::to_string(model_.bearings) + " x " +
+        std::to_string(model_.radial_bins) + " (bearings x radial bins) 8-bit 3-channel image");
   }
   const auto& g = model_.mirror_image;
   mirror.create(g.height, g.width, CV_8UC3);

@@ -1,6 +1,7 @@
 #include "optics/camera_model.h"
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <sstream>
 
@@ -23,8 +24,8 @@ constexpr int kMaxBins = 4096;
 constexpr int kHueMax = 180;  // OpenCV 8-bit hue is degrees / 2
 constexpr int kLevelMax = 255;
 
-const char* const kColourNames[kBlobColours] = {"red", "green", "blue", "cyan", "yellow",
-                                                "magenta"};
+const char* const kColourNames[kBlobColours] = {"red",  "green",  "blue",
+                                                "cyan", "yellow", "magenta"};
 
 }  // namespace
 
@@ -39,9 +40,7 @@ double CameraModel::radius_of(double floor_distance_m) const {
   return std::log(100.0 * floor_distance_m / alpha_cm) / std::log(beta);
 }
 
-double CameraModel::row_bearing(int j) const {
-  return 2.0 * std::numbers::pi * j / bearings;
-}
+double CameraModel::row_bearing(int j) const { return 2.0 * std::numbers::pi * j / bearings; }
 
 std::vector<std::string> CameraModel::validate() const {
   std::vector<std::string> problems;
@@ -124,8 +123,8 @@ CameraModel load_camera_model(const core::ModelDocument& document) {
       sampling.attribute_error("outer_radius",
                                "must be <= the mirror radius (" + format(m.mirror_radius) + " px)");
     } else if (m.outer_radius <= m.inner_radius()) {
-      sampling.attribute_error("outer_radius", "must be > the self mask's radius (" +
-                                                   format(m.inner_radius()) + " px)");
+      sampling.attribute_error(
+          "outer_radius", "must be > the self mask's radius (" + format(m.inner_radius()) + " px)");
     }
   }
 
@@ -159,8 +158,8 @@ CameraModel load_camera_model(const core::ModelDocument& document) {
   }
   std::array<int, kBlobColours> first_line{};  // 0: not seen yet
   for (const auto& colour : blobs.children("colour")) {
-    const std::string name = colour.choice(
-        "name", {"red", "green", "blue", "cyan", "yellow", "magenta"});
+    const std::string name =
+        colour.choice("name", {"red", "green", "blue", "cyan", "yellow", "magenta"});
     // choice() falls back to "red" on a bad name; such an element is reported already and must
     // not also count as a second red, but its attributes are still checked.
     int c = -1;
@@ -183,8 +182,8 @@ CameraModel load_camera_model(const core::ModelDocument& document) {
     w.value_min = colour.integer("value_min", 0, kLevelMax);
     w.value_max = colour.integer("value_max", 0, kLevelMax);
     if (colour.has("saturation_max") && w.saturation_min > w.saturation_max) {
-      colour.attribute_error("saturation_min",
-                             "must be <= saturation_max (" + std::to_string(w.saturation_max) + ")");
+      colour.attribute_error(
+          "saturation_min", "must be <= saturation_max (" + std::to_string(w.saturation_max) + ")");
     }
     if (colour.has("value_max") && w.value_min > w.value_max) {
       colour.attribute_error("value_min",

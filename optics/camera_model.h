@@ -20,7 +20,13 @@
 // are upright), and uniform steps in ρ are uniform steps in ln d (3.8 % of the distance per real
 // pixel), the resolution the mirror itself has. A real mirror image is resampled into this
 // layout (camera_mirror.h) and perception then runs unchanged; a rendered polar image can be
-// drawn as a mirror image for viewing.
+// drawn as a mirror image for viewing. Each pixel is one ray through its cell's centre (point
+// sampling): features smaller than a cell (6° × 3 px at the shipped sampling, i.e. 3.1 × 3.4 cm
+// at 30 cm) can fall between rays; bench/bench_camera measures how often, per sampling.
+//
+// What it replaces: the ARGoS model ("turret at 0.122 m, 70° aperture") returned blobs with no
+// pixels and no noise. Here the same geometry yields an image, and blobs come only from
+// perceiving it, with the real robot's distance fit, thresholds and failure modes.
 //
 // Radiometry. An 8-bit channel value is 255 · exposure · L_c (clamped), with L_c = reflectance_c
 // · illumination for lit surfaces and emission_c · led_radiance for lit LEDs; noise (per-frame
@@ -114,7 +120,7 @@ struct CameraModel {
 
   // Sampling of rendered (polar) images.
   /// Number of bearing rows (one every 2π / bearings radians).
-  int bearings = 72;
+  int bearings = 60;
   /// Number of radial columns between the self mask and outer_radius.
   int radial_bins = 26;
   /// Outer edge of the rendered annulus, real-image pixels (<= mirror_radius).

@@ -1,11 +1,13 @@
 #include "optics/camera_render.h"
 
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
+#include <opencv2/imgproc.hpp>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 namespace habanero::optics {
 
@@ -41,7 +43,6 @@ double normal_quantile(double p) {
          (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1.0);
 }
 
-
 std::string join(const std::vector<std::string>& lines) {
   std::string s;
   for (const auto& l : lines) s += (s.empty() ? "" : "; ") + l;
@@ -69,8 +70,8 @@ OmniCamera::OmniCamera(const CameraModel& model) : model_(model) {
   // 12 random bits per sample, tails cut at 3.5 sigma (ample for 8-bit sensor noise).
   noise_table_.resize(kNoiseTableSize);
   for (int k = 0; k < kNoiseTableSize; ++k) {
-    noise_table_[k] = static_cast<float>(model_.noise.pixel_sigma *
-                                         normal_quantile((k + 0.5) / kNoiseTableSize));
+    noise_table_[k] =
+        static_cast<float>(model_.noise.pixel_sigma * normal_quantile((k + 0.5) / kNoiseTableSize));
   }
   hits_.resize(static_cast<std::size_t>(model_.bearings) * kMaxHits);
   hit_count_.resize(model_.bearings);
@@ -96,8 +97,8 @@ void OmniCamera::render(const CameraScene& scene, const ViewerPose& pose, cv::Ma
   render(scene, pose, out, noise);
 }
 
-bool OmniCamera::row_span(const ViewerPose& pose, double cx, double cy, double radius,
-                          int* first, int* count) const {
+bool OmniCamera::row_span(const ViewerPose& pose, double cx, double cy, double radius, int* first,
+                          int* count) const {
   const double dx = cx - pose.x;
   const double dy = cy - pose.y;
   const double distance = std::hypot(dx, dy);

@@ -13,10 +13,9 @@
 // each other: the nearer footprint along the ray wins.
 //
 // One OmniCamera keeps its scratch buffers between frames: use one per thread (or per robot).
-#include <opencv2/core.hpp>
-
 #include <array>
 #include <cstdint>
+#include <opencv2/core.hpp>
 #include <vector>
 
 #include "core/random.h"
@@ -52,8 +51,8 @@ class OmniCamera {
   struct Occluder {
     float bottom = 0.0f;  // metres above the floor
     float top = 0.0f;
-    Rgb body;      // radiance of the sides and top
-    Rgb led;       // radiance of the lit band
+    Rgb body;             // radiance of the sides and top
+    Rgb led;              // radiance of the lit band
     float led_lo = 0.0f;  // band, metres above the floor
     float led_hi = 0.0f;
   };
@@ -89,7 +88,7 @@ class OmniCamera {
   void add_pixel_noise(cv::Mat& levels, core::RandomStream& noise) const;
 
   CameraModel model_;
-  double max_distance_ = 0.0;           // floor distance at the outer edge, metres
+  double max_distance_ = 0.0;            // floor distance at the outer edge, metres
   std::vector<double> column_distance_;  // floor distance of each radial column, metres
   std::vector<double> row_cos_;          // bearing of each row, robot frame
   std::vector<double> row_sin_;
@@ -103,7 +102,7 @@ class OmniCamera {
   std::vector<int> floor_pixels_;
   std::vector<Rgb> floor_rgb_;
   std::array<float, 3> level_scale_{};  // this frame's 255 · exposure · gain_c
-  cv::Mat radiance_;  // CV_32FC3, in 8-bit levels
+  cv::Mat radiance_;                    // CV_32FC3, in 8-bit levels
   cv::Mat padded_;
   cv::Mat blurred_;
 };

@@ -20,8 +20,7 @@ Rgb led_emission(BlobColour colour) {
   return {};
 }
 
-void FunctionFloor::reflectance(std::span<const Eigen::Vector2d> points,
-                                std::span<Rgb> out) const {
+void FunctionFloor::reflectance(std::span<const Eigen::Vector2d> points, std::span<Rgb> out) const {
   for (std::size_t k = 0; k < points.size(); ++k) out[k] = f_(points[k]);
 }
 

@@ -1,13 +1,12 @@
 #include "optics/perception_blobs.h"
 
-#include <opencv2/core/hal/intrin.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <numbers>
+#include <opencv2/core/hal/intrin.hpp>
+#include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <string>
 
@@ -18,6 +17,20 @@ namespace {
 // OpenCV's fixed-point precision for 8-bit RGB → HSV.
 constexpr int kHsvShift = 12;
 constexpr int kHsvHalf = 1 << (kHsvShift - 1);
+
+// True if the n bytes at p are all zero (eight at a time).
+bool row_empty(const std::uint8_t* p, int n) {
+  int i = 0;
+  for (; i + 8 <= n; i += 8) {
+    std::uint64_t eight;
+    std::memcpy(&eight, p + i, sizeof eight);
+    if (eight != 0) return false;
+  }
+  for (; i < n; ++i) {
+    if (p[i] != 0) return false;
+  }
+  return true;
+}
 
 }  // namespace
 
@@ -30,9 +43,11 @@ BlobDetector::BlobDetector(const CameraModel& model) : model_(model) {
   const double step_phi = 2.0 * std::numbers::pi / model_.bearings;
   column_radius_.resize(model_.radial_bins);
   column_area_.resize(model_.radial_bins);
+  column_moment_.resize(model_.radial_bins);
   for (int i = 0; i < model_.radial_bins; ++i) {
     column_radius_[i] = model_.column_radius(i);
     column_area_[i] = column_radius_[i] * model_.radial_step() * step_phi;
+    column_moment_[i] = column_area_[i] * column_radius_[i];
   }
   row_cos_.resize(model_.bearings);
   row_sin_.resize(model_.bearings);
@@ -48,16 +63,24 @@ BlobDetector::BlobDetector(const CameraModel& model) : model_(model) {
   }
   any_saturation_min_ = 255;
   any_value_min_ = 255;
-  for (const ColourWindow& w : model_.windows) {
+  for (int c = 0; c < kBlobColours; ++c) {
+    const ColourWindow& w = model_.windows[c];
     any_saturation_min_ = std::min(any_saturation_min_, w.saturation_min);
     any_value_min_ = std::min(any_value_min_, w.value_min);
+    const auto bit = static_cast<std::uint8_t>(1u << c);
+    for (int h = 0; h < 256; ++h) {
+      const bool in = w.hue_min <= w.hue_max ? h >= w.hue_min && h <= w.hue_max
+                                             : h >= w.hue_min || h <= w.hue_max;
+      if (in) hue_windows_[h] |= bit;
+      if (h >= w.saturation_min && h <= w.saturation_max) saturation_windows_[h] |= bit;
+      if (h >= w.value_min && h <= w.value_max) value_windows_[h] |= bit;
+    }
   }
 }
 
 void BlobDetector::classify(const cv::Mat& image) {
   classes_.create(image.size(), CV_8U);
-  counts_.fill(0);
-  const auto& windows = model_.windows;
+  unsigned present = 0;
   // Pass 1, branch-free so the compiler vectorises it: a superset of the pixels whose rounded
   // saturation can reach the lowest saturation_min. OpenCV's s = round(diff · round(255·4096/v)
   // / 4096) >= s_min implies diff · 255 >= (s_min − 0.54) v, hence the test with s_min − 1.
@@ -86,8 +109,9 @@ void BlobDetector::classify(const cv::Mat& image) {
       cv::v_expand(diff, d0, d1);
       cv::v_expand(v, v0, v1);
       // diff · 255 and s_floor · v stay below 65536.
-      const cv::v_uint8x16 saturated = cv::v_pack(cv::v_mul_wrap(d0, k255) >= cv::v_mul_wrap(v0, s_floor16),
-                                             cv::v_mul_wrap(d1, k255) >= cv::v_mul_wrap(v1, s_floor16));
+      const cv::v_uint8x16 saturated =
+          cv::v_pack(cv::v_mul_wrap(d0, k255) >= cv::v_mul_wrap(v0, s_floor16),
+                     cv::v_mul_wrap(d1, k255) >= cv::v_mul_wrap(v1, s_floor16));
       cv::v_store(out + x, saturated & (v >= v_floor8) & one);
     }
 #endif
@@ -103,7 +127,7 @@ void BlobDetector::classify(const cv::Mat& image) {
     const std::uint8_t* px = image.ptr<std::uint8_t>(y);
     std::uint8_t* out = classes_.ptr<std::uint8_t>(y);
     for (int x = 0; x < cols; ++x) {
-      // Candidates are rare: step over eight non-candidates at a time.
+      // Where the floor is plain, candidates are few: step over eight non-candidates at once.
       if ((x & 7) == 0 && x + 8 <= cols) {
         std::uint64_t eight;
         std::memcpy(&eight, out + x, sizeof eight);
@@ -121,20 +145,13 @@ void BlobDetector::classify(const cv::Mat& image) {
       int hue = v == r ? g - b : v == g ? b - r + 2 * diff : r - g + 4 * diff;
       hue = (hue * hue_divisor_[diff] + kHsvHalf) >> kHsvShift;
       if (hue < 0) hue += 180;
-      std::uint8_t bits = 0;
-      for (int c = 0; c < kBlobColours; ++c) {
-        const ColourWindow& w = windows[c];
-        const bool in_hue = w.hue_min <= w.hue_max ? hue >= w.hue_min && hue <= w.hue_max
-                                                   : hue >= w.hue_min || hue <= w.hue_max;
-        if (in_hue && sat >= w.saturation_min && sat <= w.saturation_max && v >= w.value_min &&
-            v <= w.value_max) {
-          bits |= static_cast<std::uint8_t>(1u << c);
-          ++counts_[c];
-        }
-      }
+      // Window membership as the AND of three per-channel tables: exact and branch-free.
+      const std::uint8_t bits = hue_windows_[hue] & saturation_windows_[sat] & value_windows_[v];
+      present |= bits;
       out[x] = bits;
     }
   }
+  present_ = static_cast<std::uint8_t>(present);
 }
 
 void BlobDetector::extract_mask(int colour, cv::Mat& mask) const {
@@ -185,14 +202,14 @@ void BlobDetector::detect(const cv::Mat& polar, std::vector<Blob>& blobs) {
   const int rows = model_.bearings;
   const int cols = model_.radial_bins;
   if (polar.type() != CV_8UC3 || polar.rows != rows || polar.cols != cols) {
-    throw std::invalid_argument("BlobDetector::detect: expected a " + std::to_string(rows) +
-                                " x " + std::to_string(cols) +
+    throw std::invalid_argument("BlobDetector::detect: expected a " + std::to_string(rows) + " x " +
+                                std::to_string(cols) +
                                 " (bearings x radial bins) 8-bit 3-channel image");
   }
   classify(polar);
   for (int c = 0; c < kBlobColours; ++c) {
     const ColourWindow& w = model_.windows[c];
-    if (counts_[c] == 0) continue;  // the common case: skip the labelling
+    if (!((present_ >> c) & 1u)) continue;  // the common case: skip the labelling
     extract_mask(c, mask_);
     const int n = cv::connectedComponents(mask_, labels_, model_.connectivity, CV_32S);
 
@@ -215,17 +232,25 @@ void BlobDetector::detect(const cv::Mat& polar, std::vector<Blob>& blobs) {
       }
     }
 
+    // Area and first moments per label, then merged into the seam's roots.
     sums_.assign(static_cast<std::size_t>(n) * 3, 0.0);
     for (int j = 0; j < rows; ++j) {
+      if (row_empty(mask_.ptr<std::uint8_t>(j), cols)) continue;  // most rows, for LED blobs
       const int* label = labels_.ptr<int>(j);
+      const double cos_j = row_cos_[j];
+      const double sin_j = row_sin_[j];
       for (int i = 0; i < cols; ++i) {
         if (label[i] == 0) continue;
-        double* s = &sums_[static_cast<std::size_t>(find(label[i])) * 3];
-        const double a = column_area_[i];
-        s[0] += a;
-        s[1] += a * column_radius_[i] * row_cos_[j];
-        s[2] += a * column_radius_[i] * row_sin_[j];
+        double* s = &sums_[static_cast<std::size_t>(label[i]) * 3];
+        s[0] += column_area_[i];
+        s[1] += column_moment_[i] * cos_j;
+        s[2] += column_moment_[i] * sin_j;
       }
+    }
+    for (int k = 1; k < n; ++k) {
+      const int root = find(k);
+      if (root == k) continue;
+      for (int m = 0; m < 3; ++m) sums_[root * 3 + m] += sums_[k * 3 + m];
     }
     for (int k = 1; k < n; ++k) {
       if (parent_[k] != k) continue;

@@ -5,24 +5,30 @@
 // 2. Per colour, the HSV window of the camera model (cv::inRange; a red window wraps through 0).
 //    Steps 1–2 are defined by colour_mask_opencv() (cv::cvtColor + cv::inRange). BlobDetector
 //    computes the same masks in one fused pass with OpenCV's own integer HSV arithmetic, which
-//    skips the hue of the (many) pixels too grey or too dark for every window: 10 µs of
-//    cvtColor and 7 inRange passes become ~2 µs on a 72 × 26 image. A test checks that both
+//    skips the hue of the (many) pixels too grey or too dark for every window: 11 µs of
+//    cvtColor and 7 inRange passes become ~1.5 µs on a 72 × 26 image. A test checks that both
 //    give identical masks for all 2^24 colours.
 // 3. Connected components of each colour's mask (cv::connectedComponents, 4 or 8 neighbours),
 //    joined across the polar image's seam (the last bearing row touches the first).
 // 4. Each component's area and centroid are computed in the *real image's* pixel coordinates
 //    — every polar pixel stands for the cell ρ Δρ Δφ of the mirror disc — so area limits and
 //    centroids mean the same at any rendering resolution and for a resampled real image. The
-//    centroid is the Cartesian moment centroid, as on the robot; a blob that surrounds the
-//    robot (a robot standing in a large pheromone patch) therefore has its centroid near the
-//    centre and a distance below the 4.5 cm the behaviours use.
+//    centroid is the Cartesian moment centroid of the blob in the mirror image (what a blob
+//    finder on the robot's image computes); a blob that surrounds the robot (a robot standing in
+//    a large pheromone patch) therefore has its centroid near the centre and a distance below
+//    the 4.5 cm the behaviours use, and an extended blob's centroid is not its middle on the
+//    floor (trail pieces: 7 % mean distance error at any sampling, bench_camera).
 // 5. Bearing = the centroid's image angle (robot frame, counter-clockwise, 0 ahead) and
 //    distance = the floor fit at the centroid's radius, scaled for the colour's height:
 //    d = α β^ρ (h − z)/h (CameraModel::distance_at_height; z = 0 for the pheromone, the LED
 //    height for lit blocks).
-#include <opencv2/core.hpp>
-
+//
+// Threads: cv::connectedComponents runs in parallel when OpenCV has worker threads, which on
+// images this small triples its cost (3 µs instead of 1 µs measured). Applications that
+// parallelise across simulations should call cv::setNumThreads(1) once in main().
 #include <array>
+#include <cstdint>
+#include <opencv2/core.hpp>
 #include <optional>
 #include <vector>
 
@@ -63,26 +69,31 @@ class BlobDetector {
   void colour_mask(const cv::Mat& image, BlobColour c, cv::Mat& mask);
 
  private:
-  // Bit c of classes_ is set where the pixel lies in window c; counts_[c] such pixels.
+  // Bit c of classes_ is set where the pixel lies in window c.
   void classify(const cv::Mat& image);
   void extract_mask(int colour, cv::Mat& mask) const;
   int find(int label);
 
   CameraModel model_;
   std::optional<MirrorImageMapper> mapper_;  // built on the first real image
-  std::vector<double> column_radius_;  // real-image pixels
-  std::vector<double> column_area_;    // real-image pixels² of one cell of the column
+  std::vector<double> column_radius_;        // real-image pixels
+  std::vector<double> column_area_;          // real-image pixels² of one cell of the column
+  std::vector<double> column_moment_;        // column_area_ · column_radius_, pixels³
   std::vector<double> row_cos_;
   std::vector<double> row_sin_;
   // OpenCV's RGB → HSV tables (hsv_shift = 12): s = diff·sdiv[v], h = h6·hdiv[diff], rounded.
   std::array<int, 256> saturation_divisor_{};
   std::array<int, 256> hue_divisor_{};
+  // Bit c of entry h: h lies in window c's hue (saturation, value) range.
+  std::array<std::uint8_t, 256> hue_windows_{};
+  std::array<std::uint8_t, 256> saturation_windows_{};
+  std::array<std::uint8_t, 256> value_windows_{};
   int any_saturation_min_ = 0;  // the lowest saturation_min and value_min of all windows
   int any_value_min_ = 0;
   // Scratch.
   cv::Mat polar_;
-  cv::Mat classes_;  // CV_8U
-  std::array<int, kBlobColours> counts_{};
+  cv::Mat classes_;           // CV_8U
+  std::uint8_t present_ = 0;  // bit c: some pixel of the last classify() is in window c
   cv::Mat mask_;
   cv::Mat labels_;
   std::vector<int> parent_;

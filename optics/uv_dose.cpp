@@ -31,11 +31,10 @@ constexpr std::size_t kLanes = UvKernel::kSimdBlock;
 // The position pass of the sweep for one sample: where each kernel cell's centre lands (cell
 // units of the scratch box, >= 0 so truncation is floor) and its dose's bilinear shares. A free
 // function over restrict pointers, in fixed blocks, so that it vectorises.
-void place_cells(const float* __restrict kx, const float* __restrict ky,
-                 const float* __restrict ke, std::size_t m, float u0, float v0, float cs,
-                 float sn, float dose_weight, std::int32_t width, std::int32_t* __restrict target,
-                 float* __restrict w00, float* __restrict w10, float* __restrict w01,
-                 float* __restrict w11) {
+void place_cells(const float* __restrict kx, const float* __restrict ky, const float* __restrict ke,
+                 std::size_t m, float u0, float v0, float cs, float sn, float dose_weight,
+                 std::int32_t width, std::int32_t* __restrict target, float* __restrict w00,
+                 float* __restrict w10, float* __restrict w01, float* __restrict w11) {
   for (std::size_t block = 0; block < m; block += kLanes) {
     for (std::size_t lane = 0; lane < kLanes; ++lane) {
       const std::size_t q = block + lane;
@@ -75,10 +74,10 @@ void UvDoseSweep::sweep(const UvKernel& kernel, const PlanarPose& start, const P
                                 " m differs from the floor's " + format(c) + " m");
   }
   if (!finite(start) || !finite(end) || !(dt >= 0.0) || !std::isfinite(dt)) {
-    throw std::invalid_argument(
-        "UV dose: poses (" + format(start.x) + ", " + format(start.y) + ", " + format(start.yaw) +
-        ") -> (" + format(end.x) + ", " + format(end.y) + ", " + format(end.yaw) + ") over " +
-        format(dt) + " s: need finite poses and dt >= 0");
+    throw std::invalid_argument("UV dose: poses (" + format(start.x) + ", " + format(start.y) +
+                                ", " + format(start.yaw) + ") -> (" + format(end.x) + ", " +
+                                format(end.y) + ", " + format(end.yaw) + ") over " + format(dt) +
+                                " s: need finite poses and dt >= 0");
   }
   if (kernel.empty() || dt == 0.0 || grid.columns <= 0 || grid.rows <= 0) return;
 
@@ -89,7 +88,8 @@ void UvDoseSweep::sweep(const UvKernel& kernel, const PlanarPose& start, const P
   // arc its farthest cell describes.
   const double travel = (std::hypot(dx, dy) + std::abs(dyaw) * kernel.reach()) / c;
   const double wanted = std::ceil(2.0 * travel);
-  if (!(wanted < 1e9)) {
+  // A million samples is a path of kilometres: a broken pose, not a robot.
+  if (!(wanted <= 1e6)) {
     throw std::invalid_argument("UV dose: a sweep of " + format(travel) +
                                 " cells in one sub-step: the pose jumped");
   }
@@ -196,6 +196,67 @@ void UvDoseSweep::deposit(const UvKernel& kernel, std::size_t first, std::size_t
         doses.push_back({{static_cast<int>(ix), static_cast<int>(iy)}, dose});
       }
     }
+  }
+}
+
+}  // namespace habanero::optics
+
+namespace habanero::optics {
+
+void UvDoseSweep::sweep_path(const UvKernel& kernel, std::span<const PlanarPose> poses,
+                             double dt_per_leg, const FloorGrid& grid,
+                             std::vector<photochromic::CellDose>& doses) {
+  last_samples_ = 0;
+  if (poses.size() < 2) throw std::invalid_argument("UV dose: a path needs at least 2 poses");
+  const double c = grid.cell_size;
+  if (!(std::abs(kernel.cell_size() - c) <= 1e-9 * c)) {
+    throw std::invalid_argument("UV dose: kernel cell size " + format(kernel.cell_size()) +
+                                " m differs from the floor's " + format(c) + " m");
+  }
+  for (const auto& p : poses) {
+    if (!finite(p)) throw std::invalid_argument("UV dose: non-finite pose on a path");
+  }
+  if (!(dt_per_leg >= 0.0) || !std::isfinite(dt_per_leg)) {
+    throw std::invalid_argument("UV dose: leg duration " + format(dt_per_leg) + " s");
+  }
+  if (kernel.empty() || dt_per_leg == 0.0 || grid.columns <= 0 || grid.rows <= 0) return;
+
+  const std::size_t legs = poses.size() - 1;
+  double longest = 0.0;
+  for (std::size_t l = 0; l < legs; ++l) {
+    const auto& a = poses[l];
+    const auto& b = poses[l + 1];
+    const double dyaw = std::remainder(b.yaw - a.yaw, 2.0 * std::numbers::pi);
+    longest = std::max(longest, (std::hypot(b.x - a.x, b.y - a.y) + std::abs(dyaw) * kernel.reach()) / c);
+  }
+  const double wanted = std::ceil(2.0 * longest);
+  if (!(wanted <= 1e6)) {
+    throw std::invalid_argument("UV dose: a leg of " + format(longest) +
+                                " cells in one sub-step: the pose jumped");
+  }
+  const std::size_t n = std::max<std::size_t>(1, static_cast<std::size_t>(wanted));
+  last_samples_ = static_cast<int>(n * legs);
+  samples_.resize(n * legs);
+  for (std::size_t l = 0; l < legs; ++l) {
+    const auto& a = poses[l];
+    const auto& b = poses[l + 1];
+    const double dx = b.x - a.x, dy = b.y - a.y;
+    const double dyaw = std::remainder(b.yaw - a.yaw, 2.0 * std::numbers::pi);
+    for (std::size_t k = 0; k < n; ++k) {
+      const double t = (static_cast<double>(k) + 0.5) / static_cast<double>(n);
+      const double yaw = a.yaw + t * dyaw;
+      samples_[l * n + k] = {(a.x + t * dx - grid.x_min) / c - 0.5,
+                             (a.y + t * dy - grid.y_min) / c - 0.5, std::cos(yaw), std::sin(yaw)};
+    }
+  }
+  const double extent = std::max(kernel.max_centre_x() - kernel.min_centre_x(),
+                                 kernel.max_centre_y() - kernel.min_centre_y());
+  const std::size_t piece =
+      std::max<std::size_t>(16 * legs, static_cast<std::size_t>(2.0 * extent));
+  const double weight = dt_per_leg / static_cast<double>(n);
+  const std::size_t total = samples_.size();
+  for (std::size_t first = 0; first < total; first += piece) {
+    deposit(kernel, first, std::min(total, first + piece), weight, grid, doses);
   }
 }
 

@@ -19,6 +19,7 @@
 // (a path longer than the kernel, a pose jump, goes through the scratch grid in kernel-sized
 // pieces, and a cell may then appear once per piece).
 #include <cstddef>
+#include <span>
 #include <cstdint>
 #include <vector>
 
@@ -48,17 +49,24 @@ struct FloorGrid {
   static FloorGrid of(const photochromic::PhotochromicField& field);
 };
 
+/// Holds the scratch memory of the sweeps: not thread-safe, one per thread (or per simulation).
 class UvDoseSweep {
  public:
   /// Appends to `doses` the UV dose (J/m^2) that `kernel` deposits while the robot moves from
   /// `start` to `end` over `dt` seconds, one entry per floor cell reached (cells off the grid
   /// are dropped). `doses` is not cleared: a caller collects every robot of a sub-step and
   /// passes the lot to PhotochromicField::expose(doses, t, t + dt). Throws
-  /// std::invalid_argument if the kernel's cell size is not the grid's, or on a non-finite pose
-  /// or a negative or non-finite dt.
+  /// std::invalid_argument if the kernel's cell size is not the grid's, on a non-finite pose, a
+  /// negative or non-finite dt, or a path needing more than a million samples (kilometres).
   void sweep(const UvKernel& kernel, const PlanarPose& start, const PlanarPose& end, double dt,
              const FloorGrid& grid, std::vector<photochromic::CellDose>& doses);
 
+  /// The same along a path through `poses` (at least 2), each leg lasting `dt_per_leg` seconds:
+  /// the sub-steps of one control step swept at once, so a floor cell reached by several legs
+  /// appears once (the field then sums fewer doses). Every leg gets the sample count of the
+  /// longest one, so all samples weigh the same.
+  void sweep_path(const UvKernel& kernel, std::span<const PlanarPose> poses, double dt_per_leg,
+                  const FloorGrid& grid, std::vector<photochromic::CellDose>& doses);
   /// Path samples the last sweep used.
   int last_samples() const { return last_samples_; }
 
@@ -74,7 +82,7 @@ class UvDoseSweep {
                const FloorGrid& grid, std::vector<photochromic::CellDose>& doses);
 
   std::vector<Sample> samples_;
-  std::vector<float> scratch_;  // dose per cell of the swept box; all zero between sweeps
+  std::vector<float> scratch_;        // dose per cell of the swept box; all zero between sweeps
   std::vector<std::int32_t> target_;  // per kernel cell: scratch index of its lower-left cell
   std::vector<float> weights_;        // per kernel cell: its four bilinear doses
   int last_samples_ = 0;

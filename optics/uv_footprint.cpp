@@ -192,9 +192,8 @@ UvFootprint::UvFootprint(UvModuleModel model, const RobotOccluder& robot, double
                       std::isfinite(r.body_top) && std::isfinite(r.wheel_radius) &&
                       std::isfinite(r.wheel_separation) && std::isfinite(r.wheel_width);
   if (!finite || !(r.wheel_separation >= 0.0) ||
-      (r.enabled && !(r.body_radius > 0.0 && r.body_bottom >= 0.0 &&
-                      r.body_top > r.body_bottom && r.wheel_radius > 0.0 &&
-                      r.wheel_width >= 0.0))) {
+      (r.enabled && !(r.body_radius > 0.0 && r.body_bottom >= 0.0 && r.body_top > r.body_bottom &&
+                      r.wheel_radius > 0.0 && r.wheel_width >= 0.0))) {
     throw std::invalid_argument(
         "UV footprint: robot occluder body radius " + format(r.body_radius) + ", bottom " +
         format(r.body_bottom) + ", top " + format(r.body_top) + ", wheel radius " +
@@ -206,9 +205,9 @@ UvFootprint::UvFootprint(UvModuleModel model, const RobotOccluder& robot, double
     for (const UvLed& led : model_.leds) {
       if (const char* part = inside_robot(r, led.position)) {
         throw core::ModelError(led.origin + ": LED " + std::to_string(led.id) + " at (" +
-                               format(led.position.x()) + ", " + format(led.position.y()) +
-                               ", " + format(led.position.z()) + ") is inside the robot's " +
-                               part + ": its light could never leave the robot");
+                               format(led.position.x()) + ", " + format(led.position.y()) + ", " +
+                               format(led.position.z()) + ") is inside the robot's " + part +
+                               ": its light could never leave the robot");
       }
     }
   }
@@ -217,6 +216,7 @@ UvFootprint::UvFootprint(UvModuleModel model, const RobotOccluder& robot, double
   }
 }
 
+// The LED ids of a lit mode (kOff lights none and is never traced).
 const std::vector<int>& UvFootprint::lit(UvMode mode) const {
   return mode == UvMode::kThick ? model_.thick : model_.thin;
 }

@@ -99,7 +99,9 @@ std::vector<int> read_mode(const core::ModelNode& node, const UvModuleModel& mod
 
 }  // namespace
 
-double lambertian_order(double half_angle) { return -std::log(2.0) / std::log(std::cos(half_angle)); }
+double lambertian_order(double half_angle) {
+  return -std::log(2.0) / std::log(std::cos(half_angle));
+}
 
 double on_axis_intensity(double power, double order) {
   return (order + 1.0) * power / (2.0 * std::numbers::pi);
@@ -110,8 +112,8 @@ double radiant_intensity(double on_axis, double order, double cos_theta) {
   return on_axis * std::pow(cos_theta, order);
 }
 
-double floor_irradiance(const Eigen::Vector3d& source, const Eigen::Vector3d& axis,
-                        double on_axis, double order, const Eigen::Vector2d& point) {
+double floor_irradiance(const Eigen::Vector3d& source, const Eigen::Vector3d& axis, double on_axis,
+                        double order, const Eigen::Vector2d& point) {
   if (!(source.z() > 0.0)) return 0.0;
   const Eigen::Vector3d v(point.x() - source.x(), point.y() - source.y(), -source.z());
   const double r2 = v.squaredNorm();
@@ -148,7 +150,8 @@ std::vector<std::string> UvModuleModel::validate() const {
     const UvLed& l = leds[k];
     const std::string at = "leds[" + std::to_string(k) + "].";
     for (std::size_t q = 0; q < k; ++q) {
-      if (leds[q].id == l.id) problems.push_back(at + "id = " + std::to_string(l.id) + ": repeated");
+      if (leds[q].id == l.id)
+        problems.push_back(at + "id = " + std::to_string(l.id) + ": repeated");
     }
     check(at + "position.x", l.position.x(), core::Range::any());
     check(at + "position.y", l.position.y(), core::Range::any());

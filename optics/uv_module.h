@@ -11,6 +11,7 @@
 // Loaded from models/optics/uv-ring.xml (root <uv_module>); every problem of a file is reported
 // with file:line (core::ModelReader) and thrown as core::ModelError.
 #include <Eigen/Core>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -54,17 +55,18 @@ struct UvModuleModel {
   /// current is linear in the duty cycle; not measured on the module).
   int pwm = 0;
 
-  // Numerical settings of the footprint (optics/uv_footprint.h).
-  /// Sub-samples per cell side when tracing the footprint (S × S rays per LED per cell).
+  // Numerical settings of the footprint (optics/uv_footprint.h); the defaults are those of
+  // models/optics/uv-ring.xml, for models built in code.
+  /// Sub-samples per cell side when tracing the footprint (S × S rays per LED per cell), 1..32.
   int supersampling = 4;
   /// Cells whose irradiance is below this fraction of the brightest LED's peak irradiance
   /// I₀ / h² are dropped from the kernel. In (0, 1).
   double relative_cutoff = 1e-4;
   /// Tilt quantisation of the kernel cache, radians, in [0.01°, 10°].
-  double tilt_step = 0.0;
+  double tilt_step = 0.5 * std::numbers::pi / 180.0;
   /// No footprint cell lies farther than this from an LED's foot point, metres (> 0).
-  double max_radius = 0.0;
-  /// Most tilted kernels kept by a footprint cache (the level ones are always kept).
+  double max_radius = 0.2;
+  /// Most tilted kernels kept by a footprint cache (the level ones are always kept), >= 1.
   int cache_size = 64;
 
   /// The LED with this id, nullptr if none.
@@ -94,7 +96,7 @@ double radiant_intensity(double on_axis, double order, double cos_theta);
 /// Irradiance E = I(θ) cos ψ / r², W/m², on the floor plane z = 0 (normal +z) at `point` from a
 /// point source at `source` (z > 0) with unit `axis`, on-axis intensity I₀ (W/sr) and order m.
 /// No occlusion. 0 if the point is behind the emitter or the source is not above the floor.
-double floor_irradiance(const Eigen::Vector3d& source, const Eigen::Vector3d& axis,
-                        double on_axis, double order, const Eigen::Vector2d& point);
+double floor_irradiance(const Eigen::Vector3d& source, const Eigen::Vector3d& axis, double on_axis,
+                        double order, const Eigen::Vector2d& point);
 
 }  // namespace habanero::optics

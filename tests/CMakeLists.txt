@@ -17,4 +17,6 @@ habanero_test(test_cli SOURCES apps/test_cli.cpp LIBS habanero_app LABELS cli)
 target_compile_definitions(test_cli PRIVATE HABANERO_BINARY="$<TARGET_FILE:habanero>")
 add_dependencies(test_cli habanero)
 add_subdirectory(photochromic)
-habanero_test(test_automode SOURCES automode/test_mission.cpp automode/test_fsm_string.cpp LIBS habanero_app LABELS automode)
+habanero_test(test_automode SOURCES automode/test_mission.cpp automode/test_fsm_string.cpp
+              automode/test_abstract_sim.cpp LIBS habanero_app LABELS automode)
+habanero_test(test_uv SOURCES optics/test_uv.cpp LIBS habanero_optics LABELS optics)

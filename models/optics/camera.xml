@@ -25,11 +25,18 @@
        and body fill the image inside it (guess: the exact edge of the self-image is not
        published). -->
   <projection alpha_cm="1.25455" beta="1.03848" mirror_radius="140" self_mask_distance="0.045"/>
-  <!-- Rendering resolution, chosen from bench/bench_camera (speed and blob error per sampling):
-       72 bearings (5 deg rows) and 26 radial columns of 3.0 px (11 % of the distance per
-       column, blob distances within a few %). outer_radius 112 px sees the floor out to 0.86 m
-       and an LED band at 0.067 m out to 0.32 m: every blob the behaviours use (4.5-30 cm). -->
-  <sampling bearings="72" radial_bins="26" outer_radius="112"/>
+  <!-- Rendering resolution, chosen from bench/bench_camera (per-frame cost and blob errors for
+       36-360 bearings and 1-6 px radial steps): 60 bearings (6 deg rows) and 26 radial columns
+       of 3.0 px (11 % of the distance per column) is the coarsest sampling that detects
+       >= 99.9 % of 4 cm pheromone spots (the thin trail's width), 4 x 12 cm trail pieces and
+       3 x 3 cm lit blocks at random places within 30 cm, with bearing errors of 0.9-1.1 deg
+       mean, 2.3-2.4 deg p95, and distance errors of 2-3 % mean (7 % for trail pieces at any
+       sampling: the image centroid of an extended blob is not its middle on the floor).
+       3 cm spots fall between samples 5 % of the time (72 bearings: 3 %, 48: 10 %);
+       72 bearings cost ~20 % more, 48 ~17 % less.
+       outer_radius 112 px sees the floor out to 0.86 m and an LED band at 0.067 m out to
+       0.32 m: every blob the behaviours use (4.5-30 cm). -->
+  <sampling bearings="60" radial_bins="26" outer_radius="112"/>
   <!-- The real image, for reading recorded images: 352 x 288 (physics.md §5); centre and the
        direction of the robot's front in the image: guesses (image centre, front up, not
        mirrored) to be measured on a recorded image of a known scene. -->

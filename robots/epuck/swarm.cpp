@@ -50,12 +50,23 @@ Swarm::Swarm(const world::PhysicsModel& physics, const world::ArenaModel& arena,
     grid_ = optics::FloorGrid::of(*world_->floor_field());
   }
   if (camera_model_) {
+    // OpenCV's own thread pool (TBB here) spins up workers for every small colour conversion of
+    // a camera frame: measured 25 % of a run's time in thread hand-offs. Simulations run in
+    // parallel with each other instead, so OpenCV stays sequential (process-wide, idempotent).
+    cv::setNumThreads(0);
     camera_ = std::make_unique<optics::OmniCamera>(*camera_model_);
     detector_ = std::make_unique<optics::BlobDetector>(*camera_model_);
     const auto& arena_model = world_->arena();
     auto grey = [&arena_model](const Eigen::Vector2d& p) { return arena_model.reflectance_at(p); };
-    if (world_->floor_field()) {
-      floor_view_ = std::make_unique<optics::PhotochromicFloor>(*world_->floor_field(), grey);
+    if (const auto* field = world_->floor_field()) {
+      // A dense mirror makes a camera's floor read a load and two multiplies instead of a hash
+      // look-up and two exponentials (optics/camera_floor.h); it costs 8 bytes a cell, so the
+      // 20 x 20 m validation floor reads the field directly.
+      if (static_cast<long>(field->columns()) * field->rows() <= 8'000'000L) {
+        mirrored_view_ = std::make_unique<optics::MirroredPhotochromicFloor>(*field, grey, 0.0);
+      } else {
+        floor_view_ = std::make_unique<optics::PhotochromicFloor>(*field, grey);
+      }
     } else {
       plain_floor_view_ = std::make_unique<optics::FunctionFloor>([grey](const Eigen::Vector2d& p) {
         const auto g = static_cast<float>(grey(p));
@@ -118,16 +129,14 @@ double seconds_since(Clock::time_point t0) {
 
 }  // namespace
 
-void Swarm::lay_uv(const std::vector<optics::PlanarPose>& before, double t0, double t1) {
-  doses_.clear();
+void Swarm::lay_uv(double dt) {
   for (std::size_t i = 0; i < robots_.size(); ++i) {
     const auto& r = *robots_[i];
     if (r.uv() == UvMode::kNone) continue;
     const Pose3 p = r.pose();
     const auto kernel = footprint_->kernel(optics_mode(r.uv()), p.pitch, p.roll);
-    sweep_.sweep(*kernel, before[i], {p.x, p.y, p.yaw}, t1 - t0, grid_, doses_);
+    sweep_.sweep_path(*kernel, paths_[i], dt, grid_, doses_);
   }
-  if (!doses_.empty()) world_->floor_field()->expose(doses_, t0, t1);
 }
 
 void Swarm::update_scene() {
@@ -150,6 +159,7 @@ void Swarm::update_scene() {
     c.top = m.clearance + m.body_height;
   }
   if (floor_view_) floor_view_->set_time(t);
+  if (mirrored_view_) mirrored_view_->set_time(t);
 }
 
 void Swarm::render_camera(int i, cv::Mat& image) {
@@ -162,8 +172,9 @@ void Swarm::render_camera(int i, cv::Mat& image) {
   optics::CameraScene scene;
   scene.boxes = scene_boxes_;
   scene.cylinders = others_;
-  scene.floor = floor_view_ ? static_cast<const optics::FloorAppearance*>(floor_view_.get())
-                            : plain_floor_view_.get();
+  scene.floor = mirrored_view_ ? static_cast<const optics::FloorAppearance*>(mirrored_view_.get())
+                : floor_view_   ? static_cast<const optics::FloorAppearance*>(floor_view_.get())
+                                : plain_floor_view_.get();
   const Pose3 p = robots_[static_cast<std::size_t>(i)]->pose();
   const optics::ViewerPose viewer{p.x, p.y, p.yaw};
   if (noise_) {
@@ -210,21 +221,36 @@ void Swarm::step(const ControlFn& control) {
   }
   double floor_seconds = 0;
   const auto started = Clock::now();
+  const double step_begin = world_->time();
+  auto record = [&](bool first) {
+    paths_.resize(robots_.size());
+    for (std::size_t i = 0; i < robots_.size(); ++i) {
+      if (first) paths_[i].clear();
+      const Pose3 p = robots_[i]->pose();
+      paths_[i].push_back({p.x, p.y, p.yaw});
+    }
+  };
+  if (laying) record(true);
   for (int k = 0; k < n; ++k) {
-    if (laying) {
-      before_.resize(robots_.size());
-      for (std::size_t i = 0; i < robots_.size(); ++i) {
-        const Pose3 p = robots_[i]->pose();
-        before_[i] = {p.x, p.y, p.yaw};
-      }
-    }
-    const double t0 = world_->time();
     world_->substep();
-    if (laying) {
-      const auto f0 = Clock::now();
-      lay_uv(before_, t0, world_->time());
-      if (timing_on_) floor_seconds += seconds_since(f0);
+    if (laying) record(false);
+  }
+  if (laying) {
+    // The footprint is swept along the path through every sub-step's pose (a continuous trail
+    // whatever the speed), and the floor takes the control step's doses at once, as constant
+    // irradiance over the 100 ms. Photo-colouring depends on the dose alone (dx/dt =
+    // k_uv(t) (1 - x) integrates to 1 - (1 - x0) exp(-sigma dose)), so the only approximation is
+    // in the thermal fading during the step, k_th dt <= 0.02 for the shipped floor: second
+    // order, for 5 times fewer floor updates (measured: updating per sub-step made the floor 60 %
+    // of a laying swarm's time).
+    const auto f0 = Clock::now();
+    doses_.clear();
+    lay_uv((world_->time() - step_begin) / n);
+    if (!doses_.empty()) {
+      world_->floor_field()->expose(doses_, step_begin, world_->time());
+      if (mirrored_view_) mirrored_view_->refresh(doses_, world_->time());
     }
+    if (timing_on_) floor_seconds += seconds_since(f0);
   }
   ++steps_;
   check_state();

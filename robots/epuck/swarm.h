@@ -8,6 +8,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "optics/camera_floor.h"
 #include "optics/camera_render.h"
 #include "optics/perception_blobs.h"
 #include "optics/uv_dose.h"
@@ -79,7 +80,7 @@ class Swarm {
 
  private:
   void check_state();
-  void lay_uv(const std::vector<optics::PlanarPose>& before, double t0, double t1);
+  void lay_uv(double dt);
   void update_scene();
   void perceive_all();
 
@@ -94,13 +95,14 @@ class Swarm {
   optics::UvDoseSweep sweep_;
   optics::FloorGrid grid_;
   std::vector<photochromic::CellDose> doses_;
-  std::vector<optics::PlanarPose> before_;
+  std::vector<std::vector<optics::PlanarPose>> paths_;  // per robot: poses at each sub-step
 
   // Cameras.
   const optics::CameraModel* camera_model_ = nullptr;
   std::unique_ptr<optics::OmniCamera> camera_;
   std::unique_ptr<optics::BlobDetector> detector_;
-  std::unique_ptr<optics::PhotochromicFloor> floor_view_;
+  std::unique_ptr<optics::PhotochromicFloor> floor_view_;            // huge floors
+  std::unique_ptr<optics::MirroredPhotochromicFloor> mirrored_view_;  // arenas
   std::unique_ptr<optics::FunctionFloor> plain_floor_view_;
   std::vector<optics::SceneBox> scene_boxes_;
   std::vector<optics::SceneCylinder> scene_robots_;

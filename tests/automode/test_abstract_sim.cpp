@@ -344,6 +344,20 @@ TEST(AbstractGround, BlackGreyWhitePatchesThroughTheMajorityFilter) {
   }
 }
 
+TEST(AbstractGround, TenBlackValuesOfFifteenAreNotAMajority) {
+  // Two sensors (y = -0.009, 0) over black, one (y = 0.009) over white: the full window holds
+  // 10 black and 5 white values, and RM 4.1 wants MORE than 10 for black.
+  const auto arena = arena_from(
+      "<patch shape=\"polygon\" colour=\"black\"><vertex x=\"-0.5\" y=\"-0.5\"/>"
+      "<vertex x=\"0.5\" y=\"-0.5\"/><vertex x=\"0.5\" y=\"0.0045\"/>"
+      "<vertex x=\"-0.5\" y=\"0.0045\"/></patch>");
+  auto sim = make(arena, {{0, 0, 0}});
+  drive(sim, 10, 0, 0);
+  Rm41Input in;
+  sim.read(0, in);
+  EXPECT_EQ(in.ground, 0.5);
+}
+
 TEST(AbstractGround, PheromoneIsInvisibleToGroundSensors) {
   const auto arena = arena_from("");
   // Standing on its own thick stamp: cells centred at (0.045, -0.015) and (0.045, 0.015) lie

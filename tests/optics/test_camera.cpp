@@ -15,6 +15,7 @@
 #include "core/error.h"
 #include "core/model.h"
 #include "core/random.h"
+#include "optics/camera_floor.h"
 #include "optics/camera_mirror.h"
 #include "optics/camera_model.h"
 #include "optics/camera_render.h"
@@ -125,8 +126,8 @@ bool identical(const cv::Mat& a, const cv::Mat& b) {
 std::string describe(const std::vector<Blob>& blobs) {
   std::string s;
   for (const Blob& b : blobs) {
-    s += std::string(to_string(b.colour)) + " at " + std::to_string(b.angle / kDegree) +
-         " deg, " + std::to_string(b.distance) + " m, " + std::to_string(b.area) + " px2; ";
+    s += std::string(to_string(b.colour)) + " at " + std::to_string(b.angle / kDegree) + " deg, " +
+         std::to_string(b.distance) + " m, " + std::to_string(b.area) + " px2; ";
   }
   return s.empty() ? "no blobs" : s;
 }
@@ -169,10 +170,14 @@ struct Target {
 
 class MagentaSpot : public ::testing::TestWithParam<Target> {};
 
+// Spots as wide as the thin trail (4 cm: the original's cells within 2 cm of the robot,
+// reference.md §6). Smaller features can fall between the image's samples (bench_camera).
+constexpr double kSpotRadius = 0.02;
+
 TEST_P(MagentaSpot, DetectedAtItsBearingAndDistance) {
   const Target t = GetParam();
   OmniCamera camera(clean_model());
-  const FunctionFloor floor = spotted_floor({{at(t.bearing, t.distance), 0.015}});
+  const FunctionFloor floor = spotted_floor({{at(t.bearing, t.distance), kSpotRadius}});
   const auto blobs = look(camera, CameraScene{{}, {}, &floor});
   ASSERT_EQ(blobs.size(), 1u) << describe(blobs);
   EXPECT_EQ(blobs[0].colour, BlobColour::kMagenta);
@@ -181,10 +186,35 @@ TEST_P(MagentaSpot, DetectedAtItsBearingAndDistance) {
 }
 
 INSTANTIATE_TEST_SUITE_P(FiveToThirtyCentimetres, MagentaSpot,
-                         ::testing::Values(Target{0.0, 0.10}, Target{0.4, 0.06},
-                                           Target{-1.2, 0.15}, Target{2.0, 0.20},
-                                           Target{3.1, 0.25}, Target{-2.6, 0.30},
+                         ::testing::Values(Target{0.0, 0.10}, Target{0.4, 0.06}, Target{-1.2, 0.15},
+                                           Target{2.0, 0.20}, Target{3.1, 0.25}, Target{-2.6, 0.30},
                                            Target{1.0, 0.12}, Target{-0.3, 0.28}));
+
+TEST(MagentaSpotAnywhere, NearlyAlwaysDetectedAndAlwaysWhereItIs) {
+  // 300 random placements within 5–30 cm, with the default noise: bench_camera measures 99.9 %
+  // detection at the shipped sampling; every detection must be within ±5° and ±10 %.
+  const CameraModel m = shipped_model();
+  OmniCamera camera(m);
+  BlobDetector detector(m);
+  core::RandomStream rng(21, "test/spots"), noise(21, "test/noise");
+  cv::Mat image;
+  std::vector<Blob> blobs;
+  int detected = 0;
+  const int trials = 300;
+  for (int k = 0; k < trials; ++k) {
+    const double bearing = rng.uniform(-kPi, kPi);
+    const double distance = rng.uniform(0.05, 0.30);
+    const FunctionFloor floor = spotted_floor({{at(bearing, distance), kSpotRadius}});
+    camera.render(CameraScene{{}, {}, &floor}, kViewer, image, noise);
+    detector.detect(image, blobs);
+    ASSERT_LE(blobs.size(), 1u) << describe(blobs);
+    if (blobs.empty()) continue;
+    ++detected;
+    EXPECT_LE(angle_error(blobs[0].angle, bearing), 5.0 * kDegree) << k << ": " << describe(blobs);
+    EXPECT_NEAR(blobs[0].distance, distance, 0.10 * distance) << k << ": " << describe(blobs);
+  }
+  EXPECT_GE(detected, trials - 3);
+}
 
 struct ColouredTarget {
   double bearing;
@@ -208,14 +238,13 @@ TEST_P(LitBlock, DetectedAtItsBearingAndDistance) {
   EXPECT_NEAR(blobs[0].distance, face, 0.10 * face) << describe(blobs);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    TenToThirtyCentimetres, LitBlock,
-    ::testing::Values(ColouredTarget{0.0, 0.10, BlobColour::kGreen},
-                      ColouredTarget{1.3, 0.15, BlobColour::kBlue},
-                      ColouredTarget{-0.8, 0.20, BlobColour::kRed},
-                      ColouredTarget{2.9, 0.25, BlobColour::kCyan},
-                      ColouredTarget{-2.2, 0.30, BlobColour::kYellow},
-                      ColouredTarget{0.5, 0.22, BlobColour::kGreen}));
+INSTANTIATE_TEST_SUITE_P(TenToThirtyCentimetres, LitBlock,
+                         ::testing::Values(ColouredTarget{0.0, 0.10, BlobColour::kGreen},
+                                           ColouredTarget{1.3, 0.15, BlobColour::kBlue},
+                                           ColouredTarget{-0.8, 0.20, BlobColour::kRed},
+                                           ColouredTarget{2.9, 0.25, BlobColour::kCyan},
+                                           ColouredTarget{-2.2, 0.30, BlobColour::kYellow},
+                                           ColouredTarget{0.5, 0.22, BlobColour::kGreen}));
 
 TEST(LitBlock, ArenaWallBlockFaceOnIsOneBlobAtItsFace) {
   // An arena block (0.01 × 0.25 × 0.1 m, LEDs at 0.067 m) square to the line of sight: its
@@ -388,7 +417,8 @@ TEST(SelfImage, PheromoneUnderTheRobotIsNotSeenButJustOutsideIs) {
 TEST(SelfImage, OwnBodyInTheSceneIsNeverDrawn) {
   OmniCamera camera(clean_model());
   const FunctionFloor floor = spotted_floor({{at(0.5, 0.2), 0.015}});
-  SceneCylinder self = robot_at({kViewer.x, kViewer.y});
+  // A few millimetres off the camera axis, as a body pose from the physics may be.
+  SceneCylinder self = robot_at({kViewer.x + 0.005, kViewer.y - 0.003});
   self.colour = led_emission(BlobColour::kRed);  // it would be a blob all around if drawn
   const std::vector<SceneCylinder> with_self = {self};
   cv::Mat alone, with;
@@ -552,7 +582,8 @@ TEST(Noise, DefaultNoiseMakesNoFalseBlobs) {
     camera.render(CameraScene{boxes, robots, &floor}, kViewer, image, stream);
     detector.detect(image, blobs);
     false_blobs += static_cast<int>(blobs.size());
-    if (!blobs.empty() && false_blobs < 10) ADD_FAILURE() << "frame " << k << ": " << describe(blobs);
+    if (!blobs.empty() && false_blobs < 10)
+      ADD_FAILURE() << "frame " << k << ": " << describe(blobs);
   }
   EXPECT_EQ(false_blobs, 0);
 }
@@ -602,7 +633,7 @@ TEST(MirrorImage, FrontIsUpAndTheMaskIsBlack) {
   const auto right = mirror.at<cv::Vec3b>(143, static_cast<int>(175.5 + rho));
   EXPECT_LT(ahead[1], 100);  // magenta: green is dark
   EXPECT_LT(left[1], 100);
-  EXPECT_GT(right[1], 200);  // white floor
+  EXPECT_GT(right[1], 200);                                       // white floor
   EXPECT_EQ(mirror.at<cv::Vec3b>(143, 176), cv::Vec3b(0, 0, 0));  // self mask
 }
 
@@ -653,6 +684,143 @@ TEST(PhotochromicFloor, GreyPatchesDarkenTheBase) {
   EXPECT_FLOAT_EQ(out[1].g, 0.85f);
 }
 
+photochromic::PhotochromicMaterial phormica() {
+  return photochromic::load_photochromic_material(
+      core::ModelDocument::load_file(kModels / "floor/phormica.xml"));
+}
+
+// Exposes a (2 half + 1)² block of cells around `centre` for [t0, t1] at 20 W/m², returning the
+// doses as the world would hand them to refresh().
+std::vector<photochromic::CellDose> expose_square(photochromic::PhotochromicField& field,
+                                                  const Eigen::Vector2d& centre, int half,
+                                                  double t0, double t1) {
+  std::vector<photochromic::CellDose> doses;
+  const auto middle = field.cell_at(centre);
+  for (int dx = -half; dx <= half; ++dx) {
+    for (int dy = -half; dy <= half; ++dy) {
+      doses.push_back({{middle->ix + dx, middle->iy + dy}, 20.0 * (t1 - t0)});
+    }
+  }
+  field.expose(doses, t0, t1);
+  return doses;
+}
+
+TEST(MirroredPhotochromicFloor, ReadsWhatTheFieldReads) {
+  auto material = phormica();
+  photochromic::PhotochromicField field(material, -0.6, 0.6, -0.85, 0.85, 0.005);
+  // A grey patch edge on a cell edge, at a level the mirror stores exactly (153/255).
+  auto grey = [](const Eigen::Vector2d& p) { return p.x() < 0.0 ? 0.6 : 1.0; };
+  MirroredPhotochromicFloor mirror(field, grey, 0.0);
+  PhotochromicFloor direct(field, grey);
+  mirror.refresh(expose_square(field, {0.1, 0.1}, 4, 0.0, 0.3), 0.3);
+  mirror.refresh(expose_square(field, {-0.2, 0.3}, 3, 1.0, 1.2), 1.2);
+  // A second exposure of part of the first spot, later: the mirror must take the new state.
+  mirror.refresh(expose_square(field, {0.11, 0.1}, 2, 5.0, 5.3), 5.3);
+  core::RandomStream rng(4, "test/mirror");
+  std::vector<Eigen::Vector2d> points;
+  for (int k = 0; k < 400; ++k) {
+    // Half of the points on the spots, the rest anywhere (and some off the field).
+    const Eigen::Vector2d spot = k % 2 ? Eigen::Vector2d(0.1, 0.1) : Eigen::Vector2d(-0.2, 0.3);
+    points.push_back(k % 4 < 2 ? Eigen::Vector2d(spot + Eigen::Vector2d(rng.uniform(-0.03, 0.03),
+                                                                        rng.uniform(-0.03, 0.03)))
+                               : Eigen::Vector2d(rng.uniform(-0.7, 0.7), rng.uniform(-0.9, 0.9)));
+  }
+  std::vector<Rgb> a(points.size()), b(points.size());
+  for (double t : {5.3, 6.0, 20.0, 60.0, 2500.0}) {  // 2500 s: past an epoch rebase
+    mirror.set_time(t);
+    direct.set_time(t);
+    mirror.reflectance(points, a);
+    direct.reflectance(points, b);
+    for (std::size_t k = 0; k < points.size(); ++k) {
+      ASSERT_NEAR(a[k].r, b[k].r, 1e-6) << "t " << t << " point " << k;
+      ASSERT_NEAR(a[k].g, b[k].g, 1e-6) << "t " << t << " point " << k;
+      ASSERT_NEAR(a[k].b, b[k].b, 1e-6) << "t " << t << " point " << k;
+    }
+    const auto cell = *field.cell_at({0.11, 0.1});
+    EXPECT_NEAR(mirror.coloured_fraction(cell), field.coloured_fraction(cell, t), 1e-6);
+  }
+  EXPECT_GT(field.coloured_fraction(*field.cell_at({0.11, 0.1}), 6.0),
+            0.5);  // the test sees colour
+}
+
+TEST(MirroredPhotochromicFloor, FollowsATemperatureChange) {
+  auto material = phormica();
+  material.arrhenius = true;
+  photochromic::PhotochromicField field(material, -0.5, 0.5, -0.5, 0.5, 0.01);
+  MirroredPhotochromicFloor mirror(field, {}, 0.0);
+  mirror.refresh(expose_square(field, {0.0, 0.0}, 2, 0.0, 0.3), 0.3);
+  field.set_temperature(308.15, 2.0);  // 10 K warmer: fades ~2.8 times faster
+  mirror.set_time(10.0);
+  const auto cell = *field.cell_at({0.0, 0.0});
+  EXPECT_NEAR(mirror.coloured_fraction(cell), field.coloured_fraction(cell, 10.0), 1e-6);
+}
+
+TEST(MirroredPhotochromicFloor, AnExposureWithoutRefreshIsReported) {
+  auto material = phormica();
+  photochromic::PhotochromicField field(material, -0.5, 0.5, -0.5, 0.5, 0.01);
+  MirroredPhotochromicFloor mirror(field, {}, 0.0);
+  expose_square(field, {0.0, 0.0}, 1, 0.0, 0.3);
+  try {
+    mirror.set_time(1.0);
+    FAIL() << "expected std::logic_error";
+  } catch (const std::logic_error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("9 cells touched by UV but 0 were mirrored"));
+  }
+}
+
+TEST(MirroredPhotochromicFloor, CameraSeesTheSameTrailThroughEitherFloor) {
+  auto material = phormica();
+  photochromic::PhotochromicField field(material, -0.6, 0.6, -0.85, 0.85, 0.005);
+  MirroredPhotochromicFloor mirror(field, {}, 0.0);
+  mirror.refresh(expose_square(field, at(2.2, 0.18), 3, 0.0, 0.3), 0.3);
+  PhotochromicFloor direct(field, {});
+  OmniCamera camera(clean_model());
+  for (double t : {1.0, 30.0}) {
+    mirror.set_time(t);
+    direct.set_time(t);
+    cv::Mat a, b;
+    camera.render(CameraScene{{}, {}, &mirror}, kViewer, a);
+    camera.render(CameraScene{{}, {}, &direct}, kViewer, b);
+    EXPECT_LE(cv::norm(a, b, cv::NORM_INF), 1.0);  // at most a rounding step
+    const auto blobs = perceive(a, camera.model());
+    ASSERT_EQ(blobs.size(), 1u) << describe(blobs);
+    EXPECT_LE(angle_error(blobs[0].angle, 2.2), 5.0 * kDegree);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Perception's fused HSV pass against OpenCV
+
+TEST(Perception, FusedMasksEqualCvtColorAndInRangeForEveryColour) {
+  // All 2^24 RGB values, one 256 × 256 image per red level, every window of the shipped model
+  // plus a wrapping and a narrow one.
+  CameraModel m = clean_model();
+  BlobDetector detector(m);
+  std::vector<ColourWindow> windows(m.windows.begin(), m.windows.end());
+  ColourWindow odd;
+  odd.hue_min = 177;
+  odd.hue_max = 2;
+  odd.saturation_min = 1;
+  odd.value_min = 1;
+  windows.push_back(odd);
+  cv::Mat image(256, 256, CV_8UC3), fused, reference;
+  long mismatches = 0;
+  for (int r = 0; r < 256; ++r) {
+    for (int g = 0; g < 256; ++g) {
+      for (int b = 0; b < 256; ++b) image.at<cv::Vec3b>(g, b) = cv::Vec3b(r, g, b);
+    }
+    for (std::size_t w = 0; w < windows.size(); ++w) {
+      CameraModel one = m;
+      one.windows[0] = windows[w];
+      BlobDetector single(one);
+      single.colour_mask(image, BlobColour::kRed, fused);
+      colour_mask_opencv(image, windows[w], reference);
+      mismatches += cv::countNonZero(fused != reference);
+    }
+  }
+  EXPECT_EQ(mismatches, 0);
+}
+
 // ---------------------------------------------------------------------------------------------
 // The model file loader
 
@@ -662,7 +830,7 @@ std::vector<std::string> valid_lines() {
       R"(<camera name="test">)",
       R"(  <mount height="0.122"/>)",
       R"(  <projection alpha_cm="1.25455" beta="1.03848" mirror_radius="140" self_mask_distance="0.045"/>)",
-      R"(  <sampling bearings="72" radial_bins="26" outer_radius="112"/>)",
+      R"(  <sampling bearings="60" radial_bins="26" outer_radius="112"/>)",
       R"(  <mirror_image width="352" height="288" centre_x="175.5" centre_y="143.5" forward_angle="1.5707963" mirrored="false"/>)",
       R"(  <radiometry illumination="1" exposure="1" led_radiance="1"/>)",
       R"(  <noise enabled="true" pixel_sigma="2" gain_sigma="0.03" white_balance_sigma="0.01" blur_sigma="0"/>)",
@@ -722,15 +890,14 @@ TEST(CameraModelFile, BadNumbersAreReportedWithTheirLine) {
               HasSubstr("bad.xml:4: <projection> attribute 'beta' = '1': must be > 1"));
   EXPECT_THAT(load_error(join(edited(3, R"(height="0.122")", R"(height="-0.1")"))),
               HasSubstr("bad.xml:3: <mount> attribute 'height' = '-0.1': must be > 0"));
-  EXPECT_THAT(load_error(join(edited(5, R"(bearings="72")", R"(bearings="7.5")"))),
+  EXPECT_THAT(load_error(join(edited(5, R"(bearings="60")", R"(bearings="7.5")"))),
               HasSubstr("bad.xml:5: <sampling> attribute 'bearings' = '7.5': not an integer"));
-  EXPECT_THAT(load_error(join(edited(5, R"(bearings="72")", R"(bearings="4")"))),
+  EXPECT_THAT(load_error(join(edited(5, R"(bearings="60")", R"(bearings="4")"))),
               HasSubstr("bad.xml:5: <sampling> attribute 'bearings' = '4': must be in [8, 4096]"));
   EXPECT_THAT(load_error(join(edited(8, R"(pixel_sigma="2")", R"(pixel_sigma="abc")"))),
               HasSubstr("bad.xml:8: <noise> attribute 'pixel_sigma' = 'abc': not a number"));
-  EXPECT_THAT(
-      load_error(join(edited(12, R"(hue_min="45")", R"(hue_min="200")"))),
-      HasSubstr("bad.xml:12: <colour> attribute 'hue_min' = '200': must be in [0, 180]"));
+  EXPECT_THAT(load_error(join(edited(12, R"(hue_min="45")", R"(hue_min="200")"))),
+              HasSubstr("bad.xml:12: <colour> attribute 'hue_min' = '200': must be in [0, 180]"));
 }
 
 TEST(CameraModelFile, InconsistentValuesAreReportedWithTheirLine) {
@@ -740,10 +907,9 @@ TEST(CameraModelFile, InconsistentValuesAreReportedWithTheirLine) {
   EXPECT_THAT(load_error(join(edited(5, R"(outer_radius="112")", R"(outer_radius="30")"))),
               HasSubstr("bad.xml:5: <sampling> attribute 'outer_radius' = '30': must be > the "
                         "self mask's radius"));
-  EXPECT_THAT(
-      load_error(join(edited(11, R"(saturation_max="255")", R"(saturation_max="90")"))),
-      HasSubstr("bad.xml:11: <colour> attribute 'saturation_min' = '100': must be <= "
-                "saturation_max (90)"));
+  EXPECT_THAT(load_error(join(edited(11, R"(saturation_max="255")", R"(saturation_max="90")"))),
+              HasSubstr("bad.xml:11: <colour> attribute 'saturation_min' = '100': must be <= "
+                        "saturation_max (90)"));
   EXPECT_THAT(load_error(join(edited(13, R"(max_area="100000")", R"(max_area="5")"))),
               HasSubstr("bad.xml:13: <colour> attribute 'max_area' = '5': must be >= min_area"));
   EXPECT_THAT(load_error(join(edited(14, R"(height="0.067")", R"(height="0.2")"))),
@@ -758,16 +924,19 @@ TEST(CameraModelFile, EveryProblemOfAFileIsReportedAtOnce) {
   lines[7].replace(lines[7].find(R"(gain_sigma="0.03")"), 17, R"(gain_sigma="2")");
   const std::string error = load_error(join(lines));
   EXPECT_THAT(error, HasSubstr("bad.xml:4: <projection> attribute 'beta'"));
-  EXPECT_THAT(error, HasSubstr("bad.xml:8: <noise> attribute 'gain_sigma' = '2': must be in [0, 1]"));
+  EXPECT_THAT(error,
+              HasSubstr("bad.xml:8: <noise> attribute 'gain_sigma' = '2': must be in [0, 1]"));
 }
 
 TEST(CameraModelFile, ColoursMustEachAppearOnce) {
   // Line 13 (cyan) turned into a second green.
   const std::string twice = load_error(join(edited(13, R"(name="cyan")", R"(name="green")")));
-  EXPECT_THAT(twice, HasSubstr("bad.xml:13: <colour name=\"green\"> appears twice (first at line 12)"));
+  EXPECT_THAT(twice,
+              HasSubstr("bad.xml:13: <colour name=\"green\"> appears twice (first at line 12)"));
   EXPECT_THAT(twice, HasSubstr("bad.xml:9: <blobs> is missing <colour name=\"cyan\">"));
   const std::string unknown = load_error(join(edited(13, R"(name="cyan")", R"(name="violet")")));
-  EXPECT_THAT(unknown, HasSubstr("bad.xml:13: <colour> attribute 'name' = 'violet': must be one of"));
+  EXPECT_THAT(unknown,
+              HasSubstr("bad.xml:13: <colour> attribute 'name' = 'violet': must be one of"));
   EXPECT_THAT(unknown, Not(HasSubstr("appears twice")));
 }
 

@@ -26,9 +26,9 @@
 namespace habanero::optics {
 namespace {
 
-using ::testing::HasSubstr;
 using photochromic::CellDose;
 using photochromic::CellIndex;
+using ::testing::HasSubstr;
 
 constexpr double kPi = std::numbers::pi;
 constexpr double kDegree = kPi / 180.0;
@@ -231,7 +231,7 @@ double width_above(const std::vector<double>& profile, double cell, double level
     }
   }
   if (first > last || first == 0 || last + 1 == profile.size()) return 0.0;
-  const double left = (level - profile[first - 1]) / (profile[first] - profile[first - 1]);
+  const double left = (profile[first] - level) / (profile[first] - profile[first - 1]);
   const double right = (profile[last] - level) / (profile[last] - profile[last + 1]);
   return (static_cast<double>(last - first) + left + right) * cell;
 }
@@ -360,9 +360,9 @@ TEST(UvFootprint, PowerOnASquareMatchesTheViewFactor) {
     // θ½ = 30°: the reference is the law integrated over the square here.
     const double m = lambertian_order(30.0 * kDegree);
     const UvFootprint footprint(one_led({0.0, 0.0, h}, 30.0, power, 1e-6), transparent(), cell);
-    const double expected = integrate(
-        [&](double x, double y) { return point_source(power, m, h, std::hypot(x, y)); }, -a, a,
-        -a, a, 16);
+    const double expected =
+        integrate([&](double x, double y) { return point_source(power, m, h, std::hypot(x, y)); },
+                  -a, a, -a, a, 16);
     EXPECT_GT(expected, 0.9 * power);
     EXPECT_LT(expected, power);
     EXPECT_LT(relative_error(on_square(footprint.level(UvMode::kThin)), expected), 0.01);
@@ -453,7 +453,7 @@ TEST(UvFootprint, WheelShadowsTheFloorAheadOfIt) {
   const double y = 0.5 * robot.wheel_separation;
   const UvModuleModel model = one_led({-0.04, y + 0.003, 0.01}, 60.0, 0.005, 1e-4);
   const UvFootprint open(model, transparent(), cell);
-  const int i = 30;                                           // x in [0.030, 0.031)
+  const int i = 30;                                                // x in [0.030, 0.031)
   const int j = static_cast<int>(std::floor((y - 0.002) / cell));  // y in [0.024, 0.025)
   ASSERT_EQ(j, 24);
   ASSERT_GT(open.level(UvMode::kThin).irradiance_at(i, j), 0.0);
@@ -475,7 +475,8 @@ TEST(UvFootprint, LedInsideTheBodyIsAModelError) {
     UvFootprint footprint(model, epuck(), 0.0025);
     FAIL() << "no error";
   } catch (const core::ModelError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("uv.xml:7: LED 1 at (-0.02, 0, 0.01) is inside the robot's body"));
+    EXPECT_THAT(e.what(),
+                HasSubstr("uv.xml:7: LED 1 at (-0.02, 0, 0.01) is inside the robot's body"));
   }
   // Without occlusion the same LED is legal.
   EXPECT_NO_THROW(UvFootprint(model, transparent(), 0.0025));
@@ -524,6 +525,25 @@ TEST(UvFootprint, NoseDownPitchRaisesTheRearLedsAndDimsTheFootprint) {
   EXPECT_LT(ratio, 0.9);
   EXPECT_GT(ratio, (h0 * h0) / (h * h));
   EXPECT_NEAR(tilted->floor_power(), level.floor_power(), 0.03 * level.floor_power());
+}
+
+TEST(UvFootprint, RollTurnsAboutTheLowerWheel) {
+  // An LED on the right (y = −31.2 mm), 1 cm up. Rolling left side up (+4°) the robot rests on
+  // its right wheel (y = −26.5 mm): the LED, 4.7 mm right of that pivot, drops only to
+  // 10 cos 4° − 4.7 sin 4° = 9.65 mm. Rolling left side down, the robot rests on its left wheel,
+  // 57.7 mm away, and the LED rises to 10 cos 4° + 57.7 sin 4° = 14.0 mm.
+  const double h0 = 0.01, roll = 4.0 * kDegree, y = -0.0312;
+  const double pivot = 0.5 * transparent().wheel_separation;
+  UvFootprint one(one_led({-0.04, y, h0}, 30.0, 0.005, 1e-4), transparent(), 0.0005);
+  const double level = one.level(UvMode::kThin).peak_irradiance();
+  const double h_down = h0 * std::cos(roll) + (y + pivot) * std::sin(roll);
+  const double h_up = h0 * std::cos(roll) + (y - pivot) * std::sin(-roll);
+  EXPECT_NEAR(h_down, 0.00965, 1e-5);
+  EXPECT_NEAR(h_up, 0.0140, 1e-4);
+  EXPECT_NEAR(one.kernel(UvMode::kThin, 0.0, roll)->peak_irradiance() / level,
+              (h0 * h0) / (h_down * h_down), 0.01);
+  EXPECT_NEAR(one.kernel(UvMode::kThin, 0.0, -roll)->peak_irradiance() / level,
+              (h0 * h0) / (h_up * h_up), 0.01);
 }
 
 TEST(UvFootprint, RollIsMirrorSymmetric) {
@@ -615,11 +635,11 @@ TEST(UvDose, SweepConservesEnergyAndListsEachCellOnce) {
     PlanarPose a, b;
     bool jump = false;  // longer than the kernel: swept in pieces, a cell may recur
   };
-  for (const Move& move : {Move{{0.0, 0.0, 0.3}, {0.0023, 0.0007, 0.3}},           // straight
-                           Move{{0.01, 0.02, 1.0}, {0.01, 0.02, 1.09}},             // spin
-                           Move{{-0.1, 0.1, -2.0}, {-0.098, 0.101, -2.04}},         // arc
-                           Move{{0.0, 0.0, 3.1}, {0.0, 0.0, -3.1}},                 // across ±π
-                           Move{{-0.2, -0.2, 0.7}, {0.2, 0.2, 0.7}, true}}) {       // a jump
+  for (const Move& move : {Move{{0.0, 0.0, 0.3}, {0.0023, 0.0007, 0.3}},       // straight
+                           Move{{0.01, 0.02, 1.0}, {0.01, 0.02, 1.09}},        // spin
+                           Move{{-0.1, 0.1, -2.0}, {-0.098, 0.101, -2.04}},    // arc
+                           Move{{0.0, 0.0, 3.1}, {0.0, 0.0, -3.1}},            // across ±π
+                           Move{{-0.2, -0.2, 0.7}, {0.2, 0.2, 0.7}, true}}) {  // a jump
     for (UvMode mode : {UvMode::kThin, UvMode::kThick}) {
       const UvKernel& k = footprint.level(mode);
       doses.clear();
@@ -657,7 +677,8 @@ TEST(UvDose, SamplesAreAtMostHalfACellApart) {
   // The yaw goes the short way round ±π.
   sweep.sweep(k, {0.0, 0.0, 3.1}, {0.0, 0.0, -3.1}, 0.02, grid, doses);
   const double short_way = 2.0 * kPi - 6.2;
-  EXPECT_EQ(sweep.last_samples(), static_cast<int>(std::ceil(short_way * k.reach() / (0.5 * cell))));
+  EXPECT_EQ(sweep.last_samples(),
+            static_cast<int>(std::ceil(short_way * k.reach() / (0.5 * cell))));
 }
 
 TEST(UvDose, CellsOffTheFloorAreDropped) {
@@ -772,8 +793,8 @@ TEST(UvDose, TrailOnTheFloorFieldIsVisibleAllAlong) {
   for (int k = 0; k < steps; ++k) {
     const double a = -0.5 * length + k * speed * dt, b = a + speed * dt;
     doses.clear();
-    sweep.sweep(footprint.level(UvMode::kThin), {a * c, a * s, yaw}, {b * c, b * s, yaw}, dt,
-                grid, doses);
+    sweep.sweep(footprint.level(UvMode::kThin), {a * c, a * s, yaw}, {b * c, b * s, yaw}, dt, grid,
+                doses);
     field.expose(doses, k * dt, (k + 1) * dt);
   }
   const double t_end = steps * dt;
@@ -831,8 +852,7 @@ TEST(UvDose, ShippedModuleMatchesThePhormicaTrailPrior) {
   // The thin trail's centre gets about as much (the three central LEDs dominate it).
   DoseImage thin(grid);
   drive_straight(footprint.level(UvMode::kThin), 0.1, 0.0, 0.4, 0.02, grid, thin);
-  EXPECT_NEAR(0.5 * (thin.at_point(0.0, 0.001) + thin.at_point(0.0, -0.001)), dose,
-              0.1 * dose);
+  EXPECT_NEAR(0.5 * (thin.at_point(0.0, 0.001) + thin.at_point(0.0, -0.001)), dose, 0.1 * dose);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -840,19 +860,19 @@ TEST(UvDose, ShippedModuleMatchesThePhormicaTrailPrior) {
 
 std::vector<std::string> valid_lines() {
   return {
-      R"(<?xml version="1.0"?>)",                                                // 1
-      R"(<uv_module name="test">)",                                              // 2
-      R"(  <driver pwm="200"/>)",                                                // 3
-      R"(  <leds z="0.01" half_angle="30" power="0.006">)",                      // 4
-      R"(    <led id="2" x="-0.04" y="0.0078"/>)",                               // 5
-      R"(    <led id="1" x="-0.04" y="0.0"/>)",                                  // 6
-      R"(    <led id="3" x="-0.04" y="-0.0078" z="0.012" axis="0.1 0 -1"/>)",    // 7
-      R"(  </leds>)",                                                            // 8
-      R"(  <thin leds="1"/>)",                                                   // 9
-      R"(  <thick leds="1 2 3"/>)",                                              // 10
+      R"(<?xml version="1.0"?>)",                                                  // 1
+      R"(<uv_module name="test">)",                                                // 2
+      R"(  <driver pwm="200"/>)",                                                  // 3
+      R"(  <leds z="0.01" half_angle="30" power="0.006">)",                        // 4
+      R"(    <led id="2" x="-0.04" y="0.0078"/>)",                                 // 5
+      R"(    <led id="1" x="-0.04" y="0.0"/>)",                                    // 6
+      R"(    <led id="3" x="-0.04" y="-0.0078" z="0.012" axis="0.1 0 -1"/>)",      // 7
+      R"(  </leds>)",                                                              // 8
+      R"(  <thin leds="1"/>)",                                                     // 9
+      R"(  <thick leds="1 2 3"/>)",                                                // 10
       R"(  <footprint supersampling="4" relative_cutoff="1e-4" tilt_step="0.5")",  // 11
-      R"(             max_radius="0.2" cache_size="64"/>)",                      // 12
-      R"(</uv_module>)",                                                         // 13
+      R"(             max_radius="0.2" cache_size="64"/>)",                        // 12
+      R"(</uv_module>)",                                                           // 13
   };
 }
 
@@ -898,7 +918,8 @@ TEST(UvModuleFile, LoadsTheShippedFile) {
 }
 
 TEST(UvModuleFile, DefaultsComeFromLedsAndEachLedMayOverride) {
-  const UvModuleModel m = load_uv_module_model(core::ModelDocument::parse(join(valid_lines()), "ok"));
+  const UvModuleModel m =
+      load_uv_module_model(core::ModelDocument::parse(join(valid_lines()), "ok"));
   EXPECT_EQ(m.led(1)->position.z(), 0.01);
   EXPECT_EQ(m.led(3)->position.z(), 0.012);
   EXPECT_EQ(m.led(1)->axis, Eigen::Vector3d(0, 0, -1));
@@ -920,8 +941,10 @@ TEST(UvModuleFile, HalfAngleMustBeInsideZeroToNinety) {
   lines[3] = R"(  <leds z="0.01" half_angle="90" power="0.006">)";
   lines[6] = R"(    <led id="3" x="-0.04" y="-0.0078" half_angle="0"/>)";
   const std::string error = load_error(join(lines));
-  EXPECT_THAT(error, HasSubstr("bad.xml:4: <leds> attribute 'half_angle' = '90': must be in (0, 90)"));
-  EXPECT_THAT(error, HasSubstr("bad.xml:7: <led> attribute 'half_angle' = '0': must be in (0, 90)"));
+  EXPECT_THAT(error,
+              HasSubstr("bad.xml:4: <leds> attribute 'half_angle' = '90': must be in (0, 90)"));
+  EXPECT_THAT(error,
+              HasSubstr("bad.xml:7: <led> attribute 'half_angle' = '0': must be in (0, 90)"));
 }
 
 TEST(UvModuleFile, BadValuesAreAllReported) {
@@ -960,7 +983,7 @@ TEST(UvModuleFile, UnknownElementAndAttributeNameFileAndLine) {
 
 TEST(UvModuleFile, MissingPartsAndWrongRoot) {
   auto lines = valid_lines();
-  lines[3] = R"(  <leds z="0.01" power="0.006">)";  // no half_angle for LEDs 1-3
+  lines[3] = R"(  <leds z="0.01" power="0.006">)";      // no half_angle for LEDs 1-3
   lines.erase(lines.begin() + 10, lines.begin() + 12);  // no <footprint>
   const std::string error = load_error(join(lines));
   EXPECT_THAT(error, HasSubstr("bad.xml:5: <led> is missing required attribute 'half_angle'"));

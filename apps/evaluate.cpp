@@ -1,0 +1,140 @@
+#include "apps/evaluate.h"
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "automode/fsm_string.h"
+#include "core/error.h"
+#include "core/model.h"
+
+namespace habanero::app {
+
+const char* const kEvaluationHeader = "controller,seed,score,cost,warnings,wall_seconds";
+
+std::vector<ControllerLine> read_controllers(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw core::UsageError("--controllers: cannot read '" + path + "'");
+  std::vector<ControllerLine> out;
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    const auto hash = line.find('#');
+    if (hash != std::string::npos) line.erase(hash);
+    const auto first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos) continue;
+    const auto last = line.find_last_not_of(" \t\r");
+    ControllerLine c;
+    c.line = n;
+    c.text = line.substr(first, last - first + 1);
+    if (c.text == "random-walk") {
+      c.choice.kind = ControllerChoice::Kind::kRandomWalk;
+    } else {
+      try {
+        c.choice.kind = ControllerChoice::Kind::kFsm;
+        c.choice.fsm = automode::parse_fsm(c.text);
+      } catch (const core::UsageError& e) {
+        throw core::UsageError(path + ":" + std::to_string(n) + ": " + e.what());
+      }
+    }
+    out.push_back(std::move(c));
+  }
+  if (out.empty()) throw core::UsageError(path + ": no controller (one FSM string per line)");
+  return out;
+}
+
+std::pair<std::uint64_t, std::uint64_t> parse_seed_range(const std::string& text) {
+  auto number = [&](const std::string& s) {
+    const auto v = core::parse_number(s);
+    if (!v || *v < 0 || *v != static_cast<double>(static_cast<std::uint64_t>(*v)) ||
+        s.find_first_not_of("0123456789 ") != std::string::npos) {
+      throw core::UsageError("--seeds '" + text + "': '" + s +
+                             "' is not a non-negative integer (expected A..B)");
+    }
+    return static_cast<std::uint64_t>(*v);
+  };
+  const auto dots = text.find("..");
+  const std::uint64_t a = number(text.substr(0, dots));
+  const std::uint64_t b = dots == std::string::npos ? a : number(text.substr(dots + 2));
+  if (b < a) throw core::UsageError("--seeds '" + text + "': the range is empty (B < A)");
+  return {a, b};
+}
+
+std::vector<EvaluationRow> run_evaluate(const EvaluateOptions& o) {
+  if (o.jobs < 1) throw core::UsageError("-j: must be at least 1");
+  const auto controllers = read_controllers(o.controllers_file);
+  const ModelSet models = load_model_set(o.sources);
+  const std::uint64_t seeds = o.last_seed - o.first_seed + 1;
+  const std::size_t total = controllers.size() * seeds;
+  std::vector<EvaluationRow> rows(total);
+  std::atomic<std::size_t> next{0}, done{0};
+  std::mutex error_mutex;
+  std::exception_ptr error;
+  const auto started = std::chrono::steady_clock::now();
+
+  auto worker = [&] {
+    while (true) {
+      const std::size_t k = next.fetch_add(1);
+      if (k >= total) return;
+      {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        if (error) return;
+      }
+      try {
+        if (o.stop && o.stop->load()) throw core::Interrupted();
+        const auto& c = controllers[k / seeds];
+        RunSetup setup = o.run;
+        setup.seed = o.first_seed + k % seeds;
+        const auto t0 = std::chrono::steady_clock::now();
+        auto run = prepare_run(models, setup, c.choice.needs_camera());
+        const auto r = automode::run_mission(*run.sim, models.mission.objective, run.events,
+                                             controller_factory(c.choice), setup.seed,
+                                             run.steps, {}, o.stop);
+        auto& row = rows[k];
+        row.controller = static_cast<int>(k / seeds);
+        row.seed = setup.seed;
+        row.score = r.score;
+        row.cost = r.cost;
+        row.warnings = r.warnings;
+        row.wall_seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const std::size_t d = done.fetch_add(1) + 1;
+        if (o.progress) {
+          const double el =
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+          const double eta = el / static_cast<double>(d) * static_cast<double>(total - d);
+          std::lock_guard<std::mutex> lock(error_mutex);
+          std::fprintf(stderr, "\revaluate: %zu/%zu runs, %.0f s elapsed, ETA %.0f s   ", d,
+                       total, el, eta);
+          if (d == total) std::fprintf(stderr, "\n");
+        }
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        if (!error) error = std::current_exception();
+        return;
+      }
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int t = 1; t < o.jobs; ++t) threads.emplace_back(worker);
+  worker();
+  for (auto& t : threads) t.join();
+  if (error) std::rethrow_exception(error);
+  return rows;
+}
+
+std::string evaluation_csv(const std::vector<EvaluationRow>& rows) {
+  std::ostringstream out;
+  out << kEvaluationHeader << '\n';
+  out.precision(17);
+  for (const auto& r : rows) {
+    out << r.controller << ',' << r.seed << ',' << r.score << ',' << r.cost << ',' << r.warnings
+        << ',' << r.wall_seconds << '\n';
+  }
+  return out.str();
+}
+
+}  // namespace habanero::app

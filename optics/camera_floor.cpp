@@ -1,0 +1,198 @@
+#include "optics/camera_floor.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace habanero::optics {
+
+namespace {
+
+// Coating reflectance at x = k / kTableSteps, the nearest entry used: within 0.12 of an 8-bit
+// level of the formula (slope ≤ 2.3 R_white per unit x at the shipped densities), where three
+// exp() per floor pixel would cost more than the rest of the pixel.
+constexpr int kTableSteps = 2048;
+
+std::vector<Rgb> coating_table(const photochromic::PhotochromicMaterial& material) {
+  std::vector<Rgb> table(kTableSteps + 1);
+  for (int k = 0; k <= kTableSteps; ++k) {
+    const Eigen::Vector3d r =
+        photochromic::reflectance(material, static_cast<double>(k) / kTableSteps);
+    table[k] = {static_cast<float>(r[0]), static_cast<float>(r[1]), static_cast<float>(r[2])};
+  }
+  return table;
+}
+
+inline Rgb coating(const std::vector<Rgb>& table, double x, float grey) {
+  const Rgb& a = table[static_cast<int>(std::clamp(x, 0.0, 1.0) * kTableSteps + 0.5)];
+  return {grey * a.r, grey * a.g, grey * a.b};
+}
+
+// Rebase the mirror's epoch before e^{k (t − T)} grows past e^60 (floats hold e^88).
+constexpr double kMaxEpochExponent = 60.0;
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// PhotochromicFloor
+
+PhotochromicFloor::PhotochromicFloor(const photochromic::PhotochromicField& field, FloorGrey grey)
+    : field_(field), grey_(std::move(grey)), table_(coating_table(field.material())) {}
+
+void PhotochromicFloor::reflectance(std::span<const Eigen::Vector2d> points,
+                                    std::span<Rgb> out) const {
+  // A floor that never received UV is white everywhere: skip the cell look-ups entirely.
+  const bool any_colour = field_.touched_cells() > 0;
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    const float grey = grey_ ? static_cast<float>(grey_(points[k])) : 1.0f;
+    double x = 0.0;
+    if (any_colour && grey > 0.0f) {
+      if (const auto cell = field_.cell_at(points[k])) x = field_.coloured_fraction(*cell, time_);
+    }
+    out[k] = coating(table_, x, grey);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// MirroredPhotochromicFloor
+
+MirroredPhotochromicFloor::MirroredPhotochromicFloor(const photochromic::PhotochromicField& field,
+                                                     const FloorGrey& grey, double t)
+    : field_(field), grey_(grey), table_(coating_table(field.material())) {
+  cell_size_ = field.cell_size();
+  inverse_cell_ = 1.0 / cell_size_;
+  const Eigen::Vector2d first = field.cell_centre({0, 0});
+  x_min_ = first.x() - 0.5 * cell_size_;
+  y_min_ = first.y() - 0.5 * cell_size_;
+  // The far edges, which the field does not publish, as cell_at() tests them (the last column
+  // and row may extend past them): bisection between the last cell's near and far sides.
+  auto edge = [&](bool along_x) {
+    const int n = along_x ? field.columns() : field.rows();
+    double lo = (along_x ? x_min_ : y_min_) + (n - 1) * cell_size_;  // inside
+    double hi = (along_x ? x_min_ : y_min_) + (n + 1) * cell_size_;  // outside
+    for (int k = 0; k < 200 && std::nextafter(lo, hi) < hi; ++k) {
+      const double mid = 0.5 * (lo + hi);
+      const bool inside = along_x ? field.cell_at({mid, first.y()}).has_value()
+                                  : field.cell_at({first.x(), mid}).has_value();
+      (inside ? lo : hi) = mid;
+    }
+    return lo;
+  };
+  x_max_ = edge(true);
+  y_max_ = edge(false);
+  const int tile = 1 << kTileShift;
+  tiles_x_ = (field.columns() + tile - 1) / tile;
+  const int tiles_y = (field.rows() + tile - 1) / tile;
+  const std::size_t slots = static_cast<std::size_t>(tiles_x_) * tiles_y * tile * tile;
+  amplitude_.assign(slots, {});
+  seen_.assign(slots, 0);
+  cell_grey_.assign(slots, 255);
+  if (grey) {
+    for (int iy = 0; iy < field.rows(); ++iy) {
+      for (int ix = 0; ix < field.columns(); ++ix) {
+        const double g = std::clamp(grey(field.cell_centre({ix, iy})), 0.0, 1.0);
+        cell_grey_[slot({ix, iy})] = static_cast<std::uint8_t>(std::lround(255.0 * g));
+      }
+    }
+  }
+  rebuild(t);
+  set_time(t);
+}
+
+void MirroredPhotochromicFloor::store(photochromic::CellIndex cell, double t) {
+  const auto x = field_.population_fractions(cell, t);
+  const std::size_t i = slot(cell);
+  for (int p = 0; p < photochromic::kPopulations; ++p) {
+    amplitude_[i][p] = static_cast<float>(x[p] * std::exp(rate_[p] * (t - epoch_)));
+  }
+  if (!seen_[i]) {
+    seen_[i] = 1;
+    ++seen_count_;
+  }
+}
+
+void MirroredPhotochromicFloor::rebuild(double t) {
+  for (int p = 0; p < photochromic::kPopulations; ++p) {
+    rate_[p] = field_.fading_rate(static_cast<photochromic::Population>(p));
+  }
+  epoch_ = t;
+  std::fill(amplitude_.begin(), amplitude_.end(), std::array<float, photochromic::kPopulations>{});
+  std::fill(seen_.begin(), seen_.end(), 0);
+  seen_count_ = 0;
+  field_.for_each_touched([&](photochromic::CellIndex cell) { store(cell, t); });
+}
+
+void MirroredPhotochromicFloor::rebase(double t) {
+  // A_p e^{−k_p (t' − T)} = (A_p e^{−k_p (t − T)}) e^{−k_p (t' − t)}: exact re-expression.
+  std::array<double, photochromic::kPopulations> factor{};
+  for (int p = 0; p < photochromic::kPopulations; ++p)
+    factor[p] = std::exp(-rate_[p] * (t - epoch_));
+  for (auto& a : amplitude_) {
+    for (int p = 0; p < photochromic::kPopulations; ++p) {
+      a[p] = static_cast<float>(a[p] * factor[p]);
+    }
+  }
+  epoch_ = t;
+}
+
+void MirroredPhotochromicFloor::refresh(std::span<const photochromic::CellDose> doses,
+                                        double t_end) {
+  const double k_max = std::max(rate_[0], rate_[1]);
+  if (k_max * (t_end - epoch_) > kMaxEpochExponent) rebase(t_end);
+  for (const auto& d : doses) store(d.cell, t_end);
+}
+
+void MirroredPhotochromicFloor::refresh(photochromic::CellIndex cell, double t_end) {
+  const photochromic::CellDose one{cell, 0.0};
+  refresh(std::span<const photochromic::CellDose>(&one, 1), t_end);
+}
+
+void MirroredPhotochromicFloor::set_time(double t) {
+  bool rates_changed = false;
+  for (int p = 0; p < photochromic::kPopulations; ++p) {
+    rates_changed |= field_.fading_rate(static_cast<photochromic::Population>(p)) != rate_[p];
+  }
+  if (rates_changed) rebuild(t);  // a new temperature: every cell fades at a new rate from now
+  if (field_.touched_cells() != seen_count_) {
+    throw std::logic_error("MirroredPhotochromicFloor: the field has " +
+                           std::to_string(field_.touched_cells()) + " cells touched by UV but " +
+                           std::to_string(seen_count_) +
+                           " were mirrored: refresh() must follow every field.expose()");
+  }
+  const double k_max = std::max(rate_[0], rate_[1]);
+  if (k_max * (t - epoch_) > kMaxEpochExponent) rebase(t);
+  for (int p = 0; p < photochromic::kPopulations; ++p) {
+    decay_[p] = std::exp(-rate_[p] * (t - epoch_));
+    decay_f_[p] = static_cast<float>(decay_[p]);
+  }
+}
+
+double MirroredPhotochromicFloor::coloured_fraction(photochromic::CellIndex cell) const {
+  const auto& a = amplitude_[slot(cell)];
+  return a[0] * decay_[0] + a[1] * decay_[1];
+}
+
+void MirroredPhotochromicFloor::reflectance(std::span<const Eigen::Vector2d> points,
+                                            std::span<Rgb> out) const {
+  constexpr float kGreyStep = 1.0f / 255.0f;
+  const int last_column = field_.columns() - 1;
+  const int last_row = field_.rows() - 1;
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    const Eigen::Vector2d& p = points[k];
+    if (!(p.x() >= x_min_ && p.x() <= x_max_ && p.y() >= y_min_ && p.y() <= y_max_)) {
+      out[k] = coating(table_, 0.0, grey_ ? static_cast<float>(grey_(p)) : 1.0f);
+      continue;
+    }
+    // PhotochromicField::cell_at's arithmetic, with a multiplication for its division: a point
+    // within rounding of a cell edge may land in the neighbouring cell.
+    const photochromic::CellIndex cell{
+        std::min(last_column, static_cast<int>((p.x() - x_min_) * inverse_cell_)),
+        std::min(last_row, static_cast<int>((p.y() - y_min_) * inverse_cell_))};
+    const std::size_t i = slot(cell);
+    const auto& a = amplitude_[i];
+    out[k] = coating(table_, a[0] * decay_f_[0] + a[1] * decay_f_[1], cell_grey_[i] * kGreyStep);
+  }
+}
+
+}  // namespace habanero::optics
