@@ -162,12 +162,12 @@ struct Errors {
   static double mean(const std::vector<double>& v) {
     double s = 0.0;
     for (double x : v) s += x;
-    return v.empty() ? 0.0 : s / v.size();
+    return v.empty() ? 0.0 : s / static_cast<double>(v.size());
   }
   static double p95(std::vector<double> v) {
     if (v.empty()) return 0.0;
     std::sort(v.begin(), v.end());
-    return v[std::min(v.size() - 1, static_cast<std::size_t>(0.95 * v.size()))];
+    return v[std::min(v.size() - 1, static_cast<std::size_t>(0.95 * static_cast<double>(v.size())))];
   }
 };
 
@@ -313,13 +313,13 @@ Speed speed(const CameraModel& m, const std::vector<SceneBox>& walls,
         found += static_cast<long>(blobs.size());
       }
     }
-    const double n = static_cast<double>(frames) * walkers.size();
+    const double n = static_cast<double>(frames) * static_cast<double>(walkers.size());
     best.render_direct_us = std::min(best.render_direct_us, t_direct / n);
     best.render_mirrored_us = std::min(best.render_mirrored_us, t_mirrored / n);
     best.render_uniform_us = std::min(best.render_uniform_us, t_uniform / n);
     best.perceive_us = std::min(best.perceive_us, t_perceive / n);
-    best.floor_samples = samples / n;
-    best.blobs = found / n;
+    best.floor_samples = static_cast<double>(samples) / n;
+    best.blobs = static_cast<double>(found) / n;
   }
   return best;
 }

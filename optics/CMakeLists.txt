@@ -12,7 +12,9 @@ add_library(habanero_optics
   uv_footprint.cpp
   uv_module.cpp
 )
-target_include_directories(habanero_optics PUBLIC ${PROJECT_SOURCE_DIR} ${OpenCV_INCLUDE_DIRS})
+target_include_directories(habanero_optics PUBLIC ${PROJECT_SOURCE_DIR})
+# SYSTEM: OpenCV 4.6's headers warn under C++20.
+target_include_directories(habanero_optics SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 # Only the modules used: linking all of OpenCV costs tens of ms of dynamic relocation at every
 # start of the program (irace starts one per evaluation).
 target_link_libraries(habanero_optics PUBLIC habanero_photochromic habanero_core opencv_core

@@ -13,6 +13,8 @@ habanero_test(test_epuck SOURCES epuck/test_motion.cpp epuck/test_sensors.cpp
               epuck/test_determinism.cpp epuck/test_models.cpp
               LIBS habanero_app LABELS epuck)
 habanero_test(test_world SOURCES world/test_arena.cpp LIBS habanero_app LABELS world)
+habanero_test(test_behaviours SOURCES automode/test_behaviours.cpp LIBS habanero_app
+              LABELS automode)
 habanero_test(test_cli SOURCES apps/test_cli.cpp LIBS habanero_app LABELS cli)
 target_compile_definitions(test_cli PRIVATE HABANERO_BINARY="$<TARGET_FILE:habanero>")
 add_dependencies(test_cli habanero)
@@ -20,3 +22,4 @@ add_subdirectory(photochromic)
 habanero_test(test_automode SOURCES automode/test_mission.cpp automode/test_fsm_string.cpp
               automode/test_abstract_sim.cpp LIBS habanero_app LABELS automode)
 habanero_test(test_uv SOURCES optics/test_uv.cpp LIBS habanero_optics LABELS optics)
+habanero_test(test_camera SOURCES optics/test_camera.cpp LIBS habanero_optics LABELS optics)

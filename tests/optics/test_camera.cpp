@@ -311,7 +311,7 @@ TEST(LitBlock, DiscreteLedsGiveOneBlobEach) {
 }
 
 TEST(Perception, BlobAcrossTheImageSeamIsOneBlob) {
-  // Bearing −2.5° lies between the last row (−5°) and the first (0°): a 3 cm spot at 15 cm
+  // Bearing −2.5° lies between the last row (−6°) and the first (0°): a 3 cm spot at 15 cm
   // covers both; without joining the seam it would come out as two blobs.
   OmniCamera camera(clean_model());
   const FunctionFloor floor = spotted_floor({{at(-2.5 * kDegree, 0.15), 0.015}});
@@ -807,7 +807,8 @@ TEST(Perception, FusedMasksEqualCvtColorAndInRangeForEveryColour) {
   long mismatches = 0;
   for (int r = 0; r < 256; ++r) {
     for (int g = 0; g < 256; ++g) {
-      for (int b = 0; b < 256; ++b) image.at<cv::Vec3b>(g, b) = cv::Vec3b(r, g, b);
+      for (int b = 0; b < 256; ++b) image.at<cv::Vec3b>(g, b) = cv::Vec3b(static_cast<uchar>(r), static_cast<uchar>(g),
+                                                           static_cast<uchar>(b));
     }
     for (std::size_t w = 0; w < windows.size(); ++w) {
       CameraModel one = m;
