@@ -113,6 +113,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   s->add_option("--uv-for", uv_for, "Keep the UV module on for the first SEC seconds only")
       ->check(CLI::NonNegativeNumber);
+  s->add_option("--video", sim.video, "Write a top-down MP4 of the run (30 frames/s, 3x real time)");
+  s->add_option("--snapshot", sim.snapshot, "Write a top-down PNG of the end of the run");
   s->add_option("--floor-out", sim.floor_out,
                 "Write the floor's coloured fraction at the end as a 16-bit PNG, a pixel a cell");
   s->add_option("--camera-dump", sim.camera_dump, "Write camera images into this folder");

@@ -1,4 +1,5 @@
 #include "apps/simulate.h"
+#include "apps/render.h"
 #include "automode/physics_sim.h"
 
 #include <algorithm>
@@ -117,10 +118,23 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
     trace = std::make_unique<core::AtomicFile>(o.trace_file);
     trace->stream() << kTraceHeader << '\n';
   }
+  std::unique_ptr<TopDownRenderer> renderer;
+  std::unique_ptr<VideoSink> video;
+  cv::Mat frame;
+  if (!o.video.empty() || !o.snapshot.empty()) {
+    renderer = std::make_unique<TopDownRenderer>(run.sim->arena());
+  }
+  if (!o.video.empty()) video = std::make_unique<VideoSink>(o.video, renderer->size(), 30.0);
+  std::vector<int> last_states;
   cv::Mat camera_image;
   long step = 0;
-  const auto observer = [&](const automode::SwarmSimulation& sim, const std::vector<int>&) {
+  const auto observer = [&](const automode::SwarmSimulation& sim, const std::vector<int>& states) {
     ++step;
+    last_states = states;
+    if (video) {
+      renderer->draw(sim, states, frame);
+      video->add(frame);
+    }
     if (!o.camera_dump.empty() && step % o.camera_every == 0) {
       physics->swarm().render_camera(o.camera_robot, camera_image);
       std::vector<unsigned char> png;
@@ -145,6 +159,13 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
       automode::run_mission(*run.sim, models.mission.objective, run.events,
                             controller_factory(c), o.run.seed, run.steps, observer, o.stop);
   if (trace) trace->commit();
+  if (video) video->finish();
+  if (!o.snapshot.empty()) {
+    renderer->draw(*run.sim, last_states, frame);
+    std::vector<unsigned char> png;
+    cv::imencode(".png", frame, png);
+    write_bytes(o.snapshot, png);
+  }
   if (!o.floor_out.empty()) {
     write_bytes(o.floor_out, floor_png(physics->swarm().world(), physics->time()));
   }

@@ -18,6 +18,10 @@ struct SimulateOptions {
   ControllerChoice controller;
   /// CSV trace path; empty for none.
   std::string trace_file;
+  /// Top-down MP4 of the run (a frame per control step, 30 frames/s: 3 x real time) and a
+  /// top-down PNG of its end; empty for none.
+  std::string video;
+  std::string snapshot;
   /// PNG of the floor's coloured fraction at the end (one pixel per cell); empty for none.
   std::string floor_out;
   /// Camera images of robot `camera_robot` every `camera_every` control steps into this folder.

@@ -12,6 +12,8 @@ packages=(
   libcli11-dev
   nlohmann-json3-dev
   libopencv-dev       # camera rendering and perception, images, video
+  libceres-dev        # calibration (issue 6)
+  libboost-math-dev   # distributions for Iterated F-race
 )
 
 missing=()

@@ -1,0 +1,44 @@
+#pragma once
+// Top-down pictures of a run: the floor (grey patches and magenta trails), the walls with their
+// LED colours, the robots with their heading, UV state and current FSM state.
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "automode/simulation.h"
+
+namespace habanero::app {
+
+class TopDownRenderer {
+ public:
+  /// Pixels per metre of the picture (the arena's floor extent fits in the image).
+  TopDownRenderer(const world::ArenaModel& arena, double pixels_per_metre = 400.0);
+  /// Draws the current state of `sim`; `states` are the controllers' states (may be empty).
+  void draw(const automode::SwarmSimulation& sim, const std::vector<int>& states, cv::Mat& out);
+  cv::Size size() const { return {width_, height_}; }
+
+ private:
+  cv::Point to_pixel(double x, double y) const;
+  double scale_;
+  double x0_, y1_;
+  int width_, height_;
+  int floor_step_;  // floor sampled every floor_step_ pixels
+};
+
+/// Writes an MP4 (OpenCV's FFmpeg back end, codec mp4v) of frames fed one by one; the file is
+/// written under a temporary name and renamed by finish(), so an interrupted run leaves none.
+class VideoSink {
+ public:
+  VideoSink(const std::string& path, cv::Size size, double fps);
+  ~VideoSink();
+  void add(const cv::Mat& frame);
+  void finish();
+
+ private:
+  std::string path_, tmp_;
+  struct Impl;
+  Impl* impl_;
+  bool finished_ = false;
+};
+
+}  // namespace habanero::app
