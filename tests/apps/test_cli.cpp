@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <thread>
@@ -165,6 +166,121 @@ TEST(Cli, ValidateReportsEveryProblemWithLines) {
   EXPECT_THAT(r.out, HasSubstr("bad-epuck.xml:4: <wheels> is missing required attribute 'separation'"));
   EXPECT_THAT(r.out, HasSubstr("bad-epuck.xml:5: unknown element <gearbox>"));
   EXPECT_THAT(r.out, HasSubstr("is missing required element <proximity>"));
+}
+
+double coloured_area(const std::string& uv) {
+  const auto r = run("simulate --wheels 0.1,0.1 --duration 10 --json --uv " + uv);
+  EXPECT_EQ(r.code, 0) << r.out;
+  return nlohmann::json::parse(r.out)["floor_coloured_area_m2"].get<double>();
+}
+
+TEST(Cli, ThickTrailsColourMoreFloorThanThinOnesAndNoneNothing) {
+  const double thick = coloured_area("thick"), thin = coloured_area("thin");
+  EXPECT_GT(thick, 0.0);
+  EXPECT_GT(thin, 0.0);
+  EXPECT_GT(thick, thin);
+  EXPECT_EQ(coloured_area("none"), 0.0);
+  // A 1 m straight trail: the visible area is its length times its visible width.
+  EXPECT_GT(thick, 0.05);
+  EXPECT_LT(thick, 0.15);
+}
+
+TEST(Cli, UvForSwitchesTheModuleOff) {
+  const auto all = nlohmann::json::parse(
+      run("simulate --wheels 0.1,0.1 --duration 10 --json --uv thick").out);
+  const auto early = nlohmann::json::parse(
+      run("simulate --wheels 0.1,0.1 --duration 10 --json --uv thick --uv-for 3").out);
+  EXPECT_LT(early["floor_coloured_area_m2"].get<double>(),
+            0.5 * all["floor_coloured_area_m2"].get<double>());
+}
+
+TEST(Cli, FloorOutCameraDumpSnapshotAndVideoAreWritten) {
+  const auto dir = scratch("pictures");
+  fs::remove_all(dir);
+  const auto r = run("simulate --mission decision-making --fsm '--nstates 1 --s0 0 --rwm0 5 "
+                     "--phe0 2' --duration 2 --floor-out " + (dir.string() + "-floor.png") +
+                     " --camera-dump " + dir.string() + " --camera-every 5 --snapshot " +
+                     (dir.string() + "-snap.png") + " --video " + (dir.string() + ".mp4"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  int images = 0;
+  for (const auto& e : fs::directory_iterator(dir)) images += e.path().extension() == ".png";
+  EXPECT_EQ(images, 4);  // steps 5, 10, 15, 20
+  for (const char* suffix : {"-floor.png", "-snap.png", ".mp4"}) {
+    EXPECT_GT(fs::file_size(dir.string() + suffix), 1000u) << suffix;
+  }
+}
+
+TEST(Cli, FsmErrorsGiveTheirPositionAndExitCode2) {
+  const auto r = run("simulate --fsm '--nstates 2 --s0 1 --phe0 0 --n0 1 --n0x0 3 --c0x0 4 "
+                     "--p0x0 0.5 --s1 1 --phe1 0 --n1 1 --n1x0 0 --c1x0 4 --p1x0 0.5'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.out, HasSubstr("token 9 ('--n0x0'"));
+  EXPECT_THAT(r.out, HasSubstr("destination 3 out of range"));
+}
+
+TEST(Cli, MissionJsonSaysWhetherToMinimiseOrMaximise) {
+  const auto a = nlohmann::json::parse(
+      run("simulate --mission aggregation --controller random-walk --duration 5 --json").out);
+  EXPECT_EQ(a["sense"], "minimise");
+  EXPECT_DOUBLE_EQ(a["cost"].get<double>(), a["score"].get<double>());
+  const auto d = nlohmann::json::parse(
+      run("simulate --mission decision-making --controller random-walk --duration 5 --json").out);
+  EXPECT_EQ(d["sense"], "maximise");
+  EXPECT_DOUBLE_EQ(d["cost"].get<double>(), -d["score"].get<double>());
+}
+
+TEST(Cli, AbstractProfileRunsTheSameFsmStrings) {
+  const std::string fsm =
+      "'--nstates 2 --s0 0 --rwm0 20 --phe0 2 --n0 1 --n0x0 0 --c0x0 6 --p0x0 0.5 --f0x0 1 "
+      "--s1 5 --fov1 1 --vel1 1.0 --phe1 0 --n1 1 --n1x0 0 --c1x0 4 --p1x0 0.1'";
+  for (const char* profile : {"physics", "abstract"}) {
+    const auto r = run(std::string("simulate --mission aggregation --duration 10 --json --fsm ") +
+                       fsm + " --profile " + profile);
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_EQ(nlohmann::json::parse(r.out)["profile"], profile);
+  }
+  EXPECT_EQ(run("simulate --profile nowhere").code, 2);
+}
+
+std::string without_wall_column(const fs::path& csv) {
+  std::ifstream in(csv);
+  std::string out;
+  for (std::string l; std::getline(in, l);) out += l.substr(0, l.rfind(',')) + "\n";
+  return out;
+}
+
+TEST(Cli, EvaluateGivesTheSameCsvWithOneAndTwoThreads) {
+  const auto controllers = scratch("controllers.txt");
+  {
+    std::ofstream out(controllers);
+    out << "# a comment line\n\nrandom-walk\n"
+           "--nstates 1 --s0 0 --rwm0 10 --phe0 2  # explores laying a thick trail\n"
+           "--nstates 2 --s0 0 --rwm0 20 --phe0 1 --n0 1 --n0x0 0 --c0x0 6 --p0x0 0.3 --f0x0 1 "
+           "--s1 1 --phe1 0 --n1 1 --n1x0 0 --c1x0 4 --p1x0 0.05\n";
+  }
+  const auto a = scratch("eval-j1.csv"), b = scratch("eval-j2.csv");
+  const std::string common = "evaluate --mission aggregation --duration 5 --quiet --controllers " +
+                             controllers.string() + " --seeds 3..5 ";
+  ASSERT_EQ(run(common + "-j 1 --out " + a.string()).code, 0);
+  ASSERT_EQ(run(common + "-j 2 --out " + b.string()).code, 0);
+  const auto ja = without_wall_column(a), jb = without_wall_column(b);
+  EXPECT_EQ(ja, jb);
+  EXPECT_THAT(ja, HasSubstr("controller,seed,score,cost,warnings\n0,3,"));
+  EXPECT_EQ(std::count(ja.begin(), ja.end(), '\n'), 1 + 3 * 3);
+}
+
+TEST(Cli, EvaluateRejectsABadControllerLineWithItsLineNumber) {
+  const auto controllers = scratch("bad-controllers.txt");
+  { std::ofstream(controllers) << "random-walk\n# fine\n--nstates 1 --s0 9 --phe0 0\n"; }
+  const auto out = scratch("never.csv");
+  fs::remove(out);
+  const auto r = run("evaluate --mission aggregation --seeds 1..2 --controllers " +
+                     controllers.string() + " --out " + out.string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.out, HasSubstr("bad-controllers.txt:3: FSM string"));
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_EQ(run("evaluate --mission aggregation --controllers " + controllers.string() +
+                " --seeds 5..2").code, 2);
 }
 
 TEST(Cli, ValidateAcceptsTheShippedModels) {
