@@ -13,7 +13,8 @@ habanero_test(test_epuck SOURCES epuck/test_motion.cpp epuck/test_sensors.cpp
               epuck/test_determinism.cpp epuck/test_models.cpp
               LIBS habanero_app LABELS epuck)
 habanero_test(test_world SOURCES world/test_arena.cpp LIBS habanero_app LABELS world)
-habanero_test(test_behaviours SOURCES automode/test_behaviours.cpp LIBS habanero_app
+habanero_test(test_behaviours SOURCES automode/test_behaviours.cpp automode/test_trail_fade.cpp
+              LIBS habanero_app
               LABELS automode)
 habanero_test(test_cli SOURCES apps/test_cli.cpp LIBS habanero_app LABELS cli)
 target_compile_definitions(test_cli PRIVATE HABANERO_BINARY="$<TARGET_FILE:habanero>")

@@ -61,8 +61,15 @@
        wrapping through 0.
        LEDs: saturation >= 100 and value >= 100 (a lit LED is bright and saturated, a grey or
        white surface is not). Magenta (the pheromone, hue ~ 153-156 for the coating of
-       models/floor/phormica.xml): saturation >= 26 = 10 % of 255, matching that file's
-       detection green_drop 0.10 (for a magenta tint of white, saturation ~ green drop); value
+       models/floor/phormica.xml): saturation >= 30. Without noise the threshold matching that
+       file's detection green_drop 0.10 would be ~22 (saturation = 1 - G/R = 1 - 10^(-0.84 x)
+       for the coating; 26 was the first guess), but the camera's chroma noise raises the
+       saturation of near-white pixels (the spread of three noisy channels, ~4 levels at
+       pixel_sigma 2, plus white-balance jitter), so a faint trail reads pinker than it is.
+       30 is the value at which a thick trail stays detectable (seen in half the frames of a
+       second) for 51 s after the UV goes off with the default noise, as the paper observes
+       "about 50 s" (test TrailFade; 28 gave 54 s, 32 gave 46 s): a calibration to that one
+       observation, to be replaced by the real robots' threshold. Value
        >= 120 (47 % of white): on darker floor the sensor noise alone reaches a 10 % saturation
        with random hues (a 0.4 grey gave a false blob per frame with value >= 40, none with
        120), so pheromone over floor darker than that is not seen (guess). The deepest
@@ -83,7 +90,7 @@
             value_min="100" value_max="255" min_area="10" max_area="100000" height="0.067"/>
     <colour name="blue" hue_min="105" hue_max="130" saturation_min="100" saturation_max="255"
             value_min="100" value_max="255" min_area="10" max_area="100000" height="0.067"/>
-    <colour name="magenta" hue_min="135" hue_max="168" saturation_min="26" saturation_max="255"
+    <colour name="magenta" hue_min="135" hue_max="168" saturation_min="30" saturation_max="255"
             value_min="120" value_max="255" min_area="10" max_area="100000" height="0"/>
   </blobs>
 </camera>

@@ -841,7 +841,7 @@ std::vector<std::string> valid_lines() {
       R"(    <colour name="green" hue_min="45" hue_max="75" saturation_min="100" saturation_max="255" value_min="100" value_max="255" min_area="10" max_area="100000" height="0.067"/>)",
       R"(    <colour name="cyan" hue_min="80" hue_max="100" saturation_min="100" saturation_max="255" value_min="100" value_max="255" min_area="10" max_area="100000" height="0.067"/>)",
       R"(    <colour name="blue" hue_min="105" hue_max="130" saturation_min="100" saturation_max="255" value_min="100" value_max="255" min_area="10" max_area="100000" height="0.067"/>)",
-      R"(    <colour name="magenta" hue_min="135" hue_max="168" saturation_min="26" saturation_max="255" value_min="120" value_max="255" min_area="10" max_area="100000" height="0"/>)",
+      R"(    <colour name="magenta" hue_min="135" hue_max="168" saturation_min="30" saturation_max="255" value_min="120" value_max="255" min_area="10" max_area="100000" height="0"/>)",
       R"(  </blobs>)",
       R"(</camera>)",
   };
