@@ -377,12 +377,12 @@ TEST(UvFootprint, CutoffDropsOnlyFaintCells) {
     for (std::size_t q = 0; q < k.size(); ++q) {
       ASSERT_GE(k.irradiance(q), k.cutoff_irradiance());
     }
-    // 1e-4 of a single LED's peak I₀/h².
+    // relative_cutoff (the model file's) of a single LED's peak I₀/h².
     const UvLed& led = *footprint.model().led(1);
     const double m = led.lambertian_order();
     const double peak = on_axis_intensity(footprint.model().radiant_power(led), m) /
                         (led.position.z() * led.position.z());
-    EXPECT_NEAR(k.cutoff_irradiance(), 1e-4 * peak, 1e-12);
+    EXPECT_NEAR(k.cutoff_irradiance(), footprint.model().relative_cutoff * peak, 1e-12);
   }
   EXPECT_TRUE(footprint.level(UvMode::kOff).empty());
 }
