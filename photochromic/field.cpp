@@ -137,8 +137,11 @@ void PhotochromicField::advance(CellState& state, double k_uv, double t_begin, d
   const double beta = material_.fatigue_per_conversion;
   for (int p = 0; p < kPopulations; ++p) {
     // Dark since the last update, then lit: two exact pieces of a piecewise-constant irradiance.
-    PopulationState s =
-        evolve_population(state.population[p], 0.0, fading_rate_[p], beta, t_begin - state.time);
+    // A cell lit again right after its last exposure (a trail being laid) has no dark piece.
+    const double dark = t_begin - state.time;
+    const PopulationState s =
+        dark > 0.0 ? evolve_population(state.population[p], 0.0, fading_rate_[p], beta, dark)
+                   : state.population[p];
     state.population[p] = evolve_population(s, k_uv, fading_rate_[p], beta, t_end - t_begin);
   }
   state.time = t_end;

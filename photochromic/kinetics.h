@@ -42,8 +42,9 @@ PopulationStateT<T> evolve_population(const PopulationStateT<T>& s, const T& k_u
   const T a = k_uv + k_th;
   const T b = beta * k_uv;
   if (!(b > T(0))) {
-    const T decay = exp(-a * dt);
-    const T rise = -expm1(-a * dt);  // 1 − e^{−a dt}, exact for short steps
+    // One transcendental call: rise = 1 − e^{−a dt} (exact for short steps), decay = 1 − rise.
+    const T rise = -expm1(-a * dt);
+    const T decay = T(1) - rise;
     return {s.coloured * decay + (k_uv * s.colourable / a) * rise, s.colourable};
   }
   // Eigenvalues of M: −(a + b)/2 ± q, q = sqrt(((a − b)/2)^2 + b k_uv) >= (a − b)/2 = h > 0
