@@ -1,0 +1,353 @@
+#include "calibration/estimation.h"
+
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cstdio>
+#include <numbers>
+#include <sstream>
+
+namespace habanero::calibration {
+
+double to_internal(Transform transform, double natural) {
+  switch (transform) {
+    case Transform::kLog:
+      return std::log(natural);
+    case Transform::kLogit:
+      return std::log(natural / (1.0 - natural));
+    case Transform::kIdentity:
+      break;
+  }
+  return natural;
+}
+
+double natural_derivative(Transform transform, double u) {
+  switch (transform) {
+    case Transform::kLog:
+      return std::exp(u);
+    case Transform::kLogit: {
+      const double p = 1.0 / (1.0 + std::exp(-u));
+      return p * (1.0 - p);
+    }
+    case Transform::kIdentity:
+      break;
+  }
+  return 1.0;
+}
+
+double FitOptions::effective_loss_scale() const {
+  if (loss_scale > 0) return loss_scale;
+  return loss == RobustLoss::kHuber ? 1.345 : 2.385;
+}
+
+std::vector<std::string> FitOptions::validate() const {
+  std::vector<std::string> problems;
+  auto value = [](double v) { return format_number(v, 10); };
+  if (!(loss_scale >= 0) || !std::isfinite(loss_scale)) {
+    problems.push_back("loss_scale = " + value(loss_scale) + ": must be >= 0 (0: default)");
+  }
+  if (!(outlier_threshold > 0)) {
+    problems.push_back("outlier_threshold = " + value(outlier_threshold) + ": must be > 0");
+  }
+  if (max_iterations < 1) {
+    problems.push_back("max_iterations = " + std::to_string(max_iterations) + ": must be >= 1");
+  }
+  if (!(confidence > 0 && confidence < 1)) {
+    problems.push_back("confidence = " + value(confidence) + ": must be in (0, 1)");
+  }
+  if (!(max_condition_number > 1)) {
+    problems.push_back("max_condition_number = " + value(max_condition_number) + ": must be > 1");
+  }
+  return problems;
+}
+
+std::unique_ptr<ceres::LossFunction> make_loss(const FitOptions& options) {
+  const double a = options.effective_loss_scale();
+  switch (options.loss) {
+    case RobustLoss::kCauchy:
+      return std::make_unique<ceres::CauchyLoss>(a);
+    case RobustLoss::kHuber:
+      return std::make_unique<ceres::HuberLoss>(a);
+    case RobustLoss::kNone:
+      break;
+  }
+  return nullptr;
+}
+
+ceres::Solver::Options solver_options(const FitOptions& options) {
+  ceres::Solver::Options o;
+  // At most a dozen parameters: dense QR is exact and cheap next to evaluating the kinetics.
+  o.linear_solver_type = ceres::DENSE_QR;
+  o.max_num_iterations = options.max_iterations;
+  o.minimizer_progress_to_stdout = false;
+  o.logging_type = ceres::SILENT;
+  // One thread: results must not depend on scheduling, and the cost functions share a
+  // memoised simulation per spot or robot.
+  o.num_threads = 1;
+  o.function_tolerance = 1e-10;
+  o.gradient_tolerance = 1e-12;
+  o.parameter_tolerance = 1e-10;
+  return o;
+}
+
+double robust_sigma(std::vector<double> values) {
+  if (values.empty()) return 0.0;
+  auto median = [](std::vector<double>& v) {
+    const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+    std::nth_element(v.begin(), mid, v.end());
+    double m = *mid;
+    if (v.size() % 2 == 0) m = 0.5 * (m + *std::max_element(v.begin(), mid));
+    return m;
+  };
+  const double centre = median(values);
+  for (double& v : values) v = std::abs(v - centre);
+  // 1.4826 = 1 / Φ⁻¹(3/4): MAD of a Gaussian is 0.6745 σ.
+  return 1.4826 * median(values);
+}
+
+double normal_quantile(double p) {
+  // Acklam's rational approximation (relative error 1.2e-9), then one Halley step on
+  // Φ(x) = erfc(−x/√2)/2, which brings it to double precision.
+  static const double a[] = {-3.969683028665376e+01, 2.209460984245205e+02,
+                             -2.759285104469687e+02, 1.383577518672690e+02,
+                             -3.066479806614716e+01, 2.506628277459239e+00};
+  static const double b[] = {-5.447609879822406e+01, 1.615858368580409e+02,
+                             -1.556989798598866e+02, 6.680131188771972e+01,
+                             -1.328068155288572e+01};
+  static const double c[] = {-7.784894002430293e-03, -3.223964580411365e-01,
+                             -2.400758277161838e+00, -2.549732539343734e+00,
+                             4.374664141464968e+00,  2.938163982698783e+00};
+  static const double d[] = {7.784695709041462e-03, 3.224671290700398e-01,
+                             2.445134137142996e+00, 3.754408661907416e+00};
+  const double low = 0.02425;
+  double x;
+  if (p < low) {
+    const double q = std::sqrt(-2 * std::log(p));
+    x = (((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) /
+        ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1);
+  } else if (p <= 1 - low) {
+    const double q = p - 0.5;
+    const double r = q * q;
+    x = (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * q /
+        (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1);
+  } else {
+    const double q = std::sqrt(-2 * std::log(1 - p));
+    x = -(((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) /
+        ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1);
+  }
+  const double e = 0.5 * std::erfc(-x / std::sqrt(2.0)) - p;
+  const double u = e * std::sqrt(2 * std::numbers::pi) * std::exp(x * x / 2);
+  return x - u / (1 + x * u / 2);
+}
+
+std::string format_number(double v, int digits) {
+  if (std::isnan(v)) return "n/a";
+  char buffer[40];
+  std::snprintf(buffer, sizeof buffer, "%.*g", digits, v);
+  return buffer;
+}
+
+const ParameterEstimate* FitSummary::find(std::string_view name) const {
+  for (const auto& p : parameters) {
+    if (p.name == name) return &p;
+  }
+  return nullptr;
+}
+
+void analyse_uncertainty(ceres::Problem& problem, const std::vector<double*>& blocks,
+                         const FitOptions& options, FitSummary& summary) {
+  summary.confidence = options.confidence;
+  summary.max_condition_number = options.max_condition_number;
+  std::vector<int> fitted;
+  std::vector<double*> free_blocks;
+  for (int i = 0; i < static_cast<int>(blocks.size()); ++i) {
+    if (summary.parameters[i].fitted) {
+      fitted.push_back(i);
+      free_blocks.push_back(blocks[i]);
+    }
+  }
+  summary.correlated = fitted;
+  const int n = static_cast<int>(fitted.size());
+  summary.correlation = Eigen::MatrixXd::Constant(n, n, kNaN);
+
+  // Conditioning of the whitened Jacobian with its columns scaled to unit norm (so the number
+  // is about parameter confounding, not about the units or the amount of data).
+  ceres::Problem::EvaluateOptions evaluate;
+  evaluate.parameter_blocks = free_blocks;
+  evaluate.apply_loss_function = false;
+  ceres::CRSMatrix crs;
+  double cost = 0.0;
+  problem.Evaluate(evaluate, &cost, nullptr, nullptr, &crs);
+  Eigen::MatrixXd jacobian = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
+  for (int r = 0; r < crs.num_rows; ++r) {
+    for (int k = crs.rows[r]; k < crs.rows[r + 1]; ++k) jacobian(r, crs.cols[k]) = crs.values[k];
+  }
+  Eigen::VectorXd norms = jacobian.colwise().norm();
+  std::string zero_columns;
+  for (int j = 0; j < n; ++j) {
+    if (!(norms[j] > 0)) {
+      zero_columns += (zero_columns.empty() ? "" : ", ") + summary.parameters[fitted[j]].name;
+      norms[j] = 1.0;
+    }
+  }
+  const Eigen::MatrixXd scaled = jacobian * norms.cwiseInverse().asDiagonal();
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(scaled, Eigen::ComputeThinV);
+  const Eigen::VectorXd& s = svd.singularValues();
+  summary.condition_number =
+      (n == 0) ? 1.0 : (s[n - 1] > 0 ? s[0] / s[n - 1] : std::numeric_limits<double>::infinity());
+  std::string weakest;
+  if (n > 0) {
+    const Eigen::VectorXd v = svd.matrixV().col(n - 1);
+    std::vector<std::pair<double, int>> parts;
+    for (int j = 0; j < n; ++j) parts.push_back({std::abs(v[j]), j});
+    std::sort(parts.rbegin(), parts.rend());
+    for (const auto& [w, j] : parts) {
+      if (w < 0.2) break;
+      weakest += (weakest.empty() ? "" : " ") + std::string(v[j] < 0 ? "-" : "+") +
+                 format_number(w, 2) + " " + summary.parameters[fitted[j]].name;
+    }
+  }
+
+  ceres::Covariance::Options covariance_options;
+  // Dense SVD detects a rank-deficient Jacobian (reciprocal condition of JᵀJ below 1e-14)
+  // and refuses, rather than returning a meaningless inverse.
+  covariance_options.algorithm_type = ceres::DENSE_SVD;
+  covariance_options.null_space_rank = 0;
+  covariance_options.apply_loss_function = false;
+  ceres::Covariance covariance(covariance_options);
+  std::vector<std::pair<const double*, const double*>> pairs;
+  for (int a = 0; a < n; ++a) {
+    for (int b = a; b < n; ++b) pairs.emplace_back(free_blocks[a], free_blocks[b]);
+  }
+  summary.covariance_available = n > 0 && zero_columns.empty() &&
+                                 covariance.Compute(pairs, &problem);
+  const double z = normal_quantile(0.5 + options.confidence / 2);
+  if (summary.covariance_available) {
+    Eigen::MatrixXd c(n, n);
+    for (int a = 0; a < n; ++a) {
+      for (int b = a; b < n; ++b) {
+        double value = 0.0;
+        covariance.GetCovarianceBlock(free_blocks[a], free_blocks[b], &value);
+        c(a, b) = c(b, a) = value;
+      }
+    }
+    for (int a = 0; a < n; ++a) {
+      ParameterEstimate& p = summary.parameters[fitted[a]];
+      const double u = *free_blocks[a];
+      const double sd = std::sqrt(std::max(c(a, a), 0.0));
+      p.standard_error = std::abs(natural_derivative(p.transform, u)) * sd;
+      p.lower = to_natural(p.transform, u - z * sd);
+      p.upper = to_natural(p.transform, u + z * sd);
+      for (int b = 0; b < n; ++b) {
+        // Element-wise monotone transforms leave delta-method correlations unchanged.
+        summary.correlation(a, b) = c(a, b) / std::sqrt(c(a, a) * c(b, b));
+      }
+    }
+  }
+  summary.ill_conditioned = !summary.covariance_available ||
+                            !(summary.condition_number <= options.max_condition_number);
+  std::string why;
+  if (!zero_columns.empty()) {
+    why = "no data constrains " + zero_columns;
+  } else if (!summary.covariance_available) {
+    why = "rank-deficient: the covariance cannot be computed";
+  } else if (summary.ill_conditioned) {
+    why = "condition number " + format_number(summary.condition_number, 3) + " > " +
+          format_number(options.max_condition_number, 3);
+  }
+  summary.conditioning =
+      (summary.ill_conditioned ? "ILL-CONDITIONED: " + why : std::string("well-conditioned")) +
+      (weakest.empty() ? "" : "; least determined combination: " + weakest);
+}
+
+std::string FitSummary::brief_report() const {
+  std::ostringstream out;
+  int fitted = 0;
+  for (const auto& p : parameters) fitted += p.fitted ? 1 : 0;
+  out << title << ": " << fitted << " of " << parameters.size() << " parameters, "
+      << residual_count << " residuals (" << outlier_count << " outliers), cost "
+      << format_number(initial_cost, 4) << " -> " << format_number(final_cost, 4) << ", "
+      << iterations << " iterations, " << termination << ", residual RMS";
+  for (std::size_t g = 0; g < residuals.size(); ++g) {
+    out << (g ? "," : "") << " " << residuals[g].name << " "
+        << format_number(residuals[g].rms_all, 3);
+  }
+  if (!residuals.empty()) out << " " << residuals.front().unit;
+  out << ", condition " << format_number(condition_number, 3) << ": "
+      << (ill_conditioned ? "ILL-CONDITIONED" : "well-conditioned");
+  return out.str();
+}
+
+std::string FitSummary::full_report() const {
+  std::ostringstream out;
+  char line[256];
+  out << title << "\n\n";
+  out << "Data: " << data << "\n";
+  for (const auto& s : sources) out << "  " << s << "\n";
+  out << "\nParameters (" << format_number(100 * confidence, 3)
+      << " % intervals computed on the log/logit scale the fit works on):\n";
+  std::snprintf(line, sizeof line, "  %-3s %-28s %-13s %-12s %-29s %s\n", "#", "name", "value",
+                "std. error", "interval", "unit");
+  out << line;
+  for (std::size_t i = 0; i < parameters.size(); ++i) {
+    const auto& p = parameters[i];
+    if (p.fitted) {
+      const std::string interval =
+          "[" + format_number(p.lower, 5) + ", " + format_number(p.upper, 5) + "]";
+      std::snprintf(line, sizeof line, "  %-3zu %-28s %-13s %-12s %-29s %s\n", i + 1,
+                    p.name.c_str(), format_number(p.value, 6).c_str(),
+                    format_number(p.standard_error, 3).c_str(), interval.c_str(),
+                    p.unit.c_str());
+    } else {
+      std::snprintf(line, sizeof line, "  %-3zu %-28s %-13s %-42s %s\n", i + 1, p.name.c_str(),
+                    format_number(p.value, 6).c_str(),
+                    ("held: " + (p.note.empty() ? std::string("not fitted") : p.note)).c_str(),
+                    p.unit.c_str());
+    }
+    out << line;
+  }
+  if (covariance_available && !correlated.empty()) {
+    out << "\nCorrelations of the fitted parameters (by #):\n      ";
+    for (int j : correlated) {
+      std::snprintf(line, sizeof line, "%7d", j + 1);
+      out << line;
+    }
+    out << "\n";
+    for (std::size_t a = 0; a < correlated.size(); ++a) {
+      std::snprintf(line, sizeof line, "  %-4d", correlated[a] + 1);
+      out << line;
+      for (std::size_t b = 0; b < correlated.size(); ++b) {
+        std::snprintf(line, sizeof line, "%7.3f",
+                      correlation(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b)));
+        out << line;
+      }
+      out << "\n";
+    }
+  } else {
+    out << "\nNo covariance: standard errors, intervals and correlations are not available.\n";
+  }
+  out << "\nResiduals (noise scale sigma = 1.4826 MAD, used to whiten):\n";
+  for (const auto& g : residuals) {
+    std::snprintf(line, sizeof line,
+                  "  %-9s sigma %-9s RMS %-9s RMS without outliers %-9s %s; %zu values, %zu "
+                  "outliers\n",
+                  g.name.c_str(), format_number(g.sigma, 4).c_str(),
+                  format_number(g.rms_all, 4).c_str(), format_number(g.rms_inliers, 4).c_str(),
+                  g.unit.c_str(), g.count, g.outliers);
+    out << line;
+  }
+  out << "\nConditioning: condition number " << format_number(condition_number, 4)
+      << " (threshold " << format_number(max_condition_number, 3) << "): " << conditioning
+      << "\n";
+  out << "\nSolver: " << starts << " starting point" << (starts == 1 ? "" : "s") << ", "
+      << iterations << " iterations in all, cost " << format_number(initial_cost, 6) << " -> "
+      << format_number(final_cost, 6) << ", termination " << termination << ", "
+      << format_number(seconds, 3) << " s\n";
+  if (!notes.empty()) {
+    out << "\nNotes:\n";
+    for (const auto& n : notes) out << "  - " << n << "\n";
+  }
+  out << "\nCeres report of the last solve:\n" << solver_report << "\n";
+  return out.str();
+}
+
+}  // namespace habanero::calibration

@@ -1,0 +1,152 @@
+#pragma once
+// What the photochromic and motion fits share: parameter transforms, fit options, robust
+// losses, the covariance analysis (standard errors, intervals, correlations, conditioning) and
+// the summary with its brief and full reports (after ceres::Solver::Summary).
+//
+// Statistical model: residuals are divided by a noise scale per residual group (a colour
+// channel, a pose component) estimated robustly from the data, so that a whitened residual has
+// unit variance where the model fits; a robust loss then bounds the pull of outliers. The
+// covariance is ceres::Covariance on the residuals that are not outliers with no loss, i.e.
+// (JᵀJ)⁻¹ of the whitened Jacobian: the Gauss–Newton covariance of least squares on the inliers.
+#include <Eigen/Core>
+#include <ceres/ceres.h>
+
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace habanero::calibration {
+
+/// How the optimiser sees a parameter: positive values by their logarithm, fractions in (0, 1)
+/// by their logit, so the internal value is unconstrained, and intervals computed on the
+/// internal scale map back inside the natural bounds.
+enum class Transform { kLog, kLogit, kIdentity };
+
+double to_internal(Transform transform, double natural);
+template <typename T>
+T to_natural(Transform transform, const T& u) {
+  using std::exp;
+  switch (transform) {
+    case Transform::kLog:
+      return exp(u);
+    case Transform::kLogit:
+      return 1.0 / (1.0 + exp(-u));
+    case Transform::kIdentity:
+      break;
+  }
+  return u;
+}
+/// d natural / d internal at internal value u.
+double natural_derivative(Transform transform, double u);
+
+enum class RobustLoss { kCauchy, kHuber, kNone };
+
+struct FitOptions {
+  RobustLoss loss = RobustLoss::kCauchy;
+  /// Scale of the robust loss in noise standard deviations; 0 chooses the value at which the
+  /// loss keeps 95 % of least squares' efficiency on Gaussian noise: 2.385 for Cauchy, 1.345
+  /// for Huber (Holland & Welsch 1977).
+  double loss_scale = 0.0;
+  /// Whitened residuals beyond this are outliers: counted, and left out of the covariance.
+  double outlier_threshold = 4.0;
+  /// Solver iterations per solve (a fit runs a few solves).
+  int max_iterations = 200;
+  /// Confidence level of the reported intervals.
+  double confidence = 0.95;
+  /// Fits whose equilibrated Jacobian has a larger condition number are ill-conditioned.
+  double max_condition_number = 1e3;
+
+  /// Every rule broken, as "field = value: rule"; empty if usable.
+  std::vector<std::string> validate() const;
+  /// The loss scale in use (loss_scale, or the default of the loss).
+  double effective_loss_scale() const;
+};
+
+/// A loss function for whitened residuals, nullptr for kNone.
+std::unique_ptr<ceres::LossFunction> make_loss(const FitOptions& options);
+/// Solver settings shared by the fits: dense (few parameters), silent, deterministic.
+ceres::Solver::Options solver_options(const FitOptions& options);
+
+/// 1.4826 × median absolute deviation from the median: the standard deviation of Gaussian
+/// noise, unmoved by up to half the values being outliers. 0 for no values.
+double robust_sigma(std::vector<double> values);
+/// Standard normal quantile Φ⁻¹(p), p in (0, 1).
+double normal_quantile(double p);
+
+inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+struct ParameterEstimate {
+  std::string name;  ///< as in the model file, e.g. "fading.fast_rate"
+  std::string unit;  ///< e.g. "1/s"
+  Transform transform = Transform::kLog;
+  bool fitted = true;          ///< false: held at the prior's value
+  double value = 0.0;          ///< natural value
+  double standard_error = kNaN;  ///< delta method from the internal covariance
+  double lower = kNaN;         ///< confidence interval, computed on the internal scale
+  double upper = kNaN;
+  std::string note;  ///< why it is held, or where it comes from
+  bool covers(double truth) const { return truth >= lower && truth <= upper; }
+};
+
+/// Residuals of one kind (a colour channel, position, heading) in the data's units.
+struct ResidualGroup {
+  std::string name;
+  std::string unit;
+  double sigma = 0.0;        ///< robust noise scale used for whitening
+  double rms_all = 0.0;      ///< RMS of every residual
+  double rms_inliers = 0.0;  ///< RMS without the outliers
+  std::size_t count = 0;
+  std::size_t outliers = 0;
+};
+
+struct FitSummary {
+  std::string title;        ///< "Photochromic fit", "Motion fit"
+  std::string data;         ///< description of the data
+  std::vector<std::string> sources;
+  std::vector<ParameterEstimate> parameters;
+  /// Correlations between the fitted parameters (rows/columns in `correlated` order).
+  std::vector<int> correlated;
+  Eigen::MatrixXd correlation;
+  std::vector<ResidualGroup> residuals;
+  std::size_t residual_count = 0;
+  std::size_t outlier_count = 0;
+
+  // Solver.
+  double initial_cost = 0.0;  ///< of the first solve, with the initial noise scales
+  double final_cost = 0.0;    ///< of the last solve
+  int iterations = 0;         ///< over every solve
+  int starts = 1;             ///< starting points tried
+  std::string termination;    ///< of the last solve
+  bool converged = false;
+  double seconds = 0.0;
+  std::string solver_report;  ///< Ceres' full report of the last solve
+
+  // Uncertainty.
+  double confidence = 0.95;
+  bool covariance_available = false;
+  double condition_number = kNaN;  ///< of the whitened Jacobian with unit-norm columns
+  double max_condition_number = 0.0;
+  bool ill_conditioned = true;
+  std::string conditioning;  ///< why ill-conditioned, and the weakest parameter combination
+  std::vector<std::string> notes;
+
+  const ParameterEstimate* find(std::string_view name) const;
+  /// One line, like Ceres' BriefReport.
+  std::string brief_report() const;
+  /// Parameters, errors, intervals, correlations, residuals, conditioning and the solver's
+  /// report.
+  std::string full_report() const;
+};
+
+/// Fills standard errors, intervals, correlations and conditioning of `summary.parameters`
+/// (parameter i lives in blocks[i], internal scale) from `problem`, which must hold the inlier
+/// residuals whitened and without loss, with the parameters not fitted set constant.
+void analyse_uncertainty(ceres::Problem& problem, const std::vector<double*>& blocks,
+                         const FitOptions& options, FitSummary& summary);
+
+/// Number formatting for reports and model files: %.*g.
+std::string format_number(double v, int digits = 6);
+
+}  // namespace habanero::calibration

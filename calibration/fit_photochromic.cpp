@@ -1,0 +1,668 @@
+#include "calibration/fit_photochromic.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <mutex>
+#include <sstream>
+#include <type_traits>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/model.h"
+#include "photochromic/kinetics.h"
+
+namespace habanero::calibration {
+
+namespace {
+
+// Parameter layout: one size-1 block each, so any of them can be held constant.
+enum Index {
+  kColouring = 0,
+  kShare,
+  kFastRate,
+  kSlowRate,
+  kFatigue,
+  kWhite,            // + channel
+  kDensity = kWhite + kChannels,  // + channel
+  kParameterCount = kDensity + kChannels
+};
+constexpr int kKinetic = 5;  // kColouring .. kFatigue
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+constexpr const char* kChannelName[kChannels] = {"r", "g", "b"};
+
+// Blocks of one residual: the five kinetic parameters, then the channel's white and density.
+constexpr int kBlocks = kKinetic + 2;
+using Jet = ceres::Jet<double, kBlocks>;
+
+// A spot's history as a list of constant-irradiance steps: advance dt at irradiance, then, if
+// sample >= 0, the spot is observed (the sample sees the state at the end of the step; the
+// irradiance that starts at a sample's time acts after it).
+struct Step {
+  double dt;
+  double irradiance;
+  int sample;
+};
+
+std::vector<Step> build_program(const FloorSpot& spot) {
+  std::vector<Step> steps;
+  double t = spot.start_time();
+  double e = spot.irradiance_at(t);
+  std::size_t next_change = 0;
+  while (next_change < spot.schedule.size() && spot.schedule[next_change].start <= t) {
+    ++next_change;
+  }
+  for (std::size_t i = 0; i < spot.samples.size(); ++i) {
+    const double ts = spot.samples[i].time;
+    while (next_change < spot.schedule.size() && spot.schedule[next_change].start < ts) {
+      const auto& change = spot.schedule[next_change++];
+      steps.push_back({change.start - t, e, -1});
+      t = change.start;
+      e = change.irradiance;
+    }
+    steps.push_back({ts - t, e, static_cast<int>(i)});
+    t = ts;
+    while (next_change < spot.schedule.size() && spot.schedule[next_change].start <= ts) {
+      e = spot.schedule[next_change++].irradiance;
+    }
+  }
+  return steps;
+}
+
+// The coloured fraction of one spot at each of its samples, as a function of the kinetic
+// parameters. Every residual of the spot needs the whole history up to its sample, so the
+// history is simulated once per parameter value and scalar type and shared by the spot's
+// residual blocks (memoised on the parameter values; the fits run single-threaded, and a mutex
+// keeps it correct if Ceres ever evaluates blocks concurrently). This keeps a robust loss per
+// observation, which a cost function per spot could not have (Ceres applies a loss to a whole
+// residual block), at O(samples) cost per evaluation instead of O(samples²).
+class SpotTrajectory {
+ public:
+  SpotTrajectory(std::vector<Step> steps, std::size_t samples, bool fit_fatigue,
+                 double fixed_fatigue)
+      : steps_(std::move(steps)),
+        samples_(samples),
+        fit_fatigue_(fit_fatigue),
+        fixed_fatigue_(fixed_fatigue) {}
+
+  template <typename T>
+  T coloured(const T* const* kinetic, int sample) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    Cache<T>& cache = cache_for<T>();
+    std::array<double, kKinetic> key;
+    for (int k = 0; k < kKinetic; ++k) key[k] = value_of(*kinetic[k]);
+    if (!cache.valid || cache.key != key) {
+      simulate(kinetic, cache.x);
+      cache.key = key;
+      cache.valid = true;
+    }
+    return cache.x[sample];
+  }
+
+  /// Coloured fraction per sample and colourable fraction, in doubles (predictions, plots).
+  std::vector<double> coloured_fractions(const double* u) {
+    const double* kinetic[kKinetic] = {u + kColouring, u + kShare, u + kFastRate, u + kSlowRate,
+                                       u + kFatigue};
+    std::vector<double> x;
+    simulate<double>(kinetic, x);
+    return x;
+  }
+
+ private:
+  template <typename T>
+  struct Cache {
+    bool valid = false;
+    std::array<double, kKinetic> key{};
+    std::vector<T> x;
+  };
+  static double value_of(double v) { return v; }
+  static double value_of(const Jet& v) { return v.a; }
+  template <typename T>
+  Cache<T>& cache_for() {
+    static_assert(std::is_same_v<T, double> || std::is_same_v<T, Jet>);
+    if constexpr (std::is_same_v<T, double>) {
+      return double_cache_;
+    } else {
+      return jet_cache_;
+    }
+  }
+
+  template <typename T>
+  void simulate(const T* const* kinetic, std::vector<T>& x) const {
+    const T k = to_natural(Transform::kLog, *kinetic[kColouring]);
+    const T share = to_natural(Transform::kLogit, *kinetic[kShare]);
+    const T rate[2] = {to_natural(Transform::kLog, *kinetic[kFastRate]),
+                       to_natural(Transform::kLog, *kinetic[kSlowRate])};
+    const T beta = fit_fatigue_ ? to_natural(Transform::kLogit, *kinetic[kFatigue])
+                                : T(fixed_fatigue_);
+    photochromic::PopulationStateT<T> state[2] = {{T(0.0), share}, {T(0.0), 1.0 - share}};
+    x.assign(samples_, T(0.0));
+    for (const Step& step : steps_) {
+      if (step.dt > 0) {
+        const T k_uv = k * step.irradiance;
+        for (int p = 0; p < 2; ++p) {
+          state[p] = photochromic::evolve_population(state[p], k_uv, rate[p], beta, step.dt);
+        }
+      }
+      if (step.sample >= 0) x[step.sample] = state[0].coloured + state[1].coloured;
+    }
+  }
+
+  std::vector<Step> steps_;
+  std::size_t samples_;
+  bool fit_fatigue_;
+  double fixed_fatigue_;
+  std::mutex mutex_;
+  Cache<double> double_cache_;
+  Cache<Jet> jet_cache_;
+};
+
+// Whitened residual of one channel of one sample.
+struct ChannelResidual {
+  SpotTrajectory* trajectory;
+  int sample;
+  FloorObservable observable;
+  double observed;
+  const double* sigma;  // the channel's noise scale, re-estimated between solves
+
+  template <typename T>
+  bool operator()(const T* colouring, const T* share, const T* fast, const T* slow,
+                  const T* fatigue, const T* white, const T* density, T* residual) const {
+    const T* kinetic[kKinetic] = {colouring, share, fast, slow, fatigue};
+    const T x = trajectory->coloured<T>(kinetic, sample);
+    const T predicted =
+        predict_observation(observable, to_natural(Transform::kLogit, *white),
+                            to_natural(Transform::kLog, *density), x);
+    residual[0] = (predicted - observed) / *sigma;
+    return true;
+  }
+};
+
+// Smallest noise scale assumed: 8-bit values are quantised (uniform error, σ = 1/√12).
+double sigma_floor(FloorObservable observable) {
+  return (observable == FloorObservable::kSrgb8 || observable == FloorObservable::kLinear8)
+             ? 0.2887
+             : 1e-4;
+}
+
+// Observation converted to reflectance (for starting values); NaN for density data.
+double to_reflectance(FloorObservable observable, double v) {
+  switch (observable) {
+    case FloorObservable::kSrgb8:
+      return srgb8_to_linear(v);
+    case FloorObservable::kLinear8:
+      return v / 255.0;
+    case FloorObservable::kReflectance:
+      return v;
+    case FloorObservable::kDensity:
+      break;
+  }
+  return kNaN;
+}
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return kNaN;
+  const auto k = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+
+std::string comment_safe(std::string s) {
+  // "--" may not appear inside an XML comment.
+  for (std::size_t p; (p = s.find("--")) != std::string::npos;) s.replace(p, 2, "- -");
+  return s;
+}
+
+}  // namespace
+
+double srgb8_to_linear(double counts) {
+  const double v = counts / 255.0;
+  return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4);
+}
+
+std::vector<std::string> PhotochromicFitOptions::validate() const {
+  auto problems = fit.validate();
+  for (double f : start_factors) {
+    if (!(f > 0) || !std::isfinite(f)) {
+      problems.push_back("start_factors: " + format_number(f) + ": must be > 0");
+    }
+  }
+  return problems;
+}
+
+PhotochromicFit fit_photochromic(const FloorData& data,
+                                 const photochromic::PhotochromicMaterial& prior,
+                                 const PhotochromicFitOptions& options) {
+  if (const auto problems = options.validate(); !problems.empty()) {
+    std::string message = "photochromic fit options:";
+    for (const auto& p : problems) message += "\n  " + p;
+    throw core::UsageError(message);
+  }
+  if (const auto problems = prior.validate(); !problems.empty()) {
+    throw core::UsageError("prior material '" + prior.name + "': " + problems.front());
+  }
+  if (data.spots.empty() || data.observation_count() == 0) {
+    throw core::UsageError(data.description + ": no observations to fit");
+  }
+  const auto started = std::chrono::steady_clock::now();
+  const FloorObservable observable = data.observable;
+  const bool density_data = observable == FloorObservable::kDensity;
+
+  // Parameters, their names in the material file and their starting values.
+  std::array<double, kParameterCount> u{};
+  std::vector<ParameterEstimate> estimates(kParameterCount);
+  auto define = [&](int i, std::string name, std::string unit, Transform t, double natural,
+                    bool fitted, std::string note) {
+    ParameterEstimate& e = estimates[i];
+    e.name = std::move(name);
+    e.unit = std::move(unit);
+    e.transform = t;
+    e.fitted = fitted;
+    e.value = natural;
+    e.note = std::move(note);
+    u[i] = fitted ? to_internal(t, natural) : kNaN;
+  };
+  define(kColouring, "colouring.per_irradiance", "m^2/J", Transform::kLog,
+         prior.colouring_per_irradiance > 0 ? prior.colouring_per_irradiance : 0.1, true, "");
+  define(kShare, "fading.fast_share", "1", Transform::kLogit,
+         std::clamp(prior.fast_share, 0.05, 0.95), true, "");
+  define(kFastRate, "fading.fast_rate", "1/s", Transform::kLog, prior.fast_fading_rate, true, "");
+  // Distinct starting rates: equal ones would leave the two populations indistinguishable.
+  define(kSlowRate, "fading.slow_rate", "1/s", Transform::kLog,
+         std::min(prior.slow_fading_rate, 0.5 * prior.fast_fading_rate), true, "");
+  define(kFatigue, "fatigue.per_conversion", "1", Transform::kLogit,
+         options.fit_fatigue ? std::clamp(prior.fatigue_per_conversion, 1e-4, 0.5)
+                             : prior.fatigue_per_conversion,
+         options.fit_fatigue, "prior's value (fatigue not fitted)");
+  for (int c = 0; c < kChannels; ++c) {
+    const bool present = data.channels[c];
+    define(kWhite + c, std::string("appearance.white.") + kChannelName[c], "1", Transform::kLogit,
+           prior.white_reflectance[c], present && !density_data,
+           !present ? "prior's value (channel not in the data)"
+                    : "prior's value (density data do not determine the white floor)");
+    define(kDensity + c, std::string("appearance.density.") + kChannelName[c], "1",
+           Transform::kLog, std::max(prior.coloured_density[c], 1e-3), present,
+           "prior's value (channel not in the data)");
+    if (!present) estimates[kDensity + c].value = prior.coloured_density[c];
+  }
+  // Constant blocks still need finite storage.
+  for (int i = 0; i < kParameterCount; ++i) {
+    if (!estimates[i].fitted) {
+      u[i] = estimates[i].transform == Transform::kLog
+                 ? std::log(std::max(estimates[i].value, 1e-300))
+                 : (estimates[i].transform == Transform::kLogit
+                        ? to_internal(Transform::kLogit,
+                                      std::clamp(estimates[i].value, 1e-12, 1 - 1e-12))
+                        : estimates[i].value);
+    }
+  }
+
+  // Spot histories.
+  std::vector<std::unique_ptr<SpotTrajectory>> trajectories;
+  for (const auto& spot : data.spots) {
+    trajectories.push_back(std::make_unique<SpotTrajectory>(
+        build_program(spot), spot.samples.size(), options.fit_fatigue,
+        prior.fatigue_per_conversion));
+  }
+
+  // Starting appearance from the data: the white floor from samples before any UV (or the
+  // brightest values), the densities by a log-linear fit against the prior's kinetics.
+  std::array<double, kChannels> sigma{};
+  for (int c = 0; c < kChannels; ++c) {
+    if (!data.channels[c]) continue;
+    std::vector<double> before, all, steps;
+    for (const auto& spot : data.spots) {
+      const double first_uv = spot.schedule.empty() ? kInfinity : spot.schedule.front().start;
+      const FloorSample* previous = nullptr;
+      for (const auto& s : spot.samples) {
+        if (!s.observed[c]) continue;
+        all.push_back(s.value[c]);
+        if (s.time <= first_uv) before.push_back(s.value[c]);
+        if (previous) steps.push_back(s.value[c] - previous->value[c]);
+        previous = &s;
+      }
+    }
+    // Differences of neighbouring samples are noise (√2 σ) except at the few sharp changes,
+    // which the median ignores.
+    sigma[c] = std::max(robust_sigma(steps) / std::sqrt(2.0), sigma_floor(observable));
+    if (!density_data) {
+      const double white_value =
+          before.empty() ? percentile(all, 0.95) : percentile(before, 0.5);
+      const double w = std::clamp(to_reflectance(observable, white_value), 0.02, 0.995);
+      estimates[kWhite + c].value = w;
+      u[kWhite + c] = to_internal(Transform::kLogit, w);
+    }
+  }
+  {
+    std::array<double, kChannels> sxx{}, sxd{};
+    for (std::size_t s = 0; s < data.spots.size(); ++s) {
+      const auto x = trajectories[s]->coloured_fractions(u.data());
+      for (std::size_t i = 0; i < x.size(); ++i) {
+        const auto& sample = data.spots[s].samples[i];
+        for (int c = 0; c < kChannels; ++c) {
+          if (!sample.observed[c] || x[i] < 0.01) continue;
+          double d;
+          if (density_data) {
+            d = sample.value[c] / 2.0;
+          } else {
+            const double r = to_reflectance(observable, sample.value[c]);
+            if (!(r > 0)) continue;
+            d = -std::log10(r / estimates[kWhite + c].value) / 2.0;
+          }
+          sxx[c] += x[i] * x[i];
+          sxd[c] += x[i] * d;
+        }
+      }
+    }
+    for (int c = 0; c < kChannels; ++c) {
+      if (!data.channels[c] || !(sxx[c] > 0)) continue;
+      const double density = std::clamp(sxd[c] / sxx[c], 1e-3, 5.0);
+      u[kDensity + c] = std::log(density);
+    }
+  }
+
+  // Problems: the robust one that is solved, and the inlier one for the covariance. Cost
+  // functions are shared, so neither problem owns them.
+  std::vector<std::unique_ptr<ceres::CostFunction>> costs;
+  struct Residual {
+    int spot, sample, channel;
+    ceres::CostFunction* cost;
+  };
+  std::vector<Residual> residuals;
+  for (std::size_t s = 0; s < data.spots.size(); ++s) {
+    const auto& spot = data.spots[s];
+    for (std::size_t i = 0; i < spot.samples.size(); ++i) {
+      for (int c = 0; c < kChannels; ++c) {
+        if (!spot.samples[i].observed[c]) continue;
+        costs.push_back(std::make_unique<ceres::AutoDiffCostFunction<ChannelResidual, 1, 1, 1, 1,
+                                                                     1, 1, 1, 1>>(
+            new ChannelResidual{trajectories[s].get(), static_cast<int>(i), observable,
+                                spot.samples[i].value[c], &sigma[c]}));
+        residuals.push_back(
+            {static_cast<int>(s), static_cast<int>(i), c, costs.back().get()});
+      }
+    }
+  }
+  auto blocks_of = [&](int c) {
+    return std::vector<double*>{&u[kColouring], &u[kShare],     &u[kFastRate],  &u[kSlowRate],
+                                &u[kFatigue],   &u[kWhite + c], &u[kDensity + c]};
+  };
+  ceres::Problem::Options problem_options;
+  problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  const auto loss = make_loss(options.fit);
+  ceres::Problem problem(problem_options);
+  for (const auto& r : residuals) {
+    problem.AddResidualBlock(r.cost, loss.get(), blocks_of(r.channel));
+  }
+  for (int i = 0; i < kParameterCount; ++i) {
+    if (problem.HasParameterBlock(&u[i]) && !estimates[i].fitted) {
+      problem.SetParameterBlockConstant(&u[i]);
+    }
+  }
+
+  FitSummary summary;
+  summary.title = "Photochromic fit";
+  const ceres::Solver::Options solver = solver_options(options.fit);
+  ceres::Solver::Summary solved;
+  auto solve = [&]() {
+    ceres::Solve(solver, &problem, &solved);
+    summary.iterations += static_cast<int>(solved.iterations.size());
+    return solved.final_cost;
+  };
+
+  // Starting points: the prior and the kinetic rates scaled together, then the best one.
+  const std::array<double, kParameterCount> start = u;
+  std::array<double, kParameterCount> best = u;
+  double best_cost = kInfinity;
+  std::vector<double> factors = {1.0};
+  factors.insert(factors.end(), options.start_factors.begin(), options.start_factors.end());
+  for (std::size_t k = 0; k < factors.size(); ++k) {
+    u = start;
+    for (int i : {kColouring, kFastRate, kSlowRate}) u[i] += std::log(factors[k]);
+    const double cost = solve();
+    if (k == 0) summary.initial_cost = solved.initial_cost;
+    if (solved.termination_type != ceres::FAILURE && cost < best_cost) {
+      best_cost = cost;
+      best = u;
+    }
+  }
+  summary.starts = static_cast<int>(factors.size());
+  u = best;
+
+  // Re-estimate the noise scales from the residuals of the best fit, then solve again: the
+  // first scales came from sample differences, which also contain the signal's changes.
+  auto raw_residual = [&](const Residual& r) {
+    double value = 0.0;
+    const auto blocks = blocks_of(r.channel);
+    r.cost->Evaluate(blocks.data(), &value, nullptr);
+    return value * sigma[r.channel];
+  };
+  for (int round = 0; round < 2; ++round) {
+    std::array<std::vector<double>, kChannels> by_channel;
+    for (const auto& r : residuals) by_channel[r.channel].push_back(raw_residual(r));
+    for (int c = 0; c < kChannels; ++c) {
+      if (data.channels[c]) {
+        sigma[c] = std::max(robust_sigma(by_channel[c]), sigma_floor(observable));
+      }
+    }
+    solve();
+  }
+  if (solved.termination_type == ceres::FAILURE) {
+    throw std::runtime_error("photochromic fit failed: " + solved.message);
+  }
+  // The populations are labelled by their rates: keep "fast" the faster one.
+  if (u[kFastRate] < u[kSlowRate]) {
+    std::swap(u[kFastRate], u[kSlowRate]);
+    u[kShare] = -u[kShare];
+  }
+
+  // Residuals, outliers, and the inlier problem for the covariance.
+  ceres::Problem inliers(problem_options);
+  std::array<ResidualGroup, kChannels> groups;
+  std::array<double, kChannels> sum_all{}, sum_in{};
+  std::vector<std::vector<std::array<bool, kChannels>>> outlier(data.spots.size());
+  for (std::size_t s = 0; s < data.spots.size(); ++s) {
+    outlier[s].assign(data.spots[s].samples.size(), {false, false, false});
+  }
+  for (const auto& r : residuals) {
+    const double e = raw_residual(r);
+    auto& g = groups[r.channel];
+    ++g.count;
+    sum_all[r.channel] += e * e;
+    if (std::abs(e) > options.fit.outlier_threshold * sigma[r.channel]) {
+      ++g.outliers;
+      outlier[r.spot][r.sample][r.channel] = true;
+      continue;
+    }
+    sum_in[r.channel] += e * e;
+    inliers.AddResidualBlock(r.cost, nullptr, blocks_of(r.channel));
+  }
+  for (int i = 0; i < kParameterCount; ++i) {
+    if (inliers.HasParameterBlock(&u[i]) && !estimates[i].fitted) {
+      inliers.SetParameterBlockConstant(&u[i]);
+    }
+  }
+  for (int c = 0; c < kChannels; ++c) {
+    if (!data.channels[c]) continue;
+    auto& g = groups[c];
+    g.name = kChannelName[c];
+    g.unit = std::string(observable_unit(observable));
+    g.sigma = sigma[c];
+    g.rms_all = std::sqrt(sum_all[c] / static_cast<double>(std::max<std::size_t>(g.count, 1)));
+    g.rms_inliers =
+        std::sqrt(sum_in[c] / static_cast<double>(std::max<std::size_t>(g.count - g.outliers, 1)));
+    summary.residuals.push_back(g);
+    summary.residual_count += g.count;
+    summary.outlier_count += g.outliers;
+  }
+
+  for (int i = 0; i < kParameterCount; ++i) {
+    if (estimates[i].fitted) estimates[i].value = to_natural(estimates[i].transform, u[i]);
+  }
+  summary.parameters = estimates;
+  std::vector<double*> blocks;
+  for (int i = 0; i < kParameterCount; ++i) blocks.push_back(&u[i]);
+  analyse_uncertainty(inliers, blocks, options.fit, summary);
+
+  summary.final_cost = solved.final_cost;
+  summary.termination = ceres::TerminationTypeToString(solved.termination_type);
+  summary.converged = solved.termination_type == ceres::CONVERGENCE;
+  summary.solver_report = solved.FullReport();
+  summary.data = data.description + ": " + std::to_string(data.spots.size()) + " spots, " +
+                 std::to_string(data.observation_count()) + " values (" +
+                 std::string(observable_unit(observable)) + ")";
+  summary.sources = data.sources;
+  if (data.saturated > 0) {
+    summary.notes.push_back(std::to_string(data.saturated) +
+                            " clipped 8-bit values (0 or 255) were left out");
+  }
+  summary.notes.push_back(
+      "temperature dependence not fitted: the rates are reference rates at the prior's "
+      "reference temperature (" + format_number(prior.reference_temperature) + " K)");
+  if (!summary.converged) {
+    summary.notes.push_back("the solver stopped before converging (" + summary.termination +
+                            "): " + solved.message);
+  }
+
+  PhotochromicFit fit;
+  fit.observable = observable;
+  fit.material = prior;
+  fit.material.colouring_per_irradiance = estimates[kColouring].value;
+  fit.material.fast_share = estimates[kShare].value;
+  fit.material.fast_fading_rate = estimates[kFastRate].value;
+  fit.material.slow_fading_rate = estimates[kSlowRate].value;
+  fit.material.fatigue_per_conversion = estimates[kFatigue].value;
+  for (int c = 0; c < kChannels; ++c) {
+    fit.material.white_reflectance[c] = estimates[kWhite + c].value;
+    fit.material.coloured_density[c] = estimates[kDensity + c].value;
+  }
+
+  // Predictions for plots and checks.
+  for (std::size_t s = 0; s < data.spots.size(); ++s) {
+    const auto& spot = data.spots[s];
+    const auto x = trajectories[s]->coloured_fractions(u.data());
+    SpotPrediction p;
+    p.spot = spot.name;
+    for (std::size_t i = 0; i < spot.samples.size(); ++i) {
+      const auto& sample = spot.samples[i];
+      p.time.push_back(sample.time);
+      p.irradiance.push_back(spot.irradiance_at(sample.time));
+      p.coloured.push_back(x[i]);
+      std::array<double, kChannels> obs{}, pred{};
+      for (int c = 0; c < kChannels; ++c) {
+        obs[c] = sample.observed[c] ? sample.value[c] : kNaN;
+        pred[c] = data.channels[c]
+                      ? predict_observation(observable, fit.material.white_reflectance[c],
+                                            fit.material.coloured_density[c], x[i])
+                      : kNaN;
+      }
+      p.observed.push_back(obs);
+      p.predicted.push_back(pred);
+    }
+    p.outlier = outlier[s];
+    fit.spots.push_back(std::move(p));
+  }
+  summary.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  fit.summary = std::move(summary);
+  return fit;
+}
+
+std::string material_xml(const PhotochromicFit& fit, const FloorData& data,
+                         const std::string& prior_file) {
+  const auto& m = fit.material;
+  const auto& s = fit.summary;
+  auto num = [](double v) { return format_number(v, 10); };
+  auto estimate = [&](std::string_view name) -> std::string {
+    const ParameterEstimate* p = s.find(name);
+    if (p == nullptr) return "";
+    if (!p->fitted) return std::string(name) + ": " + p->note;
+    return std::string(name) + " = " + format_number(p->value, 6) + " +/- " +
+           format_number(p->standard_error, 3) + " " + p->unit + " (" +
+           format_number(100 * s.confidence, 3) + " %: " + format_number(p->lower, 5) + " to " +
+           format_number(p->upper, 5) + ")";
+  };
+  std::ostringstream c;  // provenance comment
+  c << "provenance: habanero calibrate photochromic\n";
+  c << "data: " << s.data << "\n";
+  for (const auto& src : data.sources) c << "  " << src << "\n";
+  c << "prior: " << prior_file
+    << " (starting values; arrhenius, detection and the parameters held come from it)\n";
+  c << "fit: " << s.brief_report() << "\n";
+  c << "residuals (data units):\n";
+  for (const auto& g : s.residuals) {
+    c << "  " << g.name << ": RMS " << format_number(g.rms_all, 4) << ", without outliers "
+      << format_number(g.rms_inliers, 4) << ", noise sigma " << format_number(g.sigma, 4) << " "
+      << g.unit << "; " << g.outliers << " outliers of " << g.count << "\n";
+  }
+  c << "parameters (standard errors by the delta method from ceres::Covariance on the inliers):\n";
+  for (const auto& p : s.parameters) c << "  " << estimate(p.name) << "\n";
+  c << "strong correlations (|r| > 0.9):";
+  bool any = false;
+  for (std::size_t a = 0; a < s.correlated.size(); ++a) {
+    for (std::size_t b = a + 1; b < s.correlated.size(); ++b) {
+      const double r =
+          s.correlation(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b));
+      if (std::abs(r) > 0.9) {
+        c << "\n  " << s.parameters[s.correlated[a]].name << " ~ "
+          << s.parameters[s.correlated[b]].name << ": " << format_number(r, 3);
+        any = true;
+      }
+    }
+  }
+  c << (any ? "\n" : (s.covariance_available ? " none\n" : " not available\n"));
+  c << "conditioning: condition number " << format_number(s.condition_number, 4) << ", "
+    << s.conditioning << "\n";
+  for (const auto& n : s.notes) c << "note: " << n << "\n";
+
+  std::ostringstream x;
+  x << "<?xml version=\"1.0\"?>\n";
+  x << "<!-- " << comment_safe(c.str()) << "-->\n";
+  x << "<material name=\"" << m.name << "\">\n";
+  x << "  <!-- " << comment_safe(estimate("colouring.per_irradiance")) << " -->\n";
+  x << "  <colouring per_irradiance=\"" << num(m.colouring_per_irradiance) << "\"/>\n";
+  x << "  <!-- " << comment_safe(estimate("fading.fast_share")) << "\n       "
+    << comment_safe(estimate("fading.fast_rate")) << "\n       "
+    << comment_safe(estimate("fading.slow_rate")) << " -->\n";
+  x << "  <fading fast_share=\"" << num(m.fast_share) << "\" fast_rate=\""
+    << num(m.fast_fading_rate) << "\" slow_rate=\"" << num(m.slow_fading_rate) << "\"/>\n";
+  x << "  <!-- Not fitted: copied from the prior. -->\n";
+  x << "  <arrhenius enabled=\"" << (m.arrhenius ? "true" : "false")
+    << "\" fast_activation_energy=\"" << num(m.fast_activation_energy)
+    << "\" slow_activation_energy=\"" << num(m.slow_activation_energy)
+    << "\"\n             reference_temperature=\"" << num(m.reference_temperature)
+    << "\" temperature=\"" << num(m.temperature) << "\"/>\n";
+  x << "  <!-- " << comment_safe(estimate("fatigue.per_conversion")) << " -->\n";
+  x << "  <fatigue per_conversion=\"" << num(m.fatigue_per_conversion) << "\"/>\n";
+  x << "  <appearance>\n";
+  x << "    <!-- " << comment_safe(estimate("appearance.white.r")) << "\n         "
+    << comment_safe(estimate("appearance.white.g")) << "\n         "
+    << comment_safe(estimate("appearance.white.b")) << " -->\n";
+  x << "    <white r=\"" << num(m.white_reflectance[0]) << "\" g=\"" << num(m.white_reflectance[1])
+    << "\" b=\"" << num(m.white_reflectance[2]) << "\"/>\n";
+  x << "    <!-- " << comment_safe(estimate("appearance.density.r")) << "\n         "
+    << comment_safe(estimate("appearance.density.g")) << "\n         "
+    << comment_safe(estimate("appearance.density.b")) << " -->\n";
+  x << "    <density r=\"" << num(m.coloured_density[0]) << "\" g=\"" << num(m.coloured_density[1])
+    << "\" b=\"" << num(m.coloured_density[2]) << "\"/>\n";
+  x << "  </appearance>\n";
+  x << "  <!-- Camera side, not fitted: copied from the prior. -->\n";
+  x << "  <detection green_drop=\"" << num(m.detection_green_drop) << "\"/>\n";
+  x << "</material>\n";
+  return x.str();
+}
+
+void write_material(const std::filesystem::path& path, const PhotochromicFit& fit,
+                    const FloorData& data, const std::string& prior_file) {
+  const std::string text = material_xml(fit, data, prior_file);
+  // The simulator must accept what is written: load it back first.
+  photochromic::load_photochromic_material(core::ModelDocument::parse(text, path.string()));
+  core::AtomicFile out(path);
+  out.stream() << text;
+  out.commit();
+}
+
+}  // namespace habanero::calibration
