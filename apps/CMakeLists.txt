@@ -1,5 +1,6 @@
 add_library(habanero_app
   evaluate.cpp
+  media.cpp
   mission_run.cpp
   model_set.cpp
   render.cpp
@@ -7,7 +8,15 @@ add_library(habanero_app
 )
 target_include_directories(habanero_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(habanero_app PUBLIC habanero_epuck habanero_automode habanero_photochromic nlohmann_json::nlohmann_json
-                      opencv_videoio)
+                      ${CMAKE_DL_LIBS})
+# Pictures and videos: a plug-in loaded on demand (apps/media_plugin.cpp says why).
+add_library(habanero_media MODULE media_plugin.cpp)
+target_link_libraries(habanero_media PRIVATE opencv_core opencv_imgcodecs opencv_videoio)
+target_include_directories(habanero_media SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+set_target_properties(habanero_media PROPERTIES PREFIX "lib")
+target_compile_definitions(habanero_app PRIVATE
+  HABANERO_MEDIA_PLUGIN="$<TARGET_FILE:habanero_media>")
+add_dependencies(habanero_app habanero_media)
 
 add_executable(habanero main.cpp)
 target_link_libraries(habanero PRIVATE habanero_app CLI11::CLI11)

@@ -1,11 +1,8 @@
 #include "apps/render.h"
 
-#include <unistd.h>
-
 #include <cmath>
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
 
 #include "core/error.h"
 
@@ -94,42 +91,6 @@ void TopDownRenderer::draw(const automode::SwarmSimulation& sim, const std::vect
   char clock[32];
   std::snprintf(clock, sizeof clock, "t = %.1f s", t);
   cv::putText(out, clock, {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.55, bgr(0, 0, 0), 1, cv::LINE_AA);
-}
-
-struct VideoSink::Impl {
-  cv::VideoWriter writer;
-};
-
-VideoSink::VideoSink(const std::string& path, cv::Size size, double fps)
-    : path_(path), impl_(new Impl) {
-  tmp_ = path + ".tmp-" + std::to_string(::getpid()) + ".mp4";
-  impl_->writer.open(tmp_, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), fps, size);
-  if (!impl_->writer.isOpened()) {
-    delete impl_;
-    throw core::UsageError("--video: cannot write '" + path +
-                           "' (OpenCV has no MP4 writer here, or the folder is not writable)");
-  }
-}
-
-VideoSink::~VideoSink() {
-  if (impl_) {
-    impl_->writer.release();
-    delete impl_;
-  }
-  if (!finished_) {
-    std::error_code ec;
-    std::filesystem::remove(tmp_, ec);
-  }
-}
-
-void VideoSink::add(const cv::Mat& frame) { impl_->writer.write(frame); }
-
-void VideoSink::finish() {
-  impl_->writer.release();
-  std::error_code ec;
-  std::filesystem::rename(tmp_, path_, ec);
-  if (ec) throw core::UsageError("--video: cannot write '" + path_ + "': " + ec.message());
-  finished_ = true;
 }
 
 }  // namespace habanero::app

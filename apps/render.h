@@ -25,20 +25,4 @@ class TopDownRenderer {
   int floor_step_;  // floor sampled every floor_step_ pixels
 };
 
-/// Writes an MP4 (OpenCV's FFmpeg back end, codec mp4v) of frames fed one by one; the file is
-/// written under a temporary name and renamed by finish(), so an interrupted run leaves none.
-class VideoSink {
- public:
-  VideoSink(const std::string& path, cv::Size size, double fps);
-  ~VideoSink();
-  void add(const cv::Mat& frame);
-  void finish();
-
- private:
-  std::string path_, tmp_;
-  struct Impl;
-  Impl* impl_;
-  bool finished_ = false;
-};
-
 }  // namespace habanero::app

@@ -1,4 +1,5 @@
 #include "apps/simulate.h"
+#include "apps/media.h"
 #include "apps/render.h"
 #include "automode/physics_sim.h"
 
@@ -6,7 +7,6 @@
 #include <charconv>
 #include <cstdio>
 #include <filesystem>
-#include <opencv2/imgcodecs.hpp>
 #include <chrono>
 #include <memory>
 
@@ -63,9 +63,7 @@ std::vector<unsigned char> floor_png(const world::World& world, double t) {
     image.at<std::uint16_t>(r1 - c.iy, c.ix - c0) =
         static_cast<std::uint16_t>(std::lround(std::clamp(x, 0.0, 1.0) * 65535.0));
   });
-  std::vector<unsigned char> png;
-  cv::imencode(".png", image, png);
-  return png;
+  return encode_png(image);
 }
 
 namespace {
@@ -137,8 +135,7 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
     }
     if (!o.camera_dump.empty() && step % o.camera_every == 0) {
       physics->swarm().render_camera(o.camera_robot, camera_image);
-      std::vector<unsigned char> png;
-      cv::imencode(".png", camera_image, png);
+      const auto png = encode_png(camera_image);
       char name[64];
       std::snprintf(name, sizeof name, "robot%d-step%06ld.png", o.camera_robot, step);
       write_bytes((std::filesystem::path(o.camera_dump) / name).string(), png);
@@ -162,8 +159,7 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
   if (video) video->finish();
   if (!o.snapshot.empty()) {
     renderer->draw(*run.sim, last_states, frame);
-    std::vector<unsigned char> png;
-    cv::imencode(".png", frame, png);
+    const auto png = encode_png(frame);
     write_bytes(o.snapshot, png);
   }
   if (!o.floor_out.empty()) {

@@ -153,9 +153,31 @@ const ParameterEstimate* FitSummary::find(std::string_view name) const {
   return nullptr;
 }
 
+double robust_variance_factor(const ceres::LossFunction* loss,
+                              const std::vector<double>& squared_norms, int block_dimension,
+                              int parameters) {
+  const double d = block_dimension;
+  double psi2 = 0.0, dpsi = 0.0;
+  for (double s : squared_norms) {
+    double rho[3] = {s, 1.0, 0.0};
+    if (loss != nullptr) loss->Evaluate(s, rho);
+    psi2 += rho[1] * rho[1] * s / d;
+    dpsi += rho[1] + 2.0 * rho[2] * s / d;
+  }
+  const double n = static_cast<double>(squared_norms.size()) * d;
+  const double blocks = static_cast<double>(squared_norms.size());
+  if (!(n > parameters) || !(dpsi > 0)) return kNaN;
+  // ψ² and ψ' are per residual: sum over blocks of d residuals each.
+  const double mean_psi2 = psi2 * d / (n - parameters);
+  const double mean_dpsi = dpsi / blocks;
+  return mean_psi2 / (mean_dpsi * mean_dpsi);
+}
+
 void analyse_uncertainty(ceres::Problem& problem, const std::vector<double*>& blocks,
-                         const FitOptions& options, FitSummary& summary) {
+                         const FitOptions& options, double variance_factor,
+                         FitSummary& summary) {
   summary.confidence = options.confidence;
+  summary.variance_factor = variance_factor;
   summary.max_condition_number = options.max_condition_number;
   std::vector<int> fitted;
   std::vector<double*> free_blocks;
@@ -218,7 +240,7 @@ void analyse_uncertainty(ceres::Problem& problem, const std::vector<double*>& bl
   for (int a = 0; a < n; ++a) {
     for (int b = a; b < n; ++b) pairs.emplace_back(free_blocks[a], free_blocks[b]);
   }
-  summary.covariance_available = n > 0 && zero_columns.empty() &&
+  summary.covariance_available = n > 0 && zero_columns.empty() && variance_factor > 0 &&
                                  covariance.Compute(pairs, &problem);
   const double z = normal_quantile(0.5 + options.confidence / 2);
   if (summary.covariance_available) {
@@ -227,7 +249,7 @@ void analyse_uncertainty(ceres::Problem& problem, const std::vector<double*>& bl
       for (int b = a; b < n; ++b) {
         double value = 0.0;
         covariance.GetCovarianceBlock(free_blocks[a], free_blocks[b], &value);
-        c(a, b) = c(b, a) = value;
+        c(a, b) = c(b, a) = value * variance_factor;
       }
     }
     for (int a = 0; a < n; ++a) {
@@ -335,6 +357,9 @@ std::string FitSummary::full_report() const {
                   g.unit.c_str(), g.count, g.outliers);
     out << line;
   }
+  out << "\nCovariance: ceres::Covariance (JᵀJ)⁻¹ of the inliers x variance factor "
+      << format_number(variance_factor, 4)
+      << " (M-estimator sandwich; 1 = residuals exactly at their noise scale)\n";
   out << "\nConditioning: condition number " << format_number(condition_number, 4)
       << " (threshold " << format_number(max_condition_number, 3) << "): " << conditioning
       << "\n";

@@ -126,6 +126,7 @@ struct FitSummary {
   // Uncertainty.
   double confidence = 0.95;
   bool covariance_available = false;
+  double variance_factor = 1.0;    ///< applied to (JᵀJ)⁻¹, see robust_variance_factor()
   double condition_number = kNaN;  ///< of the whitened Jacobian with unit-norm columns
   double max_condition_number = 0.0;
   bool ill_conditioned = true;
@@ -140,11 +141,25 @@ struct FitSummary {
   std::string full_report() const;
 };
 
+/// Variance factor of an M-estimator against least squares (Huber 1981, §7.6): the
+/// sandwich covariance A⁻¹BA⁻¹ with A = Σ ψ'ᵢ JᵢᵀJᵢ, B = Σ ψᵢ² JᵢᵀJᵢ reduces to
+/// [Σ ψ² / (n − p)] / [Σ ψ' / n]² · (JᵀJ)⁻¹ when the weights do not depend on the Jacobian
+/// rows. For a block of d whitened residuals with squared norm s and loss ρ(s):
+/// ψ² = ρ'(s)² s / d, ψ' = ρ'(s) + 2 ρ''(s) s / d. With no loss it is the reduced χ² (the
+/// residual variance against the whitening scale); for a robust loss on Gaussian noise about
+/// 1/efficiency. `squared_norms` are the inlier blocks' s.
+double robust_variance_factor(const ceres::LossFunction* loss,
+                              const std::vector<double>& squared_norms, int block_dimension,
+                              int parameters);
+
 /// Fills standard errors, intervals, correlations and conditioning of `summary.parameters`
 /// (parameter i lives in blocks[i], internal scale) from `problem`, which must hold the inlier
-/// residuals whitened and without loss, with the parameters not fitted set constant.
+/// residuals whitened and without loss, with the parameters not fitted set constant. The
+/// covariance (JᵀJ)⁻¹ from ceres::Covariance is multiplied by `variance_factor`
+/// (robust_variance_factor()).
 void analyse_uncertainty(ceres::Problem& problem, const std::vector<double*>& blocks,
-                         const FitOptions& options, FitSummary& summary);
+                         const FitOptions& options, double variance_factor,
+                         FitSummary& summary);
 
 /// Number formatting for reports and model files: %.*g.
 std::string format_number(double v, int digits = 6);

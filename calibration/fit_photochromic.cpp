@@ -463,6 +463,7 @@ PhotochromicFit fit_photochromic(const FloorData& data,
   ceres::Problem inliers(problem_options);
   std::array<ResidualGroup, kChannels> groups;
   std::array<double, kChannels> sum_all{}, sum_in{};
+  std::vector<double> inlier_norms;  // squared whitened residuals
   std::vector<std::vector<std::array<bool, kChannels>>> outlier(data.spots.size());
   for (std::size_t s = 0; s < data.spots.size(); ++s) {
     outlier[s].assign(data.spots[s].samples.size(), {false, false, false});
@@ -478,6 +479,7 @@ PhotochromicFit fit_photochromic(const FloorData& data,
       continue;
     }
     sum_in[r.channel] += e * e;
+    inlier_norms.push_back(e * e / (sigma[r.channel] * sigma[r.channel]));
     inliers.AddResidualBlock(r.cost, nullptr, blocks_of(r.channel));
   }
   for (int i = 0; i < kParameterCount; ++i) {
@@ -505,7 +507,10 @@ PhotochromicFit fit_photochromic(const FloorData& data,
   summary.parameters = estimates;
   std::vector<double*> blocks;
   for (int i = 0; i < kParameterCount; ++i) blocks.push_back(&u[i]);
-  analyse_uncertainty(inliers, blocks, options.fit, summary);
+  int fitted = 0;
+  for (const auto& e : estimates) fitted += e.fitted ? 1 : 0;
+  analyse_uncertainty(inliers, blocks, options.fit,
+                      robust_variance_factor(loss.get(), inlier_norms, 1, fitted), summary);
 
   summary.final_cost = solved.final_cost;
   summary.termination = ceres::TerminationTypeToString(solved.termination_type);

@@ -1,6 +1,5 @@
 # Optics: the UV ring's ray-traced footprint and swept dose; the omnidirectional camera
 # (rendering and perception). Uses OpenCV; knows nothing of ODE (architecture.md, layers).
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 add_library(habanero_optics
   camera_floor.cpp
   camera_mirror.cpp
@@ -18,4 +17,4 @@ target_include_directories(habanero_optics SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 # Only the modules used: linking all of OpenCV costs tens of ms of dynamic relocation at every
 # start of the program (irace starts one per evaluation).
 target_link_libraries(habanero_optics PUBLIC habanero_photochromic habanero_core opencv_core
-                      opencv_imgproc opencv_imgcodecs)
+                      opencv_imgproc)

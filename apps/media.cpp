@@ -1,0 +1,91 @@
+#include "apps/media.h"
+
+#include <dlfcn.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <mutex>
+
+#include "core/error.h"
+
+namespace habanero::app {
+
+namespace {
+
+struct Plugin {
+  bool (*encode_png)(const cv::Mat*, std::vector<unsigned char>*) = nullptr;
+  void* (*video_open)(const char*, int, int, double) = nullptr;
+  void (*video_write)(void*, const cv::Mat*) = nullptr;
+  void (*video_close)(void*) = nullptr;
+};
+
+// The plug-in sits beside the executable (the build tree's apps/); HABANERO_MEDIA_PLUGIN, the
+// path CMake built it at, is the fallback for programs elsewhere (tests, benchmarks).
+const Plugin& plugin() {
+  static std::once_flag once;
+  static Plugin p;
+  static std::string error;
+  std::call_once(once, [] {
+    std::vector<std::string> candidates;
+    std::error_code ec;
+    const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+    if (!ec) candidates.push_back((exe.parent_path() / "libhabanero_media.so").string());
+    candidates.push_back(HABANERO_MEDIA_PLUGIN);
+    void* handle = nullptr;
+    for (const auto& c : candidates) {
+      handle = dlopen(c.c_str(), RTLD_NOW | RTLD_LOCAL);
+      if (handle) break;
+      const char* e = dlerror();
+      error += "\n  " + c + ": " + (e ? e : "not loadable");
+    }
+    if (!handle) return;
+    p.encode_png = reinterpret_cast<decltype(p.encode_png)>(dlsym(handle, "habanero_media_encode_png"));
+    p.video_open = reinterpret_cast<decltype(p.video_open)>(dlsym(handle, "habanero_media_video_open"));
+    p.video_write =
+        reinterpret_cast<decltype(p.video_write)>(dlsym(handle, "habanero_media_video_write"));
+    p.video_close =
+        reinterpret_cast<decltype(p.video_close)>(dlsym(handle, "habanero_media_video_close"));
+  });
+  if (!p.encode_png || !p.video_open || !p.video_write || !p.video_close) {
+    throw core::UsageError("cannot load the media plug-in (pictures, videos):" + error);
+  }
+  return p;
+}
+
+}  // namespace
+
+std::vector<unsigned char> encode_png(const cv::Mat& image) {
+  std::vector<unsigned char> out;
+  if (!plugin().encode_png(&image, &out)) throw core::UsageError("PNG encoding failed");
+  return out;
+}
+
+VideoSink::VideoSink(const std::string& path, cv::Size size, double fps) : path_(path) {
+  tmp_ = path + ".tmp-" + std::to_string(::getpid()) + ".mp4";
+  writer_ = plugin().video_open(tmp_.c_str(), size.width, size.height, fps);
+  if (!writer_) {
+    throw core::UsageError("--video: cannot write '" + path +
+                           "' (no MP4 writer in OpenCV here, or the folder is not writable)");
+  }
+}
+
+VideoSink::~VideoSink() {
+  if (writer_) plugin().video_close(writer_);
+  if (!finished_) {
+    std::error_code ec;
+    std::filesystem::remove(tmp_, ec);
+  }
+}
+
+void VideoSink::add(const cv::Mat& frame) { plugin().video_write(writer_, &frame); }
+
+void VideoSink::finish() {
+  plugin().video_close(writer_);
+  writer_ = nullptr;
+  std::error_code ec;
+  std::filesystem::rename(tmp_, path_, ec);
+  if (ec) throw core::UsageError("--video: cannot write '" + path_ + "': " + ec.message());
+  finished_ = true;
+}
+
+}  // namespace habanero::app
