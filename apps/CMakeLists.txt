@@ -1,5 +1,6 @@
 add_library(habanero_app
   evaluate.cpp
+  irace.cpp
   media.cpp
   mission_run.cpp
   model_set.cpp

@@ -2,6 +2,8 @@
 // Exit codes: 0 success, 2 bad input (flags, model files, overrides), 1 internal error.
 #include <CLI/CLI.hpp>
 #include <atomic>
+#include <cstdio>
+#include <filesystem>
 #include <charconv>
 #include <csignal>
 #include <iostream>
@@ -10,6 +12,7 @@
 #include <tuple>
 
 #include "apps/evaluate.h"
+#include "apps/irace.h"
 #include "apps/model_set.h"
 #include "core/atomic_file.h"
 #include "apps/simulate.h"
@@ -164,6 +167,46 @@ int main(int argc, char** argv) {
   e->add_flag("--quiet", ev_quiet, "No progress on stderr");
   add_model_options(e, ev.sources);
 
+  // target-runner and irace-setup
+  habanero::app::ModelSources tr_sources;
+  habanero::app::RunSetup tr_setup;
+  std::string tr_noise = "on", tr_profile = "physics";
+  int tr_robots = 0;
+  double tr_duration = 0;
+  std::vector<std::string> tr_args;
+  auto* tr = app.add_subcommand(
+      "target-runner",
+      "irace's target runner: [mission options] -- <config id> <instance id> <seed> "
+      "<instance> <switches...>; prints only the cost (to minimise)");
+  tr->add_option("--mission", tr_sources.mission, "Mission (when the instance is '-')");
+  tr->add_option("--profile", tr_profile, "Fidelity profile")->capture_default_str();
+  tr->add_option("--noise", tr_noise, "Noise")->check(CLI::IsMember({"on", "off"}));
+  auto* tr_robots_opt = tr->add_option("--robots", tr_robots, "Robots")->check(CLI::Range(1, 1000));
+  auto* tr_duration_opt =
+      tr->add_option("--duration", tr_duration, "Run length, s")->check(CLI::PositiveNumber);
+  add_model_options(tr, tr_sources);
+  tr->add_option("args", tr_args, "irace's arguments, after --");
+
+  habanero::app::IraceSetupOptions is;
+  std::string is_profile = "physics", is_noise = "on";
+  int is_robots = 0;
+  double is_duration = 0;
+  std::vector<std::string> is_sets;
+  auto* irs = app.add_subcommand("irace-setup",
+                                 "Write an irace 3.5 scenario, parameters file and target runner");
+  irs->add_option("--mission", is.mission, "Mission name or file")->required();
+  irs->add_option("--out", is.out, "Folder to write")->required();
+  irs->add_option("--budget", is.budget, "irace's maxExperiments (simulation runs)")
+      ->capture_default_str();
+  irs->add_option("--seed", is.seed, "irace's seed")->capture_default_str();
+  irs->add_option("--parallel", is.parallel, "irace's parallel runs")->capture_default_str();
+  irs->add_option("--profile", is_profile, "Fidelity profile")->capture_default_str();
+  irs->add_option("--noise", is_noise, "Noise")->check(CLI::IsMember({"on", "off"}));
+  auto* is_robots_opt = irs->add_option("--robots", is_robots, "Robots")->check(CLI::Range(1, 1000));
+  auto* is_duration_opt =
+      irs->add_option("--duration", is_duration, "Run length, s")->check(CLI::PositiveNumber);
+  irs->add_option("--set", is_sets, "Model overrides passed to every run")->type_name("PATH=VALUE");
+
   // validate
   std::vector<std::string> validate_files;
   auto* v = app.add_subcommand("validate", "Check model files and report every problem found");
@@ -247,6 +290,31 @@ int main(int argc, char** argv) {
       } else {
         std::cout << csv;
       }
+      return 0;
+    }
+    if (*tr) {
+      tr_sources.profile = tr_profile;
+      tr_setup.noise = tr_noise == "on";
+      if (*tr_robots_opt) tr_setup.robots = tr_robots;
+      if (*tr_duration_opt) tr_setup.duration = tr_duration;
+      const double cost = habanero::app::run_target(tr_sources, tr_setup, tr_args);
+      std::printf("%.17g\n", cost);
+      return 0;
+    }
+    if (*irs) {
+      std::error_code ec;
+      is.executable = std::filesystem::canonical("/proc/self/exe", ec);
+      if (ec) is.executable = argv[0];
+      is.out = std::filesystem::absolute(is.out);
+      auto& a = is.runner_arguments;
+      a = {"--mission", is.mission, "--profile", is_profile, "--noise", is_noise};
+      if (*is_robots_opt) a.insert(a.end(), {"--robots", std::to_string(is_robots)});
+      if (*is_duration_opt) a.insert(a.end(), {"--duration", std::to_string(is_duration)});
+      for (const auto& set : is_sets) a.insert(a.end(), {"--set", set});
+      habanero::app::write_irace_setup(is);
+      std::cerr << "irace-setup: wrote " << is.out.string()
+                << "/{parameters.txt,scenario.txt,instances.txt,target-runner}; run: cd "
+                << is.out.string() << " && irace --scenario scenario.txt\n";
       return 0;
     }
     if (*v) {

@@ -4,9 +4,12 @@ add_library(habanero_automode
   controller.cpp
   fsm_spec.cpp
   fsm_string.cpp
+  iterated_race.cpp
   mission.cpp
   modules.cpp
+  param_space.cpp
   physics_sim.cpp
+  race_stats.cpp
   run.cpp
 )
 target_include_directories(habanero_automode PUBLIC ${PROJECT_SOURCE_DIR})

@@ -34,7 +34,9 @@ std::string number(double v) {
 }
 
 // floor(2 + log2(n)): irace's computeNbIterations and computeTerminationOfRace.
-int two_plus_log2(int n) { return static_cast<int>(std::floor(2.0 + std::log2(static_cast<double>(n)))); }
+int two_plus_log2(int n) {
+  return static_cast<int>(std::floor(2.0 + std::log2(static_cast<double>(n))));
+}
 
 std::int64_t round_up_to_multiple(std::int64_t x, std::int64_t d) { return (x + d - 1) / d * d; }
 
@@ -57,7 +59,7 @@ std::size_t weighted_choice(core::RandomStream& random, const std::vector<double
 
 // Per-parameter sampling model of one elite (irace's model list entry).
 struct ParamModel {
-  std::vector<double> probabilities;  // categorical
+  std::vector<double> probabilities;        // categorical
   double relative_sd = kInitialRelativeSd;  // numeric: sd / current domain width
   std::optional<double> last_value;         // numeric: last value seen (irace's model[2])
 };
@@ -109,6 +111,7 @@ class Runner {
 
   struct RaceOutcome {
     std::vector<int> ranked_alive;  // ids, best first
+    std::vector<int> alive_by_instance;
     int instances = 0;
     std::int64_t evaluations = 0;
     std::string stop;
@@ -240,8 +243,8 @@ double Runner::sample_numeric(int param, const Configuration& partial, const Par
   const std::optional<double> mean = parent_value ? parent_value : model.last_value;
   if (def.type == ParamType::kInteger) {
     if (!mean) {
-      return lower + static_cast<double>(
-                         sampling_.below(static_cast<std::uint64_t>(upper - lower) + 1));
+      return lower +
+             static_cast<double>(sampling_.below(static_cast<std::uint64_t>(upper - lower) + 1));
     }
     const double sd = (upper - lower) * model.relative_sd;
     if (sd < std::numeric_limits<double>::epsilon()) return lower;
@@ -250,7 +253,8 @@ double Runner::sample_numeric(int param, const Configuration& partial, const Par
     const double x = sample_truncated_normal(sampling_, *mean + 0.5, sd, lower, upper + 1.0);
     return std::min(upper, std::floor(x));
   }
-  if (!mean) return std::clamp(round_to_digits(sampling_.uniform(lower, upper), def.digits), lower, upper);
+  if (!mean)
+    return std::clamp(round_to_digits(sampling_.uniform(lower, upper), def.digits), lower, upper);
   const double sd = (upper - lower) * model.relative_sd;
   if (sd < std::numeric_limits<double>::epsilon()) return lower;
   const double x = sample_truncated_normal(sampling_, *mean, sd, lower, upper);
@@ -521,6 +525,7 @@ Runner::RaceOutcome Runner::race(int iteration, const std::vector<int>& ids, int
         // Only elites that already have this instance are alive: nothing to run or test.
         for (int& e : r.is_elite) e = std::max(0, e - 1);
         tasks_reached = task;
+        outcome.alive_by_instance.push_back(static_cast<int>(which_alive.size()));
         continue;
       }
     }
@@ -561,7 +566,8 @@ Runner::RaceOutcome Runner::race(int iteration, const std::vector<int>& ids, int
     tasks_reached = task;
     // Elites that already had this instance have one fewer left to protect them.
     for (int c : which_alive) {
-      if (r.is_elite[c] > 0 && std::find(which_exe.begin(), which_exe.end(), c) == which_exe.end()) {
+      if (r.is_elite[c] > 0 &&
+          std::find(which_exe.begin(), which_exe.end(), c) == which_exe.end()) {
         --r.is_elite[c];
       }
     }
@@ -594,6 +600,7 @@ Runner::RaceOutcome Runner::race(int iteration, const std::vector<int>& ids, int
       best_column = which_alive[std::min_element(sums.begin(), sums.end()) - sums.begin()];
     }
     const int alive_now = static_cast<int>(std::count(r.alive.begin(), r.alive.end(), true));
+    outcome.alive_by_instance.push_back(alive_now);
     if (!any_protected() && task > options_.first_test && task % options_.each_test == 0) {
       no_elimination = alive_now == n_alive ? no_elimination + 1 : 0;
     }
@@ -658,16 +665,18 @@ std::vector<int> Runner::extract_elites(const std::vector<int>& ranked_alive, in
 IteratedRaceResult Runner::run() {
   validate(options_);
   variable_count_ = space_.variable_count();
-  if (variable_count_ < 1) throw UsageError("iterated race: the parameter space has no tuned parameter");
+  if (variable_count_ < 1)
+    throw UsageError("iterated race: the parameter space has no tuned parameter");
   int planned = options_.iterations > 0 ? options_.iterations : two_plus_log2(variable_count_);
-  min_survival_ = options_.min_survival > 0 ? options_.min_survival : two_plus_log2(variable_count_);
+  min_survival_ =
+      options_.min_survival > 0 ? options_.min_survival : two_plus_log2(variable_count_);
   const std::int64_t minimum = minimum_budget(options_, variable_count_);
   if (options_.max_experiments < minimum) {
-    throw UsageError("iterated race: max_experiments = " + std::to_string(options_.max_experiments) +
-                     " is below the minimum budget " + std::to_string(minimum) + " (irace 3.5, " +
-                     std::to_string(variable_count_) + " tuned parameters, " +
-                     std::to_string(planned) + " iterations, " + std::to_string(min_survival_) +
-                     " survivors)");
+    throw UsageError(
+        "iterated race: max_experiments = " + std::to_string(options_.max_experiments) +
+        " is below the minimum budget " + std::to_string(minimum) + " (irace 3.5, " +
+        std::to_string(variable_count_) + " tuned parameters, " + std::to_string(planned) +
+        " iterations, " + std::to_string(min_survival_) + " survivors)");
   }
   const int mu = std::max(options_.mu, options_.first_test);
 
@@ -693,10 +702,9 @@ IteratedRaceResult Runner::run() {
     const std::int64_t per_config_first = mu + options_.each_test * std::min(5, iteration);
     if (options_.candidate_count == CandidateCountRule::kIrace35 && !first) {
       const std::int64_t old_instances = instances_seen_;
-      const std::int64_t denominator =
-          std::max(per_config_first,
-                   round_up_to_multiple(old_instances + options_.elitist_new_instances,
-                                        options_.each_test));
+      const std::int64_t denominator = std::max(
+          per_config_first,
+          round_up_to_multiple(old_instances + options_.elitist_new_instances, options_.each_test));
       n = (budget + e * old_instances) / denominator;
     } else {
       n = budget / per_config_first;
@@ -760,8 +768,7 @@ IteratedRaceResult Runner::run() {
     const RaceOutcome outcome =
         race(iteration, race_ids, first ? 0 : static_cast<int>(e), budget, remaining);
     remaining -= outcome.evaluations;
-    const int elite_count =
-        std::min(static_cast<int>(outcome.ranked_alive.size()), min_survival_);
+    const int elite_count = std::min(static_cast<int>(outcome.ranked_alive.size()), min_survival_);
     elites_ = extract_elites(outcome.ranked_alive, elite_count);
     if (first) initialise_model();
 
@@ -769,6 +776,7 @@ IteratedRaceResult Runner::run() {
     summary.evaluations = outcome.evaluations;
     summary.evaluations_total = used_;
     summary.alive = static_cast<int>(outcome.ranked_alive.size());
+    summary.alive_by_instance = outcome.alive_by_instance;
     summary.elite_ids = elites_;
     summary.best_id = elites_.front();
     summary.best_mean_cost = mean_cost(summary.best_id, &summary.best_instances);
@@ -803,7 +811,8 @@ void validate(const IteratedRaceOptions& o) {
   if (o.max_experiments <= 0) {
     fail_option("max_experiments", std::to_string(o.max_experiments), "must be positive");
   }
-  if (o.iterations < 0) fail_option("iterations", std::to_string(o.iterations), "must be >= 0 (0: automatic)");
+  if (o.iterations < 0)
+    fail_option("iterations", std::to_string(o.iterations), "must be >= 0 (0: automatic)");
   if (o.min_survival < 0) {
     fail_option("min_survival", std::to_string(o.min_survival), "must be >= 0 (0: automatic)");
   }
@@ -833,7 +842,8 @@ void validate(const IteratedRaceOptions& o) {
 
 std::int64_t minimum_budget(const IteratedRaceOptions& o, int variable_count) {
   const std::int64_t iterations = o.iterations > 0 ? o.iterations : two_plus_log2(variable_count);
-  const std::int64_t survivors = o.min_survival > 0 ? o.min_survival : two_plus_log2(variable_count);
+  const std::int64_t survivors =
+      o.min_survival > 0 ? o.min_survival : two_plus_log2(variable_count);
   const std::int64_t mu = std::max(o.mu, o.first_test);
   const std::int64_t each = o.each_test;
   const std::int64_t fresh = o.elitist_new_instances;
@@ -862,15 +872,15 @@ std::string IteratedRaceResult::brief_report() const {
 std::string IteratedRaceResult::full_report() const {
   std::string text = brief_report() + "\n";
   for (const IterationSummary& s : iterations) {
-    text += "iteration " + std::to_string(s.iteration) + "/" + std::to_string(s.planned_iterations) +
-            ": budget " + std::to_string(s.budget) + ", " + std::to_string(s.configurations) +
-            " configurations (" + std::to_string(s.elites_in) + " elites, " +
-            std::to_string(s.new_configurations) + " new" + (s.soft_restart ? ", soft restart" : "") +
-            "), " + std::to_string(s.instances) + " instances, " + std::to_string(s.evaluations) +
-            " evaluations (" + std::to_string(s.evaluations_total) + " so far), " +
-            std::to_string(s.alive) + " alive, best " + std::to_string(s.best_id) + " (mean " +
-            number(s.best_mean_cost) + " over " + std::to_string(s.best_instances) +
-            "); race stopped: " + s.race_stop + "\n";
+    text += "iteration " + std::to_string(s.iteration) + "/" +
+            std::to_string(s.planned_iterations) + ": budget " + std::to_string(s.budget) + ", " +
+            std::to_string(s.configurations) + " configurations (" + std::to_string(s.elites_in) +
+            " elites, " + std::to_string(s.new_configurations) + " new" +
+            (s.soft_restart ? ", soft restart" : "") + "), " + std::to_string(s.instances) +
+            " instances, " + std::to_string(s.evaluations) + " evaluations (" +
+            std::to_string(s.evaluations_total) + " so far), " + std::to_string(s.alive) +
+            " alive, best " + std::to_string(s.best_id) + " (mean " + number(s.best_mean_cost) +
+            " over " + std::to_string(s.best_instances) + "); race stopped: " + s.race_stop + "\n";
   }
   return text;
 }
@@ -941,9 +951,8 @@ double sample_truncated_normal(core::RandomStream& random, double mean, double s
     do {
       z = random.gaussian();
     } while (z < a || z > b);
-  } else if (a >= 0.0 &&
-             b > a + 2.0 * std::sqrt(std::numbers::e) / (a + std::sqrt(a * a + 4.0)) *
-                         std::exp((a * 2.0 - a * std::sqrt(a * a + 4.0)) / 4.0)) {
+  } else if (a >= 0.0 && b > a + 2.0 * std::sqrt(std::numbers::e) / (a + std::sqrt(a * a + 4.0)) *
+                                     std::exp((a * 2.0 - a * std::sqrt(a * a + 4.0)) / 4.0)) {
     // Tail far from the mean: exponential proposal with Robert's optimal rate.
     const double rate = (a + std::sqrt(a * a + 4.0)) / 2.0;
     for (;;) {

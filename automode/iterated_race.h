@@ -49,10 +49,12 @@
 //   sd_0·(1/N_new)^(1/N_param)), and the new configurations are sampled again (once).
 //
 // Where this implementation departs from irace, on purpose:
-// - The budget is never exceeded. irace 3.5 can overrun an iteration's budget while an elite
-//   catches up on instances it had not seen (no budget check before the first test, none while
-//   an earlier instance lacks an alive result). Here the race also stops before any instance
-//   whose batch would exceed the iteration's budget. Every other stop is irace's.
+// - The budget is never exceeded. irace 3.5 checks it only after the first test, and then only
+//   once every earlier instance has an alive result; its pre-race check counts one instance
+//   per elite, so elites catching up on earlier instances they lack could overrun an
+//   iteration's budget. Here the race also stops before any instance whose batch would exceed
+//   the iteration's budget (a guard that the tests' scenarios never reach). Every other stop is
+//   irace's.
 // - Randomness comes from core::RandomStream sub-streams of the seed ("iterated_race/sampling",
 //   ".../instance_order", ".../instances"), not R's Mersenne Twister, so runs are reproducible
 //   here but not number-for-number with R.
@@ -120,11 +122,13 @@ struct IterationSummary {
   int elites_in = 0;           ///< elites carried into the race
   int new_configurations = 0;
   bool soft_restart = false;
-  int instances = 0;                  ///< instances the race reached
-  std::int64_t evaluations = 0;       ///< used by this race
+  int instances = 0;                   ///< instances the race reached
+  std::int64_t evaluations = 0;        ///< used by this race
   std::int64_t evaluations_total = 0;  ///< used so far by the run
-  int alive = 0;                      ///< configurations alive when the race stopped
-  std::vector<int> elite_ids;         ///< elites out of the race, best first
+  int alive = 0;                       ///< configurations alive when the race stopped
+  /// Alive configurations after each instance of the race (irace's "Alive" column).
+  std::vector<int> alive_by_instance;
+  std::vector<int> elite_ids;  ///< elites out of the race, best first
   int best_id = 0;
   double best_mean_cost = 0.0;  ///< over every instance the best was run on
   int best_instances = 0;

@@ -50,8 +50,8 @@ double round_to_digits(double v, int digits) {
 ParamSpace::ParamSpace(std::vector<ParamDef> params) : params_(std::move(params)) {
   for (int i = 0; i < size(); ++i) {
     const ParamDef& def = params_[i];
-    if (def.name.empty()) throw UsageError("parameter space: parameter " + std::to_string(i) +
-                                           " has no name");
+    if (def.name.empty())
+      throw UsageError("parameter space: parameter " + std::to_string(i) + " has no name");
     for (int j = 0; j < i; ++j) {
       if (params_[j].name == def.name) fail_param(def, "defined twice");
     }
@@ -93,8 +93,8 @@ ParamSpace::ParamSpace(std::vector<ParamDef> params) : params_(std::move(params)
 }
 
 int ParamSpace::variable_count() const {
-  return static_cast<int>(
-      std::count_if(params_.begin(), params_.end(), [](const ParamDef& d) { return !d.is_fixed(); }));
+  return static_cast<int>(std::count_if(params_.begin(), params_.end(),
+                                        [](const ParamDef& d) { return !d.is_fixed(); }));
 }
 
 int ParamSpace::index(std::string_view name) const {
@@ -288,8 +288,8 @@ ParamSpace habanero_param_space() {
     add(integer("RWM" + si, "--rwm" + si + " ", ParamBound::fixed(1), ParamBound::fixed(100),
                 ParamCondition::in(s, {0})));
     add(categorical("FOV" + si, "--fov" + si + " ", {0, 1}, ParamCondition::in(s, {2, 3, 5, 6})));
-    ParamDef vel = categorical("VEL" + si, "--vel" + si + " ", {1.0},
-                               ParamCondition::in(s, {2, 3, 5, 6}));
+    ParamDef vel =
+        categorical("VEL" + si, "--vel" + si + " ", {1.0}, ParamCondition::in(s, {2, 3, 5, 6}));
     vel.real_labels = true;
     add(std::move(vel));
     add(categorical("CLR" + si, "--clr" + si + " ", {2, 3}, ParamCondition::in(s, {2, 3})));
@@ -302,8 +302,7 @@ ParamSpace habanero_param_space() {
     for (int j = 0; j < kMaxTransitionsPerState; ++j) {
       const std::string ij = si + "x" + std::to_string(j);
       add(integer("N" + ij, "--n" + ij + " ", ParamBound::fixed(0),
-                  ParamBound::of(num_states, -2.0),
-                  ParamCondition::greater_than(connections, j)));
+                  ParamBound::of(num_states, -2.0), ParamCondition::greater_than(connections, j)));
       const int c = add(categorical("C" + ij, "--c" + ij + " ", {0, 1, 2, 3, 4, 5, 6},
                                     ParamCondition::greater_than(connections, j)));
       ParamDef prob;
@@ -392,7 +391,8 @@ FsmSpec to_fsm_spec(const ParamSpace& space, const Configuration& config) {
       ConditionSpec& c = transition.condition;
       c.id = static_cast<ConditionId>(as_int(config.values[t.condition]));
       c.probability = *config.values[t.probability];
-      if (config.values[t.colour]) c.colour = static_cast<TargetColour>(as_int(config.values[t.colour]));
+      if (config.values[t.colour])
+        c.colour = static_cast<TargetColour>(as_int(config.values[t.colour]));
       if (config.values[t.fov]) c.fov = static_cast<FieldOfView>(as_int(config.values[t.fov]));
       spec.states[i].transitions.push_back(transition);
     }
@@ -422,10 +422,10 @@ Configuration from_fsm_spec(const ParamSpace& space, const FsmSpec& spec) {
       config.values[s.fov] = static_cast<int>(b.fov);
       const ParamDef& vel = space.param(s.velocity);
       if (std::find(vel.values.begin(), vel.values.end(), b.velocity) == vel.values.end()) {
-        throw UsageError("FSM spec: states[" + std::to_string(i) + "].behaviour.velocity = " +
-                         number(b.velocity, true) + " cannot be expressed in the parameter " +
-                         "space, which fixes " + vel.name + " to " +
-                         number(vel.values.front(), true));
+        throw UsageError("FSM spec: states[" + std::to_string(i) +
+                         "].behaviour.velocity = " + number(b.velocity, true) +
+                         " cannot be expressed in the parameter " + "space, which fixes " +
+                         vel.name + " to " + number(vel.values.front(), true));
       }
       config.values[s.velocity] = b.velocity;
     }

@@ -59,7 +59,7 @@ struct ParamCondition {
 };
 
 struct ParamDef {
-  std::string name;           ///< irace name, e.g. "N0x1"
+  std::string name;            ///< irace name, e.g. "N0x1"
   std::string command_switch;  ///< e.g. "--n0x1 "
   ParamType type = ParamType::kCategorical;
   /// Integer and real domains, both ends included (irace's (a, b) means [a, b]).

@@ -157,8 +157,8 @@ ConoverResult conover_survivors(const FriedmanResult& friedman, double alpha) {
   const double variance_term = n * friedman.sum_squared_ranks - sum_sq_rank_sums;
   if (df > 0.0 && variance_term > 0.0) {
     const boost::math::students_t_distribution<double> t(df);
-    result.critical_difference = boost::math::quantile(t, 1.0 - alpha / 2.0) *
-                                 std::sqrt(2.0 * variance_term / df);
+    result.critical_difference =
+        boost::math::quantile(t, 1.0 - alpha / 2.0) * std::sqrt(2.0 * variance_term / df);
   } else {
     result.critical_difference = kNaN;
   }
@@ -216,13 +216,11 @@ WilcoxonResult wilcoxon_signed_rank(const std::vector<double>& x, const std::vec
   if (want_exact && !ties && !zeroes) {
     result.exact = true;
     const double v = result.statistic;
-    const double tail =
-        v > centre ? 1.0 - signrank_cdf(v - 1.0, n) : signrank_cdf(v, n);
+    const double tail = v > centre ? 1.0 - signrank_cdf(v - 1.0, n) : signrank_cdf(v, n);
     result.p_value = std::min(1.0, 2.0 * tail);
   } else {
     const double z0 = result.statistic - centre;
-    const double sigma =
-        std::sqrt(nd * (nd + 1.0) * (2.0 * nd + 1.0) / 24.0 - tie_sum / 48.0);
+    const double sigma = std::sqrt(nd * (nd + 1.0) * (2.0 * nd + 1.0) / 24.0 - tie_sum / 48.0);
     const double correction = options.correct ? (z0 > 0.0 ? 0.5 : (z0 < 0.0 ? -0.5 : 0.0)) : 0.0;
     const double z = (z0 - correction) / sigma;
     const boost::math::normal_distribution<double> normal;

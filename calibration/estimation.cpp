@@ -175,7 +175,7 @@ double robust_variance_factor(const ceres::LossFunction* loss,
 
 void analyse_uncertainty(ceres::Problem& problem, const std::vector<double*>& blocks,
                          const FitOptions& options, double variance_factor,
-                         FitSummary& summary) {
+                         FitSummary& summary, const ResidualClusters* clusters) {
   summary.confidence = options.confidence;
   summary.variance_factor = variance_factor;
   summary.max_condition_number = options.max_condition_number;
@@ -196,9 +196,11 @@ void analyse_uncertainty(ceres::Problem& problem, const std::vector<double*>& bl
   ceres::Problem::EvaluateOptions evaluate;
   evaluate.parameter_blocks = free_blocks;
   evaluate.apply_loss_function = false;
+  if (clusters) evaluate.residual_blocks = clusters->blocks;
   ceres::CRSMatrix crs;
   double cost = 0.0;
-  problem.Evaluate(evaluate, &cost, nullptr, nullptr, &crs);
+  std::vector<double> residual_values;
+  problem.Evaluate(evaluate, &cost, &residual_values, nullptr, &crs);
   Eigen::MatrixXd jacobian = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
   for (int r = 0; r < crs.num_rows; ++r) {
     for (int k = crs.rows[r]; k < crs.rows[r + 1]; ++k) jacobian(r, crs.cols[k]) = crs.values[k];
@@ -240,7 +242,10 @@ void analyse_uncertainty(ceres::Problem& problem, const std::vector<double*>& bl
   for (int a = 0; a < n; ++a) {
     for (int b = a; b < n; ++b) pairs.emplace_back(free_blocks[a], free_blocks[b]);
   }
-  summary.covariance_available = n > 0 && zero_columns.empty() && variance_factor > 0 &&
+  summary.clusters = clusters ? clusters->count : 0;
+  const bool enough_clusters = clusters == nullptr || clusters->count > n;
+  summary.covariance_available = n > 0 && zero_columns.empty() && enough_clusters &&
+                                 (clusters != nullptr || variance_factor > 0) &&
                                  covariance.Compute(pairs, &problem);
   const double z = normal_quantile(0.5 + options.confidence / 2);
   if (summary.covariance_available) {
@@ -249,8 +254,26 @@ void analyse_uncertainty(ceres::Problem& problem, const std::vector<double*>& bl
       for (int b = a; b < n; ++b) {
         double value = 0.0;
         covariance.GetCovarianceBlock(free_blocks[a], free_blocks[b], &value);
-        c(a, b) = c(b, a) = value * variance_factor;
+        c(a, b) = c(b, a) = clusters ? value : value * variance_factor;
       }
+    }
+    if (clusters) {
+      // Rows of block i are consecutive in the Jacobian, in clusters->blocks order.
+      Eigen::MatrixXd g = Eigen::MatrixXd::Zero(n, clusters->count);
+      const Eigen::Map<const Eigen::VectorXd> r(residual_values.data(),
+                                                static_cast<Eigen::Index>(residual_values.size()));
+      const int rows_per_block =
+          clusters->blocks.empty() ? 0 : crs.num_rows / static_cast<int>(clusters->blocks.size());
+      for (std::size_t b = 0; b < clusters->blocks.size(); ++b) {
+        const auto first = static_cast<Eigen::Index>(b) * rows_per_block;
+        g.col(clusters->cluster[b]) +=
+            jacobian.middleRows(first, rows_per_block).transpose() *
+            r.segment(first, rows_per_block);
+      }
+      const double k = clusters->count;
+      const Eigen::MatrixXd meat = g * g.transpose() * (k / (k - 1));
+      c = c * meat * c;
+      summary.variance_factor = kNaN;
     }
     for (int a = 0; a < n; ++a) {
       ParameterEstimate& p = summary.parameters[fitted[a]];
@@ -357,9 +380,14 @@ std::string FitSummary::full_report() const {
                   g.unit.c_str(), g.count, g.outliers);
     out << line;
   }
-  out << "\nCovariance: ceres::Covariance (JᵀJ)⁻¹ of the inliers x variance factor "
-      << format_number(variance_factor, 4)
-      << " (M-estimator sandwich; 1 = residuals exactly at their noise scale)\n";
+  if (clusters > 0) {
+    out << "\nCovariance: cluster-robust sandwich C [sum_k g_k g_k'] C over " << clusters
+        << " clusters, C = (J'J)^-1 of the inliers from ceres::Covariance\n";
+  } else {
+    out << "\nCovariance: ceres::Covariance (J'J)^-1 of the inliers x variance factor "
+        << format_number(variance_factor, 4)
+        << " (M-estimator sandwich; 1 = residuals exactly at their noise scale)\n";
+  }
   out << "\nConditioning: condition number " << format_number(condition_number, 4)
       << " (threshold " << format_number(max_condition_number, 3) << "): " << conditioning
       << "\n";

@@ -127,6 +127,7 @@ struct FitSummary {
   double confidence = 0.95;
   bool covariance_available = false;
   double variance_factor = 1.0;    ///< applied to (JᵀJ)⁻¹, see robust_variance_factor()
+  int clusters = 0;                ///< > 0: cluster-robust sandwich over this many clusters
   double condition_number = kNaN;  ///< of the whitened Jacobian with unit-norm columns
   double max_condition_number = 0.0;
   bool ill_conditioned = true;
@@ -152,14 +153,24 @@ double robust_variance_factor(const ceres::LossFunction* loss,
                               const std::vector<double>& squared_norms, int block_dimension,
                               int parameters);
 
+/// Residual blocks grouped into clusters whose noise may be correlated inside a cluster but
+/// not across clusters (the motion fit's prediction windows, which share a start pose).
+struct ResidualClusters {
+  std::vector<ceres::ResidualBlockId> blocks;  ///< every residual block of the problem
+  std::vector<int> cluster;                    ///< cluster of each block, 0 .. count−1
+  int count = 0;
+};
+
 /// Fills standard errors, intervals, correlations and conditioning of `summary.parameters`
 /// (parameter i lives in blocks[i], internal scale) from `problem`, which must hold the inlier
-/// residuals whitened and without loss, with the parameters not fitted set constant. The
-/// covariance (JᵀJ)⁻¹ from ceres::Covariance is multiplied by `variance_factor`
-/// (robust_variance_factor()).
+/// residuals whitened and without loss, with the parameters not fitted set constant.
+/// ceres::Covariance gives C = (JᵀJ)⁻¹. Without clusters the covariance is
+/// `variance_factor` · C (robust_variance_factor()); with clusters it is the cluster-robust
+/// sandwich C [Σ_k g_k g_kᵀ] C · K/(K−1), g_k = Σ_{i in k} Jᵢᵀ rᵢ (Liang & Zeger 1986), which
+/// stays honest when residuals inside a cluster are correlated.
 void analyse_uncertainty(ceres::Problem& problem, const std::vector<double*>& blocks,
                          const FitOptions& options, double variance_factor,
-                         FitSummary& summary);
+                         FitSummary& summary, const ResidualClusters* clusters = nullptr);
 
 /// Number formatting for reports and model files: %.*g.
 std::string format_number(double v, int digits = 6);

@@ -16,10 +16,12 @@
 // turns, proportional to the centripetal acceleration v ω (k_slip in seconds: the sideslip
 // angle is −k_slip ω).
 //
-// Residuals: from each observed pose the model predicts the following poses over a window
-// (default 1 s) and is compared with them; the next window restarts from an observed pose, so
-// the unmodelled wheel noise of a real robot cannot accumulate into a drift over the whole log.
-// The wheels' speeds (the lag state) run on continuously across windows.
+// Residuals: from an observed pose the model predicts the following poses over a window
+// (default 1 s) and is compared with them; the next window restarts from the next observed
+// pose (which is an initial condition, not a residual), so the unmodelled wheel noise of a
+// real robot cannot accumulate into a drift over the whole log. The wheels' speeds (the lag
+// state) run on continuously across windows. A window's residuals share its start pose's
+// noise, so the covariance is the cluster-robust sandwich with windows as clusters.
 #include <cmath>
 #include <filesystem>
 #include <string>

@@ -453,39 +453,53 @@ PhotochromicFit fit_photochromic(const FloorData& data,
   if (solved.termination_type == ceres::FAILURE) {
     throw std::runtime_error("photochromic fit failed: " + solved.message);
   }
-  // The populations are labelled by their rates: keep "fast" the faster one.
-  if (u[kFastRate] < u[kSlowRate]) {
-    std::swap(u[kFastRate], u[kSlowRate]);
-    u[kShare] = -u[kShare];
-  }
 
-  // Residuals, outliers, and the inlier problem for the covariance.
+  // Outliers by the robust fit; then least squares on the inliers. The robust loss finds the
+  // basin and exposes gross errors; the final estimate is the least-squares one on the rest,
+  // whose covariance (JᵀJ)⁻¹ scaled by the residual variance is exactly what
+  // ceres::Covariance computes, so its intervals are honest for the estimate reported.
   ceres::Problem inliers(problem_options);
-  std::array<ResidualGroup, kChannels> groups;
-  std::array<double, kChannels> sum_all{}, sum_in{};
-  std::vector<double> inlier_norms;  // squared whitened residuals
   std::vector<std::vector<std::array<bool, kChannels>>> outlier(data.spots.size());
   for (std::size_t s = 0; s < data.spots.size(); ++s) {
     outlier[s].assign(data.spots[s].samples.size(), {false, false, false});
   }
   for (const auto& r : residuals) {
-    const double e = raw_residual(r);
-    auto& g = groups[r.channel];
-    ++g.count;
-    sum_all[r.channel] += e * e;
-    if (std::abs(e) > options.fit.outlier_threshold * sigma[r.channel]) {
-      ++g.outliers;
+    if (std::abs(raw_residual(r)) > options.fit.outlier_threshold * sigma[r.channel]) {
       outlier[r.spot][r.sample][r.channel] = true;
       continue;
     }
-    sum_in[r.channel] += e * e;
-    inlier_norms.push_back(e * e / (sigma[r.channel] * sigma[r.channel]));
     inliers.AddResidualBlock(r.cost, nullptr, blocks_of(r.channel));
   }
   for (int i = 0; i < kParameterCount; ++i) {
     if (inliers.HasParameterBlock(&u[i]) && !estimates[i].fitted) {
       inliers.SetParameterBlockConstant(&u[i]);
     }
+  }
+  ceres::Solve(solver, &inliers, &solved);
+  summary.iterations += static_cast<int>(solved.iterations.size());
+  if (solved.termination_type == ceres::FAILURE) {
+    throw std::runtime_error("photochromic fit failed: " + solved.message);
+  }
+  // The populations are labelled by their rates: keep "fast" the faster one.
+  if (u[kFastRate] < u[kSlowRate]) {
+    std::swap(u[kFastRate], u[kSlowRate]);
+    u[kShare] = -u[kShare];
+  }
+
+  std::array<ResidualGroup, kChannels> groups;
+  std::array<double, kChannels> sum_all{}, sum_in{};
+  std::vector<double> inlier_norms;  // squared whitened residuals
+  for (const auto& r : residuals) {
+    const double e = raw_residual(r);
+    auto& g = groups[r.channel];
+    ++g.count;
+    sum_all[r.channel] += e * e;
+    if (outlier[r.spot][r.sample][r.channel]) {
+      ++g.outliers;
+      continue;
+    }
+    sum_in[r.channel] += e * e;
+    inlier_norms.push_back(e * e / (sigma[r.channel] * sigma[r.channel]));
   }
   for (int c = 0; c < kChannels; ++c) {
     if (!data.channels[c]) continue;
@@ -509,8 +523,9 @@ PhotochromicFit fit_photochromic(const FloorData& data,
   for (int i = 0; i < kParameterCount; ++i) blocks.push_back(&u[i]);
   int fitted = 0;
   for (const auto& e : estimates) fitted += e.fitted ? 1 : 0;
+  // Least squares: the variance factor is the reduced χ² of the whitened inlier residuals.
   analyse_uncertainty(inliers, blocks, options.fit,
-                      robust_variance_factor(loss.get(), inlier_norms, 1, fitted), summary);
+                      robust_variance_factor(nullptr, inlier_norms, 1, fitted), summary);
 
   summary.final_cost = solved.final_cost;
   summary.termination = ceres::TerminationTypeToString(solved.termination_type);

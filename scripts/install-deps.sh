@@ -14,6 +14,8 @@ packages=(
   libopencv-dev       # camera rendering and perception, images, video
   libceres-dev        # calibration (issue 6)
   libboost-math-dev   # distributions for Iterated F-race
+  r-cran-irace        # stock irace 3.5, driven through `habanero target-runner`
+  openmpi-bin libopenmpi-dev  # MPI evaluation backend
 )
 
 missing=()

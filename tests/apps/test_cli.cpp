@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <algorithm>
 #include <fstream>
+#include <sstream>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -281,6 +282,58 @@ TEST(Cli, EvaluateRejectsABadControllerLineWithItsLineNumber) {
   EXPECT_FALSE(fs::exists(out));
   EXPECT_EQ(run("evaluate --mission aggregation --controllers " + controllers.string() +
                 " --seeds 5..2").code, 2);
+}
+
+TEST(Cli, TargetRunnerPrintsOnlyTheCost) {
+  // irace parses every token of stdout as a number: nothing else may be printed there.
+  const std::string cmd = std::string(HABANERO_BINARY) +
+                          " target-runner --mission aggregation --profile abstract --duration 5 "
+                          "-- 12 3 77 - --nstates 1 --s0 0 --rwm0 20 --phe0 2 2>/dev/null";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[256];
+  while (std::size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+  ASSERT_EQ(WEXITSTATUS(pclose(p)), 0);
+  std::istringstream tokens(out);
+  double cost = 0;
+  std::string extra;
+  ASSERT_TRUE(static_cast<bool>(tokens >> cost)) << out;
+  EXPECT_FALSE(static_cast<bool>(tokens >> extra)) << out;
+  EXPECT_GT(cost, 0.0);  // aggregation: the sum of mean distances
+  // The instance argument names the mission; the seed is the run's seed.
+  const auto again = run("target-runner --profile abstract --duration 5 -- 1 1 77 aggregation "
+                         "--nstates 1 --s0 0 --rwm0 20 --phe0 2");
+  EXPECT_EQ(std::stod(again.out), cost);
+}
+
+TEST(Cli, TargetRunnerErrorsGoToStderrWithNonZeroExit) {
+  const auto bad_fsm = run("target-runner --profile abstract -- 1 1 5 aggregation --nstates 1 --s0 9");
+  EXPECT_EQ(bad_fsm.code, 2);
+  EXPECT_THAT(bad_fsm.out, HasSubstr("behaviour id 9 out of range"));
+  EXPECT_EQ(run("target-runner -- 1 1").code, 2);
+  EXPECT_EQ(run("target-runner -- 1 1 x aggregation --nstates 1 --s0 1 --phe0 0").code, 2);
+}
+
+TEST(Cli, IraceSetupWritesAScenarioForStockIrace) {
+  const auto dir = scratch("irace-setup");
+  fs::remove_all(dir);
+  ASSERT_EQ(run("irace-setup --mission stop --out " + dir.string() + " --budget 5000").code, 0);
+  std::ifstream params(dir / "parameters.txt");
+  int lines = 0, vel = 0;
+  for (std::string l; std::getline(params, l);) {
+    if (l.empty() || l[0] == '#') continue;
+    ++lines;
+    vel += l.rfind("VEL", 0) == 0;
+  }
+  EXPECT_EQ(lines, 109);
+  EXPECT_EQ(vel, 4);
+  std::ifstream scenario(dir / "scenario.txt");
+  std::stringstream sc;
+  sc << scenario.rdbuf();
+  EXPECT_THAT(sc.str(), HasSubstr("maxExperiments = 5000"));
+  EXPECT_THAT(sc.str(), ::testing::Not(HasSubstr("dependencyFile")));
+  EXPECT_TRUE((fs::status(dir / "target-runner").permissions() & fs::perms::owner_exec) !=
+              fs::perms::none);
 }
 
 TEST(Cli, ValidateAcceptsTheShippedModels) {

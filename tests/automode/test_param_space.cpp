@@ -225,16 +225,16 @@ TEST(HabaneroSpace, ValidateNamesTheOffendingParameter) {
   const Configuration good = from_fsm_spec(space, parse_fsm(kReferenceExample));
   Configuration c = good;
   c.values[space.index("RWM1")] = 5;  // state 1 is Go-to-Colour
-  EXPECT_THAT([&] { space.validate(c); },
-              ::testing::ThrowsMessage<core::UsageError>(HasSubstr("RWM1 = 5 is set but inactive")));
+  EXPECT_THAT([&] { space.validate(c); }, ::testing::ThrowsMessage<core::UsageError>(
+                                              HasSubstr("RWM1 = 5 is set but inactive")));
   c = good;
   c.values[space.index("N0x1")] = 2;  // 3 states: indices 0..1
-  EXPECT_THAT([&] { space.validate(c); },
-              ::testing::ThrowsMessage<core::UsageError>(HasSubstr("N0x1 = 2 out of range [0, 1]")));
+  EXPECT_THAT([&] { space.validate(c); }, ::testing::ThrowsMessage<core::UsageError>(
+                                              HasSubstr("N0x1 = 2 out of range [0, 1]")));
   c = good;
   c.values[space.index("P0x0")].reset();
-  EXPECT_THAT([&] { space.validate(c); },
-              ::testing::ThrowsMessage<core::UsageError>(HasSubstr("P0x0 is active but has no value")));
+  EXPECT_THAT([&] { space.validate(c); }, ::testing::ThrowsMessage<core::UsageError>(
+                                              HasSubstr("P0x0 is active but has no value")));
   c = good;
   c.values[space.index("S0")] = 7;
   EXPECT_THROW(space.validate(c), core::UsageError);
@@ -249,8 +249,11 @@ TEST(ParamSpace, RejectsReferencesToLaterParameters) {
   ParamDef b;
   b.name = "b";
   b.values = {0, 1};
-  EXPECT_THAT([&] { ParamSpace({a, b}); },
-              ::testing::ThrowsMessage<core::UsageError>(HasSubstr("a: its condition refers")));
+  EXPECT_THAT(
+      [&] {
+        ParamSpace({a, b});
+      },
+      ::testing::ThrowsMessage<core::UsageError>(HasSubstr("a: its condition refers")));
   ParamDef r;
   r.name = "r";
   r.type = ParamType::kReal;

@@ -173,15 +173,15 @@ TEST(IteratedRace, BudgetIsNeverExceeded) {
       std::int64_t sum = 0;
       for (const IterationSummary& s : r.iterations) sum += s.evaluations;
       EXPECT_EQ(sum, asked);
-      // Nothing is left that irace could have spent on another race.
-      EXPECT_FALSE(r.stop_reason.empty());
+      // The run ends for lack of budget (exhausted, or too little for another race).
+      EXPECT_THAT(r.stop_reason, HasSubstr("budget"));
     }
   }
   // The Habanero space at its minimum budget and a little above.
   const ParamSpace habanero = habanero_param_space();
   for (const std::int64_t budget : {1008, 1500}) {
-    const IteratedRaceResult r = iterated_race(
-        habanero, Options(budget, 5), [](const std::vector<Evaluation>& batch) {
+    const IteratedRaceResult r =
+        iterated_race(habanero, Options(budget, 5), [](const std::vector<Evaluation>& batch) {
           return std::vector<double>(batch.size(), 1.0);  // all ties: nothing is ever dropped
         });
     EXPECT_LE(r.evaluations_used, budget);
@@ -287,6 +287,113 @@ TEST(IteratedRace, ElitesKeepTheirResultsAndSeeNewInstancesFirst) {
   }
 }
 
+// An elite cannot be eliminated while the race has not yet passed every instance it had
+// results on: after instance t of the race (the first is new, then past ones), an elite holding
+// h > t − 1 past instances is still protected, hence alive.
+TEST(IteratedRace, ElitesAreProtectedUntilTheyPassTheirInstances) {
+  const ParamSpace space = SyntheticSpace();
+  // Almost no run-to-run noise: the tests are decisive and eliminate whoever they can.
+  const Evaluator sharp = [](const std::vector<Evaluation>& batch) {
+    std::vector<double> costs;
+    for (const Evaluation& e : batch) {
+      core::RandomStream instance(e.instance_seed, "test/instance");
+      core::RandomStream run(e.instance_seed ^ static_cast<std::uint64_t>(e.config_id), "r");
+      costs.push_back(TrueCost(*e.configuration) + 0.2 * instance.gaussian() +
+                      0.001 * run.gaussian());
+    }
+    return costs;
+  };
+  int checked = 0;
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    const IteratedRaceResult r = iterated_race(space, Options(2000, seed), sharp);
+    int seen = 0;
+    std::vector<int> elites;
+    for (const IterationSummary& s : r.iterations) {
+      std::vector<int> held;
+      for (int elite : elites) {
+        int h = 0;
+        for (const EvaluationRecord& e : r.log) {
+          h += e.config_id == elite && e.instance < seen && e.iteration < s.iteration ? 1 : 0;
+        }
+        held.push_back(h);
+      }
+      for (std::size_t t = 1; t <= s.alive_by_instance.size(); ++t) {
+        const auto protected_elites = std::count_if(
+            held.begin(), held.end(), [&](int h) { return h > static_cast<int>(t) - 1; });
+        EXPECT_GE(s.alive_by_instance[t - 1], protected_elites)
+            << "seed " << seed << " iteration " << s.iteration << " instance " << t;
+        checked += protected_elites > 0 ? 1 : 0;
+      }
+      for (const EvaluationRecord& e : r.log) {
+        if (e.iteration == s.iteration) seen = std::max(seen, e.instance + 1);
+      }
+      elites = s.elite_ids;
+    }
+  }
+  EXPECT_GT(checked, 20);
+}
+
+// irace's elitistLimit: once no elite is protected any more, two consecutive tests that
+// eliminate nothing end the race; with the limit off, no race ends that way.
+TEST(IteratedRace, ElitistLimitEndsRacesThatStopEliminating) {
+  const ParamSpace space = SyntheticSpace();
+  int limited = 0;
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    for (const IterationSummary& s :
+         iterated_race(space, Options(1500, seed), Sequential).iterations) {
+      if (s.race_stop.find("elitist limit") != std::string::npos) {
+        ++limited;
+        // Two tests, each after an instance, with the same number alive before and after.
+        const std::vector<int>& alive = s.alive_by_instance;
+        ASSERT_GE(alive.size(), 7u);
+        EXPECT_EQ(alive[alive.size() - 1], alive[alive.size() - 2]);
+        EXPECT_EQ(alive[alive.size() - 2], alive[alive.size() - 3]);
+      }
+    }
+    IteratedRaceOptions off = Options(1500, seed);
+    off.elitist_limit = 0;
+    for (const IterationSummary& s : iterated_race(space, off, Sequential).iterations) {
+      EXPECT_EQ(s.race_stop.find("elitist limit"), std::string::npos);
+    }
+  }
+  EXPECT_GT(limited, 3);
+}
+
+// The instances seen before are revisited in random order (irace's sampleInstances), or in
+// their original order when that is off.
+TEST(IteratedRace, PastInstancesAreRevisitedInRandomOrder) {
+  const ParamSpace space = SyntheticSpace();
+  const auto past_orders = [&](const IteratedRaceOptions& o) {
+    const IteratedRaceResult r = iterated_race(space, o, Sequential);
+    std::vector<std::vector<int>> orders;
+    int seen = 0;
+    for (const IterationSummary& s : r.iterations) {
+      std::vector<int> order;
+      for (const EvaluationRecord& e : r.log) {
+        if (e.iteration == s.iteration && e.instance < seen &&
+            std::find(order.begin(), order.end(), e.instance) == order.end()) {
+          order.push_back(e.instance);
+        }
+      }
+      if (order.size() > 2) orders.push_back(order);
+      for (const EvaluationRecord& e : r.log) {
+        if (e.iteration == s.iteration) seen = std::max(seen, e.instance + 1);
+      }
+    }
+    return orders;
+  };
+  const std::vector<std::vector<int>> shuffled = past_orders(Options(2000, 21));
+  ASSERT_FALSE(shuffled.empty());
+  EXPECT_TRUE(std::any_of(shuffled.begin(), shuffled.end(), [](const std::vector<int>& o) {
+    return !std::is_sorted(o.begin(), o.end());
+  }));
+  IteratedRaceOptions in_order = Options(2000, 21);
+  in_order.sample_instances = false;
+  const std::vector<std::vector<int>> sorted = past_orders(in_order);
+  ASSERT_FALSE(sorted.empty());
+  for (const std::vector<int>& o : sorted) EXPECT_TRUE(std::is_sorted(o.begin(), o.end()));
+}
+
 TEST(IteratedRace, ModelSamplesComeFromThePreviousElitesAndAreValid) {
   const ParamSpace space = habanero_param_space();
   std::set<int> evaluated;
@@ -385,8 +492,8 @@ TEST(IteratedRace, ResumeByReplayAfterAnInterruption) {
       for (std::size_t i = batch.size(); i-- > 0;) {
         if (static_cast<std::int64_t>(completed.size()) == stop_after) throw core::Interrupted();
         costs[i] = NoisyCost(batch[i]);
-        completed.push_back({0, batch[i].config_id, batch[i].instance, batch[i].instance_seed,
-                             costs[i]});
+        completed.push_back(
+            {0, batch[i].config_id, batch[i].instance, batch[i].instance_seed, costs[i]});
       }
       return costs;
     };
@@ -511,7 +618,9 @@ TEST(IteratedRace, EvaluatorErrorsAreReported) {
 
 // Mean of N(mean, sd²) truncated to [a, b] (Johnson, Kotz & Balakrishnan 1994, §10.1).
 double TruncatedMean(double mean, double sd, double a, double b) {
-  const auto phi = [](double z) { return std::exp(-0.5 * z * z) / std::sqrt(2 * std::numbers::pi); };
+  const auto phi = [](double z) {
+    return std::exp(-0.5 * z * z) / std::sqrt(2 * std::numbers::pi);
+  };
   const auto cdf = [](double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); };
   const double alpha = (a - mean) / sd, beta = (b - mean) / sd;
   return mean + sd * (phi(alpha) - phi(beta)) / (cdf(beta) - cdf(alpha));
@@ -523,8 +632,8 @@ TEST(TruncatedNormal, MeanMatchesTheoryInEveryRegime) {
   };
   // Wide around the mean (normal rejection), narrow (uniform proposal), right tail and left
   // tail (exponential proposal, the latter mirrored), mean far outside the interval.
-  const std::vector<Case> cases = {{0, 1, -2, 3},   {0, 1, -0.2, 0.3}, {0, 1, 3, 6},
-                                   {0, 1, -6, -3},  {10, 1, 0, 1},     {5, 2, 0, 10},
+  const std::vector<Case> cases = {{0, 1, -2, 3},     {0, 1, -0.2, 0.3}, {0, 1, 3, 6},
+                                   {0, 1, -6, -3},    {10, 1, 0, 1},     {5, 2, 0, 10},
                                    {0.5, 0.05, 0, 1}, {2, 1, 2, 2.5}};
   core::RandomStream random(5, "test/tnorm");
   const int n = 20000;
@@ -540,7 +649,8 @@ TEST(TruncatedNormal, MeanMatchesTheoryInEveryRegime) {
     const double mean = sum / n;
     const double sd = std::sqrt(std::max(0.0, sum_sq / n - mean * mean));
     // Five standard errors of the sample mean.
-    EXPECT_NEAR(mean, TruncatedMean(c.mean, c.sd, c.lower, c.upper), 5.0 * sd / std::sqrt(n) + 1e-12)
+    EXPECT_NEAR(mean, TruncatedMean(c.mean, c.sd, c.lower, c.upper),
+                5.0 * sd / std::sqrt(n) + 1e-12)
         << c.mean << " " << c.sd << " [" << c.lower << ", " << c.upper << "]";
   }
   EXPECT_EQ(sample_truncated_normal(random, 0.3, 0.0, 0.0, 1.0), 0.3);

@@ -1,0 +1,538 @@
+#include "calibration/fit_motion.h"
+
+#include <tinyxml2.h>
+
+#include <algorithm>
+#include <chrono>
+#include <fstream>
+#include <limits>
+#include <memory>
+#include <mutex>
+#include <numbers>
+#include <sstream>
+#include <type_traits>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/model.h"
+#include "robots/epuck/epuck_model.h"
+
+namespace habanero::calibration {
+
+namespace {
+
+enum Index { kRadius = 0, kSeparation, kTimeConstant, kSlip, kParameterCount };
+using Jet = ceres::Jet<double, kParameterCount>;
+constexpr double kTwoPi = 2 * std::numbers::pi;
+
+double wrap(double angle) { return std::remainder(angle, kTwoPi); }
+
+// Where the model restarts from an observed pose: window k predicts samples
+// (start[k], start[k+1]] from the pose observed at start[k].
+std::vector<int> window_starts(const TrackedRobot& robot, const std::vector<bool>& glitch,
+                               double window) {
+  const int n = static_cast<int>(robot.poses.size());
+  std::vector<int> starts;
+  int s = 0;
+  while (s < n - 1 && glitch[s]) ++s;
+  while (s < n - 1) {
+    starts.push_back(s);
+    int e = s + 1;
+    while (e < n - 1 && (robot.poses[e].time < robot.poses[s].time + window || glitch[e])) ++e;
+    s = e;
+  }
+  return starts;
+}
+
+// The model's poses of one robot at its samples, memoised on the parameter values and shared
+// by the robot's residual blocks (see SpotTrajectory in fit_photochromic.cpp for why).
+class RobotTrajectory {
+ public:
+  RobotTrajectory(const TrackedRobot& robot, std::vector<int> starts, double nominal_radius,
+                  double max_substep)
+      : robot_(robot),
+        starts_(std::move(starts)),
+        nominal_radius_(nominal_radius),
+        max_substep_(max_substep) {
+    is_start_.assign(robot_.poses.size(), false);
+    for (int s : starts_) is_start_[s] = true;
+  }
+
+  const std::vector<bool>& window_start() const { return is_start_; }
+  int windows() const { return static_cast<int>(starts_.size()); }
+  /// The window whose start is the latest at or before `sample`.
+  int window_of(int sample) const {
+    const auto it = std::upper_bound(starts_.begin(), starts_.end(), sample);
+    return std::max(0, static_cast<int>(it - starts_.begin()) - 1);
+  }
+  int first_start() const { return starts_.empty() ? 0 : starts_.front(); }
+
+  template <typename T>
+  std::array<T, 3> pose(const T* const* p, int sample) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    Cache<T>& cache = cache_for<T>();
+    std::array<double, kParameterCount> key;
+    for (int k = 0; k < kParameterCount; ++k) key[k] = value_of(*p[k]);
+    if (!cache.valid || cache.key != key) {
+      simulate(p, cache.poses);
+      cache.key = key;
+      cache.valid = true;
+    }
+    return cache.poses[sample];
+  }
+
+  std::vector<std::array<double, 3>> poses(const double* u) {
+    const double* p[kParameterCount] = {u + kRadius, u + kSeparation, u + kTimeConstant,
+                                        u + kSlip};
+    std::vector<std::array<double, 3>> out;
+    simulate<double>(p, out);
+    return out;
+  }
+
+ private:
+  template <typename T>
+  struct Cache {
+    bool valid = false;
+    std::array<double, kParameterCount> key{};
+    std::vector<std::array<T, 3>> poses;
+  };
+  static double value_of(double v) { return v; }
+  static double value_of(const Jet& v) { return v.a; }
+  template <typename T>
+  Cache<T>& cache_for() {
+    static_assert(std::is_same_v<T, double> || std::is_same_v<T, Jet>);
+    if constexpr (std::is_same_v<T, double>) {
+      return double_cache_;
+    } else {
+      return jet_cache_;
+    }
+  }
+
+  template <typename T>
+  void simulate(const T* const* p, std::vector<std::array<T, 3>>& out) const {
+    const T scale = to_natural(Transform::kLog, *p[kRadius]) / nominal_radius_;
+    const T separation = to_natural(Transform::kLog, *p[kSeparation]);
+    const T tau = to_natural(Transform::kLog, *p[kTimeConstant]);
+    const T slip = *p[kSlip];
+    const auto& poses = robot_.poses;
+    const std::size_t n = poses.size();
+    out.assign(n, {T(0.0), T(0.0), T(0.0)});
+    // The wheels are taken to run at their commanded speed when the log starts (a log that
+    // starts at rest meets this exactly).
+    MotionState<T> s{T(poses[0].x), T(poses[0].y), T(poses[0].yaw),
+                     scale * poses[0].command_left, scale * poses[0].command_right};
+    for (std::size_t i = 0; i + 1 < n; ++i) {
+      if (is_start_[i]) {
+        s.x = T(poses[i].x);
+        s.y = T(poses[i].y);
+        s.yaw = T(poses[i].yaw);
+      }
+      advance_motion(s, scale, separation, tau, slip, poses[i].command_left,
+                     poses[i].command_right, poses[i + 1].time - poses[i].time, max_substep_);
+      out[i + 1] = {s.x, s.y, s.yaw};
+    }
+  }
+
+  const TrackedRobot& robot_;
+  std::vector<int> starts_;
+  std::vector<bool> is_start_;
+  double nominal_radius_;
+  double max_substep_;
+  std::mutex mutex_;
+  Cache<double> double_cache_;
+  Cache<Jet> jet_cache_;
+};
+
+struct PoseResidual {
+  RobotTrajectory* trajectory;
+  int sample;
+  double x, y, yaw;
+  const double* sigma_position;  // m
+  const double* sigma_yaw;       // rad
+
+  template <typename T>
+  bool operator()(const T* radius, const T* separation, const T* tau, const T* slip,
+                  T* residual) const {
+    const T* p[kParameterCount] = {radius, separation, tau, slip};
+    const std::array<T, 3> pose = trajectory->pose<T>(p, sample);
+    residual[0] = (pose[0] - x) / *sigma_position;
+    residual[1] = (pose[1] - y) / *sigma_position;
+    T d = pose[2] - yaw;
+    d -= kTwoPi * std::round(value_of(d) / kTwoPi);  // the nearest turn, as a constant
+    residual[2] = d / *sigma_yaw;
+    return true;
+  }
+  static double value_of(double v) { return v; }
+  static double value_of(const Jet& v) { return v.a; }
+};
+
+std::string comment_safe(std::string s) {
+  for (std::size_t p; (p = s.find("--")) != std::string::npos;) s.replace(p, 2, "- -");
+  return s;
+}
+
+}  // namespace
+
+std::vector<std::string> MotionFitOptions::validate() const {
+  auto problems = fit.validate();
+  if (!(window > 0)) problems.push_back("window = " + format_number(window) + ": must be > 0");
+  if (!(max_substep > 0)) {
+    problems.push_back("max_substep = " + format_number(max_substep) + ": must be > 0");
+  }
+  if (!(min_time_constant > 0)) {
+    problems.push_back("min_time_constant = " + format_number(min_time_constant) +
+                       ": must be > 0");
+  }
+  return problems;
+}
+
+MotionFit fit_motion(const TrackingData& data, double nominal_radius, double nominal_separation,
+                     const MotionFitOptions& options) {
+  if (const auto problems = options.validate(); !problems.empty()) {
+    std::string message = "motion fit options:";
+    for (const auto& p : problems) message += "\n  " + p;
+    throw core::UsageError(message);
+  }
+  if (!(nominal_radius > 0) || !(nominal_separation > 0)) {
+    throw core::UsageError("motion fit: nominal wheel radius and separation must be > 0");
+  }
+  if (data.robots.empty()) throw core::UsageError(data.description + ": no robots to fit");
+  const auto started = std::chrono::steady_clock::now();
+
+  // Tracker noise from second differences (x_i − (x_{i−1} + x_{i+1})/2 has variance 1.5 σ²
+  // plus the motion's curvature, which is small at tracker rates); gross tracker errors
+  // stand out against it and do not start a prediction window.
+  std::vector<double> dev_position, dev_yaw;
+  for (const auto& robot : data.robots) {
+    const auto& p = robot.poses;
+    for (std::size_t i = 1; i + 1 < p.size(); ++i) {
+      dev_position.push_back(p[i].x - 0.5 * (p[i - 1].x + p[i + 1].x));
+      dev_position.push_back(p[i].y - 0.5 * (p[i - 1].y + p[i + 1].y));
+      dev_yaw.push_back(0.5 * (wrap(p[i].yaw - p[i - 1].yaw) - wrap(p[i + 1].yaw - p[i].yaw)));
+    }
+  }
+  constexpr double kPositionFloor = 1e-5;  // m: below any tracker's resolution
+  constexpr double kYawFloor = 1e-4;       // rad
+  double sigma_position =
+      std::max(robust_sigma(dev_position) / std::sqrt(1.5), kPositionFloor);
+  double sigma_yaw = std::max(robust_sigma(dev_yaw) / std::sqrt(1.5), kYawFloor);
+  constexpr double kGlitch = 8.0;  // sigmas of second difference that mark a tracker glitch
+
+  std::vector<std::unique_ptr<RobotTrajectory>> trajectories;
+  std::size_t glitches = 0;
+  for (const auto& robot : data.robots) {
+    const auto& p = robot.poses;
+    std::vector<bool> glitch(p.size(), false);
+    for (std::size_t i = 1; i + 1 < p.size(); ++i) {
+      const double dx = p[i].x - 0.5 * (p[i - 1].x + p[i + 1].x);
+      const double dy = p[i].y - 0.5 * (p[i - 1].y + p[i + 1].y);
+      const double dyaw =
+          0.5 * (wrap(p[i].yaw - p[i - 1].yaw) - wrap(p[i + 1].yaw - p[i].yaw));
+      const double limit = kGlitch * std::sqrt(1.5);
+      glitch[i] = std::abs(dx) > limit * sigma_position ||
+                  std::abs(dy) > limit * sigma_position || std::abs(dyaw) > limit * sigma_yaw;
+      glitches += glitch[i] ? 1 : 0;
+    }
+    trajectories.push_back(std::make_unique<RobotTrajectory>(
+        robot, window_starts(robot, glitch, options.window), nominal_radius,
+        options.max_substep));
+  }
+
+  std::array<double, kParameterCount> u{};
+  std::vector<ParameterEstimate> estimates(kParameterCount);
+  auto define = [&](int i, std::string name, std::string unit, Transform t, double natural,
+                    std::string note) {
+    ParameterEstimate& e = estimates[i];
+    e.name = std::move(name);
+    e.unit = std::move(unit);
+    e.transform = t;
+    e.value = natural;
+    e.note = std::move(note);
+    u[i] = to_internal(t, natural);
+  };
+  define(kRadius, "wheels.radius", "m", Transform::kLog, nominal_radius, "");
+  define(kSeparation, "wheels.separation", "m", Transform::kLog, nominal_separation, "");
+  define(kTimeConstant, "motor.time_constant", "s", Transform::kLog, 0.03,
+         "no slot in the robot model yet: reported only");
+  define(kSlip, "motor.lateral_slip", "s", Transform::kIdentity, 0.0,
+         "no slot in the robot model yet: reported only");
+
+  std::vector<std::unique_ptr<ceres::CostFunction>> costs;
+  struct Residual {
+    int robot, sample;
+    ceres::CostFunction* cost;
+  };
+  std::vector<Residual> residuals;
+  for (std::size_t r = 0; r < data.robots.size(); ++r) {
+    const auto& poses = data.robots[r].poses;
+    for (int i = trajectories[r]->first_start() + 1; i < static_cast<int>(poses.size()); ++i) {
+      // A window's start pose is its initial condition, not a residual: each observation's
+      // noise then enters exactly one window (one cluster of the covariance).
+      if (trajectories[r]->window_start()[i]) continue;
+      costs.push_back(std::make_unique<ceres::AutoDiffCostFunction<PoseResidual, 3, 1, 1, 1, 1>>(
+          new PoseResidual{trajectories[r].get(), i, poses[i].x, poses[i].y, poses[i].yaw,
+                           &sigma_position, &sigma_yaw}));
+      residuals.push_back({static_cast<int>(r), i, costs.back().get()});
+    }
+  }
+  const std::vector<double*> blocks = {&u[kRadius], &u[kSeparation], &u[kTimeConstant],
+                                       &u[kSlip]};
+  ceres::Problem::Options problem_options;
+  problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  const auto loss = make_loss(options.fit);
+  ceres::Problem problem(problem_options);
+  for (const auto& r : residuals) problem.AddResidualBlock(r.cost, loss.get(), blocks);
+  // Below a tenth of a millisecond no tracker sees the lag; the bound keeps the search from
+  // running off to −∞ on the log scale when the data say "no lag".
+  problem.SetParameterLowerBound(&u[kTimeConstant], 0, std::log(options.min_time_constant));
+
+  FitSummary summary;
+  summary.title = "Motion fit";
+  const ceres::Solver::Options solver = solver_options(options.fit);
+  ceres::Solver::Summary solved;
+  auto solve = [&]() {
+    ceres::Solve(solver, &problem, &solved);
+    summary.iterations += static_cast<int>(solved.iterations.size());
+    return solved.final_cost;
+  };
+  // Two starting lags, short and long: the cost is flat in the lag where it is far below the
+  // command periods, and a start in the wrong basin can stall.
+  const auto start = u;
+  auto best = u;
+  double best_cost = std::numeric_limits<double>::infinity();
+  const double lags[] = {0.03, 0.3};
+  for (std::size_t k = 0; k < std::size(lags); ++k) {
+    u = start;
+    u[kTimeConstant] = std::log(lags[k]);
+    const double cost = solve();
+    if (k == 0) summary.initial_cost = solved.initial_cost;
+    if (solved.termination_type != ceres::FAILURE && cost < best_cost) {
+      best_cost = cost;
+      best = u;
+    }
+  }
+  summary.starts = static_cast<int>(std::size(lags));
+  u = best;
+
+  auto raw = [&](const Residual& r) {
+    std::array<double, 3> e{};
+    r.cost->Evaluate(blocks.data(), e.data(), nullptr);
+    return std::array<double, 3>{e[0] * sigma_position, e[1] * sigma_position, e[2] * sigma_yaw};
+  };
+  for (int round = 0; round < 2; ++round) {
+    std::vector<double> position, yaw;
+    for (const auto& r : residuals) {
+      const auto e = raw(r);
+      position.push_back(e[0]);
+      position.push_back(e[1]);
+      yaw.push_back(e[2]);
+    }
+    sigma_position = std::max(robust_sigma(position), kPositionFloor);
+    sigma_yaw = std::max(robust_sigma(yaw), kYawFloor);
+    solve();
+  }
+  // Outliers by the robust fit, then least squares on the inliers (as in the photochromic
+  // fit): the covariance then belongs to the estimate reported.
+  ceres::Problem inliers(problem_options);
+  ResidualClusters clusters;
+  std::vector<int> cluster_offset;
+  for (const auto& t : trajectories) {
+    cluster_offset.push_back(clusters.count);
+    clusters.count += t->windows();
+  }
+  std::vector<std::vector<bool>> outlier(data.robots.size());
+  for (std::size_t r = 0; r < data.robots.size(); ++r) {
+    outlier[r].assign(data.robots[r].poses.size(), false);
+  }
+  for (const auto& r : residuals) {
+    const auto e = raw(r);
+    const double worst = std::max({std::abs(e[0]) / sigma_position,
+                                   std::abs(e[1]) / sigma_position, std::abs(e[2]) / sigma_yaw});
+    if (worst > options.fit.outlier_threshold) {
+      outlier[r.robot][r.sample] = true;
+      continue;
+    }
+    clusters.blocks.push_back(inliers.AddResidualBlock(r.cost, nullptr, blocks));
+    clusters.cluster.push_back(cluster_offset[r.robot] +
+                               trajectories[r.robot]->window_of(r.sample));
+  }
+  inliers.SetParameterLowerBound(&u[kTimeConstant], 0, std::log(options.min_time_constant));
+  ceres::Solve(solver, &inliers, &solved);
+  summary.iterations += static_cast<int>(solved.iterations.size());
+  if (solved.termination_type == ceres::FAILURE) {
+    throw std::runtime_error("motion fit failed: " + solved.message);
+  }
+
+  ResidualGroup position{"position", "m", sigma_position};
+  ResidualGroup heading{"heading", "rad", sigma_yaw};
+  double sum_position = 0, sum_position_in = 0, sum_yaw = 0, sum_yaw_in = 0;
+  for (const auto& r : residuals) {
+    const auto e = raw(r);
+    position.count += 2;
+    heading.count += 1;
+    sum_position += e[0] * e[0] + e[1] * e[1];
+    sum_yaw += e[2] * e[2];
+    if (outlier[r.robot][r.sample]) {
+      position.outliers += 2;
+      heading.outliers += 1;
+      continue;
+    }
+    sum_position_in += e[0] * e[0] + e[1] * e[1];
+    sum_yaw_in += e[2] * e[2];
+  }
+  auto rms = [](double sum, std::size_t n) {
+    return std::sqrt(sum / static_cast<double>(std::max<std::size_t>(n, 1)));
+  };
+  position.rms_all = rms(sum_position, position.count);
+  position.rms_inliers = rms(sum_position_in, position.count - position.outliers);
+  heading.rms_all = rms(sum_yaw, heading.count);
+  heading.rms_inliers = rms(sum_yaw_in, heading.count - heading.outliers);
+  summary.residuals = {position, heading};
+  summary.residual_count = position.count + heading.count;
+  summary.outlier_count = position.outliers + heading.outliers;
+
+  for (int i = 0; i < kParameterCount; ++i) {
+    estimates[i].value = to_natural(estimates[i].transform, u[i]);
+  }
+  summary.parameters = estimates;
+  // Windows share their start pose, so residuals are correlated inside a window: the
+  // cluster-robust covariance accounts for it (and for unmodelled wheel noise within a window).
+  analyse_uncertainty(inliers, blocks, options.fit, kNaN, summary, &clusters);
+  summary.final_cost = solved.final_cost;
+  summary.termination = ceres::TerminationTypeToString(solved.termination_type);
+  summary.converged = solved.termination_type == ceres::CONVERGENCE;
+  summary.solver_report = solved.FullReport();
+  summary.data = data.description + ": " + std::to_string(data.robots.size()) + " robots, " +
+                 std::to_string(data.pose_count()) + " poses";
+  summary.sources = data.sources;
+  summary.notes.push_back("commands are taken as m/s at the nominal wheel radius " +
+                          format_number(nominal_radius) + " m");
+  summary.notes.push_back("prediction windows of " + format_number(options.window) +
+                          " s restart from observed poses; " + std::to_string(glitches) +
+                          " tracker glitches were not used as window starts");
+  if (u[kTimeConstant] <= std::log(options.min_time_constant) + 1e-6) {
+    summary.notes.push_back("the motor time constant is at its lower bound " +
+                            format_number(options.min_time_constant) +
+                            " s: the data show no resolvable lag, its interval is not meaningful");
+    summary.ill_conditioned = true;
+    summary.conditioning = "ILL-CONDITIONED: motor.time_constant at its bound; " +
+                           summary.conditioning;
+  }
+  if (!summary.converged) {
+    summary.notes.push_back("the solver stopped before converging (" + summary.termination +
+                            "): " + solved.message);
+  }
+
+  MotionFit fit;
+  fit.nominal_radius = nominal_radius;
+  fit.nominal_separation = nominal_separation;
+  fit.parameters = {estimates[kRadius].value, estimates[kSeparation].value,
+                    estimates[kTimeConstant].value, estimates[kSlip].value};
+  for (std::size_t r = 0; r < data.robots.size(); ++r) {
+    const auto& robot = data.robots[r];
+    const auto model = trajectories[r]->poses(u.data());
+    RobotPrediction p;
+    p.robot = robot.name;
+    p.window_start = trajectories[r]->window_start();
+    p.outlier = outlier[r];
+    for (std::size_t i = 0; i < robot.poses.size(); ++i) {
+      const auto& pose = robot.poses[i];
+      p.time.push_back(pose.time);
+      p.observed.push_back({pose.x, pose.y, pose.yaw});
+      const bool predicted = static_cast<int>(i) > trajectories[r]->first_start() &&
+                             !p.window_start[i];
+      p.predicted.push_back(predicted ? model[i]
+                                      : std::array<double, 3>{kNaN, kNaN, kNaN});
+    }
+    fit.robots.push_back(std::move(p));
+  }
+  summary.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  fit.summary = std::move(summary);
+  return fit;
+}
+
+std::string robot_model_xml(const MotionFit& fit, const std::string& robot_model_text,
+                            const std::string& robot_model_file, const TrackingData& data) {
+  tinyxml2::XMLDocument doc;
+  if (doc.Parse(robot_model_text.data(), robot_model_text.size()) != tinyxml2::XML_SUCCESS) {
+    throw core::ModelError(robot_model_file + ":" + std::to_string(doc.ErrorLineNum()) +
+                           ": broken XML: " + doc.ErrorStr());
+  }
+  tinyxml2::XMLElement* root = doc.RootElement();
+  tinyxml2::XMLElement* wheels = root ? root->FirstChildElement("wheels") : nullptr;
+  if (wheels == nullptr) {
+    throw core::ModelError(robot_model_file + ":1: robot model has no <wheels> element");
+  }
+  const auto& s = fit.summary;
+  auto estimate = [&](std::string_view name) {
+    const ParameterEstimate* p = s.find(name);
+    return std::string(name) + " = " + format_number(p->value, 6) + " +/- " +
+           format_number(p->standard_error, 3) + " " + p->unit + " (" +
+           format_number(100 * s.confidence, 3) + " %: " + format_number(p->lower, 5) + " to " +
+           format_number(p->upper, 5) + ")";
+  };
+  const double old_radius = wheels->DoubleAttribute("radius");
+  const double old_separation = wheels->DoubleAttribute("separation");
+  wheels->SetAttribute("radius", format_number(fit.parameters.wheel_radius, 10).c_str());
+  wheels->SetAttribute("separation", format_number(fit.parameters.wheel_separation, 10).c_str());
+
+  std::ostringstream c;
+  c << " provenance: habanero calibrate motion\n";
+  c << "     data: " << s.data << "\n";
+  for (const auto& src : data.sources) c << "       " << src << "\n";
+  c << "     base model: " << robot_model_file << " (everything but wheels radius and "
+    << "separation is kept from it)\n";
+  c << "     fit: " << s.brief_report() << "\n";
+  c << "     wheels radius " << format_number(old_radius) << " -> "
+    << format_number(fit.parameters.wheel_radius, 6) << " m (scale "
+    << format_number(fit.parameters.wheel_radius / fit.nominal_radius, 6) << "), separation "
+    << format_number(old_separation) << " -> " << format_number(fit.parameters.wheel_separation, 6)
+    << " m\n";
+  for (const auto& p : s.parameters) c << "     " << estimate(p.name) << "\n";
+  c << "     motor.time_constant and motor.lateral_slip have no slot in this model yet: "
+       "reported here only\n";
+  for (const auto& g : s.residuals) {
+    c << "     residual " << g.name << ": RMS " << format_number(g.rms_all, 4)
+      << ", without outliers " << format_number(g.rms_inliers, 4) << " " << g.unit << "\n";
+  }
+  c << "     conditioning: condition number " << format_number(s.condition_number, 4) << ", "
+    << s.conditioning << " ";
+  auto* comment = doc.NewComment(comment_safe(c.str()).c_str());
+  // Before the root element, after the declaration and the model's own header comment.
+  tinyxml2::XMLNode* before_root = root->PreviousSibling();
+  if (before_root) {
+    doc.InsertAfterChild(before_root, comment);
+  } else {
+    doc.InsertFirstChild(comment);
+  }
+  auto* note = doc.NewComment(
+      comment_safe(" calibrated: " + estimate("wheels.radius") + ";\n       " +
+                   estimate("wheels.separation") + " ")
+          .c_str());
+  if (tinyxml2::XMLNode* previous = wheels->PreviousSibling()) {
+    root->InsertAfterChild(previous, note);
+  } else {
+    root->InsertFirstChild(note);
+  }
+  tinyxml2::XMLPrinter printer;
+  doc.Print(&printer);
+  return printer.CStr();
+}
+
+void write_robot_model(const std::filesystem::path& path, const MotionFit& fit,
+                       const std::filesystem::path& robot_model_file, const TrackingData& data) {
+  std::ifstream in(robot_model_file, std::ios::binary);
+  if (!in) throw core::UsageError(robot_model_file.string() + ": cannot open robot model");
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  const std::string text = robot_model_xml(fit, buffer.str(), robot_model_file.string(), data);
+  // The simulator must accept what is written: load it back first.
+  epuck::load_epuck_model(core::ModelDocument::parse(text, path.string()));
+  core::AtomicFile out(path);
+  out.stream() << text;
+  out.commit();
+}
+
+}  // namespace habanero::calibration
