@@ -1,4 +1,5 @@
 add_library(habanero_app
+  design.cpp
   evaluate.cpp
   irace.cpp
   media.cpp

@@ -11,6 +11,7 @@
 #include <optional>
 #include <tuple>
 
+#include "apps/design.h"
 #include "apps/evaluate.h"
 #include "apps/irace.h"
 #include "apps/model_set.h"
@@ -167,6 +168,31 @@ int main(int argc, char** argv) {
   e->add_flag("--quiet", ev_quiet, "No progress on stderr");
   add_model_options(e, ev.sources);
 
+  // design
+  habanero::app::DesignOptions de;
+  std::string de_profile = "physics", de_noise = "on", de_resume;
+  int de_robots = 0;
+  double de_duration = 0;
+  bool de_quiet = false;
+  auto* d = app.add_subcommand("design", "Design control software automatically (Iterated F-race)");
+  auto* de_mission_opt = d->add_option("--mission", de.sources.mission, "Mission name or file");
+  d->add_option("--method", de.method, "habanero (Iterated F-race over the AutoMoDe space)")
+      ->capture_default_str();
+  d->add_option("--budget", de.budget, "Simulation runs, never exceeded")->capture_default_str();
+  d->add_option("--seed", de.seed, "Seed of the design")->capture_default_str();
+  d->add_option("-j,--jobs", de.jobs, "Parallel runs (threads)")
+      ->check(CLI::Range(1, 1024))
+      ->capture_default_str();
+  d->add_option("--out", de.out, "Output folder");
+  d->add_option("--resume", de_resume, "Continue the interrupted design in this folder");
+  d->add_option("--profile", de_profile, "Fidelity profile")->capture_default_str();
+  d->add_option("--noise", de_noise, "Noise")->check(CLI::IsMember({"on", "off"}));
+  auto* de_robots_opt = d->add_option("--robots", de_robots, "Robots")->check(CLI::Range(1, 1000));
+  auto* de_duration_opt =
+      d->add_option("--duration", de_duration, "Run length, s")->check(CLI::PositiveNumber);
+  d->add_flag("--quiet", de_quiet, "No progress bar");
+  add_model_options(d, de.sources);
+
   // target-runner and irace-setup
   habanero::app::ModelSources tr_sources;
   habanero::app::RunSetup tr_setup;
@@ -289,6 +315,33 @@ int main(int argc, char** argv) {
         out->commit();
       } else {
         std::cout << csv;
+      }
+      return 0;
+    }
+    if (*d) {
+      de.stop = &g_stop;
+      de.progress = !de_quiet;
+      if (!de_resume.empty()) {
+        de.resume = true;
+        de.out = de_resume;
+      } else if (!*de_mission_opt || de.out.empty()) {
+        throw UsageError("design: --mission and --out are required (or --resume DIR)");
+      }
+      de.sources.profile = de_profile;
+      de.run.noise = de_noise == "on";
+      if (*de_robots_opt) de.run.robots = de_robots;
+      if (*de_duration_opt) de.run.duration = de_duration;
+      try {
+        const auto r = habanero::app::run_design(de);
+        std::cout << r.best_fsm << "\n";
+        std::cerr << "design: " << r.brief << " (" << r.replayed
+                  << " evaluations replayed from the journal); best in "
+                  << (de.out / "best.txt").string() << "\n";
+      } catch (const habanero::core::Interrupted&) {
+        std::cerr << "\nhabanero: interrupted; every finished run is in "
+                  << (de.out / "journal.csv").string() << ": continue with --resume "
+                  << de.out.string() << "\n";
+        return 130;
       }
       return 0;
     }

@@ -336,6 +336,85 @@ TEST(Cli, IraceSetupWritesAScenarioForStockIrace) {
               fs::perms::none);
 }
 
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+const std::string kDesign =
+    " design --mission aggregation --budget 1008 --seed 5 --profile abstract --duration 5 "
+    "--quiet ";
+
+TEST(Cli, DesignIsTheSameWithOneAndTwoThreads) {
+  const auto a = scratch("design-j1"), b = scratch("design-j2");
+  fs::remove_all(a);
+  fs::remove_all(b);
+  const auto ra = run(kDesign + "-j 1 --out " + a.string());
+  const auto rb = run(kDesign + "-j 2 --out " + b.string());
+  ASSERT_EQ(ra.code, 0) << ra.out;
+  ASSERT_EQ(rb.code, 0) << rb.out;
+  EXPECT_EQ(slurp(a / "evaluations.csv"), slurp(b / "evaluations.csv"));
+  EXPECT_EQ(slurp(a / "best.txt"), slurp(b / "best.txt"));
+  // Budget never exceeded; the best is an FSM the simulator accepts.
+  const auto ev = slurp(a / "evaluations.csv");
+  EXPECT_LE(std::count(ev.begin(), ev.end(), '\n') - 1, 1008);
+  std::ifstream best(a / "best.txt");
+  std::string comment, fsm;
+  std::getline(best, comment);
+  std::getline(best, fsm);
+  EXPECT_EQ(run("simulate --mission aggregation --profile abstract --duration 5 --fsm '" + fsm +
+                "'").code, 0);
+  // An existing design is not overwritten.
+  EXPECT_EQ(run(kDesign + "--out " + a.string()).code, 2);
+}
+
+TEST(Cli, DesignKilledMidWayAndResumedEndsWithTheSameEvaluationLog) {
+  const auto whole = scratch("design-whole"), cut = scratch("design-cut");
+  fs::remove_all(whole);
+  fs::remove_all(cut);
+  ASSERT_EQ(run(kDesign + "-j 2 --out " + whole.string()).code, 0);
+  // Start the same design and kill it hard once it has logged some evaluations.
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    std::freopen("/dev/null", "w", stdout);
+    std::freopen("/dev/null", "w", stderr);
+    execl("/bin/sh", "sh", "-c",
+          (std::string("exec ") + HABANERO_BINARY + kDesign + "-j 2 --out " + cut.string())
+              .c_str(),
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const auto journal = cut / "journal.csv";
+  for (int i = 0; i < 1000; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    if (fs::exists(journal) && fs::file_size(journal) > 4000) break;
+  }
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the design finished before it could be killed";
+  EXPECT_FALSE(fs::exists(cut / "evaluations.csv"));
+  const auto r = run("design --quiet -j 1 --resume " + cut.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("evaluations replayed from the journal"));
+  EXPECT_EQ(slurp(whole / "evaluations.csv"), slurp(cut / "evaluations.csv"));
+  EXPECT_EQ(slurp(whole / "best.txt"), slurp(cut / "best.txt"));
+}
+
+TEST(Cli, DesignRejectsTooSmallABudgetAndUnknownMethods) {
+  const auto d = scratch("design-bad");
+  fs::remove_all(d);
+  auto r = run("design --mission stop --budget 100 --out " + d.string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.out, HasSubstr("below irace's minimum"));
+  r = run("design --mission stop --method neat --out " + d.string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(run("design --resume /nonexistent-design").code, 2);
+}
+
 TEST(Cli, ValidateAcceptsTheShippedModels) {
   const auto r = run(std::string("validate ") + HABANERO_MODELS_DIR + "/epuck.xml " +
                      HABANERO_MODELS_DIR + "/missions/octagon.xml");

@@ -1,0 +1,248 @@
+#include "apps/design.h"
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "automode/iterated_race.h"
+#include "automode/param_space.h"
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/model.h"
+
+namespace habanero::app {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+nlohmann::json options_json(const DesignOptions& o) {
+  nlohmann::json j;
+  j["method"] = o.method;
+  j["mission"] = o.sources.mission;
+  j["profile"] = o.sources.profile;
+  j["overrides"] = o.sources.overrides;
+  j["budget"] = o.budget;
+  j["seed"] = o.seed;
+  j["noise"] = o.run.noise;
+  if (o.run.robots) j["robots"] = *o.run.robots;
+  if (o.run.duration) j["duration"] = *o.run.duration;
+  return j;
+}
+
+void write_text(const fs::path& path, const std::string& text) {
+  core::AtomicFile f(path);
+  f.stream() << text;
+  f.commit();
+}
+
+// The journal: one line per completed evaluation, "config_id,instance_seed,cost", appended and
+// flushed as each finishes (completion order, any thread).
+std::vector<automode::EvaluationRecord> read_journal(const fs::path& path) {
+  std::vector<automode::EvaluationRecord> log;
+  std::ifstream in(path);
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    if (n == 1 || line.empty()) continue;  // header
+    std::istringstream s(line);
+    std::string a, b, c;
+    if (!std::getline(s, a, ',') || !std::getline(s, b, ',') || !std::getline(s, c)) {
+      // A line cut by a kill mid-write is the only damage a journal can take: drop it.
+      continue;
+    }
+    const auto id = core::parse_number(a), seed = core::parse_number(b),
+               cost = core::parse_number(c);
+    if (!id || !seed || !cost) continue;
+    automode::EvaluationRecord r;
+    r.config_id = static_cast<int>(*id);
+    r.instance_seed = static_cast<std::uint64_t>(*seed);
+    r.cost = *cost;
+    log.push_back(r);
+  }
+  return log;
+}
+
+std::string shortest(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+}  // namespace
+
+DesignOutcome run_design(const DesignOptions& given) {
+  DesignOptions o = given;
+  if (o.method != "habanero") {
+    throw core::UsageError("--method: '" + o.method +
+                           "' is not available (habanero; evopheromone is not implemented yet)");
+  }
+  if (o.jobs < 1) throw core::UsageError("-j: must be at least 1");
+  if (o.out.empty()) throw core::UsageError("--out: a folder is required");
+  std::error_code ec;
+  const fs::path journal_path = o.out / "journal.csv";
+  std::vector<automode::EvaluationRecord> journal;
+  if (o.resume) {
+    std::ifstream in(o.out / "design.json");
+    if (!in) throw core::UsageError("--resume: no design.json in '" + o.out.string() + "'");
+    nlohmann::json j;
+    try {
+      in >> j;
+      o.method = j.at("method");
+      o.sources.mission = j.at("mission");
+      o.sources.profile = j.at("profile");
+      o.sources.overrides = j.at("overrides").get<std::vector<std::string>>();
+      o.budget = j.at("budget");
+      o.seed = j.at("seed");
+      o.run.noise = j.at("noise");
+      if (j.contains("robots")) o.run.robots = j["robots"].get<int>();
+      if (j.contains("duration")) o.run.duration = j["duration"].get<double>();
+    } catch (const std::exception& e) {
+      throw core::UsageError("--resume: " + (o.out / "design.json").string() + ": " + e.what());
+    }
+    journal = read_journal(journal_path);
+  } else {
+    fs::create_directories(o.out, ec);
+    if (ec || !fs::is_directory(o.out)) {
+      throw core::UsageError("--out: cannot create folder '" + o.out.string() + "'");
+    }
+    if (fs::exists(journal_path)) {
+      throw core::UsageError("--out: '" + o.out.string() +
+                             "' holds a design already (journal.csv): use --resume, or another "
+                             "folder");
+    }
+    write_text(o.out / "design.json", options_json(o).dump(2) + "\n");
+  }
+
+  const ModelSet models = load_model_set(o.sources);
+  const auto space = automode::habanero_param_space();
+  automode::IteratedRaceOptions race;
+  race.max_experiments = o.budget;
+  race.seed = o.seed;
+  automode::validate(race);
+  const auto minimum = automode::minimum_budget(race, space.variable_count());
+  if (o.budget < minimum) {
+    throw core::UsageError("--budget: " + std::to_string(o.budget) +
+                           " runs is below irace's minimum for the Habanero space (" +
+                           std::to_string(minimum) + ")");
+  }
+
+  std::ofstream journal_out(journal_path, std::ios::app);
+  if (!journal_out) throw core::UsageError("--out: cannot write " + journal_path.string());
+  if (journal.empty() && fs::file_size(journal_path, ec) == 0) {
+    journal_out << "config_id,instance_seed,cost\n" << std::flush;
+  }
+  std::mutex journal_mutex;
+
+  const auto started = std::chrono::steady_clock::now();
+  std::atomic<long> done{0};
+  double best_so_far = std::numeric_limits<double>::quiet_NaN();
+
+  // Live evaluation of a batch on `jobs` threads; results by index, so the thread count
+  // changes nothing.
+  const automode::Evaluator live = [&](const std::vector<automode::Evaluation>& batch) {
+    std::vector<double> costs(batch.size());
+    std::atomic<std::size_t> next{0};
+    std::exception_ptr error;
+    std::mutex error_mutex;
+    auto worker = [&] {
+      for (std::size_t k; (k = next.fetch_add(1)) < batch.size();) {
+        try {
+          if (o.stop && o.stop->load()) throw core::Interrupted();
+          const auto& e = batch[k];
+          ControllerChoice c;
+          c.kind = ControllerChoice::Kind::kFsm;
+          c.fsm = automode::to_fsm_spec(space, *e.configuration);
+          RunSetup setup = o.run;
+          setup.seed = e.instance_seed;
+          auto run = prepare_run(models, setup, c.needs_camera());
+          costs[k] = automode::run_mission(*run.sim, models.mission.objective, run.events,
+                                           controller_factory(c), e.instance_seed, run.steps,
+                                           {}, o.stop)
+                         .cost;
+          std::lock_guard<std::mutex> lock(journal_mutex);
+          journal_out << e.config_id << ',' << e.instance_seed << ',' << shortest(costs[k])
+                      << '\n'
+                      << std::flush;
+          ++done;
+        } catch (...) {
+          std::lock_guard<std::mutex> lock(error_mutex);
+          if (!error) error = std::current_exception();
+          next = batch.size();
+        }
+      }
+    };
+    std::vector<std::thread> threads;
+    for (int t = 1; t < o.jobs; ++t) threads.emplace_back(worker);
+    worker();
+    for (auto& t : threads) t.join();
+    if (error) std::rethrow_exception(error);
+    return costs;
+  };
+
+  automode::ReplayEvaluator replay(journal, live);
+  const long replayable = static_cast<long>(journal.size());
+  const auto progress = [&](const automode::Progress& p) {
+    best_so_far = p.best_mean_cost;
+    if (o.progress) {
+      const double el =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+      const long live_done = done.load();
+      const double rate = live_done > 0 ? el / static_cast<double>(live_done) : 0.0;
+      const double eta = rate * static_cast<double>(std::max<long>(
+                                    0, static_cast<long>(p.budget - p.evaluations_used)));
+      const int width = 30;
+      const int filled = static_cast<int>(width * static_cast<double>(p.evaluations_used) /
+                                          static_cast<double>(p.budget));
+      std::fprintf(stderr, "\rdesign [%-*s] %ld/%ld runs, iteration %d, %d alive, best cost "
+                           "%.4g, ETA %.0f s   ",
+                   width, std::string(static_cast<std::size_t>(filled), '#').c_str(),
+                   static_cast<long>(p.evaluations_used), static_cast<long>(p.budget),
+                   p.iteration, p.alive, p.best_mean_cost, eta);
+    }
+    return true;
+  };
+  const auto result = automode::iterated_race(space, race, replay.evaluator(), progress);
+  if (o.progress) std::fprintf(stderr, "\n");
+
+  // Outputs, each whole or not at all.
+  DesignOutcome out;
+  out.best_fsm = automode::to_fsm_string(space, result.best);
+  out.best_mean_cost = result.best_mean_cost;
+  out.evaluations = static_cast<long>(result.evaluations_used);
+  out.replayed = std::min(replayable, out.evaluations);
+  out.brief = result.brief_report();
+  write_text(o.out / "best.txt", "# " + out.brief + "\n" + out.best_fsm + "\n");
+  std::ostringstream it;
+  it << "iteration,budget,configurations,elites_in,new,soft_restart,instances,evaluations,"
+        "evaluations_total,alive,best_id,best_mean_cost,best_instances,race_stop\n";
+  for (const auto& s : result.iterations) {
+    it << s.iteration << ',' << s.budget << ',' << s.configurations << ',' << s.elites_in << ','
+       << s.new_configurations << ',' << s.soft_restart << ',' << s.instances << ','
+       << s.evaluations << ',' << s.evaluations_total << ',' << s.alive << ',' << s.best_id
+       << ',' << shortest(s.best_mean_cost) << ',' << s.best_instances << ",\"" << s.race_stop
+       << "\"\n";
+  }
+  write_text(o.out / "iterations.csv", it.str());
+  std::ostringstream ev;
+  ev << "iteration,config_id,instance,instance_seed,cost\n";
+  for (const auto& r : result.log) {
+    ev << r.iteration << ',' << r.config_id << ',' << r.instance << ',' << r.instance_seed << ','
+       << shortest(r.cost) << '\n';
+  }
+  write_text(o.out / "evaluations.csv", ev.str());
+  std::ostringstream ca;
+  ca << "id,parent_id,iteration,fsm\n";
+  for (const auto& c : result.candidates) {
+    ca << c.id << ',' << c.parent_id << ',' << c.iteration << ",\""
+       << automode::to_fsm_string(space, c.configuration) << "\"\n";
+  }
+  write_text(o.out / "candidates.csv", ca.str());
+  write_text(o.out / "summary.txt", result.full_report() + "\nbest: " + out.best_fsm + "\n");
+  return out;
+}
+
+}  // namespace habanero::app

@@ -1,0 +1,42 @@
+#pragma once
+// `habanero design --method habanero`: Iterated F-race over the Habanero space, each target run
+// a mission simulation, evaluated on N threads. Every completed evaluation is appended to a
+// journal in the output folder as it finishes, so an interrupted design (Ctrl-C, a killed
+// process) resumes with --resume DIR without losing or repeating evaluations: the race replays
+// the journal and carries on, and ends with the same evaluation log as an uninterrupted run.
+#include <atomic>
+#include <filesystem>
+#include <string>
+
+#include "apps/mission_run.h"
+#include "apps/model_set.h"
+
+namespace habanero::app {
+
+struct DesignOptions {
+  ModelSources sources;
+  RunSetup run;  // seed ignored: the race draws instance seeds
+  std::string method = "habanero";
+  long budget = 5000;
+  std::uint64_t seed = 1;
+  int jobs = 1;
+  std::filesystem::path out;
+  bool resume = false;
+  bool progress = true;
+  const std::atomic<bool>* stop = nullptr;
+};
+
+struct DesignOutcome {
+  std::string best_fsm;
+  double best_mean_cost = 0.0;
+  long evaluations = 0;
+  long replayed = 0;  ///< evaluations served from the journal on --resume
+  std::string brief;
+};
+
+/// Runs (or resumes) a design; writes into options.out: best.txt (the FSM string),
+/// iterations.csv, evaluations.csv (every evaluation in the race's order), candidates.csv,
+/// summary.txt, design.json (the options, for --resume) and journal.csv (the checkpoint).
+DesignOutcome run_design(const DesignOptions& options);
+
+}  // namespace habanero::app
