@@ -4,13 +4,14 @@ add_library(habanero_app
   irace.cpp
   media.cpp
   mission_run.cpp
+  mpi_backend.cpp
   model_set.cpp
   render.cpp
   simulate.cpp
 )
 target_include_directories(habanero_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(habanero_app PUBLIC habanero_epuck habanero_automode habanero_photochromic nlohmann_json::nlohmann_json
-                      ${CMAKE_DL_LIBS})
+                      MPI::MPI_CXX ${CMAKE_DL_LIBS})
 # Pictures and videos: a plug-in loaded on demand (apps/media_plugin.cpp says why).
 add_library(habanero_media MODULE media_plugin.cpp)
 target_link_libraries(habanero_media PRIVATE opencv_core opencv_imgcodecs opencv_videoio)

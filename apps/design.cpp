@@ -8,6 +8,7 @@
 #include <sstream>
 #include <thread>
 
+#include "automode/fsm_string.h"
 #include "automode/iterated_race.h"
 #include "automode/param_space.h"
 #include "core/atomic_file.h"
@@ -74,6 +75,47 @@ std::string shortest(double v) {
 
 }  // namespace
 
+DesignOptions resolved_for_resume(const DesignOptions& given) {
+  DesignOptions o = given;
+  std::ifstream in(o.out / "design.json");
+  if (!in) throw core::UsageError("--resume: no design.json in '" + o.out.string() + "'");
+  nlohmann::json j;
+  try {
+    in >> j;
+    o.method = j.at("method");
+    o.sources.mission = j.at("mission");
+    o.sources.profile = j.at("profile");
+    o.sources.overrides = j.at("overrides").get<std::vector<std::string>>();
+    o.budget = j.at("budget");
+    o.seed = j.at("seed");
+    o.run.noise = j.at("noise");
+    if (j.contains("robots")) o.run.robots = j["robots"].get<int>();
+    if (j.contains("duration")) o.run.duration = j["duration"].get<double>();
+  } catch (const std::exception& e) {
+    throw core::UsageError("--resume: " + (o.out / "design.json").string() + ": " + e.what());
+  }
+  return o;
+}
+
+void serve_design(const DesignOptions& given, MpiSession& mpi) {
+  const DesignOptions o = given.resume ? resolved_for_resume(given) : given;
+  const ModelSet models = load_model_set(o.sources);
+  mpi.serve([&](const MpiTask& t) { return evaluate_fsm(models, o.run, t); });
+}
+
+double evaluate_fsm(const ModelSet& models, const RunSetup& base, const MpiTask& task,
+                    const std::atomic<bool>* stop) {
+  ControllerChoice c;
+  c.kind = ControllerChoice::Kind::kFsm;
+  c.fsm = automode::parse_fsm(task.fsm);
+  RunSetup setup = base;
+  setup.seed = task.seed;
+  auto run = prepare_run(models, setup, c.needs_camera());
+  return automode::run_mission(*run.sim, models.mission.objective, run.events,
+                               controller_factory(c), task.seed, run.steps, {}, stop)
+      .cost;
+}
+
 DesignOutcome run_design(const DesignOptions& given) {
   DesignOptions o = given;
   if (o.method != "habanero") {
@@ -86,23 +128,7 @@ DesignOutcome run_design(const DesignOptions& given) {
   const fs::path journal_path = o.out / "journal.csv";
   std::vector<automode::EvaluationRecord> journal;
   if (o.resume) {
-    std::ifstream in(o.out / "design.json");
-    if (!in) throw core::UsageError("--resume: no design.json in '" + o.out.string() + "'");
-    nlohmann::json j;
-    try {
-      in >> j;
-      o.method = j.at("method");
-      o.sources.mission = j.at("mission");
-      o.sources.profile = j.at("profile");
-      o.sources.overrides = j.at("overrides").get<std::vector<std::string>>();
-      o.budget = j.at("budget");
-      o.seed = j.at("seed");
-      o.run.noise = j.at("noise");
-      if (j.contains("robots")) o.run.robots = j["robots"].get<int>();
-      if (j.contains("duration")) o.run.duration = j["duration"].get<double>();
-    } catch (const std::exception& e) {
-      throw core::UsageError("--resume: " + (o.out / "design.json").string() + ": " + e.what());
-    }
+    o = resolved_for_resume(o);
     journal = read_journal(journal_path);
   } else {
     fs::create_directories(o.out, ec);
@@ -131,6 +157,7 @@ DesignOutcome run_design(const DesignOptions& given) {
   }
 
   std::ofstream journal_out(journal_path, std::ios::app);
+  const auto evaluate_one = [&](const MpiTask& t) { return evaluate_fsm(models, o.run, t, o.stop); };
   if (!journal_out) throw core::UsageError("--out: cannot write " + journal_path.string());
   if (journal.empty() && fs::file_size(journal_path, ec) == 0) {
     journal_out << "config_id,instance_seed,cost\n" << std::flush;
@@ -143,7 +170,7 @@ DesignOutcome run_design(const DesignOptions& given) {
 
   // Live evaluation of a batch on `jobs` threads; results by index, so the thread count
   // changes nothing.
-  const automode::Evaluator live = [&](const std::vector<automode::Evaluation>& batch) {
+  const automode::Evaluator threads_backend = [&](const std::vector<automode::Evaluation>& batch) {
     std::vector<double> costs(batch.size());
     std::atomic<std::size_t> next{0};
     std::exception_ptr error;
@@ -153,16 +180,7 @@ DesignOutcome run_design(const DesignOptions& given) {
         try {
           if (o.stop && o.stop->load()) throw core::Interrupted();
           const auto& e = batch[k];
-          ControllerChoice c;
-          c.kind = ControllerChoice::Kind::kFsm;
-          c.fsm = automode::to_fsm_spec(space, *e.configuration);
-          RunSetup setup = o.run;
-          setup.seed = e.instance_seed;
-          auto run = prepare_run(models, setup, c.needs_camera());
-          costs[k] = automode::run_mission(*run.sim, models.mission.objective, run.events,
-                                           controller_factory(c), e.instance_seed, run.steps,
-                                           {}, o.stop)
-                         .cost;
+          costs[k] = evaluate_one({e.instance_seed, automode::to_fsm_string(space, *e.configuration)});
           std::lock_guard<std::mutex> lock(journal_mutex);
           journal_out << e.config_id << ',' << e.instance_seed << ',' << shortest(costs[k])
                       << '\n'
@@ -183,6 +201,24 @@ DesignOutcome run_design(const DesignOptions& given) {
     return costs;
   };
 
+  // ... or on the MPI worker ranks, each task one evaluation; rank 0 keeps the journal.
+  const automode::Evaluator mpi_backend = [&](const std::vector<automode::Evaluation>& batch) {
+    if (o.stop && o.stop->load()) throw core::Interrupted();
+    std::vector<MpiTask> tasks;
+    for (const auto& e : batch) {
+      tasks.push_back({e.instance_seed, automode::to_fsm_string(space, *e.configuration)});
+    }
+    const auto costs = o.mpi->evaluate(tasks);
+    std::lock_guard<std::mutex> lock(journal_mutex);
+    for (std::size_t k = 0; k < batch.size(); ++k) {
+      journal_out << batch[k].config_id << ',' << batch[k].instance_seed << ','
+                  << shortest(costs[k]) << '\n';
+      ++done;
+    }
+    journal_out << std::flush;
+    return costs;
+  };
+  const automode::Evaluator live = o.mpi ? mpi_backend : threads_backend;
   automode::ReplayEvaluator replay(journal, live);
   const long replayable = static_cast<long>(journal.size());
   const auto progress = [&](const automode::Progress& p) {

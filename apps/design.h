@@ -10,6 +10,7 @@
 
 #include "apps/mission_run.h"
 #include "apps/model_set.h"
+#include "apps/mpi_backend.h"
 
 namespace habanero::app {
 
@@ -24,6 +25,8 @@ struct DesignOptions {
   bool resume = false;
   bool progress = true;
   const std::atomic<bool>* stop = nullptr;
+  /// Evaluate on MPI worker ranks instead of threads (this process is rank 0).
+  MpiSession* mpi = nullptr;
 };
 
 struct DesignOutcome {
@@ -33,6 +36,16 @@ struct DesignOutcome {
   long replayed = 0;  ///< evaluations served from the journal on --resume
   std::string brief;
 };
+
+/// The cost of one FSM on one seed: what every backend runs for an evaluation.
+double evaluate_fsm(const ModelSet& models, const RunSetup& setup, const MpiTask& task,
+                    const std::atomic<bool>* stop = nullptr);
+
+/// The options a design was started with (its design.json), for --resume.
+DesignOptions resolved_for_resume(const DesignOptions& options);
+
+/// An MPI worker rank of a design: loads the same models and runs tasks until released.
+void serve_design(const DesignOptions& options, MpiSession& mpi);
 
 /// Runs (or resumes) a design; writes into options.out: best.txt (the FSM string),
 /// iterations.csv, evaluations.csv (every evaluation in the race's order), candidates.csv,

@@ -331,6 +331,15 @@ int main(int argc, char** argv) {
       de.run.noise = de_noise == "on";
       if (*de_robots_opt) de.run.robots = de_robots;
       if (*de_duration_opt) de.run.duration = de_duration;
+      std::unique_ptr<habanero::app::MpiSession> mpi;
+      if (habanero::app::launched_by_mpirun()) {
+        mpi = std::make_unique<habanero::app::MpiSession>();
+        if (mpi->rank() > 0) {
+          habanero::app::serve_design(de, *mpi);
+          return 0;
+        }
+        de.mpi = mpi.get();
+      }
       try {
         const auto r = habanero::app::run_design(de);
         std::cout << r.best_fsm << "\n";

@@ -1,5 +1,6 @@
 #include "calibration/estimation.h"
 
+#include <Eigen/Cholesky>
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cstdio>
@@ -258,24 +259,49 @@ void analyse_uncertainty(ceres::Problem& problem, const std::vector<double*>& bl
       }
     }
     if (clusters) {
-      // Rows of block i are consecutive in the Jacobian, in clusters->blocks order.
-      Eigen::MatrixXd g = Eigen::MatrixXd::Zero(n, clusters->count);
+      // Jackknife over clusters in closed form (CV3; MacKinnon, Nielsen & Webb 2023): leaving
+      // cluster k out moves the estimate by −(A − A_k)⁻¹ J_kᵀ r_k = −C J_kᵀ (I − H_kk)⁻¹ r_k,
+      // H_kk = J_k C J_kᵀ its leverage, and V = (K−1)/K Σ_k of their outer products. Unlike
+      // the plain sandwich it does not shrink when a few clusters carry most of the
+      // information about a parameter (the motor lag is seen only where commands change).
+      // Rows of block b are consecutive in the Jacobian, in clusters->blocks order.
       const Eigen::Map<const Eigen::VectorXd> r(residual_values.data(),
                                                 static_cast<Eigen::Index>(residual_values.size()));
       const int rows_per_block =
           clusters->blocks.empty() ? 0 : crs.num_rows / static_cast<int>(clusters->blocks.size());
+      std::vector<std::vector<Eigen::Index>> rows(clusters->count);
       for (std::size_t b = 0; b < clusters->blocks.size(); ++b) {
-        const auto first = static_cast<Eigen::Index>(b) * rows_per_block;
-        g.col(clusters->cluster[b]) +=
-            jacobian.middleRows(first, rows_per_block).transpose() *
-            r.segment(first, rows_per_block);
+        for (int k = 0; k < rows_per_block; ++k) {
+          rows[clusters->cluster[b]].push_back(static_cast<Eigen::Index>(b) * rows_per_block + k);
+        }
+      }
+      Eigen::MatrixXd v = Eigen::MatrixXd::Zero(n, n);
+      bool ok = true;
+      for (const auto& members : rows) {
+        if (members.empty()) continue;
+        const auto m = static_cast<Eigen::Index>(members.size());
+        Eigen::MatrixXd jk(m, n);
+        Eigen::VectorXd rk(m);
+        for (Eigen::Index i = 0; i < m; ++i) {
+          jk.row(i) = jacobian.row(members[i]);
+          rk[i] = r[members[i]];
+        }
+        const Eigen::MatrixXd leverage = jk * c * jk.transpose();
+        const Eigen::MatrixXd i_minus_h = Eigen::MatrixXd::Identity(m, m) - leverage;
+        Eigen::LDLT<Eigen::MatrixXd> ldlt(i_minus_h);
+        if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 1e-10)) {
+          ok = false;  // one cluster alone determines a direction: no jackknife
+          break;
+        }
+        const Eigen::VectorXd shift = c * jk.transpose() * ldlt.solve(rk);
+        v += shift * shift.transpose();
       }
       const double k = clusters->count;
-      const Eigen::MatrixXd meat = g * g.transpose() * (k / (k - 1));
-      c = c * meat * c;
+      c = v * ((k - 1) / k);
+      if (!ok) summary.covariance_available = false;
       summary.variance_factor = kNaN;
     }
-    for (int a = 0; a < n; ++a) {
+    for (int a = 0; a < n && summary.covariance_available; ++a) {
       ParameterEstimate& p = summary.parameters[fitted[a]];
       const double u = *free_blocks[a];
       const double sd = std::sqrt(std::max(c(a, a), 0.0));
@@ -381,8 +407,8 @@ std::string FitSummary::full_report() const {
     out << line;
   }
   if (clusters > 0) {
-    out << "\nCovariance: cluster-robust sandwich C [sum_k g_k g_k'] C over " << clusters
-        << " clusters, C = (J'J)^-1 of the inliers from ceres::Covariance\n";
+    out << "\nCovariance: cluster jackknife (CV3) over " << clusters
+        << " clusters, from C = (J'J)^-1 of the inliers by ceres::Covariance\n";
   } else {
     out << "\nCovariance: ceres::Covariance (J'J)^-1 of the inliers x variance factor "
         << format_number(variance_factor, 4)

@@ -31,3 +31,6 @@ add_test(NAME Irace.StockIraceRunsTheTargetRunnerToCompletion
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/irace_test.sh $<TARGET_FILE:habanero>)
 set_tests_properties(Irace.StockIraceRunsTheTargetRunnerToCompletion PROPERTIES
                      LABELS "irace;slow" TIMEOUT 900)
+add_test(NAME Mpi.ThreeRanksDesignLikeOneThread
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/mpi_test.sh $<TARGET_FILE:habanero>)
+set_tests_properties(Mpi.ThreeRanksDesignLikeOneThread PROPERTIES LABELS "mpi" TIMEOUT 600)

@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# The MPI backend on one machine: `mpirun -np 3 --oversubscribe habanero design` (rank 0 races,
+# ranks 1-2 simulate) gives the same design and the same evaluation log as `-j 1`.
+set -euo pipefail
+habanero=$1
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+# CI runs as root; OpenMPI refuses root unless told otherwise.
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+args=(design --mission stop --budget 1008 --seed 11 --profile abstract --duration 10 --quiet)
+mpirun -np 3 --oversubscribe "$habanero" "${args[@]}" --out "$work/mpi" > /dev/null
+"$habanero" "${args[@]}" -j 1 --out "$work/threads" > /dev/null
+cmp "$work/mpi/evaluations.csv" "$work/threads/evaluations.csv"
+cmp "$work/mpi/best.txt" "$work/threads/best.txt"
+echo "mpirun -np 3 and -j 1: identical designs ($(($(wc -l < "$work/mpi/evaluations.csv") - 1)) evaluations)"
