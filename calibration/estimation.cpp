@@ -338,11 +338,13 @@ std::string FitSummary::brief_report() const {
       << residual_count << " residuals (" << outlier_count << " outliers), cost "
       << format_number(initial_cost, 4) << " -> " << format_number(final_cost, 4) << ", "
       << iterations << " iterations, " << termination << ", residual RMS";
+  bool one_unit = true;
+  for (const auto& g : residuals) one_unit = one_unit && g.unit == residuals.front().unit;
   for (std::size_t g = 0; g < residuals.size(); ++g) {
     out << (g ? "," : "") << " " << residuals[g].name << " "
-        << format_number(residuals[g].rms_all, 3);
+        << format_number(residuals[g].rms_all, 3) << (one_unit ? "" : " " + residuals[g].unit);
   }
-  if (!residuals.empty()) out << " " << residuals.front().unit;
+  if (!residuals.empty() && one_unit) out << " " << residuals.front().unit;
   out << ", condition " << format_number(condition_number, 3) << ": "
       << (ill_conditioned ? "ILL-CONDITIONED" : "well-conditioned");
   return out.str();

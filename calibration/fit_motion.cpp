@@ -516,7 +516,13 @@ std::string robot_model_xml(const MotionFit& fit, const std::string& robot_model
   } else {
     root->InsertFirstChild(note);
   }
-  tinyxml2::XMLPrinter printer;
+  // Two spaces per level, as the project's model files are written.
+  class Printer : public tinyxml2::XMLPrinter {
+   protected:
+    void PrintSpace(int depth) override {
+      for (int i = 0; i < depth; ++i) Write("  ");
+    }
+  } printer;
   doc.Print(&printer);
   return printer.CStr();
 }

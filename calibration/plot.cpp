@@ -62,7 +62,7 @@ void draw_panel(cv::Mat& image, const cv::Rect& area, const PlotPanel& panel) {
     for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
       if (!std::isfinite(s.y[i])) continue;
       xr.add(s.x[i]);
-      yr.add(s.y[i]);
+      if (s.sets_range) yr.add(s.y[i]);
     }
   }
   if (panel.zero_line) yr.add(0.0);
@@ -134,7 +134,11 @@ void draw_panel(cv::Mat& image, const cv::Rect& area, const PlotPanel& panel) {
         have = false;
         continue;
       }
-      const cv::Point p = cv::Point(px(s.x[i]), py(s.y[i])) - origin;
+      cv::Point p = cv::Point(px(s.x[i]), py(s.y[i])) - origin;
+      if (!s.sets_range) {
+        p.x = std::clamp(p.x, 0, plot.width - 1);
+        p.y = std::clamp(p.y, 0, plot.height - 1);
+      }
       switch (s.style) {
         case PlotSeries::Style::kLine:
           if (have) cv::line(clip, last, p, s.colour, 1, cv::LINE_AA);
@@ -152,11 +156,14 @@ void draw_panel(cv::Mat& image, const cv::Rect& area, const PlotPanel& panel) {
   }
   cv::rectangle(image, plot, kInk, 1);
 
-  // Titles and legend.
-  cv::putText(image, panel.title, {area.x + left, area.y + 16}, kFont, 0.5, kInk, 1, cv::LINE_AA);
+  // Titles and legend: the unit at the top of the vertical axis, the title after it.
+  int base = 0;
+  const auto ysize = cv::getTextSize(panel.y_label, kFont, kFontScale, 1, &base);
   cv::putText(image, panel.y_label, {area.x + 6, area.y + 16}, kFont, kFontScale, kInk, 1,
               cv::LINE_AA);
-  int base = 0;
+  cv::putText(image, panel.title, {std::max(area.x + left, area.x + 6 + ysize.width + 14),
+                                   area.y + 16},
+              kFont, 0.5, kInk, 1, cv::LINE_AA);
   const auto xsize = cv::getTextSize(panel.x_label, kFont, kFontScale, 1, &base);
   cv::putText(image, panel.x_label, {plot.x + plot.width - xsize.width, area.y + area.height - 6},
               kFont, kFontScale, kInk, 1, cv::LINE_AA);

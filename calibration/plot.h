@@ -15,6 +15,9 @@ struct PlotSeries {
   cv::Scalar colour;         ///< BGR
   Style style = Style::kLine;
   std::string label;         ///< legend entry; empty for none
+  /// False: the series does not widen the axes, and points outside are drawn on the frame's
+  /// edge (outliers on a residual plot, so the inliers keep a readable scale).
+  bool sets_range = true;
 };
 
 /// A shaded stretch of the horizontal axis (UV on).

@@ -84,8 +84,8 @@ void write_photochromic_report(const std::filesystem::path& directory,
       }
     }
     std::vector<PlotPanel> panels;
-    PlotPanel residual{"residuals (data - model); crosses: outliers", "time, s",
-                       unit, {}, bands, true, false};
+    PlotPanel residual{"residuals (data - model); crosses: outliers (on the edge if off scale)",
+                       "time, s", unit, {}, bands, true, false};
     for (int c = 0; c < kChannels; ++c) {
       std::vector<double> obs, model, res, out;
       bool any = false;
@@ -105,7 +105,8 @@ void write_photochromic_report(const std::filesystem::path& directory,
       panels.push_back(std::move(p));
       residual.series.push_back(
           {spot.time, res, kChannelColour[c], PlotSeries::Style::kDots, kChannelName[c]});
-      residual.series.push_back({spot.time, out, kOutlier, PlotSeries::Style::kCrosses, ""});
+      residual.series.push_back(
+          {spot.time, out, kOutlier, PlotSeries::Style::kCrosses, "", /*sets_range=*/false});
     }
     PlotPanel coloured{"model coloured fraction x", "time, s", "x", {}, bands, false, false};
     coloured.series.push_back(
@@ -183,10 +184,10 @@ void write_motion_report(const std::filesystem::path& directory, const MotionFit
                    "mm", {}, {}, true, false};
     pres.series = {{t, rpos, kChannelColour[0], PlotSeries::Style::kDots, "x"},
                    {t, ry, kChannelColour[1], PlotSeries::Style::kDots, "y"},
-                   {t, outlier_pos, kOutlier, PlotSeries::Style::kCrosses, ""}};
+                   {t, outlier_pos, kOutlier, PlotSeries::Style::kCrosses, "", false}};
     PlotPanel phead{title + "heading residuals", "time, s", "deg", {}, {}, true, false};
     phead.series = {{t, ryaw, kChannelColour[2], PlotSeries::Style::kDots, "heading"},
-                    {t, outlier_yaw, kOutlier, PlotSeries::Style::kCrosses, ""}};
+                    {t, outlier_yaw, kOutlier, PlotSeries::Style::kCrosses, "", false}};
     panels = {px, py, pyaw, pres, phead};
     write_png(directory / ("robot-" + file_stem(robot.robot) + ".png"), render_figure(panels));
 

@@ -1,0 +1,31 @@
+# Calibration: fits the photochromic floor and the e-puck's motion to recorded data with Ceres,
+# writes model files the simulator loads and a report with plots (docs/calibration.md).
+# Sits above the simulation layers: photochromic/ and robots/ know nothing of it.
+find_package(Ceres 2 REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+
+add_library(habanero_calibration
+  command.cpp
+  csv.cpp
+  estimation.cpp
+  fit_motion.cpp
+  fit_photochromic.cpp
+  floor_data.cpp
+  motion_data.cpp
+  plot.cpp
+  report.cpp
+  samples.cpp
+)
+target_include_directories(habanero_calibration PUBLIC ${PROJECT_SOURCE_DIR})
+# SYSTEM: OpenCV 4.6's headers warn under C++20.
+target_include_directories(habanero_calibration SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+# habanero_optics: the UV LED model and point-source law for pwm + distance data;
+# habanero_epuck: the robot model loader, to check the model file a motion fit writes.
+target_link_libraries(habanero_calibration
+  PUBLIC habanero_photochromic habanero_core Ceres::ceres
+  PRIVATE habanero_optics habanero_epuck opencv_core opencv_imgproc opencv_imgcodecs
+          opencv_videoio)
+
+# Regenerates the shipped sample data (models/data/, see models/data/README.md).
+add_executable(habanero_make_samples tools/make_samples.cpp)
+target_link_libraries(habanero_make_samples PRIVATE habanero_calibration)
