@@ -219,7 +219,14 @@ DesignOutcome run_design(const DesignOptions& given) {
     return costs;
   };
   const automode::Evaluator live = o.mpi ? mpi_backend : threads_backend;
-  automode::ReplayEvaluator replay(journal, live);
+  double evaluating = 0.0;
+  const automode::Evaluator timed = [&](const std::vector<automode::Evaluation>& batch) {
+    const auto t0 = std::chrono::steady_clock::now();
+    auto costs = live(batch);
+    evaluating += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return costs;
+  };
+  automode::ReplayEvaluator replay(journal, timed);
   const long replayable = static_cast<long>(journal.size());
   const auto progress = [&](const automode::Progress& p) {
     best_so_far = p.best_mean_cost;
@@ -251,6 +258,9 @@ DesignOutcome run_design(const DesignOptions& given) {
   out.evaluations = static_cast<long>(result.evaluations_used);
   out.replayed = std::min(replayable, out.evaluations);
   out.brief = result.brief_report();
+  out.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  out.evaluating_seconds = evaluating;
   write_text(o.out / "best.txt", "# " + out.brief + "\n" + out.best_fsm + "\n");
   std::ostringstream it;
   it << "iteration,budget,configurations,elites_in,new,soft_restart,instances,evaluations,"
@@ -277,7 +287,13 @@ DesignOutcome run_design(const DesignOptions& given) {
        << automode::to_fsm_string(space, c.configuration) << "\"\n";
   }
   write_text(o.out / "candidates.csv", ca.str());
-  write_text(o.out / "summary.txt", result.full_report() + "\nbest: " + out.best_fsm + "\n");
+  char timing[200];
+  std::snprintf(timing, sizeof timing,
+                "\nwall %.3f s, simulating %.3f s, racing and sampling overhead %.3f %%\n",
+                out.wall_seconds, out.evaluating_seconds,
+                100.0 * (1.0 - out.evaluating_seconds / std::max(out.wall_seconds, 1e-9)));
+  write_text(o.out / "summary.txt",
+             result.full_report() + timing + "best: " + out.best_fsm + "\n");
   return out;
 }
 

@@ -35,6 +35,10 @@ struct DesignOutcome {
   long evaluations = 0;
   long replayed = 0;  ///< evaluations served from the journal on --resume
   std::string brief;
+  /// Wall time of the whole design and of the evaluator calls in it, s: their difference is
+  /// the racing and sampling overhead.
+  double wall_seconds = 0.0;
+  double evaluating_seconds = 0.0;
 };
 
 /// The cost of one FSM on one seed: what every backend runs for an evaluation.
