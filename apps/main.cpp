@@ -145,28 +145,28 @@ int main(int argc, char** argv) {
   std::string ev_seeds = "1..10", ev_noise = "on", ev_profile = "physics";
   int ev_robots = 0;
   double ev_duration = 0;
-  auto* e = app.add_subcommand("evaluate", "Run controllers of a file on a range of seeds");
-  e->add_option("--mission", ev.sources.mission, "Mission name or file")->required();
-  e->add_option("--controllers", ev.controllers_file,
+  auto* ev_cmd = app.add_subcommand("evaluate", "Run controllers of a file on a range of seeds");
+  ev_cmd->add_option("--mission", ev.sources.mission, "Mission name or file")->required();
+  ev_cmd->add_option("--controllers", ev.controllers_file,
                 "File with one FSM string (or random-walk) per line; # comments")
       ->required();
-  e->add_option("--seeds", ev_seeds, "Seed range A..B (inclusive)")->capture_default_str();
-  e->add_option("-j,--jobs", ev.jobs, "Parallel runs (threads)")
+  ev_cmd->add_option("--seeds", ev_seeds, "Seed range A..B (inclusive)")->capture_default_str();
+  ev_cmd->add_option("-j,--jobs", ev.jobs, "Parallel runs (threads)")
       ->check(CLI::Range(1, 1024))
       ->capture_default_str();
-  e->add_option("--out", ev.out, "CSV file (default: stdout)");
-  e->add_option("--profile", ev_profile, "Fidelity profile: physics, abstract or a file")
+  ev_cmd->add_option("--out", ev.out, "CSV file (default: stdout)");
+  ev_cmd->add_option("--profile", ev_profile, "Fidelity profile: physics, abstract or a file")
       ->capture_default_str();
-  e->add_option("--noise", ev_noise, "Sensor and actuator noise")
+  ev_cmd->add_option("--noise", ev_noise, "Sensor and actuator noise")
       ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
-  auto* ev_robots_opt = e->add_option("--robots", ev_robots, "Number of robots")
+  auto* ev_robots_opt = ev_cmd->add_option("--robots", ev_robots, "Number of robots")
                             ->check(CLI::Range(1, 1000));
   auto* ev_duration_opt =
-      e->add_option("--duration", ev_duration, "Run length, s")->check(CLI::PositiveNumber);
+      ev_cmd->add_option("--duration", ev_duration, "Run length, s")->check(CLI::PositiveNumber);
   bool ev_quiet = false;
-  e->add_flag("--quiet", ev_quiet, "No progress on stderr");
-  add_model_options(e, ev.sources);
+  ev_cmd->add_flag("--quiet", ev_quiet, "No progress on stderr");
+  add_model_options(ev_cmd, ev.sources);
 
   // design
   habanero::app::DesignOptions de;
@@ -297,7 +297,7 @@ int main(int argc, char** argv) {
       }
       return 0;
     }
-    if (*e) {
+    if (*ev_cmd) {
       ev.stop = &g_stop;
       std::tie(ev.first_seed, ev.last_seed) = habanero::app::parse_seed_range(ev_seeds);
       ev.sources.profile = ev_profile;

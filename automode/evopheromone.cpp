@@ -1,5 +1,6 @@
 #include "automode/evopheromone.h"
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -9,8 +10,6 @@
 #include <set>
 #include <sstream>
 #include <string_view>
-
-#include <Eigen/Core>
 
 #include "automode/modules.h"
 #include "core/atomic_file.h"
@@ -166,8 +165,7 @@ NeuralNetwork parse_network(const std::string& text, const std::string& name) {
                          words[0] + "'");
       }
       if (words.size() != 2) {
-        throw UsageError(where + "the header must be '" + expected_header +
-                         "' alone on its line");
+        throw UsageError(where + "the header must be '" + expected_header + "' alone on its line");
       }
       if (words[1] != std::to_string(kNetworkFileVersion)) {
         throw UsageError(where + "unsupported version '" + words[1] + "' (this program reads " +
@@ -231,8 +229,7 @@ void validate(const EvoStickOptions& o) {
   if (o.seeds_per_generation < 1) {
     fail_option("seeds_per_generation", std::to_string(o.seeds_per_generation), "must be >= 1");
   }
-  const std::int64_t generation =
-      static_cast<std::int64_t>(o.population) * o.seeds_per_generation;
+  const std::int64_t generation = static_cast<std::int64_t>(o.population) * o.seeds_per_generation;
   if (o.max_evaluations < generation) {
     fail_option("max_evaluations", std::to_string(o.max_evaluations),
                 "is below one generation (population x seeds_per_generation = " +
@@ -285,8 +282,8 @@ EvoStickResult evostick(const EvoStickOptions& options, const NetworkEvaluator& 
 
   for (int generation = 0;; ++generation) {
     if (options.max_generations > 0 && generation >= options.max_generations) {
-      result.stop_reason = "limit of " + std::to_string(options.max_generations) +
-                           " generations reached";
+      result.stop_reason =
+          "limit of " + std::to_string(options.max_generations) + " generations reached";
       break;
     }
     const std::int64_t left = result.budget - result.evaluations_used;
@@ -314,9 +311,9 @@ EvoStickResult evostick(const EvoStickOptions& options, const NetworkEvaluator& 
               !mutation_random.bernoulli(options.mutation_probability)) {
             continue;
           }
-          w = std::clamp(w + mutation_random.uniform(-options.mutation_amplitude,
-                                                     options.mutation_amplitude),
-                         -kWeightBound, kWeightBound);
+          w = std::clamp(
+              w + mutation_random.uniform(-options.mutation_amplitude, options.mutation_amplitude),
+              -kWeightBound, kWeightBound);
         }
         next_ids[p] = next_id++;
         result.individuals.push_back({next_ids[p], ids[parent], generation});
@@ -361,7 +358,8 @@ EvoStickResult evostick(const EvoStickOptions& options, const NetworkEvaluator& 
     double total = 0.0;
     for (int p = 0; p < population_size; ++p) {
       double sum = 0.0;
-      for (int s = 0; s < seed_count; ++s) sum += costs[static_cast<std::size_t>(p * seed_count + s)];
+      for (int s = 0; s < seed_count; ++s)
+        sum += costs[static_cast<std::size_t>(p * seed_count + s)];
       total += sum;
       means[p] = sum / seed_count;
     }
@@ -425,13 +423,13 @@ NetworkReplayEvaluator::NetworkReplayEvaluator(const std::vector<NetworkEvaluati
                                                NetworkEvaluator live)
     : live_(std::move(live)) {
   for (const NetworkEvaluationRecord& r : log) {
-    const auto [it, inserted] = cache_.emplace(std::make_pair(r.individual_id, r.seed),
-                                               Logged{r.cost, false});
+    const auto [it, inserted] =
+        cache_.emplace(std::make_pair(r.individual_id, r.seed), Logged{r.cost, false});
     if (!inserted && it->second.cost != r.cost) {
       throw UsageError("evaluation log: individual " + std::to_string(r.individual_id) +
                        " on seed " + std::to_string(r.seed) +
-                       " is logged twice with different costs (" + number(it->second.cost) +
-                       ", " + number(r.cost) + ")");
+                       " is logged twice with different costs (" + number(it->second.cost) + ", " +
+                       number(r.cost) + ")");
     }
   }
 }

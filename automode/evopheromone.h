@@ -182,8 +182,7 @@ struct NetworkEvaluationRecord {
   std::uint64_t seed = 0;
   double cost = 0.0;
 
-  friend bool operator==(const NetworkEvaluationRecord&,
-                         const NetworkEvaluationRecord&) = default;
+  friend bool operator==(const NetworkEvaluationRecord&, const NetworkEvaluationRecord&) = default;
 };
 
 /// Every network the run created.
@@ -197,11 +196,11 @@ struct IndividualRecord {
 
 /// Reported after every generation; also the run's per-generation record.
 struct GenerationSummary {
-  int generation = 0;                  ///< 0-based
-  std::vector<std::uint64_t> seeds;    ///< the generation's simulation seeds
+  int generation = 0;                ///< 0-based
+  std::vector<std::uint64_t> seeds;  ///< the generation's simulation seeds
   int best_id = 0;
-  double best_mean_cost = 0.0;         ///< the best individual's mean over the seeds
-  double mean_cost = 0.0;              ///< mean over every evaluation of the generation
+  double best_mean_cost = 0.0;  ///< the best individual's mean over the seeds
+  double mean_cost = 0.0;       ///< mean over every evaluation of the generation
   double worst_mean_cost = 0.0;
   std::int64_t evaluations = 0;        ///< used by this generation
   std::int64_t evaluations_total = 0;  ///< used so far by the run

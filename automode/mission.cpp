@@ -25,17 +25,6 @@ const char* to_string(Sense s) { return s == Sense::kMinimise ? "minimise" : "ma
 
 namespace {
 
-world::LedColour read_colour(const core::ModelNode& n, const char* attribute) {
-  const std::string c = n.choice(attribute, {"red", "green", "blue", "cyan", "magenta", "yellow",
-                                             "white", "off"});
-  for (auto k : {world::LedColour::kOff, world::LedColour::kRed, world::LedColour::kGreen,
-                 world::LedColour::kBlue, world::LedColour::kCyan, world::LedColour::kMagenta,
-                 world::LedColour::kYellow, world::LedColour::kWhite}) {
-    if (c == world::to_string(k)) return k;
-  }
-  return world::LedColour::kOff;
-}
-
 std::vector<std::string> words(const std::string& s) {
   std::istringstream in(s);
   std::vector<std::string> out;
@@ -70,7 +59,7 @@ MissionModel load_mission_model(const core::ModelDocument& document) {
       LightGroup lg;
       lg.blocks = words(g.text("blocks"));
       if (g.valid() && lg.blocks.empty()) g.attribute_error("blocks", "must name at least one block");
-      lg.colour = read_colour(g, "colour");
+      lg.colour = world::read_led_colour(g, "colour");
       if (g.has("off_min") || g.has("off_max")) {
         lg.switches_off = true;
         lg.off_min = g.number("off_min", Range::non_negative());
@@ -82,7 +71,7 @@ MissionModel load_mission_model(const core::ModelDocument& document) {
     if (auto r = lights->optional_child("random")) {
       RandomLight rl;
       rl.candidates = words(r->text("candidates", ""));
-      rl.colour = read_colour(*r, "colour");
+      rl.colour = world::read_led_colour(*r, "colour");
       rl.at_min = r->number("at_min", Range::non_negative());
       rl.at_max = r->number("at_max", Range::non_negative());
       if (rl.at_max < rl.at_min) r->attribute_error("at_max", "must be >= at_min");

@@ -6,18 +6,9 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/format.h"
 
 namespace habanero::core {
-
-namespace {
-
-std::string format_number(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
-}  // namespace
 
 bool Range::contains(double v) const {
   if (lo_open ? !(v > lo) : !(v >= lo)) return false;
@@ -29,11 +20,11 @@ std::string Range::describe() const {
   const bool has_lo = std::isfinite(lo);
   const bool has_hi = std::isfinite(hi);
   if (has_lo && has_hi) {
-    return "must be in " + std::string(lo_open ? "(" : "[") + format_number(lo) + ", " +
-           format_number(hi) + (hi_open ? ")" : "]");
+    return "must be in " + std::string(lo_open ? "(" : "[") + format_number(lo, 6) + ", " +
+           format_number(hi, 6) + (hi_open ? ")" : "]");
   }
-  if (has_lo) return std::string(lo_open ? "must be > " : "must be >= ") + format_number(lo);
-  if (has_hi) return std::string(hi_open ? "must be < " : "must be <= ") + format_number(hi);
+  if (has_lo) return std::string(lo_open ? "must be > " : "must be >= ") + format_number(lo, 6);
+  if (has_hi) return std::string(hi_open ? "must be < " : "must be <= ") + format_number(hi, 6);
   return "must be a finite number";
 }
 

@@ -1,3 +1,4 @@
+#include "core/format.h"
 #include "optics/camera_model.h"
 
 #include <cmath>
@@ -8,13 +9,6 @@
 namespace habanero::optics {
 
 namespace {
-
-std::string format(double v) {
-  std::ostringstream s;
-  s.precision(10);
-  s << v;
-  return s.str();
-}
 
 // Admissible ranges, shared by the file loader and validate() so the two cannot disagree.
 core::Range beta_range() { return {1.0, std::numeric_limits<double>::infinity(), true, false}; }
@@ -46,7 +40,7 @@ std::vector<std::string> CameraModel::validate() const {
   std::vector<std::string> problems;
   auto check = [&](const std::string& field, double value, const core::Range& range) {
     if (!range.contains(value))
-      problems.push_back(field + " = " + format(value) + ": " + range.describe());
+      problems.push_back(field + " = " + core::format_number(value) + ": " + range.describe());
   };
   check("height", height, core::Range::positive());
   check("alpha_cm", alpha_cm, core::Range::positive());
@@ -110,7 +104,7 @@ CameraModel load_camera_model(const core::ModelDocument& document) {
                              m.mirror_radius > 0.0 && m.self_mask_distance > 0.0;
   if (projection_ok && m.self_mask_distance < 0.01 * m.alpha_cm) {
     projection.attribute_error("self_mask_distance",
-                               "must be >= alpha_cm / 100 (" + format(0.01 * m.alpha_cm) +
+                               "must be >= alpha_cm / 100 (" + core::format_number(0.01 * m.alpha_cm) +
                                    " m, the floor distance at the image centre)");
   }
 
@@ -121,10 +115,10 @@ CameraModel load_camera_model(const core::ModelDocument& document) {
   if (projection_ok && sampling.valid() && sampling.has("outer_radius") && m.outer_radius > 0.0) {
     if (m.outer_radius > m.mirror_radius) {
       sampling.attribute_error("outer_radius",
-                               "must be <= the mirror radius (" + format(m.mirror_radius) + " px)");
+                               "must be <= the mirror radius (" + core::format_number(m.mirror_radius) + " px)");
     } else if (m.outer_radius <= m.inner_radius()) {
       sampling.attribute_error(
-          "outer_radius", "must be > the self mask's radius (" + format(m.inner_radius()) + " px)");
+          "outer_radius", "must be > the self mask's radius (" + core::format_number(m.inner_radius()) + " px)");
     }
   }
 
@@ -192,11 +186,11 @@ CameraModel load_camera_model(const core::ModelDocument& document) {
     w.min_area = colour.number("min_area", Range::non_negative());
     w.max_area = colour.number("max_area", Range::non_negative());
     if (colour.has("min_area") && colour.has("max_area") && w.max_area < w.min_area) {
-      colour.attribute_error("max_area", "must be >= min_area (" + format(w.min_area) + ")");
+      colour.attribute_error("max_area", "must be >= min_area (" + core::format_number(w.min_area) + ")");
     }
     w.height = colour.number("height", Range::non_negative());
     if (m.height > 0.0 && w.height >= m.height) {
-      colour.attribute_error("height", "must be < the camera height (" + format(m.height) +
+      colour.attribute_error("height", "must be < the camera height (" + core::format_number(m.height) +
                                            " m): the camera cannot see it from above");
     }
   }

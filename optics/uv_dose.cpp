@@ -1,3 +1,4 @@
+#include "core/format.h"
 #include "optics/uv_dose.h"
 
 #include <algorithm>
@@ -12,13 +13,6 @@
 namespace habanero::optics {
 
 namespace {
-
-std::string format(double v) {
-  std::ostringstream s;
-  s.precision(17);
-  s << v;
-  return s.str();
-}
 
 bool finite(const PlanarPose& p) {
   return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.yaw);
@@ -70,13 +64,13 @@ void UvDoseSweep::sweep(const UvKernel& kernel, const PlanarPose& start, const P
   last_samples_ = 0;
   const double c = grid.cell_size;
   if (!(std::abs(kernel.cell_size() - c) <= 1e-9 * c)) {
-    throw std::invalid_argument("UV dose: kernel cell size " + format(kernel.cell_size()) +
-                                " m differs from the floor's " + format(c) + " m");
+    throw std::invalid_argument("UV dose: kernel cell size " + core::format_number(kernel.cell_size()) +
+                                " m differs from the floor's " + core::format_number(c) + " m");
   }
   if (!finite(start) || !finite(end) || !(dt >= 0.0) || !std::isfinite(dt)) {
-    throw std::invalid_argument("UV dose: poses (" + format(start.x) + ", " + format(start.y) +
-                                ", " + format(start.yaw) + ") -> (" + format(end.x) + ", " +
-                                format(end.y) + ", " + format(end.yaw) + ") over " + format(dt) +
+    throw std::invalid_argument("UV dose: poses (" + core::format_number(start.x) + ", " + core::format_number(start.y) +
+                                ", " + core::format_number(start.yaw) + ") -> (" + core::format_number(end.x) + ", " +
+                                core::format_number(end.y) + ", " + core::format_number(end.yaw) + ") over " + core::format_number(dt) +
                                 " s: need finite poses and dt >= 0");
   }
   if (kernel.empty() || dt == 0.0 || grid.columns <= 0 || grid.rows <= 0) return;
@@ -90,7 +84,7 @@ void UvDoseSweep::sweep(const UvKernel& kernel, const PlanarPose& start, const P
   const double wanted = std::ceil(2.0 * travel);
   // A million samples is a path of kilometres: a broken pose, not a robot.
   if (!(wanted <= 1e6)) {
-    throw std::invalid_argument("UV dose: a sweep of " + format(travel) +
+    throw std::invalid_argument("UV dose: a sweep of " + core::format_number(travel) +
                                 " cells in one sub-step: the pose jumped");
   }
   const std::size_t n = std::max<std::size_t>(1, static_cast<std::size_t>(wanted));
@@ -210,14 +204,14 @@ void UvDoseSweep::sweep_path(const UvKernel& kernel, std::span<const PlanarPose>
   if (poses.size() < 2) throw std::invalid_argument("UV dose: a path needs at least 2 poses");
   const double c = grid.cell_size;
   if (!(std::abs(kernel.cell_size() - c) <= 1e-9 * c)) {
-    throw std::invalid_argument("UV dose: kernel cell size " + format(kernel.cell_size()) +
-                                " m differs from the floor's " + format(c) + " m");
+    throw std::invalid_argument("UV dose: kernel cell size " + core::format_number(kernel.cell_size()) +
+                                " m differs from the floor's " + core::format_number(c) + " m");
   }
   for (const auto& p : poses) {
     if (!finite(p)) throw std::invalid_argument("UV dose: non-finite pose on a path");
   }
   if (!(dt_per_leg >= 0.0) || !std::isfinite(dt_per_leg)) {
-    throw std::invalid_argument("UV dose: leg duration " + format(dt_per_leg) + " s");
+    throw std::invalid_argument("UV dose: leg duration " + core::format_number(dt_per_leg) + " s");
   }
   if (kernel.empty() || dt_per_leg == 0.0 || grid.columns <= 0 || grid.rows <= 0) return;
 
@@ -231,7 +225,7 @@ void UvDoseSweep::sweep_path(const UvKernel& kernel, std::span<const PlanarPose>
   }
   const double wanted = std::ceil(2.0 * longest);
   if (!(wanted <= 1e6)) {
-    throw std::invalid_argument("UV dose: a leg of " + format(longest) +
+    throw std::invalid_argument("UV dose: a leg of " + core::format_number(longest) +
                                 " cells in one sub-step: the pose jumped");
   }
   const std::size_t n = std::max<std::size_t>(1, static_cast<std::size_t>(wanted));

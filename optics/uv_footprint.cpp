@@ -1,3 +1,4 @@
+#include "core/format.h"
 #include "optics/uv_footprint.h"
 
 #include <Eigen/Geometry>
@@ -15,13 +16,6 @@
 namespace habanero::optics {
 
 namespace {
-
-std::string format(double v) {
-  std::ostringstream s;
-  s.precision(10);
-  s << v;
-  return s.str();
-}
 
 // Rigid motion from the robot frame to the heading frame for a tilt: a rotation about a pivot
 // that stays on the floor.
@@ -184,7 +178,7 @@ UvFootprint::UvFootprint(UvModuleModel model, const RobotOccluder& robot, double
     throw std::invalid_argument(message);
   }
   if (!(cell_size > 0.0) || !std::isfinite(cell_size)) {
-    throw std::invalid_argument("UV footprint: cell size " + format(cell_size) +
+    throw std::invalid_argument("UV footprint: cell size " + core::format_number(cell_size) +
                                 ": must be a finite number > 0");
   }
   const RobotOccluder& r = robot_;
@@ -195,18 +189,18 @@ UvFootprint::UvFootprint(UvModuleModel model, const RobotOccluder& robot, double
       (r.enabled && !(r.body_radius > 0.0 && r.body_bottom >= 0.0 && r.body_top > r.body_bottom &&
                       r.wheel_radius > 0.0 && r.wheel_width >= 0.0))) {
     throw std::invalid_argument(
-        "UV footprint: robot occluder body radius " + format(r.body_radius) + ", bottom " +
-        format(r.body_bottom) + ", top " + format(r.body_top) + ", wheel radius " +
-        format(r.wheel_radius) + ", separation " + format(r.wheel_separation) + ", width " +
-        format(r.wheel_width) +
+        "UV footprint: robot occluder body radius " + core::format_number(r.body_radius) + ", bottom " +
+        core::format_number(r.body_bottom) + ", top " + core::format_number(r.body_top) + ", wheel radius " +
+        core::format_number(r.wheel_radius) + ", separation " + core::format_number(r.wheel_separation) + ", width " +
+        core::format_number(r.wheel_width) +
         ": needs radius > 0, 0 <= bottom < top, wheel radius > 0, separation >= 0, width >= 0");
   }
   if (r.enabled) {
     for (const UvLed& led : model_.leds) {
       if (const char* part = inside_robot(r, led.position)) {
         throw core::ModelError(led.origin + ": LED " + std::to_string(led.id) + " at (" +
-                               format(led.position.x()) + ", " + format(led.position.y()) + ", " +
-                               format(led.position.z()) + ") is inside the robot's " + part +
+                               core::format_number(led.position.x()) + ", " + core::format_number(led.position.y()) + ", " +
+                               core::format_number(led.position.z()) + ") is inside the robot's " + part +
                                ": its light could never leave the robot");
       }
     }
@@ -224,8 +218,8 @@ const std::vector<int>& UvFootprint::lit(UvMode mode) const {
 std::shared_ptr<const UvKernel> UvFootprint::kernel(UvMode mode, double pitch, double roll) {
   const double limit = std::numbers::pi * (1.0 + 1e-12);
   if (!(std::abs(pitch) <= limit) || !(std::abs(roll) <= limit)) {
-    throw std::invalid_argument("UV footprint: tilt pitch " + format(pitch) + ", roll " +
-                                format(roll) + " rad: must be finite and within [-pi, pi]");
+    throw std::invalid_argument("UV footprint: tilt pitch " + core::format_number(pitch) + ", roll " +
+                                core::format_number(roll) + " rad: must be finite and within [-pi, pi]");
   }
   const long pitch_bin = std::lround(pitch / model_.tilt_step);
   const long roll_bin = std::lround(roll / model_.tilt_step);

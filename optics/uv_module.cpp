@@ -1,3 +1,4 @@
+#include "core/format.h"
 #include "optics/uv_module.h"
 
 #include <cmath>
@@ -21,13 +22,6 @@ core::Range tilt_step_range() { return core::Range::between(0.01, 10.0); }
 core::Range cutoff_range() { return {0.0, 1.0, true, true}; }
 constexpr int kMaxSupersampling = 32;
 constexpr int kMaxCacheSize = 1000000;
-
-std::string format(double v) {
-  std::ostringstream s;
-  s.precision(10);
-  s << v;
-  return s.str();
-}
 
 std::vector<std::string_view> split(std::string_view text) {
   std::vector<std::string_view> tokens;
@@ -141,7 +135,7 @@ std::vector<std::string> UvModuleModel::validate() const {
   std::vector<std::string> problems;
   auto check = [&](const std::string& field, double value, const core::Range& range) {
     if (!range.contains(value)) {
-      problems.push_back(field + " = " + format(value) + ": " + range.describe());
+      problems.push_back(field + " = " + core::format_number(value) + ": " + range.describe());
     }
   };
   check("pwm", pwm, core::Range::between(0, kUvPwmFullScale));

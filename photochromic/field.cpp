@@ -1,3 +1,4 @@
+#include "core/format.h"
 #include "photochromic/field.h"
 
 #include <algorithm>
@@ -15,13 +16,6 @@ namespace {
 // batch sort key packs two of them with a 6-bit slot into 64 bits).
 constexpr double kMaxCellsAlong = 1 << 30;
 
-std::string format(double v) {
-  std::ostringstream s;
-  s.precision(17);
-  s << v;
-  return s.str();
-}
-
 std::string describe(CellIndex c) {
   return "(" + std::to_string(c.ix) + ", " + std::to_string(c.iy) + ")";
 }
@@ -32,7 +26,7 @@ int cells_along(double length, double cell, const char* axis) {
   const double n = length / cell;
   if (!(n <= kMaxCellsAlong)) {
     throw std::invalid_argument(std::string("photochromic field: ") + axis +
-                                " extent / cell size = " + format(n) + ": too many cells");
+                                " extent / cell size = " + core::format_number(n) + ": too many cells");
   }
   const double nearest = std::round(n);
   const double count = std::abs(n - nearest) <= 1e-9 * std::max(1.0, n) ? nearest : std::ceil(n);
@@ -59,9 +53,9 @@ PhotochromicField::PhotochromicField(const PhotochromicMaterial& material, doubl
   const bool finite = std::isfinite(x_min) && std::isfinite(x_max) && std::isfinite(y_min) &&
                       std::isfinite(y_max) && std::isfinite(cell_size);
   if (!finite || !(x_max > x_min) || !(y_max > y_min) || !(cell_size > 0)) {
-    throw std::invalid_argument("photochromic field: rectangle [" + format(x_min) + ", " +
-                                format(x_max) + "] x [" + format(y_min) + ", " + format(y_max) +
-                                "] with cell size " + format(cell_size) +
+    throw std::invalid_argument("photochromic field: rectangle [" + core::format_number(x_min) + ", " +
+                                core::format_number(x_max) + "] x [" + core::format_number(y_min) + ", " + core::format_number(y_max) +
+                                "] with cell size " + core::format_number(cell_size) +
                                 ": needs finite x_min < x_max, y_min < y_max, cell size > 0");
   }
   columns_ = cells_along(x_max - x_min, cell_size, "x");
@@ -100,8 +94,8 @@ void PhotochromicField::check_cell(CellIndex cell) const {
 
 void PhotochromicField::check_read_time(const CellState& state, double t) const {
   if (!(t >= state.time) || !std::isfinite(t)) {
-    throw std::invalid_argument("photochromic field: time " + format(t) +
-                                " s is before the cell's last update at " + format(state.time) +
+    throw std::invalid_argument("photochromic field: time " + core::format_number(t) +
+                                " s is before the cell's last update at " + core::format_number(state.time) +
                                 " s (the field cannot look back)");
   }
 }
@@ -150,12 +144,12 @@ void PhotochromicField::advance(CellState& state, double k_uv, double t_begin, d
 void PhotochromicField::expose(CellIndex cell, double irradiance, double t_begin, double t_end) {
   check_cell(cell);
   if (!(irradiance >= 0) || !std::isfinite(irradiance)) {
-    throw std::invalid_argument("photochromic field: irradiance " + format(irradiance) +
+    throw std::invalid_argument("photochromic field: irradiance " + core::format_number(irradiance) +
                                 " W/m^2 on cell " + describe(cell) + ": must be finite and >= 0");
   }
   if (!std::isfinite(t_begin) || !std::isfinite(t_end) || !(t_end >= t_begin)) {
-    throw std::invalid_argument("photochromic field: exposure [" + format(t_begin) + ", " +
-                                format(t_end) + "] s: needs finite t_begin <= t_end");
+    throw std::invalid_argument("photochromic field: exposure [" + core::format_number(t_begin) + ", " +
+                                core::format_number(t_end) + "] s: needs finite t_begin <= t_end");
   }
   if (const CellState* existing = find(cell)) check_read_time(*existing, t_begin);
   // A cell in the dark needs no update: its state is evaluated exactly when read.
@@ -165,14 +159,14 @@ void PhotochromicField::expose(CellIndex cell, double irradiance, double t_begin
 
 void PhotochromicField::expose(std::span<const CellDose> doses, double t_begin, double t_end) {
   if (!std::isfinite(t_begin) || !std::isfinite(t_end) || !(t_end > t_begin)) {
-    throw std::invalid_argument("photochromic field: exposure [" + format(t_begin) + ", " +
-                                format(t_end) + "] s: needs finite t_begin < t_end");
+    throw std::invalid_argument("photochromic field: exposure [" + core::format_number(t_begin) + ", " +
+                                core::format_number(t_end) + "] s: needs finite t_begin < t_end");
   }
   pending_.clear();
   for (const CellDose& d : doses) {
     check_cell(d.cell);
     if (!(d.dose >= 0) || !std::isfinite(d.dose)) {
-      throw std::invalid_argument("photochromic field: dose " + format(d.dose) + " J/m^2 on cell " +
+      throw std::invalid_argument("photochromic field: dose " + core::format_number(d.dose) + " J/m^2 on cell " +
                                   describe(d.cell) + ": must be finite and >= 0");
     }
     if (d.dose == 0) continue;
@@ -239,7 +233,7 @@ double PhotochromicField::colourable_fraction(CellIndex cell) const {
 
 void PhotochromicField::settle(double t) {
   if (!std::isfinite(t))
-    throw std::invalid_argument("photochromic field: settle time " + format(t));
+    throw std::invalid_argument("photochromic field: settle time " + core::format_number(t));
   for_each_touched([&](CellIndex cell) { check_read_time(*find(cell), t); });
   const double beta = material_.fatigue_per_conversion;
   for (Block& block : blocks_) {
@@ -257,11 +251,11 @@ void PhotochromicField::settle(double t) {
 
 void PhotochromicField::set_temperature(double kelvin, double t) {
   if (!material_.arrhenius) {
-    throw std::invalid_argument("photochromic field: set_temperature(" + format(kelvin) +
+    throw std::invalid_argument("photochromic field: set_temperature(" + core::format_number(kelvin) +
                                 " K) on a material without Arrhenius parameters");
   }
   if (!(kelvin > 0) || !std::isfinite(kelvin)) {
-    throw std::invalid_argument("photochromic field: temperature " + format(kelvin) +
+    throw std::invalid_argument("photochromic field: temperature " + core::format_number(kelvin) +
                                 " K: must be > 0");
   }
   settle(t);

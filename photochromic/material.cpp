@@ -1,3 +1,4 @@
+#include "core/format.h"
 #include "photochromic/material.h"
 
 #include <cmath>
@@ -6,13 +7,6 @@
 namespace habanero::photochromic {
 
 namespace {
-
-std::string format(double v) {
-  std::ostringstream s;
-  s.precision(10);
-  s << v;
-  return s.str();
-}
 
 // Admissible ranges, shared by the file loader and validate() so the two cannot disagree.
 core::Range rate_range() { return core::Range::positive(); }
@@ -44,15 +38,15 @@ std::vector<std::string> PhotochromicMaterial::validate() const {
   std::vector<std::string> problems;
   auto check = [&](const char* field, double value, const core::Range& range) {
     if (!range.contains(value))
-      problems.push_back(std::string(field) + " = " + format(value) + ": " + range.describe());
+      problems.push_back(std::string(field) + " = " + core::format_number(value) + ": " + range.describe());
   };
   check("colouring_per_irradiance", colouring_per_irradiance, core::Range::non_negative());
   check("fast_share", fast_share, fraction_range());
   check("fast_fading_rate", fast_fading_rate, rate_range());
   check("slow_fading_rate", slow_fading_rate, rate_range());
   if (fast_fading_rate < slow_fading_rate) {
-    problems.push_back("fast_fading_rate = " + format(fast_fading_rate) +
-                       ": must be >= slow_fading_rate (" + format(slow_fading_rate) + ")");
+    problems.push_back("fast_fading_rate = " + core::format_number(fast_fading_rate) +
+                       ": must be >= slow_fading_rate (" + core::format_number(slow_fading_rate) + ")");
   }
   check("fast_activation_energy", fast_activation_energy, core::Range::non_negative());
   check("slow_activation_energy", slow_activation_energy, core::Range::non_negative());
@@ -89,7 +83,7 @@ PhotochromicMaterial load_photochromic_material(const core::ModelDocument& docum
   if (fading.valid() && fading.has("fast_rate") && fading.has("slow_rate") &&
       m.fast_fading_rate < m.slow_fading_rate) {
     fading.attribute_error("fast_rate",
-                           "must be >= slow_rate (" + format(m.slow_fading_rate) + ")");
+                           "must be >= slow_rate (" + core::format_number(m.slow_fading_rate) + ")");
   }
 
   // Optional: absent means rates independent of temperature. Present means enabled unless

@@ -62,11 +62,10 @@ double reflectance_of(const std::string& name, bool* ok) {
   return 1.0;
 }
 
-namespace {
-
-LedColour parse_colour(const core::ModelNode& node, const char* attribute) {
+LedColour read_led_colour(const core::ModelNode& node, const char* attribute,
+                          std::optional<std::string> fallback) {
   const std::string s = node.choice(
-      attribute, {"off", "red", "green", "blue", "cyan", "magenta", "yellow", "white"}, "off");
+      attribute, {"off", "red", "green", "blue", "cyan", "magenta", "yellow", "white"}, fallback);
   for (LedColour c : {LedColour::kOff, LedColour::kRed, LedColour::kGreen, LedColour::kBlue,
                       LedColour::kCyan, LedColour::kMagenta, LedColour::kYellow,
                       LedColour::kWhite}) {
@@ -74,6 +73,8 @@ LedColour parse_colour(const core::ModelNode& node, const char* attribute) {
   }
   return LedColour::kOff;
 }
+
+namespace {
 
 double patch_reflectance(const core::ModelNode& node) {
   if (node.has("reflectance")) {
@@ -134,13 +135,13 @@ ArenaModel load_arena_model(const core::ModelDocument& document) {
     box.z = b.number("z", box.size_z / 2, Range::any());
     if (auto leds = b.optional_child("leds")) {
       box.has_leds = true;
-      box.initial_colour = parse_colour(*leds, "colour");
+      box.initial_colour = read_led_colour(*leds, "colour", "off");
       box.led_height = leds->number("height", Range::non_negative());
       double last = -1.0;
       for (const auto& s : leds->children("switch")) {
         ColourSwitch cs;
         cs.time = s.number("t", Range::non_negative());
-        cs.colour = parse_colour(s, "colour");
+        cs.colour = read_led_colour(s, "colour", "off");
         if (cs.time < last) s.attribute_error("t", "switch times must not decrease");
         last = cs.time;
         box.schedule.push_back(cs);

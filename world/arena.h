@@ -2,6 +2,7 @@
 // The arena: walls and blocks (boxes), coloured LED blocks with scheduled colour changes,
 // cylinder obstacles and floor patches. Loaded from models/arenas/*.xml.
 #include <Eigen/Core>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -64,6 +65,11 @@ struct ArenaModel {
   /// floor's extent (nothing to reflect the ground sensors' light).
   double reflectance_at(const Eigen::Vector2d& p) const;
 };
+
+/// Reads an LED colour attribute (off, red, green, blue, cyan, magenta, yellow, white); a
+/// missing attribute is reported unless `fallback` is given.
+LedColour read_led_colour(const core::ModelNode& node, const char* attribute,
+                          std::optional<std::string> fallback = std::nullopt);
 
 /// Named reflectances of the floor colours RM 4.1 distinguishes.
 double reflectance_of(const std::string& colour_name, bool* ok);
