@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "automode/fsm_string.h"
+#include "automode/evopheromone.h"
 #include "automode/iterated_race.h"
 #include "automode/param_space.h"
 #include "core/atomic_file.h"
@@ -100,14 +101,26 @@ DesignOptions resolved_for_resume(const DesignOptions& given) {
 void serve_design(const DesignOptions& given, MpiSession& mpi) {
   const DesignOptions o = given.resume ? resolved_for_resume(given) : given;
   const ModelSet models = load_model_set(o.sources);
-  mpi.serve([&](const MpiTask& t) { return evaluate_fsm(models, o.run, t); });
+  mpi.serve([&](const MpiTask& t) { return evaluate_controller(models, o.run, t); });
 }
 
-double evaluate_fsm(const ModelSet& models, const RunSetup& base, const MpiTask& task,
-                    const std::atomic<bool>* stop) {
+std::string network_text(const automode::NeuralNetwork& network) {
+  std::ostringstream s;
+  s << automode::kNetworkFileHeader << ' ' << automode::kNetworkFileVersion << '\n';
+  for (double w : network.weights) s << shortest(w) << '\n';
+  return s.str();
+}
+
+double evaluate_controller(const ModelSet& models, const RunSetup& base, const MpiTask& task,
+                           const std::atomic<bool>* stop) {
   ControllerChoice c;
-  c.kind = ControllerChoice::Kind::kFsm;
-  c.fsm = automode::parse_fsm(task.fsm);
+  if (task.fsm.rfind(automode::kNetworkFileHeader, 0) == 0) {
+    c.kind = ControllerChoice::Kind::kNetwork;
+    c.network = automode::parse_network(task.fsm, "network");
+  } else {
+    c.kind = ControllerChoice::Kind::kFsm;
+    c.fsm = automode::parse_fsm(task.fsm);
+  }
   RunSetup setup = base;
   setup.seed = task.seed;
   auto run = prepare_run(models, setup, c.needs_camera());
@@ -118,9 +131,8 @@ double evaluate_fsm(const ModelSet& models, const RunSetup& base, const MpiTask&
 
 DesignOutcome run_design(const DesignOptions& given) {
   DesignOptions o = given;
-  if (o.method != "habanero") {
-    throw core::UsageError("--method: '" + o.method +
-                           "' is not available (habanero; evopheromone is not implemented yet)");
+  if (o.method != "habanero" && o.method != "evopheromone") {
+    throw core::UsageError("--method: '" + o.method + "' is not a method (habanero, evopheromone)");
   }
   if (o.jobs < 1) throw core::UsageError("-j: must be at least 1");
   if (o.out.empty()) throw core::UsageError("--out: a folder is required");
@@ -144,156 +156,203 @@ DesignOutcome run_design(const DesignOptions& given) {
   }
 
   const ModelSet models = load_model_set(o.sources);
+  const bool evo = o.method == "evopheromone";
   const auto space = automode::habanero_param_space();
   automode::IteratedRaceOptions race;
   race.max_experiments = o.budget;
   race.seed = o.seed;
-  automode::validate(race);
-  const auto minimum = automode::minimum_budget(race, space.variable_count());
-  if (o.budget < minimum) {
-    throw core::UsageError("--budget: " + std::to_string(o.budget) +
-                           " runs is below irace's minimum for the Habanero space (" +
-                           std::to_string(minimum) + ")");
+  automode::EvoStickOptions evostick;
+  evostick.max_evaluations = o.budget;
+  evostick.seed = o.seed;
+  if (evo) {
+    const long generation = static_cast<long>(evostick.population) * evostick.seeds_per_generation;
+    if (o.budget < generation) {
+      throw core::UsageError("--budget: " + std::to_string(o.budget) +
+                             " runs is below one EvoStick generation (" +
+                             std::to_string(generation) + " = 100 individuals x 10 seeds)");
+    }
+    automode::validate(evostick);
+  } else {
+    automode::validate(race);
+    const auto minimum = automode::minimum_budget(race, space.variable_count());
+    if (o.budget < minimum) {
+      throw core::UsageError("--budget: " + std::to_string(o.budget) +
+                             " runs is below irace's minimum for the Habanero space (" +
+                             std::to_string(minimum) + ")");
+    }
   }
 
   std::ofstream journal_out(journal_path, std::ios::app);
-  const auto evaluate_one = [&](const MpiTask& t) { return evaluate_fsm(models, o.run, t, o.stop); };
   if (!journal_out) throw core::UsageError("--out: cannot write " + journal_path.string());
   if (journal.empty() && fs::file_size(journal_path, ec) == 0) {
     journal_out << "config_id,instance_seed,cost\n" << std::flush;
   }
   std::mutex journal_mutex;
-
   const auto started = std::chrono::steady_clock::now();
   std::atomic<long> done{0};
-  double best_so_far = std::numeric_limits<double>::quiet_NaN();
-
-  // Live evaluation of a batch on `jobs` threads; results by index, so the thread count
-  // changes nothing.
-  const automode::Evaluator threads_backend = [&](const std::vector<automode::Evaluation>& batch) {
-    std::vector<double> costs(batch.size());
-    std::atomic<std::size_t> next{0};
-    std::exception_ptr error;
-    std::mutex error_mutex;
-    auto worker = [&] {
-      for (std::size_t k; (k = next.fetch_add(1)) < batch.size();) {
-        try {
-          if (o.stop && o.stop->load()) throw core::Interrupted();
-          const auto& e = batch[k];
-          costs[k] = evaluate_one({e.instance_seed, automode::to_fsm_string(space, *e.configuration)});
-          std::lock_guard<std::mutex> lock(journal_mutex);
-          journal_out << e.config_id << ',' << e.instance_seed << ',' << shortest(costs[k])
-                      << '\n'
-                      << std::flush;
-          ++done;
-        } catch (...) {
-          std::lock_guard<std::mutex> lock(error_mutex);
-          if (!error) error = std::current_exception();
-          next = batch.size();
-        }
-      }
-    };
-    std::vector<std::thread> threads;
-    for (int t = 1; t < o.jobs; ++t) threads.emplace_back(worker);
-    worker();
-    for (auto& t : threads) t.join();
-    if (error) std::rethrow_exception(error);
-    return costs;
-  };
-
-  // ... or on the MPI worker ranks, each task one evaluation; rank 0 keeps the journal.
-  const automode::Evaluator mpi_backend = [&](const std::vector<automode::Evaluation>& batch) {
-    if (o.stop && o.stop->load()) throw core::Interrupted();
-    std::vector<MpiTask> tasks;
-    for (const auto& e : batch) {
-      tasks.push_back({e.instance_seed, automode::to_fsm_string(space, *e.configuration)});
-    }
-    const auto costs = o.mpi->evaluate(tasks);
-    std::lock_guard<std::mutex> lock(journal_mutex);
-    for (std::size_t k = 0; k < batch.size(); ++k) {
-      journal_out << batch[k].config_id << ',' << batch[k].instance_seed << ','
-                  << shortest(costs[k]) << '\n';
-      ++done;
-    }
-    journal_out << std::flush;
-    return costs;
-  };
-  const automode::Evaluator live = o.mpi ? mpi_backend : threads_backend;
   double evaluating = 0.0;
-  const automode::Evaluator timed = [&](const std::vector<automode::Evaluation>& batch) {
+
+  // One backend for both methods: a batch of (journal key, task) evaluated on `jobs` threads or
+  // on the MPI worker ranks, costs by index (so neither the thread count nor the number of ranks
+  // changes anything), every finished run appended to the journal.
+  const auto evaluate_tasks = [&](const std::vector<std::pair<int, MpiTask>>& batch) {
     const auto t0 = std::chrono::steady_clock::now();
-    auto costs = live(batch);
+    std::vector<double> costs(batch.size());
+    auto log = [&](std::size_t k) {
+      journal_out << batch[k].first << ',' << batch[k].second.seed << ',' << shortest(costs[k])
+                  << '\n';
+      ++done;
+    };
+    if (o.mpi) {
+      if (o.stop && o.stop->load()) throw core::Interrupted();
+      std::vector<MpiTask> tasks;
+      for (const auto& b : batch) tasks.push_back(b.second);
+      costs = o.mpi->evaluate(tasks);
+      std::lock_guard<std::mutex> lock(journal_mutex);
+      for (std::size_t k = 0; k < batch.size(); ++k) log(k);
+      journal_out << std::flush;
+    } else {
+      std::atomic<std::size_t> next{0};
+      std::exception_ptr error;
+      std::mutex error_mutex;
+      auto worker = [&] {
+        for (std::size_t k; (k = next.fetch_add(1)) < batch.size();) {
+          try {
+            if (o.stop && o.stop->load()) throw core::Interrupted();
+            costs[k] = evaluate_controller(models, o.run, batch[k].second, o.stop);
+            std::lock_guard<std::mutex> lock(journal_mutex);
+            log(k);
+            journal_out << std::flush;
+          } catch (...) {
+            std::lock_guard<std::mutex> lock(error_mutex);
+            if (!error) error = std::current_exception();
+            next = batch.size();
+          }
+        }
+      };
+      std::vector<std::thread> threads;
+      for (int t = 1; t < o.jobs; ++t) threads.emplace_back(worker);
+      worker();
+      for (auto& t : threads) t.join();
+      if (error) std::rethrow_exception(error);
+    }
     evaluating += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return costs;
   };
-  automode::ReplayEvaluator replay(journal, timed);
-  const long replayable = static_cast<long>(journal.size());
-  const auto progress = [&](const automode::Progress& p) {
-    best_so_far = p.best_mean_cost;
-    if (o.progress) {
-      const double el =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-      const long live_done = done.load();
-      const double rate = live_done > 0 ? el / static_cast<double>(live_done) : 0.0;
-      const double eta = rate * static_cast<double>(std::max<long>(
-                                    0, static_cast<long>(p.budget - p.evaluations_used)));
-      const int width = 30;
-      const int filled = static_cast<int>(width * static_cast<double>(p.evaluations_used) /
-                                          static_cast<double>(p.budget));
-      std::fprintf(stderr, "\rdesign [%-*s] %ld/%ld runs, iteration %d, %d alive, best cost "
-                           "%.4g, ETA %.0f s   ",
-                   width, std::string(static_cast<std::size_t>(filled), '#').c_str(),
-                   static_cast<long>(p.evaluations_used), static_cast<long>(p.budget),
-                   p.iteration, p.alive, p.best_mean_cost, eta);
-    }
-    return true;
+  const auto bar = [&](long used, long budget, const std::string& where, double best) {
+    if (!o.progress) return;
+    const double el =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    const long live_done = done.load();
+    const double eta = live_done > 0 ? el / static_cast<double>(live_done) *
+                                           static_cast<double>(std::max(0L, budget - used))
+                                     : 0.0;
+    const int width = 30;
+    const int filled = static_cast<int>(width * static_cast<double>(used) /
+                                        static_cast<double>(std::max(1L, budget)));
+    std::fprintf(stderr, "\rdesign [%-*s] %ld/%ld runs, %s, best cost %.4g, ETA %.0f s   ",
+                 width, std::string(static_cast<std::size_t>(filled), '#').c_str(), used, budget,
+                 where.c_str(), best, eta);
   };
-  const auto result = automode::iterated_race(space, race, replay.evaluator(), progress);
-  if (o.progress) std::fprintf(stderr, "\n");
 
-  // Outputs, each whole or not at all.
   DesignOutcome out;
-  out.best_fsm = automode::to_fsm_string(space, result.best);
-  out.best_mean_cost = result.best_mean_cost;
-  out.evaluations = static_cast<long>(result.evaluations_used);
+  const long replayable = static_cast<long>(journal.size());
+  std::ostringstream ev;
+  if (!evo) {
+    const automode::Evaluator live = [&](const std::vector<automode::Evaluation>& batch) {
+      std::vector<std::pair<int, MpiTask>> tasks;
+      for (const auto& e : batch) {
+        tasks.push_back({e.config_id,
+                         {e.instance_seed, automode::to_fsm_string(space, *e.configuration)}});
+      }
+      return evaluate_tasks(tasks);
+    };
+    automode::ReplayEvaluator replay(journal, live);
+    const auto progress = [&](const automode::Progress& p) {
+      bar(static_cast<long>(p.evaluations_used), static_cast<long>(p.budget),
+          "iteration " + std::to_string(p.iteration) + ", " + std::to_string(p.alive) + " alive",
+          p.best_mean_cost);
+      return true;
+    };
+    const auto result = automode::iterated_race(space, race, replay.evaluator(), progress);
+    if (o.progress) std::fprintf(stderr, "\n");
+    out.best_fsm = automode::to_fsm_string(space, result.best);
+    out.best_mean_cost = result.best_mean_cost;
+    out.evaluations = static_cast<long>(result.evaluations_used);
+    out.brief = result.brief_report();
+    write_text(o.out / "best.txt", "# " + out.brief + "\n" + out.best_fsm + "\n");
+    std::ostringstream it;
+    it << "iteration,budget,configurations,elites_in,new,soft_restart,instances,evaluations,"
+          "evaluations_total,alive,best_id,best_mean_cost,best_instances,race_stop\n";
+    for (const auto& s : result.iterations) {
+      it << s.iteration << ',' << s.budget << ',' << s.configurations << ',' << s.elites_in
+         << ',' << s.new_configurations << ',' << s.soft_restart << ',' << s.instances << ','
+         << s.evaluations << ',' << s.evaluations_total << ',' << s.alive << ',' << s.best_id
+         << ',' << shortest(s.best_mean_cost) << ',' << s.best_instances << ",\""
+         << s.race_stop << "\"\n";
+    }
+    write_text(o.out / "iterations.csv", it.str());
+    ev << "iteration,config_id,instance,instance_seed,cost\n";
+    for (const auto& r : result.log) {
+      ev << r.iteration << ',' << r.config_id << ',' << r.instance << ',' << r.instance_seed
+         << ',' << shortest(r.cost) << '\n';
+    }
+    std::ostringstream ca;
+    ca << "id,parent_id,iteration,fsm\n";
+    for (const auto& c : result.candidates) {
+      ca << c.id << ',' << c.parent_id << ',' << c.iteration << ",\""
+         << automode::to_fsm_string(space, c.configuration) << "\"\n";
+    }
+    write_text(o.out / "candidates.csv", ca.str());
+    out.report = result.full_report();
+  } else {
+    std::vector<automode::NetworkEvaluationRecord> logged;
+    for (const auto& r : journal) logged.push_back({0, r.config_id, r.instance_seed, r.cost});
+    const automode::NetworkEvaluator live = [&](const std::vector<automode::NetworkEvaluation>& b) {
+      std::vector<std::pair<int, MpiTask>> tasks;
+      for (const auto& e : b) tasks.push_back({e.individual_id, {e.seed, network_text(*e.network)}});
+      return evaluate_tasks(tasks);
+    };
+    automode::NetworkReplayEvaluator replay(logged, live);
+    const auto progress = [&](const automode::GenerationSummary& g) {
+      bar(static_cast<long>(g.evaluations_total), static_cast<long>(g.budget),
+          "generation " + std::to_string(g.generation), g.best_mean_cost);
+      return true;
+    };
+    const auto result = automode::evostick(evostick, replay.evaluator(), progress);
+    if (o.progress) std::fprintf(stderr, "\n");
+    automode::save_network(o.out / "best.nn", result.best);
+    out.best_fsm = (o.out / "best.nn").string();
+    out.best_mean_cost = result.best_mean_cost;
+    out.evaluations = static_cast<long>(result.evaluations_used);
+    out.brief = result.brief_report();
+    std::ostringstream ge;
+    ge << "generation,best_id,best_mean_cost,mean_cost,worst_mean_cost,evaluations,"
+          "evaluations_total\n";
+    for (const auto& g : result.summaries) {
+      ge << g.generation << ',' << g.best_id << ',' << shortest(g.best_mean_cost) << ','
+         << shortest(g.mean_cost) << ',' << shortest(g.worst_mean_cost) << ',' << g.evaluations
+         << ',' << g.evaluations_total << '\n';
+    }
+    write_text(o.out / "generations.csv", ge.str());
+    ev << "generation,individual_id,seed,cost\n";
+    for (const auto& r : result.log) {
+      ev << r.generation << ',' << r.individual_id << ',' << r.seed << ',' << shortest(r.cost)
+         << '\n';
+    }
+    out.report = result.full_report();
+  }
+  write_text(o.out / "evaluations.csv", ev.str());
   out.replayed = std::min(replayable, out.evaluations);
-  out.brief = result.brief_report();
   out.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   out.evaluating_seconds = evaluating;
-  write_text(o.out / "best.txt", "# " + out.brief + "\n" + out.best_fsm + "\n");
-  std::ostringstream it;
-  it << "iteration,budget,configurations,elites_in,new,soft_restart,instances,evaluations,"
-        "evaluations_total,alive,best_id,best_mean_cost,best_instances,race_stop\n";
-  for (const auto& s : result.iterations) {
-    it << s.iteration << ',' << s.budget << ',' << s.configurations << ',' << s.elites_in << ','
-       << s.new_configurations << ',' << s.soft_restart << ',' << s.instances << ','
-       << s.evaluations << ',' << s.evaluations_total << ',' << s.alive << ',' << s.best_id
-       << ',' << shortest(s.best_mean_cost) << ',' << s.best_instances << ",\"" << s.race_stop
-       << "\"\n";
-  }
-  write_text(o.out / "iterations.csv", it.str());
-  std::ostringstream ev;
-  ev << "iteration,config_id,instance,instance_seed,cost\n";
-  for (const auto& r : result.log) {
-    ev << r.iteration << ',' << r.config_id << ',' << r.instance << ',' << r.instance_seed << ','
-       << shortest(r.cost) << '\n';
-  }
-  write_text(o.out / "evaluations.csv", ev.str());
-  std::ostringstream ca;
-  ca << "id,parent_id,iteration,fsm\n";
-  for (const auto& c : result.candidates) {
-    ca << c.id << ',' << c.parent_id << ',' << c.iteration << ",\""
-       << automode::to_fsm_string(space, c.configuration) << "\"\n";
-  }
-  write_text(o.out / "candidates.csv", ca.str());
   char timing[200];
   std::snprintf(timing, sizeof timing,
                 "\nwall %.3f s, simulating %.3f s, racing and sampling overhead %.3f %%\n",
                 out.wall_seconds, out.evaluating_seconds,
                 100.0 * (1.0 - out.evaluating_seconds / std::max(out.wall_seconds, 1e-9)));
-  write_text(o.out / "summary.txt",
-             result.full_report() + timing + "best: " + out.best_fsm + "\n");
+  write_text(o.out / "summary.txt", out.report + timing + "best: " + out.best_fsm + "\n");
   return out;
 }
 

@@ -30,19 +30,22 @@ struct DesignOptions {
 };
 
 struct DesignOutcome {
+  /// The FSM string (habanero) or the network file's path (evopheromone).
   std::string best_fsm;
   double best_mean_cost = 0.0;
   long evaluations = 0;
   long replayed = 0;  ///< evaluations served from the journal on --resume
   std::string brief;
+  std::string report;
   /// Wall time of the whole design and of the evaluator calls in it, s: their difference is
   /// the racing and sampling overhead.
   double wall_seconds = 0.0;
   double evaluating_seconds = 0.0;
 };
 
-/// The cost of one FSM on one seed: what every backend runs for an evaluation.
-double evaluate_fsm(const ModelSet& models, const RunSetup& setup, const MpiTask& task,
+/// The cost of one controller (an FSM string, or a network in the network-file format) on one
+/// seed: what every backend runs for an evaluation.
+double evaluate_controller(const ModelSet& models, const RunSetup& setup, const MpiTask& task,
                     const std::atomic<bool>* stop = nullptr);
 
 /// The options a design was started with (its design.json), for --resume.

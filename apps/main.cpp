@@ -131,6 +131,9 @@ int main(int argc, char** argv) {
   std::string fsm, controller = "wheels", profile = "physics";
   bool legacy_waggle = false;
   s->add_option("--fsm", fsm, "Control software: an AutoMoDe FSM string (quote it)");
+  std::string nn;
+  s->add_option("--nn", nn, "Control software: an EvoPheromone network file")
+      ->check(CLI::ExistingFile);
   auto* controller_opt =
       s->add_option("--controller", controller, "Built-in controller: wheels or random-walk")
           ->check(CLI::IsMember({"wheels", "random-walk"}));
@@ -176,7 +179,8 @@ int main(int argc, char** argv) {
   bool de_quiet = false;
   auto* d = app.add_subcommand("design", "Design control software automatically (Iterated F-race)");
   auto* de_mission_opt = d->add_option("--mission", de.sources.mission, "Mission name or file");
-  d->add_option("--method", de.method, "habanero (Iterated F-race over the AutoMoDe space)")
+  d->add_option("--method", de.method,
+                "habanero (Iterated F-race over the AutoMoDe space) or evopheromone (EvoStick)")
       ->capture_default_str();
   d->add_option("--budget", de.budget, "Simulation runs, never exceeded")->capture_default_str();
   d->add_option("--seed", de.seed, "Seed of the design")->capture_default_str();
@@ -264,10 +268,14 @@ int main(int argc, char** argv) {
       c.right = w[1];
       c.uv_leds = uv == "thick" ? 9 : uv == "thin" ? 3 : 0;
       if (uv_for >= 0) c.uv_for = uv_for;
-      if (!fsm.empty() && *controller_opt) {
-        throw UsageError("--fsm and --controller exclude each other");
+      if (static_cast<int>(!fsm.empty()) + static_cast<int>(!nn.empty()) +
+              static_cast<int>(static_cast<bool>(*controller_opt)) > 1) {
+        throw UsageError("--fsm, --nn and --controller exclude each other");
       }
-      if (!fsm.empty()) {
+      if (!nn.empty()) {
+        c.kind = habanero::app::ControllerChoice::Kind::kNetwork;
+        c.network = habanero::automode::load_network(nn);
+      } else if (!fsm.empty()) {
         c.kind = habanero::app::ControllerChoice::Kind::kFsm;
         c.fsm = habanero::automode::parse_fsm(fsm);
       } else if (controller == "random-walk") {
@@ -345,7 +353,8 @@ int main(int argc, char** argv) {
         std::cout << r.best_fsm << "\n";
         std::cerr << "design: " << r.brief << " (" << r.replayed
                   << " evaluations replayed from the journal); best in "
-                  << (de.out / "best.txt").string() << "\n";
+                  << (de.out / (de.method == "evopheromone" ? "best.nn" : "best.txt")).string()
+                  << "\n";
       } catch (const habanero::core::Interrupted&) {
         std::cerr << "\nhabanero: interrupted; every finished run is in "
                   << (de.out / "journal.csv").string() << ": continue with --resume "

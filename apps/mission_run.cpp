@@ -35,6 +35,8 @@ automode::ControllerFactory controller_factory(const ControllerChoice& choice) {
         return std::make_unique<ConstantController>(choice);
       case ControllerChoice::Kind::kFsm:
         return std::make_unique<automode::FsmController>(choice.fsm, random, choice.modules);
+      case ControllerChoice::Kind::kNetwork:
+        return std::make_unique<automode::NeuralController>(choice.network);
       case ControllerChoice::Kind::kRandomWalk:
         return std::make_unique<automode::RandomWalkController>(random, choice.random_walk_steps);
     }

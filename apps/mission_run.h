@@ -7,6 +7,7 @@
 #include <string>
 
 #include "apps/model_set.h"
+#include "automode/evopheromone.h"
 #include "automode/fsm_spec.h"
 #include "automode/run.h"
 #include "automode/simulation.h"
@@ -15,8 +16,9 @@
 namespace habanero::app {
 
 struct ControllerChoice {
-  enum class Kind { kWheels, kFsm, kRandomWalk } kind = Kind::kWheels;
+  enum class Kind { kWheels, kFsm, kRandomWalk, kNetwork } kind = Kind::kWheels;
   automode::FsmSpec fsm;
+  automode::NeuralNetwork network;
   /// kWheels: constant wheel speeds (m/s) and UV module, on for the first uv_for seconds.
   double left = 0.0, right = 0.0;
   int uv_leds = 0;
@@ -25,7 +27,7 @@ struct ControllerChoice {
   int random_walk_steps = 20;
   /// Paper vs original-code semantics of the modules.
   automode::ModuleOptions modules;
-  bool needs_camera() const { return kind == Kind::kFsm; }
+  bool needs_camera() const { return kind == Kind::kFsm || kind == Kind::kNetwork; }
 };
 
 /// `physics`, `abstract`, or a profile file.

@@ -1,6 +1,7 @@
 # AutoMoDe-Habanero: RM 4.1, modules, probabilistic FSMs and their strings, missions.
 add_library(habanero_automode
   abstract_sim.cpp
+  evopheromone.cpp
   controller.cpp
   fsm_spec.cpp
   fsm_string.cpp

@@ -24,9 +24,11 @@
 //
 // Why two constant inputs: the paper and reference.md §8 count 61 inputs and 427 = 61 x 7
 // weights, but the inputs they list (8 + 3 + 24 + 24 + bias) are 60, the size of the original
-// controller's input array. The 61st is the genome's bias node, which NEAT adds to the
-// controller's inputs; the original thus had two inputs that are always 1. Both are kept so
-// that a network is the paper's 427 weights in the original's input order. Their effective
+// controller's input array (NeuralNetworkRM4Dot0's m_inputs[60], its last entry a constant 1).
+// The 61st is taken to be the bias node that NEAT start genomes add to the sensor nodes (an
+// inference: the original start genome was not found), so the original had two inputs that
+// are always 1. Both are kept
+// so that a network is the paper's 427 weights with the original's input order. Their effective
 // bias is w(59, i) + w(60, i), in [-10, 10].
 //
 // Colour vector of colour c (indices 11 + 4k .. 14 + 4k, k the colour's rank in G, B, R, Y, M,
@@ -52,10 +54,10 @@
 // - The next generation: the best `elites` are cloned unchanged; each of the other
 //   population - elites is a mutant of a parent drawn uniformly from those elites. Mutation
 //   adds independent U[-1, 1] noise to every weight (reference.md §8: "adds uniform noise
-//   U[-1, 1] to weights"; EvoStick perturbs each weight), then clamps it to [-5, 5].
+//   U[-1, 1] to weights", read as every weight), then clamps it to [-5, 5].
 //   `mutation_probability` < 1 perturbs each weight only with that probability (an extension;
-//   the default 1 is EvoStick's). The original NEAT-based code's occasional "severe" and
-//   "cold" replacements are not reproduced.
+//   the default 1 is the reading above). NEAT's mutate_link_weights, on which the original
+//   runs, also replaces or skips some weights at random; that schedule is not reproduced.
 // - Budget: counted in simulation runs and never exceeded. A generation costs
 //   population x seeds_per_generation runs and is evaluated whole or not at all: the run stops
 //   before a generation that does not fit, so up to one generation's worth of budget may be

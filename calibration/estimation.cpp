@@ -245,7 +245,14 @@ void analyse_uncertainty(ceres::Problem& problem, const std::vector<double*>& bl
   }
   summary.clusters = clusters ? clusters->count : 0;
   const bool enough_clusters = clusters == nullptr || clusters->count > n;
-  summary.covariance_available = n > 0 && zero_columns.empty() && enough_clusters &&
+  // Ceres' own rank test for DENSE_SVD (σ_min / σ_max of J below √1e-14), done first so a
+  // rank-deficient fit is reported here rather than logged by Ceres as an error.
+  bool full_rank = n > 0;
+  if (full_rank) {
+    const Eigen::VectorXd raw = Eigen::JacobiSVD<Eigen::MatrixXd>(jacobian).singularValues();
+    full_rank = raw[n - 1] > std::sqrt(covariance_options.min_reciprocal_condition_number) * raw[0];
+  }
+  summary.covariance_available = full_rank && zero_columns.empty() && enough_clusters &&
                                  (clusters != nullptr || variance_factor > 0) &&
                                  covariance.Compute(pairs, &problem);
   const double z = normal_quantile(0.5 + options.confidence / 2);
@@ -337,12 +344,13 @@ std::string FitSummary::brief_report() const {
   out << title << ": " << fitted << " of " << parameters.size() << " parameters, "
       << residual_count << " residuals (" << outlier_count << " outliers), cost "
       << format_number(initial_cost, 4) << " -> " << format_number(final_cost, 4) << ", "
-      << iterations << " iterations, " << termination << ", residual RMS";
+      << iterations << " iterations, " << termination << ", residual RMS without outliers";
   bool one_unit = true;
   for (const auto& g : residuals) one_unit = one_unit && g.unit == residuals.front().unit;
   for (std::size_t g = 0; g < residuals.size(); ++g) {
     out << (g ? "," : "") << " " << residuals[g].name << " "
-        << format_number(residuals[g].rms_all, 3) << (one_unit ? "" : " " + residuals[g].unit);
+        << format_number(residuals[g].rms_inliers, 3)
+        << (one_unit ? "" : " " + residuals[g].unit);
   }
   if (!residuals.empty() && one_unit) out << " " << residuals.front().unit;
   out << ", condition " << format_number(condition_number, 3) << ": "

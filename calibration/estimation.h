@@ -114,8 +114,10 @@ struct FitSummary {
   std::size_t outlier_count = 0;
 
   // Solver.
-  double initial_cost = 0.0;  ///< of the first solve, with the initial noise scales
-  double final_cost = 0.0;    ///< of the last solve
+  /// Cost ½Σr² of the whitened inlier residuals at the starting point and at the estimate
+  /// (same noise scales, same residuals: comparable).
+  double initial_cost = 0.0;
+  double final_cost = 0.0;
   int iterations = 0;         ///< over every solve
   int starts = 1;             ///< starting points tried
   std::string termination;    ///< of the last solve

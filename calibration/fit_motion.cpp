@@ -286,6 +286,14 @@ MotionFit fit_motion(const TrackingData& data, double nominal_radius, double nom
   // Below a tenth of a millisecond no tracker sees the lag; the bound keeps the search from
   // running off to −∞ on the log scale when the data say "no lag".
   problem.SetParameterLowerBound(&u[kTimeConstant], 0, std::log(options.min_time_constant));
+  // Far outside any e-puck, against overflow on wild trial steps.
+  problem.SetParameterUpperBound(&u[kTimeConstant], 0, std::log(10.0));
+  for (int i : {kRadius, kSeparation}) {
+    problem.SetParameterLowerBound(&u[i], 0, std::log(1e-3));
+    problem.SetParameterUpperBound(&u[i], 0, std::log(1.0));
+  }
+  problem.SetParameterLowerBound(&u[kSlip], 0, -10.0);
+  problem.SetParameterUpperBound(&u[kSlip], 0, 10.0);
 
   FitSummary summary;
   summary.title = "Motion fit";
@@ -306,7 +314,6 @@ MotionFit fit_motion(const TrackingData& data, double nominal_radius, double nom
     u = start;
     u[kTimeConstant] = std::log(lags[k]);
     const double cost = solve();
-    if (k == 0) summary.initial_cost = solved.initial_cost;
     if (solved.termination_type != ceres::FAILURE && cost < best_cost) {
       best_cost = cost;
       best = u;
@@ -398,6 +405,13 @@ MotionFit fit_motion(const TrackingData& data, double nominal_radius, double nom
   summary.parameters = estimates;
   // Windows share their start pose, so residuals are correlated inside a window: the
   // cluster-robust covariance accounts for it (and for unmodelled wheel noise within a window).
+  {
+    const auto fitted_u = u;
+    u = start;
+    inliers.Evaluate(ceres::Problem::EvaluateOptions(), &summary.initial_cost, nullptr, nullptr,
+                     nullptr);
+    u = fitted_u;
+  }
   analyse_uncertainty(inliers, blocks, options.fit, kNaN, summary, &clusters);
   summary.final_cost = solved.final_cost;
   summary.termination = ceres::TerminationTypeToString(solved.termination_type);

@@ -397,11 +397,33 @@ PhotochromicFit fit_photochromic(const FloorData& data,
   for (const auto& r : residuals) {
     problem.AddResidualBlock(r.cost, loss.get(), blocks_of(r.channel));
   }
-  for (int i = 0; i < kParameterCount; ++i) {
-    if (problem.HasParameterBlock(&u[i]) && !estimates[i].fitted) {
-      problem.SetParameterBlockConstant(&u[i]);
-    }
+  // Bounds on the internal scale, far outside any plausible coating: they keep a wild trial
+  // step from a poor starting point from overflowing exp(), and a fit that ends on one is
+  // reported.
+  std::array<std::pair<double, double>, kParameterCount> bounds;
+  bounds[kColouring] = {std::log(1e-8), std::log(1e4)};  // m^2/J
+  bounds[kShare] = {-25.0, 25.0};
+  bounds[kFastRate] = bounds[kSlowRate] = {std::log(1e-7), std::log(1e3)};  // 1/s
+  bounds[kFatigue] = {-25.0, 25.0};
+  for (int c = 0; c < kChannels; ++c) {
+    bounds[kWhite + c] = {-25.0, 25.0};
+    bounds[kDensity + c] = {std::log(1e-6), std::log(20.0)};
   }
+  auto constrain = [&](ceres::Problem& p) {
+    for (int i = 0; i < kParameterCount; ++i) {
+      if (!p.HasParameterBlock(&u[i])) continue;
+      if (!estimates[i].fitted) {
+        p.SetParameterBlockConstant(&u[i]);
+        continue;
+      }
+      p.SetParameterLowerBound(&u[i], 0, bounds[i].first);
+      p.SetParameterUpperBound(&u[i], 0, bounds[i].second);
+    }
+  };
+  for (int i = 0; i < kParameterCount; ++i) {
+    if (estimates[i].fitted) u[i] = std::clamp(u[i], bounds[i].first, bounds[i].second);
+  }
+  constrain(problem);
 
   FitSummary summary;
   summary.title = "Photochromic fit";
@@ -423,7 +445,6 @@ PhotochromicFit fit_photochromic(const FloorData& data,
     u = start;
     for (int i : {kColouring, kFastRate, kSlowRate}) u[i] += std::log(factors[k]);
     const double cost = solve();
-    if (k == 0) summary.initial_cost = solved.initial_cost;
     if (solved.termination_type != ceres::FAILURE && cost < best_cost) {
       best_cost = cost;
       best = u;
@@ -470,11 +491,7 @@ PhotochromicFit fit_photochromic(const FloorData& data,
     }
     inliers.AddResidualBlock(r.cost, nullptr, blocks_of(r.channel));
   }
-  for (int i = 0; i < kParameterCount; ++i) {
-    if (inliers.HasParameterBlock(&u[i]) && !estimates[i].fitted) {
-      inliers.SetParameterBlockConstant(&u[i]);
-    }
-  }
+  constrain(inliers);
   ceres::Solve(solver, &inliers, &solved);
   summary.iterations += static_cast<int>(solved.iterations.size());
   if (solved.termination_type == ceres::FAILURE) {
@@ -523,6 +540,14 @@ PhotochromicFit fit_photochromic(const FloorData& data,
   for (int i = 0; i < kParameterCount; ++i) blocks.push_back(&u[i]);
   int fitted = 0;
   for (const auto& e : estimates) fitted += e.fitted ? 1 : 0;
+  // The starting point's cost on the same terms as the final one (noise scales, inliers).
+  {
+    const auto fitted_u = u;
+    u = start;
+    inliers.Evaluate(ceres::Problem::EvaluateOptions(), &summary.initial_cost, nullptr, nullptr,
+                     nullptr);
+    u = fitted_u;
+  }
   // Least squares: the variance factor is the reduced χ² of the whitened inlier residuals.
   analyse_uncertainty(inliers, blocks, options.fit,
                       robust_variance_factor(nullptr, inlier_norms, 1, fitted), summary);
@@ -545,6 +570,15 @@ PhotochromicFit fit_photochromic(const FloorData& data,
   if (!summary.converged) {
     summary.notes.push_back("the solver stopped before converging (" + summary.termination +
                             "): " + solved.message);
+  }
+  for (int i = 0; i < kParameterCount; ++i) {
+    if (!estimates[i].fitted) continue;
+    const double margin = 1e-6 * (bounds[i].second - bounds[i].first);
+    if (u[i] < bounds[i].first + margin || u[i] > bounds[i].second - margin) {
+      summary.ill_conditioned = true;
+      summary.conditioning = "ILL-CONDITIONED: " + estimates[i].name +
+                             " ended on its search bound; " + summary.conditioning;
+    }
   }
 
   PhotochromicFit fit;

@@ -23,7 +23,8 @@ add_subdirectory(photochromic)
 habanero_test(test_automode SOURCES automode/test_mission.cpp automode/test_fsm_string.cpp
               automode/test_abstract_sim.cpp LIBS habanero_app LABELS automode)
 habanero_test(test_race SOURCES automode/test_race_stats.cpp automode/test_param_space.cpp
-              automode/test_race_iterated.cpp LIBS habanero_automode LABELS automode)
+              automode/test_race_iterated.cpp automode/test_evopheromone.cpp
+              LIBS habanero_automode LABELS automode)
 habanero_test(test_uv SOURCES optics/test_uv.cpp LIBS habanero_optics LABELS optics)
 habanero_test(test_camera SOURCES optics/test_camera.cpp LIBS habanero_optics LABELS optics)
 # Real irace against the target runner (slow: about 2 minutes on 2 cores).

@@ -404,6 +404,30 @@ TEST(Cli, DesignKilledMidWayAndResumedEndsWithTheSameEvaluationLog) {
   EXPECT_EQ(slurp(whole / "best.txt"), slurp(cut / "best.txt"));
 }
 
+TEST(Cli, EvoPheromoneDesignIsThreadIndependentAndItsNetworkRuns) {
+  const std::string evo =
+      " design --mission aggregation --method evopheromone --budget 2000 --seed 4 --profile "
+      "abstract --duration 3 --quiet ";
+  const auto a = scratch("evo-j1"), b = scratch("evo-j2");
+  fs::remove_all(a);
+  fs::remove_all(b);
+  ASSERT_EQ(run(evo + "-j 1 --out " + a.string()).code, 0);
+  ASSERT_EQ(run(evo + "-j 2 --out " + b.string()).code, 0);
+  EXPECT_EQ(slurp(a / "evaluations.csv"), slurp(b / "evaluations.csv"));
+  EXPECT_EQ(slurp(a / "best.nn"), slurp(b / "best.nn"));
+  const auto ev = slurp(a / "evaluations.csv");
+  EXPECT_EQ(std::count(ev.begin(), ev.end(), '\n') - 1, 2000);  // 2 generations of 100 x 10
+  const auto r = run("simulate --mission aggregation --profile abstract --duration 5 --json --nn " +
+                     (a / "best.nn").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  // A damaged network file is rejected with its line.
+  const auto bad = scratch("bad.nn");
+  { std::ofstream(bad) << "habanero-evopheromone-network 1\n0.5\n7\n"; }
+  const auto rb = run("simulate --nn " + bad.string());
+  EXPECT_EQ(rb.code, 2);
+  EXPECT_THAT(rb.out, HasSubstr("bad.nn:3:"));
+}
+
 TEST(Cli, DesignRejectsTooSmallABudgetAndUnknownMethods) {
   const auto d = scratch("design-bad");
   fs::remove_all(d);

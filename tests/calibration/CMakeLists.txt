@@ -2,7 +2,7 @@
 # (50 random ground truths per fit) are labelled "slow" (ctest -L slow / -LE slow).
 habanero_test(test_calibration
               SOURCES test_data.cpp test_fit_photochromic.cpp test_fit_motion.cpp
-                      test_command.cpp synthetic.cpp
+                      test_command.cpp test_samples.cpp synthetic.cpp
               LIBS habanero_calibration habanero_epuck opencv_videoio opencv_imgproc
               LABELS calibration)
 habanero_test(test_calibration_statistics

@@ -169,11 +169,13 @@ TEST(PhotochromicFit, SingleWeakExposureConfoundsColouringAndDensity) {
   auto truth = testing::random_material(rng);
   truth.colouring_per_irradiance = 0.1;
   auto options = default_floor_options();
-  options.spots = {{{10.0, 2.0, 0.05}}};
+  options.spots = {{{10.0, 2.0, 0.02}}};
   options.noise_sigma = 0.5;
   const auto data = synthetic_floor(truth, options, rng);
   const auto fit = fit_photochromic(data, testing::shipped_prior(), {});
   EXPECT_TRUE(fit.summary.ill_conditioned) << fit.summary.full_report();
+  EXPECT_THAT(fit.summary.conditioning, HasSubstr("colouring.per_irradiance"));
+  EXPECT_THAT(fit.summary.conditioning, HasSubstr("appearance.density.g"));
 }
 
 TEST(PhotochromicFit, IsDeterministic) {
