@@ -44,6 +44,7 @@ add_subdirectory(optics)
 add_subdirectory(world)
 add_subdirectory(robots/epuck)
 add_subdirectory(automode)
+add_subdirectory(calibration)
 add_subdirectory(apps)
 
 if(HABANERO_BUILD_TESTS)

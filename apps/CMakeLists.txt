@@ -23,3 +23,10 @@ add_dependencies(habanero_app habanero_media)
 
 add_executable(habanero main.cpp)
 target_link_libraries(habanero PRIVATE habanero_app CLI11::CLI11)
+
+# `habanero calibrate` runs this program (Ceres and OpenCV's codecs stay out of `habanero`).
+add_executable(habanero-calibrate calibrate_main.cpp)
+target_link_libraries(habanero-calibrate PRIVATE habanero_calibration CLI11::CLI11)
+target_compile_definitions(habanero PRIVATE
+  HABANERO_CALIBRATE_BINARY="$<TARGET_FILE:habanero-calibrate>")
+add_dependencies(habanero habanero-calibrate)

@@ -1,7 +1,11 @@
 // The `habanero` command line. Results go to stdout (JSON with --json), logs to stderr.
 // Exit codes: 0 success, 2 bad input (flags, model files, overrides), 1 internal error.
 #include <CLI/CLI.hpp>
+#include <unistd.h>
+
 #include <atomic>
+#include <cerrno>
+#include <cstring>
 #include <cstdio>
 #include <filesystem>
 #include <charconv>
@@ -237,6 +241,15 @@ int main(int argc, char** argv) {
       irs->add_option("--duration", is_duration, "Run length, s")->check(CLI::PositiveNumber);
   irs->add_option("--set", is_sets, "Model overrides passed to every run")->type_name("PATH=VALUE");
 
+  // calibrate: a separate program (apps/calibrate_main.cpp says why), executed with the rest of
+  // the command line.
+  auto* cal = app.add_subcommand(
+      "calibrate", "Fit the floor (photochromic) or the e-puck's motion (motion) to recorded "
+                   "data: habanero calibrate photochromic|motion --data FILE --out MODEL.xml "
+                   "[--report DIR] (--help after the kind for all options)");
+  cal->prefix_command();
+  cal->set_help_flag();
+
   // validate
   std::vector<std::string> validate_files;
   auto* v = app.add_subcommand("validate", "Check model files and report every problem found");
@@ -325,6 +338,20 @@ int main(int argc, char** argv) {
         std::cout << csv;
       }
       return 0;
+    }
+    if (*cal) {
+      std::error_code ec;
+      const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+      std::string program = ec ? std::string(HABANERO_CALIBRATE_BINARY)
+                               : (exe.parent_path() / "habanero-calibrate").string();
+      if (!std::filesystem::exists(program)) program = HABANERO_CALIBRATE_BINARY;
+      std::vector<std::string> rest = cal->remaining();
+      std::vector<char*> args;
+      args.push_back(program.data());
+      for (auto& r : rest) args.push_back(r.data());
+      args.push_back(nullptr);
+      ::execv(program.c_str(), args.data());
+      throw UsageError("calibrate: cannot run " + program + ": " + std::strerror(errno));
     }
     if (*d) {
       de.stop = &g_stop;

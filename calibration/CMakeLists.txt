@@ -2,7 +2,7 @@
 # writes model files the simulator loads and a report with plots (docs/calibration.md).
 # Sits above the simulation layers: photochromic/ and robots/ know nothing of it.
 find_package(Ceres 2 REQUIRED)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+# (OpenCV is found by the root CMakeLists.txt.)
 
 add_library(habanero_calibration
   command.cpp

@@ -39,8 +39,7 @@ void warn(const FitSummary& summary) {
 int run_photochromic(const CalibrateOptions& o) {
   const auto prior_file = or_default(o.prior_material, o.models_dir, "floor/phormica.xml");
   require_file(prior_file, "prior material");
-  auto prior =
-      photochromic::load_photochromic_material(core::ModelDocument::load_file(prior_file));
+  auto prior = photochromic::load_photochromic_material(core::ModelDocument::load_file(prior_file));
   prior.name = o.material_name.empty() ? o.out.stem().string() : o.material_name;
 
   // The LED model is needed only for pwm + distance columns.
@@ -53,9 +52,8 @@ int run_photochromic(const CalibrateOptions& o) {
   }
   const PointSourceLed* led_ptr = led ? &*led : nullptr;
   const FloorData data =
-      o.video.empty()
-          ? parse_floor_table(table, led_ptr)
-          : load_floor_video(o.video, o.regions, o.data, o.video_options, led_ptr);
+      o.video.empty() ? parse_floor_table(table, led_ptr)
+                      : load_floor_video(o.video, o.regions, o.data, o.video_options, led_ptr);
 
   const PhotochromicFit fit = fit_photochromic(data, prior, o.photochromic);
   write_material(o.out, fit, data, prior_file.string());
@@ -100,8 +98,9 @@ std::vector<std::string> CalibrateOptions::validate() const {
     problems.push_back("report_dir = '" + report_dir.string() + "': exists and is not a folder");
   }
   if (!video.empty() && !photochromic_kind) {
-    problems.push_back("video = '" + video.string() + "': only photochromic calibration reads "
-                                                      "videos");
+    problems.push_back("video = '" + video.string() +
+                       "': only photochromic calibration reads "
+                       "videos");
   }
   if (video.empty() != regions.empty()) {
     problems.push_back(video.empty() ? "regions = '" + regions.string() + "': needs --video"
@@ -129,7 +128,7 @@ int run_calibrate(const CalibrateOptions& options) {
     throw core::UsageError(message);
   }
   return options.kind == CalibrateOptions::Kind::kPhotochromic ? run_photochromic(options)
-                                                                : run_motion(options);
+                                                               : run_motion(options);
 }
 
 }  // namespace habanero::calibration

@@ -26,9 +26,8 @@ std::vector<std::string> split(std::string_view line) {
   std::size_t start = 0;
   while (true) {
     const auto comma = line.find(',', start);
-    cells.emplace_back(trim(line.substr(start, comma == std::string_view::npos
-                                                    ? std::string_view::npos
-                                                    : comma - start)));
+    cells.emplace_back(trim(line.substr(
+        start, comma == std::string_view::npos ? std::string_view::npos : comma - start)));
     if (comma == std::string_view::npos) break;
     start = comma + 1;
   }
@@ -147,8 +146,8 @@ std::vector<ColumnMatch> match_columns(const CsvTable& table, std::span<const Co
       if (bare || other_unit) {
         known = true;
         if (bare) {
-          problems.add(here + "column '" + name + "' has no unit (accepted: " +
-                       accepted_names(spec) + ")");
+          problems.add(here + "column '" + name +
+                       "' has no unit (accepted: " + accepted_names(spec) + ")");
         } else {
           problems.add(here + "column '" + name + "': unknown unit '" +
                        name.substr(quantity.size() + 1) + "' for " + quantity +

@@ -31,8 +31,8 @@ struct CsvTable {
   int header_line = 0;              ///< line of the header, 0 if the file has none
   std::vector<std::string> header;  ///< column names, trimmed
   std::vector<CsvRow> rows;
-  int last_line = 0;                ///< number of lines in the file
-  std::uint64_t content_hash = 0;   ///< FNV-1a 64 of the file's bytes (provenance)
+  int last_line = 0;               ///< number of lines in the file
+  std::uint64_t content_hash = 0;  ///< FNV-1a 64 of the file's bytes (provenance)
 
   /// "file:line: " prefix for a message.
   std::string at(int line) const { return file + ":" + std::to_string(line) + ": "; }

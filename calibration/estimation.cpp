@@ -7,6 +7,8 @@
 #include <numbers>
 #include <sstream>
 
+#include "core/error.h"
+
 namespace habanero::calibration {
 
 double to_internal(Transform transform, double natural) {
@@ -90,6 +92,36 @@ ceres::Solver::Options solver_options(const FitOptions& options) {
   return o;
 }
 
+namespace {
+
+class InterruptCallback : public ceres::IterationCallback {
+ public:
+  explicit InterruptCallback(const std::function<bool()>& interrupted)
+      : interrupted_(interrupted) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
+    return interrupted_() ? ceres::SOLVER_ABORT : ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  const std::function<bool()>& interrupted_;
+};
+
+}  // namespace
+
+void solve(const FitOptions& options, const ceres::Solver::Options& solver, ceres::Problem& problem,
+           ceres::Solver::Summary& summary) {
+  if (!options.interrupted) {
+    ceres::Solve(solver, &problem, &summary);
+    return;
+  }
+  if (options.interrupted()) throw core::Interrupted();
+  InterruptCallback callback(options.interrupted);
+  ceres::Solver::Options with_callback = solver;
+  with_callback.callbacks.push_back(&callback);
+  ceres::Solve(with_callback, &problem, &summary);
+  if (options.interrupted()) throw core::Interrupted();
+}
+
 double robust_sigma(std::vector<double> values) {
   if (values.empty()) return 0.0;
   auto median = [](std::vector<double>& v) {
@@ -108,17 +140,14 @@ double robust_sigma(std::vector<double> values) {
 double normal_quantile(double p) {
   // Acklam's rational approximation (relative error 1.2e-9), then one Halley step on
   // Φ(x) = erfc(−x/√2)/2, which brings it to double precision.
-  static const double a[] = {-3.969683028665376e+01, 2.209460984245205e+02,
-                             -2.759285104469687e+02, 1.383577518672690e+02,
-                             -3.066479806614716e+01, 2.506628277459239e+00};
-  static const double b[] = {-5.447609879822406e+01, 1.615858368580409e+02,
-                             -1.556989798598866e+02, 6.680131188771972e+01,
-                             -1.328068155288572e+01};
-  static const double c[] = {-7.784894002430293e-03, -3.223964580411365e-01,
-                             -2.400758277161838e+00, -2.549732539343734e+00,
-                             4.374664141464968e+00,  2.938163982698783e+00};
-  static const double d[] = {7.784695709041462e-03, 3.224671290700398e-01,
-                             2.445134137142996e+00, 3.754408661907416e+00};
+  static const double a[] = {-3.969683028665376e+01, 2.209460984245205e+02,  -2.759285104469687e+02,
+                             1.383577518672690e+02,  -3.066479806614716e+01, 2.506628277459239e+00};
+  static const double b[] = {-5.447609879822406e+01, 1.615858368580409e+02, -1.556989798598866e+02,
+                             6.680131188771972e+01, -1.328068155288572e+01};
+  static const double c[] = {-7.784894002430293e-03, -3.223964580411365e-01, -2.400758277161838e+00,
+                             -2.549732539343734e+00, 4.374664141464968e+00,  2.938163982698783e+00};
+  static const double d[] = {7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00,
+                             3.754408661907416e+00};
   const double low = 0.02425;
   double x;
   if (p < low) {
@@ -175,8 +204,8 @@ double robust_variance_factor(const ceres::LossFunction* loss,
 }
 
 void analyse_uncertainty(ceres::Problem& problem, const std::vector<double*>& blocks,
-                         const FitOptions& options, double variance_factor,
-                         FitSummary& summary, const ResidualClusters* clusters) {
+                         const FitOptions& options, double variance_factor, FitSummary& summary,
+                         const ResidualClusters* clusters) {
   summary.confidence = options.confidence;
   summary.variance_factor = variance_factor;
   summary.max_condition_number = options.max_condition_number;
@@ -321,8 +350,8 @@ void analyse_uncertainty(ceres::Problem& problem, const std::vector<double*>& bl
       }
     }
   }
-  summary.ill_conditioned = !summary.covariance_available ||
-                            !(summary.condition_number <= options.max_condition_number);
+  summary.ill_conditioned =
+      !summary.covariance_available || !(summary.condition_number <= options.max_condition_number);
   std::string why;
   if (!zero_columns.empty()) {
     why = "no data constrains " + zero_columns;
@@ -341,16 +370,15 @@ std::string FitSummary::brief_report() const {
   std::ostringstream out;
   int fitted = 0;
   for (const auto& p : parameters) fitted += p.fitted ? 1 : 0;
-  out << title << ": " << fitted << " of " << parameters.size() << " parameters, "
-      << residual_count << " residuals (" << outlier_count << " outliers), cost "
-      << format_number(initial_cost, 4) << " -> " << format_number(final_cost, 4) << ", "
-      << iterations << " iterations, " << termination << ", residual RMS without outliers";
+  out << title << ": " << fitted << " of " << parameters.size() << " parameters, " << residual_count
+      << " residuals (" << outlier_count << " outliers), cost " << format_number(initial_cost, 4)
+      << " -> " << format_number(final_cost, 4) << ", " << iterations << " iterations, "
+      << termination << ", residual RMS without outliers";
   bool one_unit = true;
   for (const auto& g : residuals) one_unit = one_unit && g.unit == residuals.front().unit;
   for (std::size_t g = 0; g < residuals.size(); ++g) {
     out << (g ? "," : "") << " " << residuals[g].name << " "
-        << format_number(residuals[g].rms_inliers, 3)
-        << (one_unit ? "" : " " + residuals[g].unit);
+        << format_number(residuals[g].rms_inliers, 3) << (one_unit ? "" : " " + residuals[g].unit);
   }
   if (!residuals.empty() && one_unit) out << " " << residuals.front().unit;
   out << ", condition " << format_number(condition_number, 3) << ": "
@@ -376,8 +404,7 @@ std::string FitSummary::full_report() const {
           "[" + format_number(p.lower, 5) + ", " + format_number(p.upper, 5) + "]";
       std::snprintf(line, sizeof line, "  %-3zu %-28s %-13s %-12s %-29s %s\n", i + 1,
                     p.name.c_str(), format_number(p.value, 6).c_str(),
-                    format_number(p.standard_error, 3).c_str(), interval.c_str(),
-                    p.unit.c_str());
+                    format_number(p.standard_error, 3).c_str(), interval.c_str(), p.unit.c_str());
     } else {
       std::snprintf(line, sizeof line, "  %-3zu %-28s %-13s %-42s %s\n", i + 1, p.name.c_str(),
                     format_number(p.value, 6).c_str(),
@@ -424,9 +451,8 @@ std::string FitSummary::full_report() const {
         << format_number(variance_factor, 4)
         << " (M-estimator sandwich; 1 = residuals exactly at their noise scale)\n";
   }
-  out << "\nConditioning: condition number " << format_number(condition_number, 4)
-      << " (threshold " << format_number(max_condition_number, 3) << "): " << conditioning
-      << "\n";
+  out << "\nConditioning: condition number " << format_number(condition_number, 4) << " (threshold "
+      << format_number(max_condition_number, 3) << "): " << conditioning << "\n";
   out << "\nSolver: " << starts << " starting point" << (starts == 1 ? "" : "s") << ", "
       << iterations << " iterations in all, cost " << format_number(initial_cost, 6) << " -> "
       << format_number(final_cost, 6) << ", termination " << termination << ", "

@@ -8,10 +8,11 @@
 // unit variance where the model fits; a robust loss then bounds the pull of outliers. The
 // covariance is ceres::Covariance on the residuals that are not outliers with no loss, i.e.
 // (JᵀJ)⁻¹ of the whitened Jacobian: the Gauss–Newton covariance of least squares on the inliers.
-#include <Eigen/Core>
 #include <ceres/ceres.h>
 
+#include <Eigen/Core>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <string>
@@ -57,6 +58,9 @@ struct FitOptions {
   double confidence = 0.95;
   /// Fits whose equilibrated Jacobian has a larger condition number are ill-conditioned.
   double max_condition_number = 1e3;
+  /// Polled at every solver iteration; returning true abandons the fit by throwing
+  /// core::Interrupted (Ctrl-C in the command line). Empty: never.
+  std::function<bool()> interrupted;
 
   /// Every rule broken, as "field = value: rule"; empty if usable.
   std::vector<std::string> validate() const;
@@ -68,6 +72,11 @@ struct FitOptions {
 std::unique_ptr<ceres::LossFunction> make_loss(const FitOptions& options);
 /// Solver settings shared by the fits: dense (few parameters), silent, deterministic.
 ceres::Solver::Options solver_options(const FitOptions& options);
+
+/// Runs ceres::Solve, stopping when options.interrupted() says so: then throws
+/// core::Interrupted, so no half-fitted model is ever written.
+void solve(const FitOptions& options, const ceres::Solver::Options& solver, ceres::Problem& problem,
+           ceres::Solver::Summary& summary);
 
 /// 1.4826 × median absolute deviation from the median: the standard deviation of Gaussian
 /// noise, unmoved by up to half the values being outliers. 0 for no values.
@@ -81,10 +90,10 @@ struct ParameterEstimate {
   std::string name;  ///< as in the model file, e.g. "fading.fast_rate"
   std::string unit;  ///< e.g. "1/s"
   Transform transform = Transform::kLog;
-  bool fitted = true;          ///< false: held at the prior's value
-  double value = 0.0;          ///< natural value
+  bool fitted = true;            ///< false: held at the prior's value
+  double value = 0.0;            ///< natural value
   double standard_error = kNaN;  ///< delta method from the internal covariance
-  double lower = kNaN;         ///< confidence interval, computed on the internal scale
+  double lower = kNaN;           ///< confidence interval, computed on the internal scale
   double upper = kNaN;
   std::string note;  ///< why it is held, or where it comes from
   bool covers(double truth) const { return truth >= lower && truth <= upper; }
@@ -102,8 +111,8 @@ struct ResidualGroup {
 };
 
 struct FitSummary {
-  std::string title;        ///< "Photochromic fit", "Motion fit"
-  std::string data;         ///< description of the data
+  std::string title;  ///< "Photochromic fit", "Motion fit"
+  std::string data;   ///< description of the data
   std::vector<std::string> sources;
   std::vector<ParameterEstimate> parameters;
   /// Correlations between the fitted parameters (rows/columns in `correlated` order).
@@ -118,9 +127,9 @@ struct FitSummary {
   /// (same noise scales, same residuals: comparable).
   double initial_cost = 0.0;
   double final_cost = 0.0;
-  int iterations = 0;         ///< over every solve
-  int starts = 1;             ///< starting points tried
-  std::string termination;    ///< of the last solve
+  int iterations = 0;       ///< over every solve
+  int starts = 1;           ///< starting points tried
+  std::string termination;  ///< of the last solve
   bool converged = false;
   double seconds = 0.0;
   std::string solver_report;  ///< Ceres' full report of the last solve
@@ -171,8 +180,8 @@ struct ResidualClusters {
 /// sandwich C [Σ_k g_k g_kᵀ] C · K/(K−1), g_k = Σ_{i in k} Jᵢᵀ rᵢ (Liang & Zeger 1986), which
 /// stays honest when residuals inside a cluster are correlated.
 void analyse_uncertainty(ceres::Problem& problem, const std::vector<double*>& blocks,
-                         const FitOptions& options, double variance_factor,
-                         FitSummary& summary, const ResidualClusters* clusters = nullptr);
+                         const FitOptions& options, double variance_factor, FitSummary& summary,
+                         const ResidualClusters* clusters = nullptr);
 
 /// Number formatting for reports and model files: %.*g.
 std::string format_number(double v, int digits = 6);

@@ -82,8 +82,7 @@ class RobotTrajectory {
   }
 
   std::vector<std::array<double, 3>> poses(const double* u) {
-    const double* p[kParameterCount] = {u + kRadius, u + kSeparation, u + kTimeConstant,
-                                        u + kSlip};
+    const double* p[kParameterCount] = {u + kRadius, u + kSeparation, u + kTimeConstant, u + kSlip};
     std::vector<std::array<double, 3>> out;
     simulate<double>(p, out);
     return out;
@@ -119,16 +118,16 @@ class RobotTrajectory {
     out.assign(n, {T(0.0), T(0.0), T(0.0)});
     // The wheels are taken to run at their commanded speed when the log starts (a log that
     // starts at rest meets this exactly).
-    MotionState<T> s{T(poses[0].x), T(poses[0].y), T(poses[0].yaw),
-                     scale * poses[0].command_left, scale * poses[0].command_right};
+    MotionState<T> s{T(poses[0].x), T(poses[0].y), T(poses[0].yaw), scale * poses[0].command_left,
+                     scale * poses[0].command_right};
     for (std::size_t i = 0; i + 1 < n; ++i) {
       if (is_start_[i]) {
         s.x = T(poses[i].x);
         s.y = T(poses[i].y);
         s.yaw = T(poses[i].yaw);
       }
-      advance_motion(s, scale, separation, tau, slip, poses[i].command_left,
-                     poses[i].command_right, poses[i + 1].time - poses[i].time, max_substep_);
+      advance_motion(s, scale, separation, tau, slip, poses[i].command_left, poses[i].command_right,
+                     poses[i + 1].time - poses[i].time, max_substep_);
       out[i + 1] = {s.x, s.y, s.yaw};
     }
   }
@@ -180,8 +179,7 @@ std::vector<std::string> MotionFitOptions::validate() const {
     problems.push_back("max_substep = " + format_number(max_substep) + ": must be > 0");
   }
   if (!(min_time_constant > 0)) {
-    problems.push_back("min_time_constant = " + format_number(min_time_constant) +
-                       ": must be > 0");
+    problems.push_back("min_time_constant = " + format_number(min_time_constant) + ": must be > 0");
   }
   return problems;
 }
@@ -213,8 +211,7 @@ MotionFit fit_motion(const TrackingData& data, double nominal_radius, double nom
   }
   constexpr double kPositionFloor = 1e-5;  // m: below any tracker's resolution
   constexpr double kYawFloor = 1e-4;       // rad
-  double sigma_position =
-      std::max(robust_sigma(dev_position) / std::sqrt(1.5), kPositionFloor);
+  double sigma_position = std::max(robust_sigma(dev_position) / std::sqrt(1.5), kPositionFloor);
   double sigma_yaw = std::max(robust_sigma(dev_yaw) / std::sqrt(1.5), kYawFloor);
   constexpr double kGlitch = 8.0;  // sigmas of second difference that mark a tracker glitch
 
@@ -226,16 +223,14 @@ MotionFit fit_motion(const TrackingData& data, double nominal_radius, double nom
     for (std::size_t i = 1; i + 1 < p.size(); ++i) {
       const double dx = p[i].x - 0.5 * (p[i - 1].x + p[i + 1].x);
       const double dy = p[i].y - 0.5 * (p[i - 1].y + p[i + 1].y);
-      const double dyaw =
-          0.5 * (wrap(p[i].yaw - p[i - 1].yaw) - wrap(p[i + 1].yaw - p[i].yaw));
+      const double dyaw = 0.5 * (wrap(p[i].yaw - p[i - 1].yaw) - wrap(p[i + 1].yaw - p[i].yaw));
       const double limit = kGlitch * std::sqrt(1.5);
-      glitch[i] = std::abs(dx) > limit * sigma_position ||
-                  std::abs(dy) > limit * sigma_position || std::abs(dyaw) > limit * sigma_yaw;
+      glitch[i] = std::abs(dx) > limit * sigma_position || std::abs(dy) > limit * sigma_position ||
+                  std::abs(dyaw) > limit * sigma_yaw;
       glitches += glitch[i] ? 1 : 0;
     }
     trajectories.push_back(std::make_unique<RobotTrajectory>(
-        robot, window_starts(robot, glitch, options.window), nominal_radius,
-        options.max_substep));
+        robot, window_starts(robot, glitch, options.window), nominal_radius, options.max_substep));
   }
 
   std::array<double, kParameterCount> u{};
@@ -275,8 +270,7 @@ MotionFit fit_motion(const TrackingData& data, double nominal_radius, double nom
       residuals.push_back({static_cast<int>(r), i, costs.back().get()});
     }
   }
-  const std::vector<double*> blocks = {&u[kRadius], &u[kSeparation], &u[kTimeConstant],
-                                       &u[kSlip]};
+  const std::vector<double*> blocks = {&u[kRadius], &u[kSeparation], &u[kTimeConstant], &u[kSlip]};
   ceres::Problem::Options problem_options;
   problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -299,8 +293,8 @@ MotionFit fit_motion(const TrackingData& data, double nominal_radius, double nom
   summary.title = "Motion fit";
   const ceres::Solver::Options solver = solver_options(options.fit);
   ceres::Solver::Summary solved;
-  auto solve = [&]() {
-    ceres::Solve(solver, &problem, &solved);
+  auto solve_robust = [&]() {
+    solve(options.fit, solver, problem, solved);
     summary.iterations += static_cast<int>(solved.iterations.size());
     return solved.final_cost;
   };
@@ -313,7 +307,7 @@ MotionFit fit_motion(const TrackingData& data, double nominal_radius, double nom
   for (std::size_t k = 0; k < std::size(lags); ++k) {
     u = start;
     u[kTimeConstant] = std::log(lags[k]);
-    const double cost = solve();
+    const double cost = solve_robust();
     if (solved.termination_type != ceres::FAILURE && cost < best_cost) {
       best_cost = cost;
       best = u;
@@ -337,7 +331,7 @@ MotionFit fit_motion(const TrackingData& data, double nominal_radius, double nom
     }
     sigma_position = std::max(robust_sigma(position), kPositionFloor);
     sigma_yaw = std::max(robust_sigma(yaw), kYawFloor);
-    solve();
+    solve_robust();
   }
   // Outliers by the robust fit, then least squares on the inliers (as in the photochromic
   // fit): the covariance then belongs to the estimate reported.
@@ -354,8 +348,8 @@ MotionFit fit_motion(const TrackingData& data, double nominal_radius, double nom
   }
   for (const auto& r : residuals) {
     const auto e = raw(r);
-    const double worst = std::max({std::abs(e[0]) / sigma_position,
-                                   std::abs(e[1]) / sigma_position, std::abs(e[2]) / sigma_yaw});
+    const double worst = std::max({std::abs(e[0]) / sigma_position, std::abs(e[1]) / sigma_position,
+                                   std::abs(e[2]) / sigma_yaw});
     if (worst > options.fit.outlier_threshold) {
       outlier[r.robot][r.sample] = true;
       continue;
@@ -365,7 +359,7 @@ MotionFit fit_motion(const TrackingData& data, double nominal_radius, double nom
                                trajectories[r.robot]->window_of(r.sample));
   }
   inliers.SetParameterLowerBound(&u[kTimeConstant], 0, std::log(options.min_time_constant));
-  ceres::Solve(solver, &inliers, &solved);
+  solve(options.fit, solver, inliers, solved);
   summary.iterations += static_cast<int>(solved.iterations.size());
   if (solved.termination_type == ceres::FAILURE) {
     throw std::runtime_error("motion fit failed: " + solved.message);
@@ -430,8 +424,8 @@ MotionFit fit_motion(const TrackingData& data, double nominal_radius, double nom
                             format_number(options.min_time_constant) +
                             " s: the data show no resolvable lag, its interval is not meaningful");
     summary.ill_conditioned = true;
-    summary.conditioning = "ILL-CONDITIONED: motor.time_constant at its bound; " +
-                           summary.conditioning;
+    summary.conditioning =
+        "ILL-CONDITIONED: motor.time_constant at its bound; " + summary.conditioning;
   }
   if (!summary.converged) {
     summary.notes.push_back("the solver stopped before converging (" + summary.termination +
@@ -454,10 +448,9 @@ MotionFit fit_motion(const TrackingData& data, double nominal_radius, double nom
       const auto& pose = robot.poses[i];
       p.time.push_back(pose.time);
       p.observed.push_back({pose.x, pose.y, pose.yaw});
-      const bool predicted = static_cast<int>(i) > trajectories[r]->first_start() &&
-                             !p.window_start[i];
-      p.predicted.push_back(predicted ? model[i]
-                                      : std::array<double, 3>{kNaN, kNaN, kNaN});
+      const bool predicted =
+          static_cast<int>(i) > trajectories[r]->first_start() && !p.window_start[i];
+      p.predicted.push_back(predicted ? model[i] : std::array<double, 3>{kNaN, kNaN, kNaN});
     }
     fit.robots.push_back(std::move(p));
   }
@@ -521,10 +514,9 @@ std::string robot_model_xml(const MotionFit& fit, const std::string& robot_model
   } else {
     doc.InsertFirstChild(comment);
   }
-  auto* note = doc.NewComment(
-      comment_safe(" calibrated: " + estimate("wheels.radius") + ";\n       " +
-                   estimate("wheels.separation") + " ")
-          .c_str());
+  auto* note = doc.NewComment(comment_safe(" calibrated: " + estimate("wheels.radius") +
+                                           ";\n       " + estimate("wheels.separation") + " ")
+                                  .c_str());
   if (tinyxml2::XMLNode* previous = wheels->PreviousSibling()) {
     root->InsertAfterChild(previous, note);
   } else {

@@ -79,8 +79,8 @@ void advance_motion(MotionState<T>& s, const T& scale, const T& separation, cons
     const T left = target_left + gap_left * decay;
     const T right = target_right + gap_right * decay;
     const T lag_integral = -tau * expm1(-t / tau);  // ∫₀ᵗ e^{−t'/τ} dt'
-    const T turned = ((target_right - target_left) * t + (gap_right - gap_left) * lag_integral) /
-                     separation;
+    const T turned =
+        ((target_right - target_left) * t + (gap_right - gap_left) * lag_integral) / separation;
     yaw = yaw0 + turned;
     const T v = 0.5 * (left + right);
     const T omega = (right - left) / separation;

@@ -25,7 +25,7 @@ enum Index {
   kFastRate,
   kSlowRate,
   kFatigue,
-  kWhite,            // + channel
+  kWhite,                         // + channel
   kDensity = kWhite + kChannels,  // + channel
   kParameterCount = kDensity + kChannels
 };
@@ -135,8 +135,8 @@ class SpotTrajectory {
     const T share = to_natural(Transform::kLogit, *kinetic[kShare]);
     const T rate[2] = {to_natural(Transform::kLog, *kinetic[kFastRate]),
                        to_natural(Transform::kLog, *kinetic[kSlowRate])};
-    const T beta = fit_fatigue_ ? to_natural(Transform::kLogit, *kinetic[kFatigue])
-                                : T(fixed_fatigue_);
+    const T beta =
+        fit_fatigue_ ? to_natural(Transform::kLogit, *kinetic[kFatigue]) : T(fixed_fatigue_);
     photochromic::PopulationStateT<T> state[2] = {{T(0.0), share}, {T(0.0), 1.0 - share}};
     x.assign(samples_, T(0.0));
     for (const Step& step : steps_) {
@@ -172,9 +172,8 @@ struct ChannelResidual {
                   const T* fatigue, const T* white, const T* density, T* residual) const {
     const T* kinetic[kKinetic] = {colouring, share, fast, slow, fatigue};
     const T x = trajectory->coloured<T>(kinetic, sample);
-    const T predicted =
-        predict_observation(observable, to_natural(Transform::kLogit, *white),
-                            to_natural(Transform::kLog, *density), x);
+    const T predicted = predict_observation(observable, to_natural(Transform::kLogit, *white),
+                                            to_natural(Transform::kLog, *density), x);
     residual[0] = (predicted - observed) / *sigma;
     return true;
   }
@@ -182,9 +181,8 @@ struct ChannelResidual {
 
 // Smallest noise scale assumed: 8-bit values are quantised (uniform error, σ = 1/√12).
 double sigma_floor(FloorObservable observable) {
-  return (observable == FloorObservable::kSrgb8 || observable == FloorObservable::kLinear8)
-             ? 0.2887
-             : 1e-4;
+  return (observable == FloorObservable::kSrgb8 || observable == FloorObservable::kLinear8) ? 0.2887
+                                                                                            : 1e-4;
 }
 
 // Observation converted to reflectance (for starting values); NaN for density data.
@@ -282,8 +280,8 @@ PhotochromicFit fit_photochromic(const FloorData& data,
            prior.white_reflectance[c], present && !density_data,
            !present ? "prior's value (channel not in the data)"
                     : "prior's value (density data do not determine the white floor)");
-    define(kDensity + c, std::string("appearance.density.") + kChannelName[c], "1",
-           Transform::kLog, std::max(prior.coloured_density[c], 1e-3), present,
+    define(kDensity + c, std::string("appearance.density.") + kChannelName[c], "1", Transform::kLog,
+           std::max(prior.coloured_density[c], 1e-3), present,
            "prior's value (channel not in the data)");
     if (!present) estimates[kDensity + c].value = prior.coloured_density[c];
   }
@@ -302,9 +300,9 @@ PhotochromicFit fit_photochromic(const FloorData& data,
   // Spot histories.
   std::vector<std::unique_ptr<SpotTrajectory>> trajectories;
   for (const auto& spot : data.spots) {
-    trajectories.push_back(std::make_unique<SpotTrajectory>(
-        build_program(spot), spot.samples.size(), options.fit_fatigue,
-        prior.fatigue_per_conversion));
+    trajectories.push_back(
+        std::make_unique<SpotTrajectory>(build_program(spot), spot.samples.size(),
+                                         options.fit_fatigue, prior.fatigue_per_conversion));
   }
 
   // Starting appearance from the data: the white floor from samples before any UV (or the
@@ -328,8 +326,7 @@ PhotochromicFit fit_photochromic(const FloorData& data,
     // which the median ignores.
     sigma[c] = std::max(robust_sigma(steps) / std::sqrt(2.0), sigma_floor(observable));
     if (!density_data) {
-      const double white_value =
-          before.empty() ? percentile(all, 0.95) : percentile(before, 0.5);
+      const double white_value = before.empty() ? percentile(all, 0.95) : percentile(before, 0.5);
       const double w = std::clamp(to_reflectance(observable, white_value), 0.02, 0.995);
       estimates[kWhite + c].value = w;
       u[kWhite + c] = to_internal(Transform::kLogit, w);
@@ -376,17 +373,16 @@ PhotochromicFit fit_photochromic(const FloorData& data,
     for (std::size_t i = 0; i < spot.samples.size(); ++i) {
       for (int c = 0; c < kChannels; ++c) {
         if (!spot.samples[i].observed[c]) continue;
-        costs.push_back(std::make_unique<ceres::AutoDiffCostFunction<ChannelResidual, 1, 1, 1, 1,
-                                                                     1, 1, 1, 1>>(
-            new ChannelResidual{trajectories[s].get(), static_cast<int>(i), observable,
-                                spot.samples[i].value[c], &sigma[c]}));
-        residuals.push_back(
-            {static_cast<int>(s), static_cast<int>(i), c, costs.back().get()});
+        costs.push_back(
+            std::make_unique<ceres::AutoDiffCostFunction<ChannelResidual, 1, 1, 1, 1, 1, 1, 1, 1>>(
+                new ChannelResidual{trajectories[s].get(), static_cast<int>(i), observable,
+                                    spot.samples[i].value[c], &sigma[c]}));
+        residuals.push_back({static_cast<int>(s), static_cast<int>(i), c, costs.back().get()});
       }
     }
   }
   auto blocks_of = [&](int c) {
-    return std::vector<double*>{&u[kColouring], &u[kShare],     &u[kFastRate],  &u[kSlowRate],
+    return std::vector<double*>{&u[kColouring], &u[kShare],     &u[kFastRate],   &u[kSlowRate],
                                 &u[kFatigue],   &u[kWhite + c], &u[kDensity + c]};
   };
   ceres::Problem::Options problem_options;
@@ -429,8 +425,8 @@ PhotochromicFit fit_photochromic(const FloorData& data,
   summary.title = "Photochromic fit";
   const ceres::Solver::Options solver = solver_options(options.fit);
   ceres::Solver::Summary solved;
-  auto solve = [&]() {
-    ceres::Solve(solver, &problem, &solved);
+  auto solve_robust = [&]() {
+    solve(options.fit, solver, problem, solved);
     summary.iterations += static_cast<int>(solved.iterations.size());
     return solved.final_cost;
   };
@@ -444,7 +440,7 @@ PhotochromicFit fit_photochromic(const FloorData& data,
   for (std::size_t k = 0; k < factors.size(); ++k) {
     u = start;
     for (int i : {kColouring, kFastRate, kSlowRate}) u[i] += std::log(factors[k]);
-    const double cost = solve();
+    const double cost = solve_robust();
     if (solved.termination_type != ceres::FAILURE && cost < best_cost) {
       best_cost = cost;
       best = u;
@@ -469,7 +465,7 @@ PhotochromicFit fit_photochromic(const FloorData& data,
         sigma[c] = std::max(robust_sigma(by_channel[c]), sigma_floor(observable));
       }
     }
-    solve();
+    solve_robust();
   }
   if (solved.termination_type == ceres::FAILURE) {
     throw std::runtime_error("photochromic fit failed: " + solved.message);
@@ -492,7 +488,7 @@ PhotochromicFit fit_photochromic(const FloorData& data,
     inliers.AddResidualBlock(r.cost, nullptr, blocks_of(r.channel));
   }
   constrain(inliers);
-  ceres::Solve(solver, &inliers, &solved);
+  solve(options.fit, solver, inliers, solved);
   summary.iterations += static_cast<int>(solved.iterations.size());
   if (solved.termination_type == ceres::FAILURE) {
     throw std::runtime_error("photochromic fit failed: " + solved.message);
@@ -566,7 +562,8 @@ PhotochromicFit fit_photochromic(const FloorData& data,
   }
   summary.notes.push_back(
       "temperature dependence not fitted: the rates are reference rates at the prior's "
-      "reference temperature (" + format_number(prior.reference_temperature) + " K)");
+      "reference temperature (" +
+      format_number(prior.reference_temperature) + " K)");
   if (!summary.converged) {
     summary.notes.push_back("the solver stopped before converging (" + summary.termination +
                             "): " + solved.message);
@@ -658,8 +655,7 @@ std::string material_xml(const PhotochromicFit& fit, const FloorData& data,
   bool any = false;
   for (std::size_t a = 0; a < s.correlated.size(); ++a) {
     for (std::size_t b = a + 1; b < s.correlated.size(); ++b) {
-      const double r =
-          s.correlation(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b));
+      const double r = s.correlation(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b));
       if (std::abs(r) > 0.9) {
         c << "\n  " << s.parameters[s.correlated[a]].name << " ~ "
           << s.parameters[s.correlated[b]].name << ": " << format_number(r, 3);

@@ -39,9 +39,9 @@ struct PhotochromicFitOptions {
 /// Model and data of one spot at its samples, for plots and checks.
 struct SpotPrediction {
   std::string spot;
-  std::vector<double> time;                          ///< s
-  std::vector<double> irradiance;                    ///< in force just after the sample, W/m^2
-  std::vector<double> coloured;                      ///< model x at the sample
+  std::vector<double> time;                              ///< s
+  std::vector<double> irradiance;                        ///< in force just after the sample, W/m^2
+  std::vector<double> coloured;                          ///< model x at the sample
   std::vector<std::array<double, kChannels>> observed;   ///< NaN where not observed
   std::vector<std::array<double, kChannels>> predicted;  ///< in the data's unit
   std::vector<std::array<bool, kChannels>> outlier;

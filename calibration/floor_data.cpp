@@ -76,8 +76,9 @@ class IrradianceColumns {
       problems.add(here + "missing column '" + std::string(pwm_.present() ? "distance_m" : "pwm") +
                    "': pwm and distance_m come together");
     } else if (point_source && led_ == nullptr) {
-      problems.add(here + "pwm + distance_m need an LED model (the UV module file) to convert "
-                          "to irradiance");
+      problems.add(here +
+                   "pwm + distance_m need an LED model (the UV module file) to convert "
+                   "to irradiance");
     }
     ok_ = problems.empty();
   }
@@ -88,8 +89,8 @@ class IrradianceColumns {
     if (direct_.present()) {
       const auto e = cell_number(table, row, direct_, problems);
       if (e && *e < 0) {
-        problems.add(table.at(row.line) + "column '" + table.header[direct_.index] + "': " +
-                     row.cells[direct_.index] + " must be >= 0");
+        problems.add(table.at(row.line) + "column '" + table.header[direct_.index] +
+                     "': " + row.cells[direct_.index] + " must be >= 0");
         return std::nullopt;
       }
       return e;
@@ -103,8 +104,8 @@ class IrradianceColumns {
       return std::nullopt;
     }
     if (*distance < 0) {
-      problems.add(table.at(row.line) + "column '" + table.header[distance_.index] + "': " +
-                   row.cells[distance_.index] + " must be >= 0");
+      problems.add(table.at(row.line) + "column '" + table.header[distance_.index] +
+                   "': " + row.cells[distance_.index] + " must be >= 0");
       return std::nullopt;
     }
     return led_->irradiance(*pwm, *distance);
@@ -119,8 +120,8 @@ class IrradianceColumns {
 // Checks that a spot's (or robot's) times increase, remembering the previous line.
 class TimeOrder {
  public:
-  void check(const CsvTable& table, const std::string& who, const std::string& label,
-             double time, int line, ProblemList& problems) {
+  void check(const CsvTable& table, const std::string& who, const std::string& label, double time,
+             int line, ProblemList& problems) {
     auto [it, fresh] = last_.try_emplace(label, Last{time, line});
     if (fresh) return;
     if (!(time > it->second.time)) {
@@ -222,8 +223,8 @@ PointSourceLed load_point_source_led(const std::filesystem::path& uv_module_file
   if (led == nullptr) {
     std::string ids;
     for (const auto& l : module.leds) ids += (ids.empty() ? "" : " ") + std::to_string(l.id);
-    throw core::ModelError(uv_module_file.string() + ": no LED with id " +
-                           std::to_string(led_id) + " (ids: " + ids + ")");
+    throw core::ModelError(uv_module_file.string() + ": no LED with id " + std::to_string(led_id) +
+                           " (ids: " + ids + ")");
   }
   if (led->axis.z() > -0.999) {
     throw core::ModelError(led->origin + ": LED " + std::to_string(led_id) +
@@ -289,8 +290,9 @@ FloorData parse_floor_table(const CsvTable& table, const PointSourceLed* led) {
                           data.observable == FloorObservable::kLinear8;
       const bool reflectance = data.observable == FloorObservable::kReflectance;
       if ((counts && (*v < 0 || *v > 255)) || (reflectance && (*v < 0 || *v > 1))) {
-        problems.add(table.at(row.line) + "column '" + table.header[col.index] + "': " +
-                     row.cells[col.index] + (counts ? " must be in [0, 255]" : " must be in [0, 1]"));
+        problems.add(table.at(row.line) + "column '" + table.header[col.index] +
+                     "': " + row.cells[col.index] +
+                     (counts ? " must be in [0, 255]" : " must be in [0, 1]"));
         continue;
       }
       sample.value[c] = *v;
@@ -349,9 +351,9 @@ std::vector<SpotRegion> parse_regions(const CsvTable& table) {
       }
       const double least = k < 2 ? 0.0 : 1.0;
       if (*n != std::floor(*n) || *n < least || *n > 1e6) {
-        problems.add(table.at(row.line) + "column '" + table.header[m[k + 1].index] + "': " +
-                     row.cells[m[k + 1].index] + " must be a whole number of pixels >= " +
-                     format(least));
+        problems.add(table.at(row.line) + "column '" + table.header[m[k + 1].index] +
+                     "': " + row.cells[m[k + 1].index] +
+                     " must be a whole number of pixels >= " + format(least));
         ok = false;
         continue;
       }
@@ -386,8 +388,8 @@ std::vector<std::pair<std::string, std::vector<IrradianceStep>>> parse_exposure_
     const auto spot = cell_label(table, row, m[1], problems);
     const auto e = irradiance.read(table, row, problems);
     if (!time || !spot || !e) continue;
-    const auto it = std::find_if(out.begin(), out.end(),
-                                 [&](const auto& p) { return p.first == *spot; });
+    const auto it =
+        std::find_if(out.begin(), out.end(), [&](const auto& p) { return p.first == *spot; });
     if (it == out.end()) {
       problems.add(table.at(row.line) + "spot '" + *spot + "' has no region in the regions file");
       continue;

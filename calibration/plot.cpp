@@ -55,8 +55,7 @@ struct Range {
 
 void draw_panel(cv::Mat& image, const cv::Rect& area, const PlotPanel& panel) {
   const int left = 78, right = 16, top = 24, bottom = 40;
-  cv::Rect plot(area.x + left, area.y + top, area.width - left - right,
-                area.height - top - bottom);
+  cv::Rect plot(area.x + left, area.y + top, area.width - left - right, area.height - top - bottom);
   Range xr, yr;
   for (const auto& s : panel.series) {
     for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
@@ -92,8 +91,9 @@ void draw_panel(cv::Mat& image, const cv::Rect& area, const PlotPanel& panel) {
   for (const auto& band : panel.bands) {
     const int a = std::clamp(px(band.from), plot.x, plot.x + plot.width);
     const int b = std::clamp(px(band.to), plot.x, plot.x + plot.width);
-    if (b > a) cv::rectangle(image, cv::Rect(a, plot.y, std::max(b - a, 1), plot.height),
-                             band.colour, cv::FILLED);
+    if (b > a)
+      cv::rectangle(image, cv::Rect(a, plot.y, std::max(b - a, 1), plot.height), band.colour,
+                    cv::FILLED);
   }
   const auto xticks = nice_ticks(xr.lo, xr.hi, 10);
   const auto yticks = nice_ticks(yr.lo, yr.hi, 5);
@@ -161,9 +161,9 @@ void draw_panel(cv::Mat& image, const cv::Rect& area, const PlotPanel& panel) {
   const auto ysize = cv::getTextSize(panel.y_label, kFont, kFontScale, 1, &base);
   cv::putText(image, panel.y_label, {area.x + 6, area.y + 16}, kFont, kFontScale, kInk, 1,
               cv::LINE_AA);
-  cv::putText(image, panel.title, {std::max(area.x + left, area.x + 6 + ysize.width + 14),
-                                   area.y + 16},
-              kFont, 0.5, kInk, 1, cv::LINE_AA);
+  cv::putText(image, panel.title,
+              {std::max(area.x + left, area.x + 6 + ysize.width + 14), area.y + 16}, kFont, 0.5,
+              kInk, 1, cv::LINE_AA);
   const auto xsize = cv::getTextSize(panel.x_label, kFont, kFontScale, 1, &base);
   cv::putText(image, panel.x_label, {plot.x + plot.width - xsize.width, area.y + area.height - 6},
               kFont, kFontScale, kInk, 1, cv::LINE_AA);

@@ -14,7 +14,7 @@ struct PlotSeries {
   std::vector<double> x, y;  ///< NaN in y breaks a line / skips a dot
   cv::Scalar colour;         ///< BGR
   Style style = Style::kLine;
-  std::string label;         ///< legend entry; empty for none
+  std::string label;  ///< legend entry; empty for none
   /// False: the series does not widen the axes, and points outside are drawn on the frame's
   /// edge (outliers on a residual plot, so the inliers keep a readable scale).
   bool sets_range = true;
@@ -32,7 +32,7 @@ struct PlotPanel {
   std::string y_label;
   std::vector<PlotSeries> series;
   std::vector<PlotBand> bands;
-  bool zero_line = false;    ///< draw y = 0 (residual panels)
+  bool zero_line = false;     ///< draw y = 0 (residual panels)
   bool equal_aspect = false;  ///< same scale on both axes (paths in the plane)
 };
 

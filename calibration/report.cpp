@@ -17,7 +17,8 @@ namespace {
 const cv::Scalar kChannelColour[kChannels] = {{40, 40, 210}, {40, 160, 40}, {210, 90, 30}};
 const cv::Scalar kModel(30, 30, 30);
 const cv::Scalar kOutlier(0, 0, 255);
-const cv::Scalar kUv(250, 225, 238);  // pale violet: UV on
+const cv::Scalar kUv(250, 225, 238);       // pale violet: UV on
+const cv::Scalar kTracked(235, 170, 110);  // light blue: tracker poses
 constexpr const char* kChannelName[kChannels] = {"red", "green", "blue"};
 
 void make_directory(const std::filesystem::path& directory) {
@@ -53,8 +54,7 @@ std::string file_stem(const std::string& name) {
   return out.empty() ? "_" : out;
 }
 
-void write_photochromic_report(const std::filesystem::path& directory,
-                               const PhotochromicFit& fit) {
+void write_photochromic_report(const std::filesystem::path& directory, const PhotochromicFit& fit) {
   make_directory(directory);
   write_text(directory / "summary.txt", summary_text(fit.summary));
 
@@ -66,9 +66,9 @@ void write_photochromic_report(const std::filesystem::path& directory,
     for (std::size_t i = 0; i < spot.time.size(); ++i) {
       for (int c = 0; c < kChannels; ++c) {
         if (std::isnan(spot.observed[i][c])) continue;
-        csv << num(spot.time[i]) << "," << spot.spot << "," << "rgb"[c] << ","
-            << num(spot.observed[i][c]) << "," << num(spot.predicted[i][c]) << ","
-            << num(spot.observed[i][c] - spot.predicted[i][c]) << ","
+        csv << num(spot.time[i]) << "," << spot.spot << ","
+            << "rgb"[c] << "," << num(spot.observed[i][c]) << "," << num(spot.predicted[i][c])
+            << "," << num(spot.observed[i][c] - spot.predicted[i][c]) << ","
             << (spot.outlier[i][c] ? 1 : 0) << "," << num(spot.coloured[i]) << "\n";
       }
     }
@@ -85,7 +85,12 @@ void write_photochromic_report(const std::filesystem::path& directory,
     }
     std::vector<PlotPanel> panels;
     PlotPanel residual{"residuals (data - model); crosses: outliers (on the edge if off scale)",
-                       "time, s", unit, {}, bands, true, false};
+                       "time, s",
+                       unit,
+                       {},
+                       bands,
+                       true,
+                       false};
     for (int c = 0; c < kChannels; ++c) {
       std::vector<double> obs, model, res, out;
       bool any = false;
@@ -98,8 +103,13 @@ void write_photochromic_report(const std::filesystem::path& directory,
         any = any || !std::isnan(spot.observed[i][c]);
       }
       if (!any) continue;
-      PlotPanel p{"spot " + spot.spot + ", " + kChannelName[c] + " (shaded: UV on)", "time, s",
-                  unit, {}, bands, false, false};
+      PlotPanel p{"spot " + spot.spot + ", " + kChannelName[c] + " (shaded: UV on)",
+                  "time, s",
+                  unit,
+                  {},
+                  bands,
+                  false,
+                  false};
       p.series.push_back({spot.time, obs, kChannelColour[c], PlotSeries::Style::kDots, "data"});
       p.series.push_back({spot.time, model, kModel, PlotSeries::Style::kLine, "model"});
       panels.push_back(std::move(p));
@@ -153,11 +163,12 @@ void write_motion_report(const std::filesystem::path& directory, const MotionFit
       my.push_back(robot.predicted[i][1]);
       const double dyaw = std::remainder(robot.predicted[i][2] - a, 2 * std::numbers::pi);
       myaw.push_back((a + unwrap + dyaw) * kDegree);
-      const double dx = robot.predicted[i][0] - robot.observed[i][0];
-      const double dy = robot.predicted[i][1] - robot.observed[i][1];
+      // Outliers are drawn at their distance from the model, signed like their x residual.
+      const double dx = robot.observed[i][0] - robot.predicted[i][0];
+      const double dy = robot.observed[i][1] - robot.predicted[i][1];
       const double dpos = 1000.0 * std::copysign(std::hypot(dx, dy), dx);
-      rpos.push_back(robot.outlier[i] ? kNaN : 1000.0 * (robot.observed[i][0] -
-                                                          robot.predicted[i][0]));
+      rpos.push_back(robot.outlier[i] ? kNaN
+                                      : 1000.0 * (robot.observed[i][0] - robot.predicted[i][0]));
       ryaw.push_back(robot.outlier[i] ? kNaN : -dyaw * kDegree);
       outlier_pos.push_back(robot.outlier[i] ? dpos : kNaN);
       outlier_yaw.push_back(robot.outlier[i] ? -dyaw * kDegree : kNaN);
@@ -170,18 +181,28 @@ void write_motion_report(const std::filesystem::path& directory, const MotionFit
     const auto& t = robot.time;
     std::vector<PlotPanel> panels;
     const std::string title = "robot " + robot.robot + ": ";
-    PlotPanel px{title + "x (model: predicted from each window's start)", "time, s", "m", {}, {},
-                 false, false};
-    px.series = {{t, x, kChannelColour[2], PlotSeries::Style::kDots, "tracked"},
+    PlotPanel px{title + "x (model: predicted from each window's start)",
+                 "time, s",
+                 "m",
+                 {},
+                 {},
+                 false,
+                 false};
+    px.series = {{t, x, kTracked, PlotSeries::Style::kDots, "tracked"},
                  {t, mx, kModel, PlotSeries::Style::kLine, "model"}};
     PlotPanel py{title + "y", "time, s", "m", {}, {}, false, false};
-    py.series = {{t, y, kChannelColour[2], PlotSeries::Style::kDots, "tracked"},
+    py.series = {{t, y, kTracked, PlotSeries::Style::kDots, "tracked"},
                  {t, my, kModel, PlotSeries::Style::kLine, "model"}};
     PlotPanel pyaw{title + "heading (unwrapped)", "time, s", "deg", {}, {}, false, false};
-    pyaw.series = {{t, yaw, kChannelColour[2], PlotSeries::Style::kDots, "tracked"},
+    pyaw.series = {{t, yaw, kTracked, PlotSeries::Style::kDots, "tracked"},
                    {t, myaw, kModel, PlotSeries::Style::kLine, "model"}};
-    PlotPanel pres{title + "position residuals (tracked - model); crosses: outliers", "time, s",
-                   "mm", {}, {}, true, false};
+    PlotPanel pres{title + "position residuals (tracked - model); crosses: outliers",
+                   "time, s",
+                   "mm",
+                   {},
+                   {},
+                   true,
+                   false};
     pres.series = {{t, rpos, kChannelColour[0], PlotSeries::Style::kDots, "x"},
                    {t, ry, kChannelColour[1], PlotSeries::Style::kDots, "y"},
                    {t, outlier_pos, kOutlier, PlotSeries::Style::kCrosses, "", false}};
@@ -192,7 +213,7 @@ void write_motion_report(const std::filesystem::path& directory, const MotionFit
     write_png(directory / ("robot-" + file_stem(robot.robot) + ".png"), render_figure(panels));
 
     PlotPanel path{title + "path", "x, m", "y, m", {}, {}, false, true};
-    path.series = {{x, y, kChannelColour[2], PlotSeries::Style::kDots, "tracked"},
+    path.series = {{x, y, kTracked, PlotSeries::Style::kDots, "tracked"},
                    {mx, my, kModel, PlotSeries::Style::kLine, "model"}};
     write_png(directory / ("robot-" + file_stem(robot.robot) + "-path.png"),
               render_figure({path}, 900, 900));

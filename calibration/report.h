@@ -10,8 +10,7 @@
 namespace habanero::calibration {
 
 /// summary.txt, fit.csv, spot-<name>.png per spot. Throws core::UsageError on I/O failure.
-void write_photochromic_report(const std::filesystem::path& directory,
-                               const PhotochromicFit& fit);
+void write_photochromic_report(const std::filesystem::path& directory, const PhotochromicFit& fit);
 /// summary.txt, fit.csv, robot-<name>.png (x, y, heading over time and residuals) and
 /// robot-<name>-path.png per robot.
 void write_motion_report(const std::filesystem::path& directory, const MotionFit& fit);

@@ -75,10 +75,10 @@ std::string make_sample_floor_csv(std::uint64_t seed, const SampleFloorTruth& tr
   out << "#  each pulse's real irradiance = logged x (1 + " << g(truth.led_drift)
       << " N(0,1)) (LED drift);\n";
   out << "#  appearance: R_c = white_c 10^(-2 density_c x), white " << g(truth.white[0]) << " "
-      << g(truth.white[1]) << " " << g(truth.white[2]) << ", density " << g(truth.density[0])
-      << " " << g(truth.density[1]) << " " << g(truth.density[2]) << ";\n";
-  out << "#  camera: linear L = 255 R (1 + " << g(truth.exposure_jitter)
-      << " N) per frame, + N(0, " << g(truth.read_noise) << "^2 + " << g(truth.shot_noise)
+      << g(truth.white[1]) << " " << g(truth.white[2]) << ", density " << g(truth.density[0]) << " "
+      << g(truth.density[1]) << " " << g(truth.density[2]) << ";\n";
+  out << "#  camera: linear L = 255 R (1 + " << g(truth.exposure_jitter) << " N) per frame, + N(0, "
+      << g(truth.read_noise) << "^2 + " << g(truth.shot_noise)
       << " L), sRGB-encoded, rounded to 0..255;\n";
   out << "#  " << g(100 * truth.outlier_fraction)
       << " % of (frame, spot) values hit by a glint (+40..90) or a shadow (x 0.4..0.7).\n";
@@ -162,13 +162,14 @@ std::string make_sample_tracking_csv(std::uint64_t seed, const SampleTrackingTru
   out << "# Process: " << truth.robots << " e-pucks, " << g(truth.duration)
       << " s each; commands change every 0.5-3 s (straight, spin, arc, stop, turn back\n"
          "#  near the edge of a 0.9 m arena), held per "
-      << g(truth.control_period) << " s control step and perturbed per step by RM 4.1\n"
+      << g(truth.control_period)
+      << " s control step and perturbed per step by RM 4.1\n"
          "#  wheel noise x (1 + "
       << g(truth.wheel_noise) << " N) (not logged: the log has the commands);\n";
   out << "#  rim speed = (r / 0.0205) x command through a first-order lag tau "
-      << g(truth.motor_time_constant) << " s; r = " << g(truth.wheel_radius)
-      << " m, separation " << g(truth.wheel_separation) << " m,\n#  lateral slip "
-      << g(truth.lateral_slip) << " s (v_lat = -slip v omega); Euler steps of 1 ms;\n";
+      << g(truth.motor_time_constant) << " s; r = " << g(truth.wheel_radius) << " m, separation "
+      << g(truth.wheel_separation) << " m,\n#  lateral slip " << g(truth.lateral_slip)
+      << " s (v_lat = -slip v omega); Euler steps of 1 ms;\n";
   out << "#  tracker every " << g(truth.tracker_period) << " s: N(0, " << g(truth.position_noise)
       << " m) and N(0, " << g(truth.yaw_noise)
       << " rad), rounded to 0.1 mm and 0.001 rad, yaw wrapped to (-pi, pi];\n";
@@ -220,7 +221,8 @@ std::string make_sample_tracking_csv(std::uint64_t seed, const SampleTrackingTru
         double ty = y + truth.position_noise * rng.gaussian();
         double tyaw = yaw + truth.yaw_noise * rng.gaussian();
         if (rng.bernoulli(truth.outlier_fraction)) {
-          const double jump = rng.uniform(0.02, 0.08), angle = rng.uniform(0.0, 2 * std::numbers::pi);
+          const double jump = rng.uniform(0.02, 0.08),
+                       angle = rng.uniform(0.0, 2 * std::numbers::pi);
           tx += jump * std::cos(angle);
           ty += jump * std::sin(angle);
           tyaw += rng.uniform(0.2, 1.0) * (rng.bernoulli(0.5) ? 1 : -1);

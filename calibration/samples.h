@@ -37,15 +37,15 @@ struct SampleFloorTruth {
 };
 
 struct SampleTrackingTruth {
-  double wheel_radius = 0.0201;      ///< m (nominal 0.0205: worn O-rings)
-  double wheel_separation = 0.0555;  ///< m (nominal 0.053: contact on the tyre edge)
+  double wheel_radius = 0.0201;       ///< m (nominal 0.0205: worn O-rings)
+  double wheel_separation = 0.0555;   ///< m (nominal 0.053: contact on the tyre edge)
   double motor_time_constant = 0.06;  ///< s
   double lateral_slip = 0.02;         ///< s
   double wheel_noise = 0.05;          ///< RM 4.1 multiplicative σ per control step
   double position_noise = 0.0007;     ///< tracker σ, m
   double yaw_noise = 0.0105;          ///< tracker σ, rad (0.6 degree)
   double outlier_fraction = 0.01;
-  double control_period = 0.1;  ///< s
+  double control_period = 0.1;   ///< s
   double tracker_period = 0.05;  ///< s
   double duration = 90.0;        ///< s per robot
   int robots = 2;

@@ -11,15 +11,16 @@
 int main(int argc, char** argv) {
   using namespace habanero;
   try {
-    const std::filesystem::path dir =
-        argc > 1 ? std::filesystem::path(argv[1])
-                 : std::filesystem::path(HABANERO_MODELS_DIR) / "data";
+    const std::filesystem::path dir = argc > 1
+                                          ? std::filesystem::path(argv[1])
+                                          : std::filesystem::path(HABANERO_MODELS_DIR) / "data";
     std::filesystem::create_directories(dir);
     const struct {
       const char* name;
       std::string text;
     } files[] = {
-        {"sample-floor-spots.csv", calibration::make_sample_floor_csv(calibration::kSampleFloorSeed)},
+        {"sample-floor-spots.csv",
+         calibration::make_sample_floor_csv(calibration::kSampleFloorSeed)},
         {"sample-tracking.csv",
          calibration::make_sample_tracking_csv(calibration::kSampleTrackingSeed)},
     };

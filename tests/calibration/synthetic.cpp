@@ -28,8 +28,8 @@ std::string num(double v) {
 SyntheticFloorOptions default_floor_options() {
   SyntheticFloorOptions o;
   o.spots = {
-      {{10.0, 40.0, 0.5}, {150.0, 40.0, 0.5}},                   // weak: k_uv ~ k_th
-      {{10.0, 5.0, 5.0}, {120.0, 2.0, 5.0}, {200.0, 10.0, 5.0}},  // medium
+      {{10.0, 40.0, 0.5}, {150.0, 40.0, 0.5}},                      // weak: k_uv ~ k_th
+      {{10.0, 5.0, 5.0}, {120.0, 2.0, 5.0}, {200.0, 10.0, 5.0}},    // medium
       {{10.0, 1.0, 50.0}, {100.0, 0.5, 50.0}, {200.0, 3.0, 50.0}},  // strong: saturates
   };
   return o;
@@ -141,8 +141,8 @@ TrackingData synthetic_tracking(const MotionParameters& truth,
     robot.name = "epuck" + std::to_string(r + 1);
     double left = 0.0, right = 0.0;
     double next_change = 0.0;
-    MotionState<double> s{rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5),
-                          rng.uniform(-3.0, 3.0), 0.0, 0.0};
+    MotionState<double> s{rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), rng.uniform(-3.0, 3.0),
+                          0.0, 0.0};
     for (int i = 0; i <= samples; ++i) {
       const double t = i * options.sample_period;
       if (t >= next_change - 1e-12) {
@@ -181,9 +181,8 @@ TrackingData synthetic_tracking(const MotionParameters& truth,
       pose.command_right = right;
       pose.line = i;
       robot.poses.push_back(pose);
-      advance_motion(s, scale, truth.wheel_separation,
-                     std::max(truth.motor_time_constant, 1e-9), truth.lateral_slip, left, right,
-                     options.sample_period, 0.0005);
+      advance_motion(s, scale, truth.wheel_separation, std::max(truth.motor_time_constant, 1e-9),
+                     truth.lateral_slip, left, right, options.sample_period, 0.0005);
     }
     data.robots.push_back(std::move(robot));
   }

@@ -45,9 +45,9 @@ std::string floor_table_csv(const FloorData& data);
 
 struct SyntheticMotionOptions {
   int robots = 2;
-  double duration = 60.0;       ///< s per robot
-  double sample_period = 0.05;  ///< tracker period, s
-  double command_period = 1.0;  ///< mean time between command changes, s
+  double duration = 60.0;         ///< s per robot
+  double sample_period = 0.05;    ///< tracker period, s
+  double command_period = 1.0;    ///< mean time between command changes, s
   double position_sigma = 0.001;  ///< tracker noise, m
   double yaw_sigma = 0.01;        ///< tracker noise, rad
   double outlier_fraction = 0.0;

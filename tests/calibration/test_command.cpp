@@ -166,8 +166,9 @@ TEST(Calibrate, BadOptionsAreRefusedBeforeReading) {
 TEST(Calibrate, ABadPriorIsReportedWithItsLine) {
   testing::TempDir dir("command-prior");
   testing::write_file(dir / "spots.csv", "time_s,spot,irradiance_W_m2,g\n0,a,0,200\n");
-  testing::write_file(dir / "prior.xml", "<material>\n  <colouring per_irradiance=\"-1\"/>\n"
-                                         "</material>\n");
+  testing::write_file(dir / "prior.xml",
+                      "<material>\n  <colouring per_irradiance=\"-1\"/>\n"
+                      "</material>\n");
   auto o = options_for(kFloor, dir, "spots.csv");
   o.prior_material = dir / "prior.xml";
   try {

@@ -40,10 +40,10 @@ TEST(FloorTable, ReadsSpotsSchedulesUnitsAndEmptyCells) {
       "time_ms,spot,irradiance_mW_cm2,r,g,b\n"
       "0,a,0,240,236,235\n"
       "0,b,0,241,237,236\n"
-      "500,a,2,239,235,234\n"     // 2 mW/cm^2 = 20 W/m^2 from 0.5 s on
-      "750,a,0,,,\n"              // UV off between two frames: a schedule row only
+      "500,a,2,239,235,234\n"  // 2 mW/cm^2 = 20 W/m^2 from 0.5 s on
+      "750,a,0,,,\n"           // UV off between two frames: a schedule row only
       "1000,a,0,200,120,190\n"
-      "1000,b,0,241,,236\n");     // green not measured
+      "1000,b,0,241,,236\n");  // green not measured
   ASSERT_EQ(data.spots.size(), 2u);
   EXPECT_EQ(data.observable, FloorObservable::kSrgb8);
   const FloorSpot& a = data.spots[0];
@@ -107,10 +107,9 @@ TEST(FloorTable, LoadsTheShippedUvModuleLed) {
   const auto led = load_point_source_led(HABANERO_MODELS_DIR "/optics/uv-ring.xml", 1);
   EXPECT_DOUBLE_EQ(led.height, 0.010);
   EXPECT_DOUBLE_EQ(led.power, 0.0065);
-  EXPECT_THAT(model_error([] {
-                load_point_source_led(HABANERO_MODELS_DIR "/optics/uv-ring.xml", 42);
-              }),
-              HasSubstr("no LED with id 42"));
+  EXPECT_THAT(
+      model_error([] { load_point_source_led(HABANERO_MODELS_DIR "/optics/uv-ring.xml", 42); }),
+      HasSubstr("no LED with id 42"));
 }
 
 // Bad data: each case names the file and the line.
@@ -181,23 +180,22 @@ INSTANTIATE_TEST_SUITE_P(
     });
 
 TEST(FloorTable, ReportsEveryBadLineAtOnce) {
-  const auto message = model_error([] {
-    floor_from("time_s,spot,irradiance_W_m2,g\n0,a,0,nan\n1,a,0,1\n2,a,x,1\n");
-  });
+  const auto message = model_error(
+      [] { floor_from("time_s,spot,irradiance_W_m2,g\n0,a,0,nan\n1,a,0,1\n2,a,x,1\n"); });
   EXPECT_THAT(message, HasSubstr("spots.csv:2:"));
   EXPECT_THAT(message, HasSubstr("spots.csv:4:"));
 }
 
 TEST(TrackingTable, ReadsRobotsAndConvertsUnits) {
-  const auto data = parse_tracking_table(parse_csv(
-      "time_s,robot,x_mm,y_mm,yaw_deg,v_left_mm_s,v_right_mm_s\n"
-      "0,r1,10,20,90,50,60\n"
-      "0,r2,0,0,0,0,0\n"
-      "0.05,r1,11,20,91,50,60\n"
-      "0.05,r2,0,0,0,0,0\n"
-      "0.1,r1,12,20,92,50,60\n"
-      "0.1,r2,0,0,0,0,0\n",
-      "track.csv"));
+  const auto data =
+      parse_tracking_table(parse_csv("time_s,robot,x_mm,y_mm,yaw_deg,v_left_mm_s,v_right_mm_s\n"
+                                     "0,r1,10,20,90,50,60\n"
+                                     "0,r2,0,0,0,0,0\n"
+                                     "0.05,r1,11,20,91,50,60\n"
+                                     "0.05,r2,0,0,0,0,0\n"
+                                     "0.1,r1,12,20,92,50,60\n"
+                                     "0.1,r2,0,0,0,0,0\n",
+                                     "track.csv"));
   ASSERT_EQ(data.robots.size(), 2u);
   const auto& p = data.robots[0].poses[0];
   EXPECT_DOUBLE_EQ(p.x, 0.010);
@@ -225,7 +223,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"empty", "", "track.csv:1: empty file"},
         BadCase{"missing yaw", "time_s,robot,x_m,y_m,v_left_m_s,v_right_m_s\n0,r,0,0,0,0\n",
                 "track.csv:1: missing column 'yaw_rad'"},
-        BadCase{"wrong unit", "time_s,robot,x_cm,y_m,yaw_rad,v_left_m_s,v_right_m_s\n0,r,0,0,0,0,0\n",
+        BadCase{"wrong unit",
+                "time_s,robot,x_cm,y_m,yaw_rad,v_left_m_s,v_right_m_s\n0,r,0,0,0,0,0\n",
                 "track.csv:1: column 'x_cm': unknown unit 'cm' for x"},
         BadCase{"nan",
                 "time_s,robot,x_m,y_m,yaw_rad,v_left_m_s,v_right_m_s\n0,r,0,0,0,0,0\n"
@@ -246,14 +245,13 @@ INSTANTIATE_TEST_SUITE_P(
     });
 
 TEST(VideoInputs, RegionsAndExposureLogAreChecked) {
-  const auto regions = parse_regions(parse_csv("spot,x,y,w,h\na,0,0,10,10\nb,20,0,10,10\n",
-                                               "regions.csv"));
+  const auto regions =
+      parse_regions(parse_csv("spot,x,y,w,h\na,0,0,10,10\nb,20,0,10,10\n", "regions.csv"));
   ASSERT_EQ(regions.size(), 2u);
   EXPECT_EQ(regions[1].x, 20);
-  EXPECT_THAT(model_error([] {
-                parse_regions(parse_csv("spot,x,y,w,h\na,0,0,0,10\n", "regions.csv"));
-              }),
-              HasSubstr("regions.csv:2: column 'w': 0 must be a whole number of pixels >= 1"));
+  EXPECT_THAT(
+      model_error([] { parse_regions(parse_csv("spot,x,y,w,h\na,0,0,0,10\n", "regions.csv")); }),
+      HasSubstr("regions.csv:2: column 'w': 0 must be a whole number of pixels >= 1"));
   EXPECT_THAT(model_error([] {
                 parse_regions(parse_csv("spot,x,y,w,h\na,0,0,5,5\na,1,1,5,5\n", "regions.csv"));
               }),

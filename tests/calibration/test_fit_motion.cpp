@@ -19,7 +19,7 @@ namespace {
 
 using ::testing::HasSubstr;
 
-constexpr double kNominalRadius = 0.0205;   // models/epuck.xml
+constexpr double kNominalRadius = 0.0205;  // models/epuck.xml
 constexpr double kNominalSeparation = 0.053;
 
 void expect_close(const MotionFit& fit, const MotionParameters& truth, double k) {
@@ -38,7 +38,7 @@ TEST(MotionFit, RecoversPerturbedGeometryLagAndSlip) {
   core::RandomStream rng(1, "motion-fit/known");
   const MotionParameters truth{0.0199, 0.0562, 0.07, 0.03};
   const auto data = testing::synthetic_tracking(truth, {}, rng);
-  const auto fit = fit_motion(data, kNominalRadius, kNominalSeparation, {});
+  const auto fit = fit_motion(data, kNominalRadius, kNominalSeparation, MotionFitOptions());
   EXPECT_TRUE(fit.summary.converged) << fit.summary.full_report();
   EXPECT_FALSE(fit.summary.ill_conditioned) << fit.summary.conditioning;
   expect_close(fit, truth, 4.0);
@@ -56,7 +56,7 @@ TEST(MotionFit, RobustToTrackerMixUps) {
   testing::SyntheticMotionOptions options;
   options.outlier_fraction = 0.03;
   const auto data = testing::synthetic_tracking(truth, options, rng);
-  const auto fit = fit_motion(data, kNominalRadius, kNominalSeparation, {});
+  const auto fit = fit_motion(data, kNominalRadius, kNominalSeparation, MotionFitOptions());
   expect_close(fit, truth, 4.0);
   EXPECT_GT(fit.summary.outlier_count, 0u);
 }
@@ -66,7 +66,7 @@ TEST(MotionFit, SampleLogRecoversItsGenerator) {
   // marker mix-ups on top of r = 0.0201 m, b = 0.0555 m, tau = 0.06 s, slip 0.02 s
   // (calibration/samples.h).
   const auto data = load_tracking_table(HABANERO_MODELS_DIR "/data/sample-tracking.csv");
-  const auto fit = fit_motion(data, kNominalRadius, kNominalSeparation, {});
+  const auto fit = fit_motion(data, kNominalRadius, kNominalSeparation, MotionFitOptions());
   EXPECT_TRUE(fit.summary.converged);
   EXPECT_FALSE(fit.summary.ill_conditioned);
   EXPECT_NEAR(fit.parameters.wheel_radius, 0.0201, 0.005 * 0.0201);
@@ -81,7 +81,7 @@ TEST(MotionFit, SampleLogRecoversItsGenerator) {
 TEST(MotionFit, WritesARobotModelTheSimulatorLoads) {
   core::RandomStream rng(3, "motion-fit/xml");
   const auto data = testing::synthetic_tracking({0.0201, 0.0548, 0.05, 0.0}, {}, rng);
-  const auto fit = fit_motion(data, kNominalRadius, kNominalSeparation, {});
+  const auto fit = fit_motion(data, kNominalRadius, kNominalSeparation, MotionFitOptions());
   testing::TempDir dir("motion-xml");
   const std::filesystem::path base = HABANERO_MODELS_DIR "/epuck.xml";
   write_robot_model(dir / "epuck-fitted.xml", fit, base, data);
@@ -89,7 +89,8 @@ TEST(MotionFit, WritesARobotModelTheSimulatorLoads) {
   EXPECT_THAT(text, HasSubstr("provenance: habanero calibrate motion"));
   EXPECT_THAT(text, HasSubstr("motor.time_constant = "));
   EXPECT_THAT(text, HasSubstr("no slot in this model yet"));
-  const auto fitted = epuck::load_epuck_model(core::ModelDocument::load_file(dir / "epuck-fitted.xml"));
+  const auto fitted =
+      epuck::load_epuck_model(core::ModelDocument::load_file(dir / "epuck-fitted.xml"));
   const auto original = epuck::load_epuck_model(core::ModelDocument::load_file(base));
   // Written with 10 significant digits.
   EXPECT_NEAR(fitted.wheel_radius, fit.parameters.wheel_radius, 1e-9 * fitted.wheel_radius);
@@ -114,7 +115,7 @@ TEST(MotionFit, ConstantCommandsLeaveTheLagUndetermined) {
     robot.poses.push_back({t, 0.1 * t, 0.0, 0.0, 0.1, 0.1, i + 2});
   }
   data.robots.push_back(robot);
-  const auto fit = fit_motion(data, kNominalRadius, kNominalSeparation, {});
+  const auto fit = fit_motion(data, kNominalRadius, kNominalSeparation, MotionFitOptions());
   EXPECT_TRUE(fit.summary.ill_conditioned);
   EXPECT_THAT(fit.summary.brief_report(), HasSubstr("ILL-CONDITIONED"));
   EXPECT_NEAR(fit.parameters.wheel_radius, kNominalRadius, 1e-6);

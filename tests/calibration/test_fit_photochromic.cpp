@@ -23,17 +23,16 @@
 namespace habanero::calibration {
 namespace {
 
-using ::testing::HasSubstr;
 using testing::default_floor_options;
+using ::testing::HasSubstr;
 using testing::synthetic_floor;
 
 std::map<std::string, double> truth_of(const photochromic::PhotochromicMaterial& m) {
-  std::map<std::string, double> t = {
-      {"colouring.per_irradiance", m.colouring_per_irradiance},
-      {"fading.fast_share", m.fast_share},
-      {"fading.fast_rate", m.fast_fading_rate},
-      {"fading.slow_rate", m.slow_fading_rate},
-      {"fatigue.per_conversion", m.fatigue_per_conversion}};
+  std::map<std::string, double> t = {{"colouring.per_irradiance", m.colouring_per_irradiance},
+                                     {"fading.fast_share", m.fast_share},
+                                     {"fading.fast_rate", m.fast_fading_rate},
+                                     {"fading.slow_rate", m.slow_fading_rate},
+                                     {"fatigue.per_conversion", m.fatigue_per_conversion}};
   const char* c[] = {"r", "g", "b"};
   for (int k = 0; k < 3; ++k) {
     t[std::string("appearance.white.") + c[k]] = m.white_reflectance[k];
@@ -62,7 +61,7 @@ TEST(PhotochromicFit, RecoversAKnownMaterial) {
   core::RandomStream rng(1, "photochromic-fit/known");
   const auto truth = testing::random_material(rng);
   const auto data = synthetic_floor(truth, default_floor_options(), rng);
-  const auto fit = fit_photochromic(data, testing::shipped_prior(), {});
+  const auto fit = fit_photochromic(data, testing::shipped_prior(), PhotochromicFitOptions());
   EXPECT_TRUE(fit.summary.converged) << fit.summary.full_report();
   EXPECT_FALSE(fit.summary.ill_conditioned) << fit.summary.conditioning;
   expect_within_errors(fit, truth, 4.0);
@@ -85,7 +84,7 @@ TEST(PhotochromicFit, RobustToFivePercentOutliers) {
     auto options = default_floor_options();
     options.outlier_fraction = 0.05;
     const auto data = synthetic_floor(truth, options, rng);
-    const auto fit = fit_photochromic(data, testing::shipped_prior(), {});
+    const auto fit = fit_photochromic(data, testing::shipped_prior(), PhotochromicFitOptions());
     expect_within_errors(fit, truth, 4.0);
     // Gross errors (20-60 sigma) are all found, and few good values are taken for outliers.
     const double injected = 0.05 * static_cast<double>(data.observation_count());
@@ -94,15 +93,15 @@ TEST(PhotochromicFit, RobustToFivePercentOutliers) {
 }
 
 TEST(PhotochromicFit, FitsEveryObservable) {
-  for (auto observable : {FloorObservable::kSrgb8, FloorObservable::kReflectance,
-                          FloorObservable::kDensity}) {
+  for (auto observable :
+       {FloorObservable::kSrgb8, FloorObservable::kReflectance, FloorObservable::kDensity}) {
     core::RandomStream rng(20, "photochromic-fit/observables");
     const auto truth = testing::random_material(rng);
     auto options = default_floor_options();
     options.observable = observable;
     options.noise_sigma = observable == FloorObservable::kSrgb8 ? 1.5 : 0.005;
     const auto data = synthetic_floor(truth, options, rng);
-    const auto fit = fit_photochromic(data, testing::shipped_prior(), {});
+    const auto fit = fit_photochromic(data, testing::shipped_prior(), PhotochromicFitOptions());
     SCOPED_TRACE(std::string(observable_unit(observable)));
     expect_within_errors(fit, truth, 4.0);
     // Density data are relative to the white floor, which they cannot determine.
@@ -120,7 +119,7 @@ TEST(PhotochromicFit, ChannelsAbsentFromTheDataKeepThePrior) {
     for (auto& s : spot.samples) s.observed = {false, true, false};
   }
   const auto prior = testing::shipped_prior();
-  const auto fit = fit_photochromic(data, prior, {});
+  const auto fit = fit_photochromic(data, prior, PhotochromicFitOptions());
   expect_within_errors(fit, truth, 4.0);
   EXPECT_FALSE(fit.summary.find("appearance.density.r")->fitted);
   EXPECT_EQ(fit.material.coloured_density[0], prior.coloured_density[0]);
@@ -144,7 +143,7 @@ TEST(PhotochromicFit, RecoversFatigueWhenAsked) {
   ASSERT_TRUE(fatigue->fitted);
   EXPECT_NEAR(fatigue->value, 0.02, 0.004);
   // Without fatigue in the model the same data fit clearly worse.
-  const auto without = fit_photochromic(data, testing::shipped_prior(), {});
+  const auto without = fit_photochromic(data, testing::shipped_prior(), PhotochromicFitOptions());
   EXPECT_GT(without.summary.residuals[1].rms_all, 1.2 * fit.summary.residuals[1].rms_all);
 }
 
@@ -154,7 +153,7 @@ TEST(PhotochromicFit, DataWithoutUvAreIllConditioned) {
   auto options = default_floor_options();
   for (auto& pulses : options.spots) pulses.clear();
   const auto data = synthetic_floor(truth, options, rng);
-  const auto fit = fit_photochromic(data, testing::shipped_prior(), {});
+  const auto fit = fit_photochromic(data, testing::shipped_prior(), PhotochromicFitOptions());
   EXPECT_TRUE(fit.summary.ill_conditioned);
   EXPECT_FALSE(fit.summary.covariance_available);
   EXPECT_THAT(fit.summary.conditioning, HasSubstr("ILL-CONDITIONED: no data constrains"));
@@ -172,7 +171,7 @@ TEST(PhotochromicFit, SingleWeakExposureConfoundsColouringAndDensity) {
   options.spots = {{{10.0, 2.0, 0.02}}};
   options.noise_sigma = 0.5;
   const auto data = synthetic_floor(truth, options, rng);
-  const auto fit = fit_photochromic(data, testing::shipped_prior(), {});
+  const auto fit = fit_photochromic(data, testing::shipped_prior(), PhotochromicFitOptions());
   EXPECT_TRUE(fit.summary.ill_conditioned) << fit.summary.full_report();
   EXPECT_THAT(fit.summary.conditioning, HasSubstr("colouring.per_irradiance"));
   EXPECT_THAT(fit.summary.conditioning, HasSubstr("appearance.density.g"));
@@ -182,8 +181,8 @@ TEST(PhotochromicFit, IsDeterministic) {
   core::RandomStream rng(50, "photochromic-fit/determinism");
   const auto truth = testing::random_material(rng);
   const auto data = synthetic_floor(truth, default_floor_options(), rng);
-  const auto a = fit_photochromic(data, testing::shipped_prior(), {});
-  const auto b = fit_photochromic(data, testing::shipped_prior(), {});
+  const auto a = fit_photochromic(data, testing::shipped_prior(), PhotochromicFitOptions());
+  const auto b = fit_photochromic(data, testing::shipped_prior(), PhotochromicFitOptions());
   for (std::size_t i = 0; i < a.summary.parameters.size(); ++i) {
     const auto& pa = a.summary.parameters[i];
     const auto& pb = b.summary.parameters[i];
@@ -193,6 +192,17 @@ TEST(PhotochromicFit, IsDeterministic) {
     }
   }
   EXPECT_EQ(a.summary.final_cost, b.summary.final_cost);
+}
+
+TEST(PhotochromicFit, CanBeInterrupted) {
+  core::RandomStream rng(51, "photochromic-fit/interrupt");
+  const auto truth = testing::random_material(rng);
+  const auto data = synthetic_floor(truth, default_floor_options(), rng);
+  PhotochromicFitOptions options;
+  int polls = 0;
+  options.fit.interrupted = [&] { return ++polls > 5; };  // a Ctrl-C a few iterations in
+  EXPECT_THROW(fit_photochromic(data, testing::shipped_prior(), options), core::Interrupted);
+  EXPECT_GT(polls, 5);
 }
 
 TEST(PhotochromicFit, BadOptionsAreRefused) {
@@ -235,10 +245,10 @@ std::vector<std::array<double, 3>> simulate_spot(const photochromic::Photochromi
     const Eigen::Vector3d r = photochromic::reflectance(m, x);
     std::array<double, 3> v{};
     for (int c = 0; c < 3; ++c) {
-      v[c] = observable == FloorObservable::kSrgb8
-                 ? 255.0 * (r[c] <= 0.0031308 ? 12.92 * r[c]
-                                              : 1.055 * std::pow(r[c], 1 / 2.4) - 0.055)
-                 : (observable == FloorObservable::kLinear8 ? 255.0 * r[c] : r[c]);
+      v[c] =
+          observable == FloorObservable::kSrgb8
+              ? 255.0 * (r[c] <= 0.0031308 ? 12.92 * r[c] : 1.055 * std::pow(r[c], 1 / 2.4) - 0.055)
+              : (observable == FloorObservable::kLinear8 ? 255.0 * r[c] : r[c]);
     }
     out.push_back(v);
   }
@@ -247,7 +257,7 @@ std::vector<std::array<double, 3>> simulate_spot(const photochromic::Photochromi
 
 TEST(PhotochromicFit, SampleFileFitIsReproducedByTheSimulator) {
   const auto data = load_floor_table(HABANERO_MODELS_DIR "/data/sample-floor-spots.csv", nullptr);
-  const auto fit = fit_photochromic(data, testing::shipped_prior(), {});
+  const auto fit = fit_photochromic(data, testing::shipped_prior(), PhotochromicFitOptions());
   EXPECT_TRUE(fit.summary.converged);
   EXPECT_FALSE(fit.summary.ill_conditioned);
   testing::TempDir dir("sample-fit");
@@ -297,7 +307,7 @@ TEST(PhotochromicFit, MaterialFileCarriesProvenance) {
   data.sources = {"synthetic.csv (FNV-1a 0x0123456789abcdef)"};
   auto prior = testing::shipped_prior();
   prior.name = "calibrated";
-  const auto fit = fit_photochromic(data, prior, {});
+  const auto fit = fit_photochromic(data, prior, PhotochromicFitOptions());
   const std::string xml = material_xml(fit, data, "models/floor/phormica.xml");
   EXPECT_THAT(xml, HasSubstr("provenance: habanero calibrate photochromic"));
   EXPECT_THAT(xml, HasSubstr("FNV-1a 0x0123456789abcdef"));
@@ -335,8 +345,8 @@ TEST(PhotochromicFit, VideoRoundTrip) {
   for (std::size_t s = 0; s < data.spots.size(); ++s) {
     const int x = static_cast<int>(s) * 2 * patch + patch / 2;
     // The region excludes the patch's edge, where compression blurs into the floor.
-    regions << data.spots[s].name << "," << x + 2 << "," << patch / 2 + 2 << "," << patch - 4
-            << "," << patch - 4 << "\n";
+    regions << data.spots[s].name << "," << x + 2 << "," << patch / 2 + 2 << "," << patch - 4 << ","
+            << patch - 4 << "\n";
     for (const auto& step : data.spots[s].schedule) {
       log << step.start << "," << data.spots[s].name << "," << step.irradiance << "\n";
     }
@@ -360,7 +370,7 @@ TEST(PhotochromicFit, VideoRoundTrip) {
   ASSERT_EQ(video.spots.size(), data.spots.size());
   ASSERT_EQ(video.spots[0].samples.size(), data.spots[0].samples.size());
   EXPECT_DOUBLE_EQ(video.spots[0].samples[3].time, 1.5);  // from the file's 2 fps
-  const auto fit = fit_photochromic(video, testing::shipped_prior(), {});
+  const auto fit = fit_photochromic(video, testing::shipped_prior(), PhotochromicFitOptions());
   EXPECT_FALSE(fit.summary.ill_conditioned);
   const auto t = truth_of(truth);
   for (const auto& p : fit.summary.parameters) {

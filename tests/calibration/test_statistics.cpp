@@ -72,7 +72,7 @@ Coverage photochromic_coverage(double outlier_fraction, const char* stream) {
     auto options = testing::default_floor_options();
     options.outlier_fraction = outlier_fraction;
     const auto data = testing::synthetic_floor(truth, options, rng);
-    coverage.add(fit_photochromic(data, prior, {}).summary, truth_of(truth));
+    coverage.add(fit_photochromic(data, prior, PhotochromicFitOptions()).summary, truth_of(truth));
   }
   return coverage;
 }
@@ -98,7 +98,7 @@ TEST(CalibrationStatistics, MotionIntervalsCoverTheTruth) {
     const MotionParameters truth{0.0205 * rng.uniform(0.95, 1.05), rng.uniform(0.050, 0.058),
                                  rng.uniform(0.02, 0.12), rng.uniform(0.0, 0.05)};
     const auto data = testing::synthetic_tracking(truth, {}, rng);
-    const auto fit = fit_motion(data, 0.0205, 0.053, {});
+    const auto fit = fit_motion(data, 0.0205, 0.053, MotionFitOptions());
     coverage.add(fit.summary, {{"wheels.radius", truth.wheel_radius},
                                {"wheels.separation", truth.wheel_separation},
                                {"motor.time_constant", truth.motor_time_constant},

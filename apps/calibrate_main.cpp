@@ -1,0 +1,53 @@
+// `habanero calibrate photochromic|motion ...`: a program of its own, which `habanero`
+// executes, because Ceres and OpenCV's video and image codecs bring ~200 shared libraries whose
+// dynamic linking would slow every start of `habanero` (irace starts one per evaluation).
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "calibration/command.h"
+#include "core/error.h"
+
+int main(int argc, char** argv) {
+  using habanero::calibration::CalibrateOptions;
+  CLI::App app{"habanero calibrate: fit the floor or the e-puck's motion to recorded data"};
+  app.name("habanero calibrate");
+  CalibrateOptions o;
+  std::string kind;
+  app.add_option("kind", kind, "photochromic or motion")
+      ->required()
+      ->check(CLI::IsMember({"photochromic", "motion"}));
+  app.add_option("--data", o.data,
+                 "Spot time series or tracking log (CSV); with --video, the UV exposure log")
+      ->required();
+  app.add_option("--video", o.video, "Floor video (photochromic)");
+  app.add_option("--regions", o.regions, "Regions of the video: spot,x,y,w,h in pixels");
+  app.add_option("--out", o.out, "Model file to write (material or e-puck)")->required();
+  app.add_option("--report", o.report_dir, "Folder for plots and the summary");
+  app.add_option("--models", o.models_dir, "Folder of the default model files");
+  app.add_option("--material", o.prior_material, "Prior material (starting values)");
+  app.add_option("--robot", o.robot_model, "Robot model the fitted one is based on");
+  app.add_option("--uv-module", o.uv_module, "UV module file (pwm + distance data)");
+  app.add_option("--led", o.led_id, "LED id for pwm + distance data")->capture_default_str();
+  app.add_option("--name", o.material_name, "Name of the written material");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "habanero calibrate: " << e.what() << "\nRun with --help for more information.\n";
+    return 2;
+  }
+  o.kind = kind == "motion" ? CalibrateOptions::Kind::kMotion : CalibrateOptions::Kind::kPhotochromic;
+  try {
+    return habanero::calibration::run_calibrate(o);
+  } catch (const habanero::core::ModelError& e) {
+    std::cerr << "habanero calibrate: invalid model:\n" << e.what() << "\n";
+    return 2;
+  } catch (const habanero::core::UsageError& e) {
+    std::cerr << "habanero calibrate: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "habanero calibrate: internal error: " << e.what() << "\n";
+    return 1;
+  }
+}
