@@ -2,7 +2,9 @@
 
 #include <mpi.h>
 
+#include <chrono>
 #include <cstdlib>
+#include <thread>
 #include <cstring>
 
 #include "core/error.h"
@@ -56,7 +58,14 @@ std::vector<double> MpiSession::evaluate(const std::vector<MpiTask>& tasks) {
   std::string failure;
   while (pending > 0) {
     MPI_Status status;
-    MPI_Probe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &status);
+    // Poll with short sleeps rather than MPI_Probe: OpenMPI's blocking calls spin, and a
+    // spinning rank 0 took a core from the workers (2 workers on 2 cores ran at 72 % efficiency).
+    int arrived = 0;
+    while (true) {
+      MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &arrived, &status);
+      if (arrived) break;
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
     int bytes = 0;
     MPI_Get_count(&status, MPI_CHAR, &bytes);
     std::string message(static_cast<std::size_t>(bytes), '\0');
