@@ -1,3 +1,4 @@
+#include "automode/replay.h"
 #include "automode/evopheromone.h"
 
 #include <Eigen/Core>
@@ -453,17 +454,7 @@ std::vector<double> NetworkReplayEvaluator::operator()(
       where.push_back(i);
     }
   }
-  if (!missing.empty()) {
-    if (!live_) throw UsageError("evaluation log: evaluation not in the log and no live evaluator");
-    const std::vector<double> fresh = live_(missing);
-    if (fresh.size() != missing.size()) {
-      throw UsageError("evaluation log: the live evaluator returned " +
-                       std::to_string(fresh.size()) + " costs for " +
-                       std::to_string(missing.size()) + " evaluations");
-    }
-    for (std::size_t m = 0; m < missing.size(); ++m) costs[where[m]] = fresh[m];
-    live_count_ += static_cast<std::int64_t>(missing.size());
-  }
+  evaluate_missing(missing, where, live_, costs, live_count_);
   return costs;
 }
 
