@@ -1,6 +1,7 @@
 #include "apps/evaluate.h"
 
 #include <chrono>
+#include <filesystem>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -8,6 +9,7 @@
 #include <sstream>
 #include <thread>
 
+#include "automode/evopheromone.h"
 #include "automode/fsm_string.h"
 #include "core/error.h"
 #include "core/model.h"
@@ -32,6 +34,16 @@ std::vector<ControllerLine> read_controllers(const std::string& path) {
     c.text = line.substr(first, last - first + 1);
     if (c.text == "random-walk") {
       c.choice.kind = ControllerChoice::Kind::kRandomWalk;
+    } else if (c.text.rfind("nn:", 0) == 0) {
+      // An EvoPheromone network file (e.g. a design's best.nn), relative to the controllers file.
+      std::filesystem::path file = c.text.substr(3);
+      if (file.is_relative()) file = std::filesystem::path(path).parent_path() / file;
+      try {
+        c.choice.kind = ControllerChoice::Kind::kNetwork;
+        c.choice.network = automode::load_network(file);
+      } catch (const std::exception& e) {
+        throw core::UsageError(path + ":" + std::to_string(n) + ": " + e.what());
+      }
     } else {
       try {
         c.choice.kind = ControllerChoice::Kind::kFsm;

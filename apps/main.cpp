@@ -155,7 +155,7 @@ int main(int argc, char** argv) {
   auto* ev_cmd = app.add_subcommand("evaluate", "Run controllers of a file on a range of seeds");
   ev_cmd->add_option("--mission", ev.sources.mission, "Mission name or file")->required();
   ev_cmd->add_option("--controllers", ev.controllers_file,
-                "File with one FSM string (or random-walk) per line; # comments")
+                "File with one controller per line: an FSM string, random-walk, or nn:FILE (an EvoPheromone network, relative to this file); # comments")
       ->required();
   ev_cmd->add_option("--seeds", ev_seeds, "Seed range A..B (inclusive)")->capture_default_str();
   ev_cmd->add_option("-j,--jobs", ev.jobs, "Parallel runs (threads)")

@@ -101,10 +101,17 @@ MirroredPhotochromicFloor::MirroredPhotochromicFloor(const photochromic::Photoch
 }
 
 void MirroredPhotochromicFloor::store(photochromic::CellIndex cell, double t) {
+  std::array<double, photochromic::kPopulations> growth{};
+  for (int p = 0; p < photochromic::kPopulations; ++p) growth[p] = std::exp(rate_[p] * (t - epoch_));
+  store(cell, t, growth);
+}
+
+void MirroredPhotochromicFloor::store(photochromic::CellIndex cell, double t,
+                                      const std::array<double, photochromic::kPopulations>& growth) {
   const auto x = field_.population_fractions(cell, t);
   const std::size_t i = slot(cell);
   for (int p = 0; p < photochromic::kPopulations; ++p) {
-    amplitude_[i][p] = static_cast<float>(x[p] * std::exp(rate_[p] * (t - epoch_)));
+    amplitude_[i][p] = static_cast<float>(x[p] * growth[p]);
   }
   if (!seen_[i]) {
     seen_[i] = 1;
@@ -140,7 +147,37 @@ void MirroredPhotochromicFloor::refresh(std::span<const photochromic::CellDose> 
                                         double t_end) {
   const double k_max = std::max(rate_[0], rate_[1]);
   if (k_max * (t_end - epoch_) > kMaxEpochExponent) rebase(t_end);
-  for (const auto& d : doses) store(d.cell, t_end);
+  // e^{k_p (t_end − T)} once for the whole batch: every cell is re-read at t_end.
+  std::array<double, photochromic::kPopulations> growth{};
+  for (int p = 0; p < photochromic::kPopulations; ++p) {
+    growth[p] = std::exp(rate_[p] * (t_end - epoch_));
+  }
+  for (const auto& d : doses) store(d.cell, t_end, growth);
+}
+
+void MirroredPhotochromicFloor::refresh_last_batch(double t_end) {
+  const double k_max = std::max(rate_[0], rate_[1]);
+  if (k_max * (t_end - epoch_) > kMaxEpochExponent) rebase(t_end);
+  std::array<double, photochromic::kPopulations> growth{};
+  for (int p = 0; p < photochromic::kPopulations; ++p) {
+    growth[p] = std::exp(rate_[p] * (t_end - epoch_));
+  }
+  field_.for_each_last_exposed([&](photochromic::CellIndex cell,
+                                   const photochromic::CellState& state) {
+    if (state.time != t_end) {
+      throw std::logic_error("MirroredPhotochromicFloor::refresh_last_batch: the last exposure "
+                             "ended at " + std::to_string(state.time) + " s, not " +
+                             std::to_string(t_end) + " s");
+    }
+    const std::size_t i = slot(cell);
+    for (int p = 0; p < photochromic::kPopulations; ++p) {
+      amplitude_[i][p] = static_cast<float>(state.population[p].coloured * growth[p]);
+    }
+    if (!seen_[i]) {
+      seen_[i] = 1;
+      ++seen_count_;
+    }
+  });
 }
 
 void MirroredPhotochromicFloor::refresh(photochromic::CellIndex cell, double t_end) {

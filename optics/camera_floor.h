@@ -60,6 +60,9 @@ class MirroredPhotochromicFloor : public FloorAppearance {
   /// of that exposure).
   void refresh(std::span<const photochromic::CellDose> doses, double t_end);
   void refresh(photochromic::CellIndex cell, double t_end);
+  /// The same after a batch field.expose(doses, t_begin, t_end), without the doses: re-reads the
+  /// cells that batch updated (PhotochromicField::for_each_last_exposed), no look-up per cell.
+  void refresh_last_batch(double t_end);
 
   /// Time at which the coating is read, seconds (>= every refresh). Re-reads the whole field if
   /// its fading rates changed (set_temperature). Throws std::logic_error if the field holds
@@ -85,6 +88,9 @@ class MirroredPhotochromicFloor : public FloorAppearance {
   void rebuild(double t);
   void rebase(double t);
   void store(photochromic::CellIndex cell, double t);
+  // store() with e^{k_p (t − T)} given.
+  void store(photochromic::CellIndex cell, double t,
+             const std::array<double, photochromic::kPopulations>& growth);
 
   const photochromic::PhotochromicField& field_;
   FloorGrey grey_;  // off the field only

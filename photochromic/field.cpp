@@ -12,8 +12,7 @@ namespace habanero::photochromic {
 
 namespace {
 
-// Column and row indices stay well inside int, and block coordinates inside 27 bits (the
-// batch sort key packs two of them with a 6-bit slot into 64 bits).
+// Column and row indices stay well inside int (the batch sort key packs the two into 64 bits).
 constexpr double kMaxCellsAlong = 1 << 30;
 
 std::string describe(CellIndex c) {
@@ -108,14 +107,21 @@ const CellState* PhotochromicField::find(CellIndex cell) const {
   return ((block.touched >> k) & 1u) ? &block.cells[k] : nullptr;
 }
 
-CellState& PhotochromicField::touch(CellIndex cell, double t) {
+std::uint32_t PhotochromicField::block_index(CellIndex cell) {
   const auto [it, inserted] =
       block_of_.try_emplace(block_key(cell), static_cast<std::uint32_t>(blocks_.size()));
   if (inserted) {
     blocks_.emplace_back();
     blocks_.back().origin = {cell.ix & ~(kBlockSide - 1), cell.iy & ~(kBlockSide - 1)};
   }
-  Block& block = blocks_[it->second];
+  return it->second;
+}
+
+CellState& PhotochromicField::touch(CellIndex cell, double t) {
+  return touch_in(blocks_[block_index(cell)], cell, t);
+}
+
+CellState& PhotochromicField::touch_in(Block& block, CellIndex cell, double t) {
   const int k = slot(cell);
   if (!((block.touched >> k) & 1u)) {
     block.touched |= std::uint64_t{1} << k;
@@ -152,6 +158,7 @@ void PhotochromicField::expose(CellIndex cell, double irradiance, double t_begin
                                 core::format_number(t_end) + "] s: needs finite t_begin <= t_end");
   }
   if (const CellState* existing = find(cell)) check_read_time(*existing, t_begin);
+  last_batch_applied_ = false;
   // A cell in the dark needs no update: its state is evaluated exactly when read.
   if (irradiance == 0 || t_end == t_begin) return;
   advance(touch(cell, t_begin), material_.colouring_per_irradiance * irradiance, t_begin, t_end);
@@ -163,6 +170,7 @@ void PhotochromicField::expose(std::span<const CellDose> doses, double t_begin, 
                                 core::format_number(t_end) + "] s: needs finite t_begin < t_end");
   }
   pending_.clear();
+  last_batch_applied_ = false;
   for (const CellDose& d : doses) {
     check_cell(d.cell);
     if (!(d.dose >= 0) || !std::isfinite(d.dose)) {
@@ -170,16 +178,15 @@ void PhotochromicField::expose(std::span<const CellDose> doses, double t_begin, 
                                   describe(d.cell) + ": must be finite and >= 0");
     }
     if (d.dose == 0) continue;
-    const auto bx = static_cast<std::uint64_t>(d.cell.ix >> kBlockShift);
-    const auto by = static_cast<std::uint64_t>(d.cell.iy >> kBlockShift);
-    pending_.push_back(
-        {(by << 33) | (bx << 6) | static_cast<std::uint64_t>(slot(d.cell)), d.cell, d.dose});
+    // Raster order (row, then column): a sweep's doses come in it already (optics/uv_dose.h).
+    pending_.push_back({(static_cast<std::uint64_t>(static_cast<std::uint32_t>(d.cell.iy)) << 32) |
+                            static_cast<std::uint32_t>(d.cell.ix),
+                        d.cell, d.dose});
   }
   // Sorting by cell, then by dose, makes the sums of repeated cells (several LEDs or robots on
-  // one cell) independent of the caller's order, so the field is too.
-  std::sort(pending_.begin(), pending_.end(), [](const Pending& a, const Pending& b) {
-    return a.order != b.order ? a.order < b.order : a.dose < b.dose;
-  });
+  // one cell) independent of the caller's order, so the field is too. The batch is a few
+  // sorted runs (one per robot), so a merge of runs sorts it in a few linear passes.
+  sort_pending();
   std::size_t merged = 0;
   for (std::size_t i = 0; i < pending_.size(); ++i) {
     if (merged > 0 && pending_[merged - 1].order == pending_[i].order) {
@@ -189,13 +196,73 @@ void PhotochromicField::expose(std::span<const CellDose> doses, double t_begin, 
     }
   }
   pending_.resize(merged);
+  // Consecutive cells of a row share a block for 8 columns and the next rows revisit the same
+  // blocks: a small direct-mapped cache of block look-ups (by block column) saves most hash
+  // look-ups. kNoBlock marks a block that does not exist yet.
+  constexpr std::uint32_t kNoBlock = ~std::uint32_t{0};
+  std::array<std::uint64_t, kBlockCache> cache_key;
+  std::array<std::uint32_t, kBlockCache> cache_block{};
+  cache_key.fill(~std::uint64_t{0});
+  auto cached_block = [&](CellIndex cell, bool allocate) {
+    const std::uint64_t key = block_key(cell);
+    const std::size_t line = static_cast<std::size_t>(cell.ix >> kBlockShift) & (kBlockCache - 1);
+    if (cache_key[line] != key || (allocate && cache_block[line] == kNoBlock)) {
+      cache_key[line] = key;
+      if (allocate) {
+        cache_block[line] = block_index(cell);
+      } else {
+        const auto it = block_of_.find(key);
+        cache_block[line] = it == block_of_.end() ? kNoBlock : it->second;
+      }
+    }
+    return cache_block[line];
+  };
   for (const Pending& p : pending_) {
-    if (const CellState* existing = find(p.cell)) check_read_time(*existing, t_begin);
+    const std::uint32_t b = cached_block(p.cell, false);
+    if (b != kNoBlock && ((blocks_[b].touched >> slot(p.cell)) & 1u)) {
+      check_read_time(blocks_[b].cells[slot(p.cell)], t_begin);
+    }
   }
   const double duration = t_end - t_begin;
-  for (const Pending& p : pending_) {
+  cache_key.fill(~std::uint64_t{0});
+  for (Pending& p : pending_) {
+    const std::uint32_t block = cached_block(p.cell, true);
     const double k_uv = material_.colouring_per_irradiance * (p.dose / duration);
-    advance(touch(p.cell, t_begin), k_uv, t_begin, t_end);
+    advance(touch_in(blocks_[block], p.cell, t_begin), k_uv, t_begin, t_end);
+    p.block = block;
+  }
+  last_batch_applied_ = true;
+}
+
+void PhotochromicField::sort_pending() {
+  const auto less = [](const Pending& a, const Pending& b) {
+    return a.order != b.order ? a.order < b.order : a.dose < b.dose;
+  };
+  const std::size_t n = pending_.size();
+  runs_.clear();
+  runs_.push_back(0);
+  for (std::size_t i = 1; i < n; ++i) {
+    if (less(pending_[i], pending_[i - 1])) runs_.push_back(i);
+  }
+  runs_.push_back(n);
+  // Bottom-up: merge neighbouring runs into the scratch, then swap, until one run is left.
+  while (runs_.size() > 2) {
+    merge_scratch_.resize(n);
+    std::size_t kept = 0;
+    for (std::size_t r = 0; r + 1 < runs_.size(); r += 2) {
+      const std::size_t a = runs_[r];
+      const std::size_t m = runs_[r + 1];
+      const std::size_t b = r + 2 < runs_.size() ? runs_[r + 2] : m;
+      std::merge(pending_.begin() + static_cast<std::ptrdiff_t>(a),
+                 pending_.begin() + static_cast<std::ptrdiff_t>(m),
+                 pending_.begin() + static_cast<std::ptrdiff_t>(m),
+                 pending_.begin() + static_cast<std::ptrdiff_t>(b),
+                 merge_scratch_.begin() + static_cast<std::ptrdiff_t>(a), less);
+      runs_[kept++] = a;
+    }
+    runs_[kept++] = n;
+    runs_.resize(kept);
+    pending_.swap(merge_scratch_);
   }
 }
 
@@ -214,10 +281,13 @@ std::array<double, kPopulations> PhotochromicField::population_fractions(CellInd
   if (state == nullptr) return x;
   check_read_time(*state, t);
   const double beta = material_.fatigue_per_conversion;
+  const double dt = t - state->time;
   for (int p = 0; p < kPopulations; ++p) {
-    // The same dark step settle() applies, so lazy and eager reads agree to rounding.
-    x[p] = evolve_population(state->population[p], 0.0, fading_rate_[p], beta, t - state->time)
-               .coloured;
+    // The same dark step settle() applies, so lazy and eager reads agree to rounding; a read at
+    // the cell's last update (a camera mirroring a fresh exposure) is the stored state itself.
+    x[p] = dt == 0.0 ? state->population[p].coloured
+                     : evolve_population(state->population[p], 0.0, fading_rate_[p], beta, dt)
+                           .coloured;
   }
   return x;
 }
@@ -268,7 +338,9 @@ std::size_t PhotochromicField::storage_bytes() const {
   using Node = std::pair<const std::uint64_t, std::uint32_t>;
   return sizeof(*this) + blocks_.capacity() * sizeof(Block) +
          block_of_.bucket_count() * sizeof(void*) +
-         block_of_.size() * (sizeof(Node) + sizeof(void*)) + pending_.capacity() * sizeof(Pending);
+         block_of_.size() * (sizeof(Node) + sizeof(void*)) +
+         (pending_.capacity() + merge_scratch_.capacity()) * sizeof(Pending) +
+         runs_.capacity() * sizeof(std::size_t);
 }
 
 Eigen::Vector3d reflectance(const PhotochromicMaterial& material, double coloured_fraction) {

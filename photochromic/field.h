@@ -76,7 +76,7 @@ class PhotochromicField {
   /// Doses (J/m^2) delivered over [t_begin, t_end] (t_end > t_begin), each at constant
   /// irradiance dose / (t_end − t_begin); doses to the same cell are summed first. The batch is
   /// checked before anything is applied: on error the field is unchanged. Cells are processed in
-  /// block order, so the result does not depend on the order of `doses`.
+  /// raster order, so the result does not depend on the order of `doses`.
   void expose(std::span<const CellDose> doses, double t_begin, double t_end);
 
   // Reading.
@@ -98,6 +98,15 @@ class PhotochromicField {
   double temperature() const { return temperature_; }
   /// Current thermal fading rate of population p, 1/s.
   double fading_rate(Population p) const { return fading_rate_[static_cast<int>(p)]; }
+
+  /// Calls f(CellIndex, const CellState&) for every cell the last batch expose() updated (each
+  /// once, in raster order), with its state at that exposure's end: what a mirror of the field
+  /// re-reads after a batch, without a look-up per cell. Empty after a failed batch.
+  template <typename F>
+  void for_each_last_exposed(F&& f) const {
+    if (!last_batch_applied_) return;
+    for (const Pending& p : pending_) f(p.cell, blocks_[p.block].cells[slot(p.cell)]);
+  }
 
   // Bookkeeping.
   /// Number of cells that have received UV.
@@ -122,6 +131,7 @@ class PhotochromicField {
   static constexpr int kBlockShift = 3;
   static constexpr int kBlockSide = 1 << kBlockShift;
   static constexpr int kBlockCells = kBlockSide * kBlockSide;
+  static constexpr std::size_t kBlockCache = 32;  // lines of the batch's block cache (power of 2)
   struct Block {
     CellIndex origin;           // first cell of the block
     std::uint64_t touched = 0;  // bit k: cell k has received UV
@@ -139,11 +149,17 @@ class PhotochromicField {
   const CellState* find(CellIndex cell) const;
   // The stored state of a cell, initialised fresh at time t if this is its first exposure.
   CellState& touch(CellIndex cell, double t);
+  // The index in blocks_ of the cell's block, allocated if new.
+  std::uint32_t block_index(CellIndex cell);
+  // touch() within the cell's block.
+  CellState& touch_in(Block& block, CellIndex cell, double t);
   void check_cell(CellIndex cell) const;
   void check_read_time(const CellState& state, double t) const;
   // Applies a validated exposure at rate k_uv to a stored cell.
   void advance(CellState& state, double k_uv, double t_begin, double t_end) const;
   void update_rates();
+  // Sorts pending_ by (order, dose).
+  void sort_pending();
 
   PhotochromicMaterial material_;
   double x_min_;  // metres
@@ -161,11 +177,15 @@ class PhotochromicField {
   std::size_t touched_ = 0;
   // Scratch of the batch expose(), kept between calls to avoid reallocating every sub-step.
   struct Pending {
-    std::uint64_t order;  // block key and slot: sorting groups cells of a block together
+    std::uint64_t order;  // row and column: the raster order
     CellIndex cell;
     double dose;
+    std::uint32_t block = 0;  // index in blocks_, once applied
   };
   std::vector<Pending> pending_;
+  std::vector<Pending> merge_scratch_;
+  std::vector<std::size_t> runs_;  // starts of the sorted runs of pending_, then its size
+  bool last_batch_applied_ = false;  // pending_ holds the cells the last batch updated
 };
 
 // Appearance (physics.md §3).

@@ -248,7 +248,7 @@ void Swarm::step(const ControlFn& control) {
     lay_uv((world_->time() - step_begin) / n);
     if (!doses_.empty()) {
       world_->floor_field()->expose(doses_, step_begin, world_->time());
-      if (mirrored_view_) mirrored_view_->refresh(doses_, world_->time());
+      if (mirrored_view_) mirrored_view_->refresh_last_batch(world_->time());
     }
     if (timing_on_) floor_seconds += seconds_since(f0);
   }
