@@ -426,6 +426,25 @@ TEST(Cli, EvoPheromoneDesignIsThreadIndependentAndItsNetworkRuns) {
   const auto rb = run("simulate --nn " + bad.string());
   EXPECT_EQ(rb.code, 2);
   EXPECT_THAT(rb.out, HasSubstr("bad.nn:3:"));
+
+  // evaluate takes networks as nn:PATH lines, relative to the controllers file, and scores
+  // them as simulate --nn does.
+  const auto list = a / "controllers.txt";
+  { std::ofstream(list) << "# the design's network\nnn:best.nn\nrandom-walk\n"; }
+  const auto csv = a / "assess.csv";
+  const auto re = run("evaluate --mission aggregation --profile abstract --duration 5 --seeds 1..1 "
+                      "--controllers " + list.string() + " --out " + csv.string());
+  ASSERT_EQ(re.code, 0) << re.out;
+  const auto rows = slurp(csv);
+  const auto score = nlohmann::json::parse(r.out)["score"].get<double>();
+  const auto line = rows.substr(rows.find('\n') + 1);
+  EXPECT_EQ(std::stod(line.substr(line.find(',', line.find(',') + 1) + 1)), score) << rows;
+  // A bad network line names the controllers file's line and the network's.
+  { std::ofstream(list) << "random-walk\nnn:" << bad.string() << "\n"; }
+  const auto rbad = run("evaluate --mission aggregation --seeds 1..1 --controllers " + list.string());
+  EXPECT_EQ(rbad.code, 2);
+  EXPECT_THAT(rbad.out, HasSubstr("controllers.txt:2:"));
+  EXPECT_THAT(rbad.out, HasSubstr("bad.nn:3:"));
 }
 
 TEST(Cli, DesignRejectsTooSmallABudgetAndUnknownMethods) {
