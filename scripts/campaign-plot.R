@@ -30,3 +30,25 @@ for (m in missions) {
   }
   dev.off()
 }
+
+# Paired two-sided Wilcoxon signed-rank tests (the seeds pair the runs) of each design against
+# Random-Walk and against the hand FSM, per mission and profile: OUT/tests.csv.
+rows <- list()
+for (m in missions) {
+  for (p in c("abstract", "physics")) {
+    f <- file.path(out, paste0(m, "-assess-", p, ".csv"))
+    if (!file.exists(f)) next
+    d <- read.csv(f)
+    score <- function(k) d$score[d$controller == k][order(d$seed[d$controller == k])]
+    designs <- seq_len(length(names) - 2) - 1
+    for (k in designs) {
+      for (other in c(length(names) - 1, length(names) - 2)) {
+        t <- suppressWarnings(wilcox.test(score(k), score(other), paired = TRUE, exact = FALSE))
+        rows[[length(rows) + 1]] <- data.frame(
+          mission = m, profile = p, design = names[k + 1], against = names[other + 1],
+          median_difference = median(score(k) - score(other)), p_value = signif(t$p.value, 3))
+      }
+    }
+  }
+}
+if (length(rows) > 0) write.csv(do.call(rbind, rows), file.path(out, "tests.csv"), row.names = FALSE, quote = FALSE)

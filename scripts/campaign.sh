@@ -92,5 +92,5 @@ mv "$summary.tmp" "$summary"
 column -s, -t "$summary"
 if command -v Rscript > /dev/null; then
   Rscript scripts/campaign-plot.R "$out" "$methods hand random-walk" > /dev/null
-  echo "box plots: $out/<mission>.png" >&2
+  echo "box plots: $out/<mission>.png; paired Wilcoxon tests: $out/tests.csv" >&2
 fi
