@@ -1,4 +1,5 @@
 #include "apps/design.h"
+#include "apps/progress.h"
 
 #include <chrono>
 #include <cstdio>
@@ -239,6 +240,7 @@ DesignOutcome run_design(const DesignOptions& given) {
     evaluating += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return costs;
   };
+  ProgressLine line;
   const auto bar = [&](long used, long budget, const std::string& where, double best) {
     if (!o.progress) return;
     const double el =
@@ -250,9 +252,11 @@ DesignOutcome run_design(const DesignOptions& given) {
     const int width = 30;
     const int filled = static_cast<int>(width * static_cast<double>(used) /
                                         static_cast<double>(std::max(1L, budget)));
-    std::fprintf(stderr, "\rdesign [%-*s] %ld/%ld runs, %s, best cost %.4g, ETA %.0f s   ",
-                 width, std::string(static_cast<std::size_t>(filled), '#').c_str(), used, budget,
-                 where.c_str(), best, eta);
+    char text[512];
+    std::snprintf(text, sizeof text, "design [%-*s] %ld/%ld runs, %s, best cost %.4g, ETA %.0f s",
+                  width, std::string(static_cast<std::size_t>(filled), '#').c_str(), used, budget,
+                  where.c_str(), best, eta);
+    line.show(text);
   };
 
   DesignOutcome out;
@@ -275,7 +279,7 @@ DesignOutcome run_design(const DesignOptions& given) {
       return true;
     };
     const auto result = automode::iterated_race(space, race, replay.evaluator(), progress);
-    if (o.progress) std::fprintf(stderr, "\n");
+    if (o.progress) line.finish();
     out.best_fsm = automode::to_fsm_string(space, result.best);
     out.best_mean_cost = result.best_mean_cost;
     out.evaluations = static_cast<long>(result.evaluations_used);
@@ -320,7 +324,7 @@ DesignOutcome run_design(const DesignOptions& given) {
       return true;
     };
     const auto result = automode::evostick(evostick, replay.evaluator(), progress);
-    if (o.progress) std::fprintf(stderr, "\n");
+    if (o.progress) line.finish();
     automode::save_network(o.out / "best.nn", result.best);
     out.best_fsm = (o.out / "best.nn").string();
     out.best_mean_cost = result.best_mean_cost;

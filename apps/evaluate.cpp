@@ -1,4 +1,5 @@
 #include "apps/evaluate.h"
+#include "apps/progress.h"
 
 #include <chrono>
 #include <filesystem>
@@ -86,6 +87,7 @@ std::vector<EvaluationRow> run_evaluate(const EvaluateOptions& o) {
   std::mutex error_mutex;
   std::exception_ptr error;
   const auto started = std::chrono::steady_clock::now();
+  ProgressLine line;
 
   auto worker = [&] {
     while (true) {
@@ -119,9 +121,10 @@ std::vector<EvaluationRow> run_evaluate(const EvaluateOptions& o) {
               std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
           const double eta = el / static_cast<double>(d) * static_cast<double>(total - d);
           std::lock_guard<std::mutex> lock(error_mutex);
-          std::fprintf(stderr, "\revaluate: %zu/%zu runs, %.0f s elapsed, ETA %.0f s   ", d,
-                       total, el, eta);
-          if (d == total) std::fprintf(stderr, "\n");
+          char text[160];
+          std::snprintf(text, sizeof text, "evaluate: %zu/%zu runs, %.0f s elapsed, ETA %.0f s",
+                        d, total, el, eta);
+          line.show(text, d == total);
         }
       } catch (...) {
         std::lock_guard<std::mutex> lock(error_mutex);
