@@ -37,7 +37,13 @@ std::vector<ControllerLine> read_controllers(const std::string& path) {
       c.choice.kind = ControllerChoice::Kind::kRandomWalk;
     } else if (c.text.rfind("nn:", 0) == 0) {
       // An EvoPheromone network file (e.g. a design's best.nn), relative to the controllers file.
-      std::filesystem::path file = c.text.substr(3);
+      const std::string name = c.text.substr(c.text.find_first_not_of(" \t", 3) == std::string::npos
+                                                   ? c.text.size()
+                                                   : c.text.find_first_not_of(" \t", 3));
+      if (name.empty()) {
+        throw core::UsageError(path + ":" + std::to_string(n) + ": nn: needs a network file");
+      }
+      std::filesystem::path file = name;
       if (file.is_relative()) file = std::filesystem::path(path).parent_path() / file;
       try {
         c.choice.kind = ControllerChoice::Kind::kNetwork;
@@ -55,7 +61,10 @@ std::vector<ControllerLine> read_controllers(const std::string& path) {
     }
     out.push_back(std::move(c));
   }
-  if (out.empty()) throw core::UsageError(path + ": no controller (one FSM string per line)");
+  if (out.empty()) {
+    throw core::UsageError(path +
+                           ": no controller (one per line: an FSM string, random-walk or nn:FILE)");
+  }
   return out;
 }
 

@@ -156,6 +156,10 @@ void MirroredPhotochromicFloor::refresh(std::span<const photochromic::CellDose> 
 }
 
 void MirroredPhotochromicFloor::refresh_last_batch(double t_end) {
+  if (!field_.last_batch_applied()) {
+    throw std::logic_error("MirroredPhotochromicFloor::refresh_last_batch: the field's last "
+                           "change was not a batch exposure (use refresh(doses) instead)");
+  }
   const double k_max = std::max(rate_[0], rate_[1]);
   if (k_max * (t_end - epoch_) > kMaxEpochExponent) rebase(t_end);
   std::array<double, photochromic::kPopulations> growth{};

@@ -62,6 +62,7 @@ class MirroredPhotochromicFloor : public FloorAppearance {
   void refresh(photochromic::CellIndex cell, double t_end);
   /// The same after a batch field.expose(doses, t_begin, t_end), without the doses: re-reads the
   /// cells that batch updated (PhotochromicField::for_each_last_exposed), no look-up per cell.
+  /// Throws std::logic_error if the field changed otherwise since that batch.
   void refresh_last_batch(double t_end);
 
   /// Time at which the coating is read, seconds (>= every refresh). Re-reads the whole field if

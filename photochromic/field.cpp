@@ -184,8 +184,8 @@ void PhotochromicField::expose(std::span<const CellDose> doses, double t_begin, 
                         d.cell, d.dose});
   }
   // Sorting by cell, then by dose, makes the sums of repeated cells (several LEDs or robots on
-  // one cell) independent of the caller's order, so the field is too. The batch is a few
-  // sorted runs (one per robot), so a merge of runs sorts it in a few linear passes.
+  // one cell) independent of the caller's order, so the field is too. A swarm's batch is a few
+  // sorted runs (one per robot's sweep piece), so a merge of runs sorts it in a few linear passes.
   sort_pending();
   std::size_t merged = 0;
   for (std::size_t i = 0; i < pending_.size(); ++i) {
@@ -223,8 +223,8 @@ void PhotochromicField::expose(std::span<const CellDose> doses, double t_begin, 
       check_read_time(blocks_[b].cells[slot(p.cell)], t_begin);
     }
   }
+  // The second pass reuses the first's look-ups; a block it found missing is allocated now.
   const double duration = t_end - t_begin;
-  cache_key.fill(~std::uint64_t{0});
   for (Pending& p : pending_) {
     const std::uint32_t block = cached_block(p.cell, true);
     const double k_uv = material_.colouring_per_irradiance * (p.dose / duration);
@@ -304,6 +304,7 @@ double PhotochromicField::colourable_fraction(CellIndex cell) const {
 void PhotochromicField::settle(double t) {
   if (!std::isfinite(t))
     throw std::invalid_argument("photochromic field: settle time " + core::format_number(t));
+  last_batch_applied_ = false;  // the states are no longer those at the batch's end
   for_each_touched([&](CellIndex cell) { check_read_time(*find(cell), t); });
   const double beta = material_.fatigue_per_conversion;
   for (Block& block : blocks_) {

@@ -101,7 +101,10 @@ class PhotochromicField {
 
   /// Calls f(CellIndex, const CellState&) for every cell the last batch expose() updated (each
   /// once, in raster order), with its state at that exposure's end: what a mirror of the field
-  /// re-reads after a batch, without a look-up per cell. Empty after a failed batch.
+  /// re-reads after a batch, without a look-up per cell. Calls nothing (and
+  /// last_batch_applied() is false) once anything else changed the field: a single-cell
+  /// expose(), settle(), set_temperature(), or a batch that failed its checks.
+  bool last_batch_applied() const { return last_batch_applied_; }
   template <typename F>
   void for_each_last_exposed(F&& f) const {
     if (!last_batch_applied_) return;

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <numbers>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "core/error.h"
@@ -741,6 +742,34 @@ TEST(MirroredPhotochromicFloor, ReadsWhatTheFieldReads) {
   }
   EXPECT_GT(field.coloured_fraction(*field.cell_at({0.11, 0.1}), 6.0),
             0.5);  // the test sees colour
+}
+
+TEST(MirroredPhotochromicFloor, RefreshFromTheLastBatchEqualsRefreshFromItsDoses) {
+  auto material = phormica();
+  photochromic::PhotochromicField a(material, -0.6, 0.6, -0.85, 0.85, 0.005);
+  photochromic::PhotochromicField b(material, -0.6, 0.6, -0.85, 0.85, 0.005);
+  MirroredPhotochromicFloor by_doses(a, {}, 0.0);
+  MirroredPhotochromicFloor by_batch(b, {}, 0.0);
+  for (const auto& [centre, t0, t1] : {std::tuple{Eigen::Vector2d(0.1, 0.1), 0.0, 0.3},
+                                       std::tuple{Eigen::Vector2d(0.12, 0.1), 0.3, 0.4},
+                                       std::tuple{Eigen::Vector2d(-0.3, 0.2), 2.0, 2.1}}) {
+    by_doses.refresh(expose_square(a, centre, 3, t0, t1), t1);
+    expose_square(b, centre, 3, t0, t1);
+    by_batch.refresh_last_batch(t1);
+  }
+  for (double t : {2.1, 30.0}) {
+    by_doses.set_time(t);
+    by_batch.set_time(t);
+    for (const auto& p : {Eigen::Vector2d(0.1, 0.1), Eigen::Vector2d(0.12, 0.11),
+                          Eigen::Vector2d(-0.3, 0.2), Eigen::Vector2d(0.5, 0.5)}) {
+      const auto cell = *a.cell_at(p);
+      EXPECT_EQ(by_doses.coloured_fraction(cell), by_batch.coloured_fraction(cell)) << t;
+    }
+  }
+  EXPECT_GT(by_batch.coloured_fraction(*b.cell_at({0.1, 0.1})), 0.0);
+  // After another kind of change there is no batch to re-read: an error, not a stale mirror.
+  b.expose(*b.cell_at({0.0, 0.0}), 10.0, 3.0, 3.1);
+  EXPECT_THROW(by_batch.refresh_last_batch(3.1), std::logic_error);
 }
 
 TEST(MirroredPhotochromicFloor, FollowsATemperatureChange) {

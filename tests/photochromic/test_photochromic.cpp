@@ -9,6 +9,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <string>
 #include <unsupported/Eigen/MatrixFunctions>
@@ -406,6 +407,58 @@ TEST(PhotochromicField, ForEachTouchedVisitsExactlyTheExposedCells) {
   EXPECT_EQ(visited, exposed);
   EXPECT_EQ(calls, 5);
   EXPECT_EQ(field.touched_cells(), 5u);
+}
+
+TEST(PhotochromicField, LargeBatchesInAnyOrderEqualTheCellBySumsInAscendingDoseOrder) {
+  // Batches like a swarm's (several raster-ordered runs, cells shared between runs) and in
+  // random order, with repeated cells whose doses come unsorted: every cell ends exactly as if
+  // exposed alone to the sum of its doses taken in ascending order.
+  const auto m = test_material();
+  core::RandomStream random(5, "test/photochromic/batches");
+  for (int trial = 0; trial < 20; ++trial) {
+    std::vector<CellDose> doses;
+    const int runs = 1 + static_cast<int>(random.below(9));
+    for (int r = 0; r < runs; ++r) {
+      const int x0 = static_cast<int>(random.below(60)), y0 = static_cast<int>(random.below(60));
+      const int w = 1 + static_cast<int>(random.below(20)), h = 1 + static_cast<int>(random.below(20));
+      for (int iy = y0; iy < y0 + h; ++iy) {
+        for (int ix = x0; ix < x0 + w; ++ix) doses.push_back({{ix, iy}, random.uniform(0.0, 0.5)});
+      }
+    }
+    if (trial % 2 == 1) {  // any order at all
+      for (std::size_t k = doses.size(); k > 1; --k) std::swap(doses[k - 1], doses[random.below(k)]);
+    }
+    auto batch = small_field(m);
+    batch.expose(doses, 1.0, 1.1);
+    std::map<std::pair<int, int>, std::vector<double>> per_cell;
+    for (const auto& d : doses) per_cell[{d.cell.ix, d.cell.iy}].push_back(d.dose);
+    auto single = small_field(m);
+    for (auto& [cell, list] : per_cell) {
+      std::sort(list.begin(), list.end());
+      double sum = 0.0;
+      for (double d : list) sum += d;
+      single.expose({cell.first, cell.second}, sum / (1.1 - 1.0), 1.0, 1.1);
+    }
+    ASSERT_EQ(batch.touched_cells(), per_cell.size());
+    for (const auto& [cell, list] : per_cell) {
+      const CellIndex c{cell.first, cell.second};
+      ASSERT_EQ(batch.coloured_fraction(c, 3.0), single.coloured_fraction(c, 3.0))
+          << "trial " << trial << ", cell (" << c.ix << ", " << c.iy << ")";
+    }
+    // The batch's cells, each once, in raster order.
+    std::vector<std::pair<int, int>> seen;
+    batch.for_each_last_exposed([&](CellIndex c, const CellState& state) {
+      EXPECT_EQ(state.time, 1.1);
+      seen.push_back({c.iy, c.ix});
+    });
+    std::vector<std::pair<int, int>> expected;
+    for (const auto& [cell, list] : per_cell) expected.push_back({cell.second, cell.first});
+    std::sort(expected.begin(), expected.end());
+    EXPECT_EQ(seen, expected);
+    EXPECT_TRUE(batch.last_batch_applied());
+    batch.settle(4.0);
+    EXPECT_FALSE(batch.last_batch_applied());
+  }
 }
 
 TEST(PhotochromicField, BatchSumsRepeatedCellsAndIgnoresOrder) {
