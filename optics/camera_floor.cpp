@@ -108,6 +108,9 @@ void MirroredPhotochromicFloor::store(photochromic::CellIndex cell, double t) {
 
 void MirroredPhotochromicFloor::store(photochromic::CellIndex cell, double t,
                                       const std::array<double, photochromic::kPopulations>& growth) {
+  // A cell named in a refresh but never lit (a zero dose) stays white and unseen, so the
+  // mirror's count keeps matching the field's touched cells.
+  if (!field_.touched(cell)) return;
   const auto x = field_.population_fractions(cell, t);
   const std::size_t i = slot(cell);
   for (int p = 0; p < photochromic::kPopulations; ++p) {

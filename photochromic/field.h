@@ -84,6 +84,8 @@ class PhotochromicField {
   double coloured_fraction(CellIndex cell, double t) const;
   /// Coloured fraction held by each population at time t.
   std::array<double, kPopulations> population_fractions(CellIndex cell, double t) const;
+  /// True if the cell has received UV (it is stored; others are white and fresh).
+  bool touched(CellIndex cell) const { return contains(cell) && find(cell) != nullptr; }
   /// Pigment still able to colour (1 when fresh; less after fatigue).
   double colourable_fraction(CellIndex cell) const;
 

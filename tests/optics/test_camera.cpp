@@ -767,6 +767,12 @@ TEST(MirroredPhotochromicFloor, RefreshFromTheLastBatchEqualsRefreshFromItsDoses
     }
   }
   EXPECT_GT(by_batch.coloured_fraction(*b.cell_at({0.1, 0.1})), 0.0);
+  // A zero dose on a cell never lit is no exposure: the mirror stays consistent with the field.
+  const std::vector<photochromic::CellDose> nothing = {{*a.cell_at({0.4, 0.4}), 0.0}};
+  a.expose(nothing, 2.1, 2.2);
+  by_doses.refresh(nothing, 2.2);
+  EXPECT_NO_THROW(by_doses.set_time(40.0));
+  EXPECT_EQ(by_doses.coloured_fraction(*a.cell_at({0.4, 0.4})), 0.0);
   // After another kind of change there is no batch to re-read: an error, not a stale mirror.
   b.expose(*b.cell_at({0.0, 0.0}), 10.0, 3.0, 3.1);
   EXPECT_THROW(by_batch.refresh_last_batch(3.1), std::logic_error);
