@@ -14,13 +14,16 @@
 #   SEEDS     [1001..1020] held-out assessment seeds (design instances are 64-bit hashes: disjoint)
 #   JOBS      [nproc]     parallel simulations
 #   OUT       [out/campaign]
+#   OPTIONS   []          mission options for every design and assessment (e.g. "--robots 4")
+#   HABANERO  [build/release/apps/habanero] the program (built if it is the default and missing)
 # Writes OUT/<mission>-<method>-<profile>/ (design folders), OUT/<mission>-controllers.txt,
 # OUT/<mission>-assess-<profile>.csv (evaluate's rows) and prints, and writes to
 # OUT/summary.csv, the mean score per mission, controller and assessment profile.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bin=build/release/apps/habanero
+bin=${HABANERO:-build/release/apps/habanero}
 [ -x "$bin" ] || bash scripts/build.sh >&2
+read -r -a extra <<< "${OPTIONS:-}"
 missions=${MISSIONS:-aggregation decision-making rendezvous-point stop}
 methods=${METHODS:-habanero evopheromone}
 budget=${BUDGET:-5000}
@@ -46,7 +49,7 @@ for m in $missions; do
       "$bin" design --resume "$d" -j "$jobs" > /dev/null
     else
       "$bin" design --mission "$m" --method "$method" --budget "$budget" --seed "$seed" \
-        -j "$jobs" --profile "$profile" --out "$d" > /dev/null
+        -j "$jobs" --profile "$profile" "${extra[@]}" --out "$d" > /dev/null
     fi
     echo "$d: $(( $(date +%s) - start )) s" >&2
   done
@@ -77,7 +80,7 @@ for m in $missions; do
     csv=$out/$m-assess-$assess.csv
     echo "$m: assessing on seeds $seeds in the $assess profile" >&2
     "$bin" evaluate --mission "$m" --controllers "$list" --seeds "$seeds" -j "$jobs" \
-      --profile "$assess" --out "$csv"
+      --profile "$assess" "${extra[@]}" --out "$csv"
     awk -F, -v m="$m" -v names="${names[*]}" -v dp="$profile" -v ap="$assess" -v sense="$sense" \
       'BEGIN { split(names, name, " ") }
        NR > 1 { s[$1] += $3; n[$1]++ }

@@ -35,4 +35,8 @@ set_tests_properties(Irace.StockIraceRunsTheTargetRunnerToCompletion PROPERTIES
 add_test(NAME Mpi.ThreeRanksDesignLikeOneThread
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/mpi_test.sh $<TARGET_FILE:habanero>)
 set_tests_properties(Mpi.ThreeRanksDesignLikeOneThread PROPERTIES LABELS "mpi" TIMEOUT 600)
+add_test(NAME Campaign.ScriptDesignsAssessesAndKeepsFinishedDesigns
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/campaign_test.sh $<TARGET_FILE:habanero>)
+set_tests_properties(Campaign.ScriptDesignsAssessesAndKeepsFinishedDesigns PROPERTIES
+                     LABELS "campaign" TIMEOUT 600)
 add_subdirectory(calibration)
