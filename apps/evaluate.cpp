@@ -37,9 +37,8 @@ std::vector<ControllerLine> read_controllers(const std::string& path) {
       c.choice.kind = ControllerChoice::Kind::kRandomWalk;
     } else if (c.text.rfind("nn:", 0) == 0) {
       // An EvoPheromone network file (e.g. a design's best.nn), relative to the controllers file.
-      const std::string name = c.text.substr(c.text.find_first_not_of(" \t", 3) == std::string::npos
-                                                   ? c.text.size()
-                                                   : c.text.find_first_not_of(" \t", 3));
+      const auto start = c.text.find_first_not_of(" \t", 3);
+      const std::string name = start == std::string::npos ? "" : c.text.substr(start);
       if (name.empty()) {
         throw core::UsageError(path + ":" + std::to_string(n) + ": nn: needs a network file");
       }

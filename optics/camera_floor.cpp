@@ -100,26 +100,34 @@ MirroredPhotochromicFloor::MirroredPhotochromicFloor(const photochromic::Photoch
   set_time(t);
 }
 
-void MirroredPhotochromicFloor::store(photochromic::CellIndex cell, double t) {
-  std::array<double, photochromic::kPopulations> growth{};
-  for (int p = 0; p < photochromic::kPopulations; ++p) growth[p] = std::exp(rate_[p] * (t - epoch_));
-  store(cell, t, growth);
-}
-
-void MirroredPhotochromicFloor::store(photochromic::CellIndex cell, double t,
-                                      const std::array<double, photochromic::kPopulations>& growth) {
+void MirroredPhotochromicFloor::store(photochromic::CellIndex cell, double t, const Growth& growth) {
   // A cell named in a refresh but never lit (a zero dose) stays white and unseen, so the
   // mirror's count keeps matching the field's touched cells.
   if (!field_.touched(cell)) return;
-  const auto x = field_.population_fractions(cell, t);
-  const std::size_t i = slot(cell);
+  put(slot(cell), field_.population_fractions(cell, t), growth);
+}
+
+void MirroredPhotochromicFloor::put(std::size_t i, const Growth& coloured, const Growth& growth) {
   for (int p = 0; p < photochromic::kPopulations; ++p) {
-    amplitude_[i][p] = static_cast<float>(x[p] * growth[p]);
+    amplitude_[i][p] = static_cast<float>(coloured[p] * growth[p]);
   }
   if (!seen_[i]) {
     seen_[i] = 1;
     ++seen_count_;
   }
+}
+
+void MirroredPhotochromicFloor::rebase_if_far(double t) {
+  const double k_max = std::max(rate_[0], rate_[1]);
+  if (k_max * (t - epoch_) > kMaxEpochExponent) rebase(t);
+}
+
+MirroredPhotochromicFloor::Growth MirroredPhotochromicFloor::growth_at(double t) {
+  rebase_if_far(t);
+  // e^{k_p (t − T)} once for a whole refresh: every cell of it is re-read at t.
+  Growth growth{};
+  for (int p = 0; p < photochromic::kPopulations; ++p) growth[p] = std::exp(rate_[p] * (t - epoch_));
+  return growth;
 }
 
 void MirroredPhotochromicFloor::rebuild(double t) {
@@ -130,7 +138,8 @@ void MirroredPhotochromicFloor::rebuild(double t) {
   std::fill(amplitude_.begin(), amplitude_.end(), std::array<float, photochromic::kPopulations>{});
   std::fill(seen_.begin(), seen_.end(), 0);
   seen_count_ = 0;
-  field_.for_each_touched([&](photochromic::CellIndex cell) { store(cell, t); });
+  const Growth growth = growth_at(t);
+  field_.for_each_touched([&](photochromic::CellIndex cell) { store(cell, t, growth); });
 }
 
 void MirroredPhotochromicFloor::rebase(double t) {
@@ -148,13 +157,7 @@ void MirroredPhotochromicFloor::rebase(double t) {
 
 void MirroredPhotochromicFloor::refresh(std::span<const photochromic::CellDose> doses,
                                         double t_end) {
-  const double k_max = std::max(rate_[0], rate_[1]);
-  if (k_max * (t_end - epoch_) > kMaxEpochExponent) rebase(t_end);
-  // e^{k_p (t_end − T)} once for the whole batch: every cell is re-read at t_end.
-  std::array<double, photochromic::kPopulations> growth{};
-  for (int p = 0; p < photochromic::kPopulations; ++p) {
-    growth[p] = std::exp(rate_[p] * (t_end - epoch_));
-  }
+  const Growth growth = growth_at(t_end);
   for (const auto& d : doses) store(d.cell, t_end, growth);
 }
 
@@ -163,12 +166,7 @@ void MirroredPhotochromicFloor::refresh_last_batch(double t_end) {
     throw std::logic_error("MirroredPhotochromicFloor::refresh_last_batch: the field's last "
                            "change was not a batch exposure (use refresh(doses) instead)");
   }
-  const double k_max = std::max(rate_[0], rate_[1]);
-  if (k_max * (t_end - epoch_) > kMaxEpochExponent) rebase(t_end);
-  std::array<double, photochromic::kPopulations> growth{};
-  for (int p = 0; p < photochromic::kPopulations; ++p) {
-    growth[p] = std::exp(rate_[p] * (t_end - epoch_));
-  }
+  const Growth growth = growth_at(t_end);
   field_.for_each_last_exposed([&](photochromic::CellIndex cell,
                                    const photochromic::CellState& state) {
     if (state.time != t_end) {
@@ -176,14 +174,9 @@ void MirroredPhotochromicFloor::refresh_last_batch(double t_end) {
                              "ended at " + std::to_string(state.time) + " s, not " +
                              std::to_string(t_end) + " s");
     }
-    const std::size_t i = slot(cell);
-    for (int p = 0; p < photochromic::kPopulations; ++p) {
-      amplitude_[i][p] = static_cast<float>(state.population[p].coloured * growth[p]);
-    }
-    if (!seen_[i]) {
-      seen_[i] = 1;
-      ++seen_count_;
-    }
+    Growth coloured{};
+    for (int p = 0; p < photochromic::kPopulations; ++p) coloured[p] = state.population[p].coloured;
+    put(slot(cell), coloured, growth);
   });
 }
 
@@ -204,8 +197,7 @@ void MirroredPhotochromicFloor::set_time(double t) {
                            std::to_string(seen_count_) +
                            " were mirrored: refresh() must follow every field.expose()");
   }
-  const double k_max = std::max(rate_[0], rate_[1]);
-  if (k_max * (t - epoch_) > kMaxEpochExponent) rebase(t);
+  rebase_if_far(t);
   for (int p = 0; p < photochromic::kPopulations; ++p) {
     decay_[p] = std::exp(-rate_[p] * (t - epoch_));
     decay_f_[p] = static_cast<float>(decay_[p]);

@@ -86,12 +86,17 @@ class MirroredPhotochromicFloor : public FloorAppearance {
            (((cell.iy & ((1 << kTileShift) - 1)) << kTileShift) |
             (cell.ix & ((1 << kTileShift) - 1)));
   }
+  using Growth = std::array<double, photochromic::kPopulations>;  // one value per population
   void rebuild(double t);
   void rebase(double t);
-  void store(photochromic::CellIndex cell, double t);
-  // store() with e^{k_p (t − T)} given.
-  void store(photochromic::CellIndex cell, double t,
-             const std::array<double, photochromic::kPopulations>& growth);
+  // Rebases first if e^{k (t − T)} would leave the float range's comfort zone.
+  void rebase_if_far(double t);
+  // rebase_if_far(t), then e^{k_p (t − T)}: the factor of every amplitude stored at time t.
+  Growth growth_at(double t);
+  // Mirrors a touched cell read from the field at t (nothing for a cell never lit).
+  void store(photochromic::CellIndex cell, double t, const Growth& growth);
+  // Amplitudes coloured_p · growth_p into slot i, which becomes seen.
+  void put(std::size_t i, const Growth& coloured, const Growth& growth);
 
   const photochromic::PhotochromicField& field_;
   FloorGrey grey_;  // off the field only
