@@ -11,11 +11,14 @@
 #include <ceres/ceres.h>
 
 #include <Eigen/Core>
+#include <array>
 #include <cmath>
 #include <functional>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace habanero::calibration {
@@ -85,6 +88,59 @@ double robust_sigma(std::vector<double> values);
 double normal_quantile(double p);
 
 inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+/// The value part of a scalar that may be a Ceres jet (cache keys, constants in residuals).
+inline double value_of(double v) { return v; }
+template <int N>
+double value_of(const ceres::Jet<double, N>& v) {
+  return v.a;
+}
+
+/// A trajectory simulated once per parameter point and read sample by sample by the residual
+/// blocks that share it (Ceres evaluates each block on its own, at the same point): memoised on
+/// the values of the N parameters, one entry for doubles and one for `Jet`s. A mutex keeps it
+/// correct if Ceres ever evaluates blocks concurrently (the fits run single-threaded).
+/// `Trajectory<T>` is the simulated sequence, indexed by sample.
+template <std::size_t N, typename Jet, template <typename> class Trajectory>
+class TrajectoryCache {
+ public:
+  /// Sample i of the trajectory at the parameters *p[0..N), after simulate(trajectory) if the
+  /// point changed since the last call for this scalar type.
+  template <typename T, typename Simulate>
+  auto sample(const T* const* p, std::size_t i, const Simulate& simulate) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    Entry<T>& e = entry<T>();
+    std::array<double, N> key;
+    for (std::size_t k = 0; k < N; ++k) key[k] = value_of(*p[k]);
+    if (!e.valid || e.key != key) {
+      simulate(e.trajectory);
+      e.key = key;
+      e.valid = true;
+    }
+    return e.trajectory[i];
+  }
+
+ private:
+  template <typename T>
+  struct Entry {
+    bool valid = false;
+    std::array<double, N> key{};
+    Trajectory<T> trajectory;
+  };
+  template <typename T>
+  Entry<T>& entry() {
+    static_assert(std::is_same_v<T, double> || std::is_same_v<T, Jet>);
+    if constexpr (std::is_same_v<T, double>) {
+      return double_entry_;
+    } else {
+      return jet_entry_;
+    }
+  }
+
+  std::mutex mutex_;
+  Entry<double> double_entry_;
+  Entry<Jet> jet_entry_;
+};
 
 struct ParameterEstimate {
   std::string name;  ///< as in the model file, e.g. "fading.fast_rate"

@@ -7,10 +7,8 @@
 #include <fstream>
 #include <limits>
 #include <memory>
-#include <mutex>
 #include <numbers>
 #include <sstream>
-#include <type_traits>
 
 #include "core/atomic_file.h"
 #include "core/error.h"
@@ -69,16 +67,8 @@ class RobotTrajectory {
 
   template <typename T>
   std::array<T, 3> pose(const T* const* p, int sample) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    Cache<T>& cache = cache_for<T>();
-    std::array<double, kParameterCount> key;
-    for (int k = 0; k < kParameterCount; ++k) key[k] = value_of(*p[k]);
-    if (!cache.valid || cache.key != key) {
-      simulate(p, cache.poses);
-      cache.key = key;
-      cache.valid = true;
-    }
-    return cache.poses[sample];
+    return cache_.sample(p, static_cast<std::size_t>(sample),
+                         [&](std::vector<std::array<T, 3>>& out) { simulate(p, out); });
   }
 
   std::vector<std::array<double, 3>> poses(const double* u) {
@@ -89,24 +79,6 @@ class RobotTrajectory {
   }
 
  private:
-  template <typename T>
-  struct Cache {
-    bool valid = false;
-    std::array<double, kParameterCount> key{};
-    std::vector<std::array<T, 3>> poses;
-  };
-  static double value_of(double v) { return v; }
-  static double value_of(const Jet& v) { return v.a; }
-  template <typename T>
-  Cache<T>& cache_for() {
-    static_assert(std::is_same_v<T, double> || std::is_same_v<T, Jet>);
-    if constexpr (std::is_same_v<T, double>) {
-      return double_cache_;
-    } else {
-      return jet_cache_;
-    }
-  }
-
   template <typename T>
   void simulate(const T* const* p, std::vector<std::array<T, 3>>& out) const {
     const T scale = to_natural(Transform::kLog, *p[kRadius]) / nominal_radius_;
@@ -137,9 +109,9 @@ class RobotTrajectory {
   std::vector<bool> is_start_;
   double nominal_radius_;
   double max_substep_;
-  std::mutex mutex_;
-  Cache<double> double_cache_;
-  Cache<Jet> jet_cache_;
+  template <typename T>
+  using Poses = std::vector<std::array<T, 3>>;
+  TrajectoryCache<kParameterCount, Jet, Poses> cache_;
 };
 
 struct PoseResidual {
@@ -161,8 +133,6 @@ struct PoseResidual {
     residual[2] = d / *sigma_yaw;
     return true;
   }
-  static double value_of(double v) { return v; }
-  static double value_of(const Jet& v) { return v.a; }
 };
 
 std::string comment_safe(std::string s) {

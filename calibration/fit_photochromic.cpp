@@ -5,9 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
-#include <mutex>
 #include <sstream>
-#include <type_traits>
 
 #include "core/atomic_file.h"
 #include "core/error.h"
@@ -74,8 +72,7 @@ std::vector<Step> build_program(const FloorSpot& spot) {
 // The coloured fraction of one spot at each of its samples, as a function of the kinetic
 // parameters. Every residual of the spot needs the whole history up to its sample, so the
 // history is simulated once per parameter value and scalar type and shared by the spot's
-// residual blocks (memoised on the parameter values; the fits run single-threaded, and a mutex
-// keeps it correct if Ceres ever evaluates blocks concurrently). This keeps a robust loss per
+// residual blocks (TrajectoryCache, calibration/estimation.h). This keeps a robust loss per
 // observation, which a cost function per spot could not have (Ceres applies a loss to a whole
 // residual block), at O(samples) cost per evaluation instead of O(samples²).
 class SpotTrajectory {
@@ -89,16 +86,8 @@ class SpotTrajectory {
 
   template <typename T>
   T coloured(const T* const* kinetic, int sample) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    Cache<T>& cache = cache_for<T>();
-    std::array<double, kKinetic> key;
-    for (int k = 0; k < kKinetic; ++k) key[k] = value_of(*kinetic[k]);
-    if (!cache.valid || cache.key != key) {
-      simulate(kinetic, cache.x);
-      cache.key = key;
-      cache.valid = true;
-    }
-    return cache.x[sample];
+    return cache_.sample(kinetic, static_cast<std::size_t>(sample),
+                         [&](std::vector<T>& x) { simulate(kinetic, x); });
   }
 
   /// Coloured fraction per sample and colourable fraction, in doubles (predictions, plots).
@@ -111,24 +100,6 @@ class SpotTrajectory {
   }
 
  private:
-  template <typename T>
-  struct Cache {
-    bool valid = false;
-    std::array<double, kKinetic> key{};
-    std::vector<T> x;
-  };
-  static double value_of(double v) { return v; }
-  static double value_of(const Jet& v) { return v.a; }
-  template <typename T>
-  Cache<T>& cache_for() {
-    static_assert(std::is_same_v<T, double> || std::is_same_v<T, Jet>);
-    if constexpr (std::is_same_v<T, double>) {
-      return double_cache_;
-    } else {
-      return jet_cache_;
-    }
-  }
-
   template <typename T>
   void simulate(const T* const* kinetic, std::vector<T>& x) const {
     const T k = to_natural(Transform::kLog, *kinetic[kColouring]);
@@ -154,9 +125,9 @@ class SpotTrajectory {
   std::size_t samples_;
   bool fit_fatigue_;
   double fixed_fatigue_;
-  std::mutex mutex_;
-  Cache<double> double_cache_;
-  Cache<Jet> jet_cache_;
+  template <typename T>
+  using Fractions = std::vector<T>;
+  TrajectoryCache<kKinetic, Jet, Fractions> cache_;
 };
 
 // Whitened residual of one channel of one sample.
