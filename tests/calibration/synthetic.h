@@ -4,6 +4,7 @@
 // a first-order motor lag and lateral slip), with Gaussian noise and optional outliers: what a
 // round trip needs to check that the fits recover known parameters inside their intervals.
 // The shipped sample files are made differently, by calibration/samples.h.
+#include <map>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,9 @@ struct SyntheticFloorOptions {
 /// Spots with a weak, a medium and a strong exposure each repeated, so colouring rate, both
 /// fading rates and the saturated density are all identifiable.
 SyntheticFloorOptions default_floor_options();
+
+/// The material's parameters by the names the photochromic fit reports them under.
+std::map<std::string, double> truth_of(const photochromic::PhotochromicMaterial& m);
 
 /// A ground truth drawn at random from plausible ranges (rates an order of magnitude apart).
 photochromic::PhotochromicMaterial random_material(core::RandomStream& rng);

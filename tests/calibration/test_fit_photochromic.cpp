@@ -26,20 +26,7 @@ namespace {
 using testing::default_floor_options;
 using ::testing::HasSubstr;
 using testing::synthetic_floor;
-
-std::map<std::string, double> truth_of(const photochromic::PhotochromicMaterial& m) {
-  std::map<std::string, double> t = {{"colouring.per_irradiance", m.colouring_per_irradiance},
-                                     {"fading.fast_share", m.fast_share},
-                                     {"fading.fast_rate", m.fast_fading_rate},
-                                     {"fading.slow_rate", m.slow_fading_rate},
-                                     {"fatigue.per_conversion", m.fatigue_per_conversion}};
-  const char* c[] = {"r", "g", "b"};
-  for (int k = 0; k < 3; ++k) {
-    t[std::string("appearance.white.") + c[k]] = m.white_reflectance[k];
-    t[std::string("appearance.density.") + c[k]] = m.coloured_density[k];
-  }
-  return t;
-}
+using testing::truth_of;
 
 // Every fitted parameter within `k` standard errors of the truth (k = 4: a failure by chance
 // has probability ~1e-4 per parameter).

@@ -17,6 +17,8 @@
 namespace habanero::calibration {
 namespace {
 
+using testing::truth_of;
+
 constexpr int kTrials = 50;
 
 struct Coverage {
@@ -48,20 +50,6 @@ struct Coverage {
     }
   }
 };
-
-std::map<std::string, double> truth_of(const photochromic::PhotochromicMaterial& m) {
-  std::map<std::string, double> t = {{"colouring.per_irradiance", m.colouring_per_irradiance},
-                                     {"fading.fast_share", m.fast_share},
-                                     {"fading.fast_rate", m.fast_fading_rate},
-                                     {"fading.slow_rate", m.slow_fading_rate},
-                                     {"fatigue.per_conversion", m.fatigue_per_conversion}};
-  const char* c[] = {"r", "g", "b"};
-  for (int k = 0; k < 3; ++k) {
-    t[std::string("appearance.white.") + c[k]] = m.white_reflectance[k];
-    t[std::string("appearance.density.") + c[k]] = m.coloured_density[k];
-  }
-  return t;
-}
 
 Coverage photochromic_coverage(double outlier_fraction, const char* stream) {
   Coverage coverage;
