@@ -42,16 +42,15 @@ FsmController fsm(const std::string& text, std::uint64_t seed = 1) {
   return FsmController(parse_fsm(text), core::RandomStream(seed, "test/controller"));
 }
 
-// Steps robot 0 under `c` (the others stand still) for `steps` control steps.
-void run(Scene& s, Controller& c, int steps) {
+// Steps robot `robot` under `c` (the others stand still) for `steps` control steps.
+void run(Scene& s, Controller& c, int steps, int robot = 0) {
   Rm41Input in;
   Rm41Output out;
   for (int k = 0; k < steps; ++k) {
-    s.sim->read(0, in);
+    s.sim->read(robot, in);
     out = {};
     c.step(in, out);
-    s.sim->write(0, out);
-    for (int i = 1; i < s.sim->robots(); ++i) s.sim->write(i, {});
+    for (int i = 0; i < s.sim->robots(); ++i) s.sim->write(i, i == robot ? out : Rm41Output{});
     s.sim->step();
   }
 }
@@ -119,16 +118,7 @@ TEST(Behaviours, AvoidPheromoneMovesAwayFromATrail) {
   lay_trail(s);
   // Robot 1, 10 cm beside the trail, now runs Avoid-Pheromone (omnidirectional).
   auto c = fsm("--nstates 1 --s0 6 --fov0 1 --vel0 1.0 --phe0 0");
-  Rm41Input in;
-  Rm41Output out;
-  for (int k = 0; k < 30; ++k) {
-    s.sim->read(1, in);
-    out = {};
-    c.step(in, out);
-    s.sim->write(1, out);
-    s.sim->write(0, {});
-    s.sim->step();
-  }
+  run(s, c, 30, 1);
   EXPECT_GT(s.sim->view(1).position.y(), 0.10 + 0.10) << "10 cm farther from the trail";
 }
 
@@ -136,16 +126,9 @@ TEST(Behaviours, GoToPheromoneApproachesATrail) {
   auto s = scene("", {{-0.3, 0.0, 0.0}, {0.0, 0.20, std::numbers::pi}});
   lay_trail(s);
   auto c = fsm("--nstates 1 --s0 5 --fov0 1 --vel0 1.0 --phe0 0");
-  Rm41Input in;
-  Rm41Output out;
   double closest = 1;
   for (int k = 0; k < 30; ++k) {
-    s.sim->read(1, in);
-    out = {};
-    c.step(in, out);
-    s.sim->write(1, out);
-    s.sim->write(0, {});
-    s.sim->step();
+    run(s, c, 1, 1);
     closest = std::min(closest, std::abs(s.sim->view(1).position.y()));
   }
   EXPECT_LT(closest, 0.05) << "reaches the trail";
