@@ -445,6 +445,10 @@ TEST(Cli, EvoPheromoneDesignIsThreadIndependentAndItsNetworkRuns) {
   EXPECT_EQ(rbad.code, 2);
   EXPECT_THAT(rbad.out, HasSubstr("controllers.txt:2:"));
   EXPECT_THAT(rbad.out, HasSubstr("bad.nn:3:"));
+  { std::ofstream(list) << "random-walk\n\nnn:  \n"; }
+  const auto rnone = run("evaluate --mission aggregation --seeds 1..1 --controllers " + list.string());
+  EXPECT_EQ(rnone.code, 2);
+  EXPECT_THAT(rnone.out, HasSubstr("controllers.txt:3: nn: needs a network file"));
 }
 
 TEST(Cli, DesignRejectsTooSmallABudgetAndUnknownMethods) {
