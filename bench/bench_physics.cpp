@@ -140,11 +140,11 @@ const char* kWall =
     "<box x=\"0.205\" y=\"0\" size_x=\"0.01\" size_y=\"1\" size_z=\"0.1\"/></arena>";
 
 std::unique_ptr<epuck::Swarm> scene(const app::ModelSet& m, const char* arena,
-                                    std::vector<world::Pose2> poses) {
+                                    std::vector<world::Pose2> poses, bool noise = false) {
   epuck::SwarmSetup s;
   s.robots = static_cast<int>(poses.size());
   s.poses = std::move(poses);
-  s.noise = false;
+  s.noise = noise;
   return std::make_unique<epuck::Swarm>(
       m.physics, world::load_arena_model(core::ModelDocument::parse(arena, "bench.xml")), m.robot,
       m.scenario.start, s);
@@ -156,6 +156,7 @@ epuck::ControlFn wheels(double l, double r) {
 
 struct Accuracy {
   double straight_pct, spin_pct, arc_pct, rest_drift_mm, rest_tilt_deg, wall_mm, headon_mm;
+  double drive_tilt_deg;  // largest |pitch|, |roll| driving straight on with wheel noise
 };
 
 Accuracy accuracy(const app::ModelSet& m) {
@@ -209,6 +210,18 @@ Accuracy accuracy(const app::ModelSet& m) {
     a.rest_tilt_deg = tilt * 180 / std::numbers::pi;
   }
   {
+    // 60 s at 0.1 m/s with the wheels' noise on: the speed changes every control step and the
+    // chassis pitches onto its skids (they catch it at 0.4 degrees).
+    auto s = scene(m, kOpen, {{-3, 0, 0}}, true);
+    double tilt = 0;
+    for (int k = 0; k < 600; ++k) {
+      s->step(wheels(0.1, 0.1));
+      const auto p = s->robots()[0]->pose();
+      tilt = std::max({tilt, std::abs(p.pitch), std::abs(p.roll)});
+    }
+    a.drive_tilt_deg = tilt * 180 / std::numbers::pi;
+  }
+  {
     auto s = scene(m, kWall, {{0, 0, 0}});
     double worst = -1;
     for (int k = 0; k < 100; ++k) {
@@ -253,30 +266,39 @@ int main(int argc, char** argv) {
                 "ARGoS3 2D: 29 us/robot-step\n");
     return 0;
   }
-  std::printf("%-10s %-8s %9s %9s %9s %9s %9s %9s %9s %11s %11s\n", "solver", "substep",
-              "straight%", "spin%", "arc%", "rest_mm", "tilt_deg", "wall_mm", "headon_mm",
-              "free_us/rs", "pile_us/rs");
+  std::printf("%-10s %-8s %-12s %9s %9s %9s %9s %9s %9s %9s %9s %11s %11s\n", "solver",
+              "substep", "variant", "straight%", "spin%", "arc%", "rest_mm", "tilt_deg",
+              "drive_deg", "wall_mm", "headon_mm", "free_us/rs", "pile_us/rs");
   struct Point {
     const char* solver;
     const char* substep;
     const char* margin;
+    // "shipped": the model file's joint ERP and floor margin; "erp0.2-nofm": ODE's default
+    // joint ERP and contacts only on touching the floor (the settings before 2026-12-12).
+    bool old_contacts = false;
   };
-  const Point points[] = {{"step", "0.005", "0.006"},  {"step", "0.01", "0.006"},
-                          {"step", "0.02", "0.006"},   {"step", "0.025", "0.007"},
-                          {"step", "0.05", "0.013"},   {"step", "0.1", "0.026"},
-                          {"quickstep", "0.01", "0.006"}, {"quickstep", "0.02", "0.006"}};
+  const Point points[] = {{"step", "0.005", "0.006"},       {"step", "0.01", "0.006"},
+                          {"step", "0.02", "0.006"},        {"step", "0.025", "0.007"},
+                          {"step", "0.05", "0.013"},        {"step", "0.1", "0.026"},
+                          {"step", "0.02", "0.006", true},  {"step", "0.05", "0.013", true},
+                          {"quickstep", "0.01", "0.006"},   {"quickstep", "0.02", "0.006"}};
   for (const auto& p : points) {
-    const std::vector<std::string> o = {std::string("physics.step.solver=") + p.solver,
-                                        std::string("physics.step.substep=") + p.substep,
-                                        std::string("physics.contact.margin=") + p.margin};
+    std::vector<std::string> o = {std::string("physics.step.solver=") + p.solver,
+                                  std::string("physics.step.substep=") + p.substep,
+                                  std::string("physics.contact.margin=") + p.margin};
+    if (p.old_contacts) {
+      o.emplace_back("physics.joints.erp=0.2");
+      o.emplace_back("physics.contact.floor_margin=0");
+    }
+    for (int k = 2; k < argc; ++k) o.emplace_back(argv[k]);  // extra PATH=VALUE overrides
     const auto m = models(o, "octagon");
     const auto a = accuracy(m);
     const auto f = free_case(m, 1);
     const auto pile = pile_case(m, 1);
-    std::printf("%-10s %-8s %9.3f %9.3f %9.3f %9.4f %9.4f %9.3f %9.3f %11.2f %11.2f\n", p.solver,
-                p.substep, a.straight_pct, a.spin_pct, a.arc_pct, a.rest_drift_mm,
-                a.rest_tilt_deg, a.wall_mm, a.headon_mm, f.us_per_robot_step,
-                pile.us_per_robot_step);
+    std::printf("%-10s %-8s %-12s %9.3f %9.3f %9.3f %9.4f %9.4f %9.3f %9.3f %9.3f %11.2f %11.2f\n",
+                p.solver, p.substep, p.old_contacts ? "erp0.2-nofm" : "shipped", a.straight_pct,
+                a.spin_pct, a.arc_pct, a.rest_drift_mm, a.rest_tilt_deg, a.drive_tilt_deg,
+                a.wall_mm, a.headon_mm, f.us_per_robot_step, pile.us_per_robot_step);
     std::fflush(stdout);
   }
   return 0;

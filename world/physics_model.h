@@ -37,6 +37,10 @@ struct PhysicsModel {
   /// Speculative contact margin of robot bodies, metres: contacts exist from this gap on. It
   /// must exceed the distance two robots close in one sub-step (2 x 0.129 m/s x substep).
   double contact_margin = 0.006;
+  /// Speculative margin of the wheels and skids against the floor, metres: each gets its floor
+  /// contact from this gap on, so a sub-step never carries it into the floor (docs/physics.md).
+  /// 0: contacts only when touching, as ODE's sphere-plane collider gives them.
+  double floor_margin = 0.001;
   /// Cell side of the photochromic floor field, metres.
   double floor_cell_size = 0.0025;
 

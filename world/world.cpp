@@ -316,7 +316,26 @@ void World::near_callback(void* data, dGeomID a, dGeomID b) {
 
 void World::substep() {
   last_contacts_ = 0;
-  for (dGeomID g : floor_geoms_) collide_pair(g, floor_plane_.get());
+  for (dGeomID g : floor_geoms_) {
+    if (physics_.floor_margin > 0 && dGeomGetClass(g) == dSphereClass) {
+      // Speculative, like the robot bodies' contacts: from floor_margin above the floor on, the
+      // wheel or skid may close only the gap in this sub-step. With contacts only on touching,
+      // a skid sank up to v h into the floor at each landing and was popped out by the error
+      // correction: a robot driving with wheel noise rocked between its skids by up to 5.5
+      // degrees at 50 ms sub-steps (0.57 at 20 ms). With the margin it settles on a skid at
+      // 0.38 degrees, their catch angle, as at 5 ms (docs/physics.md).
+      const dReal* c = dGeomGetPosition(g);
+      const double gap = c[2] - dGeomSphereGetRadius(g);
+      if (gap < physics_.floor_margin) {
+        const Surface* s = surface_of(g);
+        const double friction = std::min(s ? s->friction : 0.0, floor_surface_.friction);
+        add_speculative_contact(dGeomGetBody(g), nullptr, Eigen::Vector3d(c[0], c[1], 0),
+                                Eigen::Vector3d(0, 0, 1), -gap, friction);
+      }
+      continue;
+    }
+    collide_pair(g, floor_plane_.get());
+  }
   dSpaceCollide(robot_space_.get(), this, &World::near_callback);
   // Robots against the arena: a plain sweep over the static bounding boxes, cheaper than ODE's
   // space-against-space test for the tens of wall blocks of an arena (measured: bench_physics).

@@ -108,6 +108,31 @@ TEST(EpuckMotion, AtRestSixtySecondsNoDriftNoTiltNoJitter) {
   EXPECT_LT(max_speed, 1e-5);
 }
 
+// Largest |pitch|, |roll| of a robot driving straight on for 60 s with RM 4.1's wheel noise: the
+// speed changes every control step and the chassis pitches onto a skid.
+double largest_driving_tilt(const app::ModelSet& m) {
+  auto swarm = make_swarm(m, arena_from(kOpenFloor), {{-3, 0, 0}}, /*noise=*/true, 7);
+  auto& r = *swarm->robots()[0];
+  double tilt = 0;
+  for (int k = 0; k < 600; ++k) {
+    swarm->step(constant_wheels(0.1, 0.1));
+    tilt = std::max({tilt, std::abs(r.pose().pitch), std::abs(r.pose().roll)});
+  }
+  return tilt;
+}
+
+TEST(EpuckMotion, DrivingWithWheelNoiseSettlesOnASkidWithoutRocking) {
+  // The skids catch a level robot at 0.4 degrees of pitch (docs/physics.md); the speculative
+  // floor contacts keep the chassis there, as 5 ms sub-steps do.
+  const double shipped = largest_driving_tilt(shipped_models());
+  EXPECT_LT(shipped, 0.5 * kDeg);
+  EXPECT_GT(shipped, 0.3 * kDeg) << "the robot does pitch onto a skid";
+  // Without the floor margin a landing skid sinks in and is popped out: the check can fail.
+  const double bare = largest_driving_tilt(shipped_models({"physics.contact.floor_margin=0"}));
+  EXPECT_GT(bare, 1.0 * kDeg);
+  RecordProperty("tilt_deg", std::to_string(shipped / kDeg));
+}
+
 constexpr const char* kWallArena =
     "<arena name=\"wall\"><floor x_min=\"-10\" x_max=\"10\" y_min=\"-10\" y_max=\"10\" "
     "colour=\"white\"/>"
