@@ -249,12 +249,16 @@ const AbstractSimulation::Robot& AbstractSimulation::robot_at(int i) const {
   return robots_[static_cast<std::size_t>(i)];
 }
 
-void AbstractSimulation::read(int i, Rm41Input& in) {
+void AbstractSimulation::read(int i, Rm41Input& in, bool blobs) {
   const Robot& r = robot_at(i);
   in.proximity = r.proximity;
   in.proximity_angle = model_.proximity_angles;
   in.ground = r.ground;
-  in.blobs.assign(r.blobs.begin(), r.blobs.end());
+  if (blobs) {
+    in.blobs.assign(r.blobs.begin(), r.blobs.end());
+  } else {
+    in.blobs.clear();
+  }
 }
 
 void AbstractSimulation::write(int i, const Rm41Output& out) {

@@ -77,7 +77,7 @@ class AbstractSimulation : public SwarmSimulation {
                      std::optional<std::vector<world::Pose2>> poses = std::nullopt);
 
   int robots() const override { return static_cast<int>(robots_.size()); }
-  void read(int i, Rm41Input& in) override;
+  void read(int i, Rm41Input& in, bool blobs = true) override;
   void write(int i, const Rm41Output& out) override;
   void step() override;
   double time() const override { return static_cast<double>(steps_) * profile_.control_step; }

@@ -37,6 +37,27 @@ void FsmController::step(const Rm41Input& in, Rm41Output& out) {
   }
 }
 
+bool FsmController::reads_blobs() const {
+  const auto& state = spec_.states[static_cast<std::size_t>(state_)];
+  switch (state.behaviour.id) {
+    case BehaviourId::kGoToColour:
+    case BehaviourId::kAvoidColour:
+    case BehaviourId::kGoToPheromone:
+    case BehaviourId::kAvoidPheromone: return true;
+    case BehaviourId::kExploration:
+    case BehaviourId::kStop:
+    case BehaviourId::kWaggle: break;
+  }
+  if (entering_) return false;  // the entry step evaluates no condition
+  for (const auto& t : state.transitions) {
+    if (t.condition.id == ConditionId::kColourDetected ||
+        t.condition.id == ConditionId::kPheromoneDetected) {
+      return true;
+    }
+  }
+  return false;
+}
+
 namespace {
 BehaviourSpec exploration_spec(int rwm) {
   BehaviourSpec b;

@@ -19,6 +19,10 @@ class Controller {
   virtual void step(const Rm41Input& in, Rm41Output& out) = 0;
   /// Index of the current state (for rendering and logs); 0 for stateless controllers.
   virtual int state() const { return 0; }
+  /// Whether the next step() reads Rm41Input::blobs. The physics profile renders and perceives
+  /// a robot's camera image only when it does (the image's noise is drawn per robot and step,
+  /// so skipped frames change nothing else). True unless a controller knows better.
+  virtual bool reads_blobs() const { return true; }
 };
 
 /// AutoMoDe PFSM semantics: start in state 0. On entering a state its behaviour is reset and
@@ -30,6 +34,9 @@ class FsmController : public Controller {
   FsmController(const FsmSpec& spec, core::RandomStream random, const ModuleOptions& options = {});
   void step(const Rm41Input& in, Rm41Output& out) override;
   int state() const override { return state_; }
+  /// The current state's behaviour follows or flees blobs, or (after its entry step) one of its
+  /// outgoing conditions looks for them.
+  bool reads_blobs() const override;
 
  private:
   FsmSpec spec_;
@@ -47,6 +54,7 @@ class RandomWalkController : public Controller {
  public:
   RandomWalkController(core::RandomStream random, int max_turn_steps = 20);
   void step(const Rm41Input& in, Rm41Output& out) override;
+  bool reads_blobs() const override { return false; }
 
  private:
   core::RandomStream random_;

@@ -25,13 +25,14 @@ BlobColour to_rm41(optics::BlobColour c) {
 }
 }  // namespace
 
-void PhysicsSimulation::read(int i, Rm41Input& in) {
+void PhysicsSimulation::read(int i, Rm41Input& in, bool blobs) {
   const auto& r = *swarm_.robots()[static_cast<std::size_t>(i)];
   in.proximity = r.proximity();
   in.proximity_angle = angles_;
   in.ground = r.ground();
   in.blobs.clear();
-  for (const auto& b : r.blobs()) in.blobs.push_back({to_rm41(b.colour), b.angle, b.distance});
+  if (!blobs || !swarm_.cameras()) return;
+  for (const auto& b : swarm_.blobs(i)) in.blobs.push_back({to_rm41(b.colour), b.angle, b.distance});
 }
 
 void PhysicsSimulation::write(int i, const Rm41Output& out) {

@@ -23,7 +23,7 @@ class PhysicsSimulation : public SwarmSimulation {
   PhysicsSimulation(const PhysicsSetup& setup, const world::ArenaModel& arena,
                     const world::StartRegion& start, const epuck::SwarmSetup& swarm);
   int robots() const override { return static_cast<int>(swarm_.robots().size()); }
-  void read(int i, Rm41Input& in) override;
+  void read(int i, Rm41Input& in, bool blobs = true) override;
   void write(int i, const Rm41Output& out) override;
   void step() override;
   double time() const override { return swarm_.time(); }

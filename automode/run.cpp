@@ -27,11 +27,12 @@ RunResult run_mission(SwarmSimulation& sim, const ObjectiveModel& objective_mode
   for (long k = 0; k < steps; ++k) {
     if (stop && stop->load(std::memory_order_relaxed)) throw core::Interrupted();
     for (int i = 0; i < n; ++i) {
-      sim.read(i, in);
+      auto& controller = *controllers[static_cast<std::size_t>(i)];
+      sim.read(i, in, controller.reads_blobs());
       out = {};
-      controllers[static_cast<std::size_t>(i)]->step(in, out);
+      controller.step(in, out);
       sim.write(i, out);
-      states[static_cast<std::size_t>(i)] = controllers[static_cast<std::size_t>(i)]->state();
+      states[static_cast<std::size_t>(i)] = controller.state();
     }
     sim.step();
     collect();

@@ -28,8 +28,10 @@ class SwarmSimulation {
  public:
   virtual ~SwarmSimulation() = default;
   virtual int robots() const = 0;
-  /// RM 4.1 inputs of robot i as sensed at the end of the last control step.
-  virtual void read(int i, Rm41Input& in) = 0;
+  /// RM 4.1 inputs of robot i as sensed at the end of the last control step. With `blobs`
+  /// false, Rm41Input::blobs is left empty and the camera need not be simulated for this robot
+  /// and step (Controller::reads_blobs); what the robot would have seen is the same either way.
+  virtual void read(int i, Rm41Input& in, bool blobs = true) = 0;
   /// RM 4.1 outputs of robot i for the coming control step.
   virtual void write(int i, const Rm41Output& out) = 0;
   /// One 100 ms control step of the whole swarm (actuation, physics, floor, sensing).

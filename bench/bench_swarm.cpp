@@ -57,6 +57,8 @@ void laying_swarm() {
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const auto& t = sim.swarm().timing();
+  // Cameras are perceived when a controller reads its blobs, inside the control loop.
+  control -= t.camera + t.perception;
   const double rs = 8.0 * steps * 1e-6;
   std::printf("8 robots, 180 s, octagon, all laying thick trails, cameras on (%d x %d polar "
               "pixels, %.1f mm floor cells)\n",

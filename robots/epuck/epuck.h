@@ -63,7 +63,7 @@ class Epuck {
   const std::array<double, 3>& ground_raw() const { return ground_raw_; }
   /// RM 4.1 ground value after the majority filter: 0 black, 0.5 grey, 1 white.
   double ground() const { return ground_filtered_; }
-  /// Blobs the camera pipeline found after the last step (empty while cameras are off).
+  /// Blobs of this robot's last perceived frame (Swarm::blobs(i) perceives the current one).
   const std::vector<optics::Blob>& blobs() const { return blobs_; }
   std::vector<optics::Blob>& mutable_blobs() { return blobs_; }
 

@@ -1,5 +1,6 @@
 #include "robots/epuck/swarm.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <optional>
@@ -86,15 +87,17 @@ Swarm::Swarm(const world::PhysicsModel& physics, const world::ArenaModel& arena,
       scene_boxes_.push_back(sb);
     }
     for (std::size_t i = 0; i < robots_.size(); ++i) {
-      camera_noise_.emplace_back(setup.seed, "robot/" + std::to_string(i) + "/camera");
+      camera_seed_.push_back(
+          core::RandomStream(setup.seed, "robot/" + std::to_string(i) + "/camera").next_u64());
     }
+    perceived_.assign(robots_.size(), 0);
   }
 }
 
 void Swarm::set_cameras(bool on) {
   if (on && !camera_) throw core::UsageError("cameras requested but no camera model was given");
   cameras_on_ = on;
-  if (on) perceive_all();
+  std::fill(perceived_.begin(), perceived_.end(), 0);
 }
 
 namespace {
@@ -178,22 +181,36 @@ void Swarm::render_camera(int i, cv::Mat& image) {
   const Pose3 p = robots_[static_cast<std::size_t>(i)]->pose();
   const optics::ViewerPose viewer{p.x, p.y, p.yaw};
   if (noise_) {
-    camera_->render(scene, viewer, image, camera_noise_[static_cast<std::size_t>(i)]);
+    // The frame's own stream: robot i's camera seed mixed with the step count.
+    core::RandomStream noise(core::splitmix64(camera_seed_[static_cast<std::size_t>(i)] ^
+                                              core::splitmix64(static_cast<std::uint64_t>(steps_))));
+    camera_->render(scene, viewer, image, noise);
   } else {
     camera_->render(scene, viewer, image);
   }
 }
 
-void Swarm::perceive_all() {
-  for (std::size_t i = 0; i < robots_.size(); ++i) {
-    const auto t0 = Clock::now();
-    render_camera(static_cast<int>(i), image_);
-    const auto t1 = Clock::now();
-    detector_->detect(image_, robots_[i]->mutable_blobs());
-    if (timing_on_) {
-      timing_.camera += std::chrono::duration<double>(t1 - t0).count();
-      timing_.perception += seconds_since(t1);
-    }
+const std::vector<optics::Blob>& Swarm::blobs(int i) {
+  const auto k = static_cast<std::size_t>(i);
+  if (k >= robots_.size()) {
+    throw core::UsageError("robot " + std::to_string(i) + ": the swarm has " +
+                           std::to_string(robots_.size()) + " robots");
+  }
+  if (cameras_on_ && !perceived_[k]) {
+    perceive(i);
+    perceived_[k] = 1;
+  }
+  return robots_[k]->blobs();
+}
+
+void Swarm::perceive(int i) {
+  const auto t0 = Clock::now();
+  render_camera(i, image_);
+  const auto t1 = Clock::now();
+  detector_->detect(image_, robots_[static_cast<std::size_t>(i)]->mutable_blobs());
+  if (timing_on_) {
+    timing_.camera += std::chrono::duration<double>(t1 - t0).count();
+    timing_.perception += seconds_since(t1);
   }
 }
 
@@ -259,7 +276,7 @@ void Swarm::step(const ControlFn& control) {
     timing_.floor += floor_seconds;
     timing_.physics += seconds_since(started) - floor_seconds;
   }
-  if (cameras_on_) perceive_all();
+  std::fill(perceived_.begin(), perceived_.end(), 0);  // the scene changed: new frames
 }
 
 void Swarm::check_state() {

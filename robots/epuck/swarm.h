@@ -58,12 +58,18 @@ class Swarm {
   void step(const ControlFn& control);
   long steps() const { return steps_; }
 
-  /// Cameras render and perceive after every step (off by default: only controllers that look
-  /// need them). Requires SwarmOptics::camera.
+  /// Cameras on: blobs(i) renders and perceives robot i's image (off by default: only
+  /// controllers that look need them). Requires SwarmOptics::camera.
   void set_cameras(bool on);
   bool cameras() const { return cameras_on_; }
+  /// The blobs robot i's camera pipeline finds in the scene as it is now (after the last step),
+  /// rendered and perceived on the first call of a step and kept for the others; empty while
+  /// cameras are off. Frames nobody asks for are never rendered. Each frame's noise is drawn
+  /// from a stream of its own, named by robot and step, so whether and in which order frames
+  /// are perceived changes no result.
+  const std::vector<optics::Blob>& blobs(int i);
   /// Renders robot i's camera image now (a polar image, see optics/camera_render.h), with the
-  /// robot's camera noise if noise is on.
+  /// frame's camera noise if noise is on: the image blobs(i) perceives.
   void render_camera(int i, cv::Mat& image);
   /// The arena's blocks, robots and floor as the camera sees them at the current time.
   const optics::CameraModel* camera_model() const { return camera_model_; }
@@ -82,7 +88,7 @@ class Swarm {
   void check_state();
   void lay_uv(double dt);
   void update_scene();
-  void perceive_all();
+  void perceive(int i);
 
   std::unique_ptr<world::World> world_;
   std::vector<std::unique_ptr<Epuck>> robots_;
@@ -107,7 +113,8 @@ class Swarm {
   std::vector<optics::SceneBox> scene_boxes_;
   std::vector<optics::SceneCylinder> scene_robots_;
   std::vector<optics::SceneCylinder> others_;
-  std::vector<core::RandomStream> camera_noise_;
+  std::vector<std::uint64_t> camera_seed_;  // per robot: the seed its frames' streams derive from
+  std::vector<char> perceived_;              // per robot: blobs of the current step are ready
   cv::Mat image_;
   std::vector<optics::Blob> blobs_scratch_;
   bool cameras_on_ = false;

@@ -1,0 +1,113 @@
+// Lazy perception: a robot's camera image is rendered and perceived only on a step where its
+// controller reads blobs (Controller::reads_blobs), and that changes no result.
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "apps/mission_run.h"
+#include "apps/model_set.h"
+#include "automode/controller.h"
+#include "automode/fsm_string.h"
+#include "automode/run.h"
+
+namespace habanero::automode {
+namespace {
+
+FsmController fsm(const std::string& s) { return FsmController(parse_fsm(s), core::RandomStream(3)); }
+
+TEST(ReadsBlobs, FollowsTheCurrentStateAndItsConditions) {
+  // State 0 explores (no blobs) and leaves on pheromone; state 1 goes to green; state 2 stops
+  // and leaves with a fixed probability.
+  auto c = fsm("--nstates 3 --s0 0 --rwm0 5 --phe0 0 --n0 1 --n0x0 0 --c0x0 6 --p0x0 1.0 --f0x0 1 "
+               "--s1 2 --clr1 2 --fov1 1 --vel1 1.0 --phe1 0 --n1 1 --n1x0 1 --c1x0 4 --p1x0 1.0 "
+               "--s2 1 --phe2 0 --n2 1 --n2x0 0 --c2x0 4 --p2x0 0.0");
+  Rm41Input in;
+  Rm41Output out;
+  EXPECT_FALSE(c.reads_blobs()) << "entry step of an Exploration state: no condition evaluated";
+  c.step(in, out);
+  EXPECT_EQ(c.state(), 0);
+  EXPECT_TRUE(c.reads_blobs()) << "its Pheromone-Detected condition looks from now on";
+  c.step(in, out);
+  EXPECT_EQ(c.state(), 0);
+  in.blobs.push_back({BlobColour::kMagenta, 0.0, 0.1});
+  c.step(in, out);
+  ASSERT_EQ(c.state(), 1);
+  EXPECT_TRUE(c.reads_blobs()) << "Go-to-Colour follows blobs, entry step included";
+  in.blobs.clear();
+  c.step(in, out);  // entry
+  c.step(in, out);  // fixed probability 1: to state 2
+  ASSERT_EQ(c.state(), 2);
+  EXPECT_FALSE(c.reads_blobs()) << "Stop with a fixed-probability exit needs no camera";
+  c.step(in, out);
+  EXPECT_FALSE(c.reads_blobs());
+
+  EXPECT_FALSE(RandomWalkController(core::RandomStream(1)).reads_blobs());
+}
+
+// The FSM it wraps, but claiming to read blobs at every step: every frame is perceived.
+class AlwaysLooks : public Controller {
+ public:
+  explicit AlwaysLooks(std::unique_ptr<Controller> inner) : inner_(std::move(inner)) {}
+  void step(const Rm41Input& in, Rm41Output& out) override { inner_->step(in, out); }
+  int state() const override { return inner_->state(); }
+  bool reads_blobs() const override { return true; }
+
+ private:
+  std::unique_ptr<Controller> inner_;
+};
+
+struct Outcome {
+  double score = 0;
+  std::vector<double> trace;  // x, y, yaw of every robot at every step
+};
+
+Outcome run(const std::string& mission, const std::string& fsm_string, bool always) {
+  app::ModelSources sources;
+  sources.mission = mission;
+  const auto models = app::load_model_set(sources);
+  app::ControllerChoice choice;
+  choice.kind = app::ControllerChoice::Kind::kFsm;
+  choice.fsm = parse_fsm(fsm_string);
+  app::RunSetup setup;
+  setup.seed = 4;
+  setup.duration = 40.0;
+  auto prepared = app::prepare_run(models, setup, true);
+  auto inner = app::controller_factory(choice);
+  ControllerFactory factory = [&](int i, core::RandomStream r) -> std::unique_ptr<Controller> {
+    auto c = inner(i, std::move(r));
+    if (always) return std::make_unique<AlwaysLooks>(std::move(c));
+    return c;
+  };
+  Outcome o;
+  o.score = run_mission(*prepared.sim, models.mission.objective, prepared.events, factory,
+                        setup.seed, prepared.steps,
+                        [&](const SwarmSimulation& sim, const std::vector<int>&) {
+                          for (int i = 0; i < sim.robots(); ++i) {
+                            const auto v = sim.view(i);
+                            o.trace.insert(o.trace.end(), {v.position.x(), v.position.y(), v.yaw});
+                          }
+                        })
+                .score;
+  return o;
+}
+
+TEST(LazyCamera, SkippedFramesChangeNothing) {
+  // Explore laying a thick trail; on pheromone go to it; stop now and then (a Stop state with a
+  // fixed-probability exit reads no blobs, so its frames are never rendered) and go on. The
+  // robots see trails most of the time, near the threshold as often as not, so the camera
+  // noise of every frame matters.
+  const std::string laying =
+      "--nstates 3 --s0 0 --rwm0 20 --phe0 2 --n0 1 --n0x0 0 --c0x0 6 --p0x0 0.5 --f0x0 1 "
+      "--s1 5 --fov1 1 --vel1 1.0 --phe1 2 --n1 1 --n1x0 1 --c1x0 4 --p1x0 0.1 "
+      "--s2 1 --phe2 2 --n2 1 --n2x0 0 --c2x0 4 --p2x0 0.05";
+  const auto lazy = run("aggregation", laying, false);
+  const auto eager = run("aggregation", laying, true);
+  ASSERT_EQ(lazy.trace.size(), eager.trace.size());
+  EXPECT_EQ(lazy.trace, eager.trace) << "bit-identical poses";
+  EXPECT_EQ(lazy.score, eager.score);
+}
+
+}  // namespace
+}  // namespace habanero::automode
