@@ -96,6 +96,13 @@ MirroredPhotochromicFloor::MirroredPhotochromicFloor(const photochromic::Photoch
       }
     }
   }
+  tile_lit_.assign(static_cast<std::size_t>(tiles_x_) * tiles_y, 0);
+  tile_grey_.assign(tile_lit_.size(), 255);
+  for (std::size_t tile = 0; tile < tile_grey_.size(); ++tile) {
+    const std::uint8_t* g = &cell_grey_[tile << (2 * kTileShift)];
+    const bool uniform = std::all_of(g, g + (1 << (2 * kTileShift)), [&](std::uint8_t v) { return v == g[0]; });
+    tile_grey_[tile] = uniform ? g[0] : kMixedGrey;
+  }
   rebuild(t);
   set_time(t);
 }
@@ -111,6 +118,7 @@ void MirroredPhotochromicFloor::put(std::size_t i, const Growth& coloured, const
   for (int p = 0; p < photochromic::kPopulations; ++p) {
     amplitude_[i][p] = static_cast<float>(coloured[p] * growth[p]);
   }
+  tile_lit_[i >> (2 * kTileShift)] = 1;
   if (!seen_[i]) {
     seen_[i] = 1;
     ++seen_count_;
@@ -137,6 +145,7 @@ void MirroredPhotochromicFloor::rebuild(double t) {
   epoch_ = t;
   std::fill(amplitude_.begin(), amplitude_.end(), std::array<float, photochromic::kPopulations>{});
   std::fill(seen_.begin(), seen_.end(), 0);
+  std::fill(tile_lit_.begin(), tile_lit_.end(), 0);
   seen_count_ = 0;
   const Growth growth = growth_at(t);
   field_.for_each_touched([&](photochromic::CellIndex cell) { store(cell, t, growth); });
@@ -226,6 +235,13 @@ void MirroredPhotochromicFloor::reflectance(std::span<const Eigen::Vector2d> poi
         std::min(last_column, static_cast<int>((p.x() - x_min_) * inverse_cell_)),
         std::min(last_row, static_cast<int>((p.y() - y_min_) * inverse_cell_))};
     const std::size_t i = slot(cell);
+    const std::size_t tile = i >> (2 * kTileShift);
+    if (!tile_lit_[tile]) {
+      // All amplitudes 0: the same value as below with x = 0, without touching them.
+      const int g = tile_grey_[tile] != kMixedGrey ? tile_grey_[tile] : cell_grey_[i];
+      out[k] = coating(table_, 0.0, static_cast<float>(g) * kGreyStep);
+      continue;
+    }
     const auto& a = amplitude_[i];
     out[k] = coating(table_, a[0] * decay_f_[0] + a[1] * decay_f_[1], cell_grey_[i] * kGreyStep);
   }
