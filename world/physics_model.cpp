@@ -43,7 +43,8 @@ PhysicsModel load_physics_model(const core::ModelDocument& document) {
   m.robot_wall_friction = contact.number("robot_wall_friction", Range::non_negative());
   m.robot_robot_friction = contact.number("robot_robot_friction", Range::non_negative());
   m.contact_margin = contact.number("margin", Range::non_negative());
-  m.floor_margin = contact.number("floor_margin", 0.0, Range::non_negative());
+  m.floor_margin =
+      contact.number("floor_margin", PhysicsModel{}.floor_margin, Range::non_negative());
   m.floor_cell_size = root.child("floor_field").number("cell_size", Range::positive());
   reader.finish();
   return m;

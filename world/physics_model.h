@@ -8,11 +8,13 @@ namespace habanero::world {
 
 enum class Solver { kStep, kQuickStep };
 
+/// Defaults are models/physics.xml's values (the file is what runs; these serve code that builds
+/// a model by hand).
 struct PhysicsModel {
   /// Control step, seconds (RM 4.1: 100 ms).
   double control_step = 0.1;
   /// Physics sub-step, seconds; control_step must be an integer multiple of it.
-  double substep = 0.02;
+  double substep = 0.05;
   Solver solver = Solver::kStep;
   /// Iterations of dWorldQuickStep (solver = quickstep only).
   int quickstep_iterations = 20;
@@ -22,7 +24,7 @@ struct PhysicsModel {
   /// Gravitational acceleration, m/s^2 (downwards).
   double gravity = 9.81;
   /// Global error reduction parameter and constraint force mixing of the joints.
-  double erp = 0.2;
+  double erp = 0.95;
   double cfm = 1e-9;
   /// Contact error reduction and mixing (ODE soft_erp, soft_cfm).
   double contact_erp = 0.2;
@@ -36,13 +38,15 @@ struct PhysicsModel {
   double robot_robot_friction = 0.3;
   /// Speculative contact margin of robot bodies, metres: contacts exist from this gap on. It
   /// must exceed the distance two robots close in one sub-step (2 x 0.129 m/s x substep).
-  double contact_margin = 0.006;
+  double contact_margin = 0.013;
   /// Speculative margin of the wheels and skids against the floor, metres: each gets its floor
-  /// contact from this gap on, so a sub-step never carries it into the floor (docs/physics.md).
-  /// 0: contacts only when touching, as ODE's sphere-plane collider gives them.
+  /// contact from this gap on, so a sub-step cannot carry it into the floor while it descends
+  /// slower than floor_margin / substep (2 cm/s at the shipped values; a skid landing from a
+  /// rock descends at mm/s) (docs/physics.md). 0: contacts only when touching, as ODE's
+  /// sphere-plane collider gives them. Optional in the file, with this default.
   double floor_margin = 0.001;
   /// Cell side of the photochromic floor field, metres.
-  double floor_cell_size = 0.0025;
+  double floor_cell_size = 0.005;
 
   int substeps_per_control_step() const;
 };

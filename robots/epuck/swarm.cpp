@@ -98,6 +98,9 @@ void Swarm::set_cameras(bool on) {
   if (on && !camera_) throw core::UsageError("cameras requested but no camera model was given");
   cameras_on_ = on;
   std::fill(perceived_.begin(), perceived_.end(), 0);
+  if (!on) {
+    for (auto& r : robots_) r->mutable_blobs().clear();
+  }
 }
 
 namespace {
@@ -277,6 +280,9 @@ void Swarm::step(const ControlFn& control) {
     timing_.physics += seconds_since(started) - floor_seconds;
   }
   std::fill(perceived_.begin(), perceived_.end(), 0);  // the scene changed: new frames
+  // The mirror's epoch moves (rebase_if_far) at every step, not only on steps where a frame is
+  // rendered, so its rounding is the same whichever frames are perceived.
+  if (mirrored_view_) mirrored_view_->set_time(world_->time());
 }
 
 void Swarm::check_state() {

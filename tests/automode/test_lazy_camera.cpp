@@ -10,6 +10,7 @@
 #include "apps/model_set.h"
 #include "automode/controller.h"
 #include "automode/fsm_string.h"
+#include "automode/physics_sim.h"
 #include "automode/run.h"
 
 namespace habanero::automode {
@@ -63,16 +64,18 @@ struct Outcome {
   std::vector<double> trace;  // x, y, yaw of every robot at every step
 };
 
-Outcome run(const std::string& mission, const std::string& fsm_string, bool always) {
+Outcome run(const std::string& mission, const std::string& fsm_string, bool always,
+            std::vector<std::string> overrides = {}, double duration = 40.0) {
   app::ModelSources sources;
   sources.mission = mission;
+  sources.overrides = std::move(overrides);
   const auto models = app::load_model_set(sources);
   app::ControllerChoice choice;
   choice.kind = app::ControllerChoice::Kind::kFsm;
   choice.fsm = parse_fsm(fsm_string);
   app::RunSetup setup;
   setup.seed = 4;
-  setup.duration = 40.0;
+  setup.duration = duration;
   auto prepared = app::prepare_run(models, setup, true);
   auto inner = app::controller_factory(choice);
   ControllerFactory factory = [&](int i, core::RandomStream r) -> std::unique_ptr<Controller> {
@@ -107,6 +110,25 @@ TEST(LazyCamera, SkippedFramesChangeNothing) {
   ASSERT_EQ(lazy.trace.size(), eager.trace.size());
   EXPECT_EQ(lazy.trace, eager.trace) << "bit-identical poses";
   EXPECT_EQ(lazy.score, eager.score);
+
+  EXPECT_NE(lazy.score, 0.0);
+}
+
+TEST(LazyCamera, NoBlobsWhileCamerasAreOff) {
+  app::ModelSources sources;
+  sources.mission = "aggregation";
+  const auto models = app::load_model_set(sources);
+  app::RunSetup setup;
+  auto prepared = app::prepare_run(models, setup, true);
+  auto& sim = dynamic_cast<PhysicsSimulation&>(*prepared.sim);
+  // Every robot lays a thick spot where it stands; the others see some of them.
+  for (int i = 0; i < sim.robots(); ++i) sim.write(i, Rm41Output{0.0, 0.0, 9});
+  for (int k = 0; k < 20; ++k) sim.step();
+  std::size_t seen = 0;
+  for (int i = 0; i < sim.robots(); ++i) seen += sim.swarm().blobs(i).size();
+  ASSERT_GT(seen, 0u) << "robots see each other's spots";
+  sim.swarm().set_cameras(false);
+  for (int i = 0; i < sim.robots(); ++i) EXPECT_TRUE(sim.swarm().blobs(i).empty());
 }
 
 }  // namespace
