@@ -142,14 +142,19 @@ void OmniCamera::cast_boxes(const CameraScene& scene, const ViewerPose& pose) {
   const double h = model_.height;
   const double cos_yaw = std::cos(pose.yaw);
   const double sin_yaw = std::sin(pose.yaw);
-  for (const SceneBox& box : scene.boxes) {
+  if (box_trig_.size() != scene.boxes.size()) box_trig_.resize(scene.boxes.size());
+  for (std::size_t b = 0; b < scene.boxes.size(); ++b) {
+    const SceneBox& box = scene.boxes[b];
     const double bottom = box.z - 0.5 * box.size_z;
     const double top = box.z + 0.5 * box.size_z;
     if (top <= 0.0 || bottom >= h) continue;  // under the floor or above every ray
-    int first = 0, count = 0;
-    if (!row_span(pose, box.x, box.y, 0.5 * std::hypot(box.size_x, box.size_y), &first, &count)) {
-      continue;
+    BoxTrig& trig = box_trig_[b];
+    if (trig.yaw != box.yaw || trig.size_x != box.size_x || trig.size_y != box.size_y) {
+      trig = {box.yaw, box.size_x, box.size_y, std::cos(box.yaw), std::sin(box.yaw),
+              0.5 * std::hypot(box.size_x, box.size_y)};
     }
+    int first = 0, count = 0;
+    if (!row_span(pose, box.x, box.y, trig.radius, &first, &count)) continue;
     Occluder occ;
     occ.bottom = static_cast<float>(bottom);
     occ.top = static_cast<float>(top);
@@ -164,8 +169,8 @@ void OmniCamera::cast_boxes(const CameraScene& scene, const ViewerPose& pose) {
     occluders_.push_back(occ);
 
     // Viewer and ray directions in the box's frame; a slab test per row.
-    const double c = std::cos(box.yaw);
-    const double s = std::sin(box.yaw);
+    const double c = trig.cos_yaw;
+    const double s = trig.sin_yaw;
     const double ox = c * (pose.x - box.x) + s * (pose.y - box.y);
     const double oy = -s * (pose.x - box.x) + c * (pose.y - box.y);
     const double half[2] = {0.5 * box.size_x, 0.5 * box.size_y};

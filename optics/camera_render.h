@@ -96,6 +96,14 @@ class OmniCamera {
 
   // Per-frame scratch, kept to avoid reallocating.
   std::vector<Occluder> occluders_;
+  // Per scene box, its yaw's cosine and sine and its bounding radius, recomputed only when the
+  // box's yaw or size changes (arena blocks never move: three libm calls saved per box and
+  // frame).
+  struct BoxTrig {
+    double yaw = 0.0, size_x = -1.0, size_y = -1.0;
+    double cos_yaw = 1.0, sin_yaw = 0.0, radius = 0.0;
+  };
+  std::vector<BoxTrig> box_trig_;
   std::vector<Hit> hits_;  // kMaxHits per row, sorted by t_in
   std::vector<int> hit_count_;
   std::vector<Eigen::Vector2d> floor_points_;
