@@ -1,8 +1,10 @@
 #include "apps/evaluate.h"
 #include "apps/progress.h"
 
+#include <charconv>
 #include <chrono>
 #include <filesystem>
+#include <system_error>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -68,19 +70,29 @@ std::vector<ControllerLine> read_controllers(const std::string& path) {
 }
 
 std::pair<std::uint64_t, std::uint64_t> parse_seed_range(const std::string& text) {
-  auto number = [&](const std::string& s) {
-    const auto v = core::parse_number(s);
-    if (!v || *v < 0 || *v != static_cast<double>(static_cast<std::uint64_t>(*v)) ||
-        s.find_first_not_of("0123456789 ") != std::string::npos) {
-      throw core::UsageError("--seeds '" + text + "': '" + s +
-                             "' is not a non-negative integer (expected A..B)");
+  // Integers, not doubles: design instances are 64-bit seeds, and a double keeps only 53 bits
+  // (2890028028148083096 became ...200, another run).
+  auto number = [&](const std::string& raw) {
+    const auto first = raw.find_first_not_of(' ');
+    const auto last = raw.find_last_not_of(' ');
+    const std::string s = first == std::string::npos ? "" : raw.substr(first, last - first + 1);
+    std::uint64_t v = 0;
+    const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+    if (s.empty() || ec != std::errc() || end != s.data() + s.size()) {
+      throw core::UsageError("--seeds '" + text + "': '" + raw +
+                             "' is not an integer in 0 .. 18446744073709551615 (expected A..B)");
     }
-    return static_cast<std::uint64_t>(*v);
+    return v;
   };
   const auto dots = text.find("..");
   const std::uint64_t a = number(text.substr(0, dots));
   const std::uint64_t b = dots == std::string::npos ? a : number(text.substr(dots + 2));
   if (b < a) throw core::UsageError("--seeds '" + text + "': the range is empty (B < A)");
+  constexpr std::uint64_t kMaxSeeds = 100000000;  // a hundred million runs per controller
+  if (b - a >= kMaxSeeds) {
+    throw core::UsageError("--seeds '" + text + "': " + std::to_string(b - a) +
+                           " + 1 seeds; at most " + std::to_string(kMaxSeeds) + " per run");
+  }
   return {a, b};
 }
 

@@ -7,6 +7,7 @@
 #include <charconv>
 #include <cstdio>
 #include <filesystem>
+#include <iostream>
 #include <chrono>
 #include <memory>
 
@@ -166,6 +167,13 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
     write_bytes(o.floor_out, floor_png(physics->swarm().world(), physics->time()));
   }
 
+  // What the world counted in `warnings` (numerical trouble, e.g. ODE's solver messages), with
+  // its time, for whoever reads stderr.
+  if (physics != nullptr) {
+    for (const auto& w : physics->swarm().world().warning_messages()) {
+      std::cerr << "simulate: warning: " << w << "\n";
+    }
+  }
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   nlohmann::json j;

@@ -2,14 +2,42 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdarg>
+#include <cstdio>
 #include <limits>
 #include <mutex>
+#include <string>
 
 namespace habanero::world {
 
+namespace {
+
+// The world stepping on this thread: ODE's message handler is process-wide, its messages come
+// from the solver of the step in progress.
+thread_local World* stepping = nullptr;
+
+// ODE's non-fatal messages (e.g. "LCP internal error, s <= 0": the dense solver met a
+// degenerate pivot and dropped the remaining contact forces of that sub-step) become warnings
+// of the world that caused them, counted in a run's `warnings`, instead of lines on stderr.
+// Outside a step they are printed as ODE would.
+void ode_message(int num, const char* msg, va_list ap) {
+  char text[512];
+  std::vsnprintf(text, sizeof text, msg, ap);
+  if (stepping != nullptr) {
+    stepping->warn("ODE message " + std::to_string(num) + ": " + text);
+  } else {
+    std::fprintf(stderr, "ODE Message %d: %s\n", num, text);
+  }
+}
+
+}  // namespace
+
 void ensure_ode_ready() {
   static std::once_flag once;
-  std::call_once(once, [] { dInitODE2(0); });
+  std::call_once(once, [] {
+    dInitODE2(0);
+    dSetMessageHandler(&ode_message);
+  });
   thread_local bool thread_ready = false;
   if (!thread_ready) {
     dAllocateODEDataForThread(dAllocateMaskAll);
@@ -351,9 +379,11 @@ void World::substep() {
       }
     }
   }
+  stepping = this;
   const int ok = physics_.solver == Solver::kStep
                      ? dWorldStep(world_.get(), physics_.substep)
                      : dWorldQuickStep(world_.get(), physics_.substep);
+  stepping = nullptr;
   if (!ok) warn("ODE step failed (out of memory)");
   dJointGroupEmpty(contacts_.get());
   ++substeps_;

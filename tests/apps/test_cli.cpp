@@ -284,6 +284,28 @@ TEST(Cli, EvaluateRejectsABadControllerLineWithItsLineNumber) {
                 " --seeds 5..2").code, 2);
 }
 
+TEST(Cli, EvaluateKeepsSixtyFourBitSeedsExact) {
+  // A design's instances are 64-bit seeds; parsed as doubles they would round to other runs.
+  const auto controllers = scratch("rw-controllers.txt");
+  { std::ofstream(controllers) << "random-walk\n"; }
+  const auto out = scratch("big-seed.csv");
+  const auto r = run("evaluate --mission aggregation --profile abstract --duration 1 --quiet "
+                     "--seeds 2890028028148083096..2890028028148083097 --controllers " +
+                     controllers.string() + " --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::ifstream in(out);
+  const std::string csv((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_THAT(csv, HasSubstr("\n0,2890028028148083096,"));
+  EXPECT_THAT(csv, HasSubstr("\n0,2890028028148083097,"));
+  for (const char* bad : {"18446744073709551616..18446744073709551616", "1e3..1e4", "-1..2",
+                          "0..18446744073709551615", "1..x"}) {
+    const auto rb = run(std::string("evaluate --mission aggregation --seeds ") + bad +
+                        " --controllers " + controllers.string());
+    EXPECT_EQ(rb.code, 2) << bad;
+    EXPECT_THAT(rb.out, HasSubstr("--seeds")) << bad;
+  }
+}
+
 TEST(Cli, TargetRunnerPrintsOnlyTheCost) {
   // irace parses every token of stdout as a number: nothing else may be printed there.
   const std::string cmd = std::string(HABANERO_BINARY) +
