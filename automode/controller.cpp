@@ -1,5 +1,7 @@
 #include "automode/controller.h"
 
+#include <algorithm>
+
 namespace habanero::automode {
 
 FsmController::FsmController(const FsmSpec& spec, core::RandomStream random,
@@ -38,24 +40,12 @@ void FsmController::step(const Rm41Input& in, Rm41Output& out) {
 }
 
 bool FsmController::reads_blobs() const {
+  // The modules with a field of view (fov, f) are those that look at blobs.
   const auto& state = spec_.states[static_cast<std::size_t>(state_)];
-  switch (state.behaviour.id) {
-    case BehaviourId::kGoToColour:
-    case BehaviourId::kAvoidColour:
-    case BehaviourId::kGoToPheromone:
-    case BehaviourId::kAvoidPheromone: return true;
-    case BehaviourId::kExploration:
-    case BehaviourId::kStop:
-    case BehaviourId::kWaggle: break;
-  }
+  if (behaviour_uses_fov(state.behaviour.id)) return true;
   if (entering_) return false;  // the entry step evaluates no condition
-  for (const auto& t : state.transitions) {
-    if (t.condition.id == ConditionId::kColourDetected ||
-        t.condition.id == ConditionId::kPheromoneDetected) {
-      return true;
-    }
-  }
-  return false;
+  return std::any_of(state.transitions.begin(), state.transitions.end(),
+                     [](const TransitionSpec& t) { return condition_uses_fov(t.condition.id); });
 }
 
 namespace {
