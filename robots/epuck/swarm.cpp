@@ -91,6 +91,7 @@ Swarm::Swarm(const world::PhysicsModel& physics, const world::ArenaModel& arena,
           core::RandomStream(setup.seed, "robot/" + std::to_string(i) + "/camera").next_u64());
     }
     perceived_.assign(robots_.size(), 0);
+    update_scene();
   }
 }
 
@@ -170,7 +171,6 @@ void Swarm::update_scene() {
 
 void Swarm::render_camera(int i, cv::Mat& image) {
   if (!camera_) throw core::UsageError("no camera model");
-  update_scene();
   others_.clear();
   for (std::size_t k = 0; k < scene_robots_.size(); ++k) {
     if (static_cast<int>(k) != i) others_.push_back(scene_robots_[k]);
@@ -280,9 +280,10 @@ void Swarm::step(const ControlFn& control) {
     timing_.physics += seconds_since(started) - floor_seconds;
   }
   std::fill(perceived_.begin(), perceived_.end(), 0);  // the scene changed: new frames
-  // The mirror's epoch moves (rebase_if_far) at every step, not only on steps where a frame is
+  // The scene every frame of this step sees, built once. The floor views' time (the mirror's
+  // epoch, rebase_if_far) thus moves at every step, not only on steps where a frame is
   // rendered, so its rounding is the same whichever frames are perceived.
-  if (mirrored_view_) mirrored_view_->set_time(world_->time());
+  if (camera_) update_scene();
 }
 
 void Swarm::check_state() {
