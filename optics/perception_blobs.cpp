@@ -18,20 +18,6 @@ namespace {
 constexpr int kHsvShift = 12;
 constexpr int kHsvHalf = 1 << (kHsvShift - 1);
 
-// True if the n bytes at p are all zero (eight at a time).
-bool row_empty(const std::uint8_t* p, int n) {
-  int i = 0;
-  for (; i + 8 <= n; i += 8) {
-    std::uint64_t eight;
-    std::memcpy(&eight, p + i, sizeof eight);
-    if (eight != 0) return false;
-  }
-  for (; i < n; ++i) {
-    if (p[i] != 0) return false;
-  }
-  return true;
-}
-
 }  // namespace
 
 BlobDetector::BlobDetector(const CameraModel& model) : model_(model) {
@@ -183,10 +169,10 @@ void BlobDetector::colour_mask(const cv::Mat& image, BlobColour c, cv::Mat& mask
   extract_mask(static_cast<int>(c), mask);
 }
 
-int BlobDetector::find(int label) {
-  while (parent_[label] != label) {
-    parent_[label] = parent_[parent_[label]];
-    label = parent_[label];
+int BlobDetector::find(std::vector<int>& parent, int label) {
+  while (parent[label] != label) {
+    parent[label] = parent[parent[label]];
+    label = parent[label];
   }
   return label;
 }
@@ -208,64 +194,107 @@ void BlobDetector::detect(const cv::Mat& polar, std::vector<Blob>& blobs) {
   }
   classify(polar);
   for (int c = 0; c < kBlobColours; ++c) {
-    const ColourWindow& w = model_.windows[c];
-    if (!((present_ >> c) & 1u)) continue;  // the common case: skip the labelling
-    extract_mask(c, mask_);
-    const int n = cv::connectedComponents(mask_, labels_, model_.connectivity, CV_32S);
+    if ((present_ >> c) & 1u) label_colour(c, blobs);  // else the common case: nothing to label
+  }
+}
 
-    // The seam: row 0 (bearing 0) and row rows−1 (bearing −Δφ) are neighbours.
-    parent_.resize(n);
-    for (int k = 0; k < n; ++k) parent_[k] = k;
-    const int* first = labels_.ptr<int>(0);
-    const int* last = labels_.ptr<int>(rows - 1);
-    auto join = [&](int a, int b) {
-      if (a == 0 || b == 0) return;
-      a = find(a);
-      b = find(b);
-      if (a != b) parent_[std::max(a, b)] = std::min(a, b);
-    };
-    for (int i = 0; i < cols; ++i) {
-      join(first[i], last[i]);
-      if (model_.connectivity == 8) {
-        if (i > 0) join(first[i], last[i - 1]);
-        if (i + 1 < cols) join(first[i], last[i + 1]);
+void BlobDetector::label_colour(int c, std::vector<Blob>& blobs) {
+  const ColourWindow& w = model_.windows[c];
+  const int rows = model_.bearings;
+  const int cols = model_.radial_bins;
+  const auto bit = static_cast<std::uint8_t>(1u << c);
+  // Runs of the colour's pixels, row by row.
+  runs_.clear();
+  row_first_.resize(static_cast<std::size_t>(rows) + 1);
+  for (int j = 0; j < rows; ++j) {
+    row_first_[j] = static_cast<int>(runs_.size());
+    const std::uint8_t* cls = classes_.ptr<std::uint8_t>(j);
+    for (int i = 0; i < cols;) {
+      if (!(cls[i] & bit)) {
+        ++i;
+        continue;
+      }
+      const int begin = i;
+      while (i < cols && (cls[i] & bit)) ++i;
+      runs_.push_back({j, begin, i});
+    }
+  }
+  row_first_[rows] = static_cast<int>(runs_.size());
+  const int n_runs = static_cast<int>(runs_.size());
+
+  // Runs of neighbouring rows touch when their column ranges overlap (4 neighbours) or overlap
+  // or meet at a corner (8 neighbours). Joining always keeps the lower index as the root, so a
+  // component's root is its first run in raster order.
+  const int slack = model_.connectivity == 8 ? 1 : 0;
+  auto join_rows = [&](std::vector<int>& parent, const int* id, int row_a, int row_b) {
+    int p = row_first_[row_a];
+    int q = row_first_[row_b];
+    const int p_end = row_first_[row_a + 1];
+    const int q_end = row_first_[row_b + 1];
+    while (p < p_end && q < q_end) {
+      const Run& a = runs_[p];
+      const Run& b = runs_[q];
+      if (a.begin < b.end + slack && b.begin < a.end + slack) {
+        const int ra = find(parent, id ? id[p] : p);
+        const int rb = find(parent, id ? id[q] : q);
+        if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
+      }
+      // The run that ends first cannot touch the other row's next run.
+      if (a.end < b.end) {
+        ++p;
+      } else {
+        ++q;
       }
     }
+  };
+  run_parent_.resize(n_runs);
+  for (int k = 0; k < n_runs; ++k) run_parent_[k] = k;
+  for (int j = 1; j < rows; ++j) join_rows(run_parent_, nullptr, j - 1, j);
 
-    // Area and first moments per label, then merged into the seam's roots.
-    sums_.assign(static_cast<std::size_t>(n) * 3, 0.0);
-    for (int j = 0; j < rows; ++j) {
-      if (row_empty(mask_.ptr<std::uint8_t>(j), cols)) continue;  // most rows, for LED blobs
-      const int* label = labels_.ptr<int>(j);
-      const double cos_j = row_cos_[j];
-      const double sin_j = row_sin_[j];
-      for (int i = 0; i < cols; ++i) {
-        if (label[i] == 0) continue;
-        double* s = &sums_[static_cast<std::size_t>(label[i]) * 3];
-        s[0] += column_area_[i];
-        s[1] += column_moment_[i] * cos_j;
-        s[2] += column_moment_[i] * sin_j;
-      }
+  // Components numbered by their first pixel in raster order; each one's area and moments
+  // summed pixel by pixel in raster order.
+  component_.resize(n_runs);
+  int n = 0;
+  for (int k = 0; k < n_runs; ++k) {
+    const int root = find(run_parent_, k);
+    component_[k] = root == k ? n++ : component_[root];
+  }
+  sums_.assign(static_cast<std::size_t>(n) * 3, 0.0);
+  for (int k = 0; k < n_runs; ++k) {
+    const Run& run = runs_[k];
+    double* s = &sums_[static_cast<std::size_t>(component_[k]) * 3];
+    const double cos_j = row_cos_[run.row];
+    const double sin_j = row_sin_[run.row];
+    for (int i = run.begin; i < run.end; ++i) {
+      s[0] += column_area_[i];
+      s[1] += column_moment_[i] * cos_j;
+      s[2] += column_moment_[i] * sin_j;
     }
-    for (int k = 1; k < n; ++k) {
-      const int root = find(k);
-      if (root == k) continue;
-      for (int m = 0; m < 3; ++m) sums_[root * 3 + m] += sums_[k * 3 + m];
-    }
-    for (int k = 1; k < n; ++k) {
-      if (parent_[k] != k) continue;
-      const double* s = &sums_[static_cast<std::size_t>(k) * 3];
-      if (s[0] < w.min_area || s[0] > w.max_area) continue;
-      const double x = s[1] / s[0];
-      const double y = s[2] / s[0];
-      Blob blob;
-      blob.colour = static_cast<BlobColour>(c);
-      blob.area = s[0];
-      blob.pixel_radius = std::hypot(x, y);
-      blob.angle = std::atan2(y, x);
-      blob.distance = model_.distance_at_height(blob.pixel_radius, w.height);
-      blobs.push_back(blob);
-    }
+  }
+
+  // The seam: row 0 (bearing 0) and row rows−1 (bearing −Δφ) are neighbours. Components it
+  // joins are merged into the first one, in component order.
+  parent_.resize(n);
+  for (int k = 0; k < n; ++k) parent_[k] = k;
+  if (rows > 2) join_rows(parent_, component_.data(), rows - 1, 0);
+  for (int k = 0; k < n; ++k) {
+    const int root = find(parent_, k);
+    if (root == k) continue;
+    for (int m = 0; m < 3; ++m) sums_[root * 3 + m] += sums_[k * 3 + m];
+  }
+  for (int k = 0; k < n; ++k) {
+    if (parent_[k] != k) continue;
+    const double* s = &sums_[static_cast<std::size_t>(k) * 3];
+    if (s[0] < w.min_area || s[0] > w.max_area) continue;
+    const double x = s[1] / s[0];
+    const double y = s[2] / s[0];
+    Blob blob;
+    blob.colour = static_cast<BlobColour>(c);
+    blob.area = s[0];
+    blob.pixel_radius = std::hypot(x, y);
+    blob.angle = std::atan2(y, x);
+    blob.distance = model_.distance_at_height(blob.pixel_radius, w.height);
+    blobs.push_back(blob);
   }
 }
 

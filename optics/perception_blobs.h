@@ -8,8 +8,11 @@
 //    skips the hue of the (many) pixels too grey or too dark for every window: 11 µs of
 //    cvtColor and 7 inRange passes become ~1.5 µs on a 72 × 26 image. A test checks that both
 //    give identical masks for all 2^24 colours.
-// 3. Connected components of each colour's mask (cv::connectedComponents, 4 or 8 neighbours),
-//    joined across the polar image's seam (the last bearing row touches the first).
+// 3. Connected components of each colour's mask (4 or 8 neighbours), joined across the polar
+//    image's seam (the last bearing row touches the first). Labelled here on runs of pixels
+//    (a run per row and colour, linked to the overlapping runs of the row before by union-find)
+//    rather than by cv::connectedComponents on a mask: the same components (a test compares
+//    them on random and rendered images), without the mask, the label image or a pass over it.
 // 4. Each component's area and centroid are computed in the *real image's* pixel coordinates
 //    — every polar pixel stands for the cell ρ Δρ Δφ of the mirror disc — so area limits and
 //    centroids mean the same at any rendering resolution and for a resampled real image. The
@@ -23,9 +26,6 @@
 //    d = α β^ρ (h − z)/h (CameraModel::distance_at_height; z = 0 for the pheromone, the LED
 //    height for lit blocks).
 //
-// Threads: cv::connectedComponents runs in parallel when OpenCV has worker threads, which on
-// images this small triples its cost (3 µs instead of 1 µs measured). Applications that
-// parallelise across simulations should call cv::setNumThreads(1) once in main().
 #include <array>
 #include <cstdint>
 #include <opencv2/core.hpp>
@@ -72,7 +72,9 @@ class BlobDetector {
   // Bit c of classes_ is set where the pixel lies in window c.
   void classify(const cv::Mat& image);
   void extract_mask(int colour, cv::Mat& mask) const;
-  int find(int label);
+  static int find(std::vector<int>& parent, int label);
+  // Components of colour c's pixels, blobs appended (see detect()).
+  void label_colour(int colour, std::vector<Blob>& blobs);
 
   CameraModel model_;
   std::optional<MirrorImageMapper> mapper_;  // built on the first real image
@@ -94,10 +96,17 @@ class BlobDetector {
   cv::Mat polar_;
   cv::Mat classes_;           // CV_8U
   std::uint8_t present_ = 0;  // bit c: some pixel of the last classify() is in window c
-  cv::Mat mask_;
-  cv::Mat labels_;
-  std::vector<int> parent_;
-  std::vector<double> sums_;  // per label: area, Σ area·x, Σ area·y
+  struct Run {  // pixels [begin, end) of one row, all in the colour's window
+    int row;
+    int begin;
+    int end;
+  };
+  std::vector<Run> runs_;            // raster order
+  std::vector<int> row_first_;       // index of each row's first run; rows + 1 entries
+  std::vector<int> run_parent_;      // union-find over runs, the root the lowest index
+  std::vector<int> component_;       // per run: its component before the seam is joined
+  std::vector<int> parent_;          // union-find over components across the seam
+  std::vector<double> sums_;         // per component: area, Σ area·x, Σ area·y
 };
 
 /// Steps 1–2 by the book: cv::cvtColor(RGB → HSV) then cv::inRange (two ranges OR'ed for a

@@ -5,6 +5,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <opencv2/imgproc.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -855,6 +857,116 @@ TEST(Perception, FusedMasksEqualCvtColorAndInRangeForEveryColour) {
     }
   }
   EXPECT_EQ(mismatches, 0);
+}
+
+// The labelling by the book: each colour's mask (cv::cvtColor + cv::inRange), components by
+// cv::connectedComponents, joined across the seam, areas and centroids in the real image.
+std::vector<Blob> blobs_by_opencv(const cv::Mat& polar, const CameraModel& m) {
+  std::vector<Blob> blobs;
+  const int rows = m.bearings;
+  const int cols = m.radial_bins;
+  const double step_phi = 2.0 * kPi / rows;
+  for (int c = 0; c < kBlobColours; ++c) {
+    const ColourWindow& w = m.windows[c];
+    cv::Mat mask, labels;
+    colour_mask_opencv(polar, w, mask);
+    const int n = cv::connectedComponents(mask, labels, m.connectivity, CV_32S);
+    std::vector<int> parent(n);
+    for (int k = 0; k < n; ++k) parent[k] = k;
+    auto find = [&](int a) {
+      while (parent[a] != a) a = parent[a];
+      return a;
+    };
+    auto join = [&](int a, int b) {
+      if (a == 0 || b == 0) return;
+      a = find(a);
+      b = find(b);
+      if (a != b) parent[std::max(a, b)] = std::min(a, b);
+    };
+    for (int i = 0; i < cols; ++i) {
+      join(labels.at<int>(0, i), labels.at<int>(rows - 1, i));
+      if (m.connectivity == 8 && i > 0) join(labels.at<int>(0, i), labels.at<int>(rows - 1, i - 1));
+      if (m.connectivity == 8 && i + 1 < cols) {
+        join(labels.at<int>(0, i), labels.at<int>(rows - 1, i + 1));
+      }
+    }
+    std::vector<double> area(n, 0.0), sx(n, 0.0), sy(n, 0.0);
+    for (int j = 0; j < rows; ++j) {
+      for (int i = 0; i < cols; ++i) {
+        const int l = labels.at<int>(j, i);
+        if (l == 0) continue;
+        const int root = find(l);
+        const double rho = m.column_radius(i);
+        const double a = rho * m.radial_step() * step_phi;
+        area[root] += a;
+        sx[root] += a * rho * std::cos(m.row_bearing(j));
+        sy[root] += a * rho * std::sin(m.row_bearing(j));
+      }
+    }
+    for (int k = 1; k < n; ++k) {
+      if (find(k) != k || area[k] < w.min_area || area[k] > w.max_area) continue;
+      Blob b;
+      b.colour = static_cast<BlobColour>(c);
+      b.area = area[k];
+      b.pixel_radius = std::hypot(sx[k] / area[k], sy[k] / area[k]);
+      b.angle = std::atan2(sy[k], sx[k]);
+      b.distance = m.distance_at_height(b.pixel_radius, w.height);
+      blobs.push_back(b);
+    }
+  }
+  return blobs;
+}
+
+TEST(Perception, RunLabellingFindsTheComponentsOfOpenCvsLabelling) {
+  // Random images of patches of LED colours, pheromone magenta, white and grey, down to single
+  // pixels and touching the seam, with 4 and 8 neighbours: the same blobs (set, area and
+  // centroid to rounding) as labelling the masks with cv::connectedComponents.
+  const cv::Vec3b palette[] = {{255, 0, 0},   {0, 255, 0},     {0, 0, 255},     {255, 255, 0},
+                               {180, 90, 160}, {217, 217, 217}, {120, 120, 120}, {255, 0, 255}};
+  core::RandomStream rng(7, "labelling");
+  long compared = 0;
+  for (int connectivity : {4, 8}) {
+    CameraModel m = clean_model();
+    m.connectivity = connectivity;
+    for (auto& w : m.windows) w.min_area = 0.0;  // keep every component, single pixels too
+    BlobDetector detector(m);
+    for (int trial = 0; trial < 400; ++trial) {
+      cv::Mat image(m.bearings, m.radial_bins, CV_8UC3, cv::Scalar(217, 217, 217));
+      const int patches = 1 + static_cast<int>(rng.uniform() * 40);
+      const double fill = rng.uniform();
+      for (int p = 0; p < patches; ++p) {
+        const cv::Vec3b colour = palette[static_cast<int>(rng.uniform() * 8) % 8];
+        const int j0 = static_cast<int>(rng.uniform() * m.bearings);
+        const int i0 = static_cast<int>(rng.uniform() * m.radial_bins);
+        const int h = 1 + static_cast<int>(rng.uniform() * 6);
+        const int w = 1 + static_cast<int>(rng.uniform() * 6);
+        for (int dj = 0; dj < h; ++dj) {
+          for (int di = 0; di < w && i0 + di < m.radial_bins; ++di) {
+            if (rng.uniform() < fill) image.at<cv::Vec3b>((j0 + dj) % m.bearings, i0 + di) = colour;
+          }
+        }
+      }
+      std::vector<Blob> ours;
+      detector.detect(image, ours);
+      auto theirs = blobs_by_opencv(image, m);
+      auto key = [](const Blob& b) { return std::make_tuple(static_cast<int>(b.colour), b.area, b.angle); };
+      auto sorted = [&](std::vector<Blob> v) {
+        std::sort(v.begin(), v.end(), [&](const Blob& a, const Blob& b) { return key(a) < key(b); });
+        return v;
+      };
+      const auto a = sorted(ours);
+      const auto b = sorted(theirs);
+      ASSERT_EQ(a.size(), b.size()) << "trial " << trial << ", " << connectivity << " neighbours";
+      for (std::size_t k = 0; k < a.size(); ++k) {
+        EXPECT_EQ(a[k].colour, b[k].colour);
+        EXPECT_NEAR(a[k].area, b[k].area, 1e-9 * b[k].area);
+        EXPECT_LE(angle_error(a[k].angle, b[k].angle), 1e-9);
+        EXPECT_NEAR(a[k].distance, b[k].distance, 1e-9 * b[k].distance);
+        ++compared;
+      }
+    }
+  }
+  EXPECT_GT(compared, 5000);
 }
 
 // ---------------------------------------------------------------------------------------------
