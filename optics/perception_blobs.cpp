@@ -35,6 +35,12 @@ BlobDetector::BlobDetector(const CameraModel& model) : model_(model) {
     column_area_[i] = column_radius_[i] * model_.radial_step() * step_phi;
     column_moment_[i] = column_area_[i] * column_radius_[i];
   }
+  column_area_prefix_.assign(model_.radial_bins + 1, 0.0);
+  column_moment_prefix_.assign(model_.radial_bins + 1, 0.0);
+  for (int i = 0; i < model_.radial_bins; ++i) {
+    column_area_prefix_[i + 1] = column_area_prefix_[i] + column_area_[i];
+    column_moment_prefix_[i + 1] = column_moment_prefix_[i] + column_moment_[i];
+  }
   row_cos_.resize(model_.bearings);
   row_sin_.resize(model_.bearings);
   for (int j = 0; j < model_.bearings; ++j) {
@@ -108,31 +114,41 @@ void BlobDetector::classify(const cv::Mat& image) {
       out[x] = static_cast<std::uint8_t>((diff * 255 >= s_floor * v) & (v >= v_floor));
     }
   }
-  // Pass 2, on the candidates only: OpenCV's exact integer HSV and every window.
+  // Pass 2, on the candidates only: OpenCV's exact integer HSV and every window. The
+  // candidates are gathered into a list first (branch-free), then classified without a branch:
+  // a noisy magenta pixel's brightest channel is red or blue at random, and candidates lie
+  // scattered along blob edges, so branching per pixel was mispredicted.
+  const std::uint8_t* hue_windows = hue_windows_.data();
+  const std::uint8_t* saturation_windows = saturation_windows_.data();
+  const std::uint8_t* value_windows = value_windows_.data();
+  const int* saturation_divisor = saturation_divisor_.data();
+  const int* hue_divisor = hue_divisor_.data();
+  candidates_.resize(static_cast<std::size_t>(cols) + 1);
   for (int y = 0; y < rows; ++y) {
-    const std::uint8_t* px = image.ptr<std::uint8_t>(y);
-    std::uint8_t* out = classes_.ptr<std::uint8_t>(y);
+    const std::uint8_t* __restrict px = image.ptr<std::uint8_t>(y);
+    std::uint8_t* __restrict out = classes_.ptr<std::uint8_t>(y);
+    int* __restrict list = candidates_.data();
+    int n = 0;
     for (int x = 0; x < cols; ++x) {
-      // Where the floor is plain, candidates are few: step over eight non-candidates at once.
-      if ((x & 7) == 0 && x + 8 <= cols) {
-        std::uint64_t eight;
-        std::memcpy(&eight, out + x, sizeof eight);
-        if (eight == 0) {
-          x += 7;
-          continue;
-        }
-      }
-      if (out[x] == 0) continue;
+      list[n] = x;
+      n += out[x];
+    }
+    for (int k = 0; k < n; ++k) {
+      const int x = list[k];
       const int r = px[3 * x], g = px[3 * x + 1], b = px[3 * x + 2];
       const int v = std::max(r, std::max(g, b));
       const int diff = v - std::min(r, std::min(g, b));
-      const int sat = (diff * saturation_divisor_[v] + kHsvHalf) >> kHsvShift;
-      // OpenCV's integer hue: sector offset 0 (max red), 2 diff (green), 4 diff (blue).
-      int hue = v == r ? g - b : v == g ? b - r + 2 * diff : r - g + 4 * diff;
-      hue = (hue * hue_divisor_[diff] + kHsvHalf) >> kHsvShift;
-      if (hue < 0) hue += 180;
+      const int sat = (diff * saturation_divisor[v] + kHsvHalf) >> kHsvShift;
+      // OpenCV's integer hue: sector offset 0 (max red), 2 diff (green), 4 diff (blue), chosen
+      // with masks as OpenCV does.
+      const int is_red = -static_cast<int>(v == r);
+      const int is_green = -static_cast<int>(v == g) & ~is_red;
+      const int is_blue = ~(is_red | is_green);
+      int hue = (is_red & (g - b)) | (is_green & (b - r + 2 * diff)) | (is_blue & (r - g + 4 * diff));
+      hue = (hue * hue_divisor[diff] + kHsvHalf) >> kHsvShift;
+      hue += 180 & -static_cast<int>(hue < 0);
       // Window membership as the AND of three per-channel tables: exact and branch-free.
-      const std::uint8_t bits = hue_windows_[hue] & saturation_windows_[sat] & value_windows_[v];
+      const std::uint8_t bits = hue_windows[hue] & saturation_windows[sat] & value_windows[v];
       present |= bits;
       out[x] = bits;
     }
@@ -252,7 +268,7 @@ void BlobDetector::label_colour(int c, std::vector<Blob>& blobs) {
   for (int j = 1; j < rows; ++j) join_rows(run_parent_, nullptr, j - 1, j);
 
   // Components numbered by their first pixel in raster order; each one's area and moments
-  // summed pixel by pixel in raster order.
+  // summed run by run in raster order (a run's share from prefix sums over the columns).
   component_.resize(n_runs);
   int n = 0;
   for (int k = 0; k < n_runs; ++k) {
@@ -263,13 +279,10 @@ void BlobDetector::label_colour(int c, std::vector<Blob>& blobs) {
   for (int k = 0; k < n_runs; ++k) {
     const Run& run = runs_[k];
     double* s = &sums_[static_cast<std::size_t>(component_[k]) * 3];
-    const double cos_j = row_cos_[run.row];
-    const double sin_j = row_sin_[run.row];
-    for (int i = run.begin; i < run.end; ++i) {
-      s[0] += column_area_[i];
-      s[1] += column_moment_[i] * cos_j;
-      s[2] += column_moment_[i] * sin_j;
-    }
+    const double moment = column_moment_prefix_[run.end] - column_moment_prefix_[run.begin];
+    s[0] += column_area_prefix_[run.end] - column_area_prefix_[run.begin];
+    s[1] += moment * row_cos_[run.row];
+    s[2] += moment * row_sin_[run.row];
   }
 
   // The seam: row 0 (bearing 0) and row rows−1 (bearing −Δφ) are neighbours. Components it

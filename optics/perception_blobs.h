@@ -81,6 +81,8 @@ class BlobDetector {
   std::vector<double> column_radius_;        // real-image pixels
   std::vector<double> column_area_;          // real-image pixels² of one cell of the column
   std::vector<double> column_moment_;        // column_area_ · column_radius_, pixels³
+  std::vector<double> column_area_prefix_;   // Σ of column_area_ over columns < i
+  std::vector<double> column_moment_prefix_;
   std::vector<double> row_cos_;
   std::vector<double> row_sin_;
   // OpenCV's RGB → HSV tables (hsv_shift = 12): s = diff·sdiv[v], h = h6·hdiv[diff], rounded.
@@ -101,6 +103,7 @@ class BlobDetector {
     int begin;
     int end;
   };
+  std::vector<int> candidates_;      // columns of one row's candidate pixels (classify)
   std::vector<Run> runs_;            // raster order
   std::vector<int> row_first_;       // index of each row's first run; rows + 1 entries
   std::vector<int> run_parent_;      // union-find over runs, the root the lowest index

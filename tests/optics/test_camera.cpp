@@ -949,19 +949,23 @@ TEST(Perception, RunLabellingFindsTheComponentsOfOpenCvsLabelling) {
       std::vector<Blob> ours;
       detector.detect(image, ours);
       auto theirs = blobs_by_opencv(image, m);
-      auto key = [](const Blob& b) { return std::make_tuple(static_cast<int>(b.colour), b.area, b.angle); };
-      auto sorted = [&](std::vector<Blob> v) {
-        std::sort(v.begin(), v.end(), [&](const Blob& a, const Blob& b) { return key(a) < key(b); });
-        return v;
-      };
-      const auto a = sorted(ours);
-      const auto b = sorted(theirs);
-      ASSERT_EQ(a.size(), b.size()) << "trial " << trial << ", " << connectivity << " neighbours";
-      for (std::size_t k = 0; k < a.size(); ++k) {
-        EXPECT_EQ(a[k].colour, b[k].colour);
-        EXPECT_NEAR(a[k].area, b[k].area, 1e-9 * b[k].area);
-        EXPECT_LE(angle_error(a[k].angle, b[k].angle), 1e-9);
-        EXPECT_NEAR(a[k].distance, b[k].distance, 1e-9 * b[k].distance);
+      // Every blob of ours matches one of theirs (colour, area, bearing and distance to
+      // rounding), each used once.
+      ASSERT_EQ(ours.size(), theirs.size()) << "trial " << trial << ", " << connectivity << " neighbours";
+      std::vector<bool> used(theirs.size(), false);
+      for (const Blob& a : ours) {
+        bool found = false;
+        for (std::size_t k = 0; k < theirs.size() && !found; ++k) {
+          const Blob& b = theirs[k];
+          if (used[k] || a.colour != b.colour || std::abs(a.area - b.area) > 1e-9 * b.area ||
+              angle_error(a.angle, b.angle) > 1e-9 || std::abs(a.distance - b.distance) > 1e-9 * b.distance) {
+            continue;
+          }
+          used[k] = true;
+          found = true;
+        }
+        EXPECT_TRUE(found) << "trial " << trial << ": no match for " << describe({a}) << " in "
+                           << describe(theirs);
         ++compared;
       }
     }
