@@ -98,10 +98,10 @@ MirroredPhotochromicFloor::MirroredPhotochromicFloor(const photochromic::Photoch
   }
   tile_lit_.assign(static_cast<std::size_t>(tiles_x_) * tiles_y, 0);
   tile_grey_.assign(tile_lit_.size(), 255);
-  for (std::size_t tile = 0; tile < tile_grey_.size(); ++tile) {
-    const std::uint8_t* g = &cell_grey_[tile << (2 * kTileShift)];
+  for (std::size_t k = 0; k < tile_grey_.size(); ++k) {
+    const std::uint8_t* g = &cell_grey_[k << (2 * kTileShift)];
     const bool uniform = std::all_of(g, g + (1 << (2 * kTileShift)), [&](std::uint8_t v) { return v == g[0]; });
-    tile_grey_[tile] = uniform ? g[0] : kMixedGrey;
+    tile_grey_[k] = uniform ? g[0] : kMixedGrey;
   }
   rebuild(t);
   set_time(t);
@@ -223,6 +223,12 @@ void MirroredPhotochromicFloor::reflectance(std::span<const Eigen::Vector2d> poi
   constexpr float kGreyStep = 1.0f / 255.0f;
   const int last_column = field_.columns() - 1;
   const int last_row = field_.rows() - 1;
+  // Two passes: the first finds every point's cell, answers the points off the field or on
+  // tiles no robot has lit, and lists the others with their slot, prefetching the slot's
+  // amplitudes; the second reads them. The mirror is larger than the cache, and a short second
+  // loop keeps many of its loads in flight at once (one pass stalled on each in turn).
+  lit_points_.resize(points.size());
+  std::size_t n_lit = 0;
   for (std::size_t k = 0; k < points.size(); ++k) {
     const Eigen::Vector2d& p = points[k];
     if (!(p.x() >= x_min_ && p.x() <= x_max_ && p.y() >= y_min_ && p.y() <= y_max_)) {
@@ -242,6 +248,11 @@ void MirroredPhotochromicFloor::reflectance(std::span<const Eigen::Vector2d> poi
       out[k] = coating(table_, 0.0, static_cast<float>(g) * kGreyStep);
       continue;
     }
+    __builtin_prefetch(&amplitude_[i]);
+    lit_points_[n_lit++] = {static_cast<std::uint32_t>(k), static_cast<std::uint32_t>(i)};
+  }
+  for (std::size_t n = 0; n < n_lit; ++n) {
+    const auto [k, i] = lit_points_[n];
     const auto& a = amplitude_[i];
     out[k] = coating(table_, a[0] * decay_f_[0] + a[1] * decay_f_[1], cell_grey_[i] * kGreyStep);
   }

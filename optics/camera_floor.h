@@ -47,6 +47,8 @@ class PhotochromicFloor : public FloorAppearance {
 };
 
 /// A dense mirror of the field, exact in the dark, refreshed where UV falls.
+/// reflectance() uses scratch memory of the object: one caller at a time (as every camera of
+/// a swarm renders in turn).
 class MirroredPhotochromicFloor : public FloorAppearance {
  public:
   /// Mirrors `field` as it is at time `t` (seconds, >= every cell's last update): reads every
@@ -125,6 +127,8 @@ class MirroredPhotochromicFloor : public FloorAppearance {
   std::vector<std::uint8_t> seen_;       // 1 if the cell was mirrored after an exposure
   std::size_t seen_count_ = 0;
   std::vector<Rgb> table_;
+  // reflectance()'s scratch: (point, slot) of the points on lit tiles.
+  mutable std::vector<std::array<std::uint32_t, 2>> lit_points_;
 };
 
 }  // namespace habanero::optics
