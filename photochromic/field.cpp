@@ -133,16 +133,41 @@ CellState& PhotochromicField::touch_in(Block& block, CellIndex cell, double t) {
   return block.cells[k];
 }
 
-void PhotochromicField::advance(CellState& state, double k_uv, double t_begin, double t_end) const {
+std::array<double, kPopulations> PhotochromicField::dark_rises(double duration) const {
+  std::array<double, kPopulations> rise{};
+  for (int p = 0; p < kPopulations; ++p) rise[p] = -std::expm1(-fading_rate_[p] * duration);
+  return rise;
+}
+
+void PhotochromicField::advance(CellState& state, double k_uv, double t_begin, double t_end,
+                                const std::array<double, kPopulations>& dark_rise) const {
   const double beta = material_.fatigue_per_conversion;
-  for (int p = 0; p < kPopulations; ++p) {
-    // Dark since the last update, then lit: two exact pieces of a piecewise-constant irradiance.
-    // A cell lit again right after its last exposure (a trail being laid) has no dark piece.
-    const double dark = t_begin - state.time;
-    const PopulationState s =
-        dark > 0.0 ? evolve_population(state.population[p], 0.0, fading_rate_[p], beta, dark)
-                   : state.population[p];
-    state.population[p] = evolve_population(s, k_uv, fading_rate_[p], beta, t_end - t_begin);
+  const double duration = t_end - t_begin;
+  // Dark since the last update, then lit: two exact pieces of a piecewise-constant irradiance.
+  // A cell lit again right after its last exposure (a trail being laid) has no dark piece.
+  const double dark = t_begin - state.time;
+  if (beta > 0.0 || !(k_uv > 0.0)) {
+    for (int p = 0; p < kPopulations; ++p) {
+      const PopulationState s =
+          dark > 0.0 ? evolve_population(state.population[p], 0.0, fading_rate_[p], beta, dark)
+                     : state.population[p];
+      state.population[p] = evolve_population(s, k_uv, fading_rate_[p], beta, duration);
+    }
+  } else {
+    // evolve_population's lit piece without fatigue, x_pss + (x − x_pss) e^{−(k_uv + k_p) Δt},
+    // with 1 − e^{−(k_uv + k_p) Δt} = r_uv + (1 − r_uv) r_p, r = −expm1(−k Δt): every term
+    // >= 0, so the same full relative precision, for one expm1 per cell (r_uv) instead of one
+    // per population (r_p is the batch's dark_rise).
+    const double rise_uv = -std::expm1(-k_uv * duration);
+    for (int p = 0; p < kPopulations; ++p) {
+      const PopulationState s =
+          dark > 0.0 ? evolve_population(state.population[p], 0.0, fading_rate_[p], 0.0, dark)
+                     : state.population[p];
+      const double rise = rise_uv + (1.0 - rise_uv) * dark_rise[p];
+      const double a = k_uv + fading_rate_[p];
+      state.population[p] = {s.coloured * (1.0 - rise) + (k_uv * s.colourable / a) * rise,
+                             s.colourable};
+    }
   }
   state.time = t_end;
 }
@@ -161,7 +186,8 @@ void PhotochromicField::expose(CellIndex cell, double irradiance, double t_begin
   last_batch_applied_ = false;
   // A cell in the dark needs no update: its state is evaluated exactly when read.
   if (irradiance == 0 || t_end == t_begin) return;
-  advance(touch(cell, t_begin), material_.colouring_per_irradiance * irradiance, t_begin, t_end);
+  advance(touch(cell, t_begin), material_.colouring_per_irradiance * irradiance, t_begin, t_end,
+          dark_rises(t_end - t_begin));
 }
 
 void PhotochromicField::expose(std::span<const CellDose> doses, double t_begin, double t_end) {
@@ -225,10 +251,11 @@ void PhotochromicField::expose(std::span<const CellDose> doses, double t_begin, 
   }
   // The second pass reuses the first's look-ups; a block it found missing is allocated now.
   const double duration = t_end - t_begin;
+  const auto dark_rise = dark_rises(duration);
   for (Pending& p : pending_) {
     const std::uint32_t block = cached_block(p.cell, true);
     const double k_uv = material_.colouring_per_irradiance * (p.dose / duration);
-    advance(touch_in(blocks_[block], p.cell, t_begin), k_uv, t_begin, t_end);
+    advance(touch_in(blocks_[block], p.cell, t_begin), k_uv, t_begin, t_end, dark_rise);
     p.block = block;
   }
   last_batch_applied_ = true;

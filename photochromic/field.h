@@ -161,7 +161,10 @@ class PhotochromicField {
   void check_cell(CellIndex cell) const;
   void check_read_time(const CellState& state, double t) const;
   // Applies a validated exposure at rate k_uv to a stored cell.
-  void advance(CellState& state, double k_uv, double t_begin, double t_end) const;
+  // −expm1(−k_p duration) per population: advance()'s per-batch constants.
+  std::array<double, kPopulations> dark_rises(double duration) const;
+  void advance(CellState& state, double k_uv, double t_begin, double t_end,
+               const std::array<double, kPopulations>& dark_rise) const;
   void update_rates();
   // Sorts pending_ by (order, dose).
   void sort_pending();
