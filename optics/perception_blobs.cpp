@@ -1,6 +1,7 @@
 #include "optics/perception_blobs.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -9,6 +10,9 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <string>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace habanero::optics {
 
@@ -219,20 +223,48 @@ void BlobDetector::label_colour(int c, std::vector<Blob>& blobs) {
   const int rows = model_.bearings;
   const int cols = model_.radial_bins;
   const auto bit = static_cast<std::uint8_t>(1u << c);
-  // Runs of the colour's pixels, row by row.
+  // Runs of the colour's pixels, row by row: the row as a bit mask (16 pixels at a time), the
+  // runs' ends found by counting zeros (a branch per pixel was mispredicted along blob edges).
   runs_.clear();
   row_first_.resize(static_cast<std::size_t>(rows) + 1);
+  const int words = (cols + 63) / 64;
+  row_bits_.resize(static_cast<std::size_t>(words));
+  std::uint64_t* mask = row_bits_.data();
+  auto next = [&](int i, bool set) {  // first column >= i whose bit is `set`, else cols
+    while (i < cols) {
+      const std::uint64_t word = set ? mask[i >> 6] : ~mask[i >> 6];
+      const std::uint64_t x = word >> (i & 63);
+      if (x != 0) return std::min(cols, i + std::countr_zero(x));
+      i = (i | 63) + 1;
+    }
+    return cols;
+  };
   for (int j = 0; j < rows; ++j) {
     row_first_[j] = static_cast<int>(runs_.size());
     const std::uint8_t* cls = classes_.ptr<std::uint8_t>(j);
-    for (int i = 0; i < cols;) {
-      if (!(cls[i] & bit)) {
-        ++i;
-        continue;
+    std::uint64_t any = 0;
+    for (int wi = 0; wi < words; ++wi) {
+      const int first = 64 * wi;
+      const int last = std::min(cols, first + 64);
+      std::uint64_t bits = 0;
+      int i = first;
+#if defined(__SSE2__)
+      const __m128i b16 = _mm_set1_epi8(static_cast<char>(bit));
+      for (; i + 16 <= last; i += 16) {
+        const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(cls + i));
+        const auto lanes = static_cast<std::uint32_t>(_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_and_si128(x, b16), b16)));
+        bits |= static_cast<std::uint64_t>(lanes) << (i - first);
       }
-      const int begin = i;
-      while (i < cols && (cls[i] & bit)) ++i;
-      runs_.push_back({j, begin, i});
+#endif
+      for (; i < last; ++i) bits |= static_cast<std::uint64_t>((cls[i] & bit) != 0) << (i - first);
+      mask[wi] = bits;
+      any |= bits;
+    }
+    if (any == 0) continue;
+    for (int i = next(0, true); i < cols;) {
+      const int end = next(i, false);
+      runs_.push_back({j, i, end});
+      i = next(end, true);
     }
   }
   row_first_[rows] = static_cast<int>(runs_.size());

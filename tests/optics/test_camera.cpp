@@ -919,15 +919,18 @@ std::vector<Blob> blobs_by_opencv(const cv::Mat& polar, const CameraModel& m) {
 
 TEST(Perception, RunLabellingFindsTheComponentsOfOpenCvsLabelling) {
   // Random images of patches of LED colours, pheromone magenta, white and grey, down to single
-  // pixels and touching the seam, with 4 and 8 neighbours: the same blobs (set, area and
-  // centroid to rounding) as labelling the masks with cv::connectedComponents.
+  // pixels and touching the seam, with 4 and 8 neighbours and with rows longer than 64 pixels:
+  // the same blobs (set, area and centroid to rounding) as labelling the masks with
+  // cv::connectedComponents.
   const cv::Vec3b palette[] = {{255, 0, 0},   {0, 255, 0},     {0, 0, 255},     {255, 255, 0},
                                {180, 90, 160}, {217, 217, 217}, {120, 120, 120}, {255, 0, 255}};
   core::RandomStream rng(7, "labelling");
   long compared = 0;
-  for (int connectivity : {4, 8}) {
+  for (const auto& [connectivity, bins] : {std::pair{4, 26}, std::pair{8, 26}, std::pair{8, 150}}) {
     CameraModel m = clean_model();
     m.connectivity = connectivity;
+    m.radial_bins = bins;  // 150: rows of three 64-bit words
+    ASSERT_TRUE(m.validate().empty());
     for (auto& w : m.windows) w.min_area = 0.0;  // keep every component, single pixels too
     BlobDetector detector(m);
     for (int trial = 0; trial < 400; ++trial) {
@@ -939,7 +942,7 @@ TEST(Perception, RunLabellingFindsTheComponentsOfOpenCvsLabelling) {
         const int j0 = static_cast<int>(rng.uniform() * m.bearings);
         const int i0 = static_cast<int>(rng.uniform() * m.radial_bins);
         const int h = 1 + static_cast<int>(rng.uniform() * 6);
-        const int w = 1 + static_cast<int>(rng.uniform() * 6);
+        const int w = 1 + static_cast<int>(rng.uniform() * (bins > 64 ? 70 : 6));
         for (int dj = 0; dj < h; ++dj) {
           for (int di = 0; di < w && i0 + di < m.radial_bins; ++di) {
             if (rng.uniform() < fill) image.at<cv::Vec3b>((j0 + dj) % m.bearings, i0 + di) = colour;
