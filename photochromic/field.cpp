@@ -84,19 +84,15 @@ Eigen::Vector2d PhotochromicField::cell_centre(CellIndex cell) const {
   return {x_min_ + (cell.ix + 0.5) * cell_size_, y_min_ + (cell.iy + 0.5) * cell_size_};
 }
 
-void PhotochromicField::check_cell(CellIndex cell) const {
-  if (!contains(cell)) {
-    throw std::out_of_range("photochromic field: cell " + describe(cell) + " outside the " +
-                            std::to_string(columns_) + " x " + std::to_string(rows_) + " grid");
-  }
+void PhotochromicField::throw_cell_outside(CellIndex cell) const {
+  throw std::out_of_range("photochromic field: cell " + describe(cell) + " outside the " +
+                          std::to_string(columns_) + " x " + std::to_string(rows_) + " grid");
 }
 
-void PhotochromicField::check_read_time(const CellState& state, double t) const {
-  if (!(t >= state.time) || !std::isfinite(t)) {
-    throw std::invalid_argument("photochromic field: time " + core::format_number(t) +
-                                " s is before the cell's last update at " + core::format_number(state.time) +
-                                " s (the field cannot look back)");
-  }
+void PhotochromicField::throw_read_time(const CellState& state, double t) const {
+  throw std::invalid_argument("photochromic field: time " + core::format_number(t) +
+                              " s is before the cell's last update at " + core::format_number(state.time) +
+                              " s (the field cannot look back)");
 }
 
 const CellState* PhotochromicField::find(CellIndex cell) const {

@@ -16,6 +16,7 @@
 // field concurrently while nobody exposes it.
 #include <Eigen/Core>
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -158,13 +159,19 @@ class PhotochromicField {
   std::uint32_t block_index(CellIndex cell);
   // touch() within the cell's block.
   CellState& touch_in(Block& block, CellIndex cell, double t);
-  void check_cell(CellIndex cell) const;
-  void check_read_time(const CellState& state, double t) const;
-  // Applies a validated exposure at rate k_uv to a stored cell.
+  // Throw std::out_of_range / std::invalid_argument; inline tests, the throws out of line.
+  void check_cell(CellIndex cell) const {
+    if (!contains(cell)) [[unlikely]] throw_cell_outside(cell);
+  }
+  void check_read_time(const CellState& state, double t) const {
+    if (!(t >= state.time) || !std::isfinite(t)) [[unlikely]] throw_read_time(state, t);
+  }
+  [[noreturn]] void throw_cell_outside(CellIndex cell) const;
+  [[noreturn]] void throw_read_time(const CellState& state, double t) const;
   // −expm1(−k_p duration) per population: advance()'s per-batch constants.
   std::array<double, kPopulations> dark_rises(double duration) const;
   void advance(CellState& state, double k_uv, double t_begin, double t_end,
-               const std::array<double, kPopulations>& dark_rise) const;
+               const std::array<double, kPopulations>& dark_rise) const;  // a validated exposure
   void update_rates();
   // Sorts pending_ by (order, dose).
   void sort_pending();
