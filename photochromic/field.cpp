@@ -124,6 +124,7 @@ CellState& PhotochromicField::touch_in(Block& block, CellIndex cell, double t) {
     CellState& fresh = block.cells[k];
     for (int p = 0; p < kPopulations; ++p) fresh.population[p] = {0.0, share_[p]};
     fresh.time = t;
+    latest_update_ = std::max(latest_update_, t);
     ++touched_;
   }
   return block.cells[k];
@@ -136,7 +137,7 @@ std::array<double, kPopulations> PhotochromicField::dark_rises(double duration) 
 }
 
 void PhotochromicField::advance(CellState& state, double k_uv, double t_begin, double t_end,
-                                const std::array<double, kPopulations>& dark_rise) const {
+                                const std::array<double, kPopulations>& dark_rise) {
   const double beta = material_.fatigue_per_conversion;
   const double duration = t_end - t_begin;
   // Dark since the last update, then lit: two exact pieces of a piecewise-constant irradiance.
@@ -166,6 +167,7 @@ void PhotochromicField::advance(CellState& state, double k_uv, double t_begin, d
     }
   }
   state.time = t_end;
+  latest_update_ = std::max(latest_update_, t_end);
 }
 
 void PhotochromicField::expose(CellIndex cell, double irradiance, double t_begin, double t_end) {
@@ -239,10 +241,14 @@ void PhotochromicField::expose(std::span<const CellDose> doses, double t_begin, 
     }
     return cache_block[line];
   };
-  for (const Pending& p : pending_) {
-    const std::uint32_t b = cached_block(p.cell, false);
-    if (b != kNoBlock && ((blocks_[b].touched >> slot(p.cell)) & 1u)) {
-      check_read_time(blocks_[b].cells[slot(p.cell)], t_begin);
+  // No cell was updated after latest_update_, so a batch that begins then or later (every
+  // control step of a swarm) needs no check per cell.
+  if (!(t_begin >= latest_update_)) {
+    for (const Pending& p : pending_) {
+      const std::uint32_t b = cached_block(p.cell, false);
+      if (b != kNoBlock && ((blocks_[b].touched >> slot(p.cell)) & 1u)) {
+        check_read_time(blocks_[b].cells[slot(p.cell)], t_begin);
+      }
     }
   }
   // The second pass reuses the first's look-ups; a block it found missing is allocated now.
@@ -339,6 +345,7 @@ void PhotochromicField::settle(double t) {
             evolve_population(state.population[p], 0.0, fading_rate_[p], beta, t - state.time);
       }
       state.time = t;
+      latest_update_ = std::max(latest_update_, t);
     }
   }
 }

@@ -19,6 +19,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <span>
 #include <unordered_map>
@@ -171,7 +172,7 @@ class PhotochromicField {
   // −expm1(−k_p duration) per population: advance()'s per-batch constants.
   std::array<double, kPopulations> dark_rises(double duration) const;
   void advance(CellState& state, double k_uv, double t_begin, double t_end,
-               const std::array<double, kPopulations>& dark_rise) const;  // a validated exposure
+               const std::array<double, kPopulations>& dark_rise);  // a validated exposure
   void update_rates();
   // Sorts pending_ by (order, dose).
   void sort_pending();
@@ -190,6 +191,7 @@ class PhotochromicField {
   std::vector<Block> blocks_;
   std::unordered_map<std::uint64_t, std::uint32_t> block_of_;  // block key → index in blocks_
   std::size_t touched_ = 0;
+  double latest_update_ = -std::numeric_limits<double>::infinity();  // max of the cells' times
   // Scratch of the batch expose(), kept between calls to avoid reallocating every sub-step.
   struct Pending {
     std::uint64_t order;  // row and column: the raster order
