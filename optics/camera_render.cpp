@@ -97,20 +97,40 @@ void OmniCamera::render(const CameraScene& scene, const ViewerPose& pose, cv::Ma
   render(scene, pose, out, noise);
 }
 
+double fast_angle::atan2(double y, double x) {
+  const double ax = std::abs(x);
+  const double ay = std::abs(y);
+  const double hi = std::max(ax, ay);
+  if (hi == 0.0) return 0.0;
+  const double a = std::min(ax, ay) / hi;  // in [0, 1]
+  double r = 0.25 * std::numbers::pi * a - a * (a - 1.0) * (0.2447 + 0.0663 * a);
+  if (ay > ax) r = 0.5 * std::numbers::pi - r;
+  if (x < 0.0) r = std::numbers::pi - r;
+  return y < 0.0 ? -r : r;
+}
+
+double fast_angle::asin_upper(double x) {
+  if (x >= 0.9) return 0.5 * std::numbers::pi;  // the bound exceeds π/2 from x ≈ 0.92 on
+  return x + x * x * x / (6.0 * (1.0 - x * x));
+}
+
 bool OmniCamera::row_span(const ViewerPose& pose, double cx, double cy, double radius, int* first,
                           int* count) const {
+  // A superset of the rows whose ray can meet the circle (every row is then tested exactly): an
+  // over-estimated half-width and a bearing known to kAtan2Error, so no libm call per object.
   const double dx = cx - pose.x;
   const double dy = cy - pose.y;
-  const double distance = std::hypot(dx, dy);
-  if (distance - radius > max_distance_) return false;  // beyond the image's outer edge
+  const double distance = std::sqrt(dx * dx + dy * dy);
+  // Beyond the image's outer edge (with a margin for the rounding of the distance).
+  if (distance - radius > max_distance_ * (1.0 + 1e-9)) return false;
   const int n = model_.bearings;
   if (distance <= radius) {  // the viewer is inside the bounding circle: any row may hit
     *first = 0;
     *count = n;
     return true;
   }
-  const double half_width = std::asin(radius / distance);
-  const double bearing = std::atan2(dy, dx) - pose.yaw;
+  const double half_width = fast_angle::asin_upper(radius / distance) + fast_angle::kAtan2Error;
+  const double bearing = fast_angle::atan2(dy, dx) - pose.yaw;
   const double step = 2.0 * std::numbers::pi / n;
   const int lo = static_cast<int>(std::ceil((bearing - half_width) / step));
   const int hi = static_cast<int>(std::floor((bearing + half_width) / step));

@@ -24,6 +24,19 @@
 
 namespace habanero::optics {
 
+/// Cheap angle bounds for culling (OmniCamera::row_span); the rows they select are then tested
+/// exactly, so only their bounds matter.
+namespace fast_angle {
+/// atan2(y, x) within kAtan2Error radians (Rajan, Wang, Inkol & Joyal, "Efficient
+/// approximations for the arctangent function", IEEE SP Magazine 2006: π/4 a − a(a − 1)(0.2447 +
+/// 0.0663 a) on [0, 1], max error 0.0015 rad; test FastAngle.*), in (−π, π].
+double atan2(double y, double x);
+inline constexpr double kAtan2Error = 0.002;
+/// An upper bound of asin(x) for x in [0, 1]: x + x³ / (6 (1 − x²)), capped at π/2 (every
+/// coefficient of asin's series after the first is at most 1/6).
+double asin_upper(double x);
+}  // namespace fast_angle
+
 class OmniCamera {
  public:
   /// Throws std::invalid_argument listing the model's problems (CameraModel::validate()).

@@ -859,6 +859,28 @@ TEST(Perception, FusedMasksEqualCvtColorAndInRangeForEveryColour) {
   EXPECT_EQ(mismatches, 0);
 }
 
+TEST(FastAngle, Atan2IsWithinItsBoundAndAsinBoundIsAbove) {
+  // The culling of OmniCamera::row_span relies on these bounds; the rows it keeps are tested
+  // exactly, so the image does not depend on the approximation as long as they hold.
+  double worst = 0.0;
+  for (int k = 0; k <= 200000; ++k) {
+    const double angle = -kPi + 2.0 * kPi * k / 200000.0;
+    for (double r : {1e-6, 0.37, 2.5}) {
+      const double y = r * std::sin(angle);
+      const double x = r * std::cos(angle);
+      worst = std::max(worst, angle_error(fast_angle::atan2(y, x), std::atan2(y, x)));
+    }
+  }
+  EXPECT_LT(worst, 0.0016);  // the published 0.0015, below the margin kAtan2Error
+  EXPECT_LT(worst, fast_angle::kAtan2Error);
+  EXPECT_GT(worst, 1e-4);  // an approximation, not libm: the margin is needed
+  for (int k = 0; k <= 100000; ++k) {
+    const double x = k / 100000.0;
+    EXPECT_GE(fast_angle::asin_upper(x), std::asin(x)) << x;
+  }
+  EXPECT_LT(fast_angle::asin_upper(0.1) - std::asin(0.1), 1e-5);  // tight where it matters
+}
+
 // The labelling by the book: each colour's mask (cv::cvtColor + cv::inRange), components by
 // cv::connectedComponents, joined across the seam, areas and centroids in the real image.
 std::vector<Blob> blobs_by_opencv(const cv::Mat& polar, const CameraModel& m) {
