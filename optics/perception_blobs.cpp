@@ -72,6 +72,15 @@ BlobDetector::BlobDetector(const CameraModel& model) : model_(model) {
       if (h >= w.value_min && h <= w.value_max) value_windows_[h] |= bit;
     }
   }
+  // Saturation and value windows together, by (value, max − min): one look-up per pixel for
+  // OpenCV's rounded saturation and both windows (64 KB).
+  saturation_value_windows_.assign(256 * 256, 0);
+  for (int v = 0; v < 256; ++v) {
+    for (int diff = 0; diff <= v; ++diff) {
+      const int sat = (diff * saturation_divisor_[v] + kHsvHalf) >> kHsvShift;
+      saturation_value_windows_[(v << 8) | diff] = saturation_windows_[sat] & value_windows_[v];
+    }
+  }
 }
 
 void BlobDetector::classify(const cv::Mat& image) {
@@ -123,9 +132,7 @@ void BlobDetector::classify(const cv::Mat& image) {
   // a noisy magenta pixel's brightest channel is red or blue at random, and candidates lie
   // scattered along blob edges, so branching per pixel was mispredicted.
   const std::uint8_t* hue_windows = hue_windows_.data();
-  const std::uint8_t* saturation_windows = saturation_windows_.data();
-  const std::uint8_t* value_windows = value_windows_.data();
-  const int* saturation_divisor = saturation_divisor_.data();
+  const std::uint8_t* saturation_value_windows = saturation_value_windows_.data();
   const int* hue_divisor = hue_divisor_.data();
   candidates_.resize(static_cast<std::size_t>(cols) + 1);
   for (int y = 0; y < rows; ++y) {
@@ -142,7 +149,6 @@ void BlobDetector::classify(const cv::Mat& image) {
       const int r = px[3 * x], g = px[3 * x + 1], b = px[3 * x + 2];
       const int v = std::max(r, std::max(g, b));
       const int diff = v - std::min(r, std::min(g, b));
-      const int sat = (diff * saturation_divisor[v] + kHsvHalf) >> kHsvShift;
       // OpenCV's integer hue: sector offset 0 (max red), 2 diff (green), 4 diff (blue), chosen
       // with masks as OpenCV does.
       const int is_red = -static_cast<int>(v == r);
@@ -151,8 +157,9 @@ void BlobDetector::classify(const cv::Mat& image) {
       int hue = (is_red & (g - b)) | (is_green & (b - r + 2 * diff)) | (is_blue & (r - g + 4 * diff));
       hue = (hue * hue_divisor[diff] + kHsvHalf) >> kHsvShift;
       hue += 180 & -static_cast<int>(hue < 0);
-      // Window membership as the AND of three per-channel tables: exact and branch-free.
-      const std::uint8_t bits = hue_windows[hue] & saturation_windows[sat] & value_windows[v];
+      // Window membership as the AND of the hue table and the (value, diff) table: exact and
+      // branch-free.
+      const std::uint8_t bits = hue_windows[hue] & saturation_value_windows[(v << 8) | diff];
       present |= bits;
       out[x] = bits;
     }

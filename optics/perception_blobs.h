@@ -92,6 +92,7 @@ class BlobDetector {
   std::array<std::uint8_t, 256> hue_windows_{};
   std::array<std::uint8_t, 256> saturation_windows_{};
   std::array<std::uint8_t, 256> value_windows_{};
+  std::vector<std::uint8_t> saturation_value_windows_;  // [v << 8 | (v − min)]
   int any_saturation_min_ = 0;  // the lowest saturation_min and value_min of all windows
   int any_value_min_ = 0;
   // Scratch.
