@@ -143,28 +143,17 @@ void PhotochromicField::advance(CellState& state, double k_uv, double t_begin, d
   // Dark since the last update, then lit: two exact pieces of a piecewise-constant irradiance.
   // A cell lit again right after its last exposure (a trail being laid) has no dark piece.
   const double dark = t_begin - state.time;
-  if (beta > 0.0 || !(k_uv > 0.0)) {
-    for (int p = 0; p < kPopulations; ++p) {
-      const PopulationState s =
-          dark > 0.0 ? evolve_population(state.population[p], 0.0, fading_rate_[p], beta, dark)
-                     : state.population[p];
-      state.population[p] = evolve_population(s, k_uv, fading_rate_[p], beta, duration);
-    }
-  } else {
-    // evolve_population's lit piece without fatigue, x_pss + (x − x_pss) e^{−(k_uv + k_p) Δt},
-    // with 1 − e^{−(k_uv + k_p) Δt} = r_uv + (1 − r_uv) r_p, r = −expm1(−k Δt): every term
-    // >= 0, so the same full relative precision, for one expm1 per cell (r_uv) instead of one
-    // per population (r_p is the batch's dark_rise).
-    const double rise_uv = -std::expm1(-k_uv * duration);
-    for (int p = 0; p < kPopulations; ++p) {
-      const PopulationState s =
-          dark > 0.0 ? evolve_population(state.population[p], 0.0, fading_rate_[p], 0.0, dark)
-                     : state.population[p];
-      const double rise = rise_uv + (1.0 - rise_uv) * dark_rise[p];
-      const double a = k_uv + fading_rate_[p];
-      state.population[p] = {s.coloured * (1.0 - rise) + (k_uv * s.colourable / a) * rise,
-                             s.colourable};
-    }
+  // Without fatigue the lit piece's rise combines the cell's own r_uv with the batch's r_p
+  // (dark_rise): one expm1 per cell instead of one per population.
+  const bool combine = !(beta > 0.0) && k_uv > 0.0;
+  const double rise_uv = combine ? -std::expm1(-k_uv * duration) : 0.0;
+  for (int p = 0; p < kPopulations; ++p) {
+    const PopulationState s =
+        dark > 0.0 ? evolve_population(state.population[p], 0.0, fading_rate_[p], beta, dark)
+                   : state.population[p];
+    state.population[p] =
+        combine ? lit_without_fatigue(s, k_uv, fading_rate_[p], combined_rise(rise_uv, dark_rise[p]))
+                : evolve_population(s, k_uv, fading_rate_[p], beta, duration);
   }
   state.time = t_end;
   latest_update_ = std::max(latest_update_, t_end);

@@ -27,6 +27,24 @@ struct PopulationStateT {
 };
 using PopulationState = PopulationStateT<double>;
 
+/// The lit piece without fatigue, given rise = 1 − e^{−(k_uv + k_th) Δt} (>= 0):
+/// x_pss + (x − x_pss) e^{−(k_uv + k_th) Δt}, x_pss = c k_uv / (k_uv + k_th), as a sum of
+/// non-negative parts. evolve_population() computes the rise itself; a caller that updates
+/// many cells over one Δt may combine it from per-rate rises (see combined_rise).
+template <typename T>
+PopulationStateT<T> lit_without_fatigue(const PopulationStateT<T>& s, const T& k_uv,
+                                        const T& k_th, const T& rise) {
+  const T decay = T(1) - rise;
+  return {s.coloured * decay + (k_uv * s.colourable / (k_uv + k_th)) * rise, s.colourable};
+}
+
+/// 1 − e^{−(a + b) Δt} from r_a = 1 − e^{−a Δt} and r_b = 1 − e^{−b Δt}: r_a + (1 − r_a) r_b,
+/// every term >= 0, so with r = −expm1(−k Δt) it keeps full relative precision.
+template <typename T>
+T combined_rise(const T& rise_a, const T& rise_b) {
+  return rise_a + (T(1) - rise_a) * rise_b;
+}
+
 /// State of a population after `dt` seconds under photo-colouring rate `k_uv` (1/s), thermal
 /// fading rate `k_th` (1/s, > 0) and fatigue `beta` (colourable pigment lost per conversion).
 template <typename T>
@@ -43,9 +61,7 @@ PopulationStateT<T> evolve_population(const PopulationStateT<T>& s, const T& k_u
   const T b = beta * k_uv;
   if (!(b > T(0))) {
     // One transcendental call: rise = 1 − e^{−a dt} (exact for short steps), decay = 1 − rise.
-    const T rise = -expm1(-a * dt);
-    const T decay = T(1) - rise;
-    return {s.coloured * decay + (k_uv * s.colourable / a) * rise, s.colourable};
+    return lit_without_fatigue(s, k_uv, k_th, T(-expm1(-a * dt)));
   }
   // Eigenvalues of M: −(a + b)/2 ± q, q = sqrt(((a − b)/2)^2 + b k_uv) >= (a − b)/2 = h > 0
   // (a − b = k_th + (1 − β) k_uv >= k_th > 0), so they are real and distinct.
