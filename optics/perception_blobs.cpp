@@ -4,7 +4,6 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <numbers>
 #include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgproc.hpp>
@@ -31,19 +30,15 @@ BlobDetector::BlobDetector(const CameraModel& model) : model_(model) {
     throw std::invalid_argument("camera model: " + all);
   }
   const double step_phi = 2.0 * std::numbers::pi / model_.bearings;
-  column_radius_.resize(model_.radial_bins);
-  column_area_.resize(model_.radial_bins);
-  column_moment_.resize(model_.radial_bins);
-  for (int i = 0; i < model_.radial_bins; ++i) {
-    column_radius_[i] = model_.column_radius(i);
-    column_area_[i] = column_radius_[i] * model_.radial_step() * step_phi;
-    column_moment_[i] = column_area_[i] * column_radius_[i];
-  }
+  // Per column, prefix sums of a cell's area (real-image pixels², ρ Δρ Δφ) and of its radial
+  // moment (area · ρ, pixels³): a run's share of a blob's sums is two differences.
   column_area_prefix_.assign(model_.radial_bins + 1, 0.0);
   column_moment_prefix_.assign(model_.radial_bins + 1, 0.0);
   for (int i = 0; i < model_.radial_bins; ++i) {
-    column_area_prefix_[i + 1] = column_area_prefix_[i] + column_area_[i];
-    column_moment_prefix_[i + 1] = column_moment_prefix_[i] + column_moment_[i];
+    const double radius = model_.column_radius(i);
+    const double area = radius * model_.radial_step() * step_phi;
+    column_area_prefix_[i + 1] = column_area_prefix_[i] + area;
+    column_moment_prefix_[i + 1] = column_moment_prefix_[i] + area * radius;
   }
   row_cos_.resize(model_.bearings);
   row_sin_.resize(model_.bearings);

@@ -78,10 +78,8 @@ class BlobDetector {
 
   CameraModel model_;
   std::optional<MirrorImageMapper> mapper_;  // built on the first real image
-  std::vector<double> column_radius_;        // real-image pixels
-  std::vector<double> column_area_;          // real-image pixels² of one cell of the column
-  std::vector<double> column_moment_;        // column_area_ · column_radius_, pixels³
-  std::vector<double> column_area_prefix_;   // Σ of column_area_ over columns < i
+  // Σ over columns < i of one cell's area (real-image pixels²) and of area · radius (pixels³).
+  std::vector<double> column_area_prefix_;
   std::vector<double> column_moment_prefix_;
   std::vector<double> row_cos_;
   std::vector<double> row_sin_;
