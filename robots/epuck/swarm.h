@@ -116,7 +116,6 @@ class Swarm {
   std::vector<std::uint64_t> camera_seed_;  // per robot: the seed its frames' streams derive from
   std::vector<char> perceived_;              // per robot: blobs of the current step are ready
   cv::Mat image_;
-  std::vector<optics::Blob> blobs_scratch_;
   bool cameras_on_ = false;
 
   bool timing_on_ = false;
