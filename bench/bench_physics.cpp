@@ -273,21 +273,33 @@ int main(int argc, char** argv) {
     const char* solver;
     const char* substep;
     const char* margin;
-    // "shipped": the model file's joint ERP and floor margin; "erp0.2-nofm": ODE's default
-    // joint ERP and contacts only on touching the floor (the settings before 2026-12-12).
-    bool old_contacts = false;
+    // "shipped": the model files as they are (contact wheel drive, joint ERP 0.95, floor margin
+    // 1 mm); "hinge": wheel bodies on motor hinges (epuck.wheels.drive=hinge), the model
+    // validated first; "hinge-old": that with ODE's default joint ERP and contacts only on
+    // touching the floor (the settings before 2026-12-12); "nofm": the contact drive without
+    // the floor margin.
+    const char* variant = "shipped";
   };
-  const Point points[] = {{"step", "0.005", "0.006"},       {"step", "0.01", "0.006"},
-                          {"step", "0.02", "0.006"},        {"step", "0.025", "0.007"},
-                          {"step", "0.05", "0.013"},        {"step", "0.1", "0.026"},
-                          {"step", "0.02", "0.006", true},  {"step", "0.05", "0.013", true},
-                          {"quickstep", "0.01", "0.006"},   {"quickstep", "0.02", "0.006"}};
+  const Point points[] = {{"step", "0.005", "0.006"},
+                          {"step", "0.01", "0.006"},
+                          {"step", "0.02", "0.006"},
+                          {"step", "0.025", "0.007"},
+                          {"step", "0.05", "0.013"},
+                          {"step", "0.1", "0.026"},
+                          {"step", "0.1", "0.026", "nofm"},
+                          {"step", "0.05", "0.013", "hinge"},
+                          {"step", "0.1", "0.026", "hinge"},
+                          {"step", "0.05", "0.013", "hinge-old"},
+                          {"quickstep", "0.02", "0.006"},
+                          {"quickstep", "0.1", "0.026"}};
   for (const auto& p : points) {
     std::vector<std::string> o = {std::string("physics.step.solver=") + p.solver,
                                   std::string("physics.step.substep=") + p.substep,
                                   std::string("physics.contact.margin=") + p.margin};
-    if (p.old_contacts) {
-      o.emplace_back("physics.joints.erp=0.2");
+    const std::string variant = p.variant;
+    if (variant == "hinge" || variant == "hinge-old") o.emplace_back("epuck.wheels.drive=hinge");
+    if (variant == "hinge-old") o.emplace_back("physics.joints.erp=0.2");
+    if (variant == "hinge-old" || variant == "nofm") {
       o.emplace_back("physics.contact.floor_margin=0");
     }
     for (int k = 2; k < argc; ++k) o.emplace_back(argv[k]);  // extra PATH=VALUE overrides
@@ -296,7 +308,7 @@ int main(int argc, char** argv) {
     const auto f = free_case(m, 1);
     const auto pile = pile_case(m, 1);
     std::printf("%-10s %-8s %-12s %9.3f %9.3f %9.3f %9.4f %9.4f %9.3f %9.3f %9.3f %11.2f %11.2f\n",
-                p.solver, p.substep, p.old_contacts ? "erp0.2-nofm" : "shipped", a.straight_pct,
+                p.solver, p.substep, p.variant, a.straight_pct,
                 a.spin_pct, a.arc_pct, a.rest_drift_mm, a.rest_tilt_deg, a.drive_tilt_deg,
                 a.wall_mm, a.headon_mm, f.us_per_robot_step, pile.us_per_robot_step);
     std::fflush(stdout);

@@ -19,9 +19,15 @@
        max_torque 0.05 N m: not published; the prototype found traction caps usable torque near
          0.013 N m, so any limit in 0.02-0.1 behaves alike; guess.
        max_speed 0.129: 1000 steps/s of a 1000 steps/rev stepper at 0.0205 m radius.
-       command_limit 0.12: RM 4.1 clamp on commanded wheel speed. -->
+       command_limit 0.12: RM 4.1 clamp on commanded wheel speed.
+       drive="contact": the wheels are spheres on the chassis whose floor contacts move at the
+         steppers' rim speed (ODE contact motion within the tyre friction), 2.6x cheaper to solve
+         than wheel bodies on motor hinges (drive="hinge", the model validated first). Valid
+         because the torque limit never binds: its rim force, 0.05 / 0.0205 = 2.4 N, exceeds
+         the traction a wheel can get, 0.7 x 0.98 N = 0.69 N, so a blocked robot's tyres slip
+         and its steppers keep turning, as with the hinges (docs/physics.md, "Wheel models"). -->
   <wheels radius="0.0205" separation="0.053" mass="0.005" friction="0.7" max_torque="0.05"
-          max_speed="0.129" command_limit="0.12"/>
+          max_speed="0.129" command_limit="0.12" drive="contact"/>
   <!-- Frictionless support points under the front and back of the body (the e-puck rests on
        its body edge there; a skid with friction froze the robot in the prototype).
        Positions and radius: guesses. clearance 0.0002: guess; the centre of mass hangs below

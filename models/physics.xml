@@ -4,14 +4,17 @@
      --frontier); see physics.md §2 for the prototype that motivated them. -->
 <physics>
   <!-- control: RM 4.1 control step, 100 ms (reference.md §1).
-       substep: physics sub-step; dWorldStep (dense, exact LCP) at 50 ms, with the joint ERP and
-       floor margin below, meets every motion accuracy target with a margin of three (spin rate
-       -0.32 % against 1 %) at the lowest cost (docs/physics.md). -->
-  <step control="0.1" substep="0.05" solver="step" quickstep_iterations="20"
+       substep: physics sub-step; dWorldStep (dense, exact LCP) at 100 ms, one sub-step per
+       control step, with the contact wheel drive (models/epuck.xml) and the floor margin below,
+       meets every motion accuracy target with a margin of three (spin rate -0.30 % against
+       1 %) at the lowest cost (docs/physics.md, "Accuracy and cost frontier"). The hinge wheel
+       model needs 50 ms for that margin (-0.32 %; -1.26 % at 100 ms). -->
+  <step control="0.1" substep="0.1" solver="step" quickstep_iterations="20"
         quickstep_island_bodies="0"/>
   <!-- Standard gravity. -->
   <gravity g="9.81"/>
-  <!-- Joint error reduction and mixing. erp 0.95: each sub-step moves a wheel along a straight
+  <!-- Joint error reduction and mixing (the hinge wheel model's hinges; the contact drive has no
+       joints). erp 0.95: each sub-step moves a wheel along a straight
        line while the chassis turns, so it drifts off its hinge anchor by ~r (w h)^2 / 2; with
        ODE's default ERP 0.2 the anchor error settles at five times that, widening the effective
        axle: a spin in place turned 1.65 % slow at 50 ms sub-steps, 0.32 % at 20 ms. At 0.95 the
@@ -21,15 +24,17 @@
   <joints erp="0.95" cfm="1e-9"/>
   <!-- Contacts: nearly rigid; penetration is corrected at up to 0.1 m/s. margin: speculative
        contact distance of robot bodies, at least 2 x 0.129 m/s x substep (two robots at full
-       speed head-on) so that no sub-step can carry a body into another. floor_margin: the same for
-       the wheels and skids against the floor, a contact from 1 mm above it on (five times the
-       skids' 0.2 mm clearance; 0.5 and 2 mm gave bit-identical runs). Without it a landing skid
-       sank in and was popped out: a robot driving with wheel noise rocked by up to 5.5 degrees
-       at 50 ms (0.38 with the margin, the skids' catch angle, as at 5 ms). robot_wall_friction and
-       robot_robot_friction: plastic on painted wood / plastic, guesses (ARGoS's chipmunk e-puck
-       uses 0.7 for tyres, nothing for the body); calibrate against tracking data. -->
+       speed head-on: 0.0258 at 100 ms) so that no sub-step can carry a body into another.
+       floor_margin: the same for the wheels and skids against the floor, a contact from 1 mm
+       above it on (five times the skids' 0.2 mm clearance; 0.5 and 2 mm gave bit-identical
+       runs). Without it a landing skid sank in and was popped out: with the hinge wheels a
+       robot driving with wheel noise rocked by up to 5.5 degrees at 50 ms, and with the contact
+       drive at 100 ms it tipped over (0.38 degrees with the margin, the skids' catch angle, as
+       at 5 ms). robot_wall_friction and robot_robot_friction: plastic on painted wood /
+       plastic, guesses (ARGoS's chipmunk e-puck uses 0.7 for tyres, nothing for the body);
+       calibrate against tracking data. -->
   <contact erp="0.2" cfm="1e-9" surface_layer="0.0" max_correcting_velocity="0.1"
-           robot_wall_friction="0.3" robot_robot_friction="0.3" margin="0.013"
+           robot_wall_friction="0.3" robot_robot_friction="0.3" margin="0.026"
            floor_margin="0.001"/>
   <!-- Photochromic floor grid. 5 mm cells: finer than the camera's floor pixels beyond 6 cm
        (72 bearings: 26 mm at 30 cm) and 5 cells across a thin trail's 24 mm half-maximum width.

@@ -147,6 +147,45 @@ void World::warn(const std::string& what) {
   }
 }
 
+namespace {
+
+// The contact wheel model's drive (Surface::drive): friction direction 1 along the wheel's
+// rolling direction, the body's x axis projected on the floor, with the tyre's surface moving
+// at the wheel's rim speed, so the solver drives the chassis at that speed where the wheel
+// touches the floor (up to the friction bound). A body on its side has no rolling direction.
+constexpr double kTyreSideSlip = 1e-5;
+
+// The contact wheel model's drive (Surface::drive): friction direction 1 along the wheel's
+// rolling direction, the body's x axis projected on the floor, with the tyre's surface moving
+// at the wheel's rim speed, so the solver drives the chassis at that speed where the wheel
+// touches the floor, up to mu times the wheel's normal force (dContactApprox1_1).
+//
+// Sideways, the two wheels' friction rows are one and the same row (both read the chassis'
+// sideways speed at the axle's height). With both friction rows bounded by the normal force,
+// ODE's solver failed on that singular set at rest ("LCP internal error, s <= 0") and threw the
+// robot over; so the sideways row is bounded by a fixed force, mu times the wheel's static load
+// (Surface::side_grip; zero while the wheel is clear of the floor), and a force-dependent slip
+// of kTyreSideSlip m/s per newton (ODE's default CFM) regularises the pair. A robot slides
+// sideways only when pushed in a collision, where this bound differs from the Coulomb one by
+// the load the push moves between the wheels. A body on its side has no rolling direction.
+void set_drive(dContact& c, const Surface* s, dBodyID body, bool touching) {
+  if (!s || !s->drive || !body) return;
+  const dReal* r = dBodyGetRotation(body);  // row-major 3x4: the x axis is (r[0], r[4], r[8])
+  const double n = std::hypot(r[0], r[4]);
+  if (!(n > 1e-6)) return;
+  c.fdir1[0] = r[0] / n;
+  c.fdir1[1] = r[4] / n;
+  c.fdir1[2] = 0;
+  c.surface.mode &= ~dContactApprox1;
+  c.surface.mode |= dContactApprox1_1 | dContactMu2 | dContactMotion1 | dContactFDir1 |
+                    dContactSlip2;
+  c.surface.motion1 = s->drive_speed;
+  c.surface.mu2 = touching ? s->side_grip : 0.0;
+  c.surface.slip2 = kTyreSideSlip;
+}
+
+}  // namespace
+
 void World::add_contact(dGeomID a, dGeomID b, const dContactGeom& geom, double friction) {
   dContact c{};
   c.geom = geom;
@@ -159,6 +198,9 @@ void World::add_contact(dGeomID a, dGeomID b, const dContactGeom& geom, double f
   }
   c.surface.soft_erp = physics_.contact_erp;
   c.surface.soft_cfm = physics_.contact_cfm;
+  // Only the floor contact of a driven wheel drives: geom a is the wheel (collide_pair passes
+  // the floor second), its normal points up into it.
+  if (geom.normal[2] > 0.5) set_drive(c, surface_of(a), dGeomGetBody(a), true);
   dJointID j = dJointCreateContact(world_.get(), contacts_.get(), &c);
   dJointAttach(j, dGeomGetBody(a), dGeomGetBody(b));
   ++last_contacts_;
@@ -166,7 +208,7 @@ void World::add_contact(dGeomID a, dGeomID b, const dContactGeom& geom, double f
 
 void World::add_speculative_contact(dBodyID b1, dBodyID b2, const Eigen::Vector3d& pos,
                                     const Eigen::Vector3d& normal, double depth,
-                                    double friction) {
+                                    double friction, const Surface* drive) {
   dContact c{};
   for (int k = 0; k < 3; ++k) {
     c.geom.pos[k] = pos[k];
@@ -188,6 +230,7 @@ void World::add_speculative_contact(dBodyID b1, dBodyID b2, const Eigen::Vector3
     c.surface.mode |= dContactMotionN;
     c.surface.motionN = depth / physics_.substep;
   }
+  set_drive(c, drive, b1, depth >= 0);
   dJointID j = dJointCreateContact(world_.get(), contacts_.get(), &c);
   dJointAttach(j, b1, b2);
   ++last_contacts_;
@@ -358,7 +401,7 @@ void World::substep() {
         const Surface* s = surface_of(g);
         const double friction = std::min(s ? s->friction : 0.0, floor_surface_.friction);
         add_speculative_contact(dGeomGetBody(g), nullptr, Eigen::Vector3d(c[0], c[1], 0),
-                                Eigen::Vector3d(0, 0, 1), -gap, friction);
+                                Eigen::Vector3d(0, 0, 1), -gap, friction, s);
       }
       continue;
     }

@@ -23,6 +23,15 @@ struct Surface {
   int robot = -1;
   /// True for a robot's broad-phase proxy (its contacts are computed by the world).
   bool proxy = false;
+  /// A driven wheel of the contact wheel model (epuck::WheelDrive::kContact): its floor contact
+  /// drives the chassis at `drive_speed` m/s along the body's x axis projected on the
+  /// floor (ODE's dContactMotion1), so the tyre pushes the body forwards at that speed within
+  /// its friction.
+  bool drive = false;
+  double drive_speed = 0.0;
+  /// The driven wheel's sideways friction bound, newtons (its static load times the tyre's
+  /// friction coefficient; see World's set_drive).
+  double side_grip = 0.0;
 };
 
 class World {
@@ -91,8 +100,10 @@ class World {
   void collide_pair(dGeomID a, dGeomID b);
   void add_contact(dGeomID a, dGeomID b, const dContactGeom& geom, double friction);
   /// A contact whose signed depth may be negative (a gap): it then only limits the approach.
+  // `drive`: the surface of a driven wheel on b1 (Surface::drive), or null.
   void add_speculative_contact(dBodyID b1, dBodyID b2, const Eigen::Vector3d& pos,
-                               const Eigen::Vector3d& normal, double depth, double friction);
+                               const Eigen::Vector3d& normal, double depth, double friction,
+                               const Surface* drive = nullptr);
   void robot_robot(int a, int b);
   void robot_static(int robot, dGeomID other);
 

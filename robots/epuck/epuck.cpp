@@ -24,7 +24,10 @@ Epuck::Epuck(world::World& world, const EpuckModel& model, int index, const worl
   const auto& m = model_;
   dWorldID w = world_.ode_world();
   body_surface_ = {world_.physics().robot_wall_friction, index};
-  tyre_surface_ = {m.tyre_friction, index};
+  const bool contact_drive = m.wheel_drive == EpuckModel::WheelDrive::kContact;
+  // Each wheel carries half the weight (the centre of mass is over the axle at rest).
+  const double side_grip = m.tyre_friction * m.mass * world_.physics().gravity / 2;
+  for (auto& t : tyre_surfaces_) t = {m.tyre_friction, index, false, contact_drive, 0.0, side_grip};
   skid_surface_ = {0.0, index};
   proxy_surface_ = {world_.physics().robot_wall_friction, index, true};
 
@@ -38,7 +41,10 @@ Epuck::Epuck(world::World& world, const EpuckModel& model, int index, const worl
 
   chassis_ = dBodyCreate(w);
   dMass mass;
-  const double chassis_mass = m.mass - 2 * m.wheel_mass;
+  // The contact model has no wheel bodies: the chassis carries the whole mass (the wheels'
+  // spin inertia, 2 x 2/5 m r^2 = 1.7e-6 kg m^2, drops out with their bodies: the steppers
+  // set their speed).
+  const double chassis_mass = contact_drive ? m.mass : m.mass - 2 * m.wheel_mass;
   dMassSetParameters(&mass, chassis_mass, 0, 0, 0, m.inertia.x(), m.inertia.y(), m.inertia.z(), 0,
                      0, 0);
   dBodySetMass(chassis_, &mass);
@@ -67,6 +73,15 @@ Epuck::Epuck(world::World& world, const EpuckModel& model, int index, const worl
   const Eigen::Vector3d axis(-s, c, 0);  // robot +y, the left
   for (int k = 0; k < 2; ++k) {
     const double side = k == 0 ? 0.5 : -0.5;  // left wheel at +y
+    if (contact_drive) {
+      wheel_geoms_[k] = dCreateSphere(nullptr, m.wheel_radius);
+      dGeomSetBody(wheel_geoms_[k], chassis_);
+      dGeomSetOffsetPosition(wheel_geoms_[k], -m.com_x, side * m.wheel_separation,
+                             m.wheel_radius - m.com_height);
+      dGeomSetData(wheel_geoms_[k], &tyre_surfaces_[k]);
+      world_.add_floor_geom(wheel_geoms_[k]);
+      continue;
+    }
     const Eigen::Vector3d p = at(0, side * m.wheel_separation, m.wheel_radius);
     wheels_[k] = dBodyCreate(w);
     dMass wm;
@@ -76,7 +91,7 @@ Epuck::Epuck(world::World& world, const EpuckModel& model, int index, const worl
     dBodySetRotation(wheels_[k], rot);
     wheel_geoms_[k] = dCreateSphere(nullptr, m.wheel_radius);
     dGeomSetBody(wheel_geoms_[k], wheels_[k]);
-    dGeomSetData(wheel_geoms_[k], &tyre_surface_);
+    dGeomSetData(wheel_geoms_[k], &tyre_surfaces_[k]);
     world_.add_floor_geom(wheel_geoms_[k]);
 
     hinges_[k] = dJointCreateHinge(w, nullptr);
@@ -116,7 +131,12 @@ void Epuck::apply_motors() {
     // the sequence of numbers does not depend on the controller's choices.
     if (noise_ && model_.wheel_noise > 0) v += v * model_.wheel_noise * wheel_random_.gaussian();
     v = std::clamp(v, -model_.max_speed, model_.max_speed);
-    dJointSetHingeParam(hinges_[k], dParamVel, v / model_.wheel_radius);
+    if (hinges_[k]) {
+      dJointSetHingeParam(hinges_[k], dParamVel, v / model_.wheel_radius);
+    } else {
+      tyre_surfaces_[k].drive_speed = v;
+      drive_rate_[k] = v / model_.wheel_radius;
+    }
   }
 }
 
@@ -201,6 +221,8 @@ Eigen::Vector3d Epuck::planar_velocity() const {
   return {v[0], v[1], w[2]};
 }
 
-double Epuck::wheel_rate(int wheel) const { return dJointGetHingeAngleRate(hinges_[wheel]); }
+double Epuck::wheel_rate(int wheel) const {
+  return hinges_[wheel] ? dJointGetHingeAngleRate(hinges_[wheel]) : drive_rate_[wheel];
+}
 
 }  // namespace habanero::epuck

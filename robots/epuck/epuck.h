@@ -1,7 +1,9 @@
 #pragma once
 // One e-puck in an ODE world: a chassis body at the centre of mass carrying the body cylinder
-// and two frictionless skids, and two sphere wheels on hinges driven as velocity sources with a
-// torque limit (stepper motors). Sensors: 8 IR proximity rays, 3 ground sensors with RM 4.1's
+// and two frictionless skids, and two sphere wheels driven at the steppers' speed. With the
+// contact wheel model (the default) the wheels are spheres on the chassis whose floor contacts
+// move at the wheel's rim speed; with the hinge model they are bodies on motor hinges with a
+// torque limit (EpuckModel::WheelDrive, docs/physics.md). Sensors: 8 IR proximity rays, 3 ground sensors with RM 4.1's
 // majority filter. Noise comes from the robot's own named streams.
 #include <Eigen/Core>
 #include <array>
@@ -52,7 +54,8 @@ class Epuck {
   Pose3 pose() const;
   /// Planar velocity of the robot frame origin, m/s, and yaw rate, rad/s.
   Eigen::Vector3d planar_velocity() const;
-  /// Angular speed of a wheel relative to the chassis, rad/s (0 left, 1 right).
+  /// Angular speed of a wheel relative to the chassis, rad/s (0 left, 1 right). The contact
+  /// model's steppers turn at their driven rate (the tyre slips, not the motor).
   double wheel_rate(int wheel) const;
   /// Contact between the body and anything, in the last sub-step, is not tracked here; the
   /// world reports contacts. Body handle for tests and the swarm.
@@ -81,12 +84,13 @@ class Epuck {
   core::RandomStream proximity_random_;
   core::RandomStream ground_random_;
   world::Surface body_surface_;
-  world::Surface tyre_surface_;
+  std::array<world::Surface, 2> tyre_surfaces_{};
   world::Surface skid_surface_;
   world::Surface proxy_surface_;
   dBodyID chassis_ = nullptr;
   std::array<dBodyID, 2> wheels_{};
   std::array<dJointID, 2> hinges_{};
+  std::array<double, 2> drive_rate_{};  // contact model: the wheels' driven rates, rad/s
   dGeomID body_geom_ = nullptr;
   std::array<dGeomID, 2> wheel_geoms_{};
   std::array<dGeomID, 2> skid_geoms_{};

@@ -55,6 +55,22 @@ EpuckModel load_epuck_model(const core::ModelDocument& document) {
   if (body.valid() && wheels.valid() && m.mass <= 2 * m.wheel_mass) {
     body.attribute_error("mass", "must exceed the two wheels' mass");
   }
+  const std::string drive = wheels.choice("drive", {"contact", "hinge"}, "contact");
+  m.wheel_drive = drive == "hinge" ? EpuckModel::WheelDrive::kHinge
+                                   : EpuckModel::WheelDrive::kContact;
+  // The contact model turns each wheel at its commanded speed whatever the load: true only if
+  // the tyre slips before the stepper stalls, i.e. the torque limit's rim force exceeds the
+  // friction a wheel can get carrying half the robot's weight (standard gravity).
+  if (m.wheel_drive == EpuckModel::WheelDrive::kContact && wheels.valid() && body.valid()) {
+    const double rim_force = m.max_torque / m.wheel_radius;
+    const double traction = m.tyre_friction * m.mass * 9.80665 / 2;
+    if (!(rim_force > traction)) {
+      wheels.attribute_error(
+          "drive", "\"contact\" needs max_torque / radius (" + std::to_string(rim_force) +
+                       " N) above friction x half the weight (" + std::to_string(traction) +
+                       " N), or the motors would stall before the tyres slip: use \"hinge\"");
+    }
+  }
 
   auto skids = root.child("skids");
   m.skid_radius = skids.number("radius", Range::positive());

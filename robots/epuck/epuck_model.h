@@ -24,6 +24,13 @@ struct EpuckModel {
   Eigen::Vector3d inertia = Eigen::Vector3d::Zero();  ///< principal moments of the chassis, kg m^2
 
   // Wheels and motors.
+  /// How the wheels are simulated (docs/physics.md, "Wheel models"). kContact: the chassis is
+  /// the robot's only body and each wheel is a sphere on it whose floor contact drives the
+  /// surface at the stepper's speed (ODE contact motion), within the tyre's friction; the
+  /// torque limit must exceed what traction allows, so it never binds. kHinge: two wheel
+  /// bodies on motor hinges with the torque limit (the model validated first; 2.6x the solver
+  /// cost).
+  enum class WheelDrive { kContact, kHinge } wheel_drive = WheelDrive::kContact;
   double wheel_radius = 0.0;      ///< m
   double wheel_separation = 0.0;  ///< axle length between the wheels' contact points, m
   double wheel_mass = 0.0;        ///< each, kg
