@@ -65,6 +65,26 @@ TEST(EpuckModelFile, NegativeMassIsRejectedWithLine) {
                                         ": <body> attribute 'mass' = '-0.2': must be > 0"));
 }
 
+TEST(EpuckModelFile, ContactDriveNeedsATorqueLimitAboveTraction) {
+  // The contact drive turns the wheels at the commanded speed whatever the load, which holds
+  // only if the tyres slip before the steppers stall.
+  std::string t = shipped("epuck.xml");
+  const int line = line_of(t, "<wheels radius=\"0.0205\"");
+  EXPECT_EQ(epuck_error(t), "");
+  const std::string weak = std::regex_replace(t, std::regex("max_torque=\"0.05\""),
+                                              "max_torque=\"0.005\"");
+  EXPECT_THAT(epuck_error(weak),
+              HasSubstr("epuck.xml:" + std::to_string(line) + ": <wheels> attribute 'drive'"));
+  EXPECT_THAT(epuck_error(weak), HasSubstr("use \"hinge\""));
+  // The hinge model limits the torque itself, so the same motors are accepted there.
+  EXPECT_EQ(epuck_error(std::regex_replace(weak, std::regex("drive=\"contact\""),
+                                           "drive=\"hinge\"")),
+            "");
+  EXPECT_THAT(epuck_error(std::regex_replace(t, std::regex("drive=\"contact\""),
+                                             "drive=\"wheels\"")),
+              HasSubstr("'drive'"));
+}
+
 TEST(EpuckModelFile, UnknownElementIsRejectedWithLine) {
   std::string t = shipped("epuck.xml");
   const int line = line_of(t, "  <noise ");

@@ -138,6 +138,93 @@ constexpr const char* kWallArena =
     "colour=\"white\"/>"
     "<box x=\"0.205\" y=\"0\" size_x=\"0.01\" size_y=\"1\" size_z=\"0.1\"/></arena>";
 
+// The hinge wheel model (wheel bodies on motor hinges) at the 50 ms sub-step it needs.
+app::ModelSet hinge_models() {
+  return shipped_models({"epuck.wheels.drive=hinge", "physics.step.substep=0.05",
+                         "physics.contact.margin=0.013"});
+}
+
+// Yaw turned per second while spinning in place at +-0.05 m/s, over the kinematic rate.
+double spin_rate_ratio(const app::ModelSet& m) {
+  auto swarm = make_swarm(m, arena_from(kOpenFloor), {{0, 0, 0}});
+  auto& r = *swarm->robots()[0];
+  swarm->step(constant_wheels(0.05, -0.05));
+  double yaw = r.pose().yaw, turned = 0;
+  for (int k = 0; k < 50; ++k) {
+    swarm->step(constant_wheels(0.05, -0.05));
+    turned += wrap_angle(r.pose().yaw - yaw);
+    yaw = r.pose().yaw;
+  }
+  return turned / 5.0 / (-2 * 0.05 / m.robot.wheel_separation);
+}
+
+TEST(EpuckMotion, HingeWheelModelStillMeetsTheSpinLimitAndItsWheelsSlipOnAWall) {
+  const auto m = hinge_models();
+  ASSERT_EQ(m.robot.wheel_drive, epuck::EpuckModel::WheelDrive::kHinge);
+  EXPECT_NEAR(spin_rate_ratio(m), 1.0, 0.01);
+  // Against a wall the hinges' measured rates show the tyres slipping at the commanded rate
+  // (the contact drive reports its commanded rate by construction).
+  auto swarm = make_swarm(m, arena_from(kWallArena), {{0.0, 0.0, 0.0}});
+  auto& r = *swarm->robots()[0];
+  for (int k = 0; k < 100; ++k) swarm->step(constant_wheels(0.12, 0.12));
+  EXPECT_LT(std::abs(r.planar_velocity().x()), 0.002);
+  for (int w = 0; w < 2; ++w) {
+    EXPECT_GT(r.wheel_rate(w) / (0.12 / m.robot.wheel_radius), 0.9) << "wheel " << w;
+  }
+}
+
+// Both wheel models follow differential-drive kinematics along an S-curve of arcs and a spin
+// (20 s, 1.5 m, 22.6 rad turned in all): against the exact integration of the commands, the
+// end heading is within 1 % of the angle turned (the spin limit), and the contact drive ends at
+// least as close to the kinematic end point as the validated hinge model (measured: 23 and
+// 31 mm; the heading errors of 0.25 % carried along the path make most of it).
+TEST(EpuckMotion, ContactAndHingeWheelModelsFollowTheKinematicPath) {
+  auto command = [](int k) -> std::pair<double, double> {
+    if (k < 60) return {0.10, 0.06};
+    if (k < 120) return {0.04, 0.12};
+    if (k < 150) return {0.08, -0.08};
+    return {0.11, 0.11};
+  };
+  const double start_yaw = 0.4;
+  const auto contact = shipped_models();
+  const auto hinge = hinge_models();
+  ASSERT_EQ(contact.robot.wheel_drive, epuck::EpuckModel::WheelDrive::kContact);
+  const double b = contact.robot.wheel_separation;
+  // Exact unicycle integration over each 100 ms control step.
+  double x = 0, y = 0, yaw = start_yaw, turned = 0;
+  for (int k = 0; k < 200; ++k) {
+    const auto [l, r] = command(k);
+    const double v = (l + r) / 2, w = (r - l) / b, dt = 0.1;
+    if (std::abs(w) < 1e-12) {
+      x += v * dt * std::cos(yaw);
+      y += v * dt * std::sin(yaw);
+    } else {
+      x += v / w * (std::sin(yaw + w * dt) - std::sin(yaw));
+      y -= v / w * (std::cos(yaw + w * dt) - std::cos(yaw));
+    }
+    yaw += w * dt;
+    turned += std::abs(w) * dt;
+  }
+  double error[2] = {0, 0};
+  const app::ModelSet* models[2] = {&contact, &hinge};
+  for (int i = 0; i < 2; ++i) {
+    auto swarm = make_swarm(*models[i], arena_from(kOpenFloor), {{0, 0, start_yaw}});
+    auto& r = *swarm->robots()[0];
+    for (int k = 0; k < 200; ++k) {
+      const auto [l, rr] = command(k);
+      swarm->step(constant_wheels(l, rr));
+    }
+    const auto p = r.pose();
+    error[i] = std::hypot(p.x - x, p.y - y);
+    EXPECT_LT(std::abs(wrap_angle(p.yaw - yaw)), 0.01 * turned) << (i == 0 ? "contact" : "hinge");
+  }
+  EXPECT_LE(error[0], error[1]) << "contact " << error[0] * 1000 << " mm, hinge "
+                                << error[1] * 1000 << " mm off the kinematic end point";
+  RecordProperty("contact_end_error_mm", std::to_string(error[0] * 1000));
+  RecordProperty("hinge_end_error_mm", std::to_string(error[1] * 1000));
+}
+
+
 TEST(EpuckMotion, IntoAWallNoPenetrationStaysUprightWheelsSlip) {
   const auto m = shipped_models();
   auto swarm = make_swarm(m, arena_from(kWallArena), {{0.0, 0.0, 0.0}});
