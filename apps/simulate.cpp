@@ -189,6 +189,8 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
   j["noise"] = o.run.noise;
   j["wall_seconds"] = wall;
   j["warnings"] = result.warnings;
+  // Sub-steps ODE's solver failed and the world redid with the wheels' other friction bound.
+  j["redone_substeps"] = physics != nullptr ? physics->swarm().world().redone_substeps() : 0;
   j["model_hash"] = models.hash;
   j["profile"] = run.profile;
   j["floor_coloured_area_m2"] = result.floor_coloured_area;

@@ -24,7 +24,7 @@ void ode_message(int num, const char* msg, va_list ap) {
   char text[512];
   std::vsnprintf(text, sizeof text, msg, ap);
   if (stepping != nullptr) {
-    stepping->warn("ODE message " + std::to_string(num) + ": " + text);
+    stepping->solver_message(num, text);
   } else {
     std::fprintf(stderr, "ODE Message %d: %s\n", num, text);
   }
@@ -138,7 +138,14 @@ World::~World() {
   if (world_) dWorldSetStepThreadingImplementation(world_.get(), nullptr, nullptr);
 }
 
-void World::add_floor_geom(dGeomID geom) { floor_geoms_.push_back(geom); }
+void World::add_floor_geom(dGeomID geom) {
+  floor_geoms_.push_back(geom);
+  if (const Surface* s = surface_of(geom); s && s->drive) has_drive_ = true;
+  dBodyID b = dGeomGetBody(geom);
+  if (b && std::find(floor_bodies_.begin(), floor_bodies_.end(), b) == floor_bodies_.end()) {
+    floor_bodies_.push_back(b);
+  }
+}
 
 void World::warn(const std::string& what) {
   ++warnings_;
@@ -152,23 +159,25 @@ namespace {
 // The contact wheel model's drive (Surface::drive): friction direction 1 along the wheel's
 // rolling direction, the body's x axis projected on the floor, with the tyre's surface moving
 // at the wheel's rim speed, so the solver drives the chassis at that speed where the wheel
-// touches the floor (up to the friction bound). A body on its side has no rolling direction.
+// touches the floor.
+//
+// A chassis on two wheels and two skids has more floor rows than degrees of freedom (four
+// normals on three), and the two wheels' sideways rows are one and the same row (both read the
+// chassis' sideways speed at the axle's height). ODE's Dantzig solver meets degenerate pivots
+// in such sets ("LCP internal error, s <= 0") and then drops the sub-step's remaining contact
+// forces, which threw robots over. Two bounds of the tyre's friction fail in different
+// configurations (tests EpuckMotion.FullSpeedStarts...; docs/physics.md):
+// - Coulomb (the default): along the rolling direction mu times the normal force of the same
+//   solve (dContactApprox1_1); sideways a fixed mu times the wheel's static load
+//   (Surface::side_grip). With both rows proportional to the normal force the solver failed on
+//   a robot at rest.
+// - box: both rows bounded by mu times the static load.
+// World::substep redoes a failed sub-step with the other bound. Either way the bound is zero
+// while the wheel is clear of the floor, and a force-dependent slip of kTyreSideSlip m/s per
+// newton (ODE's default CFM) regularises the sideways pair.
 constexpr double kTyreSideSlip = 1e-5;
 
-// The contact wheel model's drive (Surface::drive): friction direction 1 along the wheel's
-// rolling direction, the body's x axis projected on the floor, with the tyre's surface moving
-// at the wheel's rim speed, so the solver drives the chassis at that speed where the wheel
-// touches the floor, up to mu times the wheel's normal force (dContactApprox1_1).
-//
-// Sideways, the two wheels' friction rows are one and the same row (both read the chassis'
-// sideways speed at the axle's height). With both friction rows bounded by the normal force,
-// ODE's solver failed on that singular set at rest ("LCP internal error, s <= 0") and threw the
-// robot over; so the sideways row is bounded by a fixed force, mu times the wheel's static load
-// (Surface::side_grip; zero while the wheel is clear of the floor), and a force-dependent slip
-// of kTyreSideSlip m/s per newton (ODE's default CFM) regularises the pair. A robot slides
-// sideways only when pushed in a collision, where this bound differs from the Coulomb one by
-// the load the push moves between the wheels. A body on its side has no rolling direction.
-void set_drive(dContact& c, const Surface* s, dBodyID body, bool touching) {
+void set_drive(dContact& c, const Surface* s, dBodyID body, bool touching, bool box) {
   if (!s || !s->drive || !body) return;
   const dReal* r = dBodyGetRotation(body);  // row-major 3x4: the x axis is (r[0], r[4], r[8])
   const double n = std::hypot(r[0], r[4]);
@@ -177,9 +186,10 @@ void set_drive(dContact& c, const Surface* s, dBodyID body, bool touching) {
   c.fdir1[1] = r[4] / n;
   c.fdir1[2] = 0;
   c.surface.mode &= ~dContactApprox1;
-  c.surface.mode |= dContactApprox1_1 | dContactMu2 | dContactMotion1 | dContactFDir1 |
-                    dContactSlip2;
+  c.surface.mode |= dContactMu2 | dContactMotion1 | dContactFDir1 | dContactSlip2;
+  if (!box) c.surface.mode |= dContactApprox1_1;
   c.surface.motion1 = s->drive_speed;
+  c.surface.mu = !touching ? 0.0 : box ? s->side_grip : s->friction;
   c.surface.mu2 = touching ? s->side_grip : 0.0;
   c.surface.slip2 = kTyreSideSlip;
 }
@@ -200,7 +210,7 @@ void World::add_contact(dGeomID a, dGeomID b, const dContactGeom& geom, double f
   c.surface.soft_cfm = physics_.contact_cfm;
   // Only the floor contact of a driven wheel drives: geom a is the wheel (collide_pair passes
   // the floor second), its normal points up into it.
-  if (geom.normal[2] > 0.5) set_drive(c, surface_of(a), dGeomGetBody(a), true);
+  if (geom.normal[2] > 0.5) set_drive(c, surface_of(a), dGeomGetBody(a), true, box_drive_);
   dJointID j = dJointCreateContact(world_.get(), contacts_.get(), &c);
   dJointAttach(j, dGeomGetBody(a), dGeomGetBody(b));
   ++last_contacts_;
@@ -230,7 +240,7 @@ void World::add_speculative_contact(dBodyID b1, dBodyID b2, const Eigen::Vector3
     c.surface.mode |= dContactMotionN;
     c.surface.motionN = depth / physics_.substep;
   }
-  set_drive(c, drive, b1, depth >= 0);
+  set_drive(c, drive, b1, depth >= 0, box_drive_);
   dJointID j = dJointCreateContact(world_.get(), contacts_.get(), &c);
   dJointAttach(j, b1, b2);
   ++last_contacts_;
@@ -385,7 +395,7 @@ void World::near_callback(void* data, dGeomID a, dGeomID b) {
   static_cast<World*>(data)->collide_pair(a, b);
 }
 
-void World::substep() {
+void World::generate_contacts() {
   last_contacts_ = 0;
   for (dGeomID g : floor_geoms_) {
     if (physics_.floor_margin > 0 && dGeomGetClass(g) == dSphereClass) {
@@ -422,6 +432,20 @@ void World::substep() {
       }
     }
   }
+}
+
+void World::solver_message(int num, const char* text) {
+  const std::string what = "ODE message " + std::to_string(num) + ": " + text;
+  if (first_attempt_) {
+    ++solver_messages_;
+    if (first_message_.empty()) first_message_ = what;
+  } else {
+    warn(what);
+  }
+}
+
+bool World::step_solver() {
+  solver_messages_ = 0;
   stepping = this;
   const int ok = physics_.solver == Solver::kStep
                      ? dWorldStep(world_.get(), physics_.substep)
@@ -429,6 +453,43 @@ void World::substep() {
   stepping = nullptr;
   if (!ok) warn("ODE step failed (out of memory)");
   dJointGroupEmpty(contacts_.get());
+  return solver_messages_ == 0;
+}
+
+void World::substep() {
+  // The moving bodies' state before the step, to redo it if the solver fails (set_drive).
+  saved_.resize(floor_bodies_.size());
+  for (std::size_t i = 0; i < floor_bodies_.size(); ++i) {
+    BodyState& st = saved_[i];
+    st.body = floor_bodies_[i];
+    std::copy_n(dBodyGetPosition(st.body), 3, st.position.begin());
+    std::copy_n(dBodyGetQuaternion(st.body), 4, st.quaternion.begin());
+    std::copy_n(dBodyGetLinearVel(st.body), 3, st.linear.begin());
+    std::copy_n(dBodyGetAngularVel(st.body), 3, st.angular.begin());
+  }
+  generate_contacts();
+  first_attempt_ = true;
+  first_message_.clear();
+  const bool ok = step_solver();
+  first_attempt_ = false;
+  if (!ok) {
+    if (has_drive_) {
+      // Redo the sub-step from the saved state with the wheels' other friction bound.
+      for (const auto& st : saved_) {
+        dBodySetPosition(st.body, st.position[0], st.position[1], st.position[2]);
+        dBodySetQuaternion(st.body, st.quaternion.data());
+        dBodySetLinearVel(st.body, st.linear[0], st.linear[1], st.linear[2]);
+        dBodySetAngularVel(st.body, st.angular[0], st.angular[1], st.angular[2]);
+      }
+      ++redone_substeps_;
+      box_drive_ = true;
+      generate_contacts();
+      step_solver();  // its messages, if any, are warnings
+      box_drive_ = false;
+    } else {
+      warn(first_message_);
+    }
+  }
   ++substeps_;
   time_ = static_cast<double>(substeps_) * physics_.substep;
 }

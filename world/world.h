@@ -4,6 +4,7 @@
 // Worlds may live in one process and on several threads at once.
 #include <Eigen/Core>
 #include <array>
+#include <array>
 #include <string>
 #include <vector>
 
@@ -29,8 +30,8 @@ struct Surface {
   /// its friction.
   bool drive = false;
   double drive_speed = 0.0;
-  /// The driven wheel's sideways friction bound, newtons (its static load times the tyre's
-  /// friction coefficient; see World's set_drive).
+  /// The driven wheel's friction bound, newtons, along and across its rolling direction (its
+  /// static load times the tyre's friction coefficient; see World's set_drive).
   double side_grip = 0.0;
 };
 
@@ -94,9 +95,33 @@ class World {
 
   /// Number of contact joints created in the last sub-step.
   int last_contact_count() const { return last_contacts_; }
+  /// Sub-steps redone with the driven wheels' other friction bound after ODE's solver failed
+  /// (World.cpp, set_drive). A failure of the redone step, or of a step without driven wheels,
+  /// is a warning.
+  int redone_substeps() const { return redone_substeps_; }
+  /// ODE's solver reporting a problem during this world's step (called by the message
+  /// handler).
+  void solver_message(int num, const char* text);
 
  private:
   static void near_callback(void* data, dGeomID a, dGeomID b);
+  void generate_contacts();
+  // dWorldStep (or QuickStep) of one sub-step, then empties the contacts; false if the solver
+  // reported a problem.
+  bool step_solver();
+  struct BodyState {
+    dBodyID body = nullptr;
+    std::array<dReal, 3> position{}, linear{}, angular{};
+    std::array<dReal, 4> quaternion{};
+  };
+  std::vector<dBodyID> floor_bodies_;  // bodies of the floor geoms: every moving body
+  std::vector<BodyState> saved_;
+  bool has_drive_ = false;     // some floor geom is a driven wheel
+  bool box_drive_ = false;     // driven wheels use the box friction bound (set_drive)
+  bool first_attempt_ = false;
+  int solver_messages_ = 0;
+  std::string first_message_;
+  int redone_substeps_ = 0;
   void collide_pair(dGeomID a, dGeomID b);
   void add_contact(dGeomID a, dGeomID b, const dContactGeom& geom, double friction);
   /// A contact whose signed depth may be negative (a gap): it then only limits the approach.

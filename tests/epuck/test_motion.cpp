@@ -138,6 +138,64 @@ constexpr const char* kWallArena =
     "colour=\"white\"/>"
     "<box x=\"0.205\" y=\"0\" size_x=\"0.01\" size_y=\"1\" size_z=\"0.1\"/></arena>";
 
+// Starting from rest at full speed, in any heading, alone, beside another robot or beside a
+// wall (within the contact margin, so they share constraint rows): the chassis tips back onto
+// its rear skid (0.38 degrees) and nothing else. With the drive's friction bounded by the normal
+// force of the same solve, ODE's solver failed on the degenerate rows and threw robots over
+// (seen in RENDEZVOUS POINT, seed 3: robot 0 onto its back at the first step).
+TEST(EpuckMotion, FullSpeedStartsInEveryHeadingStayUprightWithoutSolverFailures) {
+  const auto m = shipped_models();
+  std::vector<double> yaws = {-0.9480217153340994};
+  for (int k = 0; k < 72; ++k) yaws.push_back(k * std::numbers::pi / 36);
+  double worst = 0;
+  int redone = 0;
+  for (const double yaw : yaws) {
+    // Robots 0 and 1 side by side 1 cm apart, robot 2 alone, robots 3 and 4 5 and 15 mm from
+    // the wall's face (x = 0.2).
+    auto swarm = make_swarm(m, arena_from(kWallArena),
+                            {{-0.2, 0.3, yaw},
+                             {-0.12, 0.3, yaw + 0.5},
+                             {-0.5, -0.2, -yaw},
+                             {0.16, -0.3, yaw},
+                             {0.15, 0.0, yaw + 1.0}});
+    double tilt = 0;
+    for (int k = 0; k < 10; ++k) {
+      swarm->step(constant_wheels(0.12, k < 5 ? 0.12 : -0.12));
+      for (const auto& r : swarm->robots()) {
+        tilt = std::max({tilt, std::abs(r->pose().pitch), std::abs(r->pose().roll)});
+      }
+    }
+    EXPECT_EQ(swarm->world().warnings(), 0) << "yaw " << yaw;
+    EXPECT_LT(tilt, 1 * kDeg) << "yaw " << yaw;
+    worst = std::max(worst, tilt);
+    redone += swarm->world().redone_substeps();
+  }
+  RecordProperty("largest_tilt_deg", std::to_string(worst / kDeg));
+  RecordProperty("redone_substeps", std::to_string(redone));
+
+  // RENDEZVOUS POINT's first start pose for seed 3, the scene where the solver failed with the
+  // default bound and threw the robot onto its back: the redone sub-step saves it. (With the
+  // box bound, the wall scenes above failed at 3 of the 73 headings.) If the first attempt no
+  // longer fails here, the recovery is untested: find a scene that still exercises it.
+  app::ModelSources sources;
+  sources.mission = "rendezvous-point";
+  const auto rv = app::load_model_set(sources);
+  epuck::SwarmSetup setup;
+  setup.robots = 1;
+  setup.seed = 3;
+  auto swarm = std::make_unique<epuck::Swarm>(rv.physics, rv.arena, rv.robot, rv.scenario.start,
+                                              setup);
+  double tilt = 0;
+  for (int k = 0; k < 10; ++k) {
+    swarm->step(constant_wheels(0.12, 0.12));
+    const auto p = swarm->robots()[0]->pose();
+    tilt = std::max({tilt, std::abs(p.pitch), std::abs(p.roll)});
+  }
+  EXPECT_GT(swarm->world().redone_substeps(), 0);
+  EXPECT_EQ(swarm->world().warnings(), 0);
+  EXPECT_LT(tilt, 1 * kDeg);
+}
+
 // The hinge wheel model (wheel bodies on motor hinges) at the 50 ms sub-step it needs.
 app::ModelSet hinge_models() {
   return shipped_models({"epuck.wheels.drive=hinge", "physics.step.substep=0.05",
