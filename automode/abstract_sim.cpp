@@ -254,6 +254,7 @@ void AbstractSimulation::read(int i, Rm41Input& in, bool blobs) {
   in.proximity = r.proximity;
   in.proximity_angle = model_.proximity_angles;
   in.ground = r.ground;
+  in.pending = {};
   if (blobs) {
     in.blobs.assign(r.blobs.begin(), r.blobs.end());
   } else {

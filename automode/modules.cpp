@@ -49,7 +49,7 @@ bool in_window(const Rm41Blob& b, FieldOfView fov) {
 
 Eigen::Vector2d attraction(const Rm41Input& in, BlobColour colour, FieldOfView fov) {
   Eigen::Vector2d s = Eigen::Vector2d::Zero();
-  for (const auto& b : in.blobs) {
+  for (const auto& b : in.seen_blobs()) {
     if (b.colour != colour || !in_window(b, fov)) continue;
     const double w = 1.0 / (b.distance * 100.0 + 1.0);
     s += w * Eigen::Vector2d(std::cos(b.angle), std::sin(b.angle));
@@ -58,7 +58,7 @@ Eigen::Vector2d attraction(const Rm41Input& in, BlobColour colour, FieldOfView f
 }
 
 bool sees(const Rm41Input& in, BlobColour colour, FieldOfView fov) {
-  for (const auto& b : in.blobs) {
+  for (const auto& b : in.seen_blobs()) {
     if (b.colour == colour && in_window(b, fov)) return true;
   }
   return false;
@@ -149,6 +149,12 @@ void Behaviour::step(const Rm41Input& in, core::RandomStream& random, Rm41Output
 }
 
 bool condition_fires(const ConditionSpec& spec, const Rm41Input& in, core::RandomStream& random) {
+  // The condition's probability is drawn first, at every evaluation, and the event is looked
+  // at only when the draw passes: the same firing probability, p x P(event), as the original
+  // code's "event, then draw", but a camera condition with p = 0.3 needs the image in 30 % of
+  // the steps (lazy perception, Rm41Input::seen_blobs) and the controller's random stream no
+  // longer depends on what the robot sees.
+  if (!random.bernoulli(spec.probability)) return false;
   bool trigger = false;
   switch (spec.id) {
     case ConditionId::kBlackFloor: trigger = in.ground <= 0.1; break;
@@ -159,7 +165,7 @@ bool condition_fires(const ConditionSpec& spec, const Rm41Input& in, core::Rando
     case ConditionId::kColourDetected: trigger = sees(in, blob_colour(spec.colour), spec.fov); break;
     case ConditionId::kPheromoneDetected: trigger = sees(in, BlobColour::kMagenta, spec.fov); break;
   }
-  return trigger && random.bernoulli(spec.probability);
+  return trigger;
 }
 
 }  // namespace habanero::automode

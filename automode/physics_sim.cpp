@@ -31,8 +31,16 @@ void PhysicsSimulation::read(int i, Rm41Input& in, bool blobs) {
   in.proximity_angle = angles_;
   in.ground = r.ground();
   in.blobs.clear();
+  in.pending = {};
   if (!blobs || !swarm_.cameras()) return;
-  for (const auto& b : swarm_.blobs(i)) in.blobs.push_back({to_rm41(b.colour), b.angle, b.distance});
+  // Perceived when a module first reads the blobs in this control step (Rm41Input).
+  in.pending.fetch = [](void* context, int robot, std::vector<Rm41Blob>& out) {
+    auto& swarm = static_cast<PhysicsSimulation*>(context)->swarm_;
+    out.clear();
+    for (const auto& b : swarm.blobs(robot)) out.push_back({to_rm41(b.colour), b.angle, b.distance});
+  };
+  in.pending.context = this;
+  in.pending.robot = i;
 }
 
 void PhysicsSimulation::write(int i, const Rm41Output& out) {

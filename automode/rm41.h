@@ -24,7 +24,25 @@ struct Rm41Input {
   std::array<double, 8> proximity_angle{};
   /// Filtered ground value: 0 black, 0.5 grey, 1 white.
   double ground = 1.0;
-  std::vector<Rm41Blob> blobs;
+  /// The camera's blobs. Modules read them through seen_blobs(): with a pending source (the
+  /// physics profile's camera) they are fetched on first use, so a control step that reads
+  /// none renders and perceives no image (lazy perception).
+  mutable std::vector<Rm41Blob> blobs;
+  struct BlobSource {
+    void (*fetch)(void* context, int robot, std::vector<Rm41Blob>& out) = nullptr;
+    void* context = nullptr;
+    int robot = 0;
+  };
+  mutable BlobSource pending;  // fetch != nullptr: `blobs` not fetched yet
+
+  const std::vector<Rm41Blob>& seen_blobs() const {
+    if (pending.fetch != nullptr) {
+      const BlobSource source = pending;
+      pending.fetch = nullptr;
+      source.fetch(source.context, source.robot, blobs);
+    }
+    return blobs;
+  }
 };
 
 struct Rm41Output {

@@ -52,6 +52,9 @@ LayingRun laying_run(const app::ModelSet& m) {
     const auto c0 = std::chrono::steady_clock::now();
     for (int i = 0; i < 8; ++i) {
       sim.read(i, in);
+      // Every robot's camera is rendered and perceived at every step (the benchmark of issue
+      // 3), whether or not its controller looks at the blobs.
+      (void)in.seen_blobs();
       out = {};
       controllers[static_cast<std::size_t>(i)].step(in, out);
       sim.write(i, out);

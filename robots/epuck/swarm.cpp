@@ -202,6 +202,7 @@ const std::vector<optics::Blob>& Swarm::blobs(int i) {
   if (cameras_on_ && !perceived_[k]) {
     perceive(i);
     perceived_[k] = 1;
+    ++frames_perceived_;
   }
   return robots_[k]->blobs();
 }

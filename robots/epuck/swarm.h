@@ -67,6 +67,8 @@ class Swarm {
   /// cameras are off. Frames nobody asks for are never rendered. Each frame's noise is drawn
   /// from a stream of its own, named by robot and step, so whether and in which order frames
   /// are perceived changes no result.
+  /// Camera frames rendered and perceived so far (lazy perception skips the others).
+  long frames_perceived() const { return frames_perceived_; }
   const std::vector<optics::Blob>& blobs(int i);
   /// Renders robot i's camera image now (a polar image, see optics/camera_render.h), with the
   /// frame's camera noise if noise is on: the image blobs(i) perceives.
@@ -115,6 +117,7 @@ class Swarm {
   std::vector<optics::SceneCylinder> others_;
   std::vector<std::uint64_t> camera_seed_;  // per robot: the seed its frames' streams derive from
   std::vector<char> perceived_;              // per robot: blobs of the current step are ready
+  long frames_perceived_ = 0;
   cv::Mat image_;
   bool cameras_on_ = false;
 

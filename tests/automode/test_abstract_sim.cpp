@@ -85,7 +85,7 @@ std::vector<Rm41Blob> blobs_of(AbstractSimulation& sim, int i, BlobColour c) {
   Rm41Input in;
   sim.read(i, in);
   std::vector<Rm41Blob> out;
-  for (const auto& b : in.blobs) {
+  for (const auto& b : in.seen_blobs()) {
     if (b.colour == c) out.push_back(b);
   }
   std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.angle < b.angle; });
@@ -535,7 +535,7 @@ RunResult run_mission(const std::string& fsm, std::uint64_t seed, int steps) {
   for (int k = 0; k < steps; ++k) {
     for (int i = 0; i < n; ++i) {
       sim.read(i, in);
-      r.blobs += static_cast<long>(in.blobs.size());
+      r.blobs += static_cast<long>(in.seen_blobs().size());
       controllers[static_cast<std::size_t>(i)]->step(in, out);
       sim.write(i, out);
     }

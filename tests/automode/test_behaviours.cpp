@@ -104,7 +104,7 @@ TEST(Behaviours, PheromoneDetectedFiresNearATrailAndNotAwayFromIt) {
   EXPECT_FALSE(condition_fires(detected, far, random));
   // The magenta blobs the near robot sees lie towards the trail (its right, y < 0.12).
   int towards = 0, total = 0;
-  for (const auto& b : near.blobs) {
+  for (const auto& b : near.seen_blobs()) {
     if (b.colour != BlobColour::kMagenta) continue;
     ++total;
     towards += std::sin(b.angle) < 0;

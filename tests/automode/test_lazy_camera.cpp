@@ -47,11 +47,14 @@ TEST(ReadsBlobs, FollowsTheCurrentStateAndItsConditions) {
   EXPECT_FALSE(RandomWalkController(core::RandomStream(1)).reads_blobs());
 }
 
-// The FSM it wraps, but claiming to read blobs at every step: every frame is perceived.
+// The FSM it wraps, but reading the blobs at every step: every frame is perceived.
 class AlwaysLooks : public Controller {
  public:
   explicit AlwaysLooks(std::unique_ptr<Controller> inner) : inner_(std::move(inner)) {}
-  void step(const Rm41Input& in, Rm41Output& out) override { inner_->step(in, out); }
+  void step(const Rm41Input& in, Rm41Output& out) override {
+    (void)in.seen_blobs();
+    inner_->step(in, out);
+  }
   int state() const override { return inner_->state(); }
   bool reads_blobs() const override { return true; }
 
@@ -61,6 +64,7 @@ class AlwaysLooks : public Controller {
 
 struct Outcome {
   double score = 0;
+  long frames = 0;  // camera frames perceived
   std::vector<double> trace;  // x, y, yaw of every robot at every step
 };
 
@@ -93,6 +97,7 @@ Outcome run(const std::string& mission, const std::string& fsm_string, bool alwa
                           }
                         })
                 .score;
+  o.frames = dynamic_cast<PhysicsSimulation&>(*prepared.sim).swarm().frames_perceived();
   return o;
 }
 
@@ -112,6 +117,28 @@ TEST(LazyCamera, SkippedFramesChangeNothing) {
   EXPECT_EQ(lazy.score, eager.score);
 
   EXPECT_NE(lazy.score, 0.0);
+  EXPECT_EQ(eager.frames, 8 * 400);
+  EXPECT_LT(lazy.frames, eager.frames);
+  RecordProperty("lazy_frames", std::to_string(lazy.frames));
+}
+
+TEST(LazyCamera, AConditionWhoseDrawFailsLooksAtNothing) {
+  // Exploration whose only exit is Pheromone-Detected with probability 0: the draw always
+  // fails first, so no frame is ever perceived. With p = 0.25, about a quarter of the steps
+  // (entry step aside) look.
+  const std::string never =
+      "--nstates 2 --s0 0 --rwm0 20 --phe0 2 --n0 1 --n0x0 0 --c0x0 6 --p0x0 0.0 --f0x0 1 "
+      "--s1 1 --phe1 0 --n1 1 --n1x0 0 --c1x0 4 --p1x0 1.0";
+  EXPECT_EQ(run("aggregation", never, false, {}, 10.0).frames, 0);
+  const std::string quarter =
+      "--nstates 2 --s0 0 --rwm0 20 --phe0 2 --n0 1 --n0x0 0 --c0x0 6 --p0x0 0.25 --f0x0 1 "
+      "--s1 1 --phe1 0 --n1 1 --n1x0 0 --c1x0 4 --p1x0 0.0";
+  // The robots that see pheromone leave for the Stop state and look no more, so the count is
+  // at most a quarter of the 8 x 99 condition steps, give or take the draws' spread.
+  const long frames = run("aggregation", quarter, false, {}, 10.0).frames;
+  EXPECT_GT(frames, 0);
+  EXPECT_LT(frames, 8 * 99 / 4 + 40);
+  RecordProperty("quarter_frames", std::to_string(frames));
 }
 
 TEST(LazyCamera, NoBlobsWhileCamerasAreOff) {

@@ -44,7 +44,7 @@ TEST(TrailFade, ThickTrailBecomesUndetectableByTheCameraAfter50Seconds) {
     sim.step();
     sim.read(1, in);
     bool seen = false;
-    for (const auto& b : in.blobs) seen = seen || b.colour == BlobColour::kMagenta;
+    for (const auto& b : in.seen_blobs()) seen = seen || b.colour == BlobColour::kMagenta;
     if (seen) ++frames_seen[static_cast<std::size_t>((sim.time() - off - 1e-9) / 1.0)];
   }
   int last_second = -1;
