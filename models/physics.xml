@@ -36,10 +36,15 @@
   <contact erp="0.2" cfm="1e-9" surface_layer="0.0" max_correcting_velocity="0.1"
            robot_wall_friction="0.3" robot_robot_friction="0.3" margin="0.026"
            floor_margin="0.001"/>
-  <!-- Photochromic floor grid. 5 mm cells: finer than the camera's floor pixels beyond 6 cm
-       (72 bearings: 26 mm at 30 cm) and 5 cells across a thin trail's 24 mm half-maximum width.
-       Memory grows with the cells lit, not the arena (photochromic/field.h). Measured trade-off
-       (docs/pheromone.md): 2.5 mm cells made a laying swarm's floor 2.2 times dearer with the
-       same visible area to 0.6 %. -->
-  <floor_field cell_size="0.005"/>
+  <!-- Photochromic floor grid. 6 mm cells: no coarser than the camera's floor pixels from 6 cm
+       out (60 bearings: 6.3 mm at 6 cm, 31 mm at 30 cm) and 4 cells across a thin trail's 24 mm
+       half-maximum width. Memory grows with the cells lit, not the arena (photochromic/field.h).
+       Measured trade-off (docs/pheromone.md; habanero simulate --wheels 0.1,0.1 --duration 10,
+       visible area of a 1 m trail, thick / thin, with the footprint cutoff of uv-ring.xml):
+       2.5 mm cells 0.0909 / 0.0426 m^2 (cutoff 1e-4, the fine reference), 5 mm 0.0927 / 0.0442
+       (cutoff 1e-3, the setting before 2026-12-12), 6 mm 0.0923 / 0.0437: coarser cells see a
+       little more trail at its edges, 6 mm no more than 5 mm did. The trail still fades from
+       the camera's view in 51 s (test TrailFade). A laying swarm's floor costs 8.5 us per
+       robot-step at 6 mm against 14.0 at 5 mm (bench_swarm). -->
+  <floor_field cell_size="0.006"/>
 </physics>

@@ -61,7 +61,7 @@ struct UvModuleModel {
   int supersampling = 4;
   /// Cells whose irradiance is below this fraction of the brightest LED's peak irradiance
   /// I₀ / h² are dropped from the kernel. In (0, 1).
-  double relative_cutoff = 1e-4;
+  double relative_cutoff = 3e-3;
   /// Tilt quantisation of the kernel cache, radians, in [0.01°, 10°].
   double tilt_step = 0.5 * std::numbers::pi / 180.0;
   /// No footprint cell lies farther than this from an LED's foot point, metres (> 0).

@@ -54,16 +54,18 @@
   <!-- Numerical settings of the traced footprint (optics/uv_footprint.h), not physics:
        supersampling 4: 4 x 4 rays per LED per cell; the cell mean is then within 0.3 % of the
          exact mean for 2-3 mm cells (test "SingleLedMatchesThePointSourceLaw").
-       relative_cutoff 1e-3: cells below 1e-3 of an LED's peak I0/h^2 (47 mW/m^2 here) are
-         dropped. Measured (habanero simulate --wheels 0.1,0.1 --uv thick --duration 10): the
-         visible trail area is 0.09275 m^2 against 0.09285 at 1e-4 (-0.1 %; 3e-3: -0.6 %,
-         1e-2: -2 %), while the kernel has 40 % fewer cells than at 1e-4, and the floor update,
-         the costliest part of a laying swarm, scales with them.
+       relative_cutoff 3e-3: cells below 3e-3 of an LED's peak I0/h^2 (0.14 W/m^2 here) are
+         dropped. Measured (habanero simulate --wheels 0.1,0.1 --uv thick --duration 10, 5 mm
+         cells): the visible trail area is 0.09275 m^2 at 1e-3 against 0.09285 at 1e-4 (-0.1 %;
+         3e-3: -0.6 %, 1e-2: -2 %); at the shipped 6 mm cells 0.09256 at 1e-3 and 0.09230 at
+         3e-3 (-0.3 %; thin trail -1.0 %). The kernel has fewer cells than at 1e-3, and
+         the floor update, the costliest part of a laying swarm after the camera, scales with
+         them (bench_swarm: floor 9.4 -> 8.3 us per robot-step).
        tilt_step 0.5: tilted kernels are traced per 0.5 degree bin of pitch and roll (a 0.5
          degree tilt moves the LEDs' height by 0.35 mm, 3.5 %).
        max_radius 0.2: a bound on the footprint's extent about each LED (m); it binds only for
          beams tilted towards the horizon.
        cache_size 64: tilted kernels kept (about 25 kB each). -->
-  <footprint supersampling="4" relative_cutoff="1e-3" tilt_step="0.5" max_radius="0.2"
+  <footprint supersampling="4" relative_cutoff="3e-3" tilt_step="0.5" max_radius="0.2"
              cache_size="64"/>
 </uv_module>

@@ -391,7 +391,10 @@ TEST(UvFootprint, CutoffDropsOnlyFaintCells) {
 // Occlusion
 
 TEST(UvFootprint, BodyShadowsTheFloorUnderIt) {
-  const UvModuleModel model = shipped();
+  UvModuleModel model = shipped();
+  // Keep the faint cells too, so that the open kernel reaches far under the body whatever the
+  // shipped cutoff.
+  model.relative_cutoff = 1e-4;
   const UvFootprint lit(model, transparent(), 0.0025);
   const UvFootprint shaded(model, epuck(), 0.0025);
   const RobotOccluder robot = epuck();
