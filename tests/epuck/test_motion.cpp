@@ -175,7 +175,7 @@ TEST(EpuckMotion, FullSpeedStartsInEveryHeadingStayUprightWithoutSolverFailures)
 
   // RENDEZVOUS POINT's first start pose for seed 3, the scene where the solver failed with the
   // default bound and threw the robot onto its back: the redone sub-step saves it. (With the
-  // box bound, the wall scenes above failed at 3 of the 73 headings.) If the first attempt no
+  // box bound, the wall scenes above failed at several of the 73 headings.) If the first attempt no
   // longer fails here, the recovery is untested: find a scene that still exercises it.
   app::ModelSources sources;
   sources.mission = "rendezvous-point";
