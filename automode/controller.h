@@ -19,9 +19,10 @@ class Controller {
   virtual void step(const Rm41Input& in, Rm41Output& out) = 0;
   /// Index of the current state (for rendering and logs); 0 for stateless controllers.
   virtual int state() const { return 0; }
-  /// Whether the next step() reads Rm41Input::blobs. The physics profile renders and perceives
-  /// a robot's camera image only when it does (the image's noise is drawn per robot and step,
-  /// so skipped frames change nothing else). True unless a controller knows better.
+  /// Whether the next step() may read the blobs. If not, the simulation gives it none; if so,
+  /// the physics profile renders and perceives the robot's camera image only when a module
+  /// first reads them (Rm41Input::seen_blobs; the image's noise is drawn per robot and step, so
+  /// skipped frames change nothing else). True unless a controller knows better.
   virtual bool reads_blobs() const { return true; }
 };
 

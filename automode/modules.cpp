@@ -152,8 +152,9 @@ bool condition_fires(const ConditionSpec& spec, const Rm41Input& in, core::Rando
   // The condition's probability is drawn first, at every evaluation, and the event is looked
   // at only when the draw passes: the same firing probability, p x P(event), as the original
   // code's "event, then draw", but a camera condition with p = 0.3 needs the image in 30 % of
-  // the steps (lazy perception, Rm41Input::seen_blobs) and the controller's random stream no
-  // longer depends on what the robot sees.
+  // the steps (lazy perception, Rm41Input::seen_blobs), and whether a condition draws no
+  // longer depends on what the robot sees (whether later conditions are evaluated still does:
+  // the first one to fire ends the loop).
   if (!random.bernoulli(spec.probability)) return false;
   bool trigger = false;
   switch (spec.id) {

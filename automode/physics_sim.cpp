@@ -1,5 +1,8 @@
 #include "automode/physics_sim.h"
 
+#include <stdexcept>
+#include <string>
+
 namespace habanero::automode {
 
 PhysicsSimulation::PhysicsSimulation(const PhysicsSetup& s, const world::ArenaModel& arena,
@@ -34,13 +37,18 @@ void PhysicsSimulation::read(int i, Rm41Input& in, bool blobs) {
   in.pending = {};
   if (!blobs || !swarm_.cameras()) return;
   // Perceived when a module first reads the blobs in this control step (Rm41Input).
-  in.pending.fetch = [](void* context, int robot, std::vector<Rm41Blob>& out) {
+  in.pending.fetch = [](void* context, int robot, double read_time, std::vector<Rm41Blob>& out) {
     auto& swarm = static_cast<PhysicsSimulation*>(context)->swarm_;
+    if (swarm.time() != read_time) {
+      throw std::logic_error("Rm41Input: blobs of robot " + std::to_string(robot) +
+                             " read after the simulation stepped on from the read");
+    }
     out.clear();
     for (const auto& b : swarm.blobs(robot)) out.push_back({to_rm41(b.colour), b.angle, b.distance});
   };
   in.pending.context = this;
   in.pending.robot = i;
+  in.pending.read_time = swarm_.time();
 }
 
 void PhysicsSimulation::write(int i, const Rm41Output& out) {

@@ -22,6 +22,9 @@ class PhysicsSimulation : public SwarmSimulation {
  public:
   PhysicsSimulation(const PhysicsSetup& setup, const world::ArenaModel& arena,
                     const world::StartRegion& start, const epuck::SwarmSetup& swarm);
+  // read() hands out pointers to this object (Rm41Input::pending): it stays where it is.
+  PhysicsSimulation(const PhysicsSimulation&) = delete;
+  PhysicsSimulation& operator=(const PhysicsSimulation&) = delete;
   int robots() const override { return static_cast<int>(swarm_.robots().size()); }
   void read(int i, Rm41Input& in, bool blobs = true) override;
   void write(int i, const Rm41Output& out) override;

@@ -29,9 +29,13 @@ struct Rm41Input {
   /// none renders and perceives no image (lazy perception).
   mutable std::vector<Rm41Blob> blobs;
   struct BlobSource {
-    void (*fetch)(void* context, int robot, std::vector<Rm41Blob>& out) = nullptr;
+    // Fills `out` with robot `robot`'s blobs; throws std::logic_error if the simulation has
+    // stepped since the read that set the source (the blobs would be of another step).
+    void (*fetch)(void* context, int robot, double read_time, std::vector<Rm41Blob>& out) =
+        nullptr;
     void* context = nullptr;
     int robot = 0;
+    double read_time = 0.0;  // simulated time of the read
   };
   mutable BlobSource pending;  // fetch != nullptr: `blobs` not fetched yet
 
@@ -39,7 +43,7 @@ struct Rm41Input {
     if (pending.fetch != nullptr) {
       const BlobSource source = pending;
       pending.fetch = nullptr;
-      source.fetch(source.context, source.robot, blobs);
+      source.fetch(source.context, source.robot, source.read_time, blobs);
     }
     return blobs;
   }

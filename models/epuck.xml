@@ -21,8 +21,9 @@
        max_speed 0.129: 1000 steps/s of a 1000 steps/rev stepper at 0.0205 m radius.
        command_limit 0.12: RM 4.1 clamp on commanded wheel speed.
        drive="contact": the wheels are spheres on the chassis whose floor contacts move at the
-         steppers' rim speed (ODE contact motion within the tyre friction), 2.6x cheaper to solve
-         than wheel bodies on motor hinges (drive="hinge", the model validated first). Valid
+         steppers' rim speed (ODE contact motion within the tyre friction): 1.9-2.2x cheaper to
+         solve than wheel bodies on motor hinges (drive="hinge", the model validated first) at
+         the same sub-step, 3.3x at the sub-steps each needs (100 and 50 ms). Valid
          because the torque limit never binds: its rim force, 0.05 / 0.0205 = 2.4 N, exceeds
          the traction a wheel can get, 0.7 x 0.98 N = 0.69 N, so a blocked robot's tyres slip
          and its steppers keep turning, as with the hinges (docs/physics.md, "Wheel models"). -->

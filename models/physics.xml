@@ -27,7 +27,7 @@
        speed head-on: 0.0258 at 100 ms) so that no sub-step can carry a body into another.
        floor_margin: the same for the wheels and skids against the floor, a contact from 1 mm
        above it on (five times the skids' 0.2 mm clearance; 0.5 and 2 mm gave bit-identical
-       runs). Without it a landing skid sank in and was popped out: with the hinge wheels a
+       runs with the hinge model at 50 ms). Without it a landing skid sank in and was popped out: with the hinge wheels a
        robot driving with wheel noise rocked by up to 5.5 degrees at 50 ms, and with the contact
        drive at 100 ms it tipped over (0.38 degrees with the margin, the skids' catch angle, as
        at 5 ms). robot_wall_friction and robot_robot_friction: plastic on painted wood /
@@ -44,7 +44,8 @@
        2.5 mm cells 0.0909 / 0.0426 m^2 (cutoff 1e-4, the fine reference), 5 mm 0.0927 / 0.0442
        (cutoff 1e-3, the setting before 2026-12-12), 6 mm 0.0923 / 0.0437: coarser cells see a
        little more trail at its edges, 6 mm no more than 5 mm did. The trail still fades from
-       the camera's view in 51 s (test TrailFade). A laying swarm's floor costs 8.5 us per
-       robot-step at 6 mm against 14.0 at 5 mm (bench_swarm). -->
+       the camera's view in 51 s (test TrailFade). A laying swarm's floor cost 9.4 us per
+       robot-step at 6 mm against 14.3 at 5 mm (bench_swarm; 8.3 with the 3e-3 footprint
+       cutoff). -->
   <floor_field cell_size="0.006"/>
 </physics>

@@ -14,7 +14,7 @@ struct PhysicsModel {
   /// Control step, seconds (RM 4.1: 100 ms).
   double control_step = 0.1;
   /// Physics sub-step, seconds; control_step must be an integer multiple of it.
-  double substep = 0.05;
+  double substep = 0.1;
   Solver solver = Solver::kStep;
   /// Iterations of dWorldQuickStep (solver = quickstep only).
   int quickstep_iterations = 20;
@@ -38,15 +38,15 @@ struct PhysicsModel {
   double robot_robot_friction = 0.3;
   /// Speculative contact margin of robot bodies, metres: contacts exist from this gap on. It
   /// must exceed the distance two robots close in one sub-step (2 x 0.129 m/s x substep).
-  double contact_margin = 0.013;
+  double contact_margin = 0.026;
   /// Speculative margin of the wheels and skids against the floor, metres: each gets its floor
   /// contact from this gap on, so a sub-step cannot carry it into the floor while it descends
-  /// slower than floor_margin / substep (2 cm/s at the shipped values; a skid landing from a
+  /// slower than floor_margin / substep (1 cm/s at the shipped values; a skid landing from a
   /// rock descends at mm/s) (docs/physics.md). 0: contacts only when touching, as ODE's
   /// sphere-plane collider gives them. Optional in the file, with this default.
   double floor_margin = 0.001;
   /// Cell side of the photochromic floor field, metres.
-  double floor_cell_size = 0.005;
+  double floor_cell_size = 0.006;
 
   int substeps_per_control_step() const;
 };

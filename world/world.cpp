@@ -17,9 +17,10 @@ namespace {
 thread_local World* stepping = nullptr;
 
 // ODE's non-fatal messages (e.g. "LCP internal error, s <= 0": the dense solver met a
-// degenerate pivot and dropped the remaining contact forces of that sub-step) become warnings
-// of the world that caused them, counted in a run's `warnings`, instead of lines on stderr.
-// Outside a step they are printed as ODE would.
+// degenerate pivot and dropped the remaining contact forces of that sub-step) go to the world
+// that caused them: a sub-step it redoes successfully (World::substep) drops them, otherwise
+// they become warnings, counted in a run's `warnings`, instead of lines on stderr. Outside a
+// step they are printed as ODE would.
 void ode_message(int num, const char* msg, va_list ap) {
   char text[512];
   std::vsnprintf(text, sizeof text, msg, ap);
@@ -174,7 +175,7 @@ namespace {
 // - box: both rows bounded by mu times the static load.
 // World::substep redoes a failed sub-step with the other bound. Either way the bound is zero
 // while the wheel is clear of the floor, and a force-dependent slip of kTyreSideSlip m/s per
-// newton (ODE's default CFM) regularises the sideways pair.
+// newton (ODE's default CFM in single precision) regularises the sideways pair.
 constexpr double kTyreSideSlip = 1e-5;
 
 void set_drive(dContact& c, const Surface* s, dBodyID body, bool touching, bool box) {
@@ -189,7 +190,9 @@ void set_drive(dContact& c, const Surface* s, dBodyID body, bool touching, bool 
   c.surface.mode |= dContactMu2 | dContactMotion1 | dContactFDir1 | dContactSlip2;
   if (!box) c.surface.mode |= dContactApprox1_1;
   c.surface.motion1 = s->drive_speed;
-  c.surface.mu = !touching ? 0.0 : box ? s->side_grip : s->friction;
+  // Coulomb's bound is the normal force's, zero until the wheel lands within the sub-step; the
+  // fixed bounds are zero while it is clear of the floor.
+  c.surface.mu = box ? (touching ? s->side_grip : 0.0) : s->friction;
   c.surface.mu2 = touching ? s->side_grip : 0.0;
   c.surface.slip2 = kTyreSideSlip;
 }
@@ -395,7 +398,7 @@ void World::near_callback(void* data, dGeomID a, dGeomID b) {
   static_cast<World*>(data)->collide_pair(a, b);
 }
 
-void World::generate_contacts() {
+void World::generate_contacts(bool floor_gaps) {
   last_contacts_ = 0;
   for (dGeomID g : floor_geoms_) {
     if (physics_.floor_margin > 0 && dGeomGetClass(g) == dSphereClass) {
@@ -407,7 +410,7 @@ void World::generate_contacts() {
       // 0.38 degrees, their catch angle, as at 5 ms (docs/physics.md).
       const dReal* c = dGeomGetPosition(g);
       const double gap = c[2] - dGeomSphereGetRadius(g);
-      if (gap < physics_.floor_margin) {
+      if (gap < physics_.floor_margin && (floor_gaps || gap <= 0)) {
         const Surface* s = surface_of(g);
         const double friction = std::min(s ? s->friction : 0.0, floor_surface_.friction);
         add_speculative_contact(dGeomGetBody(g), nullptr, Eigen::Vector3d(c[0], c[1], 0),
@@ -435,17 +438,13 @@ void World::generate_contacts() {
 }
 
 void World::solver_message(int num, const char* text) {
-  const std::string what = "ODE message " + std::to_string(num) + ": " + text;
-  if (first_attempt_) {
-    ++solver_messages_;
-    if (first_message_.empty()) first_message_ = what;
-  } else {
-    warn(what);
-  }
+  ++solver_messages_;
+  attempt_messages_.push_back("ODE message " + std::to_string(num) + ": " + text);
 }
 
 bool World::step_solver() {
   solver_messages_ = 0;
+  attempt_messages_.clear();
   stepping = this;
   const int ok = physics_.solver == Solver::kStep
                      ? dWorldStep(world_.get(), physics_.substep)
@@ -467,29 +466,27 @@ void World::substep() {
     std::copy_n(dBodyGetLinearVel(st.body), 3, st.linear.begin());
     std::copy_n(dBodyGetAngularVel(st.body), 3, st.angular.begin());
   }
-  generate_contacts();
-  first_attempt_ = true;
-  first_message_.clear();
-  const bool ok = step_solver();
-  first_attempt_ = false;
-  if (!ok) {
-    if (has_drive_) {
-      // Redo the sub-step from the saved state with the wheels' other friction bound.
-      for (const auto& st : saved_) {
-        dBodySetPosition(st.body, st.position[0], st.position[1], st.position[2]);
-        dBodySetQuaternion(st.body, st.quaternion.data());
-        dBodySetLinearVel(st.body, st.linear[0], st.linear[1], st.linear[2]);
-        dBodySetAngularVel(st.body, st.angular[0], st.angular[1], st.angular[2]);
-      }
-      ++redone_substeps_;
-      box_drive_ = true;
-      generate_contacts();
-      step_solver();  // its messages, if any, are warnings
-      box_drive_ = false;
-    } else {
-      warn(first_message_);
+  generate_contacts(true);
+  bool ok = step_solver();
+  // A failed solve is redone from the saved state, first with the driven wheels' box bound,
+  // then with the Coulomb bound again but without the floor rows of wheels and skids still
+  // clear of the floor, which make the degenerate sets (at worst a skid landing in that one
+  // sub-step sinks in by its descent). Every robot of the world is redone alike: the solver
+  // does not say which island failed. Only the messages of the last attempt are warnings.
+  for (int attempt = 1; !ok && has_drive_ && attempt <= 2; ++attempt) {
+    for (const auto& st : saved_) {
+      dBodySetPosition(st.body, st.position[0], st.position[1], st.position[2]);
+      dBodySetQuaternion(st.body, st.quaternion.data());
+      dBodySetLinearVel(st.body, st.linear[0], st.linear[1], st.linear[2]);
+      dBodySetAngularVel(st.body, st.angular[0], st.angular[1], st.angular[2]);
     }
+    ++redone_substeps_;
+    box_drive_ = attempt == 1;
+    generate_contacts(attempt != 2);
+    box_drive_ = false;
+    ok = step_solver();
   }
+  for (const auto& m : attempt_messages_) warn(m);
   ++substeps_;
   time_ = static_cast<double>(substeps_) * physics_.substep;
 }

@@ -4,7 +4,6 @@
 // Worlds may live in one process and on several threads at once.
 #include <Eigen/Core>
 #include <array>
-#include <array>
 #include <string>
 #include <vector>
 
@@ -17,7 +16,7 @@ namespace habanero::world {
 
 /// Contact properties of a geom (attached with dGeomSetData). The friction of a contact is the
 /// smaller of its two surfaces' coefficients (Coulomb, dContactApprox1: a coefficient, not a
-/// force bound).
+/// force bound), except for a driven wheel's floor contact (`drive`), see World's set_drive.
 struct Surface {
   double friction = 0.0;
   /// Index of the robot the geom belongs to, -1 for the arena.
@@ -95,9 +94,9 @@ class World {
 
   /// Number of contact joints created in the last sub-step.
   int last_contact_count() const { return last_contacts_; }
-  /// Sub-steps redone with the driven wheels' other friction bound after ODE's solver failed
-  /// (World.cpp, set_drive). A failure of the redone step, or of a step without driven wheels,
-  /// is a warning.
+  /// Attempts at redoing a sub-step after ODE's solver failed (World::substep: the driven
+  /// wheels' box friction bound, then no floor rows for wheels and skids clear of the floor).
+  /// A failure of the last attempt, or of a step without driven wheels, is a warning.
   int redone_substeps() const { return redone_substeps_; }
   /// ODE's solver reporting a problem during this world's step (called by the message
   /// handler).
@@ -105,7 +104,9 @@ class World {
 
  private:
   static void near_callback(void* data, dGeomID a, dGeomID b);
-  void generate_contacts();
+  // The contacts of a sub-step; without `floor_gaps`, wheels and skids clear of the floor get
+  // no speculative floor contact.
+  void generate_contacts(bool floor_gaps);
   // dWorldStep (or QuickStep) of one sub-step, then empties the contacts; false if the solver
   // reported a problem.
   bool step_solver();
@@ -118,9 +119,8 @@ class World {
   std::vector<BodyState> saved_;
   bool has_drive_ = false;     // some floor geom is a driven wheel
   bool box_drive_ = false;     // driven wheels use the box friction bound (set_drive)
-  bool first_attempt_ = false;
   int solver_messages_ = 0;
-  std::string first_message_;
+  std::vector<std::string> attempt_messages_;  // the solver's messages in this attempt
   int redone_substeps_ = 0;
   void collide_pair(dGeomID a, dGeomID b);
   void add_contact(dGeomID a, dGeomID b, const dContactGeom& geom, double friction);

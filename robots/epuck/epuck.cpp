@@ -25,7 +25,8 @@ Epuck::Epuck(world::World& world, const EpuckModel& model, int index, const worl
   dWorldID w = world_.ode_world();
   body_surface_ = {world_.physics().robot_wall_friction, index};
   const bool contact_drive = m.wheel_drive == EpuckModel::WheelDrive::kContact;
-  // Each wheel carries half the weight (the centre of mass is over the axle at rest).
+  // Each wheel carries half the weight: true for a centre of mass over the axle (com_x = 0, the
+  // shipped model); otherwise a skid takes part of it and this bound is too high.
   const double side_grip = m.tyre_friction * m.mass * world_.physics().gravity / 2;
   for (auto& t : tyre_surfaces_) t = {m.tyre_friction, index, false, contact_drive, 0.0, side_grip};
   skid_surface_ = {0.0, index};
@@ -41,12 +42,24 @@ Epuck::Epuck(world::World& world, const EpuckModel& model, int index, const worl
 
   chassis_ = dBodyCreate(w);
   dMass mass;
-  // The contact model has no wheel bodies: the chassis carries the whole mass (the wheels'
-  // spin inertia, 2 x 2/5 m r^2 = 1.7e-6 kg m^2, drops out with their bodies: the steppers
-  // set their speed).
+  // The contact model has no wheel bodies: the chassis carries the whole mass, at the model's
+  // centre of mass, and its inertia gains the wheels' as if they were fixed to it: each a solid
+  // sphere of the wheel mass at its axle position (the parallel-axis terms: 10 % of the yaw
+  // inertia). What drops out is only that the wheels spin freely of the chassis: the steppers
+  // set their speed.
   const double chassis_mass = contact_drive ? m.mass : m.mass - 2 * m.wheel_mass;
-  dMassSetParameters(&mass, chassis_mass, 0, 0, 0, m.inertia.x(), m.inertia.y(), m.inertia.z(), 0,
-                     0, 0);
+  Eigen::Vector3d inertia = m.inertia;
+  if (contact_drive) {
+    const double own = 0.4 * m.wheel_mass * m.wheel_radius * m.wheel_radius;
+    const double y = 0.5 * m.wheel_separation;   // from the centre of mass, either side
+    const double z = m.wheel_radius - m.com_height;
+    const double x = -m.com_x;
+    inertia += 2.0 * Eigen::Vector3d(own + m.wheel_mass * (y * y + z * z),
+                                     own + m.wheel_mass * (x * x + z * z),
+                                     own + m.wheel_mass * (x * x + y * y));
+  }
+  dMassSetParameters(&mass, chassis_mass, 0, 0, 0, inertia.x(), inertia.y(), inertia.z(), 0, 0,
+                     0);
   dBodySetMass(chassis_, &mass);
   const Eigen::Vector3d com = at(m.com_x, 0, m.com_height);
   dBodySetPosition(chassis_, com.x(), com.y(), com.z());

@@ -28,8 +28,8 @@ struct EpuckModel {
   /// the robot's only body and each wheel is a sphere on it whose floor contact drives the
   /// surface at the stepper's speed (ODE contact motion), within the tyre's friction; the
   /// torque limit must exceed what traction allows, so it never binds. kHinge: two wheel
-  /// bodies on motor hinges with the torque limit (the model validated first; 2.6x the solver
-  /// cost).
+  /// bodies on motor hinges with the torque limit (the model validated first; 1.9-2.2x the solver
+  /// cost at the same sub-step).
   enum class WheelDrive { kContact, kHinge } wheel_drive = WheelDrive::kContact;
   double wheel_radius = 0.0;      ///< m
   double wheel_separation = 0.0;  ///< axle length between the wheels' contact points, m

@@ -262,8 +262,8 @@ void Swarm::step(const ControlFn& control) {
     // irradiance over the 100 ms. Photo-colouring depends on the dose alone (dx/dt =
     // k_uv(t) (1 - x) integrates to 1 - (1 - x0) exp(-sigma dose)), so the only approximation is
     // in the thermal fading during the step, k_th dt <= 0.02 for the shipped floor: second
-    // order, for 5 times fewer floor updates (measured: updating per sub-step made the floor 60 %
-    // of a laying swarm's time).
+    // order, for one floor update per control step whatever the sub-step (measured with five
+    // 20 ms sub-steps: updating per sub-step made the floor 60 % of a laying swarm's time).
     const auto f0 = Clock::now();
     doses_.clear();
     lay_uv((world_->time() - step_begin) / n);

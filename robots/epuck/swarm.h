@@ -32,8 +32,8 @@ struct SwarmSetup {
 struct SwarmOptics {
   /// The UV ring: robots with their UV module on colour the floor (needs a floor material).
   const optics::UvModuleModel* uv = nullptr;
-  /// The omnidirectional turret: when enabled, every robot's camera image is rendered and
-  /// perceived after each control step (Epuck::blobs()).
+  /// The omnidirectional turret: when enabled, a robot's camera image is rendered and perceived
+  /// when its blobs are first asked for in a control step (Swarm::blobs(), Epuck::blobs()).
   const optics::CameraModel* camera = nullptr;
 };
 
@@ -67,9 +67,9 @@ class Swarm {
   /// cameras are off. Frames nobody asks for are never rendered. Each frame's noise is drawn
   /// from a stream of its own, named by robot and step, so whether and in which order frames
   /// are perceived changes no result.
+  const std::vector<optics::Blob>& blobs(int i);
   /// Camera frames rendered and perceived so far (lazy perception skips the others).
   long frames_perceived() const { return frames_perceived_; }
-  const std::vector<optics::Blob>& blobs(int i);
   /// Renders robot i's camera image now (a polar image, see optics/camera_render.h), with the
   /// frame's camera noise if noise is on: the image blobs(i) perceives.
   void render_camera(int i, cv::Mat& image);

@@ -141,6 +141,21 @@ TEST(LazyCamera, AConditionWhoseDrawFailsLooksAtNothing) {
   RecordProperty("quarter_frames", std::to_string(frames));
 }
 
+TEST(LazyCamera, BlobsReadAfterTheSimulationSteppedOnAreRefused) {
+  app::ModelSources sources;
+  sources.mission = "aggregation";
+  const auto models = app::load_model_set(sources);
+  app::RunSetup setup;
+  auto prepared = app::prepare_run(models, setup, true);
+  auto& sim = *prepared.sim;
+  Rm41Input in;
+  sim.read(0, in);
+  (void)in.seen_blobs();  // this step's: fine
+  sim.read(1, in);
+  sim.step();
+  EXPECT_THROW((void)in.seen_blobs(), std::logic_error);
+}
+
 TEST(LazyCamera, NoBlobsWhileCamerasAreOff) {
   app::ModelSources sources;
   sources.mission = "aggregation";
