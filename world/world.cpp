@@ -170,13 +170,17 @@ namespace {
 // configurations (tests EpuckMotion.FullSpeedStarts...; docs/physics.md):
 // - Coulomb (the default): along the rolling direction mu times the normal force of the same
 //   solve (dContactApprox1_1); sideways a fixed mu times the wheel's static load
-//   (Surface::side_grip). With both rows proportional to the normal force the solver failed on
-//   a robot at rest.
+//   (Surface::side_grip), zero while the wheel is clear of the floor. (With both rows
+//   proportional to the normal force the solver failed on a robot at rest.)
 // - box: both rows bounded by mu times the static load.
-// World::substep redoes a failed sub-step with the other bound. Either way the bound is zero
-// while the wheel is clear of the floor, and a force-dependent slip of kTyreSideSlip m/s per
-// newton (ODE's default CFM in single precision) regularises the sideways pair.
+// Of 336 runs of random FSMs in RENDEZVOUS POINT, Coulomb first needed a redo in 114 (about one
+// sub-step in 1,000), box first in 16; but box first made 8 robots pushing into a pile 4.5
+// times dearer (bench_physics: 47 against 10.5 us per robot-step), so Coulomb comes first.
+// World::substep redoes a failed sub-step with the other bound. In both, a
+// force-dependent slip of kTyreSideSlip m/s per newton (ODE's default CFM in single precision)
+// regularises the sideways pair.
 constexpr double kTyreSideSlip = 1e-5;
+constexpr double kWheelTouch = 1e-5;  // m
 
 void set_drive(dContact& c, const Surface* s, dBodyID body, bool touching, bool box) {
   if (!s || !s->drive || !body) return;
@@ -243,7 +247,9 @@ void World::add_speculative_contact(dBodyID b1, dBodyID b2, const Eigen::Vector3
     c.surface.mode |= dContactMotionN;
     c.surface.motionN = depth / physics_.substep;
   }
-  set_drive(c, drive, b1, depth >= 0, box_drive_);
+  // A wheel resting on the floor hovers or sinks by rounding (1e-10 m); one lifted by a tilt is
+  // clear by millimetres. Within kWheelTouch it counts as on the floor for the box bound.
+  set_drive(c, drive, b1, depth >= -kWheelTouch, box_drive_);
   dJointID j = dJointCreateContact(world_.get(), contacts_.get(), &c);
   dJointAttach(j, b1, b2);
   ++last_contacts_;

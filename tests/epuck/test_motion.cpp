@@ -140,9 +140,10 @@ constexpr const char* kWallArena =
 
 // Starting from rest at full speed, in any heading, alone, beside another robot or beside a
 // wall (within the contact margin, so they share constraint rows): the chassis tips back onto
-// its rear skid (0.38 degrees) and nothing else. With the drive's friction bounded by the normal
-// force of the same solve, ODE's solver failed on the degenerate rows and threw robots over
-// (seen in RENDEZVOUS POINT, seed 3: robot 0 onto its back at the first step).
+// its rear skid (0.38 degrees) and nothing else. ODE's solver fails on the degenerate rows with
+// either friction bound of the drive in some of these scenes (the box bound beside the wall at
+// several headings, the Coulomb bound at RENDEZVOUS POINT's seed 3 start, which it threw onto its
+// back); the redone sub-steps must save every one.
 TEST(EpuckMotion, FullSpeedStartsInEveryHeadingStayUprightWithoutSolverFailures) {
   const auto m = shipped_models();
   std::vector<double> yaws = {-0.9480217153340994};
@@ -173,10 +174,9 @@ TEST(EpuckMotion, FullSpeedStartsInEveryHeadingStayUprightWithoutSolverFailures)
   RecordProperty("largest_tilt_deg", std::to_string(worst / kDeg));
   RecordProperty("redone_substeps", std::to_string(redone));
 
-  // RENDEZVOUS POINT's first start pose for seed 3, the scene where the solver failed with the
-  // default bound and threw the robot onto its back: the redone sub-step saves it. (With the
-  // box bound, the wall scenes above failed at several of the 73 headings.) If the first attempt no
-  // longer fails here, the recovery is untested: find a scene that still exercises it.
+  // RENDEZVOUS POINT's first start pose for seed 3, where the Coulomb bound (the default)
+  // failed and threw the robot onto its back: the redo is exercised here. If the first attempt
+  // no longer fails, the recovery is untested: find a scene that still fails.
   app::ModelSources sources;
   sources.mission = "rendezvous-point";
   const auto rv = app::load_model_set(sources);
