@@ -26,7 +26,10 @@
          the same sub-step, 3.3x at the sub-steps each needs (100 and 50 ms). Valid
          because the torque limit never binds: its rim force, 0.05 / 0.0205 = 2.4 N, exceeds
          the traction a wheel can get, 0.7 x 0.98 N = 0.69 N, so a blocked robot's tyres slip
-         and its steppers keep turning, as with the hinges (docs/physics.md, "Wheel models"). -->
+         and its steppers keep turning, as with the hinges (docs/physics.md, "Wheel models").
+         The hinge model needs physics.step.substep=0.05 (and physics.contact.margin=0.013) to
+         meet the spin-rate limit with the same margin: --set those with
+         epuck.wheels.drive=hinge. -->
   <wheels radius="0.0205" separation="0.053" mass="0.005" friction="0.7" max_torque="0.05"
           max_speed="0.129" command_limit="0.12" drive="contact"/>
   <!-- Frictionless support points under the front and back of the body (the e-puck rests on
