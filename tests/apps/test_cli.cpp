@@ -45,11 +45,12 @@ TEST(Cli, SimulateJsonHasTheContractFields) {
   ASSERT_EQ(r.code, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   for (const char* k : {"mission", "seed", "score", "steps", "wall_seconds", "warnings",
-                        "model_hash"}) {
+                        "redone_substeps", "model_hash"}) {
     EXPECT_TRUE(j.contains(k)) << k;
   }
   EXPECT_EQ(j["steps"], 20);
   EXPECT_EQ(j["warnings"], 0);
+  EXPECT_EQ(j["redone_substeps"], 0);
   EXPECT_EQ(j["mission"], "open");
 }
 
