@@ -141,13 +141,21 @@ TEST(LazyCamera, AConditionWhoseDrawFailsLooksAtNothing) {
   RecordProperty("quarter_frames", std::to_string(frames));
 }
 
+// AGGREGATION's models and a physics run of them with cameras on, default setup. A stack
+// object: the run refers to the models.
+struct AggregationRun {
+  static app::ModelSet models_of() {
+    app::ModelSources sources;
+    sources.mission = "aggregation";
+    return app::load_model_set(sources);
+  }
+  const app::ModelSet models = models_of();
+  app::PreparedRun prepared = app::prepare_run(models, app::RunSetup{}, true);
+};
+
 TEST(LazyCamera, BlobsReadAfterTheSimulationSteppedOnAreRefused) {
-  app::ModelSources sources;
-  sources.mission = "aggregation";
-  const auto models = app::load_model_set(sources);
-  app::RunSetup setup;
-  auto prepared = app::prepare_run(models, setup, true);
-  auto& sim = *prepared.sim;
+  AggregationRun scene;
+  auto& sim = *scene.prepared.sim;
   Rm41Input in;
   sim.read(0, in);
   (void)in.seen_blobs();  // this step's: fine
@@ -157,12 +165,8 @@ TEST(LazyCamera, BlobsReadAfterTheSimulationSteppedOnAreRefused) {
 }
 
 TEST(LazyCamera, NoBlobsWhileCamerasAreOff) {
-  app::ModelSources sources;
-  sources.mission = "aggregation";
-  const auto models = app::load_model_set(sources);
-  app::RunSetup setup;
-  auto prepared = app::prepare_run(models, setup, true);
-  auto& sim = dynamic_cast<PhysicsSimulation&>(*prepared.sim);
+  AggregationRun scene;
+  auto& sim = dynamic_cast<PhysicsSimulation&>(*scene.prepared.sim);
   // Every robot lays a thick spot where it stands; the others see some of them.
   for (int i = 0; i < sim.robots(); ++i) sim.write(i, Rm41Output{0.0, 0.0, 9});
   for (int k = 0; k < 20; ++k) sim.step();
