@@ -174,7 +174,7 @@ namespace {
 //   proportional to the normal force the solver failed on a robot at rest.)
 // - box: both rows bounded by mu times the static load.
 // Of 336 runs of random FSMs in RENDEZVOUS POINT, Coulomb first needed a redo in 114 (about one
-// sub-step in 1,000), box first in 16; but box first made 8 robots pushing into a pile 4.5
+// sub-step in 3,000), box first in 16; but box first made 8 robots pushing into a pile 4.5
 // times dearer (bench_physics: 47 against 10.5 us per robot-step), so Coulomb comes first.
 // World::substep redoes a failed sub-step with the other bound. In both, a
 // force-dependent slip of kTyreSideSlip m/s per newton (ODE's default CFM in single precision)
@@ -444,12 +444,10 @@ void World::generate_contacts(bool floor_gaps) {
 }
 
 void World::solver_message(int num, const char* text) {
-  ++solver_messages_;
   attempt_messages_.push_back("ODE message " + std::to_string(num) + ": " + text);
 }
 
 bool World::step_solver() {
-  solver_messages_ = 0;
   attempt_messages_.clear();
   stepping = this;
   const int ok = physics_.solver == Solver::kStep
@@ -458,19 +456,19 @@ bool World::step_solver() {
   stepping = nullptr;
   if (!ok) warn("ODE step failed (out of memory)");
   dJointGroupEmpty(contacts_.get());
-  return solver_messages_ == 0;
+  return attempt_messages_.empty();
 }
 
 void World::substep() {
   // The moving bodies' state before the step, to redo it if the solver fails (set_drive).
   saved_.resize(floor_bodies_.size());
   for (std::size_t i = 0; i < floor_bodies_.size(); ++i) {
+    const dBodyID b = floor_bodies_[i];
     BodyState& st = saved_[i];
-    st.body = floor_bodies_[i];
-    std::copy_n(dBodyGetPosition(st.body), 3, st.position.begin());
-    std::copy_n(dBodyGetQuaternion(st.body), 4, st.quaternion.begin());
-    std::copy_n(dBodyGetLinearVel(st.body), 3, st.linear.begin());
-    std::copy_n(dBodyGetAngularVel(st.body), 3, st.angular.begin());
+    std::copy_n(dBodyGetPosition(b), 3, st.position.begin());
+    std::copy_n(dBodyGetQuaternion(b), 4, st.quaternion.begin());
+    std::copy_n(dBodyGetLinearVel(b), 3, st.linear.begin());
+    std::copy_n(dBodyGetAngularVel(b), 3, st.angular.begin());
   }
   generate_contacts(true);
   bool ok = step_solver();
@@ -480,11 +478,13 @@ void World::substep() {
   // sub-step sinks in by its descent). Every robot of the world is redone alike: the solver
   // does not say which island failed. Only the messages of the last attempt are warnings.
   for (int attempt = 1; !ok && has_drive_ && attempt <= 2; ++attempt) {
-    for (const auto& st : saved_) {
-      dBodySetPosition(st.body, st.position[0], st.position[1], st.position[2]);
-      dBodySetQuaternion(st.body, st.quaternion.data());
-      dBodySetLinearVel(st.body, st.linear[0], st.linear[1], st.linear[2]);
-      dBodySetAngularVel(st.body, st.angular[0], st.angular[1], st.angular[2]);
+    for (std::size_t i = 0; i < floor_bodies_.size(); ++i) {
+      const dBodyID b = floor_bodies_[i];
+      const BodyState& st = saved_[i];
+      dBodySetPosition(b, st.position[0], st.position[1], st.position[2]);
+      dBodySetQuaternion(b, st.quaternion.data());
+      dBodySetLinearVel(b, st.linear[0], st.linear[1], st.linear[2]);
+      dBodySetAngularVel(b, st.angular[0], st.angular[1], st.angular[2]);
     }
     ++redone_substeps_;
     box_drive_ = attempt == 1;

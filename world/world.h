@@ -110,8 +110,7 @@ class World {
   // dWorldStep (or QuickStep) of one sub-step, then empties the contacts; false if the solver
   // reported a problem.
   bool step_solver();
-  struct BodyState {
-    dBodyID body = nullptr;
+  struct BodyState {  // of floor_bodies_[i] in saved_[i]
     std::array<dReal, 3> position{}, linear{}, angular{};
     std::array<dReal, 4> quaternion{};
   };
@@ -119,7 +118,6 @@ class World {
   std::vector<BodyState> saved_;
   bool has_drive_ = false;     // some floor geom is a driven wheel
   bool box_drive_ = false;     // driven wheels use the box friction bound (set_drive)
-  int solver_messages_ = 0;
   std::vector<std::string> attempt_messages_;  // the solver's messages in this attempt
   int redone_substeps_ = 0;
   void collide_pair(dGeomID a, dGeomID b);
