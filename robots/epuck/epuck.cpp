@@ -148,7 +148,6 @@ void Epuck::apply_motors() {
       dJointSetHingeParam(hinges_[k], dParamVel, v / model_.wheel_radius);
     } else {
       tyre_surfaces_[k].drive_speed = v;
-      drive_rate_[k] = v / model_.wheel_radius;
     }
   }
 }
@@ -235,7 +234,8 @@ Eigen::Vector3d Epuck::planar_velocity() const {
 }
 
 double Epuck::wheel_rate(int wheel) const {
-  return hinges_[wheel] ? dJointGetHingeAngleRate(hinges_[wheel]) : drive_rate_[wheel];
+  return hinges_[wheel] ? dJointGetHingeAngleRate(hinges_[wheel])
+                        : tyre_surfaces_[wheel].drive_speed / model_.wheel_radius;
 }
 
 }  // namespace habanero::epuck

@@ -90,7 +90,6 @@ class Epuck {
   dBodyID chassis_ = nullptr;
   std::array<dBodyID, 2> wheels_{};
   std::array<dJointID, 2> hinges_{};
-  std::array<double, 2> drive_rate_{};  // contact model: the wheels' driven rates, rad/s
   dGeomID body_geom_ = nullptr;
   std::array<dGeomID, 2> wheel_geoms_{};
   std::array<dGeomID, 2> skid_geoms_{};
