@@ -47,11 +47,15 @@ BlobDetector::BlobDetector(const CameraModel& model) : model_(model) {
     row_sin_[j] = std::sin(model_.row_bearing(j));
   }
   // OpenCV's RGB2HSV_b tables for the 0–180 hue range (imgproc color_hsv): cvRound of
-  // (255 << 12) / v and (180 << 12) / (6 diff).
+  // (255 << 12) / v and (180 << 12) / (6 diff), s = diff·sdiv[v] and h = h6·hdiv[diff] rounded.
+  std::array<int, 256> saturation_divisor{};
   for (int i = 1; i < 256; ++i) {
-    saturation_divisor_[i] = cvRound((255 << kHsvShift) / (1.0 * i));
+    saturation_divisor[i] = cvRound((255 << kHsvShift) / (1.0 * i));
     hue_divisor_[i] = cvRound((180 << kHsvShift) / (6.0 * i));
   }
+  // Bit c of entry h: h lies in window c's saturation (value) range.
+  std::array<std::uint8_t, 256> saturation_windows{};
+  std::array<std::uint8_t, 256> value_windows{};
   any_saturation_min_ = 255;
   any_value_min_ = 255;
   for (int c = 0; c < kBlobColours; ++c) {
@@ -63,8 +67,8 @@ BlobDetector::BlobDetector(const CameraModel& model) : model_(model) {
       const bool in = w.hue_min <= w.hue_max ? h >= w.hue_min && h <= w.hue_max
                                              : h >= w.hue_min || h <= w.hue_max;
       if (in) hue_windows_[h] |= bit;
-      if (h >= w.saturation_min && h <= w.saturation_max) saturation_windows_[h] |= bit;
-      if (h >= w.value_min && h <= w.value_max) value_windows_[h] |= bit;
+      if (h >= w.saturation_min && h <= w.saturation_max) saturation_windows[h] |= bit;
+      if (h >= w.value_min && h <= w.value_max) value_windows[h] |= bit;
     }
   }
   // Saturation and value windows together, by (value, max − min): one look-up per pixel for
@@ -72,8 +76,8 @@ BlobDetector::BlobDetector(const CameraModel& model) : model_(model) {
   saturation_value_windows_.assign(256 * 256, 0);
   for (int v = 0; v < 256; ++v) {
     for (int diff = 0; diff <= v; ++diff) {
-      const int sat = (diff * saturation_divisor_[v] + kHsvHalf) >> kHsvShift;
-      saturation_value_windows_[(v << 8) | diff] = saturation_windows_[sat] & value_windows_[v];
+      const int sat = (diff * saturation_divisor[v] + kHsvHalf) >> kHsvShift;
+      saturation_value_windows_[(v << 8) | diff] = saturation_windows[sat] & value_windows[v];
     }
   }
 }

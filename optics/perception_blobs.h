@@ -83,14 +83,13 @@ class BlobDetector {
   std::vector<double> column_moment_prefix_;
   std::vector<double> row_cos_;
   std::vector<double> row_sin_;
-  // OpenCV's RGB → HSV tables (hsv_shift = 12): s = diff·sdiv[v], h = h6·hdiv[diff], rounded.
-  std::array<int, 256> saturation_divisor_{};
+  // OpenCV's RGB → HSV hue table (hsv_shift = 12): h = h6·hdiv[diff], rounded.
   std::array<int, 256> hue_divisor_{};
-  // Bit c of entry h: h lies in window c's hue (saturation, value) range.
+  // Bit c of entry h: h lies in window c's hue range.
   std::array<std::uint8_t, 256> hue_windows_{};
-  std::array<std::uint8_t, 256> saturation_windows_{};
-  std::array<std::uint8_t, 256> value_windows_{};
-  std::vector<std::uint8_t> saturation_value_windows_;  // [v << 8 | (v − min)]
+  // Bit c of entry [v << 8 | (v − min)]: OpenCV's rounded saturation and the value v lie in
+  // window c's ranges.
+  std::vector<std::uint8_t> saturation_value_windows_;
   int any_saturation_min_ = 0;  // the lowest saturation_min and value_min of all windows
   int any_value_min_ = 0;
   // Scratch.
