@@ -94,9 +94,14 @@ void BlobDetector::classify(const cv::Mat& image) {
   const bool flat = image.isContinuous() && classes_.isContinuous();
   const int rows = flat ? 1 : image.rows;
   const int cols = flat ? image.rows * image.cols : image.cols;
+  // Pass 1 also keeps each pixel's (value, diff) pair, as the index (v << 8) | diff of the
+  // (value, diff) table: pass 2 then needs no max and min of its own (the compiler turned them
+  // into a branch, mispredicted on noisy magenta, whose brightest channel is red or blue).
+  value_diff_.resize(static_cast<std::size_t>(rows) * cols);
   for (int y = 0; y < rows; ++y) {
     const std::uint8_t* __restrict px = image.ptr<std::uint8_t>(y);
     std::uint8_t* __restrict out = classes_.ptr<std::uint8_t>(y);
+    std::uint16_t* __restrict vd = value_diff_.data() + static_cast<std::size_t>(y) * cols;
     int x = 0;
 #if CV_SIMD128
     // 16 pixels at a time with OpenCV's universal intrinsics (SSE2 on any x86-64).
@@ -117,6 +122,11 @@ void BlobDetector::classify(const cv::Mat& image) {
           cv::v_pack(cv::v_mul_wrap(d0, k255) >= cv::v_mul_wrap(v0, s_floor16),
                      cv::v_mul_wrap(d1, k255) >= cv::v_mul_wrap(v1, s_floor16));
       cv::v_store(out + x, saturated & (v >= v_floor8) & one);
+      // Little-endian u16 lanes of (diff, v) byte pairs: (v << 8) | diff.
+      cv::v_uint8x16 pair_lo, pair_hi;
+      cv::v_zip(diff, v, pair_lo, pair_hi);
+      cv::v_store(vd + x, cv::v_reinterpret_as_u16(pair_lo));
+      cv::v_store(vd + x + 8, cv::v_reinterpret_as_u16(pair_hi));
     }
 #endif
     for (; x < cols; ++x) {
@@ -124,6 +134,7 @@ void BlobDetector::classify(const cv::Mat& image) {
       const int v = std::max(r, std::max(g, b));
       const int diff = v - std::min(r, std::min(g, b));
       out[x] = static_cast<std::uint8_t>((diff * 255 >= s_floor * v) & (v >= v_floor));
+      vd[x] = static_cast<std::uint16_t>((v << 8) | diff);
     }
   }
   // Pass 2, on the candidates only: OpenCV's exact integer HSV and every window. The
@@ -137,6 +148,7 @@ void BlobDetector::classify(const cv::Mat& image) {
   for (int y = 0; y < rows; ++y) {
     const std::uint8_t* __restrict px = image.ptr<std::uint8_t>(y);
     std::uint8_t* __restrict out = classes_.ptr<std::uint8_t>(y);
+    const std::uint16_t* __restrict vd = value_diff_.data() + static_cast<std::size_t>(y) * cols;
     int* __restrict list = candidates_.data();
     int n = 0;
     for (int x = 0; x < cols; ++x) {
@@ -146,8 +158,9 @@ void BlobDetector::classify(const cv::Mat& image) {
     for (int k = 0; k < n; ++k) {
       const int x = list[k];
       const int r = px[3 * x], g = px[3 * x + 1], b = px[3 * x + 2];
-      const int v = std::max(r, std::max(g, b));
-      const int diff = v - std::min(r, std::min(g, b));
+      const int value_and_diff = vd[x];
+      const int v = value_and_diff >> 8;
+      const int diff = value_and_diff & 0xff;
       // OpenCV's integer hue: sector offset 0 (max red), 2 diff (green), 4 diff (blue), chosen
       // with masks as OpenCV does.
       const int is_red = -static_cast<int>(v == r);
@@ -158,7 +171,7 @@ void BlobDetector::classify(const cv::Mat& image) {
       hue += 180 & -static_cast<int>(hue < 0);
       // Window membership as the AND of the hue table and the (value, diff) table: exact and
       // branch-free.
-      const std::uint8_t bits = hue_windows[hue] & saturation_value_windows[(v << 8) | diff];
+      const std::uint8_t bits = hue_windows[hue] & saturation_value_windows[value_and_diff];
       present |= bits;
       out[x] = bits;
     }
