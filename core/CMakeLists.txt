@@ -2,6 +2,7 @@ add_library(habanero_core
   model.cpp
   random.cpp
   atomic_file.cpp
+  simd.cpp
 )
 target_include_directories(habanero_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(habanero_core PUBLIC tinyxml2::tinyxml2 Eigen3::Eigen)

@@ -9,9 +9,11 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <string>
-#if defined(__SSE2__)
-#include <emmintrin.h>
+#if defined(__x86_64__)
+#include <immintrin.h>
 #endif
+
+#include "core/simd.h"
 
 namespace habanero::optics {
 
@@ -20,6 +22,63 @@ namespace {
 // OpenCV's fixed-point precision for 8-bit RGB → HSV.
 constexpr int kHsvShift = 12;
 constexpr int kHsvHalf = 1 << (kHsvShift - 1);
+
+#if defined(__x86_64__)
+// classify()'s pass 2 on 8 pixels at a time, every pixel (not only the candidates: a
+// non-candidate's bits are masked to 0, as the portable loop leaves them), with the look-ups as
+// gathers. The same integer arithmetic as the portable loop, hence the same bits. Returns the
+// number of pixels done (a multiple of 8); ORs the bits found into *present.
+__attribute__((target("avx2"))) int exact_windows_avx2(
+    int n, const std::uint8_t* r, const std::uint8_t* g, const std::uint8_t* b,
+    const std::uint16_t* value_diff, std::uint8_t* out, const int* hue_divisor,
+    const std::uint8_t* hue_windows, const std::uint8_t* saturation_value_windows,
+    unsigned* present) {
+  const __m256i low_byte = _mm256_set1_epi32(0xff);
+  const __m256i half = _mm256_set1_epi32(kHsvHalf);
+  const __m256i full_turn = _mm256_set1_epi32(180);
+  const __m256i zero = _mm256_setzero_si256();
+  const __m256i ones = _mm256_set1_epi32(-1);
+  // The byte tables are gathered as 32-bit words at byte offsets, the low byte kept: the
+  // tables are padded so that the 3 bytes read past the last entry exist.
+  const int* hue_words = reinterpret_cast<const int*>(hue_windows);
+  const int* sv_words = reinterpret_cast<const int*>(saturation_value_windows);
+  __m256i found = zero;
+  int x = 0;
+  for (; x + 8 <= n; x += 8) {
+    const __m256i red = _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(r + x)));
+    const __m256i green = _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(g + x)));
+    const __m256i blue = _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(b + x)));
+    const __m256i vd = _mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(value_diff + x)));
+    const __m256i v = _mm256_srli_epi32(vd, 8);
+    const __m256i diff = _mm256_and_si256(vd, low_byte);
+    const __m256i is_red = _mm256_cmpeq_epi32(v, red);
+    const __m256i is_green = _mm256_andnot_si256(is_red, _mm256_cmpeq_epi32(v, green));
+    const __m256i is_blue = _mm256_xor_si256(_mm256_or_si256(is_red, is_green), ones);
+    const __m256i diff2 = _mm256_add_epi32(diff, diff);
+    const __m256i h_red = _mm256_sub_epi32(green, blue);
+    const __m256i h_green = _mm256_add_epi32(_mm256_sub_epi32(blue, red), diff2);
+    const __m256i h_blue = _mm256_add_epi32(_mm256_sub_epi32(red, green), _mm256_add_epi32(diff2, diff2));
+    __m256i hue = _mm256_or_si256(
+        _mm256_or_si256(_mm256_and_si256(is_red, h_red), _mm256_and_si256(is_green, h_green)),
+        _mm256_and_si256(is_blue, h_blue));
+    const __m256i divisor = _mm256_i32gather_epi32(hue_divisor, diff, 4);
+    hue = _mm256_srai_epi32(_mm256_add_epi32(_mm256_mullo_epi32(hue, divisor), half), kHsvShift);
+    hue = _mm256_add_epi32(hue, _mm256_and_si256(full_turn, _mm256_cmpgt_epi32(zero, hue)));
+    const __m256i hue_bits = _mm256_and_si256(_mm256_i32gather_epi32(hue_words, hue, 1), low_byte);
+    const __m256i sv_bits = _mm256_and_si256(_mm256_i32gather_epi32(sv_words, vd, 1), low_byte);
+    const __m256i candidate = _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(out + x)));
+    const __m256i bits = _mm256_and_si256(_mm256_and_si256(hue_bits, sv_bits),
+                                          _mm256_sub_epi32(zero, candidate));
+    found = _mm256_or_si256(found, bits);
+    const __m128i words = _mm_packus_epi32(_mm256_castsi256_si128(bits), _mm256_extracti128_si256(bits, 1));
+    _mm_storel_epi64(reinterpret_cast<__m128i*>(out + x), _mm_packus_epi16(words, words));
+  }
+  alignas(32) std::uint32_t lanes[8];
+  _mm256_store_si256(reinterpret_cast<__m256i*>(lanes), found);
+  for (const std::uint32_t lane : lanes) *present |= lane;
+  return x;
+}
+#endif
 
 }  // namespace
 
@@ -73,7 +132,8 @@ BlobDetector::BlobDetector(const CameraModel& model) : model_(model) {
   }
   // Saturation and value windows together, by (value, max − min): one look-up per pixel for
   // OpenCV's rounded saturation and both windows (64 KB).
-  saturation_value_windows_.assign(256 * 256, 0);
+  // 3 bytes of padding: the AVX2 pass gathers 32-bit words at byte offsets.
+  saturation_value_windows_.assign(256 * 256 + 3, 0);
   for (int v = 0; v < 256; ++v) {
     for (int diff = 0; diff <= v; ++diff) {
       const int sat = (diff * saturation_divisor[v] + kHsvHalf) >> kHsvShift;
@@ -97,11 +157,18 @@ void BlobDetector::classify(const cv::Mat& image) {
   // Pass 1 also keeps each pixel's (value, diff) pair, as the index (v << 8) | diff of the
   // (value, diff) table: pass 2 then needs no max and min of its own (the compiler turned them
   // into a branch, mispredicted on noisy magenta, whose brightest channel is red or blue).
-  value_diff_.resize(static_cast<std::size_t>(rows) * cols);
+  // It keeps the channels as planes too, for the AVX2 pass 2.
+  const std::size_t pixels = static_cast<std::size_t>(rows) * cols;
+  value_diff_.resize(pixels);
+  planes_.resize(3 * pixels);
   for (int y = 0; y < rows; ++y) {
     const std::uint8_t* __restrict px = image.ptr<std::uint8_t>(y);
     std::uint8_t* __restrict out = classes_.ptr<std::uint8_t>(y);
-    std::uint16_t* __restrict vd = value_diff_.data() + static_cast<std::size_t>(y) * cols;
+    const std::size_t row_start = static_cast<std::size_t>(y) * cols;
+    std::uint16_t* __restrict vd = value_diff_.data() + row_start;
+    std::uint8_t* __restrict plane_r = planes_.data() + row_start;
+    std::uint8_t* __restrict plane_g = plane_r + pixels;
+    std::uint8_t* __restrict plane_b = plane_g + pixels;
     int x = 0;
 #if CV_SIMD128
     // 16 pixels at a time with OpenCV's universal intrinsics (SSE2 on any x86-64).
@@ -127,6 +194,9 @@ void BlobDetector::classify(const cv::Mat& image) {
       cv::v_zip(diff, v, pair_lo, pair_hi);
       cv::v_store(vd + x, cv::v_reinterpret_as_u16(pair_lo));
       cv::v_store(vd + x + 8, cv::v_reinterpret_as_u16(pair_hi));
+      cv::v_store(plane_r + x, r);
+      cv::v_store(plane_g + x, g);
+      cv::v_store(plane_b + x, b);
     }
 #endif
     for (; x < cols; ++x) {
@@ -135,6 +205,9 @@ void BlobDetector::classify(const cv::Mat& image) {
       const int diff = v - std::min(r, std::min(g, b));
       out[x] = static_cast<std::uint8_t>((diff * 255 >= s_floor * v) & (v >= v_floor));
       vd[x] = static_cast<std::uint16_t>((v << 8) | diff);
+      plane_r[x] = static_cast<std::uint8_t>(r);
+      plane_g[x] = static_cast<std::uint8_t>(g);
+      plane_b[x] = static_cast<std::uint8_t>(b);
     }
   }
   // Pass 2, on the candidates only: OpenCV's exact integer HSV and every window. The
@@ -145,13 +218,23 @@ void BlobDetector::classify(const cv::Mat& image) {
   const std::uint8_t* saturation_value_windows = saturation_value_windows_.data();
   const int* hue_divisor = hue_divisor_.data();
   candidates_.resize(static_cast<std::size_t>(cols) + 1);
+  const bool wide = core::simd::avx2();
   for (int y = 0; y < rows; ++y) {
     const std::uint8_t* __restrict px = image.ptr<std::uint8_t>(y);
     std::uint8_t* __restrict out = classes_.ptr<std::uint8_t>(y);
-    const std::uint16_t* __restrict vd = value_diff_.data() + static_cast<std::size_t>(y) * cols;
+    const std::size_t row_start = static_cast<std::size_t>(y) * cols;
+    const std::uint16_t* __restrict vd = value_diff_.data() + row_start;
+    int done = 0;
+#if defined(__x86_64__)
+    if (wide) {
+      done = exact_windows_avx2(cols, planes_.data() + row_start, planes_.data() + pixels + row_start,
+                                planes_.data() + 2 * pixels + row_start, vd, out, hue_divisor,
+                                hue_windows, saturation_value_windows, &present);
+    }
+#endif
     int* __restrict list = candidates_.data();
     int n = 0;
-    for (int x = 0; x < cols; ++x) {
+    for (int x = done; x < cols; ++x) {
       list[n] = x;
       n += out[x];
     }

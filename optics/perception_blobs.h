@@ -103,6 +103,7 @@ class BlobDetector {
   };
   std::vector<int> candidates_;      // columns of one row's candidate pixels (classify)
   std::vector<std::uint16_t> value_diff_;  // per pixel: (v << 8) | (v − min channel) (classify)
+  std::vector<std::uint8_t> planes_;        // the pixels' red, green and blue planes (classify)
   std::vector<std::uint64_t> row_bits_;  // one row of one colour, bit i = column i
   std::vector<Run> runs_;            // raster order
   std::vector<int> row_first_;       // index of each row's first run; rows + 1 entries

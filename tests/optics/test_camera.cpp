@@ -18,6 +18,7 @@
 #include "core/error.h"
 #include "core/model.h"
 #include "core/random.h"
+#include "core/simd.h"
 #include "optics/camera_floor.h"
 #include "optics/camera_mirror.h"
 #include "optics/camera_model.h"
@@ -830,33 +831,40 @@ TEST(MirroredPhotochromicFloor, CameraSeesTheSameTrailThroughEitherFloor) {
 
 TEST(Perception, FusedMasksEqualCvtColorAndInRangeForEveryColour) {
   // All 2^24 RGB values, one 256 × 256 image per red level, every window of the shipped model
-  // plus a wrapping and a narrow one.
-  CameraModel m = clean_model();
-  BlobDetector detector(m);
-  std::vector<ColourWindow> windows(m.windows.begin(), m.windows.end());
-  ColourWindow odd;
-  odd.hue_min = 177;
-  odd.hue_max = 2;
-  odd.saturation_min = 1;
-  odd.value_min = 1;
-  windows.push_back(odd);
-  cv::Mat image(256, 256, CV_8UC3), fused, reference;
-  long mismatches = 0;
-  for (int r = 0; r < 256; ++r) {
-    for (int g = 0; g < 256; ++g) {
-      for (int b = 0; b < 256; ++b) image.at<cv::Vec3b>(g, b) = cv::Vec3b(static_cast<uchar>(r), static_cast<uchar>(g),
-                                                           static_cast<uchar>(b));
+  // plus a wrapping and a narrow one; through the AVX2 pass (where the CPU has it) and the
+  // portable one.
+  for (const bool avx2 : {true, false}) {
+    SCOPED_TRACE(avx2 ? "AVX2 allowed" : "portable");
+    core::simd::allow_avx2(avx2);
+    if (avx2 && !core::simd::avx2()) std::printf("this CPU has no AVX2: both rounds are portable\n");
+    CameraModel m = clean_model();
+    BlobDetector detector(m);
+    std::vector<ColourWindow> windows(m.windows.begin(), m.windows.end());
+    ColourWindow odd;
+    odd.hue_min = 177;
+    odd.hue_max = 2;
+    odd.saturation_min = 1;
+    odd.value_min = 1;
+    windows.push_back(odd);
+    cv::Mat image(256, 256, CV_8UC3), fused, reference;
+    long mismatches = 0;
+    for (int r = 0; r < 256; ++r) {
+      for (int g = 0; g < 256; ++g) {
+        for (int b = 0; b < 256; ++b) image.at<cv::Vec3b>(g, b) = cv::Vec3b(static_cast<uchar>(r), static_cast<uchar>(g),
+                                                             static_cast<uchar>(b));
+      }
+      for (std::size_t w = 0; w < windows.size(); ++w) {
+        CameraModel one = m;
+        one.windows[0] = windows[w];
+        BlobDetector single(one);
+        single.colour_mask(image, BlobColour::kRed, fused);
+        colour_mask_opencv(image, windows[w], reference);
+        mismatches += cv::countNonZero(fused != reference);
+      }
     }
-    for (std::size_t w = 0; w < windows.size(); ++w) {
-      CameraModel one = m;
-      one.windows[0] = windows[w];
-      BlobDetector single(one);
-      single.colour_mask(image, BlobColour::kRed, fused);
-      colour_mask_opencv(image, windows[w], reference);
-      mismatches += cv::countNonZero(fused != reference);
-    }
+    EXPECT_EQ(mismatches, 0);
   }
-  EXPECT_EQ(mismatches, 0);
+  core::simd::allow_avx2(true);
 }
 
 TEST(FastAngle, Atan2IsWithinItsBoundAndAsinBoundIsAbove) {
