@@ -4,6 +4,11 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
+
+#include "core/simd.h"
 
 namespace habanero::optics {
 
@@ -28,6 +33,101 @@ inline Rgb coating(const std::vector<Rgb>& table, double x, float grey) {
   const Rgb& a = table[static_cast<int>(std::clamp(x, 0.0, 1.0) * kTableSteps + 0.5)];
   return {grey * a.r, grey * a.g, grey * a.b};
 }
+
+#if defined(__x86_64__)
+// What MirroredPhotochromicFloor::reflectance's first pass reads, as plain values.
+struct MirrorLayout {
+  double x_min, x_max, y_min, y_max, inverse_cell;
+  int last_column, last_row, tiles_x, tile_shift;
+  std::uint32_t tile_lit, tile_mixed;  // the flags of tile_info
+  const std::uint32_t* tile_info;
+  const std::uint8_t* cell_grey;
+  const void* amplitude;  // 8 bytes per slot
+  Rgb white;
+};
+
+// The first pass of reflectance(), 4 points at a time: the same arithmetic as the portable loop
+// (double subtraction, multiplication and truncation for the cell; integer slot arithmetic;
+// the dark value grey · white in float), so the same cells and values. Every point of a block
+// on the field gets its dark value written (a lit one is overwritten by the second pass) and
+// each lit one is appended to `lit`; a block with a point off the field is left whole to the
+// portable loop, its first index appended to `blocks_left`. Returns the points covered.
+__attribute__((target("avx2"))) std::size_t locate_avx2(
+    const MirrorLayout& m, const Eigen::Vector2d* point, std::size_t n, Rgb* result,
+    std::array<std::uint32_t, 2>* lit, std::size_t* n_lit, std::uint32_t* blocks_left,
+    std::size_t* n_left) {
+  const __m256d x_min = _mm256_set1_pd(m.x_min), x_max = _mm256_set1_pd(m.x_max);
+  const __m256d y_min = _mm256_set1_pd(m.y_min), y_max = _mm256_set1_pd(m.y_max);
+  const __m256d inverse = _mm256_set1_pd(m.inverse_cell);
+  const __m128i last_column = _mm_set1_epi32(m.last_column);
+  const __m128i last_row = _mm_set1_epi32(m.last_row);
+  const __m128i tiles_x = _mm_set1_epi32(m.tiles_x);
+  const __m128i in_tile = _mm_set1_epi32((1 << m.tile_shift) - 1);
+  const __m128i low_byte = _mm_set1_epi32(0xff);
+  const __m128i lit_flag = _mm_set1_epi32(static_cast<int>(m.tile_lit));
+  const __m128i mixed_flag = _mm_set1_epi32(static_cast<int>(m.tile_mixed));
+  const __m128 grey_step = _mm_set1_ps(1.0f / 255.0f);
+  const __m128i shift = _mm_cvtsi32_si128(m.tile_shift);
+  const __m128i double_shift = _mm_cvtsi32_si128(2 * m.tile_shift);
+  const std::uint32_t* tile_info = m.tile_info;
+  const auto* amplitude = static_cast<const char*>(m.amplitude);
+  std::size_t lit_count = *n_lit;
+  std::size_t left_count = *n_left;
+  std::size_t k = 0;
+  for (; k + 4 <= n; k += 4) {
+    const __m256d p01 = _mm256_loadu_pd(point[k].data());      // x0 y0 x1 y1
+    const __m256d p23 = _mm256_loadu_pd(point[k + 2].data());  // x2 y2 x3 y3
+    // unpack gives (0, 2, 1, 3); the permutation puts the points back in order.
+    const __m256d xs = _mm256_permute4x64_pd(_mm256_unpacklo_pd(p01, p23), 0xd8);
+    const __m256d ys = _mm256_permute4x64_pd(_mm256_unpackhi_pd(p01, p23), 0xd8);
+    const __m256d inside = _mm256_and_pd(
+        _mm256_and_pd(_mm256_cmp_pd(xs, x_min, _CMP_GE_OQ), _mm256_cmp_pd(xs, x_max, _CMP_LE_OQ)),
+        _mm256_and_pd(_mm256_cmp_pd(ys, y_min, _CMP_GE_OQ), _mm256_cmp_pd(ys, y_max, _CMP_LE_OQ)));
+    if (_mm256_movemask_pd(inside) != 0xf) {
+      blocks_left[left_count++] = static_cast<std::uint32_t>(k);
+      continue;
+    }
+    const __m128i ix = _mm_min_epi32(
+        last_column, _mm256_cvttpd_epi32(_mm256_mul_pd(_mm256_sub_pd(xs, x_min), inverse)));
+    const __m128i iy =
+        _mm_min_epi32(last_row, _mm256_cvttpd_epi32(_mm256_mul_pd(_mm256_sub_pd(ys, y_min), inverse)));
+    const __m128i tile = _mm_add_epi32(_mm_mullo_epi32(_mm_sra_epi32(iy, shift), tiles_x),
+                                       _mm_sra_epi32(ix, shift));
+    const __m128i slot = _mm_add_epi32(
+        _mm_sll_epi32(tile, double_shift),
+        _mm_or_si128(_mm_sll_epi32(_mm_and_si128(iy, in_tile), shift), _mm_and_si128(ix, in_tile)));
+    alignas(16) std::uint32_t tiles[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(tiles), tile);
+    const __m128i info = _mm_setr_epi32(tile_info[tiles[0]], tile_info[tiles[1]],
+                                        tile_info[tiles[2]], tile_info[tiles[3]]);
+    const __m128i on = _mm_cmpeq_epi32(_mm_and_si128(info, lit_flag), lit_flag);  // 0 or −1
+    alignas(16) std::uint32_t slots[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(slots), slot);
+    // The tile's grey, or on a tile of mixed grey (patch edges only) the cell's.
+    __m128i grey_level = _mm_and_si128(info, low_byte);
+    const __m128i mixed = _mm_cmpeq_epi32(_mm_and_si128(info, mixed_flag), mixed_flag);
+    if (_mm_movemask_ps(_mm_castsi128_ps(mixed)) != 0) {
+      const __m128i cells = _mm_setr_epi32(m.cell_grey[slots[0]], m.cell_grey[slots[1]],
+                                           m.cell_grey[slots[2]], m.cell_grey[slots[3]]);
+      grey_level = _mm_blendv_epi8(grey_level, cells, mixed);
+    }
+    const __m128 grey = _mm_mul_ps(_mm_cvtepi32_ps(grey_level), grey_step);
+    alignas(16) float g[4];
+    alignas(16) std::uint32_t lit_flags[4];
+    _mm_store_ps(g, grey);
+    _mm_store_si128(reinterpret_cast<__m128i*>(lit_flags), _mm_srli_epi32(on, 31));
+    for (int lane = 0; lane < 4; ++lane) {
+      result[k + lane] = {g[lane] * m.white.r, g[lane] * m.white.g, g[lane] * m.white.b};
+      _mm_prefetch(amplitude + 8 * static_cast<std::size_t>(slots[lane]), _MM_HINT_T0);
+      lit[lit_count] = {static_cast<std::uint32_t>(k + lane), slots[lane]};
+      lit_count += lit_flags[lane];
+    }
+  }
+  *n_lit = lit_count;
+  *n_left = left_count;
+  return k;
+}
+#endif
 
 // Rebase the mirror's epoch before e^{k (t − T)} grows past e^60 (floats hold e^88).
 constexpr double kMaxEpochExponent = 60.0;
@@ -96,12 +196,11 @@ MirroredPhotochromicFloor::MirroredPhotochromicFloor(const photochromic::Photoch
       }
     }
   }
-  tile_lit_.assign(static_cast<std::size_t>(tiles_x_) * tiles_y, 0);
-  tile_grey_.assign(tile_lit_.size(), 255);
-  for (std::size_t k = 0; k < tile_grey_.size(); ++k) {
+  tile_info_.assign(static_cast<std::size_t>(tiles_x_) * tiles_y, 0);
+  for (std::size_t k = 0; k < tile_info_.size(); ++k) {
     const std::uint8_t* g = &cell_grey_[k << (2 * kTileShift)];
     const bool uniform = std::all_of(g, g + (1 << (2 * kTileShift)), [&](std::uint8_t v) { return v == g[0]; });
-    tile_grey_[k] = uniform ? g[0] : kMixedGrey;
+    tile_info_[k] = uniform ? g[0] : kTileMixed;
   }
   rebuild(t);
   set_time(t);
@@ -118,7 +217,7 @@ void MirroredPhotochromicFloor::put(std::size_t i, const Growth& coloured, const
   for (int p = 0; p < photochromic::kPopulations; ++p) {
     amplitude_[i][p] = static_cast<float>(coloured[p] * growth[p]);
   }
-  tile_lit_[i >> (2 * kTileShift)] = 1;
+  tile_info_[i >> (2 * kTileShift)] |= kTileLit;
   if (!seen_[i]) {
     seen_[i] = 1;
     ++seen_count_;
@@ -145,7 +244,7 @@ void MirroredPhotochromicFloor::rebuild(double t) {
   epoch_ = t;
   std::fill(amplitude_.begin(), amplitude_.end(), std::array<float, photochromic::kPopulations>{});
   std::fill(seen_.begin(), seen_.end(), 0);
-  std::fill(tile_lit_.begin(), tile_lit_.end(), 0);
+  for (auto& info : tile_info_) info &= ~kTileLit;
   seen_count_ = 0;
   const Growth growth = growth_at(t);
   field_.for_each_touched([&](photochromic::CellIndex cell) { store(cell, t, growth); });
@@ -229,11 +328,11 @@ void MirroredPhotochromicFloor::reflectance(std::span<const Eigen::Vector2d> poi
   // loop keeps many of its loads in flight at once (one pass stalled on each in turn).
   lit_points_.resize(points.size());
   std::size_t n_lit = 0;
-  for (std::size_t k = 0; k < points.size(); ++k) {
+  auto locate = [&](std::size_t k) {
     const Eigen::Vector2d& p = points[k];
     if (!(p.x() >= x_min_ && p.x() <= x_max_ && p.y() >= y_min_ && p.y() <= y_max_)) {
       out[k] = coating(table_, 0.0, grey_ ? static_cast<float>(grey_(p)) : 1.0f);
-      continue;
+      return;
     }
     // PhotochromicField::cell_at's arithmetic, with a multiplication for its division: a point
     // within rounding of a cell edge may land in the neighbouring cell.
@@ -242,15 +341,33 @@ void MirroredPhotochromicFloor::reflectance(std::span<const Eigen::Vector2d> poi
         std::min(last_row, static_cast<int>((p.y() - y_min_) * inverse_cell_))};
     const std::size_t i = slot(cell);
     const std::size_t tile = i >> (2 * kTileShift);
-    if (!tile_lit_[tile]) {
+    const std::uint32_t info = tile_info_[tile];
+    if (!(info & kTileLit)) {
       // All amplitudes 0: the same value as below with x = 0, without touching them.
-      const int g = tile_grey_[tile] != kMixedGrey ? tile_grey_[tile] : cell_grey_[i];
+      const int g = (info & kTileMixed) ? cell_grey_[i] : static_cast<int>(info & 0xff);
       out[k] = coating(table_, 0.0, static_cast<float>(g) * kGreyStep);
-      continue;
+      return;
     }
     __builtin_prefetch(&amplitude_[i]);
     lit_points_[n_lit++] = {static_cast<std::uint32_t>(k), static_cast<std::uint32_t>(i)};
+  };
+  std::size_t done = 0;
+#if defined(__x86_64__)
+  if (core::simd::avx2()) {
+    const MirrorLayout layout{x_min_,     x_max_,     y_min_,           y_max_,
+                              inverse_cell_, last_column, last_row,       tiles_x_,
+                              kTileShift, kTileLit,   kTileMixed,       tile_info_.data(),
+                              cell_grey_.data(), amplitude_.data(), table_[0]};
+    blocks_left_.resize(points.size() / 4 + 1);
+    std::size_t n_left = 0;
+    done = locate_avx2(layout, points.data(), points.size(), out.data(), lit_points_.data(),
+                       &n_lit, blocks_left_.data(), &n_left);
+    for (std::size_t b = 0; b < n_left; ++b) {
+      for (std::size_t k = blocks_left_[b]; k < blocks_left_[b] + 4; ++k) locate(k);
+    }
   }
+#endif
+  for (std::size_t k = done; k < points.size(); ++k) locate(k);
   for (std::size_t n = 0; n < n_lit; ++n) {
     const auto [k, i] = lit_points_[n];
     const auto& a = amplitude_[i];

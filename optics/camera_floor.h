@@ -118,17 +118,20 @@ class MirroredPhotochromicFloor : public FloorAppearance {
   // within float range between rebases (e^60).
   std::vector<std::array<float, photochromic::kPopulations>> amplitude_;
   std::vector<std::uint8_t> cell_grey_;  // grey in 1/255 steps (half a level at most)
-  // Per tile: 1 once any of its cells was mirrored (else every amplitude is 0 and the read
-  // skips them), and the grey its cells share (kMixedGrey if they differ): most of a frame's
-  // rays fall on floor no robot has lit, whose reads then touch two small arrays only.
-  static constexpr std::int16_t kMixedGrey = -1;
-  std::vector<std::uint8_t> tile_lit_;
-  std::vector<std::int16_t> tile_grey_;
+  // Per tile: kTileLit once any of its cells was mirrored (else every amplitude is 0 and the
+  // read skips them), and the grey its cells share in the low byte (kTileMixed if they differ):
+  // most of a frame's rays fall on floor no robot has lit, whose reads then touch this small
+  // array only.
+  static constexpr std::uint32_t kTileMixed = 1u << 8;
+  static constexpr std::uint32_t kTileLit = 1u << 9;
+  std::vector<std::uint32_t> tile_info_;
   std::vector<std::uint8_t> seen_;       // 1 if the cell was mirrored after an exposure
   std::size_t seen_count_ = 0;
   std::vector<Rgb> table_;
   // reflectance()'s scratch: (point, slot) of the points on lit tiles.
   mutable std::vector<std::array<std::uint32_t, 2>> lit_points_;
+  // ... and the first points of the 4-point blocks the AVX2 pass left to the portable one.
+  mutable std::vector<std::uint32_t> blocks_left_;
 };
 
 }  // namespace habanero::optics

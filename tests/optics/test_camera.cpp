@@ -747,6 +747,48 @@ TEST(MirroredPhotochromicFloor, ReadsWhatTheFieldReads) {
             0.5);  // the test sees colour
 }
 
+TEST(MirroredPhotochromicFloor, Avx2AndPortableReadsAreBitIdentical) {
+  // Grey patch edges inside tiles (mixed-grey tiles), lit spots, points off the field, and
+  // spans of every length mod 4 (the AVX2 pass takes 4 points at a time): the same bits.
+  if (!core::simd::avx2()) GTEST_SKIP() << "this CPU has no AVX2: only the portable path runs";
+  auto material = phormica();
+  photochromic::PhotochromicField field(material, -0.6, 0.6, -0.85, 0.85, 0.006);
+  auto grey = [](const Eigen::Vector2d& p) {
+    return p.x() < 0.013 ? 0.6 : (p.y() > 0.2217 ? 0.3 : 1.0);
+  };
+  MirroredPhotochromicFloor mirror(field, grey, 0.0);
+  mirror.refresh(expose_square(field, {0.01, 0.2}, 5, 0.0, 0.3), 0.3);
+  mirror.refresh(expose_square(field, {-0.3, -0.5}, 3, 1.0, 1.2), 1.2);
+  core::RandomStream rng(11, "test/mirror-avx2");
+  std::vector<Eigen::Vector2d> points;
+  for (int k = 0; k < 2001; ++k) {
+    const double spread = k % 3 == 0 ? 0.05 : 0.7;
+    const Eigen::Vector2d centre = k % 2 ? Eigen::Vector2d(0.01, 0.2) : Eigen::Vector2d(-0.3, -0.5);
+    points.push_back(centre + Eigen::Vector2d(rng.uniform(-spread, spread), rng.uniform(-spread, spread)));
+  }
+  long lit = 0, compared = 0;
+  for (double t : {1.2, 10.0}) {
+    mirror.set_time(t);
+    for (std::size_t length : {std::size_t{0}, std::size_t{1}, std::size_t{2}, std::size_t{3},
+                               std::size_t{5}, std::size_t{13}, points.size()}) {
+      const std::span<const Eigen::Vector2d> span(points.data(), length);
+      std::vector<Rgb> wide(length), portable(length);
+      core::simd::allow_avx2(true);
+      mirror.reflectance(span, wide);
+      core::simd::allow_avx2(false);
+      mirror.reflectance(span, portable);
+      core::simd::allow_avx2(true);
+      for (std::size_t k = 0; k < length; ++k) {
+        ASSERT_EQ(wide[k], portable[k]) << "t " << t << " point " << k << " of " << length;
+        lit += wide[k].g < 0.84f * wide[k].r;
+        ++compared;
+      }
+    }
+  }
+  EXPECT_GT(lit, 100);  // the comparison covers coloured floor too
+  EXPECT_GT(compared, 4000);
+}
+
 TEST(MirroredPhotochromicFloor, RefreshFromTheLastBatchEqualsRefreshFromItsDoses) {
   auto material = phormica();
   photochromic::PhotochromicField a(material, -0.6, 0.6, -0.85, 0.85, 0.005);
