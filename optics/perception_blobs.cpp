@@ -25,8 +25,7 @@ constexpr int kHsvHalf = 1 << (kHsvShift - 1);
 
 #if defined(__x86_64__)
 // classify()'s pass 2 on 8 pixels at a time, every pixel (not only the candidates: a
-// non-candidate's bits are masked to 0, as the portable loop leaves them), with the look-ups as
-// gathers. The same integer arithmetic as the portable loop, hence the same bits. Returns the
+// non-candidate's bits are masked to 0, as the portable loop leaves them). The same integer arithmetic as the portable loop, hence the same bits. Returns the
 // number of pixels done (a multiple of 8); ORs the bits found into *present.
 __attribute__((target("avx2"))) int exact_windows_avx2(
     int n, const std::uint8_t* r, const std::uint8_t* g, const std::uint8_t* b,
@@ -38,10 +37,6 @@ __attribute__((target("avx2"))) int exact_windows_avx2(
   const __m256i full_turn = _mm256_set1_epi32(180);
   const __m256i zero = _mm256_setzero_si256();
   const __m256i ones = _mm256_set1_epi32(-1);
-  // The byte tables are gathered as 32-bit words at byte offsets, the low byte kept: the
-  // tables are padded so that the 3 bytes read past the last entry exist.
-  const int* hue_words = reinterpret_cast<const int*>(hue_windows);
-  const int* sv_words = reinterpret_cast<const int*>(saturation_value_windows);
   __m256i found = zero;
   int x = 0;
   for (; x + 8 <= n; x += 8) {
@@ -61,14 +56,24 @@ __attribute__((target("avx2"))) int exact_windows_avx2(
     __m256i hue = _mm256_or_si256(
         _mm256_or_si256(_mm256_and_si256(is_red, h_red), _mm256_and_si256(is_green, h_green)),
         _mm256_and_si256(is_blue, h_blue));
-    const __m256i divisor = _mm256_i32gather_epi32(hue_divisor, diff, 4);
+    alignas(32) std::uint32_t d[8];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(d), diff);
+    const __m256i divisor =
+        _mm256_setr_epi32(hue_divisor[d[0]], hue_divisor[d[1]], hue_divisor[d[2]], hue_divisor[d[3]],
+                          hue_divisor[d[4]], hue_divisor[d[5]], hue_divisor[d[6]], hue_divisor[d[7]]);
     hue = _mm256_srai_epi32(_mm256_add_epi32(_mm256_mullo_epi32(hue, divisor), half), kHsvShift);
     hue = _mm256_add_epi32(hue, _mm256_and_si256(full_turn, _mm256_cmpgt_epi32(zero, hue)));
-    const __m256i hue_bits = _mm256_and_si256(_mm256_i32gather_epi32(hue_words, hue, 1), low_byte);
-    const __m256i sv_bits = _mm256_and_si256(_mm256_i32gather_epi32(sv_words, vd, 1), low_byte);
+    // The window tables by scalar loads: on this project's CPUs (AMD Zen 4) eight loads beat a
+    // gather, whose bytes would also need masking.
+    alignas(32) std::uint32_t h[8];
+    alignas(32) std::uint32_t i[8];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(h), hue);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(i), vd);
+    auto window = [&](int lane) { return hue_windows[h[lane]] & saturation_value_windows[i[lane]]; };
+    const __m256i in_windows = _mm256_setr_epi32(window(0), window(1), window(2), window(3),
+                                                 window(4), window(5), window(6), window(7));
     const __m256i candidate = _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(out + x)));
-    const __m256i bits = _mm256_and_si256(_mm256_and_si256(hue_bits, sv_bits),
-                                          _mm256_sub_epi32(zero, candidate));
+    const __m256i bits = _mm256_and_si256(in_windows, _mm256_sub_epi32(zero, candidate));
     found = _mm256_or_si256(found, bits);
     const __m128i words = _mm_packus_epi32(_mm256_castsi256_si128(bits), _mm256_extracti128_si256(bits, 1));
     _mm_storel_epi64(reinterpret_cast<__m128i*>(out + x), _mm_packus_epi16(words, words));
@@ -132,8 +137,7 @@ BlobDetector::BlobDetector(const CameraModel& model) : model_(model) {
   }
   // Saturation and value windows together, by (value, max − min): one look-up per pixel for
   // OpenCV's rounded saturation and both windows (64 KB).
-  // 3 bytes of padding: the AVX2 pass gathers 32-bit words at byte offsets.
-  saturation_value_windows_.assign(256 * 256 + 3, 0);
+  saturation_value_windows_.assign(256 * 256, 0);
   for (int v = 0; v < 256; ++v) {
     for (int diff = 0; diff <= v; ++diff) {
       const int sat = (diff * saturation_divisor[v] + kHsvHalf) >> kHsvShift;
