@@ -127,6 +127,47 @@ __attribute__((target("avx2"))) std::size_t locate_avx2(
   *n_left = left_count;
   return k;
 }
+
+// The second pass of reflectance(), 4 lit points at a time: x = A_0 D_0 + A_1 D_1 in float,
+// the table index from x in double, grey · entry in float, as the portable loop computes them.
+// `table` must have one entry of padding (a 16-byte load reads a whole Rgb and the next float).
+__attribute__((target("avx2"))) std::size_t shade_lit_avx2(
+    const std::array<std::uint32_t, 2>* lit, std::size_t n, const void* amplitude,
+    const std::uint8_t* cell_grey, const Rgb* table, float decay_0, float decay_1, int steps,
+    Rgb* result) {
+  const auto* amp = static_cast<const long long*>(amplitude);  // a slot's two floats as 8 bytes
+  const __m128 d0 = _mm_set1_ps(decay_0);
+  const __m128 d1 = _mm_set1_ps(decay_1);
+  const __m256d zero = _mm256_setzero_pd();
+  const __m256d one = _mm256_set1_pd(1.0);
+  const __m256d scale = _mm256_set1_pd(static_cast<double>(steps));
+  const __m256d half = _mm256_set1_pd(0.5);
+  const __m128i rgb_lanes = _mm_setr_epi32(-1, -1, -1, 0);
+  const __m128 grey_step = _mm_set1_ps(1.0f / 255.0f);
+  std::size_t q = 0;
+  for (; q + 4 <= n; q += 4) {
+    const std::uint32_t i0 = lit[q][1], i1 = lit[q + 1][1], i2 = lit[q + 2][1], i3 = lit[q + 3][1];
+    const __m128 a01 = _mm_castsi128_ps(_mm_set_epi64x(amp[i1], amp[i0]));  // A0 A1 of 0, 1
+    const __m128 a23 = _mm_castsi128_ps(_mm_set_epi64x(amp[i3], amp[i2]));
+    const __m128 first = _mm_shuffle_ps(a01, a23, _MM_SHUFFLE(2, 0, 2, 0));
+    const __m128 second = _mm_shuffle_ps(a01, a23, _MM_SHUFFLE(3, 1, 3, 1));
+    const __m128 x = _mm_add_ps(_mm_mul_ps(first, d0), _mm_mul_ps(second, d1));
+    const __m256d clamped = _mm256_min_pd(_mm256_max_pd(_mm256_cvtps_pd(x), zero), one);
+    alignas(16) std::int32_t index[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(index),
+                    _mm256_cvttpd_epi32(_mm256_add_pd(_mm256_mul_pd(clamped, scale), half)));
+    alignas(16) float grey[4];
+    _mm_store_ps(grey, _mm_mul_ps(_mm_cvtepi32_ps(_mm_setr_epi32(cell_grey[i0], cell_grey[i1],
+                                                                 cell_grey[i2], cell_grey[i3])),
+                                  grey_step));
+    for (int lane = 0; lane < 4; ++lane) {
+      const __m128 entry = _mm_loadu_ps(&table[index[lane]].r);
+      _mm_maskstore_ps(&result[lit[q + lane][0]].r, rgb_lanes,
+                       _mm_mul_ps(_mm_set1_ps(grey[lane]), entry));
+    }
+  }
+  return q;
+}
 #endif
 
 // Rebase the mirror's epoch before e^{k (t − T)} grows past e^60 (floats hold e^88).
@@ -160,6 +201,7 @@ void PhotochromicFloor::reflectance(std::span<const Eigen::Vector2d> points,
 MirroredPhotochromicFloor::MirroredPhotochromicFloor(const photochromic::PhotochromicField& field,
                                                      const FloorGrey& grey, double t)
     : field_(field), grey_(grey), table_(coating_table(field.material())) {
+  table_.push_back({});  // padding for the AVX2 pass's 16-byte loads; never an entry
   cell_size_ = field.cell_size();
   inverse_cell_ = 1.0 / cell_size_;
   const Eigen::Vector2d first = field.cell_centre({0, 0});
@@ -368,7 +410,14 @@ void MirroredPhotochromicFloor::reflectance(std::span<const Eigen::Vector2d> poi
   }
 #endif
   for (std::size_t k = done; k < points.size(); ++k) locate(k);
-  for (std::size_t n = 0; n < n_lit; ++n) {
+  std::size_t shaded = 0;
+#if defined(__x86_64__)
+  if (core::simd::avx2()) {
+    shaded = shade_lit_avx2(lit_points_.data(), n_lit, amplitude_.data(), cell_grey_.data(),
+                            table_.data(), decay_f_[0], decay_f_[1], kTableSteps, out.data());
+  }
+#endif
+  for (std::size_t n = shaded; n < n_lit; ++n) {
     const auto [k, i] = lit_points_[n];
     const auto& a = amplitude_[i];
     out[k] = coating(table_, a[0] * decay_f_[0] + a[1] * decay_f_[1], cell_grey_[i] * kGreyStep);
