@@ -8,6 +8,11 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
+
+#include "core/simd.h"
 
 namespace habanero::optics {
 
@@ -42,6 +47,44 @@ double normal_quantile(double p) {
   return (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * q /
          (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1.0);
 }
+
+#if defined(__x86_64__)
+// draw()'s floor points for the first `count` columns of a row, 4 at a time: the portable
+// loop's (x + d ux, y + d uy) with the same double operations. Returns the columns done.
+__attribute__((target("avx2"))) int floor_points_avx2(double x, double y, double ux, double uy,
+                                                      const double* distance, int count,
+                                                      int first_pixel, Eigen::Vector2d* points,
+                                                      int* pixels) {
+  const __m256d px = _mm256_set1_pd(x), py = _mm256_set1_pd(y);
+  const __m256d dx = _mm256_set1_pd(ux), dy = _mm256_set1_pd(uy);
+  const __m128i step = _mm_setr_epi32(0, 1, 2, 3);
+  int col = 0;
+  for (; col + 4 <= count; col += 4) {
+    const __m256d d = _mm256_loadu_pd(distance + col);
+    const __m256d xs = _mm256_add_pd(px, _mm256_mul_pd(d, dx));  // x0 x1 x2 x3
+    const __m256d ys = _mm256_add_pd(py, _mm256_mul_pd(d, dy));
+    const __m256d lo = _mm256_unpacklo_pd(xs, ys);  // x0 y0 x2 y2
+    const __m256d hi = _mm256_unpackhi_pd(xs, ys);  // x1 y1 x3 y3
+    double* out = points[col].data();
+    _mm256_storeu_pd(out, _mm256_permute2f128_pd(lo, hi, 0x20));      // x0 y0 x1 y1
+    _mm256_storeu_pd(out + 4, _mm256_permute2f128_pd(lo, hi, 0x31));  // x2 y2 x3 y3
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(pixels + col),
+                     _mm_add_epi32(_mm_set1_epi32(first_pixel + col), step));
+  }
+  return col;
+}
+
+// draw()'s last loop: radiance = floor reflectance × level scale per channel, the portable
+// loop's float multiplications. `rgb` must have one element of padding (16-byte loads).
+__attribute__((target("avx2"))) void scale_floor_avx2(const Rgb* rgb, const int* pixels, int n,
+                                                      float sr, float sg, float sb, cv::Vec3f* base) {
+  const __m128 scale = _mm_setr_ps(sr, sg, sb, 0.0f);
+  const __m128i rgb_lanes = _mm_setr_epi32(-1, -1, -1, 0);
+  for (int k = 0; k < n; ++k) {
+    _mm_maskstore_ps(&base[pixels[k]][0], rgb_lanes, _mm_mul_ps(_mm_loadu_ps(&rgb[k].r), scale));
+  }
+}
+#endif
 
 std::string join(const std::vector<std::string>& lines) {
   std::string s;
@@ -78,7 +121,7 @@ OmniCamera::OmniCamera(const CameraModel& model) : model_(model) {
   const int pixels = model_.bearings * model_.radial_bins;
   floor_points_.reserve(pixels);
   floor_pixels_.reserve(pixels);
-  floor_rgb_.reserve(pixels);
+  floor_rgb_.reserve(pixels + 1);
   radiance_.create(model_.bearings, model_.radial_bins, CV_32FC3);
 }
 
@@ -292,6 +335,7 @@ void OmniCamera::draw(const CameraScene& scene, const ViewerPose& pose) {
   const double cos_yaw = std::cos(pose.yaw);
   const double sin_yaw = std::sin(pose.yaw);
   const double* distance = column_distance_.data();
+  const bool wide = core::simd::avx2();
   // Sized for the worst case (all floor) once; filled by index.
   floor_points_.resize(static_cast<std::size_t>(rows) * cols);
   floor_pixels_.resize(floor_points_.size());
@@ -304,7 +348,18 @@ void OmniCamera::draw(const CameraScene& scene, const ViewerPose& pose) {
     // Columns nearer than the first footprint see the floor whatever the heights.
     const float first_hit = n_hits > 0 ? hits[0].t_in : std::numeric_limits<float>::infinity();
     auto* pixel = radiance_.ptr<cv::Vec3f>(row);
-    for (int col = 0; col < cols; ++col) {
+    int col = 0;
+#if defined(__x86_64__)
+    if (wide) {
+      // Columns nearer than the first hit, 4 at a time.
+      int nearer = 0;
+      while (nearer < cols && !(distance[nearer] > first_hit)) ++nearer;
+      col = floor_points_avx2(pose.x, pose.y, ux, uy, distance, nearer, row * cols,
+                              floor_points_.data() + n_floor, floor_pixels_.data() + n_floor);
+      n_floor += col;
+    }
+#endif
+    for (; col < cols; ++col) {
       const double d = distance[col];
       const Rgb* colour = nullptr;
       if (d > first_hit) {
@@ -340,13 +395,19 @@ void OmniCamera::draw(const CameraScene& scene, const ViewerPose& pose) {
   }
   floor_points_.resize(n_floor);
   floor_pixels_.resize(n_floor);
-  floor_rgb_.resize(n_floor);
-  scene.floor->reflectance(floor_points_, floor_rgb_);
+  floor_rgb_.resize(n_floor + 1);  // one of padding for scale_floor_avx2
+  scene.floor->reflectance(floor_points_, std::span<Rgb>(floor_rgb_.data(), n_floor));
   auto* base = radiance_.ptr<cv::Vec3f>(0);
   const float light = static_cast<float>(model_.illumination);
   const float sr = light * level_scale_[0];
   const float sg = light * level_scale_[1];
   const float sb = light * level_scale_[2];
+#if defined(__x86_64__)
+  if (wide) {
+    scale_floor_avx2(floor_rgb_.data(), floor_pixels_.data(), n_floor, sr, sg, sb, base);
+    return;
+  }
+#endif
   for (int k = 0; k < n_floor; ++k) {
     const Rgb& r = floor_rgb_[k];
     base[floor_pixels_[k]] = cv::Vec3f(r.r * sr, r.g * sg, r.b * sb);

@@ -789,6 +789,59 @@ TEST(MirroredPhotochromicFloor, Avx2AndPortableReadsAreBitIdentical) {
   EXPECT_GT(compared, 4000);
 }
 
+TEST(OmniCamera, Avx2AndPortableFramesAreBitIdentical) {
+  // A swarm-like scene (walls, lit blocks, robots, grey patches, trails on the mirrored floor)
+  // from 60 random poses, with the shipped noise: the same 8-bit frames and blobs on both paths.
+  if (!core::simd::avx2()) GTEST_SKIP() << "this CPU has no AVX2: only the portable path runs";
+  auto material = phormica();
+  photochromic::PhotochromicField field(material, -0.6, 0.6, -0.85, 0.85, 0.006);
+  auto grey = [](const Eigen::Vector2d& p) { return p.x() > 0.25 ? 0.5 : (p.y() < -0.5 ? 0.0 : 1.0); };
+  MirroredPhotochromicFloor mirror(field, grey, 0.0);
+  for (int k = 0; k < 12; ++k) {
+    const Eigen::Vector2d c(-0.5 + 0.09 * k, 0.6 * std::sin(0.7 * k));
+    mirror.refresh(expose_square(field, c, 4 + k % 3, 0.1 * k, 0.1 * k + 0.3), 0.1 * k + 0.3);
+  }
+  mirror.set_time(5.0);
+  std::vector<SceneBox> boxes;
+  for (int k = 0; k < 8; ++k) {
+    SceneBox wall;
+    const double a = k * kPi / 4.0;
+    wall.x = 0.55 * std::cos(a);
+    wall.y = 0.8 * std::sin(a);
+    wall.z = 0.05;
+    wall.yaw = a + 0.5 * kPi;
+    wall.size_x = 0.4;
+    wall.size_y = 0.01;
+    wall.size_z = 0.1;
+    wall.has_leds = k % 3 == 0;
+    wall.led = led_emission(k % 2 ? BlobColour::kGreen : BlobColour::kBlue);
+    boxes.push_back(wall);
+  }
+  std::vector<SceneCylinder> robots;
+  for (int k = 0; k < 7; ++k) robots.push_back(robot_at({-0.4 + 0.13 * k, 0.3 * std::cos(1.3 * k)}));
+  const CameraScene scene{boxes, robots, &mirror};
+  OmniCamera camera(shipped_model());
+  BlobDetector detector(camera.model());
+  core::RandomStream poses(3, "test/avx2-frames");
+  long magenta = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const ViewerPose pose{poses.uniform(-0.5, 0.5), poses.uniform(-0.7, 0.7), poses.uniform(-kPi, kPi)};
+    cv::Mat wide, portable;
+    std::vector<Blob> wide_blobs, portable_blobs;
+    core::simd::allow_avx2(true);
+    camera.render(scene, pose, wide, static_cast<std::uint64_t>(trial));
+    detector.detect(wide, wide_blobs);
+    core::simd::allow_avx2(false);
+    camera.render(scene, pose, portable, static_cast<std::uint64_t>(trial));
+    detector.detect(portable, portable_blobs);
+    core::simd::allow_avx2(true);
+    ASSERT_TRUE(identical(wide, portable)) << "trial " << trial;
+    ASSERT_EQ(describe(wide_blobs), describe(portable_blobs)) << "trial " << trial;
+    for (const Blob& b : wide_blobs) magenta += b.colour == BlobColour::kMagenta;
+  }
+  EXPECT_GT(magenta, 20);  // the frames show trails
+}
+
 TEST(MirroredPhotochromicFloor, RefreshFromTheLastBatchEqualsRefreshFromItsDoses) {
   auto material = phormica();
   photochromic::PhotochromicField a(material, -0.6, 0.6, -0.85, 0.85, 0.005);
