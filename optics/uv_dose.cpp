@@ -25,7 +25,7 @@ constexpr std::size_t kLanes = UvKernel::kSimdBlock;
 // The position pass of the sweep for one sample: where each kernel cell's centre lands (cell
 // units of the scratch box, >= 0 so truncation is floor) and its dose's bilinear shares. A free
 // function over restrict pointers, in fixed blocks, so that it vectorises.
-__attribute__((target_clones("avx2", "default"))) void place_cells(const float* __restrict kx, const float* __restrict ky, const float* __restrict ke,
+void place_cells(const float* __restrict kx, const float* __restrict ky, const float* __restrict ke,
                  std::size_t m, float u0, float v0, float cs, float sn, float dose_weight,
                  std::int32_t width, std::int32_t* __restrict target, float* __restrict w00,
                  float* __restrict w10, float* __restrict w01, float* __restrict w11) {
