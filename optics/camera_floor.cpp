@@ -135,7 +135,7 @@ __attribute__((target("avx2"))) std::size_t shade_lit_avx2(
     const std::array<std::uint32_t, 2>* lit, std::size_t n, const void* amplitude,
     const std::uint8_t* cell_grey, const Rgb* table, float decay_0, float decay_1, int steps,
     Rgb* result) {
-  const auto* amp = static_cast<const long long*>(amplitude);  // a slot's two floats as 8 bytes
+  const auto* amp = static_cast<const char*>(amplitude);  // 8 bytes (two floats) per slot
   const __m128 d0 = _mm_set1_ps(decay_0);
   const __m128 d1 = _mm_set1_ps(decay_1);
   const __m256d zero = _mm256_setzero_pd();
@@ -147,8 +147,11 @@ __attribute__((target("avx2"))) std::size_t shade_lit_avx2(
   std::size_t q = 0;
   for (; q + 4 <= n; q += 4) {
     const std::uint32_t i0 = lit[q][1], i1 = lit[q + 1][1], i2 = lit[q + 2][1], i3 = lit[q + 3][1];
-    const __m128 a01 = _mm_castsi128_ps(_mm_set_epi64x(amp[i1], amp[i0]));  // A0 A1 of 0, 1
-    const __m128 a23 = _mm_castsi128_ps(_mm_set_epi64x(amp[i3], amp[i2]));
+    auto pair = [&](std::uint32_t i) {  // A0 A1 of slot i in the low 8 bytes
+      return _mm_castsi128_ps(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(amp + 8 * std::size_t{i})));
+    };
+    const __m128 a01 = _mm_movelh_ps(pair(i0), pair(i1));  // A0 A1 of points 0 and 1
+    const __m128 a23 = _mm_movelh_ps(pair(i2), pair(i3));
     const __m128 first = _mm_shuffle_ps(a01, a23, _MM_SHUFFLE(2, 0, 2, 0));
     const __m128 second = _mm_shuffle_ps(a01, a23, _MM_SHUFFLE(3, 1, 3, 1));
     const __m128 x = _mm_add_ps(_mm_mul_ps(first, d0), _mm_mul_ps(second, d1));

@@ -58,6 +58,9 @@ class OmniCamera {
 
   /// Floor samples the last frame asked the FloorAppearance for (for benchmarks).
   int last_floor_samples() const { return static_cast<int>(floor_points_.size()); }
+  /// The last frame's levels before quantisation (CV_32FC3, bearings × radial bins; with noise,
+  /// after it when there is no blur): for tests that compare frames bit for bit.
+  const cv::Mat& last_levels() const { return radiance_; }
 
  private:
   // An object in view this frame, with what the per-pixel test needs.

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <numbers>
 #include <string>
@@ -779,7 +780,8 @@ TEST(MirroredPhotochromicFloor, Avx2AndPortableReadsAreBitIdentical) {
       mirror.reflectance(span, portable);
       core::simd::allow_avx2(true);
       for (std::size_t k = 0; k < length; ++k) {
-        ASSERT_EQ(wide[k], portable[k]) << "t " << t << " point " << k << " of " << length;
+        ASSERT_EQ(std::memcmp(&wide[k], &portable[k], sizeof(Rgb)), 0)  // bits, not ==
+            << "t " << t << " point " << k << " of " << length;
         lit += wide[k].g < 0.84f * wide[k].r;
         ++compared;
       }
@@ -830,11 +832,17 @@ TEST(OmniCamera, Avx2AndPortableFramesAreBitIdentical) {
     std::vector<Blob> wide_blobs, portable_blobs;
     core::simd::allow_avx2(true);
     camera.render(scene, pose, wide, static_cast<std::uint64_t>(trial));
+    const cv::Mat wide_levels = camera.last_levels().clone();
     detector.detect(wide, wide_blobs);
     core::simd::allow_avx2(false);
     camera.render(scene, pose, portable, static_cast<std::uint64_t>(trial));
+    const cv::Mat& portable_levels = camera.last_levels();
     detector.detect(portable, portable_blobs);
     core::simd::allow_avx2(true);
+    // The float levels bit for bit (a one-ulp difference would mostly vanish in 8 bits).
+    ASSERT_EQ(wide_levels.total() * wide_levels.elemSize(), portable_levels.total() * portable_levels.elemSize());
+    ASSERT_EQ(std::memcmp(wide_levels.data, portable_levels.data, wide_levels.total() * wide_levels.elemSize()), 0)
+        << "trial " << trial;
     ASSERT_TRUE(identical(wide, portable)) << "trial " << trial;
     ASSERT_EQ(describe(wide_blobs), describe(portable_blobs)) << "trial " << trial;
     for (const Blob& b : wide_blobs) magenta += b.colour == BlobColour::kMagenta;
@@ -960,6 +968,58 @@ TEST(Perception, FusedMasksEqualCvtColorAndInRangeForEveryColour) {
     EXPECT_EQ(mismatches, 0);
   }
   core::simd::allow_avx2(true);
+}
+
+TEST(Perception, Avx2AndPortableClassifyAgreeOnAnyWidthAndOnRoiViews) {
+  // Widths that are not multiples of 8 (the AVX2 pass hands the rest of a row to the portable
+  // loop), views into a larger image (rows not continuous), and noisy magenta, grey and LED
+  // pixels: the same mask for every colour and the same blobs on both paths.
+  if (!core::simd::avx2()) GTEST_SKIP() << "this CPU has no AVX2: only the portable path runs";
+  core::RandomStream rng(5, "test/classify-avx2");
+  const cv::Vec3b palette[] = {{255, 0, 0}, {0, 255, 0}, {0, 0, 255}, {200, 120, 190},
+                               {217, 217, 217}, {120, 120, 120}, {255, 0, 255}, {30, 30, 30}};
+  long set_pixels = 0;
+  for (const int bins : {26, 31, 9, 7}) {
+    CameraModel m = clean_model();
+    m.radial_bins = bins;
+    ASSERT_TRUE(m.validate().empty());
+    for (auto& w : m.windows) w.min_area = 0.0;
+    BlobDetector detector(m);
+    for (int trial = 0; trial < 40; ++trial) {
+      cv::Mat big(m.bearings + 3, bins + 5, CV_8UC3);
+      for (int y = 0; y < big.rows; ++y) {
+        for (int x = 0; x < big.cols; ++x) {
+          cv::Vec3b c = palette[static_cast<int>(rng.uniform() * 8) % 8];
+          for (int ch = 0; ch < 3; ++ch) {
+            c[ch] = cv::saturate_cast<uchar>(c[ch] + rng.uniform(-12.0, 12.0));
+          }
+          big.at<cv::Vec3b>(y, x) = c;
+        }
+      }
+      const bool view = trial % 2 == 1;
+      const cv::Mat image = view ? big(cv::Rect(2, 1, bins, m.bearings)) : big(cv::Rect(0, 0, bins, m.bearings)).clone();
+      ASSERT_EQ(image.isContinuous(), !view);
+      for (int c = 0; c < kBlobColours; ++c) {
+        cv::Mat wide, portable;
+        core::simd::allow_avx2(true);
+        detector.colour_mask(image, static_cast<BlobColour>(c), wide);
+        core::simd::allow_avx2(false);
+        detector.colour_mask(image, static_cast<BlobColour>(c), portable);
+        ASSERT_TRUE(identical(wide, portable)) << bins << " bins, trial " << trial << ", colour " << c;
+        set_pixels += cv::countNonZero(wide);
+      }
+      if (!view) {  // detect() takes whole polar images only
+        std::vector<Blob> wide_blobs, portable_blobs;
+        core::simd::allow_avx2(true);
+        detector.detect(image, wide_blobs);
+        core::simd::allow_avx2(false);
+        detector.detect(image, portable_blobs);
+        ASSERT_EQ(describe(wide_blobs), describe(portable_blobs)) << bins << " bins, trial " << trial;
+      }
+      core::simd::allow_avx2(true);
+    }
+  }
+  EXPECT_GT(set_pixels, 10000);  // the windows do select pixels
 }
 
 TEST(FastAngle, Atan2IsWithinItsBoundAndAsinBoundIsAbove) {
