@@ -203,8 +203,6 @@ void OmniCamera::add_hit(int row, const Hit& hit) {
 
 void OmniCamera::cast_boxes(const CameraScene& scene, const ViewerPose& pose) {
   const double h = model_.height;
-  const double cos_yaw = std::cos(pose.yaw);
-  const double sin_yaw = std::sin(pose.yaw);
   if (box_trig_.size() != scene.boxes.size()) box_trig_.resize(scene.boxes.size());
   for (std::size_t b = 0; b < scene.boxes.size(); ++b) {
     const SceneBox& box = scene.boxes[b];
@@ -243,8 +241,8 @@ void OmniCamera::cast_boxes(const CameraScene& scene, const ViewerPose& pose) {
     for (int r = 0; r < count; ++r) {
       const int row = (first + r) % model_.bearings;
       // World direction of the row, then into the box frame.
-      const double ux = cos_yaw * row_cos_[row] - sin_yaw * row_sin_[row];
-      const double uy = sin_yaw * row_cos_[row] + cos_yaw * row_sin_[row];
+      const double ux = row_ux_[row];
+      const double uy = row_uy_[row];
       const double dir[2] = {c * ux + s * uy, -s * ux + c * uy};
       double t0 = -std::numeric_limits<double>::infinity();
       double t1 = std::numeric_limits<double>::infinity();
@@ -289,8 +287,6 @@ void OmniCamera::cast_boxes(const CameraScene& scene, const ViewerPose& pose) {
 
 void OmniCamera::cast_cylinders(const CameraScene& scene, const ViewerPose& pose) {
   const double h = model_.height;
-  const double cos_yaw = std::cos(pose.yaw);
-  const double sin_yaw = std::sin(pose.yaw);
   for (const SceneCylinder& cyl : scene.cylinders) {
     if (cyl.top <= 0.0 || cyl.bottom >= h || cyl.radius <= 0.0) continue;
     const double fx = pose.x - cyl.x;
@@ -307,8 +303,8 @@ void OmniCamera::cast_cylinders(const CameraScene& scene, const ViewerPose& pose
     occluders_.push_back(occ);
     for (int r = 0; r < count; ++r) {
       const int row = (first + r) % model_.bearings;
-      const double ux = cos_yaw * row_cos_[row] - sin_yaw * row_sin_[row];
-      const double uy = sin_yaw * row_cos_[row] + cos_yaw * row_sin_[row];
+      const double ux = row_ux_[row];
+      const double uy = row_uy_[row];
       const double b = fx * ux + fy * uy;
       const double disc = b * b - cc;
       if (disc < 0.0 || b >= 0.0) continue;  // misses, or lies behind (cc > 0: both roots < 0)
@@ -326,14 +322,23 @@ void OmniCamera::draw(const CameraScene& scene, const ViewerPose& pose) {
   if (scene.floor == nullptr) throw std::invalid_argument("OmniCamera::render: scene has no floor");
   occluders_.clear();
   std::fill(hit_count_.begin(), hit_count_.end(), 0);
+  // Every row's world direction, once for the casts and the floor.
+  {
+    const double c = std::cos(pose.yaw);
+    const double s = std::sin(pose.yaw);
+    row_ux_.resize(model_.bearings);
+    row_uy_.resize(model_.bearings);
+    for (int row = 0; row < model_.bearings; ++row) {
+      row_ux_[row] = c * row_cos_[row] - s * row_sin_[row];
+      row_uy_[row] = s * row_cos_[row] + c * row_sin_[row];
+    }
+  }
   cast_boxes(scene, pose);
   cast_cylinders(scene, pose);
 
   const int rows = model_.bearings;
   const int cols = model_.radial_bins;
   const double h = model_.height;
-  const double cos_yaw = std::cos(pose.yaw);
-  const double sin_yaw = std::sin(pose.yaw);
   const double* distance = column_distance_.data();
   const bool wide = core::simd::avx2();
   // Sized for the worst case (all floor) once; filled by index.
@@ -341,8 +346,8 @@ void OmniCamera::draw(const CameraScene& scene, const ViewerPose& pose) {
   floor_pixels_.resize(floor_points_.size());
   int n_floor = 0;
   for (int row = 0; row < rows; ++row) {
-    const double ux = cos_yaw * row_cos_[row] - sin_yaw * row_sin_[row];
-    const double uy = sin_yaw * row_cos_[row] + cos_yaw * row_sin_[row];
+    const double ux = row_ux_[row];
+    const double uy = row_uy_[row];
     const Hit* hits = &hits_[static_cast<std::size_t>(row) * kMaxHits];
     const int n_hits = hit_count_[row];
     // Columns nearer than the first footprint see the floor whatever the heights.

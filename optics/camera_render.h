@@ -108,6 +108,8 @@ class OmniCamera {
   std::vector<double> column_distance_;  // floor distance of each radial column, metres
   std::vector<double> row_cos_;          // bearing of each row, robot frame
   std::vector<double> row_sin_;
+  std::vector<double> row_ux_;           // this frame's world direction of each row
+  std::vector<double> row_uy_;
   std::vector<float> noise_table_;  // 4096 quantiles of N(0, pixel_sigma²)
 
   // Per-frame scratch, kept to avoid reallocating.
