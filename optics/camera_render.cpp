@@ -86,6 +86,67 @@ __attribute__((target("avx2"))) void scale_floor_avx2(const Rgb* rgb, const int*
 }
 #endif
 
+// A box in its own frame for the slab test: the frame's cos and sin, the viewer's position in it
+// and the half sizes (metres).
+struct SlabBox {
+  double c, s;
+  double origin[2];
+  double half[2];
+};
+
+#if defined(__x86_64__)
+// cast_boxes()'s slab test for `n` consecutive rows (world directions ux, uy), 4 at a time:
+// the portable loop's operations lane by lane, its comparisons as masks (std::swap, std::min
+// and std::max as the same comparisons, so NaN and ties resolve alike). Writes per row whether
+// it hits, t0, t1 and the entry axis; returns the rows done (a multiple of 4).
+__attribute__((target("avx2"))) int slab_rows_avx2(const SlabBox& box, const double* ux,
+                                                   const double* uy, int n, std::uint8_t* hit,
+                                                   double* t0_out, double* t1_out, int* axis_out) {
+  const __m256d c = _mm256_set1_pd(box.c), s = _mm256_set1_pd(box.s), minus_s = _mm256_set1_pd(-box.s);
+  const __m256d sign = _mm256_set1_pd(-0.0);
+  const __m256d tiny = _mm256_set1_pd(1e-12);
+  const __m256d zero = _mm256_setzero_pd();
+  const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+  int row = 0;
+  for (; row + 4 <= n; row += 4) {
+    const __m256d x = _mm256_loadu_pd(ux + row), y = _mm256_loadu_pd(uy + row);
+    const __m256d dir[2] = {_mm256_add_pd(_mm256_mul_pd(c, x), _mm256_mul_pd(s, y)),
+                            _mm256_add_pd(_mm256_mul_pd(minus_s, x), _mm256_mul_pd(c, y))};
+    __m256d t0 = _mm256_set1_pd(-std::numeric_limits<double>::infinity());
+    __m256d t1 = _mm256_set1_pd(std::numeric_limits<double>::infinity());
+    __m256d axis = zero;  // 0.0 or 1.0 per lane
+    __m256d miss = zero;
+    for (int a = 0; a < 2; ++a) {
+      const __m256d degenerate = _mm256_cmp_pd(_mm256_andnot_pd(sign, dir[a]), tiny, _CMP_LT_OQ);
+      if (std::abs(box.origin[a]) > box.half[a]) miss = _mm256_or_pd(miss, degenerate);
+      const __m256d use = _mm256_xor_pd(degenerate, all);
+      __m256d ta = _mm256_div_pd(_mm256_set1_pd(-box.half[a] - box.origin[a]), dir[a]);
+      __m256d tb = _mm256_div_pd(_mm256_set1_pd(box.half[a] - box.origin[a]), dir[a]);
+      const __m256d swap = _mm256_cmp_pd(ta, tb, _CMP_GT_OQ);
+      const __m256d lo = _mm256_blendv_pd(ta, tb, swap);
+      const __m256d hi = _mm256_blendv_pd(tb, ta, swap);
+      const __m256d later = _mm256_and_pd(use, _mm256_cmp_pd(lo, t0, _CMP_GT_OQ));
+      t0 = _mm256_blendv_pd(t0, lo, later);
+      axis = _mm256_blendv_pd(axis, _mm256_set1_pd(static_cast<double>(a)), later);
+      const __m256d sooner = _mm256_and_pd(use, _mm256_cmp_pd(hi, t1, _CMP_LT_OQ));
+      t1 = _mm256_blendv_pd(t1, hi, sooner);
+    }
+    const __m256d start = _mm256_blendv_pd(t0, zero, _mm256_cmp_pd(t0, zero, _CMP_LT_OQ));
+    const __m256d empty = _mm256_cmp_pd(t1, start, _CMP_LT_OQ);
+    const int hits = ~_mm256_movemask_pd(_mm256_or_pd(miss, empty)) & 0xf;
+    _mm256_storeu_pd(t0_out + row, t0);
+    _mm256_storeu_pd(t1_out + row, t1);
+    alignas(32) double axes[4];
+    _mm256_store_pd(axes, axis);
+    for (int lane = 0; lane < 4; ++lane) {
+      hit[row + lane] = static_cast<std::uint8_t>((hits >> lane) & 1);
+      axis_out[row + lane] = static_cast<int>(axes[lane]);
+    }
+  }
+  return row;
+}
+#endif
+
 std::string join(const std::vector<std::string>& lines) {
   std::string s;
   for (const auto& l : lines) s += (s.empty() ? "" : "; ") + l;
@@ -203,6 +264,11 @@ void OmniCamera::add_hit(int row, const Hit& hit) {
 
 void OmniCamera::cast_boxes(const CameraScene& scene, const ViewerPose& pose) {
   const double h = model_.height;
+  const bool wide = core::simd::avx2();
+  slab_hit_.resize(model_.bearings);
+  slab_t0_.resize(model_.bearings);
+  slab_t1_.resize(model_.bearings);
+  slab_axis_.resize(model_.bearings);
   if (box_trig_.size() != scene.boxes.size()) box_trig_.resize(scene.boxes.size());
   for (std::size_t b = 0; b < scene.boxes.size(); ++b) {
     const SceneBox& box = scene.boxes[b];
@@ -238,31 +304,8 @@ void OmniCamera::cast_boxes(const CameraScene& scene, const ViewerPose& pose) {
     const double origin[2] = {ox, oy};
     const int long_axis = box.size_x >= box.size_y ? 0 : 1;
     const double length = 2.0 * half[long_axis];
-    for (int r = 0; r < count; ++r) {
-      const int row = (first + r) % model_.bearings;
-      // World direction of the row, then into the box frame.
-      const double ux = row_ux_[row];
-      const double uy = row_uy_[row];
-      const double dir[2] = {c * ux + s * uy, -s * ux + c * uy};
-      double t0 = -std::numeric_limits<double>::infinity();
-      double t1 = std::numeric_limits<double>::infinity();
-      int entry_axis = 0;
-      bool miss = false;
-      for (int a = 0; a < 2; ++a) {
-        if (std::abs(dir[a]) < 1e-12) {
-          if (std::abs(origin[a]) > half[a]) miss = true;
-          continue;
-        }
-        double ta = (-half[a] - origin[a]) / dir[a];
-        double tb = (half[a] - origin[a]) / dir[a];
-        if (ta > tb) std::swap(ta, tb);
-        if (ta > t0) {
-          t0 = ta;
-          entry_axis = a;
-        }
-        t1 = std::min(t1, tb);
-      }
-      if (miss || t1 < std::max(t0, 0.0)) continue;
+    // The hit of a row whose slab test passed: entry and exit distances, the LED patch test.
+    auto add_box_hit = [&](int row, double t0, double t1, int entry_axis) {
       Hit hit;
       hit.t_in = static_cast<float>(std::max(t0, 0.0));
       hit.t_out = static_cast<float>(t1);
@@ -272,6 +315,9 @@ void OmniCamera::cast_boxes(const CameraScene& scene, const ViewerPose& pose) {
           hit.led = true;
         } else if (entry_axis != long_axis && t0 >= 0.0) {
           // Entered through a long face: is the point along it inside one of the patches?
+          const double ux = row_ux_[row];
+          const double uy = row_uy_[row];
+          const double dir[2] = {c * ux + s * uy, -s * ux + c * uy};
           const double along = origin[long_axis] + t0 * dir[long_axis];
           const double pitch = length / box.led_count;
           const int k = std::clamp(static_cast<int>(std::floor((along + 0.5 * length) / pitch)), 0,
@@ -281,6 +327,51 @@ void OmniCamera::cast_boxes(const CameraScene& scene, const ViewerPose& pose) {
         }
       }
       add_hit(row, hit);
+    };
+    // Rows first..first+count−1, wrapping: at most two runs of consecutive rows.
+    const int n_rows = model_.bearings;
+    const int runs[2][2] = {{first, std::min(first + count, n_rows)},
+                            {0, std::max(0, first + count - n_rows)}};
+    for (const auto& run : runs) {
+      int row = run[0];
+#if defined(__x86_64__)
+      if (wide && run[1] - row >= 4) {
+        const SlabBox slab{c, s, {origin[0], origin[1]}, {half[0], half[1]}};
+        const int done = slab_rows_avx2(slab, row_ux_.data() + row, row_uy_.data() + row,
+                                        run[1] - row, slab_hit_.data(), slab_t0_.data(),
+                                        slab_t1_.data(), slab_axis_.data());
+        for (int r = 0; r < done; ++r) {
+          if (slab_hit_[r]) add_box_hit(row + r, slab_t0_[r], slab_t1_[r], slab_axis_[r]);
+        }
+        row += done;
+      }
+#endif
+      for (; row < run[1]; ++row) {
+        // World direction of the row, then into the box frame.
+        const double ux = row_ux_[row];
+        const double uy = row_uy_[row];
+        const double dir[2] = {c * ux + s * uy, -s * ux + c * uy};
+        double t0 = -std::numeric_limits<double>::infinity();
+        double t1 = std::numeric_limits<double>::infinity();
+        int entry_axis = 0;
+        bool miss = false;
+        for (int a = 0; a < 2; ++a) {
+          if (std::abs(dir[a]) < 1e-12) {
+            if (std::abs(origin[a]) > half[a]) miss = true;
+            continue;
+          }
+          double ta = (-half[a] - origin[a]) / dir[a];
+          double tb = (half[a] - origin[a]) / dir[a];
+          if (ta > tb) std::swap(ta, tb);
+          if (ta > t0) {
+            t0 = ta;
+            entry_axis = a;
+          }
+          t1 = std::min(t1, tb);
+        }
+        if (miss || t1 < std::max(t0, 0.0)) continue;
+        add_box_hit(row, t0, t1, entry_axis);
+      }
     }
   }
 }

@@ -110,6 +110,11 @@ class OmniCamera {
   std::vector<double> row_sin_;
   std::vector<double> row_ux_;           // this frame's world direction of each row
   std::vector<double> row_uy_;
+  // cast_boxes()'s per-row slab results of one box (AVX2 path).
+  std::vector<std::uint8_t> slab_hit_;
+  std::vector<double> slab_t0_;
+  std::vector<double> slab_t1_;
+  std::vector<int> slab_axis_;
   std::vector<float> noise_table_;  // 4096 quantiles of N(0, pixel_sigma²)
 
   // Per-frame scratch, kept to avoid reallocating.

@@ -815,8 +815,12 @@ TEST(OmniCamera, Avx2AndPortableFramesAreBitIdentical) {
     wall.size_x = 0.4;
     wall.size_y = 0.01;
     wall.size_z = 0.1;
-    wall.has_leds = k % 3 == 0;
+    wall.has_leds = k % 3 == 0 || k == 5;
     wall.led = led_emission(k % 2 ? BlobColour::kGreen : BlobColour::kBlue);
+    if (k == 5) {  // LED patches along the long side (the entry-face test)
+      wall.led_count = 3;
+      wall.led_width = 0.06;
+    }
     boxes.push_back(wall);
   }
   std::vector<SceneCylinder> robots;
