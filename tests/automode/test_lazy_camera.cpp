@@ -12,6 +12,7 @@
 #include "automode/fsm_string.h"
 #include "automode/physics_sim.h"
 #include "automode/run.h"
+#include "core/simd.h"
 
 namespace habanero::automode {
 namespace {
@@ -120,6 +121,25 @@ TEST(LazyCamera, SkippedFramesChangeNothing) {
   EXPECT_EQ(eager.frames, 8 * 400);
   EXPECT_LT(lazy.frames, eager.frames);
   RecordProperty("lazy_frames", std::to_string(lazy.frames));
+}
+
+TEST(LazyCamera, Avx2AndPortablePathsGiveTheSameRun) {
+  // A whole DECISION MAKING run (lit blocks, gate, a laying FSM that follows pheromone and
+  // colour) with the camera's AVX2 paths and with the portable ones: the same poses at every
+  // step and the same score, so a result does not depend on the CPU.
+  if (!core::simd::avx2()) GTEST_SKIP() << "this CPU has no AVX2: only the portable path runs";
+  const std::string looking =
+      "--nstates 2 --s0 5 --fov0 1 --vel0 1.0 --phe0 2 --n0 1 --n0x0 0 --c0x0 5 --p0x0 0.3 --l0x0 2 --f0x0 1 "
+      "--s1 2 --clr1 2 --fov1 1 --vel1 1.0 --phe1 1 --n1 1 --n1x0 0 --c1x0 6 --p1x0 0.2 --f1x0 1";
+  core::simd::allow_avx2(true);
+  const auto wide = run("decision-making", looking, true, {}, 30.0);
+  core::simd::allow_avx2(false);
+  const auto portable = run("decision-making", looking, true, {}, 30.0);
+  core::simd::allow_avx2(true);
+  ASSERT_EQ(wide.trace.size(), portable.trace.size());
+  EXPECT_EQ(wide.trace, portable.trace) << "bit-identical poses";
+  EXPECT_EQ(wide.score, portable.score);
+  EXPECT_EQ(wide.frames, 8 * 300);
 }
 
 TEST(LazyCamera, AConditionWhoseDrawFailsLooksAtNothing) {
