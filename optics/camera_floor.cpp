@@ -30,6 +30,9 @@ std::vector<Rgb> coating_table(const photochromic::PhotochromicMaterial& materia
 }
 
 inline Rgb coating(const std::vector<Rgb>& table, double x, float grey) {
+  // A NaN x (only from a broken state) reads entry 0, as the AVX2 pass's max/min do, instead of
+  // an index from an undefined conversion.
+  if (!(x >= 0.0)) x = 0.0;
   const Rgb& a = table[static_cast<int>(std::clamp(x, 0.0, 1.0) * kTableSteps + 0.5)];
   return {grey * a.r, grey * a.g, grey * a.b};
 }

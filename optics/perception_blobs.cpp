@@ -162,6 +162,7 @@ void BlobDetector::classify(const cv::Mat& image) {
   // (value, diff) table: pass 2 then needs no max and min of its own (the compiler turned them
   // into a branch, mispredicted on noisy magenta, whose brightest channel is red or blue).
   // It keeps the channels as planes too, for the AVX2 pass 2.
+  const bool wide = core::simd::avx2();
   const std::size_t pixels = static_cast<std::size_t>(rows) * cols;
   value_diff_.resize(pixels);
   planes_.resize(3 * pixels);
@@ -198,9 +199,11 @@ void BlobDetector::classify(const cv::Mat& image) {
       cv::v_zip(diff, v, pair_lo, pair_hi);
       cv::v_store(vd + x, cv::v_reinterpret_as_u16(pair_lo));
       cv::v_store(vd + x + 8, cv::v_reinterpret_as_u16(pair_hi));
-      cv::v_store(plane_r + x, r);
-      cv::v_store(plane_g + x, g);
-      cv::v_store(plane_b + x, b);
+      if (wide) {  // only the AVX2 pass 2 reads the planes
+        cv::v_store(plane_r + x, r);
+        cv::v_store(plane_g + x, g);
+        cv::v_store(plane_b + x, b);
+      }
     }
 #endif
     for (; x < cols; ++x) {
@@ -222,7 +225,6 @@ void BlobDetector::classify(const cv::Mat& image) {
   const std::uint8_t* saturation_value_windows = saturation_value_windows_.data();
   const int* hue_divisor = hue_divisor_.data();
   candidates_.resize(static_cast<std::size_t>(cols) + 1);
-  const bool wide = core::simd::avx2();
   for (int y = 0; y < rows; ++y) {
     const std::uint8_t* __restrict px = image.ptr<std::uint8_t>(y);
     std::uint8_t* __restrict out = classes_.ptr<std::uint8_t>(y);
