@@ -264,7 +264,7 @@ void OmniCamera::add_hit(int row, const Hit& hit) {
 
 void OmniCamera::cast_boxes(const CameraScene& scene, const ViewerPose& pose) {
   const double h = model_.height;
-  const bool wide = core::simd::avx2();
+  [[maybe_unused]] const bool wide = core::simd::avx2();
   slab_hit_.resize(model_.bearings);
   slab_t0_.resize(model_.bearings);
   slab_t1_.resize(model_.bearings);
@@ -431,7 +431,7 @@ void OmniCamera::draw(const CameraScene& scene, const ViewerPose& pose) {
   const int cols = model_.radial_bins;
   const double h = model_.height;
   const double* distance = column_distance_.data();
-  const bool wide = core::simd::avx2();
+  [[maybe_unused]] const bool wide = core::simd::avx2();
   // Sized for the worst case (all floor) once; filled by index.
   floor_points_.resize(static_cast<std::size_t>(rows) * cols);
   floor_pixels_.resize(floor_points_.size());

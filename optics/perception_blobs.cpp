@@ -162,7 +162,7 @@ void BlobDetector::classify(const cv::Mat& image) {
   // (value, diff) table: pass 2 then needs no max and min of its own (the compiler turned them
   // into a branch, mispredicted on noisy magenta, whose brightest channel is red or blue).
   // It keeps the channels as planes too, for the AVX2 pass 2.
-  const bool wide = core::simd::avx2();
+  [[maybe_unused]] const bool wide = core::simd::avx2();
   const std::size_t pixels = static_cast<std::size_t>(rows) * cols;
   value_diff_.resize(pixels);
   planes_.resize(3 * pixels);

@@ -128,6 +128,9 @@ TEST(LazyCamera, Avx2AndPortablePathsGiveTheSameRun) {
   // colour) with the camera's AVX2 paths and with the portable ones: the same poses at every
   // step and the same score, so a result does not depend on the CPU.
   if (!core::simd::avx2()) GTEST_SKIP() << "this CPU has no AVX2: only the portable path runs";
+  struct Restore {
+    ~Restore() { core::simd::allow_avx2(true); }
+  } restore;
   const std::string looking =
       "--nstates 2 --s0 5 --fov0 1 --vel0 1.0 --phe0 2 --n0 1 --n0x0 0 --c0x0 5 --p0x0 0.3 --l0x0 2 --f0x0 1 "
       "--s1 2 --clr1 2 --fov1 1 --vel1 1.0 --phe1 1 --n1 1 --n1x0 0 --c1x0 6 --p1x0 0.2 --f1x0 1";

@@ -128,6 +128,28 @@ bool identical(const cv::Mat& a, const cv::Mat& b) {
   return a.size() == b.size() && a.type() == b.type() && cv::norm(a, b, cv::NORM_INF) == 0.0;
 }
 
+// Switches the AVX2 paths back on when a test that compares both ends, an early return of a
+// failed assertion included, so later tests run as shipped.
+struct Avx2Restore {
+  ~Avx2Restore() { core::simd::allow_avx2(true); }
+};
+
+// The same frame's float levels on the AVX2 and the portable paths.
+bool same_levels_on_both_paths(OmniCamera& camera, const CameraScene& scene, const ViewerPose& pose,
+                               std::uint64_t seed) {
+  cv::Mat wide, portable;
+  core::simd::allow_avx2(true);
+  camera.render(scene, pose, wide, seed);
+  const cv::Mat wide_levels = camera.last_levels().clone();
+  core::simd::allow_avx2(false);
+  camera.render(scene, pose, portable, seed);
+  core::simd::allow_avx2(true);
+  const cv::Mat& levels = camera.last_levels();
+  const std::size_t bytes = levels.total() * levels.elemSize();
+  return identical(wide, portable) && wide_levels.total() * wide_levels.elemSize() == bytes &&
+         std::memcmp(wide_levels.data, levels.data, bytes) == 0;
+}
+
 std::string describe(const std::vector<Blob>& blobs) {
   std::string s;
   for (const Blob& b : blobs) {
@@ -749,6 +771,7 @@ TEST(MirroredPhotochromicFloor, ReadsWhatTheFieldReads) {
 }
 
 TEST(MirroredPhotochromicFloor, Avx2AndPortableReadsAreBitIdentical) {
+  const Avx2Restore restore;
   // Grey patch edges inside tiles (mixed-grey tiles), lit spots, points off the field, and
   // spans of every length mod 4 (the AVX2 pass takes 4 points at a time): the same bits.
   if (!core::simd::avx2()) GTEST_SKIP() << "this CPU has no AVX2: only the portable path runs";
@@ -791,7 +814,60 @@ TEST(MirroredPhotochromicFloor, Avx2AndPortableReadsAreBitIdentical) {
   EXPECT_GT(compared, 4000);
 }
 
+TEST(OmniCamera, Avx2AndPortableSlabTestsAgreeOnDegenerateRaysAndInsideABox) {
+  // The boxes' slab test on its edge cases, from the origin looking along +x: rows 0 and 15
+  // (bearings 0 and 90 degrees) run parallel to a face of an axis-aligned box (|dir| < 1e-12 on
+  // one axis), with the viewer inside that slab (a hit) or outside it (a miss); both boxes
+  // span the image's seam in runs of 4 rows or more; and a viewer standing inside a box (t0 < 0
+  // on every row), or beside one whose line passes behind it. The same float levels on both
+  // paths.
+  if (!core::simd::avx2()) GTEST_SKIP() << "this CPU has no AVX2: only the portable path runs";
+  const Avx2Restore restore;
+  FunctionFloor floor([](const Eigen::Vector2d&) { return kWhite; });
+  OmniCamera camera(shipped_model());
+  auto box = [](double x, double y, double sx, double sy) {
+    SceneBox b;
+    b.x = x;
+    b.y = y;
+    b.z = 0.05;
+    b.size_x = sx;
+    b.size_y = sy;
+    b.size_z = 0.1;
+    b.has_leds = true;
+    b.led = led_emission(BlobColour::kGreen);
+    b.led_count = 2;
+    return b;
+  };
+  const ViewerPose origin{0.0, 0.0, 0.0};
+  const std::vector<std::vector<SceneBox>> cases = {
+      {box(0.15, 0.0, 0.2, 0.2)},    // viewer inside the y slab of row 0, inside the x slab of row 15
+      {box(0.25, 0.12, 0.4, 0.1)},   // row 0 parallel to the box, outside its y slab: a miss
+      {box(0.0, 0.0, 0.2, 0.2)},     // the viewer inside the box
+      {box(0.15, 0.0, 0.2, 0.2), box(0.25, 0.12, 0.4, 0.1), box(-0.2, -0.01, 0.05, 0.3)}};
+  for (std::size_t k = 0; k < cases.size(); ++k) {
+    const CameraScene scene{cases[k], {}, &floor};
+    EXPECT_TRUE(same_levels_on_both_paths(camera, scene, origin, 7 + k)) << "case " << k;
+  }
+  // A viewer beside a long thin box, inside its bounding circle (every row is tested): the rows
+  // turned away from it meet its line behind the viewer (t0 < t1 < 0), which is no hit.
+  const std::vector<SceneBox> beside = {box(0.1, 0.0, 0.4, 0.02)};
+  EXPECT_TRUE(same_levels_on_both_paths(camera, CameraScene{beside, {}, &floor},
+                                        ViewerPose{0.0, 0.05, 0.0}, 3))
+      << "box behind the viewer";
+  // The first case does show the box in row 0 and the second does not (the cases test what
+  // they say).
+  cv::Mat image;
+  camera.render(CameraScene{cases[0], {}, &floor}, origin, image);
+  const int column = camera.model().radial_bins / 3;  // the floor at ~12 cm: inside the box's x range
+  const cv::Vec3b near_box = image.at<cv::Vec3b>(0, column);
+  camera.render(CameraScene{cases[1], {}, &floor}, origin, image);
+  const cv::Vec3b past_box = image.at<cv::Vec3b>(0, column);
+  EXPECT_LT(near_box[0], 200) << "row 0 sees the first box (grey, not the white floor)";
+  EXPECT_GT(past_box[0], 190) << "row 0 misses the second box";
+}
+
 TEST(OmniCamera, Avx2AndPortableFramesAreBitIdentical) {
+  const Avx2Restore restore;
   // A swarm-like scene (walls, lit blocks, robots, grey patches, trails on the mirrored floor)
   // from 60 random poses, with the shipped noise: the same 8-bit frames and blobs on both paths.
   if (!core::simd::avx2()) GTEST_SKIP() << "this CPU has no AVX2: only the portable path runs";
@@ -937,6 +1013,7 @@ TEST(MirroredPhotochromicFloor, CameraSeesTheSameTrailThroughEitherFloor) {
 // Perception's fused HSV pass against OpenCV
 
 TEST(Perception, FusedMasksEqualCvtColorAndInRangeForEveryColour) {
+  const Avx2Restore restore;
   // All 2^24 RGB values, one 256 × 256 image per red level, every window of the shipped model
   // plus a wrapping and a narrow one; through the AVX2 pass (where the CPU has it) and the
   // portable one.
@@ -975,6 +1052,7 @@ TEST(Perception, FusedMasksEqualCvtColorAndInRangeForEveryColour) {
 }
 
 TEST(Perception, Avx2AndPortableClassifyAgreeOnAnyWidthAndOnRoiViews) {
+  const Avx2Restore restore;
   // Widths that are not multiples of 8 (the AVX2 pass hands the rest of a row to the portable
   // loop), views into a larger image (rows not continuous), and noisy magenta, grey and LED
   // pixels: the same mask for every colour and the same blobs on both paths.
