@@ -400,8 +400,9 @@ void MirroredPhotochromicFloor::reflectance(std::span<const Eigen::Vector2d> poi
     lit_points_[n_lit++] = {static_cast<std::uint32_t>(k), static_cast<std::uint32_t>(i)};
   };
   std::size_t done = 0;
+  [[maybe_unused]] const bool wide = core::simd::avx2();
 #if defined(__x86_64__)
-  if (core::simd::avx2()) {
+  if (wide) {
     const MirrorLayout layout{x_min_,     x_max_,     y_min_,           y_max_,
                               inverse_cell_, last_column, last_row,       tiles_x_,
                               kTileShift, kTileLit,   kTileMixed,       tile_info_.data(),
@@ -418,7 +419,7 @@ void MirroredPhotochromicFloor::reflectance(std::span<const Eigen::Vector2d> poi
   for (std::size_t k = done; k < points.size(); ++k) locate(k);
   std::size_t shaded = 0;
 #if defined(__x86_64__)
-  if (core::simd::avx2()) {
+  if (wide) {
     shaded = shade_lit_avx2(lit_points_.data(), n_lit, amplitude_.data(), cell_grey_.data(),
                             table_.data(), decay_f_[0], decay_f_[1], kTableSteps, out.data());
   }

@@ -178,6 +178,12 @@ OmniCamera::OmniCamera(const CameraModel& model) : model_(model) {
         static_cast<float>(model_.noise.pixel_sigma * normal_quantile((k + 0.5) / kNoiseTableSize));
   }
   hits_.resize(static_cast<std::size_t>(model_.bearings) * kMaxHits);
+  row_ux_.resize(model_.bearings);
+  row_uy_.resize(model_.bearings);
+  slab_hit_.resize(model_.bearings);
+  slab_t0_.resize(model_.bearings);
+  slab_t1_.resize(model_.bearings);
+  slab_axis_.resize(model_.bearings);
   hit_count_.resize(model_.bearings);
   const int pixels = model_.bearings * model_.radial_bins;
   floor_points_.reserve(pixels);
@@ -265,10 +271,6 @@ void OmniCamera::add_hit(int row, const Hit& hit) {
 void OmniCamera::cast_boxes(const CameraScene& scene, const ViewerPose& pose) {
   const double h = model_.height;
   [[maybe_unused]] const bool wide = core::simd::avx2();
-  slab_hit_.resize(model_.bearings);
-  slab_t0_.resize(model_.bearings);
-  slab_t1_.resize(model_.bearings);
-  slab_axis_.resize(model_.bearings);
   if (box_trig_.size() != scene.boxes.size()) box_trig_.resize(scene.boxes.size());
   for (std::size_t b = 0; b < scene.boxes.size(); ++b) {
     const SceneBox& box = scene.boxes[b];
@@ -417,8 +419,6 @@ void OmniCamera::draw(const CameraScene& scene, const ViewerPose& pose) {
   {
     const double c = std::cos(pose.yaw);
     const double s = std::sin(pose.yaw);
-    row_ux_.resize(model_.bearings);
-    row_uy_.resize(model_.bearings);
     for (int row = 0; row < model_.bearings; ++row) {
       row_ux_[row] = c * row_cos_[row] - s * row_sin_[row];
       row_uy_[row] = s * row_cos_[row] + c * row_sin_[row];

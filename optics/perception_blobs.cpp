@@ -25,8 +25,9 @@ constexpr int kHsvHalf = 1 << (kHsvShift - 1);
 
 #if defined(__x86_64__)
 // classify()'s pass 2 on 8 pixels at a time, every pixel (not only the candidates: a
-// non-candidate's bits are masked to 0, as the portable loop leaves them). The same integer arithmetic as the portable loop, hence the same bits. Returns the
-// number of pixels done (a multiple of 8); ORs the bits found into *present.
+// non-candidate's bits are masked to 0, as the portable loop leaves them). The same integer
+// arithmetic as the portable loop, hence the same bits. Returns the number of pixels done (a
+// multiple of 8); ORs the bits found into *present.
 __attribute__((target("avx2"))) int exact_windows_avx2(
     int n, const std::uint8_t* r, const std::uint8_t* g, const std::uint8_t* b,
     const std::uint16_t* value_diff, std::uint8_t* out, const int* hue_divisor,
@@ -217,8 +218,9 @@ void BlobDetector::classify(const cv::Mat& image) {
       plane_b[x] = static_cast<std::uint8_t>(b);
     }
   }
-  // Pass 2, on the candidates only: OpenCV's exact integer HSV and every window. The
-  // candidates are gathered into a list first (branch-free), then classified without a branch:
+  // Pass 2: OpenCV's exact integer HSV and every window. On the AVX2 path for every pixel of a
+  // row (8 at a time), then as on the portable path for the rest of the row: on its candidates
+  // only, gathered into a list first (branch-free), then classified without a branch:
   // a noisy magenta pixel's brightest channel is red or blue at random, and candidates lie
   // scattered along blob edges, so branching per pixel was mispredicted.
   const std::uint8_t* hue_windows = hue_windows_.data();
