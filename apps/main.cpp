@@ -20,6 +20,7 @@
 #include "apps/irace.h"
 #include "apps/model_set.h"
 #include "core/atomic_file.h"
+#include "core/simd.h"
 #include "apps/simulate.h"
 #include "automode/fsm_string.h"
 #include "core/error.h"
@@ -83,6 +84,10 @@ void add_model_options(CLI::App* cmd, habanero::app::ModelSources& src) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (const std::string problem = habanero::core::simd::environment_problem(); !problem.empty()) {
+    std::fprintf(stderr, "habanero: %s\n", problem.c_str());
+    return 2;
+  }
   CLI::App app{"Habanero: physics-accurate simulation and automatic design of pheromone-laying "
                "e-puck swarms"};
   app.require_subcommand(1);

@@ -7,8 +7,15 @@
 // (tests compare the two paths on the same inputs).
 //
 // HABANERO_SIMD=portable in the environment (read once, at the first query) keeps every run on
-// the portable paths, e.g. to compare timings.
+// the portable paths, e.g. to compare timings; HABANERO_SIMD=auto (or unset, or empty) uses
+// AVX2 where the CPU has it. Programs refuse any other value at start (environment_problem).
+#include <string>
+
 namespace habanero::core::simd {
+
+/// What is wrong with HABANERO_SIMD (variable, value, accepted values), or "" if it is unset,
+/// empty, "auto" or "portable".
+std::string environment_problem();
 
 /// True if the AVX2 paths run: the CPU has AVX2, HABANERO_SIMD is not "portable", and tests
 /// have not switched them off.

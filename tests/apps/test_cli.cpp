@@ -40,6 +40,35 @@ fs::path scratch(const std::string& name) {
   return dir / name;
 }
 
+TEST(Cli, SimdChoiceFromTheEnvironment) {
+  // HABANERO_SIMD: 'portable' and 'auto' run (the same result: the AVX2 paths are
+  // bit-identical); anything else is refused before any work, naming the variable, the value
+  // and what it may be, with exit code 2 and no output file.
+  const fs::path out = fs::temp_directory_path() / "habanero-simd-env.json";
+  fs::remove(out);
+  // Go-to-Pheromone laying a thick trail: the camera renders and perceives every step.
+  const std::string args =
+      "simulate --mission aggregation --fsm \"--nstates 1 --s0 5 --fov0 1 --vel0 1.0 --phe0 2\" "
+      "--duration 5 --json";
+  std::string scores[2];
+  const char* accepted[] = {"portable", "auto"};
+  for (int k = 0; k < 2; ++k) {
+    setenv("HABANERO_SIMD", accepted[k], 1);
+    const auto r = run(args);
+    ASSERT_EQ(r.code, 0) << accepted[k] << ": " << r.out;
+    scores[k] = nlohmann::json::parse(r.out)["score"].dump();
+  }
+  EXPECT_EQ(scores[0], scores[1]);
+  setenv("HABANERO_SIMD", "avx512", 1);
+  const auto bad = run(args + " --trace " + out.string());
+  unsetenv("HABANERO_SIMD");
+  EXPECT_EQ(bad.code, 2) << bad.out;
+  EXPECT_THAT(bad.out, HasSubstr("HABANERO_SIMD='avx512'"));
+  EXPECT_THAT(bad.out, HasSubstr("'auto'"));
+  EXPECT_THAT(bad.out, HasSubstr("'portable'"));
+  EXPECT_FALSE(fs::exists(out));
+}
+
 TEST(Cli, SimulateJsonHasTheContractFields) {
   const auto r = run("simulate --wheels 0.1,0.1 --duration 2 --json");
   ASSERT_EQ(r.code, 0) << r.out;
