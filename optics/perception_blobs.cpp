@@ -333,52 +333,85 @@ void BlobDetector::label_colour(int c, std::vector<Blob>& blobs) {
   const int rows = model_.bearings;
   const int cols = model_.radial_bins;
   const auto bit = static_cast<std::uint8_t>(1u << c);
-  // Runs of the colour's pixels, row by row: the row as a bit mask (16 pixels at a time), the
-  // runs' ends found by counting zeros (a branch per pixel was mispredicted along blob edges).
-  runs_.clear();
   row_first_.resize(static_cast<std::size_t>(rows) + 1);
-  const int words = (cols + 63) / 64;
-  row_bits_.resize(static_cast<std::size_t>(words));
-  std::uint64_t* mask = row_bits_.data();
-  auto next = [&](int i, bool set) {  // first column >= i whose bit is `set`, else cols
-    while (i < cols) {
-      const std::uint64_t word = set ? mask[i >> 6] : ~mask[i >> 6];
-      const std::uint64_t x = word >> (i & 63);
-      if (x != 0) return std::min(cols, i + std::countr_zero(x));
-      i = (i | 63) + 1;
+  // Runs of the colour's pixels, row by row. First the whole image as one bit mask (bit p =
+  // pixel p of the continuous class image, 16 pixels per SSE2 compare), then each row's bits
+  // read out of it a word at a time and its runs found by bit arithmetic: a run starts at a set
+  // bit whose lower neighbour is clear and ends after a set bit whose upper neighbour is clear
+  // (a branch per pixel was mispredicted along blob edges).
+  const std::size_t pixels = static_cast<std::size_t>(rows) * cols;
+  // One word of padding: a row's read may look one word past its last bit.
+  row_bits_.assign(pixels / 64 + 2, 0);
+  std::uint64_t* const image_bits = row_bits_.data();
+  {
+    const std::uint8_t* cls = classes_.ptr<std::uint8_t>(0);  // classes_ is continuous
+    std::size_t p = 0;
+#if defined(__SSE2__)
+    const __m128i b16 = _mm_set1_epi8(static_cast<char>(bit));
+    for (; p + 16 <= pixels; p += 16) {
+      const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(cls + p));
+      const auto lanes = static_cast<std::uint64_t>(static_cast<std::uint32_t>(
+          _mm_movemask_epi8(_mm_cmpeq_epi8(_mm_and_si128(x, b16), b16))));
+      image_bits[p >> 6] |= lanes << (p & 63);
     }
-    return cols;
+#endif
+    for (; p < pixels; ++p) {
+      image_bits[p >> 6] |= static_cast<std::uint64_t>((cls[p] & bit) != 0) << (p & 63);
+    }
+  }
+  // Bits [first, first + 64) of the image mask.
+  auto bits_from = [image_bits](std::size_t first) {
+    const std::size_t word = first >> 6;
+    const unsigned shift = first & 63;
+    const std::uint64_t low = image_bits[word] >> shift;
+    return shift == 0 ? low : low | (image_bits[word + 1] << (64 - shift));
   };
+  const int words = (cols + 63) / 64;
+  // At most a run per two pixels of a row, rounded up; sized once (only the first n_runs used).
+  if (runs_.size() < pixels / 2 + rows) runs_.resize(pixels / 2 + rows);
+  Run* const run_out = runs_.data();
+  int n_runs = 0;
   for (int j = 0; j < rows; ++j) {
-    row_first_[j] = static_cast<int>(runs_.size());
-    const std::uint8_t* cls = classes_.ptr<std::uint8_t>(j);
+    row_first_[j] = n_runs;
+    const std::size_t row_start = static_cast<std::size_t>(j) * cols;
+    if (words == 1) {
+      const std::uint64_t x = bits_from(row_start) & (~std::uint64_t{0} >> (64 - cols));
+      std::uint64_t starts = x & ~(x << 1);
+      std::uint64_t lasts = x & ~(x >> 1);
+      while (starts != 0) {
+        run_out[n_runs++] = {j, std::countr_zero(starts), std::countr_zero(lasts) + 1};
+        starts &= starts - 1;
+        lasts &= lasts - 1;
+      }
+      continue;
+    }
+    // Wider rows: the row's words, then the runs by counting zeros across them.
+    row_bits_row_.resize(static_cast<std::size_t>(words));
+    std::uint64_t* mask = row_bits_row_.data();
     std::uint64_t any = 0;
     for (int wi = 0; wi < words; ++wi) {
-      const int first = 64 * wi;
-      const int last = std::min(cols, first + 64);
-      std::uint64_t bits = 0;
-      int i = first;
-#if defined(__SSE2__)
-      const __m128i b16 = _mm_set1_epi8(static_cast<char>(bit));
-      for (; i + 16 <= last; i += 16) {
-        const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(cls + i));
-        const auto lanes = static_cast<std::uint32_t>(_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_and_si128(x, b16), b16)));
-        bits |= static_cast<std::uint64_t>(lanes) << (i - first);
-      }
-#endif
-      for (; i < last; ++i) bits |= static_cast<std::uint64_t>((cls[i] & bit) != 0) << (i - first);
-      mask[wi] = bits;
-      any |= bits;
+      const int left = cols - 64 * wi;
+      mask[wi] = bits_from(row_start + 64 * static_cast<std::size_t>(wi)) &
+                 (left >= 64 ? ~std::uint64_t{0} : ~std::uint64_t{0} >> (64 - left));
+      any |= mask[wi];
     }
     if (any == 0) continue;
+    auto next = [&](int i, bool set) {  // first column >= i whose bit is `set`, else cols
+      while (i < cols) {
+        const std::uint64_t word = set ? mask[i >> 6] : ~mask[i >> 6];
+        const std::uint64_t x = word >> (i & 63);
+        if (x != 0) return std::min(cols, i + std::countr_zero(x));
+        i = (i | 63) + 1;
+      }
+      return cols;
+    };
     for (int i = next(0, true); i < cols;) {
       const int end = next(i, false);
-      runs_.push_back({j, i, end});
+      run_out[n_runs++] = {j, i, end};
       i = next(end, true);
     }
   }
-  row_first_[rows] = static_cast<int>(runs_.size());
-  const int n_runs = static_cast<int>(runs_.size());
+  row_first_[rows] = n_runs;
 
   // Runs of neighbouring rows touch when their column ranges overlap (4 neighbours) or overlap
   // or meet at a corner (8 neighbours). Joining always keeps the lower index as the root, so a
@@ -417,14 +450,35 @@ void BlobDetector::label_colour(int c, std::vector<Blob>& blobs) {
     const int root = find(run_parent_, k);
     component_[k] = root == k ? n++ : component_[root];
   }
+  // The sums of the current component stay in registers while its runs follow one another
+  // (each component's terms are still added in raster order, so the bits are those of adding
+  // in memory run by run, without a store-to-load wait per run).
   sums_.assign(static_cast<std::size_t>(n) * 3, 0.0);
+  int current = n_runs > 0 ? component_[0] : 0;
+  double area = 0.0, sum_x = 0.0, sum_y = 0.0;
   for (int k = 0; k < n_runs; ++k) {
     const Run& run = runs_[k];
-    double* s = &sums_[static_cast<std::size_t>(component_[k]) * 3];
+    if (component_[k] != current) {
+      double* s = &sums_[static_cast<std::size_t>(current) * 3];
+      s[0] = area;
+      s[1] = sum_x;
+      s[2] = sum_y;
+      current = component_[k];
+      const double* next = &sums_[static_cast<std::size_t>(current) * 3];
+      area = next[0];
+      sum_x = next[1];
+      sum_y = next[2];
+    }
     const double moment = column_moment_prefix_[run.end] - column_moment_prefix_[run.begin];
-    s[0] += column_area_prefix_[run.end] - column_area_prefix_[run.begin];
-    s[1] += moment * row_cos_[run.row];
-    s[2] += moment * row_sin_[run.row];
+    area += column_area_prefix_[run.end] - column_area_prefix_[run.begin];
+    sum_x += moment * row_cos_[run.row];
+    sum_y += moment * row_sin_[run.row];
+  }
+  if (n_runs > 0) {
+    double* s = &sums_[static_cast<std::size_t>(current) * 3];
+    s[0] = area;
+    s[1] = sum_x;
+    s[2] = sum_y;
   }
 
   // The seam: row 0 (bearing 0) and row rows−1 (bearing −Δφ) are neighbours. Components it
