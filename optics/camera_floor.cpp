@@ -1,6 +1,7 @@
 #include "optics/camera_floor.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -49,6 +50,26 @@ struct MirrorLayout {
   Rgb white;
 };
 
+// For each 4-bit mask, the 32-bit lanes that move the masked 64-bit pairs of a 4-pair vector to
+// its front, in order (the rest: don't care).
+struct PackTable {
+  alignas(32) std::array<std::array<std::int32_t, 8>, 16> lanes{};
+  constexpr PackTable() {
+    for (int mask = 0; mask < 16; ++mask) {
+      int out = 0;
+      for (int pair = 0; pair < 4; ++pair) {
+        if ((mask >> pair) & 1) {
+          lanes[mask][2 * out] = 2 * pair;
+          lanes[mask][2 * out + 1] = 2 * pair + 1;
+          ++out;
+        }
+      }
+    }
+  }
+};
+constexpr PackTable kPackTable;
+const __m256i* const kPackPairs = reinterpret_cast<const __m256i*>(kPackTable.lanes.data());
+
 // The first pass of reflectance(), 4 points at a time: the same arithmetic as the portable loop
 // (double subtraction, multiplication and truncation for the cell; integer slot arithmetic;
 // the dark value grey · white in float), so the same cells and values. Every point of a block
@@ -72,6 +93,10 @@ __attribute__((target("avx2"))) std::size_t locate_avx2(
   const __m128 grey_step = _mm_set1_ps(1.0f / 255.0f);
   const __m128i shift = _mm_cvtsi32_si128(m.tile_shift);
   const __m128i double_shift = _mm_cvtsi32_si128(2 * m.tile_shift);
+  const __m128 white_r = _mm_set1_ps(m.white.r);
+  const __m128 white_g = _mm_set1_ps(m.white.g);
+  const __m128 white_b = _mm_set1_ps(m.white.b);
+  const __m128i lane_index = _mm_setr_epi32(0, 1, 2, 3);
   const std::uint32_t* tile_info = m.tile_info;
   const auto* amplitude = static_cast<const char*>(m.amplitude);
   std::size_t lit_count = *n_lit;
@@ -115,16 +140,32 @@ __attribute__((target("avx2"))) std::size_t locate_avx2(
       grey_level = _mm_blendv_epi8(grey_level, cells, mixed);
     }
     const __m128 grey = _mm_mul_ps(_mm_cvtepi32_ps(grey_level), grey_step);
-    alignas(16) float g[4];
-    alignas(16) std::uint32_t lit_flags[4];
-    _mm_store_ps(g, grey);
-    _mm_store_si128(reinterpret_cast<__m128i*>(lit_flags), _mm_srli_epi32(on, 31));
+    // The dark values grey · white of the 4 points (the portable loop's float products),
+    // interleaved into r0 g0 b0 r1 | g1 b1 r2 g2 | b2 r3 g3 b3: three stores.
+    const __m128 red = _mm_mul_ps(grey, white_r);
+    const __m128 green = _mm_mul_ps(grey, white_g);
+    const __m128 blue = _mm_mul_ps(grey, white_b);
+    const __m128 rg_low = _mm_unpacklo_ps(red, green);   // r0 g0 r1 g1
+    const __m128 rg_high = _mm_unpackhi_ps(red, green);  // r2 g2 r3 g3
+    const __m128 b0_r1 = _mm_shuffle_ps(blue, red, _MM_SHUFFLE(1, 1, 0, 0));     // b0 b0 r1 r1
+    const __m128 g1_b1 = _mm_shuffle_ps(green, blue, _MM_SHUFFLE(1, 1, 1, 1));   // g1 g1 b1 b1
+    const __m128 b2_b3 = _mm_shuffle_ps(blue, rg_high, _MM_SHUFFLE(3, 2, 3, 2));  // b2 b3 r3 g3
+    static_assert(sizeof(Rgb) == 3 * sizeof(float), "Rgb: three packed floats");
+    float* const out = &result[k].r;
+    _mm_storeu_ps(out, _mm_shuffle_ps(rg_low, b0_r1, _MM_SHUFFLE(2, 0, 1, 0)));
+    _mm_storeu_ps(out + 4, _mm_shuffle_ps(g1_b1, rg_high, _MM_SHUFFLE(1, 0, 2, 0)));
+    _mm_storeu_ps(out + 8, _mm_shuffle_ps(b2_b3, b2_b3, _MM_SHUFFLE(1, 3, 2, 0)));
     for (int lane = 0; lane < 4; ++lane) {
-      result[k + lane] = {g[lane] * m.white.r, g[lane] * m.white.g, g[lane] * m.white.b};
       _mm_prefetch(amplitude + 8 * static_cast<std::size_t>(slots[lane]), _MM_HINT_T0);
-      lit[lit_count] = {static_cast<std::uint32_t>(k + lane), slots[lane]};
-      lit_count += lit_flags[lane];
     }
+    // The lit points' (point, slot) pairs, packed to the front by the lit mask: one store of
+    // all four (the list has room: lit_count <= k and k + 4 <= n).
+    const int lit_mask = _mm_movemask_ps(_mm_castsi128_ps(on));
+    const __m128i index = _mm_add_epi32(_mm_set1_epi32(static_cast<int>(k)), lane_index);
+    const __m256i pairs = _mm256_set_m128i(_mm_unpackhi_epi32(index, slot), _mm_unpacklo_epi32(index, slot));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(lit + lit_count),
+                        _mm256_permutevar8x32_epi32(pairs, _mm256_load_si256(&kPackPairs[lit_mask])));
+    lit_count += static_cast<std::size_t>(std::popcount(static_cast<unsigned>(lit_mask)));
   }
   *n_lit = lit_count;
   *n_left = left_count;

@@ -196,19 +196,6 @@ void PhotochromicField::expose(std::span<const CellDose> doses, double t_begin, 
                             static_cast<std::uint32_t>(d.cell.ix),
                         d.cell, d.dose});
   }
-  // Sorting by cell, then by dose, makes the sums of repeated cells (several LEDs or robots on
-  // one cell) independent of the caller's order, so the field is too. A swarm's batch is a few
-  // sorted runs (one per robot's sweep piece), so a merge of runs sorts it in a few linear passes.
-  sort_pending();
-  std::size_t merged = 0;
-  for (std::size_t i = 0; i < pending_.size(); ++i) {
-    if (merged > 0 && pending_[merged - 1].order == pending_[i].order) {
-      pending_[merged - 1].dose += pending_[i].dose;
-    } else {
-      pending_[merged++] = pending_[i];
-    }
-  }
-  pending_.resize(merged);
   // Consecutive cells of a row share a block for 8 columns and the next rows revisit the same
   // blocks: a small direct-mapped cache of block look-ups (by block column) saves most hash
   // look-ups. kNoBlock marks a block that does not exist yet.
@@ -240,14 +227,42 @@ void PhotochromicField::expose(std::span<const CellDose> doses, double t_begin, 
       }
     }
   }
-  // The second pass reuses the first's look-ups; a block it found missing is allocated now.
+  // Checked: from here on the batch is applied. Each cell's block (allocated if new), and
+  // whether a cell comes twice: the block's stamp of the cell is this batch's number.
+  if (++batch_number_ == 0) {  // after 2^32 batches: clear every stamp, restart at 1
+    for (Block& block : blocks_) block.stamp.fill(0);
+    batch_number_ = 1;
+  }
+  bool repeated = false;
+  for (Pending& p : pending_) {
+    p.block = cached_block(p.cell, true);
+    std::uint32_t& stamp = blocks_[p.block].stamp[slot(p.cell)];
+    repeated |= stamp == batch_number_;
+    stamp = batch_number_;
+  }
+  // Each cell's doses are summed in ascending order (sorting by cell, then by dose), so the sum
+  // of a repeated cell (several LEDs or robots on one cell) and hence the field do not depend on
+  // the caller's order. Cells are independent of each other, so a batch without repeated cells
+  // (a swarm's usual step: the robots' sweeps do not overlap) is applied in the given order.
+  // A swarm's batch is a few sorted runs (one per robot's sweep piece), so a merge of runs sorts
+  // it in a few linear passes.
+  if (repeated) {
+    sort_pending();
+    std::size_t merged = 0;
+    for (std::size_t i = 0; i < pending_.size(); ++i) {
+      if (merged > 0 && pending_[merged - 1].order == pending_[i].order) {
+        pending_[merged - 1].dose += pending_[i].dose;
+      } else {
+        pending_[merged++] = pending_[i];
+      }
+    }
+    pending_.resize(merged);
+  }
   const double duration = t_end - t_begin;
   const auto dark_rise = dark_rises(duration);
-  for (Pending& p : pending_) {
-    const std::uint32_t block = cached_block(p.cell, true);
+  for (const Pending& p : pending_) {
     const double k_uv = material_.colouring_per_irradiance * (p.dose / duration);
-    advance(touch_in(blocks_[block], p.cell, t_begin), k_uv, t_begin, t_end, dark_rise);
-    p.block = block;
+    advance(touch_in(blocks_[p.block], p.cell, t_begin), k_uv, t_begin, t_end, dark_rise);
   }
   last_batch_applied_ = true;
 }

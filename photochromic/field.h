@@ -77,8 +77,10 @@ class PhotochromicField {
   void expose(CellIndex cell, double irradiance, double t_begin, double t_end);
   /// Doses (J/m^2) delivered over [t_begin, t_end] (t_end > t_begin), each at constant
   /// irradiance dose / (t_end − t_begin); doses to the same cell are summed first. The batch is
-  /// checked before anything is applied: on error the field is unchanged. Cells are processed in
-  /// raster order, so the result does not depend on the order of `doses`.
+  /// checked before anything is applied: on error the field is unchanged. A cell's doses are
+  /// summed in ascending order, so the result does not depend on the order of `doses` (cells are
+  /// independent of each other: a batch naming each cell once is applied in its own order, one
+  /// naming some cell twice in raster order).
   void expose(std::span<const CellDose> doses, double t_begin, double t_end);
 
   // Reading.
@@ -104,7 +106,7 @@ class PhotochromicField {
   double fading_rate(Population p) const { return fading_rate_[static_cast<int>(p)]; }
 
   /// Calls f(CellIndex, const CellState&) for every cell the last batch expose() updated (each
-  /// once, in raster order), with its state at that exposure's end: what a mirror of the field
+  /// once, in the order the batch applied them; see expose()), with its state at that exposure's end: what a mirror of the field
   /// re-reads after a batch, without a look-up per cell. Calls nothing (and
   /// last_batch_applied() is false) once anything else changed the field: a single-cell
   /// expose(), settle(), set_temperature(), or a batch that failed its checks.
@@ -143,6 +145,7 @@ class PhotochromicField {
     CellIndex origin;           // first cell of the block
     std::uint64_t touched = 0;  // bit k: cell k has received UV
     std::array<CellState, kBlockCells> cells{};
+    std::array<std::uint32_t, kBlockCells> stamp{};  // number of the last batch naming cell k
   };
 
   static std::uint64_t block_key(CellIndex cell) {
@@ -203,6 +206,7 @@ class PhotochromicField {
   std::vector<Pending> merge_scratch_;
   std::vector<std::size_t> runs_;  // starts of the sorted runs of pending_, then its size
   bool last_batch_applied_ = false;  // pending_ holds the cells the last batch updated
+  std::uint32_t batch_number_ = 0;   // batches applied (mod 2^32, never 0 once one was)
 };
 
 // Appearance (physics.md §3).

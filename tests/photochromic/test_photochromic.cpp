@@ -445,19 +445,59 @@ TEST(PhotochromicField, LargeBatchesInAnyOrderEqualTheCellBySumsInAscendingDoseO
       ASSERT_EQ(batch.coloured_fraction(c, 3.0), single.coloured_fraction(c, 3.0))
           << "trial " << trial << ", cell (" << c.ix << ", " << c.iy << ")";
     }
-    // The batch's cells, each once, in raster order.
+    // The batch's cells, each once: in raster order when some cell came twice (sorted), else
+    // in the batch's own order.
     std::vector<std::pair<int, int>> seen;
     batch.for_each_last_exposed([&](CellIndex c, const CellState& state) {
       EXPECT_EQ(state.time, 1.1);
       seen.push_back({c.iy, c.ix});
     });
     std::vector<std::pair<int, int>> expected;
-    for (const auto& [cell, list] : per_cell) expected.push_back({cell.second, cell.first});
-    std::sort(expected.begin(), expected.end());
+    if (per_cell.size() < doses.size()) {
+      for (const auto& [cell, list] : per_cell) expected.push_back({cell.second, cell.first});
+      std::sort(expected.begin(), expected.end());
+    } else {
+      for (const auto& d : doses) expected.push_back({d.cell.iy, d.cell.ix});
+    }
     EXPECT_EQ(seen, expected);
     EXPECT_TRUE(batch.last_batch_applied());
     batch.settle(4.0);
     EXPECT_FALSE(batch.last_batch_applied());
+  }
+}
+
+TEST(PhotochromicField, BatchesOfDistinctCellsInAnyOrderEqualTheCellByCellExposures) {
+  // Batches naming each cell once are applied in their own order (no sort): the same cells,
+  // bit for bit, as one exposure per cell, also when the next batch names the same cells again
+  // (a cell of the previous batch is not a repeat of this one).
+  const auto m = test_material();
+  core::RandomStream random(11, "test/photochromic/distinct-batches");
+  auto batch = small_field(m);
+  auto single = small_field(m);
+  for (int step = 0; step < 30; ++step) {
+    std::vector<CellDose> doses;
+    for (int iy = 20; iy < 32; ++iy) {
+      for (int ix = 40; ix < 52; ++ix) doses.push_back({{ix, iy}, random.uniform(0.0, 0.5)});
+    }
+    for (std::size_t k = doses.size(); k > 1; --k) std::swap(doses[k - 1], doses[random.below(k)]);
+    doses.resize(doses.size() / 2 + random.below(doses.size() / 2));
+    const double t0 = 0.1 * step, t1 = 0.1 * (step + 1);
+    batch.expose(doses, t0, t1);
+    for (const auto& d : doses) single.expose(d.cell, d.dose / (t1 - t0), t0, t1);
+    std::size_t visited = 0;
+    batch.for_each_last_exposed([&](CellIndex c, const CellState&) {
+      ASSERT_LT(visited, doses.size());
+      EXPECT_EQ(c, doses[visited].cell);  // the batch's own order
+      ++visited;
+    });
+    EXPECT_EQ(visited, doses.size());
+  }
+  ASSERT_EQ(batch.touched_cells(), single.touched_cells());
+  for (int iy = 20; iy < 32; ++iy) {
+    for (int ix = 40; ix < 52; ++ix) {
+      ASSERT_EQ(batch.coloured_fraction({ix, iy}, 5.0), single.coloured_fraction({ix, iy}, 5.0))
+          << "cell (" << ix << ", " << iy << ")";
+    }
   }
 }
 
