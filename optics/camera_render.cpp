@@ -287,6 +287,7 @@ void OmniCamera::cast_boxes(const CameraScene& scene, const ViewerPose& pose) {
     Occluder occ;
     occ.bottom = static_cast<float>(bottom);
     occ.top = static_cast<float>(top);
+    occ.top_descent = 1.0 - occ.top / h;
     occ.body = levels(box.body, model_.illumination);
     const bool lit = box.has_leds && box.led_band_height > 0.0;
     if (lit) {
@@ -391,6 +392,7 @@ void OmniCamera::cast_cylinders(const CameraScene& scene, const ViewerPose& pose
     Occluder occ;
     occ.bottom = static_cast<float>(cyl.bottom);
     occ.top = static_cast<float>(cyl.top);
+    occ.top_descent = 1.0 - occ.top / h;
     occ.body = levels(cyl.colour, model_.illumination);
     const int index = static_cast<int>(occluders_.size());
     occluders_.push_back(occ);
@@ -448,8 +450,9 @@ void OmniCamera::draw(const CameraScene& scene, const ViewerPose& pose) {
 #if defined(__x86_64__)
     if (wide) {
       // Columns nearer than the first hit, 4 at a time.
-      int nearer = 0;
-      while (nearer < cols && !(distance[nearer] > first_hit)) ++nearer;
+      // (The column distances increase: the first one beyond the hit by bisection.)
+      const int nearer = static_cast<int>(
+          std::upper_bound(distance, distance + cols, static_cast<double>(first_hit)) - distance);
       col = floor_points_avx2(pose.x, pose.y, ux, uy, distance, nearer, row * cols,
                               floor_points_.data() + n_floor, floor_pixels_.data() + n_floor);
       n_floor += col;
@@ -467,7 +470,7 @@ void OmniCamera::draw(const CameraScene& scene, const ViewerPose& pose) {
           const double z = h * (1.0 - hit.t_in / d);
           if (z > occ.top) {
             // Passes over the side: onto the top face if it descends to it inside the footprint.
-            if (d * (1.0 - occ.top / h) <= hit.t_out) {
+            if (d * occ.top_descent <= hit.t_out) {
               colour = &occ.body;
               break;
             }

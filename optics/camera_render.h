@@ -71,6 +71,9 @@ class OmniCamera {
     Rgb led;              // radiance of the lit band
     float led_lo = 0.0f;  // band, metres above the floor
     float led_hi = 0.0f;
+    // 1 − top / h (h the camera height): a ray reaches the top's height at this fraction of
+    // its floor distance.
+    double top_descent = 0.0;
   };
   // Where one bearing row's ray crosses one occluder's footprint.
   struct Hit {
