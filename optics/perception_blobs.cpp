@@ -30,7 +30,7 @@ constexpr int kHsvHalf = 1 << (kHsvShift - 1);
 // multiple of 8); ORs the bits found into *present.
 __attribute__((target("avx2"))) int exact_windows_avx2(
     int n, const std::uint8_t* r, const std::uint8_t* g, const std::uint8_t* b,
-    const std::uint16_t* value_diff, std::uint8_t* out, const int* hue_divisor,
+    const std::uint16_t* value_diff, std::uint8_t* out,
     const std::uint8_t* hue_windows, const std::uint8_t* saturation_value_windows,
     unsigned* present) {
   const __m256i low_byte = _mm256_set1_epi32(0xff);
@@ -57,11 +57,14 @@ __attribute__((target("avx2"))) int exact_windows_avx2(
     __m256i hue = _mm256_or_si256(
         _mm256_or_si256(_mm256_and_si256(is_red, h_red), _mm256_and_si256(is_green, h_green)),
         _mm256_and_si256(is_blue, h_blue));
-    alignas(32) std::uint32_t d[8];
-    _mm256_store_si256(reinterpret_cast<__m256i*>(d), diff);
+    // hue_divisor[diff] = cvRound(737280 / (6 diff)) without the table: the float quotient of
+    // two exact floats, rounded to nearest. It is the table's value for every diff in 1..255:
+    // the exact quotient lies at least 1/(2 diff) from a half-integer (245760 − (2k+1) diff is
+    // a non-zero integer) and float rounds it by at most 0.0073/diff. diff = 0 gives 0.
+    const __m256 quotient = _mm256_div_ps(_mm256_set1_ps(737280.0f),
+                                          _mm256_mul_ps(_mm256_set1_ps(6.0f), _mm256_cvtepi32_ps(diff)));
     const __m256i divisor =
-        _mm256_setr_epi32(hue_divisor[d[0]], hue_divisor[d[1]], hue_divisor[d[2]], hue_divisor[d[3]],
-                          hue_divisor[d[4]], hue_divisor[d[5]], hue_divisor[d[6]], hue_divisor[d[7]]);
+        _mm256_andnot_si256(_mm256_cmpeq_epi32(diff, zero), _mm256_cvtps_epi32(quotient));
     hue = _mm256_srai_epi32(_mm256_add_epi32(_mm256_mullo_epi32(hue, divisor), half), kHsvShift);
     hue = _mm256_add_epi32(hue, _mm256_and_si256(full_turn, _mm256_cmpgt_epi32(zero, hue)));
     // The window tables by scalar loads: on this project's CPUs (AMD Zen 4) eight loads beat a
@@ -236,7 +239,7 @@ void BlobDetector::classify(const cv::Mat& image) {
 #if defined(__x86_64__)
     if (wide) {
       done = exact_windows_avx2(cols, planes_.data() + row_start, planes_.data() + pixels + row_start,
-                                planes_.data() + 2 * pixels + row_start, vd, out, hue_divisor,
+                                planes_.data() + 2 * pixels + row_start, vd, out,
                                 hue_windows, saturation_value_windows, &present);
     }
 #endif
