@@ -174,7 +174,9 @@ class PhotochromicField {
   [[noreturn]] void throw_read_time(const CellState& state, double t) const;
   // −expm1(−k_p duration) per population: advance()'s per-batch constants.
   std::array<double, kPopulations> dark_rises(double duration) const;
-  void advance(CellState& state, double k_uv, double t_begin, double t_end,
+  // rise_uv: rise(k_uv (t_end − t_begin)), the cell's own photo-colouring rise (used without
+  // fatigue).
+  void advance(CellState& state, double k_uv, double rise_uv, double t_begin, double t_end,
                const std::array<double, kPopulations>& dark_rise);  // a validated exposure
   void update_rates();
   // Sorts pending_ by (order, dose).
@@ -204,6 +206,7 @@ class PhotochromicField {
   };
   std::vector<Pending> pending_;
   std::vector<Pending> merge_scratch_;
+  std::vector<double> rise_scratch_;  // the batch's k_uv Δt, then their rises
   std::vector<std::size_t> runs_;  // starts of the sorted runs of pending_, then its size
   bool last_batch_applied_ = false;  // pending_ holds the cells the last batch updated
   std::uint32_t batch_number_ = 0;   // batches applied (mod 2^32, never 0 once one was)

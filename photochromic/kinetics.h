@@ -17,6 +17,7 @@
 // eigenvalue as det M / λ₁), so the result keeps full relative precision even for tiny doses
 // and tiny β. Templated on the scalar so a calibration can differentiate it (Ceres jets).
 #include <cmath>
+#include <cstddef>
 
 namespace habanero::photochromic {
 
@@ -37,6 +38,18 @@ PopulationStateT<T> lit_without_fatigue(const PopulationStateT<T>& s, const T& k
   const T decay = T(1) - rise;
   return {s.coloured * decay + (k_uv * s.colourable / (k_uv + k_th)) * rise, s.colourable};
 }
+
+/// 1 − e^{−z} = −expm1(−z) for z >= 0 (a NaN or z >= 40 gives 1, as do the doubles there):
+/// the photo-colouring rise the field applies per lit cell. Within 1 ulp of −std::expm1(−z)
+/// (test), by additions, multiplications and one rounding only (z = n ln 2 + r with fdlibm's
+/// split ln 2, expm1(−r) by its Taylor polynomial to degree 13 for |r| <= ln 2 / 2, then
+/// (1 − 2^−n) − 2^−n expm1(−r)), so that rise_batch()'s AVX2 path gives the same bits as this
+/// and a result does not depend on the CPU (glibc's expm1 is scalar and its last bit may differ
+/// between builds).
+double rise(double z);
+/// out[k] = rise(z[k]) for k < n: 4 at a time with AVX2 where the CPU has it (core/simd.h),
+/// the same bits as rise().
+void rise_batch(const double* z, double* out, std::size_t n);
 
 /// 1 − e^{−(a + b) Δt} from r_a = 1 − e^{−a Δt} and r_b = 1 − e^{−b Δt}: r_a + (1 − r_a) r_b,
 /// every term >= 0, so with r = −expm1(−k Δt) it keeps full relative precision.

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -19,6 +20,7 @@
 #include "core/error.h"
 #include "core/model.h"
 #include "core/random.h"
+#include "core/simd.h"
 #include "photochromic/field.h"
 #include "photochromic/kinetics.h"
 #include "photochromic/material.h"
@@ -463,6 +465,69 @@ TEST(PhotochromicField, LargeBatchesInAnyOrderEqualTheCellBySumsInAscendingDoseO
     EXPECT_TRUE(batch.last_batch_applied());
     batch.settle(4.0);
     EXPECT_FALSE(batch.last_batch_applied());
+  }
+}
+
+namespace {
+// Distance between two doubles in units in the last place of the reference.
+double ulps(double value, double reference) {
+  if (value == reference) return 0.0;
+  const double ulp = std::nextafter(std::abs(reference), INFINITY) - std::abs(reference);
+  return std::abs(value - reference) / ulp;
+}
+}  // namespace
+
+TEST(Rise, IsMinusExpm1OfMinusZWithinOneUlp) {
+  // 1 − e^{−z} over its whole range: tiny doses (relative precision kept), the reduction's
+  // steps (z near multiples of ln 2 / 2, where n changes), random z up to saturation, and
+  // saturation itself.
+  std::vector<double> zs = {0.0, 5e-324, 1e-310, 1e-300, 1e-100, 1e-30, 1e-17, 1e-9, 1e-3,
+                            0.25, 0.5, 1.0, 2.0, 10.0, 37.0, 39.999, 40.0, 41.0, 700.0, 1e300};
+  for (int k = 1; k < 120; ++k) {
+    const double edge = 0.5 * k * std::log(2.0);
+    for (double z : {std::nextafter(edge, 0.0), edge, std::nextafter(edge, 100.0)}) zs.push_back(z);
+  }
+  core::RandomStream random(3, "test/photochromic/rise");
+  for (int k = 0; k < 200000; ++k) {
+    zs.push_back(random.uniform(0.0, 45.0));
+    zs.push_back(std::pow(10.0, random.uniform(-300.0, 1.0)));
+  }
+  double worst = 0.0;
+  for (double z : zs) {
+    const double value = photochromic::rise(z);
+    const double reference = -std::expm1(-z);
+    ASSERT_GE(value, 0.0) << "z = " << z;
+    ASSERT_LE(value, 1.0) << "z = " << z;
+    worst = std::max(worst, ulps(value, reference));
+    ASSERT_LE(ulps(value, reference), 1.0) << "z = " << z << ": " << value << " against " << reference;
+  }
+  RecordProperty("worst_ulps", std::to_string(worst));
+  EXPECT_EQ(photochromic::rise(INFINITY), 1.0);
+  EXPECT_EQ(photochromic::rise(NAN), 1.0);
+}
+
+TEST(Rise, BatchEqualsTheScalarRiseBitForBitOnBothPaths) {
+  core::RandomStream random(4, "test/photochromic/rise-batch");
+  std::vector<double> z(1003);  // not a multiple of 4
+  for (std::size_t k = 0; k < z.size(); ++k) {
+    z[k] = k % 3 == 0 ? random.uniform(0.0, 45.0) : std::pow(10.0, random.uniform(-30.0, 1.7));
+  }
+  z[7] = 40.0;
+  z[8] = 0.0;
+  z[9] = INFINITY;
+  z[10] = NAN;
+  struct Restore {
+    ~Restore() { core::simd::allow_avx2(true); }
+  } restore;
+  for (bool wide : {true, false}) {
+    core::simd::allow_avx2(wide);
+    std::vector<double> out(z.size(), -1.0);
+    photochromic::rise_batch(z.data(), out.data(), z.size());
+    for (std::size_t k = 0; k < z.size(); ++k) {
+      const double scalar = photochromic::rise(z[k]);
+      ASSERT_EQ(std::memcmp(&out[k], &scalar, sizeof(double)), 0)
+          << (wide ? "AVX2" : "portable") << " path, z = " << z[k];
+    }
   }
 }
 
