@@ -79,6 +79,49 @@ __attribute__((target("avx2"))) std::size_t rise_avx2(const double* z, double* o
   }
   return k;
 }
+
+// The lit piece without fatigue of 4 cells (each already brought through its dark piece), lane i
+// for cells[i]: the operations of combined_rise() and lit_without_fatigue() in their order
+// (no fused multiply-add), so the same bits as PhotochromicField::advance().
+__attribute__((target("avx2"))) void lit_piece_avx2(CellState* const cells[4], const double* k_uv,
+                                                    const double* rise_uv,
+                                                    const std::array<double, kPopulations>& dark_rise,
+                                                    const std::array<double, kPopulations>& fading_rate,
+                                                    double t_end) {
+  static_assert(kPopulations == 2 && sizeof(PopulationState) == 2 * sizeof(double),
+                "a cell's populations are the 4 doubles coloured, colourable, coloured, colourable");
+  // Rows c0 k0 c1 k1 of the 4 cells, transposed to one vector per quantity.
+  const __m256d row0 = _mm256_loadu_pd(&cells[0]->population[0].coloured);
+  const __m256d row1 = _mm256_loadu_pd(&cells[1]->population[0].coloured);
+  const __m256d row2 = _mm256_loadu_pd(&cells[2]->population[0].coloured);
+  const __m256d row3 = _mm256_loadu_pd(&cells[3]->population[0].coloured);
+  const __m256d c01 = _mm256_unpacklo_pd(row0, row1);  // c0 of cells 0 1, c1 of cells 0 1
+  const __m256d k01 = _mm256_unpackhi_pd(row0, row1);
+  const __m256d c23 = _mm256_unpacklo_pd(row2, row3);
+  const __m256d k23 = _mm256_unpackhi_pd(row2, row3);
+  __m256d coloured[2] = {_mm256_permute2f128_pd(c01, c23, 0x20), _mm256_permute2f128_pd(c01, c23, 0x31)};
+  const __m256d colourable[2] = {_mm256_permute2f128_pd(k01, k23, 0x20),
+                                 _mm256_permute2f128_pd(k01, k23, 0x31)};
+  const __m256d one = _mm256_set1_pd(1.0);
+  const __m256d k = _mm256_loadu_pd(k_uv);
+  const __m256d own = _mm256_loadu_pd(rise_uv);
+  for (int p = 0; p < kPopulations; ++p) {
+    const __m256d rise = _mm256_add_pd(own, _mm256_mul_pd(_mm256_sub_pd(one, own), _mm256_set1_pd(dark_rise[p])));
+    const __m256d decay = _mm256_sub_pd(one, rise);
+    const __m256d stationary = _mm256_div_pd(_mm256_mul_pd(k, colourable[p]),
+                                             _mm256_add_pd(k, _mm256_set1_pd(fading_rate[p])));
+    coloured[p] = _mm256_add_pd(_mm256_mul_pd(coloured[p], decay), _mm256_mul_pd(stationary, rise));
+  }
+  const __m256d c_low = _mm256_permute2f128_pd(coloured[0], coloured[1], 0x20);  // cells 0 1
+  const __m256d k_low = _mm256_permute2f128_pd(colourable[0], colourable[1], 0x20);
+  const __m256d c_high = _mm256_permute2f128_pd(coloured[0], coloured[1], 0x31);  // cells 2 3
+  const __m256d k_high = _mm256_permute2f128_pd(colourable[0], colourable[1], 0x31);
+  _mm256_storeu_pd(&cells[0]->population[0].coloured, _mm256_unpacklo_pd(c_low, k_low));
+  _mm256_storeu_pd(&cells[1]->population[0].coloured, _mm256_unpackhi_pd(c_low, k_low));
+  _mm256_storeu_pd(&cells[2]->population[0].coloured, _mm256_unpacklo_pd(c_high, k_high));
+  _mm256_storeu_pd(&cells[3]->population[0].coloured, _mm256_unpackhi_pd(c_high, k_high));
+  for (int i = 0; i < 4; ++i) cells[i]->time = t_end;
+}
 #endif
 
 }  // namespace
@@ -332,17 +375,50 @@ void PhotochromicField::expose(std::span<const CellDose> doses, double t_begin, 
   const auto dark_rise = dark_rises(duration);
   // Each cell's own rise 1 − e^{−k_uv Δt}, for the whole batch at once (4 at a time on AVX2).
   const std::size_t n = pending_.size();
-  rise_scratch_.resize(2 * n);
-  double* const z = rise_scratch_.data();
+  rise_scratch_.resize(3 * n);
+  double* const k_uv = rise_scratch_.data();
+  double* const z = k_uv + n;
   double* const rises = z + n;
   for (std::size_t i = 0; i < n; ++i) {
-    z[i] = material_.colouring_per_irradiance * (pending_[i].dose / duration) * duration;
+    k_uv[i] = material_.colouring_per_irradiance * (pending_[i].dose / duration);
+    z[i] = k_uv[i] * duration;
   }
   rise_batch(z, rises, n);
-  for (std::size_t i = 0; i < n; ++i) {
+  std::size_t i = 0;
+#if defined(__x86_64__)
+  // Without fatigue, the lit piece of 4 cells at a time (each cell's dark piece first, as
+  // advance() does it); a group with a zero k_uv (a denormal dose) goes to advance().
+  if (core::simd::avx2() && !(material_.fatigue_per_conversion > 0.0)) {
+    for (; i + 4 <= n; i += 4) {
+      if (!(k_uv[i] > 0.0 && k_uv[i + 1] > 0.0 && k_uv[i + 2] > 0.0 && k_uv[i + 3] > 0.0)) {
+        for (std::size_t j = i; j < i + 4; ++j) {
+          const Pending& p = pending_[j];
+          advance(touch_in(blocks_[p.block], p.cell, t_begin), k_uv[j], rises[j], t_begin, t_end,
+                  dark_rise);
+        }
+        continue;
+      }
+      CellState* cells[4];
+      for (int lane = 0; lane < 4; ++lane) {
+        const Pending& p = pending_[i + static_cast<std::size_t>(lane)];
+        CellState& state = touch_in(blocks_[p.block], p.cell, t_begin);
+        const double dark = t_begin - state.time;
+        if (dark > 0.0) {
+          for (int q = 0; q < kPopulations; ++q) {
+            state.population[q] = evolve_population(state.population[q], 0.0, fading_rate_[q],
+                                                    material_.fatigue_per_conversion, dark);
+          }
+        }
+        cells[lane] = &state;
+      }
+      lit_piece_avx2(cells, k_uv + i, rises + i, dark_rise, fading_rate_, t_end);
+    }
+    latest_update_ = std::max(latest_update_, t_end);
+  }
+#endif
+  for (; i < n; ++i) {
     const Pending& p = pending_[i];
-    const double k_uv = material_.colouring_per_irradiance * (p.dose / duration);
-    advance(touch_in(blocks_[p.block], p.cell, t_begin), k_uv, rises[i], t_begin, t_end, dark_rise);
+    advance(touch_in(blocks_[p.block], p.cell, t_begin), k_uv[i], rises[i], t_begin, t_end, dark_rise);
   }
   last_batch_applied_ = true;
 }

@@ -206,7 +206,7 @@ class PhotochromicField {
   };
   std::vector<Pending> pending_;
   std::vector<Pending> merge_scratch_;
-  std::vector<double> rise_scratch_;  // the batch's k_uv Δt, then their rises
+  std::vector<double> rise_scratch_;  // the batch's k_uv, k_uv Δt and rises
   std::vector<std::size_t> runs_;  // starts of the sorted runs of pending_, then its size
   bool last_batch_applied_ = false;  // pending_ holds the cells the last batch updated
   std::uint32_t batch_number_ = 0;   // batches applied (mod 2^32, never 0 once one was)

@@ -531,6 +531,44 @@ TEST(Rise, BatchEqualsTheScalarRiseBitForBitOnBothPaths) {
   }
 }
 
+TEST(PhotochromicField, BatchKineticsAreBitIdenticalOnBothPaths) {
+  // The AVX2 lit piece (4 cells at a time) against the portable one: batches over cells lit
+  // again after dark gaps of different lengths, fresh cells, and denormal doses (k_uv = 0 in a
+  // group of 4), compared bit for bit cell by cell.
+  const auto m = test_material();
+  struct Restore {
+    ~Restore() { core::simd::allow_avx2(true); }
+  } restore;
+  std::vector<PhotochromicField> fields;
+  for (bool wide : {true, false}) {
+    core::simd::allow_avx2(wide);
+    core::RandomStream random(21, "test/photochromic/batch-paths");
+    auto field = small_field(m);
+    for (int step = 0; step < 40; ++step) {
+      std::vector<CellDose> doses;
+      for (int iy = 10; iy < 22; ++iy) {
+        for (int ix = 30; ix < 43; ++ix) {
+          if (random.uniform() < 0.6) {
+            const double dose = random.uniform() < 0.05 ? 4e-320 : random.uniform(0.0, 0.4);
+            doses.push_back({{ix + step % 5, iy}, dose});
+          }
+        }
+      }
+      field.expose(doses, 0.1 * step, 0.1 * (step + 1));
+    }
+    fields.push_back(std::move(field));
+  }
+  ASSERT_EQ(fields[0].touched_cells(), fields[1].touched_cells());
+  std::size_t compared = 0;
+  fields[0].for_each_touched([&](CellIndex c) {
+    const auto a = fields[0].population_fractions(c, 4.0);
+    const auto b = fields[1].population_fractions(c, 4.0);
+    ASSERT_EQ(std::memcmp(a.data(), b.data(), sizeof(a)), 0) << "cell (" << c.ix << ", " << c.iy << ")";
+    ++compared;
+  });
+  EXPECT_GT(compared, 100u);
+}
+
 TEST(PhotochromicField, BatchesOfDistinctCellsInAnyOrderEqualTheCellByCellExposures) {
   // Batches naming each cell once are applied in their own order (no sort): the same cells,
   // bit for bit, as one exposure per cell, also when the next batch names the same cells again
