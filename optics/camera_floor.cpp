@@ -1,7 +1,6 @@
 #include "optics/camera_floor.h"
 
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -48,38 +47,20 @@ struct MirrorLayout {
   const std::uint8_t* cell_grey;
   const void* amplitude;  // 8 bytes per slot
   Rgb white;
+  const Rgb* table;  // the coating table, one entry of padding (16-byte loads)
+  float decay_0, decay_1;
+  int table_steps;
 };
 
-// For each 4-bit mask, the 32-bit lanes that move the masked 64-bit pairs of a 4-pair vector to
-// its front, in order (the rest: don't care).
-struct PackTable {
-  alignas(32) std::array<std::array<std::int32_t, 8>, 16> lanes{};
-  constexpr PackTable() {
-    for (int mask = 0; mask < 16; ++mask) {
-      int out = 0;
-      for (int pair = 0; pair < 4; ++pair) {
-        if ((mask >> pair) & 1) {
-          lanes[mask][2 * out] = 2 * pair;
-          lanes[mask][2 * out + 1] = 2 * pair + 1;
-          ++out;
-        }
-      }
-    }
-  }
-};
-constexpr PackTable kPackTable;
-const __m256i* const kPackPairs = reinterpret_cast<const __m256i*>(kPackTable.lanes.data());
-
-// The first pass of reflectance(), 4 points at a time: the same arithmetic as the portable loop
-// (double subtraction, multiplication and truncation for the cell; integer slot arithmetic;
-// the dark value grey · white in float), so the same cells and values. Every point of a block
-// on the field gets its dark value written (a lit one is overwritten by the second pass) and
-// each lit one is appended to `lit`; a block with a point off the field is left whole to the
-// portable loop, its first index appended to `blocks_left`. Returns the points covered.
+// The first pass of reflectance(), 4 points at a time, in one pass on the AVX2 path: the same
+// arithmetic as the portable loop (double subtraction, multiplication and truncation for the
+// cell; integer slot arithmetic; the dark value grey · white in float; on a block with a lit
+// tile, the second pass's float and double operations for all 4 points), so the same cells and
+// values. A block with a point off the field is left whole to the portable loops, its first
+// index appended to `blocks_left`. Returns the points covered.
 __attribute__((target("avx2"))) std::size_t locate_avx2(
     const MirrorLayout& m, const Eigen::Vector2d* point, std::size_t n, Rgb* result,
-    std::array<std::uint32_t, 2>* lit, std::size_t* n_lit, std::uint32_t* blocks_left,
-    std::size_t* n_left) {
+    std::uint32_t* blocks_left, std::size_t* n_left) {
   const __m256d x_min = _mm256_set1_pd(m.x_min), x_max = _mm256_set1_pd(m.x_max);
   const __m256d y_min = _mm256_set1_pd(m.y_min), y_max = _mm256_set1_pd(m.y_max);
   const __m256d inverse = _mm256_set1_pd(m.inverse_cell);
@@ -96,10 +77,15 @@ __attribute__((target("avx2"))) std::size_t locate_avx2(
   const __m128 white_r = _mm_set1_ps(m.white.r);
   const __m128 white_g = _mm_set1_ps(m.white.g);
   const __m128 white_b = _mm_set1_ps(m.white.b);
-  const __m128i lane_index = _mm_setr_epi32(0, 1, 2, 3);
+  const __m128 decay_0 = _mm_set1_ps(m.decay_0);
+  const __m128 decay_1 = _mm_set1_ps(m.decay_1);
+  const __m256d zero_d = _mm256_setzero_pd();
+  const __m256d one_d = _mm256_set1_pd(1.0);
+  const __m256d table_scale = _mm256_set1_pd(static_cast<double>(m.table_steps));
+  const __m256d half_d = _mm256_set1_pd(0.5);
+  const __m128i rgb_lanes = _mm_setr_epi32(-1, -1, -1, 0);
   const std::uint32_t* tile_info = m.tile_info;
   const auto* amplitude = static_cast<const char*>(m.amplitude);
-  std::size_t lit_count = *n_lit;
   std::size_t left_count = *n_left;
   std::size_t k = 0;
   for (; k + 4 <= n; k += 4) {
@@ -129,12 +115,45 @@ __attribute__((target("avx2"))) std::size_t locate_avx2(
     const __m128i info = _mm_setr_epi32(tile_info[tiles[0]], tile_info[tiles[1]],
                                         tile_info[tiles[2]], tile_info[tiles[3]]);
     const __m128i on = _mm_cmpeq_epi32(_mm_and_si128(info, lit_flag), lit_flag);  // 0 or −1
-    alignas(16) std::uint32_t slots[4];
-    _mm_store_si128(reinterpret_cast<__m128i*>(slots), slot);
+    float* const out = &result[k].r;
+    static_assert(sizeof(Rgb) == 3 * sizeof(float), "Rgb: three packed floats");
+    if (_mm_movemask_ps(_mm_castsi128_ps(on)) != 0) {
+      // A block with a point on a lit tile: all 4 read at once, as the second pass reads a lit
+      // point (a point of an unlit tile, or an unlit cell, has zero amplitudes: x = 0 gives
+      // entry 0, the white, times the cell's grey, which on an unlit tile of uniform grey is
+      // the tile's: the dark value's bits).
+      alignas(16) std::uint32_t slots[4];
+      _mm_store_si128(reinterpret_cast<__m128i*>(slots), slot);
+      auto pair = [&](std::uint32_t i) {  // A0 A1 of slot i in the low 8 bytes
+        return _mm_castsi128_ps(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(amplitude + 8 * std::size_t{i})));
+      };
+      const __m128 a01 = _mm_movelh_ps(pair(slots[0]), pair(slots[1]));
+      const __m128 a23 = _mm_movelh_ps(pair(slots[2]), pair(slots[3]));
+      const __m128 first = _mm_shuffle_ps(a01, a23, _MM_SHUFFLE(2, 0, 2, 0));
+      const __m128 second = _mm_shuffle_ps(a01, a23, _MM_SHUFFLE(3, 1, 3, 1));
+      const __m128 x = _mm_add_ps(_mm_mul_ps(first, decay_0), _mm_mul_ps(second, decay_1));
+      const __m256d clamped = _mm256_min_pd(_mm256_max_pd(_mm256_cvtps_pd(x), zero_d), one_d);
+      alignas(16) std::int32_t index[4];
+      _mm_store_si128(reinterpret_cast<__m128i*>(index),
+                      _mm256_cvttpd_epi32(_mm256_add_pd(_mm256_mul_pd(clamped, table_scale), half_d)));
+      alignas(16) float grey[4];
+      _mm_store_ps(grey, _mm_mul_ps(_mm_cvtepi32_ps(_mm_setr_epi32(m.cell_grey[slots[0]], m.cell_grey[slots[1]],
+                                                                   m.cell_grey[slots[2]], m.cell_grey[slots[3]])),
+                                    grey_step));
+      // Entry and grey per point; the 16-byte stores overlap forward (each next one rewrites the
+      // previous one's fourth float), the last one masked.
+      for (int lane = 0; lane < 3; ++lane) {
+        _mm_storeu_ps(out + 3 * lane, _mm_mul_ps(_mm_set1_ps(grey[lane]), _mm_loadu_ps(&m.table[index[lane]].r)));
+      }
+      _mm_maskstore_ps(out + 9, rgb_lanes, _mm_mul_ps(_mm_set1_ps(grey[3]), _mm_loadu_ps(&m.table[index[3]].r)));
+      continue;
+    }
     // The tile's grey, or on a tile of mixed grey (patch edges only) the cell's.
     __m128i grey_level = _mm_and_si128(info, low_byte);
     const __m128i mixed = _mm_cmpeq_epi32(_mm_and_si128(info, mixed_flag), mixed_flag);
     if (_mm_movemask_ps(_mm_castsi128_ps(mixed)) != 0) {
+      alignas(16) std::uint32_t slots[4];
+      _mm_store_si128(reinterpret_cast<__m128i*>(slots), slot);
       const __m128i cells = _mm_setr_epi32(m.cell_grey[slots[0]], m.cell_grey[slots[1]],
                                            m.cell_grey[slots[2]], m.cell_grey[slots[3]]);
       grey_level = _mm_blendv_epi8(grey_level, cells, mixed);
@@ -150,24 +169,10 @@ __attribute__((target("avx2"))) std::size_t locate_avx2(
     const __m128 b0_r1 = _mm_shuffle_ps(blue, red, _MM_SHUFFLE(1, 1, 0, 0));     // b0 b0 r1 r1
     const __m128 g1_b1 = _mm_shuffle_ps(green, blue, _MM_SHUFFLE(1, 1, 1, 1));   // g1 g1 b1 b1
     const __m128 b2_b3 = _mm_shuffle_ps(blue, rg_high, _MM_SHUFFLE(3, 2, 3, 2));  // b2 b3 r3 g3
-    static_assert(sizeof(Rgb) == 3 * sizeof(float), "Rgb: three packed floats");
-    float* const out = &result[k].r;
     _mm_storeu_ps(out, _mm_shuffle_ps(rg_low, b0_r1, _MM_SHUFFLE(2, 0, 1, 0)));
     _mm_storeu_ps(out + 4, _mm_shuffle_ps(g1_b1, rg_high, _MM_SHUFFLE(1, 0, 2, 0)));
     _mm_storeu_ps(out + 8, _mm_shuffle_ps(b2_b3, b2_b3, _MM_SHUFFLE(1, 3, 2, 0)));
-    for (int lane = 0; lane < 4; ++lane) {
-      _mm_prefetch(amplitude + 8 * static_cast<std::size_t>(slots[lane]), _MM_HINT_T0);
-    }
-    // The lit points' (point, slot) pairs, packed to the front by the lit mask: one store of
-    // all four (the list has room: lit_count <= k and k + 4 <= n).
-    const int lit_mask = _mm_movemask_ps(_mm_castsi128_ps(on));
-    const __m128i index = _mm_add_epi32(_mm_set1_epi32(static_cast<int>(k)), lane_index);
-    const __m256i pairs = _mm256_set_m128i(_mm_unpackhi_epi32(index, slot), _mm_unpacklo_epi32(index, slot));
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(lit + lit_count),
-                        _mm256_permutevar8x32_epi32(pairs, _mm256_load_si256(&kPackPairs[lit_mask])));
-    lit_count += static_cast<std::size_t>(std::popcount(static_cast<unsigned>(lit_mask)));
   }
-  *n_lit = lit_count;
   *n_left = left_count;
   return k;
 }
@@ -447,11 +452,12 @@ void MirroredPhotochromicFloor::reflectance(std::span<const Eigen::Vector2d> poi
     const MirrorLayout layout{x_min_,     x_max_,     y_min_,           y_max_,
                               inverse_cell_, last_column, last_row,       tiles_x_,
                               kTileShift, kTileLit,   kTileMixed,       tile_info_.data(),
-                              cell_grey_.data(), amplitude_.data(), table_[0]};
+                              cell_grey_.data(), amplitude_.data(), table_[0],
+                              table_.data(), decay_f_[0], decay_f_[1], kTableSteps};
     blocks_left_.resize(points.size() / 4 + 1);
     std::size_t n_left = 0;
-    done = locate_avx2(layout, points.data(), points.size(), out.data(), lit_points_.data(),
-                       &n_lit, blocks_left_.data(), &n_left);
+    done = locate_avx2(layout, points.data(), points.size(), out.data(), blocks_left_.data(),
+                       &n_left);
     for (std::size_t b = 0; b < n_left; ++b) {
       for (std::size_t k = blocks_left_[b]; k < blocks_left_[b] + 4; ++k) locate(k);
     }
