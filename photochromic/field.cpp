@@ -341,17 +341,23 @@ void PhotochromicField::expose(std::span<const CellDose> doses, double t_begin, 
     }
   }
   // Checked: from here on the batch is applied. Each cell's block (allocated if new), and
-  // whether a cell comes twice: the block's stamp of the cell is this batch's number.
-  if (++batch_number_ == 0) {  // after 2^32 batches: clear every stamp, restart at 1
-    for (Block& block : blocks_) block.stamp.fill(0);
+  // whether a cell comes twice: the block's bit of the cell in `named`, valid for the batch
+  // numbered `batch` (both in the block's first cache line, which touch_in() reads anyway).
+  if (++batch_number_ == 0) {  // after 2^32 batches: forget every block's number, restart at 1
+    for (Block& block : blocks_) block.batch = 0;
     batch_number_ = 1;
   }
   bool repeated = false;
   for (Pending& p : pending_) {
     p.block = cached_block(p.cell, true);
-    std::uint32_t& stamp = blocks_[p.block].stamp[slot(p.cell)];
-    repeated |= stamp == batch_number_;
-    stamp = batch_number_;
+    Block& block = blocks_[p.block];
+    if (block.batch != batch_number_) {
+      block.batch = batch_number_;
+      block.named = 0;
+    }
+    const std::uint64_t bit = std::uint64_t{1} << slot(p.cell);
+    repeated |= (block.named & bit) != 0;
+    block.named |= bit;
   }
   // Each cell's doses are summed in ascending order (sorting by cell, then by dose), so the sum
   // of a repeated cell (several LEDs or robots on one cell) and hence the field do not depend on

@@ -144,8 +144,9 @@ class PhotochromicField {
   struct Block {
     CellIndex origin;           // first cell of the block
     std::uint64_t touched = 0;  // bit k: cell k has received UV
+    std::uint64_t named = 0;    // bit k: cell k is named by the batch numbered `batch`
+    std::uint32_t batch = 0;
     std::array<CellState, kBlockCells> cells{};
-    std::array<std::uint32_t, kBlockCells> stamp{};  // number of the last batch naming cell k
   };
 
   static std::uint64_t block_key(CellIndex cell) {
