@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <string>
 
 namespace habanero::epuck {
@@ -22,6 +23,10 @@ Epuck::Epuck(world::World& world, const EpuckModel& model, int index, const worl
       proximity_random_(seed, stream_name(index, "proximity")),
       ground_random_(seed, stream_name(index, "ground")) {
   const auto& m = model_;
+  for (int i = 0; i < 8; ++i) {
+    proximity_cos_[i] = std::cos(m.proximity_angles[i]);
+    proximity_sin_[i] = std::sin(m.proximity_angles[i]);
+  }
   dWorldID w = world_.ode_world();
   body_surface_ = {world_.physics().robot_wall_friction, index};
   const bool contact_drive = m.wheel_drive == EpuckModel::WheelDrive::kContact;
@@ -160,8 +165,7 @@ void Epuck::sense() {
   for (int i = 0; i < 8; ++i) {
     double d = m.proximity_range;
     if (near) {
-      const double a = m.proximity_angles[i];
-      const Eigen::Vector3d dir_robot(std::cos(a), std::sin(a), 0);
+      const Eigen::Vector3d dir_robot(proximity_cos_[i], proximity_sin_[i], 0);
       const Eigen::Vector3d origin =
           to_world(Eigen::Vector3d(m.body_radius * dir_robot.x(), m.body_radius * dir_robot.y(),
                                    m.proximity_height));
@@ -213,8 +217,16 @@ Eigen::Vector3d Epuck::direction_to_world(const Eigen::Vector3d& v) const {
 }
 
 Pose3 Epuck::pose() const {
-  const Eigen::Vector3d o = to_world(Eigen::Vector3d::Zero());
+  // A step asks for the pose several times (the UV path, the scene, the camera): the last
+  // answer is kept with the body's position and rotation it came from, and reused while they
+  // are bit for bit the same (two atan2 and an asin saved per call).
+  const dReal* position = dBodyGetPosition(chassis_);
   const dReal* r = dBodyGetRotation(chassis_);  // row-major 3x4
+  std::array<double, 15> key{};
+  std::copy(position, position + 3, key.begin());
+  std::copy(r, r + 12, key.begin() + 3);
+  if (pose_cached_ && std::memcmp(key.data(), pose_key_.data(), sizeof(key)) == 0) return pose_cache_;
+  const Eigen::Vector3d o = to_world(Eigen::Vector3d::Zero());
   Pose3 p;
   p.x = o.x();
   p.y = o.y();
@@ -222,6 +234,9 @@ Pose3 Epuck::pose() const {
   p.yaw = std::atan2(r[4], r[0]);
   p.pitch = std::asin(std::clamp(-r[8], -1.0, 1.0));
   p.roll = std::atan2(r[9], r[10]);
+  pose_key_ = key;
+  pose_cache_ = p;
+  pose_cached_ = true;
   return p;
 }
 

@@ -88,6 +88,12 @@ class Epuck {
   world::Surface skid_surface_;
   world::Surface proxy_surface_;
   dBodyID chassis_ = nullptr;
+  std::array<double, 8> proximity_cos_{};  // of the model's proximity_angles
+  std::array<double, 8> proximity_sin_{};
+  // pose()'s last answer and the body position and rotation it was computed from.
+  mutable std::array<double, 15> pose_key_{};
+  mutable Pose3 pose_cache_{};
+  mutable bool pose_cached_ = false;
   std::array<dBodyID, 2> wheels_{};
   std::array<dJointID, 2> hinges_{};
   dGeomID body_geom_ = nullptr;
