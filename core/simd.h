@@ -1,10 +1,10 @@
 #pragma once
-// Run-time choice of the AVX2 code paths (x86-64 only). The hot loops of the camera have a
-// portable version (SSE2, the x86-64 baseline Debian builds for) and an AVX2 version compiled
-// with __attribute__((target("avx2"))), taken when the CPU has AVX2. Both give bit-identical
-// results: the AVX2 versions do the same integer arithmetic, and the same float operations in
-// the same order without fused multiply-adds, so a run's result does not depend on the CPU
-// (tests compare the two paths on the same inputs).
+// Run-time choice of the AVX2 code paths (x86-64 only). The hot loops of the camera and of the
+// floor's kinetics have a portable version (SSE2, the x86-64 baseline Debian builds for) and an
+// AVX2 version compiled with __attribute__((target("avx2"))), taken when the CPU has AVX2.
+// Both give bit-identical results: the AVX2 versions do the same integer arithmetic, and the
+// same float operations in the same order without fused multiply-adds, so a run's result does
+// not depend on the CPU (tests compare the two paths on the same inputs).
 //
 // HABANERO_SIMD=portable in the environment (read once, at the first query) keeps every run on
 // the portable paths, e.g. to compare timings; HABANERO_SIMD=auto (or unset, or empty) uses
