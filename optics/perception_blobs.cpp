@@ -61,8 +61,10 @@ __attribute__((target("avx2"))) int exact_windows_avx2(
     // two exact floats, rounded to nearest. It is the table's value for every diff in 1..255:
     // the exact quotient lies at least 1/(2 diff) from a half-integer (245760 − (2k+1) diff is
     // a non-zero integer) and float rounds it by at most 0.0073/diff. diff = 0 gives 0.
+    // (diff 0 divides by 6 instead of 0, so no lane raises a floating-point exception.)
+    const __m256i divisor_of = _mm256_max_epi32(diff, _mm256_set1_epi32(1));
     const __m256 quotient = _mm256_div_ps(_mm256_set1_ps(737280.0f),
-                                          _mm256_mul_ps(_mm256_set1_ps(6.0f), _mm256_cvtepi32_ps(diff)));
+                                          _mm256_mul_ps(_mm256_set1_ps(6.0f), _mm256_cvtepi32_ps(divisor_of)));
     const __m256i divisor =
         _mm256_andnot_si256(_mm256_cmpeq_epi32(diff, zero), _mm256_cvtps_epi32(quotient));
     hue = _mm256_srai_epi32(_mm256_add_epi32(_mm256_mullo_epi32(hue, divisor), half), kHsvShift);

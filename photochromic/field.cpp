@@ -419,7 +419,7 @@ void PhotochromicField::expose(std::span<const CellDose> doses, double t_begin, 
       }
       lit_piece_avx2(cells, k_uv + i, rises + i, dark_rise, fading_rate_, t_end);
     }
-    latest_update_ = std::max(latest_update_, t_end);
+    if (i > 0) latest_update_ = std::max(latest_update_, t_end);  // some cell was updated
   }
 #endif
   for (; i < n; ++i) {

@@ -51,6 +51,7 @@ class Epuck {
   /// Reads the sensors after the physics of a control step (with noise).
   void sense();
 
+  /// Not safe to call from two threads at once on one robot: it keeps its last answer.
   Pose3 pose() const;
   /// Planar velocity of the robot frame origin, m/s, and yaw rate, rad/s.
   Eigen::Vector3d planar_velocity() const;
