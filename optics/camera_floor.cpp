@@ -52,6 +52,31 @@ struct MirrorLayout {
   int table_steps;
 };
 
+// The lit read of 4 slots (both passes of reflectance()): x = A_0 D_0 + A_1 D_1 in float, the
+// table index from x in double (clamped to [0, 1]: NaN reads entry 0) and the cell's grey in
+// float, as the portable code computes them.
+__attribute__((target("avx2"), always_inline)) inline void read_lit4(
+    const char* amplitude, const std::uint8_t* cell_grey, const std::uint32_t* slots,
+    __m128 decay_0, __m128 decay_1, int steps, std::int32_t* index, float* grey) {
+  auto pair = [&](std::uint32_t i) {  // A0 A1 of slot i in the low 8 bytes
+    return _mm_castsi128_ps(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(amplitude + 8 * std::size_t{i})));
+  };
+  const __m128 a01 = _mm_movelh_ps(pair(slots[0]), pair(slots[1]));  // A0 A1 of slots 0 and 1
+  const __m128 a23 = _mm_movelh_ps(pair(slots[2]), pair(slots[3]));
+  const __m128 first = _mm_shuffle_ps(a01, a23, _MM_SHUFFLE(2, 0, 2, 0));
+  const __m128 second = _mm_shuffle_ps(a01, a23, _MM_SHUFFLE(3, 1, 3, 1));
+  const __m128 x = _mm_add_ps(_mm_mul_ps(first, decay_0), _mm_mul_ps(second, decay_1));
+  const __m256d clamped =
+      _mm256_min_pd(_mm256_max_pd(_mm256_cvtps_pd(x), _mm256_setzero_pd()), _mm256_set1_pd(1.0));
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(index),
+                   _mm256_cvttpd_epi32(_mm256_add_pd(
+                       _mm256_mul_pd(clamped, _mm256_set1_pd(static_cast<double>(steps))),
+                       _mm256_set1_pd(0.5))));
+  _mm_storeu_ps(grey, _mm_mul_ps(_mm_cvtepi32_ps(_mm_setr_epi32(cell_grey[slots[0]], cell_grey[slots[1]],
+                                                                 cell_grey[slots[2]], cell_grey[slots[3]])),
+                                 _mm_set1_ps(1.0f / 255.0f)));
+}
+
 // The first pass of reflectance(), 4 points at a time, in one pass on the AVX2 path: the same
 // arithmetic as the portable loop (double subtraction, multiplication and truncation for the
 // cell; integer slot arithmetic; the dark value grey · white in float; on a block with a lit
@@ -79,10 +104,6 @@ __attribute__((target("avx2"))) std::size_t locate_avx2(
   const __m128 white_b = _mm_set1_ps(m.white.b);
   const __m128 decay_0 = _mm_set1_ps(m.decay_0);
   const __m128 decay_1 = _mm_set1_ps(m.decay_1);
-  const __m256d zero_d = _mm256_setzero_pd();
-  const __m256d one_d = _mm256_set1_pd(1.0);
-  const __m256d table_scale = _mm256_set1_pd(static_cast<double>(m.table_steps));
-  const __m256d half_d = _mm256_set1_pd(0.5);
   const __m128i rgb_lanes = _mm_setr_epi32(-1, -1, -1, 0);
   const std::uint32_t* tile_info = m.tile_info;
   const auto* amplitude = static_cast<const char*>(m.amplitude);
@@ -124,22 +145,9 @@ __attribute__((target("avx2"))) std::size_t locate_avx2(
       // the tile's: the dark value's bits).
       alignas(16) std::uint32_t slots[4];
       _mm_store_si128(reinterpret_cast<__m128i*>(slots), slot);
-      auto pair = [&](std::uint32_t i) {  // A0 A1 of slot i in the low 8 bytes
-        return _mm_castsi128_ps(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(amplitude + 8 * std::size_t{i})));
-      };
-      const __m128 a01 = _mm_movelh_ps(pair(slots[0]), pair(slots[1]));
-      const __m128 a23 = _mm_movelh_ps(pair(slots[2]), pair(slots[3]));
-      const __m128 first = _mm_shuffle_ps(a01, a23, _MM_SHUFFLE(2, 0, 2, 0));
-      const __m128 second = _mm_shuffle_ps(a01, a23, _MM_SHUFFLE(3, 1, 3, 1));
-      const __m128 x = _mm_add_ps(_mm_mul_ps(first, decay_0), _mm_mul_ps(second, decay_1));
-      const __m256d clamped = _mm256_min_pd(_mm256_max_pd(_mm256_cvtps_pd(x), zero_d), one_d);
       alignas(16) std::int32_t index[4];
-      _mm_store_si128(reinterpret_cast<__m128i*>(index),
-                      _mm256_cvttpd_epi32(_mm256_add_pd(_mm256_mul_pd(clamped, table_scale), half_d)));
       alignas(16) float grey[4];
-      _mm_store_ps(grey, _mm_mul_ps(_mm_cvtepi32_ps(_mm_setr_epi32(m.cell_grey[slots[0]], m.cell_grey[slots[1]],
-                                                                   m.cell_grey[slots[2]], m.cell_grey[slots[3]])),
-                                    grey_step));
+      read_lit4(amplitude, m.cell_grey, slots, decay_0, decay_1, m.table_steps, index, grey);
       // Entry and grey per point; the 16-byte stores overlap forward (each next one rewrites the
       // previous one's fourth float), the last one masked.
       for (int lane = 0; lane < 3; ++lane) {
@@ -177,8 +185,8 @@ __attribute__((target("avx2"))) std::size_t locate_avx2(
   return k;
 }
 
-// The second pass of reflectance(), 4 lit points at a time: x = A_0 D_0 + A_1 D_1 in float,
-// the table index from x in double, grey · entry in float, as the portable loop computes them.
+// The second pass of reflectance() for the portable first pass's lit points, 4 at a time
+// (read_lit4), then grey · entry in float, as the portable loop computes them.
 // `table` must have one entry of padding (a 16-byte load reads a whole Rgb and the next float).
 __attribute__((target("avx2"))) std::size_t shade_lit_avx2(
     const std::array<std::uint32_t, 2>* lit, std::size_t n, const void* amplitude,
@@ -187,31 +195,13 @@ __attribute__((target("avx2"))) std::size_t shade_lit_avx2(
   const auto* amp = static_cast<const char*>(amplitude);  // 8 bytes (two floats) per slot
   const __m128 d0 = _mm_set1_ps(decay_0);
   const __m128 d1 = _mm_set1_ps(decay_1);
-  const __m256d zero = _mm256_setzero_pd();
-  const __m256d one = _mm256_set1_pd(1.0);
-  const __m256d scale = _mm256_set1_pd(static_cast<double>(steps));
-  const __m256d half = _mm256_set1_pd(0.5);
   const __m128i rgb_lanes = _mm_setr_epi32(-1, -1, -1, 0);
-  const __m128 grey_step = _mm_set1_ps(1.0f / 255.0f);
   std::size_t q = 0;
   for (; q + 4 <= n; q += 4) {
-    const std::uint32_t i0 = lit[q][1], i1 = lit[q + 1][1], i2 = lit[q + 2][1], i3 = lit[q + 3][1];
-    auto pair = [&](std::uint32_t i) {  // A0 A1 of slot i in the low 8 bytes
-      return _mm_castsi128_ps(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(amp + 8 * std::size_t{i})));
-    };
-    const __m128 a01 = _mm_movelh_ps(pair(i0), pair(i1));  // A0 A1 of points 0 and 1
-    const __m128 a23 = _mm_movelh_ps(pair(i2), pair(i3));
-    const __m128 first = _mm_shuffle_ps(a01, a23, _MM_SHUFFLE(2, 0, 2, 0));
-    const __m128 second = _mm_shuffle_ps(a01, a23, _MM_SHUFFLE(3, 1, 3, 1));
-    const __m128 x = _mm_add_ps(_mm_mul_ps(first, d0), _mm_mul_ps(second, d1));
-    const __m256d clamped = _mm256_min_pd(_mm256_max_pd(_mm256_cvtps_pd(x), zero), one);
+    const std::uint32_t slots[4] = {lit[q][1], lit[q + 1][1], lit[q + 2][1], lit[q + 3][1]};
     alignas(16) std::int32_t index[4];
-    _mm_store_si128(reinterpret_cast<__m128i*>(index),
-                    _mm256_cvttpd_epi32(_mm256_add_pd(_mm256_mul_pd(clamped, scale), half)));
     alignas(16) float grey[4];
-    _mm_store_ps(grey, _mm_mul_ps(_mm_cvtepi32_ps(_mm_setr_epi32(cell_grey[i0], cell_grey[i1],
-                                                                 cell_grey[i2], cell_grey[i3])),
-                                  grey_step));
+    read_lit4(amp, cell_grey, slots, d0, d1, steps, index, grey);
     for (int lane = 0; lane < 4; ++lane) {
       const __m128 entry = _mm_loadu_ps(&table[index[lane]].r);
       _mm_maskstore_ps(&result[lit[q + lane][0]].r, rgb_lanes,
