@@ -2,6 +2,7 @@
 # Pure C++ and Eigen: no ODE, no OpenCV (architecture.md, layers).
 add_library(habanero_photochromic
   material.cpp
+  kinetics.cpp
   field.cpp
 )
 target_include_directories(habanero_photochromic PUBLIC ${PROJECT_SOURCE_DIR})

@@ -106,8 +106,9 @@ class PhotochromicField {
   double fading_rate(Population p) const { return fading_rate_[static_cast<int>(p)]; }
 
   /// Calls f(CellIndex, const CellState&) for every cell the last batch expose() updated (each
-  /// once, in the order the batch applied them; see expose()), with its state at that exposure's end: what a mirror of the field
-  /// re-reads after a batch, without a look-up per cell. Calls nothing (and
+  /// once, in the order the batch applied them; see expose()), with its state at that
+  /// exposure's end: what a mirror of the field re-reads after a batch, without a look-up per
+  /// cell. Calls nothing (and
   /// last_batch_applied() is false) once anything else changed the field: a single-cell
   /// expose(), settle(), set_temperature(), or a batch that failed its checks.
   bool last_batch_applied() const { return last_batch_applied_; }
@@ -175,6 +176,9 @@ class PhotochromicField {
   [[noreturn]] void throw_read_time(const CellState& state, double t) const;
   // −expm1(−k_p duration) per population: advance()'s per-batch constants.
   std::array<double, kPopulations> dark_rises(double duration) const;
+  // Brings the cell's state from its last update to t_begin in the dark (nothing if no time
+  // passed): the exact decay, in place.
+  void dark_piece(CellState& state, double t_begin) const;
   // rise_uv: rise(k_uv (t_end − t_begin)), the cell's own photo-colouring rise (used without
   // fatigue).
   void advance(CellState& state, double k_uv, double rise_uv, double t_begin, double t_end,
