@@ -38,7 +38,7 @@ inline Rgb coating(const std::vector<Rgb>& table, double x, float grey) {
 }
 
 #if defined(__x86_64__)
-// What MirroredPhotochromicFloor::reflectance's first pass reads, as plain values.
+// What MirroredPhotochromicFloor::reflectance's AVX2 pass reads, as plain values.
 struct MirrorLayout {
   double x_min, x_max, y_min, y_max, inverse_cell;
   int last_column, last_row, tiles_x, tile_shift;
@@ -46,8 +46,8 @@ struct MirrorLayout {
   const std::uint32_t* tile_info;
   const std::uint8_t* cell_grey;
   const void* amplitude;  // 8 bytes per slot
-  Rgb white;
-  const Rgb* table;  // the coating table, one entry of padding (16-byte loads)
+  // The coating table, one entry of padding (16-byte loads); entry 0 is the uncoloured white.
+  const Rgb* table;
   float decay_0, decay_1;
   int table_steps;
 };
@@ -99,9 +99,9 @@ __attribute__((target("avx2"))) std::size_t locate_avx2(
   const __m128 grey_step = _mm_set1_ps(1.0f / 255.0f);
   const __m128i shift = _mm_cvtsi32_si128(m.tile_shift);
   const __m128i double_shift = _mm_cvtsi32_si128(2 * m.tile_shift);
-  const __m128 white_r = _mm_set1_ps(m.white.r);
-  const __m128 white_g = _mm_set1_ps(m.white.g);
-  const __m128 white_b = _mm_set1_ps(m.white.b);
+  const __m128 white_r = _mm_set1_ps(m.table[0].r);
+  const __m128 white_g = _mm_set1_ps(m.table[0].g);
+  const __m128 white_b = _mm_set1_ps(m.table[0].b);
   const __m128 decay_0 = _mm_set1_ps(m.decay_0);
   const __m128 decay_1 = _mm_set1_ps(m.decay_1);
   const __m128i rgb_lanes = _mm_setr_epi32(-1, -1, -1, 0);
@@ -442,8 +442,8 @@ void MirroredPhotochromicFloor::reflectance(std::span<const Eigen::Vector2d> poi
     const MirrorLayout layout{x_min_,     x_max_,     y_min_,           y_max_,
                               inverse_cell_, last_column, last_row,       tiles_x_,
                               kTileShift, kTileLit,   kTileMixed,       tile_info_.data(),
-                              cell_grey_.data(), amplitude_.data(), table_[0],
-                              table_.data(), decay_f_[0], decay_f_[1], kTableSteps};
+                              cell_grey_.data(), amplitude_.data(), table_.data(),
+                              decay_f_[0],   decay_f_[1], kTableSteps};
     blocks_left_.resize(points.size() / 4 + 1);
     std::size_t n_left = 0;
     done = locate_avx2(layout, points.data(), points.size(), out.data(), blocks_left_.data(),

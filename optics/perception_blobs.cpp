@@ -346,8 +346,8 @@ void BlobDetector::label_colour(int c, std::vector<Blob>& blobs) {
   // (a branch per pixel was mispredicted along blob edges).
   const std::size_t pixels = static_cast<std::size_t>(rows) * cols;
   // One word of padding: a row's read may look one word past its last bit.
-  row_bits_.assign(pixels / 64 + 2, 0);
-  std::uint64_t* const image_bits = row_bits_.data();
+  image_bits_.assign(pixels / 64 + 2, 0);
+  std::uint64_t* const image_bits = image_bits_.data();
   {
     const std::uint8_t* cls = classes_.ptr<std::uint8_t>(0);  // classes_ is continuous
     std::size_t p = 0;
@@ -391,8 +391,8 @@ void BlobDetector::label_colour(int c, std::vector<Blob>& blobs) {
       continue;
     }
     // Wider rows: the row's words, then the runs by counting zeros across them.
-    row_bits_row_.resize(static_cast<std::size_t>(words));
-    std::uint64_t* mask = row_bits_row_.data();
+    row_mask_.resize(static_cast<std::size_t>(words));
+    std::uint64_t* mask = row_mask_.data();
     std::uint64_t any = 0;
     for (int wi = 0; wi < words; ++wi) {
       const int left = cols - 64 * wi;
@@ -459,7 +459,7 @@ void BlobDetector::label_colour(int c, std::vector<Blob>& blobs) {
   // (each component's terms are still added in raster order, so the bits are those of adding
   // in memory run by run, without a store-to-load wait per run).
   sums_.assign(static_cast<std::size_t>(n) * 3, 0.0);
-  int current = n_runs > 0 ? component_[0] : 0;
+  int current = 0;  // the first run's component
   double area = 0.0, sum_x = 0.0, sum_y = 0.0;
   for (int k = 0; k < n_runs; ++k) {
     const Run& run = runs_[k];

@@ -104,8 +104,8 @@ class BlobDetector {
   std::vector<int> candidates_;      // columns of one row's candidate pixels (classify)
   std::vector<std::uint16_t> value_diff_;  // per pixel: (v << 8) | (v − min channel) (classify)
   std::vector<std::uint8_t> planes_;        // the pixels' red, green and blue planes (classify)
-  std::vector<std::uint64_t> row_bits_;      // the image's pixels of one colour, bit p = pixel p
-  std::vector<std::uint64_t> row_bits_row_;  // one row of them, bit i = column i (rows > 64)
+  std::vector<std::uint64_t> image_bits_;  // the image's pixels of one colour, bit p = pixel p
+  std::vector<std::uint64_t> row_mask_;    // one row of them, bit i = column i (rows over 64)
   std::vector<Run> runs_;            // raster order; label_colour uses its first n_runs
   std::vector<int> row_first_;       // index of each row's first run; rows + 1 entries
   std::vector<int> run_parent_;      // union-find over runs, the root the lowest index
