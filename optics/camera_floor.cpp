@@ -42,7 +42,7 @@ inline Rgb coating(const std::vector<Rgb>& table, double x, float grey) {
 struct MirrorLayout {
   double x_min, x_max, y_min, y_max, inverse_cell;
   int last_column, last_row, tiles_x, tile_shift;
-  std::uint32_t tile_lit, tile_mixed;  // the flags of tile_info
+  std::uint32_t tile_mixed;  // the flag of tile_info
   const std::uint32_t* tile_info;
   const std::uint8_t* cell_grey;
   const void* amplitude;  // 8 bytes per slot
@@ -52,12 +52,12 @@ struct MirrorLayout {
   int table_steps;
 };
 
-// The lit read of 4 slots (both passes of reflectance()): x = A_0 D_0 + A_1 D_1 in float, the
-// table index from x in double (clamped to [0, 1]: NaN reads entry 0) and the cell's grey in
-// float, as the portable code computes them.
-__attribute__((target("avx2"), always_inline)) inline void read_lit4(
-    const char* amplitude, const std::uint8_t* cell_grey, const std::uint32_t* slots,
-    __m128 decay_0, __m128 decay_1, int steps, std::int32_t* index, float* grey) {
+// The lit read of 4 slots (both passes of reflectance()): x = A_0 D_0 + A_1 D_1 in float and
+// the table index from x in double (clamped to [0, 1]: NaN reads entry 0), as the portable code
+// computes them.
+__attribute__((target("avx2"), always_inline)) inline void lit_index4(
+    const char* amplitude, const std::uint32_t* slots, __m128 decay_0, __m128 decay_1, int steps,
+    std::int32_t* index) {
   auto pair = [&](std::uint32_t i) {  // A0 A1 of slot i in the low 8 bytes
     return _mm_castsi128_ps(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(amplitude + 8 * std::size_t{i})));
   };
@@ -72,15 +72,20 @@ __attribute__((target("avx2"), always_inline)) inline void read_lit4(
                    _mm256_cvttpd_epi32(_mm256_add_pd(
                        _mm256_mul_pd(clamped, _mm256_set1_pd(static_cast<double>(steps))),
                        _mm256_set1_pd(0.5))));
-  _mm_storeu_ps(grey, _mm_mul_ps(_mm_cvtepi32_ps(_mm_setr_epi32(cell_grey[slots[0]], cell_grey[slots[1]],
-                                                                 cell_grey[slots[2]], cell_grey[slots[3]])),
-                                 _mm_set1_ps(1.0f / 255.0f)));
 }
 
-// The first pass of reflectance(), 4 points at a time, in one pass on the AVX2 path: the same
-// arithmetic as the portable loop (double subtraction, multiplication and truncation for the
-// cell; integer slot arithmetic; the dark value grey · white in float; on a block with a lit
-// tile, the second pass's float and double operations for all 4 points), so the same cells and
+// The grey of 4 slots in float, cell_grey / 255 as the portable code computes it.
+__attribute__((target("avx2"), always_inline)) inline __m128 cell_grey4(
+    const std::uint8_t* cell_grey, const std::uint32_t* slots) {
+  return _mm_mul_ps(_mm_cvtepi32_ps(_mm_setr_epi32(cell_grey[slots[0]], cell_grey[slots[1]],
+                                                   cell_grey[slots[2]], cell_grey[slots[3]])),
+                    _mm_set1_ps(1.0f / 255.0f));
+}
+
+// Both passes of reflectance(), 4 points at a time, in one pass on the AVX2 path: the same
+// arithmetic as the portable loops (double subtraction, multiplication and truncation for the
+// cell; integer slot arithmetic; the second pass's float and double operations for every
+// point, which on an unlit point give the first pass's dark value), so the same cells and
 // values. A block with a point off the field is left whole to the portable loops, its first
 // index appended to `blocks_left`. Returns the points covered.
 __attribute__((target("avx2"))) std::size_t locate_avx2(
@@ -94,14 +99,10 @@ __attribute__((target("avx2"))) std::size_t locate_avx2(
   const __m128i tiles_x = _mm_set1_epi32(m.tiles_x);
   const __m128i in_tile = _mm_set1_epi32((1 << m.tile_shift) - 1);
   const __m128i low_byte = _mm_set1_epi32(0xff);
-  const __m128i lit_flag = _mm_set1_epi32(static_cast<int>(m.tile_lit));
   const __m128i mixed_flag = _mm_set1_epi32(static_cast<int>(m.tile_mixed));
   const __m128 grey_step = _mm_set1_ps(1.0f / 255.0f);
   const __m128i shift = _mm_cvtsi32_si128(m.tile_shift);
   const __m128i double_shift = _mm_cvtsi32_si128(2 * m.tile_shift);
-  const __m128 white_r = _mm_set1_ps(m.table[0].r);
-  const __m128 white_g = _mm_set1_ps(m.table[0].g);
-  const __m128 white_b = _mm_set1_ps(m.table[0].b);
   const __m128 decay_0 = _mm_set1_ps(m.decay_0);
   const __m128 decay_1 = _mm_set1_ps(m.decay_1);
   const __m128i rgb_lanes = _mm_setr_epi32(-1, -1, -1, 0);
@@ -135,58 +136,39 @@ __attribute__((target("avx2"))) std::size_t locate_avx2(
     _mm_store_si128(reinterpret_cast<__m128i*>(tiles), tile);
     const __m128i info = _mm_setr_epi32(tile_info[tiles[0]], tile_info[tiles[1]],
                                         tile_info[tiles[2]], tile_info[tiles[3]]);
-    const __m128i on = _mm_cmpeq_epi32(_mm_and_si128(info, lit_flag), lit_flag);  // 0 or −1
     float* const out = &result[k].r;
     static_assert(sizeof(Rgb) == 3 * sizeof(float), "Rgb: three packed floats");
-    if (_mm_movemask_ps(_mm_castsi128_ps(on)) != 0) {
-      // A block with a point on a lit tile: all 4 read at once, as the second pass reads a lit
-      // point (a point of an unlit tile, or an unlit cell, has zero amplitudes: x = 0 gives
-      // entry 0, the white, times the cell's grey, which on an unlit tile of uniform grey is
-      // the tile's: the dark value's bits).
-      alignas(16) std::uint32_t slots[4];
-      _mm_store_si128(reinterpret_cast<__m128i*>(slots), slot);
-      alignas(16) std::int32_t index[4];
-      alignas(16) float grey[4];
-      read_lit4(amplitude, m.cell_grey, slots, decay_0, decay_1, m.table_steps, index, grey);
-      // Entry and grey per point; the 16-byte stores overlap forward (each next one rewrites the
-      // previous one's fourth float), the last one masked.
-      for (int lane = 0; lane < 3; ++lane) {
-        _mm_storeu_ps(out + 3 * lane, _mm_mul_ps(_mm_set1_ps(grey[lane]), _mm_loadu_ps(&m.table[index[lane]].r)));
-      }
-      _mm_maskstore_ps(out + 9, rgb_lanes, _mm_mul_ps(_mm_set1_ps(grey[3]), _mm_loadu_ps(&m.table[index[3]].r)));
-      continue;
-    }
-    // The tile's grey, or on a tile of mixed grey (patch edges only) the cell's.
+    // The tile's grey, or on a tile of mixed grey (patch edges only) the cell's: on a tile of
+    // uniform grey every cell holds the tile's, so the lit read needs no cell look-up either.
     __m128i grey_level = _mm_and_si128(info, low_byte);
     const __m128i mixed = _mm_cmpeq_epi32(_mm_and_si128(info, mixed_flag), mixed_flag);
+    alignas(16) std::uint32_t slots[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(slots), slot);
     if (_mm_movemask_ps(_mm_castsi128_ps(mixed)) != 0) {
-      alignas(16) std::uint32_t slots[4];
-      _mm_store_si128(reinterpret_cast<__m128i*>(slots), slot);
       const __m128i cells = _mm_setr_epi32(m.cell_grey[slots[0]], m.cell_grey[slots[1]],
                                            m.cell_grey[slots[2]], m.cell_grey[slots[3]]);
       grey_level = _mm_blendv_epi8(grey_level, cells, mixed);
     }
     const __m128 grey = _mm_mul_ps(_mm_cvtepi32_ps(grey_level), grey_step);
-    // The dark values grey · white of the 4 points (the portable loop's float products),
-    // interleaved into r0 g0 b0 r1 | g1 b1 r2 g2 | b2 r3 g3 b3: three stores.
-    const __m128 red = _mm_mul_ps(grey, white_r);
-    const __m128 green = _mm_mul_ps(grey, white_g);
-    const __m128 blue = _mm_mul_ps(grey, white_b);
-    const __m128 rg_low = _mm_unpacklo_ps(red, green);   // r0 g0 r1 g1
-    const __m128 rg_high = _mm_unpackhi_ps(red, green);  // r2 g2 r3 g3
-    const __m128 b0_r1 = _mm_shuffle_ps(blue, red, _MM_SHUFFLE(1, 1, 0, 0));     // b0 b0 r1 r1
-    const __m128 g1_b1 = _mm_shuffle_ps(green, blue, _MM_SHUFFLE(1, 1, 1, 1));   // g1 g1 b1 b1
-    const __m128 b2_b3 = _mm_shuffle_ps(blue, rg_high, _MM_SHUFFLE(3, 2, 3, 2));  // b2 b3 r3 g3
-    _mm_storeu_ps(out, _mm_shuffle_ps(rg_low, b0_r1, _MM_SHUFFLE(2, 0, 1, 0)));
-    _mm_storeu_ps(out + 4, _mm_shuffle_ps(g1_b1, rg_high, _MM_SHUFFLE(1, 0, 2, 0)));
-    _mm_storeu_ps(out + 8, _mm_shuffle_ps(b2_b3, b2_b3, _MM_SHUFFLE(1, 3, 2, 0)));
+    // Every block is read as the second pass reads a lit point, with no branch on the tiles'
+    // lit flags (blocks on and off the trails alternate unpredictably): a point of an unlit tile,
+    // or an unlit cell, has zero amplitudes, and x = 0 gives entry 0, the white, times the grey:
+    // the portable dark value's bits.
+    alignas(16) std::int32_t index[4];
+    lit_index4(amplitude, slots, decay_0, decay_1, m.table_steps, index);
+    // Entry and grey per point; the 16-byte stores overlap forward (each next one rewrites the
+    // previous one's fourth float), the last one masked.
+    _mm_storeu_ps(out, _mm_mul_ps(_mm_shuffle_ps(grey, grey, 0x00), _mm_loadu_ps(&m.table[index[0]].r)));
+    _mm_storeu_ps(out + 3, _mm_mul_ps(_mm_shuffle_ps(grey, grey, 0x55), _mm_loadu_ps(&m.table[index[1]].r)));
+    _mm_storeu_ps(out + 6, _mm_mul_ps(_mm_shuffle_ps(grey, grey, 0xaa), _mm_loadu_ps(&m.table[index[2]].r)));
+    _mm_maskstore_ps(out + 9, rgb_lanes, _mm_mul_ps(_mm_shuffle_ps(grey, grey, 0xff), _mm_loadu_ps(&m.table[index[3]].r)));
   }
   *n_left = left_count;
   return k;
 }
 
 // The second pass of reflectance() for the portable first pass's lit points, 4 at a time
-// (read_lit4), then grey · entry in float, as the portable loop computes them.
+// (lit_index4, cell_grey4), then grey · entry in float, as the portable loop computes them.
 // `table` must have one entry of padding (a 16-byte load reads a whole Rgb and the next float).
 __attribute__((target("avx2"))) std::size_t shade_lit_avx2(
     const std::array<std::uint32_t, 2>* lit, std::size_t n, const void* amplitude,
@@ -201,7 +183,8 @@ __attribute__((target("avx2"))) std::size_t shade_lit_avx2(
     const std::uint32_t slots[4] = {lit[q][1], lit[q + 1][1], lit[q + 2][1], lit[q + 3][1]};
     alignas(16) std::int32_t index[4];
     alignas(16) float grey[4];
-    read_lit4(amp, cell_grey, slots, d0, d1, steps, index, grey);
+    lit_index4(amp, slots, d0, d1, steps, index);
+    _mm_store_ps(grey, cell_grey4(cell_grey, slots));
     for (int lane = 0; lane < 4; ++lane) {
       const __m128 entry = _mm_loadu_ps(&table[index[lane]].r);
       _mm_maskstore_ps(&result[lit[q + lane][0]].r, rgb_lanes,
@@ -441,7 +424,7 @@ void MirroredPhotochromicFloor::reflectance(std::span<const Eigen::Vector2d> poi
   if (wide) {
     const MirrorLayout layout{x_min_,     x_max_,     y_min_,           y_max_,
                               inverse_cell_, last_column, last_row,       tiles_x_,
-                              kTileShift, kTileLit,   kTileMixed,       tile_info_.data(),
+                              kTileShift, kTileMixed,       tile_info_.data(),
                               cell_grey_.data(), amplitude_.data(), table_.data(),
                               decay_f_[0],   decay_f_[1], kTableSteps};
     blocks_left_.resize(points.size() / 4 + 1);

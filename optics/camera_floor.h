@@ -120,8 +120,8 @@ class MirroredPhotochromicFloor : public FloorAppearance {
   std::vector<std::uint8_t> cell_grey_;  // grey in 1/255 steps (half a level at most)
   // Per tile: kTileLit once any of its cells was mirrored (else every amplitude is 0 and the
   // read skips them), and the grey its cells share in the low byte (kTileMixed if they differ):
-  // most of a frame's rays fall on floor no robot has lit, whose reads then touch this small
-  // array only.
+  // on the portable path the reads of floor no robot has lit touch this small array only; the
+  // AVX2 path takes the grey from it and reads every point's amplitudes without a branch.
   static constexpr std::uint32_t kTileMixed = 1u << 8;
   static constexpr std::uint32_t kTileLit = 1u << 9;
   std::vector<std::uint32_t> tile_info_;
