@@ -533,9 +533,12 @@ void OmniCamera::frame(const CameraScene& scene, const ViewerPose& pose, cv::Mat
     blur();
     levels = &blurred_;
   }
-  if (noise != nullptr && nm.pixel_sigma > 0.0) add_pixel_noise(*levels, *noise);
-  // Saturating, round-to-nearest conversion to 8 bits (SIMD in OpenCV).
-  levels->convertTo(out, CV_8U);
+  if (noise != nullptr && nm.pixel_sigma > 0.0) {
+    add_pixel_noise(*levels, out, *noise);
+  } else {
+    // Saturating, round-to-nearest conversion to 8 bits (SIMD in OpenCV).
+    levels->convertTo(out, CV_8U);
+  }
 }
 
 void OmniCamera::blur() {
@@ -554,30 +557,101 @@ void OmniCamera::blur() {
   blurred_ = blurred_.rowRange(half_rows, half_rows + model_.bearings).clone();
 }
 
-void OmniCamera::add_pixel_noise(cv::Mat& levels, core::RandomStream& noise) const {
-  // The frame's pixel noise comes from an inline SplitMix64 (Steele, Lea & Flood 2014) seeded by
-  // one draw of the caller's stream: the stream advances by one value per frame whatever the
-  // resolution, and a pixel costs no out-of-line call. Five 12-bit table indices per draw.
-  constexpr int kPerDraw = 64 / kNoiseTableBits;
-  std::uint64_t state = noise.next_u64();
-  auto next = [&state] {
-    std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-  };
-  float* v = levels.ptr<float>(0);  // radiance_ and blurred_ are continuous
-  const int n = static_cast<int>(levels.total()) * 3;
-  const float* table = noise_table_.data();
+namespace {
+
+// SplitMix64 (Steele, Lea & Flood 2014): the pixel noise's generator.
+inline std::uint64_t split_mix(std::uint64_t& state) {
+  std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+constexpr int kNoisePerDraw = 64 / kNoiseTableBits;  // table indices per draw
+
+// The portable loop: level k += table[index k], index k the 12-bit field k % 5 of draw k / 5.
+void add_noise_portable(float* v, int n, const float* table, std::uint64_t& state) {
   int k = 0;
-  for (; k + kPerDraw <= n; k += kPerDraw) {
-    std::uint64_t bits = next();
-    for (int j = 0; j < kPerDraw; ++j, bits >>= kNoiseTableBits) {
+  for (; k + kNoisePerDraw <= n; k += kNoisePerDraw) {
+    std::uint64_t bits = split_mix(state);
+    for (int j = 0; j < kNoisePerDraw; ++j, bits >>= kNoiseTableBits) {
       v[k + j] += table[bits & (kNoiseTableSize - 1)];
     }
   }
-  std::uint64_t bits = next();
+  std::uint64_t bits = split_mix(state);
   for (; k < n; ++k, bits >>= kNoiseTableBits) v[k] += table[bits & (kNoiseTableSize - 1)];
+}
+
+#if defined(__x86_64__)
+// table[f[0..3]] as one vector.
+__attribute__((target("avx2"), always_inline)) inline __m128 noise_quad(const float* table,
+                                                                        const std::uint32_t* f) {
+  __m128 x = _mm_load_ss(table + f[0]);
+  x = _mm_insert_ps(x, _mm_load_ss(table + f[1]), 0x10);
+  x = _mm_insert_ps(x, _mm_load_ss(table + f[2]), 0x20);
+  return _mm_insert_ps(x, _mm_load_ss(table + f[3]), 0x30);
+}
+
+// The same noise, 40 levels (8 draws) at a time, and their 8-bit conversion in the same pass:
+// the table's values for 8 levels gathered by scalar loads into one vector (faster than a
+// gather on this project's CPUs), one float addition per level as in the portable loop, and
+// convertTo's own conversion (round to nearest even, saturate to 16 then 8 bits: OpenCV's
+// v_round, v_pack, v_pack_u), so the same levels and the same bytes. Returns the levels done
+// (a multiple of 40); the caller finishes the rest from `state`.
+__attribute__((target("avx2"))) int add_noise_and_convert_avx2(float* v, std::uint8_t* out, int n,
+                                                               const float* table,
+                                                               std::uint64_t& state) {
+  constexpr int kBlock = 8 * kNoisePerDraw;
+  static_assert(kBlock == 40, "8 draws of 5 indices");
+  alignas(32) std::uint32_t index[kBlock];
+  int k = 0;
+  for (; k + kBlock <= n; k += kBlock) {
+    for (int d = 0; d < 8; ++d) {
+      std::uint64_t bits = split_mix(state);
+      for (int j = 0; j < kNoisePerDraw; ++j, bits >>= kNoiseTableBits) {
+        index[kNoisePerDraw * d + j] = static_cast<std::uint32_t>(bits & (kNoiseTableSize - 1));
+      }
+    }
+    for (int q = 0; q < kBlock / 8; ++q) {
+      const std::uint32_t* i = index + 8 * q;
+      const __m256 noise = _mm256_insertf128_ps(_mm256_castps128_ps256(noise_quad(table, i)),
+                                                noise_quad(table, i + 4), 1);
+      float* const level = v + k + 8 * q;
+      const __m256 noisy = _mm256_add_ps(_mm256_loadu_ps(level), noise);
+      _mm256_storeu_ps(level, noisy);
+      const __m256i rounded = _mm256_cvtps_epi32(noisy);
+      const __m128i words = _mm_packs_epi32(_mm256_castsi256_si128(rounded),
+                                            _mm256_extracti128_si256(rounded, 1));
+      _mm_storel_epi64(reinterpret_cast<__m128i*>(out + k + 8 * q), _mm_packus_epi16(words, words));
+    }
+  }
+  return k;
+}
+#endif
+
+}  // namespace
+
+void OmniCamera::add_pixel_noise(cv::Mat& levels, cv::Mat& out, core::RandomStream& noise) const {
+  // The frame's pixel noise comes from an inline SplitMix64 seeded by one draw of the caller's
+  // stream: the stream advances by one value per frame whatever the resolution, and a pixel
+  // costs no out-of-line call. Five 12-bit table indices per draw.
+  std::uint64_t state = noise.next_u64();
+  float* v = levels.ptr<float>(0);  // radiance_ and blurred_ are continuous
+  const int n = static_cast<int>(levels.total()) * 3;
+  const float* table = noise_table_.data();
+#if defined(__x86_64__)
+  if (core::simd::avx2()) {
+    out.create(levels.size(), CV_8UC3);
+    std::uint8_t* o = out.ptr<std::uint8_t>(0);
+    const int done = add_noise_and_convert_avx2(v, o, n, table, state);
+    add_noise_portable(v + done, n - done, table, state);
+    for (int k = done; k < n; ++k) o[k] = cv::saturate_cast<std::uint8_t>(v[k]);
+    return;
+  }
+#endif
+  add_noise_portable(v, n, table, state);
+  // Saturating, round-to-nearest conversion to 8 bits (SIMD in OpenCV).
+  levels.convertTo(out, CV_8U);
 }
 
 }  // namespace habanero::optics

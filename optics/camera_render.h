@@ -104,7 +104,8 @@ class OmniCamera {
             static_cast<float>(colour.b * factor) * level_scale_[2]};
   }
   void blur();
-  void add_pixel_noise(cv::Mat& levels, core::RandomStream& noise) const;
+  // Adds the pixel noise to `levels` and converts them to 8 bits into `out` (CV_8UC3).
+  void add_pixel_noise(cv::Mat& levels, cv::Mat& out, core::RandomStream& noise) const;
 
   CameraModel model_;
   double max_distance_ = 0.0;            // floor distance at the outer edge, metres

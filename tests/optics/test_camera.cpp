@@ -545,6 +545,38 @@ TEST(Noise, PixelNoiseHasTheModelsStandardDeviation) {
   EXPECT_NEAR(sd, std::sqrt(9.0 + 1.0 / 12.0), 0.1);
 }
 
+// The AVX2 path adds the noise and converts to 8 bits 40 levels at a time and leaves the rest
+// to the portable loops: samplings whose level count is and is not a multiple of 40, strong
+// noise so that levels clip at 0 and 255 (a lit LED, a black robot), with and without blur.
+TEST(Noise, PixelNoiseIsTheSameOnBothPathsAtAnySampling) {
+  Avx2Restore restore;
+  BusyScene s;
+  const int samplings[][2] = {{60, 26}, {9, 5}, {13, 3}, {36, 11}, {8, 1}};
+  int zeros = 0, full = 0;  // clipped levels, over all samplings
+  for (const auto& sampling : samplings) {
+    for (const double blur : {0.0, 1.5}) {
+      CameraModel m = shipped_model();
+      m.bearings = sampling[0];
+      m.radial_bins = sampling[1];
+      m.noise.pixel_sigma = 80.0;
+      m.noise.blur_sigma = blur;
+      OmniCamera camera(m);
+      cv::Mat clean, noisy;
+      camera.render(s.scene(), kViewer, clean);
+      camera.render(s.scene(), kViewer, noisy, std::uint64_t{3});
+      EXPECT_FALSE(identical(clean, noisy));
+      zeros += cv::countNonZero(noisy.reshape(1) == 0);
+      full += cv::countNonZero(noisy.reshape(1) == 255);
+      for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+        EXPECT_TRUE(same_levels_on_both_paths(camera, s.scene(), kViewer, seed))
+            << sampling[0] << " x " << sampling[1] << ", blur " << blur << ", seed " << seed;
+      }
+    }
+  }
+  EXPECT_GT(zeros, 20);
+  EXPECT_GT(full, 20);
+}
+
 TEST(Noise, GainAndWhiteBalanceShiftWholeChannels) {
   CameraModel m = shipped_model();
   m.noise.pixel_sigma = 0.0;
