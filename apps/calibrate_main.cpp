@@ -4,10 +4,12 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "core/allocator.h"
 #include "calibration/command.h"
 #include "core/error.h"
 
 int main(int argc, char** argv) {
+  habanero::core::keep_freed_memory();  // core/allocator.h
   using habanero::calibration::CalibrateOptions;
   CLI::App app{"habanero calibrate: fit the floor or the e-puck's motion to recorded data"};
   app.name("habanero calibrate");

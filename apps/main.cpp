@@ -15,6 +15,7 @@
 #include <optional>
 #include <tuple>
 
+#include "core/allocator.h"
 #include "apps/design.h"
 #include "apps/evaluate.h"
 #include "apps/irace.h"
@@ -84,6 +85,7 @@ void add_model_options(CLI::App* cmd, habanero::app::ModelSources& src) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  habanero::core::keep_freed_memory();  // core/allocator.h: campaigns run many simulations
   if (const std::string problem = habanero::core::simd::environment_problem(); !problem.empty()) {
     std::fprintf(stderr, "habanero: %s\n", problem.c_str());
     return 2;

@@ -30,6 +30,7 @@
 #include <string>
 #include <vector>
 
+#include "core/allocator.h"
 #include "core/model.h"
 #include "core/random.h"
 #include "optics/camera_floor.h"
@@ -344,6 +345,7 @@ double false_blobs(const CameraModel& m, int frames) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  habanero::core::keep_freed_memory();  // as the habanero program does (core/allocator.h)
   std::string images;
   bool profile = false;
   for (int i = 1; i < argc; ++i) {

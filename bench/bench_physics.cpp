@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "core/allocator.h"
 #include "apps/model_set.h"
 #include "core/model.h"
 #include "core/random.h"
@@ -246,6 +247,7 @@ Accuracy accuracy(const app::ModelSet& m) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  habanero::core::keep_freed_memory();  // as the habanero program does (core/allocator.h)
   const bool frontier = argc > 1 && std::strcmp(argv[1], "--frontier") == 0;
   const bool only_free = argc > 1 && std::strcmp(argv[1], "--free") == 0;
   const bool only_pile = argc > 1 && std::strcmp(argv[1], "--pile") == 0;

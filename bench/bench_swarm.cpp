@@ -8,6 +8,8 @@
 //   bench_swarm --missions   wall time of one 8-robot 180 s run per mission and profile, for
 //                            Random-Walk and for the hand-designed FSMs of models/designs/
 //   --runs N                 best of N runs (default 3): a shared machine slows some runs
+//   --default-allocator      without core::keep_freed_memory() (which the habanero program
+//                            calls): the C library's defaults, to show what it saves
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -15,6 +17,7 @@
 #include <fstream>
 #include <string>
 
+#include "core/allocator.h"
 #include "apps/mission_run.h"
 #include "apps/model_set.h"
 #include "automode/fsm_string.h"
@@ -151,10 +154,13 @@ void missions(int runs) {
 
 int main(int argc, char** argv) {
   bool mission_runs = false;
+  bool default_allocator = false;
   int runs = 3;
   for (int k = 1; k < argc; ++k) {
     if (std::strcmp(argv[k], "--missions") == 0) {
       mission_runs = true;
+    } else if (std::strcmp(argv[k], "--default-allocator") == 0) {
+      default_allocator = true;
     } else if (std::strcmp(argv[k], "--runs") == 0 && k + 1 < argc) {
       char* end = nullptr;
       const long n = std::strtol(argv[++k], &end, 10);
@@ -165,10 +171,17 @@ int main(int argc, char** argv) {
       runs = static_cast<int>(n);
     } else {
       std::fprintf(stderr, "bench_swarm: unknown argument '%s'\nusage: bench_swarm [--missions] "
-                   "[--runs N (default 3; best of N)]\n", argv[k]);
+                   "[--runs N (default 3; best of N)] [--default-allocator]\n", argv[k]);
       return 2;
     }
   }
+  // As the habanero program does (core/allocator.h), unless --default-allocator asks for the C
+  // library's defaults (to measure what the setting saves).
+  if (!default_allocator && !core::keep_freed_memory()) {
+    std::fprintf(stderr, "bench_swarm: the C library refused the allocator settings\n");
+  }
+  std::printf("allocator: %s\n", default_allocator ? "C library defaults (--default-allocator)"
+                                                    : "freed memory kept (core/allocator.h)");
   if (mission_runs) {
     missions(runs);
   } else {

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "core/allocator.h"
 #include "core/model.h"
 #include "core/random.h"
 #include "optics/uv_dose.h"
@@ -161,6 +162,7 @@ void bench(double cell) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  habanero::core::keep_freed_memory();  // as the habanero program does (core/allocator.h)
   if (argc > 1) {
     const auto cell = core::parse_number(argv[1]);
     if (!cell || !(*cell > 0.0005) || !(*cell < 0.05)) {

@@ -3,6 +3,7 @@ add_library(habanero_core
   random.cpp
   atomic_file.cpp
   simd.cpp
+  allocator.cpp
 )
 target_include_directories(habanero_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(habanero_core PUBLIC tinyxml2::tinyxml2 Eigen3::Eigen)

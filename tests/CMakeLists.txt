@@ -7,7 +7,7 @@ function(habanero_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}")
 endfunction()
 
-habanero_test(test_core SOURCES core/test_model.cpp core/test_random.cpp
+habanero_test(test_core SOURCES core/test_model.cpp core/test_random.cpp core/test_allocator.cpp
               LIBS habanero_core LABELS core)
 habanero_test(test_epuck SOURCES epuck/test_motion.cpp epuck/test_sensors.cpp
               epuck/test_determinism.cpp epuck/test_models.cpp
