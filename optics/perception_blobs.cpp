@@ -4,6 +4,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <numbers>
 #include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgproc.hpp>
@@ -41,6 +42,9 @@ __attribute__((target("avx2"))) int exact_windows_avx2(
   __m256i found = zero;
   int x = 0;
   for (; x + 8 <= n; x += 8) {
+    std::uint64_t any_candidate;
+    std::memcpy(&any_candidate, out + x, sizeof any_candidate);
+    if (any_candidate == 0) continue;  // no pixel can be in a window: their bits stay 0
     const __m256i red = _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(r + x)));
     const __m256i green = _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(g + x)));
     const __m256i blue = _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(b + x)));
