@@ -1,4 +1,5 @@
 #include "core/format.h"
+#include "core/simd.h"
 #include "optics/uv_dose.h"
 
 #include <algorithm>
@@ -25,7 +26,7 @@ constexpr std::size_t kLanes = UvKernel::kSimdBlock;
 // The position pass of the sweep for one sample: where each kernel cell's centre lands (cell
 // units of the scratch box, >= 0 so truncation is floor) and its dose's bilinear shares. A free
 // function over restrict pointers, in fixed blocks, so that it vectorises.
-void place_cells(const float* __restrict kx, const float* __restrict ky, const float* __restrict ke,
+[[gnu::always_inline]] inline void place_cells_body(const float* __restrict kx, const float* __restrict ky, const float* __restrict ke,
                  std::size_t m, float u0, float v0, float cs, float sn, float dose_weight,
                  std::int32_t width, std::int32_t* __restrict target, float* __restrict w00,
                  float* __restrict w10, float* __restrict w01, float* __restrict w11) {
@@ -48,6 +49,42 @@ void place_cells(const float* __restrict kx, const float* __restrict ky, const f
       w11[q] = high * fu;
     }
   }
+}
+
+
+// The same loop compiled twice: for the x86-64 baseline (SSE2, 4 lanes) and with AVX2 (8 lanes),
+// chosen at run time (core/simd.h). The operations are the same per lane (float products and
+// sums, truncation, integer products; no fused multiply-add), so both give the same bits.
+void place_cells_portable(const float* __restrict kx, const float* __restrict ky,
+                          const float* __restrict ke, std::size_t m, float u0, float v0, float cs,
+                          float sn, float dose_weight, std::int32_t width,
+                          std::int32_t* __restrict target, float* __restrict w00,
+                          float* __restrict w10, float* __restrict w01, float* __restrict w11) {
+  place_cells_body(kx, ky, ke, m, u0, v0, cs, sn, dose_weight, width, target, w00, w10, w01, w11);
+}
+
+#if defined(__x86_64__)
+__attribute__((target("avx2"))) void place_cells_avx2(
+    const float* __restrict kx, const float* __restrict ky, const float* __restrict ke,
+    std::size_t m, float u0, float v0, float cs, float sn, float dose_weight, std::int32_t width,
+    std::int32_t* __restrict target, float* __restrict w00, float* __restrict w10,
+    float* __restrict w01, float* __restrict w11) {
+  place_cells_body(kx, ky, ke, m, u0, v0, cs, sn, dose_weight, width, target, w00, w10, w01, w11);
+}
+#endif
+
+void place_cells(const float* __restrict kx, const float* __restrict ky, const float* __restrict ke,
+                 std::size_t m, float u0, float v0, float cs, float sn, float dose_weight,
+                 std::int32_t width, std::int32_t* __restrict target, float* __restrict w00,
+                 float* __restrict w10, float* __restrict w01, float* __restrict w11) {
+#if defined(__x86_64__)
+  if (core::simd::avx2()) {
+    place_cells_avx2(kx, ky, ke, m, u0, v0, cs, sn, dose_weight, width, target, w00, w10, w01, w11);
+    return;
+  }
+#endif
+  place_cells_portable(kx, ky, ke, m, u0, v0, cs, sn, dose_weight, width, target, w00, w10, w01,
+                       w11);
 }
 
 }  // namespace

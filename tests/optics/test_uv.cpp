@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -16,6 +17,8 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/random.h"
+#include "core/simd.h"
 #include "core/model.h"
 #include "optics/uv_dose.h"
 #include "optics/uv_footprint.h"
@@ -778,6 +781,49 @@ TEST(UvDose, StraightRunLeavesATrailWithoutGaps) {
       }
     }
   }
+}
+
+// The sweep's position pass runs 8 kernel cells at a time on AVX2 and 4 on the portable path:
+// the same doses, bit for bit, over random paths (turns, fast legs, a pose jump long enough to
+// be cut into pieces), both kernels level and tilted, on 6 mm cells as the swarm uses them.
+TEST(UvDose, SweepsAreBitIdenticalOnBothPaths) {
+  struct Restore {
+    ~Restore() { core::simd::allow_avx2(true); }
+  } restore;
+  const double cell = 0.006;
+  UvFootprint footprint(shipped(), epuck(), cell);
+  const FloorGrid grid = square_floor(0.6, cell);
+  core::RandomStream random(11, "test/uv/both-paths");
+  UvDoseSweep sweep;
+  std::size_t compared = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const auto kernel = footprint.kernel(trial % 2 ? UvMode::kThick : UvMode::kThin,
+                                         trial % 3 == 0 ? random.uniform(-0.05, 0.05) : 0.0,
+                                         trial % 5 == 0 ? random.uniform(-0.05, 0.05) : 0.0);
+    std::vector<PlanarPose> path{{random.uniform(-0.4, 0.4), random.uniform(-0.4, 0.4),
+                                  random.uniform(-kPi, kPi)}};
+    const double reach = trial % 17 == 0 ? 0.3 : 0.015;  // now and then a jump of 30 cm
+    for (int leg = 0; leg < 1 + trial % 3; ++leg) {
+      const PlanarPose& p = path.back();
+      path.push_back({p.x + random.uniform(-reach, reach), p.y + random.uniform(-reach, reach),
+                      p.yaw + random.uniform(-0.4, 0.4)});
+    }
+    std::vector<CellDose> wide, portable;
+    core::simd::allow_avx2(true);
+    sweep.sweep_path(*kernel, path, 0.1, grid, wide);
+    core::simd::allow_avx2(false);
+    sweep.sweep_path(*kernel, path, 0.1, grid, portable);
+    ASSERT_EQ(wide.size(), portable.size()) << "trial " << trial;
+    for (std::size_t k = 0; k < wide.size(); ++k) {
+      ASSERT_EQ(wide[k].cell.ix, portable[k].cell.ix) << "trial " << trial;
+      ASSERT_EQ(wide[k].cell.iy, portable[k].cell.iy) << "trial " << trial;
+      ASSERT_EQ(std::bit_cast<std::uint64_t>(wide[k].dose),
+                std::bit_cast<std::uint64_t>(portable[k].dose))
+          << "trial " << trial << ", dose " << k;
+    }
+    compared += wide.size();
+  }
+  EXPECT_GT(compared, 20000u);
 }
 
 TEST(UvDose, TrailOnTheFloorFieldIsVisibleAllAlong) {
