@@ -95,6 +95,70 @@ __attribute__((target("avx2"))) int exact_windows_avx2(
 }
 #endif
 
+#if defined(__x86_64__)
+// classify()'s pass 1 on 16 pixels at a time with SSSE3/AVX2 byte shuffles (OpenCV's SSE2
+// deinterleave of 3 channels is a long chain of unpacks): the same integer tests and outputs as
+// the portable loop (candidate bit, (v << 8) | diff, the three planes). Returns the pixels done.
+__attribute__((target("avx2"))) int candidates_avx2(int n, const std::uint8_t* px,
+                                                    std::uint8_t* out, std::uint16_t* vd,
+                                                    std::uint8_t* plane_r, std::uint8_t* plane_g,
+                                                    std::uint8_t* plane_b, int s_floor,
+                                                    int v_floor) {
+  // Byte k of the result takes byte index[k] of the source (-1: zero); pixel i's channel c is
+  // byte 3 i + c of the 48 loaded.
+  auto pick = [](int channel, int part) {
+    alignas(16) std::int8_t index[16];
+    for (int i = 0; i < 16; ++i) {
+      const int byte = 3 * i + channel - 16 * part;
+      index[i] = static_cast<std::int8_t>(byte >= 0 && byte < 16 ? byte : -1);
+    }
+    return _mm_load_si128(reinterpret_cast<const __m128i*>(index));
+  };
+  __m128i shuffle[3][3];
+  for (int c = 0; c < 3; ++c) {
+    for (int part = 0; part < 3; ++part) shuffle[c][part] = pick(c, part);
+  }
+  const __m256i k255 = _mm256_set1_epi16(255);
+  const __m256i s_floor16 = _mm256_set1_epi16(static_cast<short>(s_floor));
+  const __m128i v_floor8 = _mm_set1_epi8(static_cast<char>(static_cast<std::uint8_t>(v_floor)));
+  const __m128i one = _mm_set1_epi8(1);
+  int x = 0;
+  for (; x + 16 <= n; x += 16) {
+    const std::uint8_t* p = px + 3 * x;
+    const __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
+    const __m128i b = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 16));
+    const __m128i c = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 32));
+    __m128i channel[3];
+    for (int k = 0; k < 3; ++k) {
+      channel[k] = _mm_or_si128(_mm_or_si128(_mm_shuffle_epi8(a, shuffle[k][0]),
+                                             _mm_shuffle_epi8(b, shuffle[k][1])),
+                                _mm_shuffle_epi8(c, shuffle[k][2]));
+    }
+    const __m128i r = channel[0], g = channel[1], bl = channel[2];
+    const __m128i v = _mm_max_epu8(r, _mm_max_epu8(g, bl));
+    const __m128i diff = _mm_sub_epi8(v, _mm_min_epu8(r, _mm_min_epu8(g, bl)));
+    // diff · 255 >= s_floor · v in 16 bits (both below 65536), unsigned: max(a, b) == a.
+    const __m256i d16 = _mm256_cvtepu8_epi16(diff);
+    const __m256i v16 = _mm256_cvtepu8_epi16(v);
+    const __m256i lhs = _mm256_mullo_epi16(d16, k255);
+    const __m256i rhs = _mm256_mullo_epi16(v16, s_floor16);
+    const __m256i saturated16 = _mm256_cmpeq_epi16(_mm256_max_epu16(lhs, rhs), lhs);
+    const __m128i saturated = _mm_packs_epi16(_mm256_castsi256_si128(saturated16),
+                                              _mm256_extracti128_si256(saturated16, 1));
+    const __m128i bright = _mm_cmpeq_epi8(_mm_max_epu8(v, v_floor8), v);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + x),
+                     _mm_and_si128(_mm_and_si128(saturated, bright), one));
+    // Little-endian u16 lanes of (diff, v) byte pairs: (v << 8) | diff.
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(vd + x), _mm_unpacklo_epi8(diff, v));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(vd + x + 8), _mm_unpackhi_epi8(diff, v));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(plane_r + x), r);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(plane_g + x), g);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(plane_b + x), bl);
+  }
+  return x;
+}
+#endif
+
 }  // namespace
 
 BlobDetector::BlobDetector(const CameraModel& model) : model_(model) {
@@ -185,6 +249,11 @@ void BlobDetector::classify(const cv::Mat& image) {
     std::uint8_t* __restrict plane_g = plane_r + pixels;
     std::uint8_t* __restrict plane_b = plane_g + pixels;
     int x = 0;
+#if defined(__x86_64__)
+    if (wide) {
+      x = candidates_avx2(cols, px, out, vd, plane_r, plane_g, plane_b, s_floor, v_floor);
+    }
+#endif
 #if CV_SIMD128
     // 16 pixels at a time with OpenCV's universal intrinsics (SSE2 on any x86-64).
     const cv::v_uint16x8 s_floor16 = cv::v_setall_u16(static_cast<std::uint16_t>(s_floor));
