@@ -11,6 +11,11 @@
 // working set instead of giving it back between simulations. Results do not depend on it
 // (only where memory comes from).
 //
+// It matters for simulations run on the main thread (the benchmarks; `habanero evaluate -j 1`:
+// 20 AGGREGATION runs 6.03-6.20 s against 6.30-6.48 s): worker threads allocate from arenas of
+// their own, which keep their memory already (`evaluate -j 2`, 40 runs: 6.32-6.44 s with it,
+// 6.35-6.38 s without).
+//
 // The habanero program, the calibration tool and the benchmarks call it first thing in main();
 // a program that embeds the library may call it too. Without glibc it does nothing.
 namespace habanero::core {
