@@ -640,8 +640,10 @@ void OmniCamera::add_pixel_noise(cv::Mat& levels, cv::Mat& out, core::RandomStre
   const int n = static_cast<int>(levels.total()) * 3;
   const float* table = noise_table_.data();
 #if defined(__x86_64__)
-  if (core::simd::avx2()) {
-    out.create(levels.size(), CV_8UC3);
+  out.create(levels.size(), CV_8UC3);
+  // The fused pass writes the frame as one run of bytes: not into a view of a larger image
+  // (a caller's ROI, which create() keeps), which convertTo fills row by row.
+  if (core::simd::avx2() && out.isContinuous()) {
     std::uint8_t* o = out.ptr<std::uint8_t>(0);
     const int done = add_noise_and_convert_avx2(v, o, n, table, state);
     add_noise_portable(v + done, n - done, table, state);

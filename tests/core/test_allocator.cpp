@@ -11,12 +11,17 @@
 namespace {
 
 TEST(Allocator, KeepFreedMemoryServesMegabyteBlocksFromTheHeap) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "the address sanitizer's allocator replaces glibc's (mallopt is refused)";
+#endif
   ASSERT_TRUE(habanero::core::keep_freed_memory());
 #if defined(__GLIBC__)
-  // A 4 MB block (a floor field's cell blocks are of this size) is no longer a mapping of its
-  // own, which the C library would return to the system when freed...
+  // A 24 MB block (a floor field's cell blocks reach a few MB; glibc's own adjustment of the
+  // threshold could have moved it only after freeing a mapped block at least this large, which
+  // nothing in this test program does) is no longer a mapping of its own, which the C library
+  // would return to the system when freed...
   const auto mapped_before = mallinfo2().hblks;
-  void* block = std::malloc(std::size_t{4} << 20);
+  void* block = std::malloc(std::size_t{24} << 20);
   ASSERT_NE(block, nullptr);
   EXPECT_EQ(mallinfo2().hblks, mapped_before);
   // ... and freeing it keeps the memory: the heap does not shrink.

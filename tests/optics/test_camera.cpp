@@ -550,6 +550,7 @@ TEST(Noise, PixelNoiseHasTheModelsStandardDeviation) {
 // noise so that levels clip at 0 and 255 (a lit LED, a black robot), with and without blur.
 TEST(Noise, PixelNoiseIsTheSameOnBothPathsAtAnySampling) {
   Avx2Restore restore;
+  if (!core::simd::avx2()) GTEST_SKIP() << "this CPU has no AVX2: only the portable path runs";
   BusyScene s;
   const int samplings[][2] = {{60, 26}, {9, 5}, {13, 3}, {36, 11}, {8, 1}};
   int zeros = 0, full = 0;  // clipped levels, over all samplings
@@ -567,10 +568,23 @@ TEST(Noise, PixelNoiseIsTheSameOnBothPathsAtAnySampling) {
       EXPECT_FALSE(identical(clean, noisy));
       zeros += cv::countNonZero(noisy.reshape(1) == 0);
       full += cv::countNonZero(noisy.reshape(1) == 255);
+      // (With blur the noise goes into the blurred levels, which last_levels() does not show:
+      // the 8-bit frames are compared then.)
       for (std::uint64_t seed = 1; seed <= 4; ++seed) {
         EXPECT_TRUE(same_levels_on_both_paths(camera, s.scene(), kViewer, seed))
             << sampling[0] << " x " << sampling[1] << ", blur " << blur << ", seed " << seed;
       }
+      // Into a view of a larger image (a caller's ROI, not one run of bytes): the same frame,
+      // and nothing written outside the view.
+      cv::Mat canvas(m.bearings + 4, m.radial_bins + 6, CV_8UC3, cv::Scalar(7, 7, 7));
+      cv::Mat view = canvas(cv::Rect(3, 2, m.radial_bins, m.bearings));
+      camera.render(s.scene(), kViewer, view, std::uint64_t{9});
+      cv::Mat whole;
+      camera.render(s.scene(), kViewer, whole, std::uint64_t{9});
+      EXPECT_TRUE(identical(view, whole)) << sampling[0] << " x " << sampling[1];
+      cv::Mat outside = canvas.clone();
+      outside(cv::Rect(3, 2, m.radial_bins, m.bearings)).setTo(cv::Scalar(7, 7, 7));
+      EXPECT_EQ(cv::countNonZero(outside.reshape(1) != 7), 0) << sampling[0] << " x " << sampling[1];
     }
   }
   EXPECT_GT(zeros, 20);

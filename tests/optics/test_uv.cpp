@@ -790,6 +790,7 @@ TEST(UvDose, SweepsAreBitIdenticalOnBothPaths) {
   struct Restore {
     ~Restore() { core::simd::allow_avx2(true); }
   } restore;
+  if (!core::simd::avx2()) GTEST_SKIP() << "this CPU has no AVX2: only the portable path runs";
   const double cell = 0.006;
   UvFootprint footprint(shipped(), epuck(), cell);
   const FloorGrid grid = square_floor(0.6, cell);
