@@ -31,6 +31,7 @@
 #include <vector>
 
 #include "core/allocator.h"
+#include "core/simd.h"
 #include "core/model.h"
 #include "core/random.h"
 #include "optics/camera_floor.h"
@@ -345,6 +346,10 @@ double false_blobs(const CameraModel& m, int frames) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (const std::string problem = habanero::core::simd::environment_problem(); !problem.empty()) {
+    std::fprintf(stderr, "%s: %s\n", "bench_camera", problem.c_str());
+    return 2;
+  }
   habanero::core::keep_freed_memory();  // as the habanero program does (core/allocator.h)
   std::string images;
   bool profile = false;
