@@ -51,18 +51,10 @@ constexpr std::size_t kLanes = UvKernel::kSimdBlock;
   }
 }
 
-
-// The same loop compiled twice: for the x86-64 baseline (SSE2, 4 lanes) and with AVX2 (8 lanes),
-// chosen at run time (core/simd.h). The operations are the same per lane (float products and
-// sums, truncation, integer products; no fused multiply-add), so both give the same bits.
-void place_cells_portable(const float* __restrict kx, const float* __restrict ky,
-                          const float* __restrict ke, std::size_t m, float u0, float v0, float cs,
-                          float sn, float dose_weight, std::int32_t width,
-                          std::int32_t* __restrict target, float* __restrict w00,
-                          float* __restrict w10, float* __restrict w01, float* __restrict w11) {
-  place_cells_body(kx, ky, ke, m, u0, v0, cs, sn, dose_weight, width, target, w00, w10, w01, w11);
-}
-
+// The same loop compiled twice: for the x86-64 baseline (SSE2, 4 lanes, in place_cells below)
+// and with AVX2 (8 lanes), chosen at run time (core/simd.h). The operations are the same per
+// lane (float products and sums, truncation, integer products; no fused multiply-add), so both
+// give the same bits.
 #if defined(__x86_64__)
 __attribute__((target("avx2"))) void place_cells_avx2(
     const float* __restrict kx, const float* __restrict ky, const float* __restrict ke,
@@ -83,8 +75,7 @@ void place_cells(const float* __restrict kx, const float* __restrict ky, const f
     return;
   }
 #endif
-  place_cells_portable(kx, ky, ke, m, u0, v0, cs, sn, dose_weight, width, target, w00, w10, w01,
-                       w11);
+  place_cells_body(kx, ky, ke, m, u0, v0, cs, sn, dose_weight, width, target, w00, w10, w01, w11);
 }
 
 }  // namespace
