@@ -30,8 +30,8 @@
 #include <string>
 #include <vector>
 
+#include "bench/start.h"
 #include "core/allocator.h"
-#include "core/simd.h"
 #include "core/model.h"
 #include "core/random.h"
 #include "optics/camera_floor.h"
@@ -346,10 +346,7 @@ double false_blobs(const CameraModel& m, int frames) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (const std::string problem = habanero::core::simd::environment_problem(); !problem.empty()) {
-    std::fprintf(stderr, "%s: %s\n", "bench_camera", problem.c_str());
-    return 2;
-  }
+  if (!habanero::benchmark::environment_ok("bench_camera")) return 2;
   habanero::core::keep_freed_memory();  // as the habanero program does (core/allocator.h)
   std::string images;
   bool profile = false;

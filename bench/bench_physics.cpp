@@ -16,8 +16,8 @@
 #include <string>
 #include <vector>
 
+#include "bench/start.h"
 #include "core/allocator.h"
-#include "core/simd.h"
 #include "apps/model_set.h"
 #include "core/model.h"
 #include "core/random.h"
@@ -248,10 +248,7 @@ Accuracy accuracy(const app::ModelSet& m) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (const std::string problem = habanero::core::simd::environment_problem(); !problem.empty()) {
-    std::fprintf(stderr, "%s: %s\n", "bench_physics", problem.c_str());
-    return 2;
-  }
+  if (!habanero::benchmark::environment_ok("bench_physics")) return 2;
   habanero::core::keep_freed_memory();  // as the habanero program does (core/allocator.h)
   const bool frontier = argc > 1 && std::strcmp(argv[1], "--frontier") == 0;
   const bool only_free = argc > 1 && std::strcmp(argv[1], "--free") == 0;

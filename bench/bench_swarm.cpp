@@ -17,8 +17,8 @@
 #include <fstream>
 #include <string>
 
+#include "bench/start.h"
 #include "core/allocator.h"
-#include "core/simd.h"
 #include "apps/mission_run.h"
 #include "apps/model_set.h"
 #include "automode/fsm_string.h"
@@ -154,10 +154,7 @@ void missions(int runs) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (const std::string problem = habanero::core::simd::environment_problem(); !problem.empty()) {
-    std::fprintf(stderr, "%s: %s\n", "bench_swarm", problem.c_str());
-    return 2;
-  }
+  if (!habanero::benchmark::environment_ok("bench_swarm")) return 2;
   bool mission_runs = false;
   bool default_allocator = false;
   int runs = 3;

@@ -15,8 +15,8 @@
 #include <string>
 #include <vector>
 
+#include "bench/start.h"
 #include "core/allocator.h"
-#include "core/simd.h"
 #include "core/model.h"
 #include "core/random.h"
 #include "optics/uv_dose.h"
@@ -163,10 +163,7 @@ void bench(double cell) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (const std::string problem = habanero::core::simd::environment_problem(); !problem.empty()) {
-    std::fprintf(stderr, "%s: %s\n", "bench_uv", problem.c_str());
-    return 2;
-  }
+  if (!habanero::benchmark::environment_ok("bench_uv")) return 2;
   habanero::core::keep_freed_memory();  // as the habanero program does (core/allocator.h)
   if (argc > 1) {
     const auto cell = core::parse_number(argv[1]);
