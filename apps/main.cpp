@@ -297,7 +297,9 @@ int main(int argc, char** argv) {
         c.network = habanero::automode::load_network(nn);
       } else if (!fsm.empty()) {
         c.kind = habanero::app::ControllerChoice::Kind::kFsm;
-        c.fsm = habanero::automode::parse_fsm(fsm);
+        std::vector<std::string> ignored;
+        c.fsm = habanero::automode::parse_fsm(fsm, {}, &ignored);
+        for (const std::string& w : ignored) std::cerr << "habanero: warning: " << w << "\n";
       } else if (controller == "random-walk") {
         c.kind = habanero::app::ControllerChoice::Kind::kRandomWalk;
       }

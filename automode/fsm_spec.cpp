@@ -161,13 +161,14 @@ void validate(const FsmSpec& spec) {
     const std::string field = "states[" + std::to_string(i) + "]";
     validate_behaviour(state.behaviour, field + ".behaviour");
     const int k = static_cast<int>(state.transitions.size());
-    // The grammar gives every state of a multi-state machine 1..4 transitions and a one-state
-    // machine none (NumConnections{i} is active only when NumStates > 1).
+    // The irace grammar gives every state of a multi-state machine 1..4 transitions and a
+    // one-state machine none (NumConnections{i} is active only when NumStates > 1); the original
+    // builder also reads a state with none (absorbing), so a spec may have 0..4.
     if (n == 1 && k != 0) {
       fail(field + ".transitions.size()", std::to_string(k), "must be 0 in a 1-state machine");
     }
-    if (n > 1 && (k < 1 || k > kMaxTransitionsPerState)) {
-      fail(field + ".transitions.size()", std::to_string(k), "out of range 1..4");
+    if (k > kMaxTransitionsPerState) {
+      fail(field + ".transitions.size()", std::to_string(k), "out of range 0..4");
     }
     for (int j = 0; j < k; ++j) {
       const TransitionSpec& t = state.transitions[j];

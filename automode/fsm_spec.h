@@ -110,7 +110,8 @@ struct TransitionSpec {
 
 struct StateSpec {
   BehaviourSpec behaviour;
-  /// 1..4 outgoing transitions when the machine has several states, none when it has one.
+  /// 0..4 outgoing transitions; none in a one-state machine. A state of a multi-state machine
+  /// with none is absorbing (the original builder reads it; irace's space never samples it).
   /// Their order is the string's order; the controller shuffles them at every step anyway.
   std::vector<TransitionSpec> transitions;
 

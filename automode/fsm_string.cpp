@@ -67,6 +67,12 @@ enum class Kind {
   kProbability,     // --p<i>x<j>
   kTargetColour,    // --l<i>x<j>
   kConditionFov,    // --f<i>x<j>
+  // Parameters the original builder reads for modules Habanero does not have (AutoMoDe
+  // `HandleState`/`HandleTransition` look for att, rep, cle and w too): accepted, always extra.
+  kAttraction,      // --att<i>
+  kRepulsion,       // --rep<i>
+  kColourEmitter,   // --cle<i>
+  kNeighbourWeight, // --w<i>x<j>
 };
 
 struct Key {
@@ -78,10 +84,18 @@ struct Key {
 
 bool is_transition_kind(Kind k) {
   return k == Kind::kDestination || k == Kind::kCondition || k == Kind::kProbability ||
-         k == Kind::kTargetColour || k == Kind::kConditionFov;
+         k == Kind::kTargetColour || k == Kind::kConditionFov || k == Kind::kNeighbourWeight;
 }
 
-bool is_real_kind(Kind k) { return k == Kind::kVelocity || k == Kind::kProbability; }
+// Keys no Habanero module reads: always an extra parameter.
+bool is_foreign_kind(Kind k) {
+  return k == Kind::kAttraction || k == Kind::kRepulsion || k == Kind::kColourEmitter ||
+         k == Kind::kNeighbourWeight;
+}
+
+bool is_real_kind(Kind k) {
+  return k == Kind::kVelocity || k == Kind::kProbability || is_foreign_kind(k);
+}
 
 struct KeyName {
   std::string_view prefix;
@@ -90,7 +104,7 @@ struct KeyName {
 };
 
 // "n" appears twice: --n<i> counts transitions, --n<i>x<j> is a destination.
-constexpr std::array<KeyName, 12> kKeyNames{{
+constexpr std::array<KeyName, 16> kKeyNames{{
     {"s", Kind::kBehaviour, false},
     {"rwm", Kind::kRandomWalk, false},
     {"clr", Kind::kColour, false},
@@ -103,6 +117,10 @@ constexpr std::array<KeyName, 12> kKeyNames{{
     {"p", Kind::kProbability, true},
     {"l", Kind::kTargetColour, true},
     {"f", Kind::kConditionFov, true},
+    {"att", Kind::kAttraction, false},
+    {"rep", Kind::kRepulsion, false},
+    {"cle", Kind::kColourEmitter, false},
+    {"w", Kind::kNeighbourWeight, true},
 }};
 
 std::string_view prefix_of(Kind kind) {
@@ -240,7 +258,8 @@ class Parser {
         fail(i,
              "unknown key (known: --nstates, --s<i>, --rwm<i>, --clr<i>, --fov<i>, --vel<i>, "
              "--phe<i>, --n<i>, --n<i>x<j>, --c<i>x<j>, --p<i>x<j>, --l<i>x<j>, --f<i>x<j>, "
-             "indices without leading zeros)");
+             "and the ignored --att<i>, --rep<i>, --cle<i>, --w<i>x<j>; indices without "
+             "leading zeros)");
       }
       if (i + 1 == n) fail(i, "key without a value at the end of the input");
       if (looks_like_key(tokens_[i + 1].text)) {
@@ -323,7 +342,8 @@ class Parser {
         check("phe", 0, 2);
         break;
       case Kind::kNumTransitions:
-        check("transition count", 1, kMaxTransitionsPerState);
+        // 0, like a missing --n<i>, makes an absorbing state (the original reads both).
+        check("transition count", 0, kMaxTransitionsPerState);
         break;
       case Kind::kDestination:
         break;  // its range depends on --nstates: pass 2
@@ -338,6 +358,10 @@ class Parser {
         break;
       case Kind::kVelocity:
       case Kind::kProbability:
+      case Kind::kAttraction:
+      case Kind::kRepulsion:
+      case Kind::kColourEmitter:
+      case Kind::kNeighbourWeight:
         break;  // reals, handled above
     }
   }
@@ -369,6 +393,71 @@ class Parser {
     return std::to_string(k.state) + "x" + std::to_string(k.transition);
   }
 
+  // The original builder (AutoMoDe's AutoMoDeFsmBuilder) does not read keys by name over the
+  // whole string: state i's keys are looked up only among the tokens from --s<i> up to
+  // --s<i+1> (the last state's up to the end), and transition j's condition keys only from
+  // --n<i>x<j> up to --n<i>x<j+1> (the last transition's up to the end of its state). A key
+  // outside its part is not found there (the original then stops on "Missing Parameter") or is
+  // found in another state's part, and parts out of order are undefined behaviour. So such a
+  // string has no meaning the original would agree with: it is refused here, naming the key and
+  // the part it must be in. --nstates may stand anywhere.
+  void check_segments(int n, const std::vector<int>& counts) const {
+    const int end = static_cast<int>(tokens_.size());
+    std::vector<int> s_token(n), s_end(n);
+    for (int i = 0; i < n; ++i) s_token[i] = find(Kind::kBehaviour, i)->key_token;
+    for (int i = 1; i < n; ++i) {
+      if (s_token[i] < s_token[i - 1]) {
+        fail(s_token[i], "--s" + std::to_string(i) + " comes before --s" + std::to_string(i - 1) +
+                             " (token " + std::to_string(tokens_[s_token[i - 1]].index) +
+                             "): the original AutoMoDe reads the states in ascending order, each "
+                             "from its --s<i> up to the next one");
+      }
+    }
+    for (int i = 0; i < n; ++i) s_end[i] = i + 1 < n ? s_token[i + 1] : end;
+    const auto part = [&](int from, int to) {
+      return "tokens " + std::to_string(tokens_[from].index) + ".." +
+             std::to_string(to == end ? tokens_.back().index : tokens_[to].index - 1);
+    };
+    for (const Key& k : order_) {
+      if (k.kind == Kind::kNumStates) continue;
+      const int t = entries_.at(k).key_token;
+      const int i = k.state;
+      if (t < s_token[i] || t >= s_end[i]) {
+        const std::string si = std::to_string(i);
+        fail(t, "outside state " + si + "'s part of the string (" + part(s_token[i], s_end[i]) +
+                    ", from --s" + si + (i + 1 < n ? " up to --s" + std::to_string(i + 1) : " on") +
+                    "): the original AutoMoDe reads a state's keys only there");
+      }
+    }
+    for (int i = 0; i < n; ++i) {
+      std::vector<int> d_token(counts[i]);
+      for (int j = 0; j < counts[i]; ++j) d_token[j] = find(Kind::kDestination, i, j)->key_token;
+      const std::string si = std::to_string(i);
+      for (int j = 1; j < counts[i]; ++j) {
+        if (d_token[j] < d_token[j - 1]) {
+          fail(d_token[j], "--n" + si + "x" + std::to_string(j) + " comes before --n" + si + "x" +
+                               std::to_string(j - 1) + " (token " +
+                               std::to_string(tokens_[d_token[j - 1]].index) +
+                               "): the original AutoMoDe reads a state's transitions in "
+                               "ascending order, each from its --n<i>x<j> up to the next one");
+        }
+      }
+      for (const Key& k : order_) {
+        if (!is_transition_kind(k.kind) || k.kind == Kind::kDestination || k.state != i) continue;
+        const int j = k.transition;
+        const int from = d_token[j];
+        const int to = j + 1 < counts[i] ? d_token[j + 1] : s_end[i];
+        const int t = entries_.at(k).key_token;
+        if (t < from || t >= to) {
+          const std::string sij = si + "x" + std::to_string(j);
+          fail(t, "outside transition " + sij + "'s part of the string (" + part(from, to) +
+                      ", from --n" + sij + "): the original AutoMoDe reads a transition's "
+                      "condition keys only there");
+        }
+      }
+    }
+  }
+
   // Pass 2: rules relating keys to each other, checked in an order where each check may rely on
   // the previous ones (a transition index is checked against an --n<i> known to exist).
   FsmSpec build() {
@@ -386,8 +475,10 @@ class Parser {
     }
     if (n == 1) {
       for (const Key& k : order_) {
-        if (k.kind == Kind::kNumTransitions || is_transition_kind(k.kind)) {
-          fail(entries_.at(k).key_token, "a 1-state machine (--nstates 1) has no transitions");
+        const Entry& e = entries_.at(k);
+        // "--n0 0" says what the machine is anyway; the original accepts it.
+        if ((k.kind == Kind::kNumTransitions && e.integer != 0) || is_transition_kind(k.kind)) {
+          fail(e.key_token, "a 1-state machine (--nstates 1) has no transitions");
         }
       }
     }
@@ -412,19 +503,22 @@ class Parser {
                                      " has no behaviour");
       }
       spec.states[i].behaviour.id = static_cast<BehaviourId>(s->integer);
-      if (n > 1) {
-        const Entry* c = find(Kind::kNumTransitions, i);
-        if (c == nullptr) {
-          fail(s->key_token, "missing --n" + si + ": state " + si + " of a " + std::to_string(n) +
-                                 "-state machine needs 1..4 transitions");
-        }
-        counts[i] = c->integer;
-      }
+      // A state without --n<i> (or with --n<i> 0) has no outgoing transition: once entered, it
+      // is never left. The original builder reads it so (two of the original scenario FSMs end
+      // in such a state).
+      if (const Entry* c = find(Kind::kNumTransitions, i)) counts[i] = c->integer;
     }
 
     for (const Key& k : order_) {
       if (is_transition_kind(k.kind) && k.transition >= counts[k.state]) {
         const std::string si = std::to_string(k.state);
+        const Entry* c = find(Kind::kNumTransitions, k.state);
+        if (counts[k.state] == 0) {
+          fail(entries_.at(k).key_token,
+               "transition key of state " + si + ", which has no transitions (" +
+                   (c == nullptr ? "no --n" + si : "--n" + si + " 0") +
+                   "): give --n" + si + " the number of transitions");
+        }
         fail(entries_.at(k).key_token,
              "transition index " + std::to_string(k.transition) + " out of range: --n" + si + " " +
                  std::to_string(counts[k.state]) + " gives transitions 0.." +
@@ -454,11 +548,15 @@ class Parser {
       }
     }
 
+    check_segments(n, counts);
+
     // Parameters that the module does not use.
     for (const Key& k : order_) {
       const Entry& e = entries_.at(k);
       const std::string name(prefix_of(k.kind));
-      if (k.kind == Kind::kRandomWalk || k.kind == Kind::kColour || k.kind == Kind::kFov ||
+      if (is_foreign_kind(k.kind)) {
+        extra(e, "no Habanero module reads " + name + " (the original AutoMoDe ignores it too)");
+      } else if (k.kind == Kind::kRandomWalk || k.kind == Kind::kColour || k.kind == Kind::kFov ||
           k.kind == Kind::kVelocity) {
         const BehaviourId id = spec.states[k.state].behaviour.id;
         const bool used = k.kind == Kind::kRandomWalk ? behaviour_uses_rwm(id)
@@ -575,7 +673,9 @@ std::string to_fsm_string(const FsmSpec& spec) {
       put("vel", si, format_real(b.velocity));
     }
     put("phe", si, num(b.trail));
-    if (n > 1) put("n", si, std::to_string(state.transitions.size()));
+    // An absorbing state (no transitions) is written without --n<i>, as the original scenario
+    // files write it.
+    if (!state.transitions.empty()) put("n", si, std::to_string(state.transitions.size()));
     for (std::size_t j = 0; j < state.transitions.size(); ++j) {
       const TransitionSpec& t = state.transitions[j];
       const ConditionSpec& c = t.condition;

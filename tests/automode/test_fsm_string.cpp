@@ -303,17 +303,40 @@ TEST(FsmString, EqualityIgnoresUnusedFieldsButNotUsedOnes) {
   EXPECT_NE(floor, floor_p);
 }
 
-TEST(FsmString, ShuffledKeysParseToTheSameSpec) {
+// The original reads state i's keys anywhere between --s<i> and --s<i+1>, and a transition's
+// condition keys anywhere between its --n<i>x<j> and the next one; --nstates anywhere. Shuffling
+// the keys within those parts keeps the meaning.
+TEST(FsmString, KeysShuffledWithinTheirPartsParseToTheSameSpec) {
   RandomSpecs gen(7);
+  using Pair = std::pair<std::string, std::string>;
   for (int k = 0; k < 500; ++k) {
     const FsmSpec spec = gen.next();
     const std::vector<std::string> tokens = Split(to_fsm_string(spec));
-    std::vector<std::pair<std::string, std::string>> pairs;
-    for (std::size_t i = 0; i + 1 < tokens.size(); i += 2)
-      pairs.emplace_back(tokens[i], tokens[i + 1]);
-    std::shuffle(pairs.begin(), pairs.end(), gen.rng());
+    // Parts: a state's head (its --s<i> first, then its behaviour keys and --n<i> in any order),
+    // then per transition its --n<i>x<j> first and its condition keys in any order.
+    std::vector<std::vector<Pair>> parts;
+    Pair nstates;
+    for (std::size_t i = 0; i + 1 < tokens.size(); i += 2) {
+      const Pair p(tokens[i], tokens[i + 1]);
+      const bool is_state = p.first.rfind("--s", 0) == 0;
+      const bool is_destination =
+          p.first.rfind("--n", 0) == 0 && p.first.find('x') != std::string::npos;
+      if (p.first == "--nstates") {
+        nstates = p;
+      } else if (is_state || is_destination) {
+        parts.push_back({p});
+      } else {
+        parts.back().push_back(p);
+      }
+    }
     std::string shuffled;
-    for (const auto& [key, value] : pairs) shuffled += key + " " + value + "\t";
+    std::uniform_int_distribution<std::size_t> where(0, parts.size() - 1);
+    const std::size_t nstates_part = where(gen.rng());
+    for (std::size_t q = 0; q < parts.size(); ++q) {
+      std::shuffle(parts[q].begin() + 1, parts[q].end(), gen.rng());
+      for (const auto& [key, value] : parts[q]) shuffled += key + " " + value + "\t";
+      if (q == nstates_part) shuffled += nstates.first + " " + nstates.second + "\t";
+    }
     SCOPED_TRACE(shuffled);
     ASSERT_EQ(parse_fsm(shuffled), spec);
   }
@@ -517,8 +540,8 @@ TEST(FsmStringError, ValueOutOfRange) {
       {"--nstates 1 --s0 5 --fov0 0 --vel0 0 --phe0 0", 7, "--vel0", "vel 0 out of range (0, 1]"},
       {"--nstates 1 --s0 5 --fov0 0 --vel0 1.5 --phe0 0", 7, "--vel0",
        "vel 1.5 out of range (0, 1]"},
-      {"--nstates 2 --s0 1 --phe0 0 --n0 0", 7, "--n0", "transition count 0 out of range 1..4"},
-      {"--nstates 2 --s0 1 --phe0 0 --n0 5", 7, "--n0", "transition count 5 out of range 1..4"},
+      {"--nstates 2 --s0 1 --phe0 0 --n0 -1", 7, "--n0", "transition count -1 out of range 0..4"},
+      {"--nstates 2 --s0 1 --phe0 0 --n0 5", 7, "--n0", "transition count 5 out of range 0..4"},
       {head + "7 --p0x0 0.5" + tail, 11, "--c0x0", "condition id 7 out of range 0..6"},
       {head + "4 --p0x0 -0.1" + tail, 13, "--p0x0", "p -0.1 out of range [0, 1]"},
       {head + "4 --p0x0 1.0000000000000002" + tail, 13, "--p0x0",
@@ -596,11 +619,31 @@ TEST(FsmStringError, MissingBehaviourParameter) {
   }
 }
 
-TEST(FsmStringError, MissingTransitionCount) {
-  const std::string s = "--nstates 2 --s0 1 --phe0 0 --s1 1 --phe1 0";
-  EXPECT_THAT(ErrorOf(s),
-              HasSubstr(At(s, 3, "--s0") +
-                        "missing --n0: state 0 of a 2-state machine needs 1..4 transitions"));
+TEST(FsmString, AStateWithoutTransitionCountIsAbsorbing) {
+  // Both states absorbing: the machine stays in state 0 for ever, as in the original.
+  const FsmSpec spec = parse_fsm("--nstates 2 --s0 1 --phe0 0 --s1 1 --phe1 0");
+  ASSERT_EQ(spec.states.size(), 2u);
+  EXPECT_TRUE(spec.states[0].transitions.empty());
+  EXPECT_TRUE(spec.states[1].transitions.empty());
+  // "--n1 0" means the same and is written without --n1.
+  const std::string zero = "--nstates 2 --s0 1 --phe0 0 --n0 1 --n0x0 0 --c0x0 4 --p0x0 0.5 "
+                           "--s1 1 --phe1 0 --n1 0";
+  const FsmSpec z = parse_fsm(zero);
+  EXPECT_TRUE(z.states[1].transitions.empty());
+  EXPECT_EQ(to_fsm_string(z), zero.substr(0, zero.size() - std::string(" --n1 0").size()));
+  // In a one-state machine, "--n0 0" is accepted too.
+  EXPECT_EQ(parse_fsm(kOneStop + " --n0 0"), parse_fsm(kOneStop));
+}
+
+TEST(FsmStringError, TransitionKeysOfAStateWithoutTransitions) {
+  const std::string s = "--nstates 2 --s0 1 --phe0 0 --n0x0 0 --c0x0 4 --p0x0 0.5 --s1 1 --phe1 0";
+  EXPECT_EQ(ErrorOf(s),
+            At(s, 7, "--n0x0") + "transition key of state 0, which has no transitions (no "
+                                 "--n0): give --n0 the number of transitions");
+  const std::string t =
+      "--nstates 2 --s0 1 --phe0 0 --n0 0 --n0x0 0 --c0x0 4 --p0x0 0.5 --s1 1 --phe1 0";
+  EXPECT_THAT(ErrorOf(t), HasSubstr(At(t, 9, "--n0x0") + "transition key of state 0, which has "
+                                                         "no transitions (--n0 0)"));
 }
 
 TEST(FsmStringError, MissingTransition) {
@@ -633,36 +676,41 @@ TEST(FsmStringError, MissingConditionParameter) {
   }
 }
 
-TEST(FsmStringError, ExtraBehaviourParameterIsRejected) {
+FsmParseOptions Strict() {
+  FsmParseOptions strict;
+  strict.allow_extra_parameters = false;
+  return strict;
+}
+
+TEST(FsmStringError, ExtraBehaviourParameterIsRejectedWhenStrict) {
   const std::string s = "--nstates 1 --s0 1 --rwm0 20 --phe0 0";
-  EXPECT_EQ(ErrorOf(s),
+  EXPECT_EQ(ErrorOf(s, Strict()),
             "FSM string, token 5 ('--rwm0' at character 20): extra parameter: "
             "behaviour 1 (Stop) of state 0 takes no rwm");
   const std::string t = "--nstates 1 --s0 0 --rwm0 20 --vel0 1.0 --phe0 0";
-  EXPECT_THAT(ErrorOf(t), HasSubstr(At(t, 7, "--vel0") +
+  EXPECT_THAT(ErrorOf(t, Strict()), HasSubstr(At(t, 7, "--vel0") +
                                     "extra parameter: behaviour 0 (Exploration) of state 0 "
                                     "takes no vel"));
   const std::string u = "--nstates 1 --s0 5 --clr0 2 --fov0 0 --phe0 0";
-  EXPECT_THAT(ErrorOf(u),
+  EXPECT_THAT(ErrorOf(u, Strict()),
               HasSubstr(At(u, 5, "--clr0") + "extra parameter: behaviour 5 "
                                              "(Go-to-Pheromone) of state 0 takes no clr"));
 }
 
-TEST(FsmStringError, ExtraConditionParameterIsRejected) {
+TEST(FsmStringError, ExtraConditionParameterIsRejectedWhenStrict) {
   const std::string s =
       "--nstates 2 --s0 1 --phe0 0 --n0 1 --n0x0 0 --c0x0 6 --p0x0 0.5 --l0x0 3 --f0x0 0 "
       "--s1 1 --phe1 0 --n1 1 --n1x0 0 --c1x0 0 --p1x0 0.5 --f1x0 1";
-  EXPECT_THAT(ErrorOf(s), HasSubstr(At(s, 15, "--l0x0") +
+  EXPECT_THAT(ErrorOf(s, Strict()), HasSubstr(At(s, 15, "--l0x0") +
                                     "extra parameter: condition 6 (Pheromone-Detected) of "
                                     "transition 0x0 takes no l"));
 }
 
-TEST(FsmString, ExtraParametersIgnoredWithWarningsWhenAllowed) {
+TEST(FsmString, ExtraParametersIgnoredWithWarningsByDefault) {
   const std::string s =
       "--nstates 2 --s0 1 --rwm0 20 --phe0 0 --n0 1 --n0x0 0 --c0x0 6 --p0x0 0.5 --l0x0 3 "
       "--f0x0 0 --s1 1 --phe1 0 --n1 1 --n1x0 0 --c1x0 0 --p1x0 0.5 --f1x0 1";
-  FsmParseOptions options;
-  options.allow_extra_parameters = true;
+  const FsmParseOptions options;  // the default: as the original, ignore them
   std::vector<std::string> warnings;
   const FsmSpec spec = parse_fsm(s, options, &warnings);
   ASSERT_EQ(warnings.size(), 3u);
@@ -688,9 +736,8 @@ TEST(FsmStringError, TransitionsInAOneStateMachine) {
             "(--nstates 1) has no transitions");
   const std::string t = kOneStop + " --c0x0 4";
   EXPECT_THAT(ErrorOf(t), HasSubstr(At(t, 7, "--c0x0") + "a 1-state machine"));
-  FsmParseOptions lenient;
-  lenient.allow_extra_parameters = true;  // not an "extra": rejected whatever the options
-  EXPECT_THAT(ErrorOf(s, lenient), HasSubstr("a 1-state machine (--nstates 1) has no transitions"));
+  // Not an "extra": rejected whatever the options.
+  EXPECT_THAT(ErrorOf(s, Strict()), HasSubstr("a 1-state machine (--nstates 1) has no transitions"));
 }
 
 TEST(FsmStringError, PositionsCountFromTheOriginalStringWithAnyWhitespace) {
@@ -716,6 +763,139 @@ TEST(FsmStringError, LongTokensAreShortenedInMessages) {
   EXPECT_LT(e.size(), 400u);
 }
 
+// A key outside the part where the original looks for it: the original would not find it
+// ("Missing Parameter"), find another, or read parts out of order (undefined behaviour).
+TEST(FsmStringError, KeysOutsideTheirPartAreRefusedWithThePart) {
+  // --rwm0 after --s1.
+  const std::string a =
+      "--nstates 2 --s0 0 --phe0 0 --n0 1 --n0x0 0 --c0x0 4 --p0x0 0.5 --s1 1 --phe1 0 --rwm0 5";
+  EXPECT_EQ(ErrorOf(a), At(a, 19, "--rwm0") +
+                            "outside state 0's part of the string (tokens 3..14, from --s0 up "
+                            "to --s1): the original AutoMoDe reads a state's keys only there");
+  // --p0x0 before its --n0x0 (inside state 0, outside transition 0x0).
+  const std::string b =
+      "--nstates 2 --s0 1 --phe0 0 --n0 1 --p0x0 0.5 --n0x0 0 --c0x0 4 --s1 1 --phe1 0";
+  EXPECT_EQ(ErrorOf(b), At(b, 9, "--p0x0") +
+                            "outside transition 0x0's part of the string (tokens 11..14, from "
+                            "--n0x0): the original AutoMoDe reads a transition's condition keys "
+                            "only there");
+  // A condition key of transition 0x0 after --n0x1.
+  const std::string c =
+      "--nstates 2 --s0 1 --phe0 0 --n0 2 --n0x0 0 --n0x1 0 --c0x1 4 --p0x1 0.5 --c0x0 4 "
+      "--p0x0 0.5 --s1 1 --phe1 0";
+  EXPECT_THAT(ErrorOf(c), HasSubstr(At(c, 17, "--c0x0") + "outside transition 0x0's part"));
+  // States out of order.
+  const std::string d = "--nstates 2 --s1 1 --phe1 0 --s0 1 --phe0 0";
+  EXPECT_EQ(ErrorOf(d), At(d, 3, "--s1") + "--s1 comes before --s0 (token 7): the original "
+                                           "AutoMoDe reads the states in ascending order, each "
+                                           "from its --s<i> up to the next one");
+  // Transitions out of order.
+  const std::string e =
+      "--nstates 2 --s0 1 --phe0 0 --n0 2 --n0x1 0 --c0x1 4 --p0x1 0.5 --n0x0 0 --c0x0 4 "
+      "--p0x0 0.5 --s1 1 --phe1 0";
+  EXPECT_THAT(ErrorOf(e), HasSubstr(At(e, 9, "--n0x1") + "--n0x1 comes before --n0x0 (token 15)"));
+  // A key before the first state.
+  const std::string f = "--phe0 0 --nstates 1 --s0 1";
+  EXPECT_THAT(ErrorOf(f), HasSubstr(At(f, 1, "--phe0") + "outside state 0's part of the string "
+                                                         "(tokens 5..6, from --s0 on)"));
+}
+
+// The four FSMs of the original scenario files (experiments-loop-functions, branch habanero,
+// scenarios/phormica/hab*.argos), verbatim, whitespace as in the files.
+const std::vector<std::string>& ScenarioFsms() {
+  static const std::vector<std::string> fsms = {
+      // habAggregation.argos
+      "--nstates 4 --s0 1 --phe0 0 --n0 3 --n0x0 0 --c0x0 4 --p0x0 0.82 --n0x1 2 --c0x1 3 "
+      "--p0x1 0.47 --n0x2 0 --c0x2 0 --p0x2 0.3 --s1 5 --fov1 1 --vel1 1.0 --phe1 0 --n1 1 "
+      "--n1x0 1 --c1x0 2 --p1x0 0.8 --s2 5 --fov2 1 --vel2 1.0 --phe2 0 --n2 2 --n2x0 0 --c2x0 6 "
+      "--p2x0 0.52 --f2x0 0 --n2x1 1 --c2x1 5 --p2x1 0.42 --f2x1 1 --l2x1 3 --s3 1 --phe3 2 "
+      "--n3 4 --n3x0 2 --c3x0 4 --p3x0 0.82 --n3x1 0 --c3x1 3 --p3x1 0.44 --n3x2 0 --c3x2 6 "
+      "--p3x2 0.42 --f3x2 1 --n3x3 1 --c3x3 1 --p3x3 0.46",
+      // habDecision.argos
+      " --nstates 4 --s0 5 --fov0 1 --vel0 1.0 --phe0 0 --n0 1 --n0x0 0 --c0x0 5 --p0x0 0.04 "
+      "--f0x0 0 --l0x0 2 --s1 4 --phe1 2 --n1 1 --n1x0 1 --c1x0 5 --p1x0 0.65 --f1x0 0 --l1x0 2 "
+      "--s2 3 --fov2 1 --vel2 1.0 --clr2 3 --phe2 1 --n2 1 --n2x0 1 --c2x0 3 --p2x0 0.67 --s3 5 "
+      "--fov3 1 --vel3 1.0 --phe3 2 --n3 3 --n3x0 2 --c3x0 6 --p3x0 0.62 --f3x0 0 --n3x1 2 "
+      "--c3x1 3 --p3x1 0.45 --n3x2 0 --c3x2 5 --p3x2 0.57 --f3x2 1 --l3x2 2\n    ",
+      // habRendezvous.argos (written over several lines there)
+      " --nstates 3 \n      --s0 3 --fov0 1 --vel0 1.0 --phe0 2 --clr0 2 --n0 2 --n0x0 0 "
+      "--c0x0 5 --p0x0 0.99 --f0x0 1 --l0x0 3 --n0x1 0 --c0x1 6 --p0x1 0.95 --f0x1 1 \n"
+      "      --s1 2 --fov1 1 --vel1 1.0 --phe1 2 --clr1 2 --n1 1 --n1x0 1 --c1x0 0 --p1x0 0.97 "
+      "\n      --s2 1 --phe2 2\n    ",
+      // habStop.argos
+      "--nstates 2 \n      --s0 0 --rwm0 10 --phe0 0 --n0 1 --n0x0 0 --c0x0 1 --p0x0 0.9 "
+      "\n      --s1 1 --phe1 1",
+  };
+  return fsms;
+}
+
+TEST(FsmString, TheOriginalScenarioFsmsAreReadWithTheirMeaning) {
+  std::vector<FsmSpec> specs;
+  for (const std::string& s : ScenarioFsms()) {
+    SCOPED_TRACE(s);
+    std::vector<std::string> warnings;
+    specs.push_back(parse_fsm(s, {}, &warnings));
+    EXPECT_TRUE(warnings.empty()) << warnings.front();
+    // Written back, the string reads to the same machine (and only keys the original reads).
+    EXPECT_EQ(parse_fsm(to_fsm_string(specs.back()), Strict()), specs.back());
+  }
+  // RENDEZVOUS POINT: state 2 (Stop, thick trail) has no --n2: absorbing.
+  const FsmSpec& rv = specs[2];
+  ASSERT_EQ(rv.states.size(), 3u);
+  EXPECT_EQ(rv.states[0].behaviour.id, BehaviourId::kAvoidColour);
+  EXPECT_EQ(rv.states[0].behaviour.colour, TargetColour::kGreen);
+  ASSERT_EQ(rv.states[0].transitions.size(), 2u);
+  EXPECT_EQ(rv.states[0].transitions[0].destination, 1);
+  EXPECT_EQ(rv.states[0].transitions[1].destination, 1);
+  EXPECT_EQ(rv.states[1].transitions[0].destination, 2);  // index 1 among {0, 2}
+  EXPECT_EQ(rv.states[1].transitions[0].condition.id, ConditionId::kBlackFloor);
+  EXPECT_EQ(rv.states[2].behaviour.id, BehaviourId::kStop);
+  EXPECT_EQ(rv.states[2].behaviour.trail, PheromoneTrail::kThick);
+  EXPECT_TRUE(rv.states[2].transitions.empty());
+  EXPECT_THAT(to_fsm_string(rv), ::testing::EndsWith("--s2 1 --phe2 2"));
+  // STOP: explore until a gray floor (p 0.9), then stop laying a thin trail for ever.
+  const FsmSpec& st = specs[3];
+  ASSERT_EQ(st.states.size(), 2u);
+  EXPECT_EQ(st.states[0].behaviour.random_walk, 10);
+  EXPECT_EQ(st.states[0].transitions[0].condition.id, ConditionId::kGrayFloor);
+  EXPECT_EQ(st.states[0].transitions[0].condition.probability, 0.9);
+  EXPECT_TRUE(st.states[1].transitions.empty());
+  EXPECT_EQ(st.states[1].behaviour.trail, PheromoneTrail::kThin);
+  EXPECT_EQ(to_fsm_string(st), "--nstates 2 --s0 0 --rwm0 10 --phe0 0 --n0 1 --n0x0 0 --c0x0 1 "
+                               "--p0x0 0.9 --s1 1 --phe1 1");
+  // AGGREGATION and DECISION MAKING are canonical apart from whitespace and the order of keys
+  // within a part (the file writes --f2x1 before --l2x1): the same pairs.
+  const auto pairs = [](const std::string& text) {
+    const std::vector<std::string> t = Split(text);
+    std::vector<std::string> p;
+    for (std::size_t i = 0; i + 1 < t.size(); i += 2) p.push_back(t[i] + " " + t[i + 1]);
+    std::sort(p.begin(), p.end());
+    return p;
+  };
+  EXPECT_EQ(pairs(to_fsm_string(specs[0])), pairs(ScenarioFsms()[0]));
+  EXPECT_EQ(pairs(to_fsm_string(specs[1])), pairs(ScenarioFsms()[1]));
+  EXPECT_EQ(specs[1].states[2].behaviour.colour, TargetColour::kBlue);
+  EXPECT_EQ(specs[1].states[2].transitions[0].condition.id, ConditionId::kFixedProbabilityAlt);
+}
+
+// Keys the original builder looks for although no Habanero module reads them.
+TEST(FsmString, KeysOfModulesHabaneroLacksAreIgnoredWithWarnings) {
+  const std::string s =
+      "--nstates 2 --s0 1 --att0 2.5 --phe0 0 --rep0 1 --cle0 3 --n0 1 --n0x0 0 --c0x0 4 "
+      "--p0x0 0.5 --w0x0 3.0 --s1 1 --phe1 0";
+  std::vector<std::string> warnings;
+  const FsmSpec spec = parse_fsm(s, {}, &warnings);
+  ASSERT_EQ(warnings.size(), 4u);
+  EXPECT_THAT(warnings[0], HasSubstr(At(s, 5, "--att0") + "ignored extra parameter: no Habanero "
+                                                          "module reads att"));
+  EXPECT_THAT(warnings[3], HasSubstr(At(s, 21, "--w0x0") + "ignored extra parameter"));
+  EXPECT_EQ(to_fsm_string(spec), "--nstates 2 --s0 1 --phe0 0 --n0 1 --n0x0 0 --c0x0 4 --p0x0 0.5 "
+                                 "--s1 1 --phe1 0");
+  EXPECT_THAT(ErrorOf(s, Strict()), HasSubstr(At(s, 5, "--att0") + "extra parameter"));
+  EXPECT_THAT(ErrorOf("--nstates 1 --s0 1 --phe0 0 --att0 x"),
+              HasSubstr("value 'x' is not a real number"));
+}
+
 // ---------------------------------------------------------------------------------------------
 // Writing an invalid spec.
 
@@ -728,6 +908,14 @@ TEST(FsmSpecValidate, NamesTheFieldValueAndRule) {
       return e.what();
     }
     ADD_FAILURE() << "accepted";
+    return "";
+  };
+  const auto error_of_none = [](const FsmSpec& spec) -> std::string {
+    try {
+      return to_fsm_string(spec);
+    } catch (const FsmError& e) {
+      ADD_FAILURE() << e.what();
+    }
     return "";
   };
   FsmSpec s = good;
@@ -749,8 +937,11 @@ TEST(FsmSpecValidate, NamesTheFieldValueAndRule) {
   s.states[0].behaviour.random_walk = 101;
   EXPECT_THAT(error_of(s), HasSubstr("states[0].behaviour.random_walk = 101 out of range 1..100"));
   s = good;
-  s.states[2].transitions.clear();
-  EXPECT_THAT(error_of(s), HasSubstr("states[2].transitions.size() = 0 out of range 1..4"));
+  s.states[2].transitions.resize(5, s.states[2].transitions[0]);
+  EXPECT_THAT(error_of(s), HasSubstr("states[2].transitions.size() = 5 out of range 0..4"));
+  s = good;
+  s.states[2].transitions.clear();  // absorbing: valid, written without --n2
+  EXPECT_THAT(error_of_none(s), ::testing::EndsWith("--s2 1 --phe2 2"));
   s = good;
   s.states.resize(1);
   EXPECT_THAT(error_of(s), HasSubstr("must be 0 in a 1-state machine"));
