@@ -55,7 +55,11 @@ std::vector<ControllerLine> read_controllers(const std::string& path) {
     } else {
       try {
         c.choice.kind = ControllerChoice::Kind::kFsm;
-        c.choice.fsm = automode::parse_fsm(c.text);
+        std::vector<std::string> ignored;
+        c.choice.fsm = automode::parse_fsm(c.text, {}, &ignored);
+        for (const std::string& w : ignored) {
+          std::cerr << "habanero: warning: " << path << ":" << n << ": " << w << "\n";
+        }
       } catch (const core::UsageError& e) {
         throw core::UsageError(path + ":" + std::to_string(n) + ": " + e.what());
       }
@@ -125,7 +129,7 @@ std::vector<EvaluationRow> run_evaluate(const EvaluateOptions& o) {
         const auto t0 = std::chrono::steady_clock::now();
         auto run = prepare_run(models, setup, c.choice.needs_camera());
         const auto r = automode::run_mission(*run.sim, models.mission.objective, run.events,
-                                             controller_factory(c.choice), setup.seed,
+                                             controller_factory(c.choice, models.modules), setup.seed,
                                              run.steps, {}, o.stop);
         auto& row = rows[k];
         row.controller = static_cast<int>(k / seeds);

@@ -127,7 +127,7 @@ double run_target(const ModelSources& base, const RunSetup& base_setup,
   setup.seed = seed;
   auto run = prepare_run(models, setup, c.needs_camera());
   return automode::run_mission(*run.sim, models.mission.objective, run.events,
-                               controller_factory(c), seed, run.steps)
+                               controller_factory(c, models.modules), seed, run.steps)
       .cost;
 }
 

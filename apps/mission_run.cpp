@@ -28,13 +28,17 @@ class ConstantController : public automode::Controller {
 
 }  // namespace
 
-automode::ControllerFactory controller_factory(const ControllerChoice& choice) {
-  return [choice](int, core::RandomStream random) -> std::unique_ptr<automode::Controller> {
+automode::ControllerFactory controller_factory(const ControllerChoice& choice,
+                                               const automode::ModuleOptions& profile_modules) {
+  automode::ModuleOptions modules = profile_modules;
+  modules.legacy_waggle = modules.legacy_waggle || choice.modules.legacy_waggle;
+  return [choice, modules](int, core::RandomStream random)
+             -> std::unique_ptr<automode::Controller> {
     switch (choice.kind) {
       case ControllerChoice::Kind::kWheels:
         return std::make_unique<ConstantController>(choice);
       case ControllerChoice::Kind::kFsm:
-        return std::make_unique<automode::FsmController>(choice.fsm, random, choice.modules);
+        return std::make_unique<automode::FsmController>(choice.fsm, random, modules);
       case ControllerChoice::Kind::kNetwork:
         return std::make_unique<automode::NeuralController>(choice.network);
       case ControllerChoice::Kind::kRandomWalk:

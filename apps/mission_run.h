@@ -25,7 +25,8 @@ struct ControllerChoice {
   double uv_for = std::numeric_limits<double>::infinity();
   /// kRandomWalk: most control steps of one turn.
   int random_walk_steps = 20;
-  /// Paper vs original-code semantics of the modules.
+  /// Module semantics asked for on the command line (--legacy-waggle); combined with the
+  /// profile's (ModelSet::modules) by controller_factory.
   automode::ModuleOptions modules;
   bool needs_camera() const { return kind == Kind::kFsm || kind == Kind::kNetwork; }
 };
@@ -55,6 +56,9 @@ struct PreparedRun {
 
 PreparedRun prepare_run(const ModelSet& models, const RunSetup& setup, bool cameras);
 
-automode::ControllerFactory controller_factory(const ControllerChoice& choice);
+/// Controllers for `choice`, their modules with the profile's semantics (`profile_modules`,
+/// ModelSet::modules); --legacy-waggle (choice.modules.legacy_waggle) adds the original Waggle.
+automode::ControllerFactory controller_factory(const ControllerChoice& choice,
+                                               const automode::ModuleOptions& profile_modules);
 
 }  // namespace habanero::app

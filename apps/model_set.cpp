@@ -72,10 +72,13 @@ std::string profile_kind(const core::ModelDocument& doc) {
   return k;
 }
 
-void check_physics_profile(const core::ModelDocument& doc) {
+automode::ModuleOptions load_physics_profile(const core::ModelDocument& doc) {
   core::ModelReader reader(doc);
-  reader.root("profile").choice("kind", {"physics"});
+  auto root = reader.root("profile");
+  root.choice("kind", {"physics"});
+  const automode::ModuleOptions modules = automode::read_module_options(root);
   reader.finish();
+  return modules;
 }
 
 }  // namespace
@@ -128,8 +131,9 @@ ModelSet load_model_set(const ModelSources& sources) {
   set.profile_kind = profile_kind(set.documents[kProfile]);
   if (set.profile_kind == "abstract") {
     set.abstract = automode::load_abstract_profile(set.documents[kProfile]);
+    set.modules = set.abstract.modules;
   } else {
-    check_physics_profile(set.documents[kProfile]);
+    set.modules = load_physics_profile(set.documents[kProfile]);
   }
   set.mission = automode::load_mission_model(set.documents[kMission]);
   set.scenario = set.mission.scenario;
@@ -166,7 +170,7 @@ std::vector<std::string> validate_model_file(const std::filesystem::path& file) 
       if (profile_kind(doc) == "abstract") {
         automode::load_abstract_profile(doc);
       } else {
-        check_physics_profile(doc);
+        load_physics_profile(doc);
       }
     } else if (root == "arena") {
       world::load_arena_model(doc);

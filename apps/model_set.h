@@ -45,6 +45,8 @@ struct ModelSet {
   /// The profile's kind ("physics" or "abstract") and, for the abstract one, its parameters.
   std::string profile_kind = "physics";
   automode::AbstractProfile abstract;
+  /// The profile's module semantics (<modules> of the profile file; both kinds).
+  automode::ModuleOptions modules;
   world::ScenarioModel scenario;  // == mission.scenario
   automode::MissionModel mission;
   world::ArenaModel arena;

@@ -155,7 +155,7 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
   };
   const auto result =
       automode::run_mission(*run.sim, models.mission.objective, run.events,
-                            controller_factory(c), o.run.seed, run.steps, observer, o.stop);
+                            controller_factory(c, models.modules), o.run.seed, run.steps, observer, o.stop);
   if (trace) trace->commit();
   if (video) video->finish();
   if (!o.snapshot.empty()) {

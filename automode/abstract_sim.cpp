@@ -103,6 +103,15 @@ AbstractProfile load_abstract_profile(const core::ModelDocument& document) {
   auto body = root.child("robot");
   p.body_radius = body.number("radius", Range::positive());
   p.wheel_separation = body.number("wheel_separation", Range::positive());
+  p.body_height = body.number("height", p.body_height, Range::positive());
+
+  p.proximity_ring_radius = p.body_radius;
+  if (const auto prox = root.optional_child("proximity")) {
+    p.proximity_ring_radius = prox->number("ring_radius", p.body_radius, Range::positive());
+    if (prox->has("ring_start")) {
+      p.proximity_ring_start = prox->number("ring_start", Range::between(-7.0, 7.0));
+    }
+  }
 
   p.control_step = root.child("step").number("control", Range::positive());
 
@@ -110,6 +119,8 @@ AbstractProfile load_abstract_profile(const core::ModelDocument& document) {
   p.collision_iterations = collisions.integer("iterations", 1, 1000);
   p.contact_margin = collisions.number("margin", Range::non_negative());
   p.overlap_tolerance = collisions.number("tolerance", Range::positive());
+  p.blocked_pushing =
+      collisions.choice("pushing", {"shared", "blocked"}, "shared") == "blocked";
 
   auto pheromone = root.child("pheromone");
   p.pheromone_pitch = pheromone.number("pitch", Range::positive());
@@ -123,6 +134,8 @@ AbstractProfile load_abstract_profile(const core::ModelDocument& document) {
 
   auto camera = root.child("camera");
   p.camera_range = camera.number("range", Range::positive());
+  p.camera_height = camera.number("height", p.camera_height, Range::positive());
+  p.height_occlusion = camera.choice("occlusion", {"plane", "heights"}, "plane") == "heights";
 
   auto leds = root.child("leds");
   p.led_positions.clear();
@@ -132,6 +145,7 @@ AbstractProfile load_abstract_profile(const core::ModelDocument& document) {
     }
     if (p.led_positions.empty()) leds.error("<leds> needs at least one <led along=...>");
   }
+  p.modules = read_module_options(root);
   reader.finish();
   return p;
 }
@@ -331,7 +345,8 @@ void AbstractSimulation::move(Robot& r) {
   const double h = 0.5 * dtheta;
   const double sinc = std::abs(h) < 1e-4 ? 1.0 - h * h / 6.0 : std::sin(h) / h;
   const double chord = v * dt * sinc;
-  r.position += Eigen::Vector2d(std::cos(r.yaw + h), std::sin(r.yaw + h)) * chord;
+  r.moved = Eigen::Vector2d(std::cos(r.yaw + h), std::sin(r.yaw + h)) * chord;
+  r.position += r.moved;
   r.yaw = wrap(r.yaw + dtheta);
 }
 
@@ -370,8 +385,8 @@ void AbstractSimulation::resolve_collisions() {
   if (contact_pairs_.empty() && contact_statics_.empty()) return;
 
   // Position-based resolution, Gauss-Seidel: each contact is corrected with the positions the
-  // previous corrections left. Robot-robot corrections are shared equally along the line of
-  // centres (the original's robots have equal mass); obstacles do not move. Static contacts
+  // previous corrections left. Robot-robot corrections are shared along the line of centres,
+  // equally or by motion (blocked_pushing); obstacles do not move. Static contacts
   // come last in a sweep so that a sweep never ends with a robot inside a wall.
   double worst = 0.0;
   for (int sweep = 0; sweep < profile_.collision_iterations; ++sweep) {
@@ -386,8 +401,17 @@ void AbstractSimulation::resolve_collisions() {
       // Coincident centres have no line of centres: separate along x, lower index to -x.
       const Eigen::Vector2d normal = dist > 0 ? Eigen::Vector2d(d / dist) : Eigen::Vector2d(1, 0);
       const double overlap = 2 * rad - dist;
-      a.position -= normal * (0.5 * overlap);
-      b.position += normal * (0.5 * overlap);
+      double share_a = 0.5;
+      // Shares by motion for the first half of the sweeps; a pile that does not come apart so
+      // (a robot wedged between others that all drove toward it) is then separated with equal
+      // shares, so the sweeps still converge.
+      if (profile_.blocked_pushing && 2 * sweep < profile_.collision_iterations) {
+        const double ea = std::max(0.0, a.moved.dot(normal));
+        const double eb = std::max(0.0, -b.moved.dot(normal));
+        if (ea + eb > 0.0) share_a = ea / (ea + eb);
+      }
+      a.position -= normal * (share_a * overlap);
+      b.position += normal * ((1.0 - share_a) * overlap);
       worst = std::max(worst, overlap);
     }
     for (const auto& [i, k] : contact_statics_) {
@@ -505,7 +529,7 @@ void AbstractSimulation::sense_proximity(int i) {
   const double range = model_.proximity_range;
   // Every ray starts on the body edge and ends within rad + range of the centre: only what
   // reaches into that disc can be hit.
-  const double reach = rad + range;
+  const double reach = std::max(rad, profile_.proximity_ring_radius) + range;
   near_robots_.clear();
   near_boxes_.clear();
   near_cylinders_.clear();
@@ -530,12 +554,16 @@ void AbstractSimulation::sense_proximity(int i) {
     }
   }
   const bool near = !near_robots_.empty() || !near_boxes_.empty() || !near_cylinders_.empty();
+  const double ring = profile_.proximity_ring_radius;
   for (int k = 0; k < 8; ++k) {
     double d = range;
     if (near) {
-      const double a = r.yaw + model_.proximity_angles[static_cast<std::size_t>(k)];
+      const double heading = profile_.proximity_ring_start
+                                 ? *profile_.proximity_ring_start + k * (kPi / 4)
+                                 : model_.proximity_angles[static_cast<std::size_t>(k)];
+      const double a = r.yaw + heading;
       const Eigen::Vector2d u(std::cos(a), std::sin(a));
-      d = cast_ray(r.position + u * rad, u, range);
+      d = cast_ray(r.position + u * ring, u, range);
     }
     double v = model_.proximity_response(d);
     // Drawn whether or not anything is near, so the stream does not depend on the scene.
@@ -625,6 +653,10 @@ void AbstractSimulation::sense_blobs(int i) {
       const double dx = grid_x0_ + (ix + 0.5) * pitch - x;
       const double d2 = dx * dx + dy * dy;
       if (d2 > range2) continue;  // rounding at the disc's edge
+      if (profile_.height_occlusion &&
+          ray_blocked_3d(r.position, r.position + Eigen::Vector2d(dx, dy), 0.0, i, -1)) {
+        continue;
+      }
       add(BlobColour::kMagenta, dx, dy, std::sqrt(d2));
     }
   }
@@ -635,9 +667,56 @@ void AbstractSimulation::sense_blobs(int i) {
     const Eigen::Vector2d d = leds_[k].position - r.position;
     const double d2 = d.squaredNorm();
     if (d2 > range2) continue;
-    if (segment_blocked(r.position, leds_[k].position, i, leds_[k].box)) continue;
+    const bool blocked =
+        profile_.height_occlusion
+            ? ray_blocked_3d(r.position, leds_[k].position,
+                             arena_.boxes[static_cast<std::size_t>(leds_[k].box)].led_height, i,
+                             leds_[k].box)
+            : segment_blocked(r.position, leds_[k].position, i, leds_[k].box);
+    if (blocked) continue;
     add(led_colour_[k], d.x(), d.y(), std::sqrt(d2));
   }
+}
+
+bool AbstractSimulation::ray_blocked_3d(const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                                        double z_b, int self, int own_box) const {
+  const Eigen::Vector2d d = b - a;
+  const double zc = profile_.camera_height;
+  const auto height_at = [&](double t) { return zc + t * (z_b - zc); };
+  constexpr double kEnd = 1.0 - 1e-9;  // as segment_blocked: the target's own face is no hit
+  const double len = std::sqrt(d.squaredNorm());
+  for (int j = 0; j < robots(); ++j) {
+    if (j == self) continue;
+    const Eigen::Vector2d& c = robots_[static_cast<std::size_t>(j)].position;
+    if ((c - a).squaredNorm() > (len + profile_.body_radius) * (len + profile_.body_radius)) {
+      continue;
+    }
+    if (const auto t = ray_circle(a, d, kEnd, c, profile_.body_radius)) {
+      const double z = height_at(*t);
+      if (z >= 0.0 && z <= profile_.body_height) return true;
+    }
+  }
+  for (const auto& cyl : arena_.cylinders) {
+    if (const auto t = ray_circle(a, d, kEnd, Eigen::Vector2d(cyl.x, cyl.y), cyl.radius)) {
+      const double z = height_at(*t);
+      if (z >= 0.0 && z <= cyl.height) return true;
+    }
+  }
+  for (std::size_t bi = 0; bi < boxes_.size(); ++bi) {
+    if (static_cast<int>(bi) == own_box) continue;
+    const Box& box = boxes_[bi];
+    const Eigen::Vector2d m = box.centre - a;
+    if (m.squaredNorm() > (len + box.bound) * (len + box.bound)) continue;
+    double t0 = 0.0, t1 = kEnd;
+    const Eigen::Vector2d p = a - box.centre;
+    if (clip_slab(p.dot(box.axis_x), d.dot(box.axis_x), box.half_x, t0, t1) &&
+        clip_slab(p.dot(box.axis_y), d.dot(box.axis_y), box.half_y, t0, t1)) {
+      const auto& spec = arena_.boxes[bi];
+      const double z = height_at(t0);
+      if (z >= spec.z - spec.size_z / 2 && z <= spec.z + spec.size_z / 2) return true;
+    }
+  }
+  return false;
 }
 
 bool AbstractSimulation::segment_blocked(const Eigen::Vector2d& a, const Eigen::Vector2d& b,

@@ -24,6 +24,7 @@
 #include <utility>
 #include <vector>
 
+#include "automode/modules.h"
 #include "automode/rm41.h"
 #include "automode/simulation.h"
 #include "core/model.h"
@@ -39,6 +40,14 @@ struct AbstractProfile {
   // Robot geometry (ARGoS e-puck, reference.md §1).
   double body_radius = 0.035;       ///< m
   double wheel_separation = 0.053;  ///< m between the wheels
+  double body_height = 0.076;       ///< m (camera occlusion)
+
+  /// Proximity rays: from proximity_ring_radius (m from the centre) outward, along the angles
+  /// RM 4.1 reports (epuck.xml) unless proximity_ring_start is set: then along 8 evenly spaced
+  /// directions start + k pi/4 (ARGoS's e-puck sensor ring), while the controller is still told
+  /// RM 4.1's angles.
+  double proximity_ring_radius = 0.035;
+  std::optional<double> proximity_ring_start;
 
   /// Control step, s (RM 4.1: 10 steps per second). Pheromone timers count these steps.
   double control_step = 0.1;
@@ -47,6 +56,14 @@ struct AbstractProfile {
   int collision_iterations = 16;     ///< at most this many Gauss-Seidel sweeps per step
   double contact_margin = 0.035;     ///< broad-phase margin beyond touching, m
   double overlap_tolerance = 0.001;  ///< residual overlap counted as a warning, m
+  /// Robot-robot overlaps: false shares each correction equally (robots push each other at
+  /// half speed); true ("blocked") gives each robot of a pair a share in proportion to how far
+  /// it moved toward the other this step, so that a robot driving into a standing one is
+  /// stopped instead of shoving it (equal shares when neither moved toward the other). The
+  /// original's e-pucks are driven by velocity constraints of equal maximum force, so one
+  /// cannot push another that holds its place. (The second half of the sweeps shares equally,
+  /// so that a wedged pile still comes apart.)
+  bool blocked_pushing = false;
 
   // Pheromone grid (reference.md §6).
   double pheromone_pitch = 0.03;      ///< cell side, m
@@ -54,12 +71,22 @@ struct AbstractProfile {
   double thin_stamp_radius = 0.02;    ///< m around the robot centre, 3 UV LEDs
   double thick_stamp_radius = 0.045;  ///< m around the robot centre, 9 UV LEDs
 
-  // Omnidirectional camera oracle (physics.md §5).
+  // Omnidirectional camera oracle.
   double camera_range = 0.335;  ///< horizontal distance from the robot centre, m
+  double camera_height = 0.122;  ///< m above the floor (occlusion by heights)
+  /// Occlusion as ARGoS's dynamics2d tests it: the line from the camera (camera_height above
+  /// the robot centre) to the target (an LED at its height, a floor cell at 0) is blocked by a
+  /// body when, where it enters the body's outline, its height lies within the body's (robots
+  /// body_height, boxes and cylinders their own); floor cells can be hidden too. false: the
+  /// plane test (an LED is hidden by any body across the 2D segment, floor cells never).
+  bool height_occlusion = false;
 
   /// LEDs of a lit block, as positions along the block's long side in units of its length
   /// (0 = middle, +-0.5 = ends), on the face toward the centre of the floor.
   std::vector<double> led_positions = {-0.25, 0.25};
+
+  /// The control software's module semantics in this profile (<modules>): the original's.
+  ModuleOptions modules;
 };
 
 /// Reads a <profile kind="abstract"> document; throws core::ModelError listing every problem
@@ -100,6 +127,7 @@ class AbstractSimulation : public SwarmSimulation {
     Eigen::Vector2d position = Eigen::Vector2d::Zero();  // m
     double yaw = 0.0;                                    // rad
     double left = 0.0, right = 0.0;                      // commanded wheel speeds, m/s
+    Eigen::Vector2d moved = Eigen::Vector2d::Zero();     // this step's own motion, m
     int uv_leds = 0;
     core::RandomStream wheel_random;
     core::RandomStream proximity_random;
@@ -147,6 +175,10 @@ class AbstractSimulation : public SwarmSimulation {
   /// `own_box`.
   bool segment_blocked(const Eigen::Vector2d& a, const Eigen::Vector2d& b, int self,
                        int own_box) const;
+  /// Whether the camera of robot `self` (above a) sees the point b at height z_b past every
+  /// body but box `own_box` (-1: none), with the height test of `height_occlusion`.
+  bool ray_blocked_3d(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double z_b, int self,
+                      int own_box) const;
   /// Grid index of the cell containing p, -1 off the grid.
   int cell_of(const Eigen::Vector2d& p) const;
   bool cell_magenta(int cell) const { return expiry_[static_cast<std::size_t>(cell)] > steps_; }

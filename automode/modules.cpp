@@ -11,6 +11,23 @@ std::array<double, 8> rm41_proximity_angles() {
           pi / 0.8571,  pi / 0.6667, pi / 0.5806, pi / 0.5247};
 }
 
+ModuleOptions read_module_options(const core::ModelNode& profile_root) {
+  ModuleOptions o;
+  const auto m = profile_root.optional_child("modules");
+  if (!m) return o;
+  const auto original = [&](const char* attribute) {
+    return m->choice(attribute, {"revised", "original"}, "revised") == "original";
+  };
+  o.legacy_waggle = original("waggle");
+  o.pheromone_behaviour_colour =
+      m->choice("pheromone_behaviours", {"magenta", "cyan"}, "magenta") == "cyan"
+          ? BlobColour::kCyan
+          : BlobColour::kMagenta;
+  o.original_exploration = original("exploration");
+  o.original_goto_without_target = original("goto_without_target");
+  return o;
+}
+
 Eigen::Vector2d proximity_vector(const Rm41Input& in) {
   Eigen::Vector2d v = Eigen::Vector2d::Zero();
   for (int i = 0; i < 8; ++i) {
@@ -80,6 +97,7 @@ int uv_leds(PheromoneTrail t) {
 void Behaviour::reset() {
   turn_steps_ = 0;
   turn_direction_ = 1;
+  turn_pending_ = false;
 }
 
 void Behaviour::step(const Rm41Input& in, core::RandomStream& random, Rm41Output& out) {
@@ -87,6 +105,10 @@ void Behaviour::step(const Rm41Input& in, core::RandomStream& random, Rm41Output
   const Eigen::Vector2d prox = proximity_vector(in);
   switch (spec_.id) {
     case BehaviourId::kExploration: {
+      if (options_.original_exploration) {
+        explore_as_original(prox, random, out);
+        return;
+      }
       if (turn_steps_ <= 0) {
         const double a = std::atan2(prox.y(), prox.x());
         if (prox.norm() >= 0.1 && a >= -std::numbers::pi / 2 && a <= std::numbers::pi / 2) {
@@ -109,23 +131,30 @@ void Behaviour::step(const Rm41Input& in, core::RandomStream& random, Rm41Output
       return;
     case BehaviourId::kGoToColour:
     case BehaviourId::kGoToPheromone: {
-      const BlobColour c = spec_.id == BehaviourId::kGoToColour ? blob_colour(spec_.colour)
-                                                                : BlobColour::kMagenta;
+      const BlobColour c = spec_.id == BehaviourId::kGoToColour
+                               ? blob_colour(spec_.colour)
+                               : options_.pheromone_behaviour_colour;
       const Eigen::Vector2d s = attraction(in, c, spec_.fov);
+      const Eigen::Vector2d none = options_.original_goto_without_target
+                                       ? Eigen::Vector2d(spec_.velocity, 0.0)
+                                       : Eigen::Vector2d::Zero();
       const Eigen::Vector2d goal =
-          s.squaredNorm() > 0 ? Eigen::Vector2d(spec_.velocity * s.normalized())
-                              : Eigen::Vector2d::Zero();
+          s.squaredNorm() > 0 ? Eigen::Vector2d(spec_.velocity * s.normalized()) : none;
       wheels_towards(goal - 6.0 * prox, out);
       return;
     }
     case BehaviourId::kAvoidColour:
     case BehaviourId::kAvoidPheromone: {
-      const BlobColour c = spec_.id == BehaviourId::kAvoidColour ? blob_colour(spec_.colour)
-                                                                 : BlobColour::kMagenta;
+      const BlobColour c = spec_.id == BehaviourId::kAvoidColour
+                               ? blob_colour(spec_.colour)
+                               : options_.pheromone_behaviour_colour;
       const Eigen::Vector2d s = attraction(in, c, spec_.fov);
-      const Eigen::Vector2d away = s.squaredNorm() > 0
-                                       ? Eigen::Vector2d(-spec_.velocity * s.normalized())
-                                       : Eigen::Vector2d(1, 0);
+      // With nothing in view both readings steer along (vel, 0) - 5 prox (the original writes
+      // vel; this project's reading 1, the same while vel is the grammar's 1.0).
+      const Eigen::Vector2d away =
+          s.squaredNorm() > 0 ? Eigen::Vector2d(-spec_.velocity * s.normalized())
+          : options_.original_goto_without_target ? Eigen::Vector2d(spec_.velocity, 0.0)
+                                                  : Eigen::Vector2d(1, 0);
       wheels_towards(away - 5.0 * prox, out);
       return;
     }
@@ -148,6 +177,27 @@ void Behaviour::step(const Rm41Input& in, core::RandomStream& random, Rm41Output
   }
 }
 
+void Behaviour::explore_as_original(const Eigen::Vector2d& prox, core::RandomStream& random,
+                                    Rm41Output& out) {
+  // The original's two states. OBSTACLE_AVOIDANCE: turn, count down, back to RANDOM_WALK when
+  // the count reaches 0 (it is decremented before the test, so a draw of 0 still turns once).
+  // RANDOM_WALK: drive forward and, on an obstacle ahead, decide the turn, which starts on the
+  // next step; so every turn is preceded by a forward step.
+  if (turn_pending_) {
+    out.left = -turn_direction_ * kMaxWheelSpeed;
+    out.right = turn_direction_ * kMaxWheelSpeed;
+    if (--turn_steps_ <= 0) turn_pending_ = false;
+    return;
+  }
+  out.left = out.right = kMaxWheelSpeed;
+  const double a = std::atan2(prox.y(), prox.x());
+  if (prox.norm() >= 0.1 && a >= -std::numbers::pi / 2 && a <= std::numbers::pi / 2) {
+    turn_steps_ = static_cast<int>(random.below(static_cast<std::uint64_t>(spec_.random_walk)));
+    turn_direction_ = a < 0 ? 1 : -1;  // obstacle on the right: turn left
+    turn_pending_ = true;
+  }
+}
+
 bool condition_fires(const ConditionSpec& spec, const Rm41Input& in, core::RandomStream& random) {
   // The condition's probability is drawn first, at every evaluation, and the event is looked
   // at only when the draw passes: the same firing probability, p x P(event), as the original
@@ -164,6 +214,7 @@ bool condition_fires(const ConditionSpec& spec, const Rm41Input& in, core::Rando
     case ConditionId::kFixedProbabilityAlt:
     case ConditionId::kFixedProbability: trigger = true; break;
     case ConditionId::kColourDetected: trigger = sees(in, blob_colour(spec.colour), spec.fov); break;
+    // Magenta in the original too (only the behaviours ask for cyan there).
     case ConditionId::kPheromoneDetected: trigger = sees(in, BlobColour::kMagenta, spec.fov); break;
   }
   return trigger;

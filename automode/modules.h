@@ -5,19 +5,43 @@
 
 #include "automode/fsm_spec.h"
 #include "automode/rm41.h"
+#include "core/model.h"
 #include "core/random.h"
 
 namespace habanero::automode {
 
-/// Options where the paper and the original code disagree (reference.md §2); the default
-/// follows the paper, `legacy` the code.
+/// Where the original AutoMoDe-Habanero code (the public fork that the ARGoS3 reference tables
+/// of tests/data/argos/ were recorded with) does something other than this project's reading of
+/// the paper, both are available; the profile files choose (<modules> in
+/// models/profiles/*.xml: the abstract profile, whose job is to be the original stack, takes
+/// the original's; the physics profile this project's reading). Each field's default is the
+/// project's reading.
 struct ModuleOptions {
   /// Waggle. Paper: "rotates in place for a random period of time" — here it turns in place in
   /// a random direction for Uniform{1..waggle_max_steps} control steps, then draws a new
   /// direction and period, as long as the state lasts. Code (legacy): spins one way for ever.
   bool legacy_waggle = false;
   int waggle_max_steps = 20;
+  /// The colour Go-to-Pheromone and Avoid-Pheromone steer by: magenta, the pheromone. The
+  /// original fork asks its colour table for id 6, which is cyan in simulation: nothing in the
+  /// arenas is cyan, so there both behaviours never see a target (Go-to-Pheromone drives
+  /// straight ahead avoiding obstacles). Pheromone-Detected looks for magenta in both.
+  BlobColour pheromone_behaviour_colour = BlobColour::kMagenta;
+  /// Exploration as the original code steps it: on the step an obstacle is detected the robot
+  /// still drives forward; it then turns for max(N, 1) steps with N ~ Uniform{0..rwm-1}, and
+  /// every turn is preceded by such a forward step. Otherwise (default) the turn of N steps
+  /// starts on the detection step and may be followed by another at once.
+  bool original_exploration = false;
+  /// Go-to-Colour / Go-to-Pheromone with no target in view: the original steers along
+  /// (vel, 0) - 6 prox (forward, bent by obstacles); the default steers along -6 prox (and
+  /// straight ahead when nothing is near).
+  bool original_goto_without_target = false;
 };
+
+/// Reads the optional <modules waggle="revised|original" pheromone_behaviours="magenta|cyan"
+/// exploration="revised|original" goto_without_target="revised|original"/> child of a profile
+/// root; absent attributes (or element) keep ModuleOptions' defaults (this project's reading).
+ModuleOptions read_module_options(const core::ModelNode& profile_root);
 
 /// Sum over the 8 sensors of (value, angle) as vectors, length clipped to 1 (RM 4.1 helper).
 Eigen::Vector2d proximity_vector(const Rm41Input& in);
@@ -49,11 +73,16 @@ class Behaviour {
   const BehaviourSpec& spec() const { return spec_; }
 
  private:
+  void explore_as_original(const Eigen::Vector2d& prox, core::RandomStream& random,
+                           Rm41Output& out);
+
   BehaviourSpec spec_;
   ModuleOptions options_;
   // Exploration and Waggle: steps of turning left, direction (+1 left, -1 right).
   int turn_steps_ = 0;
   int turn_direction_ = 1;
+  // Exploration, original stepping: a turn decided on a forward step, done from the next one.
+  bool turn_pending_ = false;
 };
 
 /// Whether a transition's condition fires this step: its trigger holds and a Bernoulli draw of

@@ -25,6 +25,7 @@ habanero_test(test_automode SOURCES automode/test_mission.cpp automode/test_fsm_
               automode/test_abstract_sim.cpp LIBS habanero_app LABELS automode)
 habanero_test(test_race SOURCES automode/test_race_stats.cpp automode/test_param_space.cpp
               automode/test_race_iterated.cpp automode/test_evopheromone.cpp
+              automode/test_modules.cpp
               LIBS habanero_automode LABELS automode)
 habanero_test(test_uv SOURCES optics/test_uv.cpp LIBS habanero_optics LABELS optics)
 habanero_test(test_camera SOURCES optics/test_camera.cpp LIBS habanero_optics LABELS optics)

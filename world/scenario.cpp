@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <utility>
 
 #include "core/error.h"
 
@@ -17,13 +18,19 @@ ScenarioModel read_scenario(const core::ModelNode& root, const std::string& file
   s.robots = run.integer("robots", 1, 1000);
   s.duration = run.number("duration", Range::positive());
   auto start = root.child("start");
-  s.start.shape = start.choice("shape", {"ellipse", "rectangle"}) == "ellipse"
-                      ? StartRegion::Shape::kEllipse
-                      : StartRegion::Shape::kRectangle;
+  const std::string shape = start.choice("shape", {"ellipse", "rectangle", "ring"});
+  s.start.shape = shape == "ellipse"     ? StartRegion::Shape::kEllipse
+                  : shape == "rectangle" ? StartRegion::Shape::kRectangle
+                                         : StartRegion::Shape::kRing;
   s.start.x = start.number("x");
   s.start.y = start.number("y");
   s.start.half_x = start.number("half_x", Range::non_negative());
   s.start.half_y = start.number("half_y", Range::non_negative());
+  if (s.start.shape == StartRegion::Shape::kRing) {
+    s.start.jitter_x = start.number("jitter_x", Range::non_negative());
+    s.start.jitter_y = start.number("jitter_y", Range::non_negative());
+    s.start.lower_half = start.choice("arc", {"full", "lower"}) == "lower";
+  }
   const std::string yaw = start.text("yaw", "random");
   if (yaw == "random") {
     s.start.random_yaw = true;
@@ -42,9 +49,22 @@ std::vector<Pose2> place_robots(const StartRegion& region, int n, core::RandomSt
   for (int i = 0; i < n; ++i) {
     bool placed = false;
     for (int attempt = 0; attempt < kAttemptsPerRobot && !placed; ++attempt) {
-      double u = random.uniform(-1, 1), v = random.uniform(-1, 1);
-      if (region.shape == StartRegion::Shape::kEllipse && u * u + v * v > 1) continue;
-      Pose2 p{region.x + u * region.half_x, region.y + v * region.half_y, region.yaw};
+      Pose2 p{0.0, 0.0, region.yaw};
+      if (region.shape == StartRegion::Shape::kRing) {
+        const double lo = region.lower_half ? 0.0 : -1.0;
+        double a = random.uniform(lo, 1), b = random.uniform(lo, 1);
+        const double c = random.uniform(-1, 1), d = random.uniform(-1, 1);
+        if (b < a) std::swap(a, b);
+        if (b == 0.0) continue;  // a / b undefined (probability zero)
+        const double theta = -std::numbers::pi * a / b;
+        p.x = region.x + region.jitter_x * c + region.half_x * std::cos(theta);
+        p.y = region.y + region.jitter_y * d + region.half_y * std::sin(theta);
+      } else {
+        const double u = random.uniform(-1, 1), v = random.uniform(-1, 1);
+        if (region.shape == StartRegion::Shape::kEllipse && u * u + v * v > 1) continue;
+        p.x = region.x + u * region.half_x;
+        p.y = region.y + v * region.half_y;
+      }
       if (region.random_yaw) p.yaw = random.uniform(-std::numbers::pi, std::numbers::pi);
       placed = true;
       for (const auto& q : poses) {

@@ -16,9 +16,19 @@ struct Pose2 {
 };
 
 struct StartRegion {
-  enum class Shape { kEllipse, kRectangle } shape = Shape::kEllipse;
-  /// Centre and half-extents (semi-axes of the ellipse, half sides of the rectangle), metres.
+  /// kEllipse, kRectangle: uniform inside. kRing: the original loop functions' formula for
+  /// AGGREGATION and STOP, a jittered elliptical ring: a, b ~ U(lo, 1) swapped so that a <= b
+  /// (lo = -1 for the full ring, 0 for its lower half), c, d ~ U(-1, 1), theta = -pi a / b,
+  /// position = centre + (jitter_x c + half_x cos theta, jitter_y d + half_y sin theta). The
+  /// angle is not uniform (a / b is heavy-tailed).
+  enum class Shape { kEllipse, kRectangle, kRing } shape = Shape::kEllipse;
+  /// Centre and half-extents (semi-axes of the ellipse or ring, half sides of the rectangle),
+  /// metres.
   double x = 0.0, y = 0.0, half_x = 0.0, half_y = 0.0;
+  /// kRing: half-widths of the uniform jitter around the ring, metres; whether only the lower
+  /// half (theta in [-pi, 0]) is drawn.
+  double jitter_x = 0.0, jitter_y = 0.0;
+  bool lower_half = false;
   /// Random yaw in [-pi, pi) when true, else `yaw`.
   bool random_yaw = true;
   double yaw = 0.0;

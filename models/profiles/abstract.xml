@@ -6,9 +6,14 @@
      physics.md §5 (ARGoS camera). Sensor angles, the proximity curve, the ground sensors and
      their filter, and the noise levels are not repeated here: they come from epuck.xml. -->
 <profile kind="abstract">
-  <!-- radius 0.035, wheel_separation 0.053: the geometry of the original simulator's e-puck
-       (reference.md §1). -->
-  <robot radius="0.035" wheel_separation="0.053"/>
+  <!-- radius 0.035, wheel_separation 0.053, height 0.076: the geometry of the original
+       simulator's e-puck (argos3-epuck's CEPuckEntity). -->
+  <robot radius="0.035" wheel_separation="0.053" height="0.076"/>
+  <!-- Proximity rays as argos3-epuck's sensor ring casts them: 8 rays evenly spaced from
+       pi/16 (11.25 degrees) in steps of pi/4, starting 0.036 m from the centre (body radius +
+       1 mm), 0.05 m long; the controller is told RM 4.1's angles (epuck.xml) all the same, as
+       in the original, so the vector it sums is slightly skewed to the left. -->
+  <proximity ring_radius="0.036" ring_start="0.19634954084936207"/>
   <!-- control 0.1 s: RM 4.1 control step (10 per second); the pheromone timer counts these. -->
   <step control="0.1"/>
   <!-- Overlaps of circles (robots) with rectangles (blocks) and circles (cylinders) are
@@ -18,21 +23,29 @@
        (8 sweeps left 1.4 mm); 20 robots need about 32. margin 0.035 m: pairs and obstacles
        closer than touching plus this, after the move, are the contacts swept (guess: 3 steps
        of motion at 0.12 m/s). tolerance 0.001 m: an overlap left above this counts as a
-       warning (guess, the physics profile's penetration scale). -->
-  <collisions iterations="16" margin="0.035" tolerance="0.001"/>
+       warning (guess, the physics profile's penetration scale). pushing="blocked": a robot
+       driving into another is stopped rather than shoving it (each robot of a pair takes the
+       share of the correction it moved toward the other; argos3-epuck's dynamics2d e-puck is
+       driven by velocity constraints whose maximum force, 1.5 N, equals the force that holds a
+       standing robot in place); "shared": equal shares. -->
+  <collisions iterations="16" margin="0.035" tolerance="0.001" pushing="blocked"/>
   <!-- The original's 2052 virtual floor LEDs at 3 cm pitch (reference.md §6); here the grid
        covers the arena's floor extent. Each tick every cell whose centre lies within thin_radius
        (3 UV LEDs) or thick_radius (9 UV LEDs) of the robot CENTRE is set to timer = 400 ticks
        (40 s at 0.1 s) and shows magenta until the timer runs out: binary, no dose, no fade. -->
   <pheromone pitch="0.03" timer="400" thin_radius="0.02" thick_radius="0.045"/>
   <!-- Omnidirectional camera oracle: every magenta cell and every lit LED within `range`
-       (horizontal distance from the robot centre) is a blob, exact, no pixels, no noise (ARGoS,
-       physics.md §5). range 0.335: the floor radius the ARGoS turret sees from 0.122 m with a
-       70 degree aperture (0.122 tan 70 = 0.335, reference.md §1). The same horizontal range is
-       used for LEDs: taken literally the cone would reach LEDs 0.067 m high only within
-       0.055 tan 70 = 0.151 m, which contradicts the missions' use of wall colours up to the
-       modules' 0.30 m window; choice documented as a guess. -->
-  <camera range="0.335"/>
+       (horizontal distance from the robot centre) is a blob, exact, no pixels, no noise, as the
+       e-puck plug-in's camera sensor reports them. range 0.335: the floor radius the ARGoS
+       turret sees from 0.122 m with a 70 degree aperture (0.122 tan 70 = 0.335; ARGoS tests a
+       square of that half side, which differs only beyond the modules' 0.30 m window). The same
+       horizontal range is used for LEDs. occlusion="heights": as ARGoS's dynamics2d engine, a
+       body hides a target when the line from the camera (height 0.122 m above the robot
+       centre: the plug-in's omnidirectional camera offset) to the target enters the body's
+       outline at a height within the body (robots 0.076 m: the plug-in's e-puck body height;
+       boxes and cylinders their own); floor cells (height 0) can be hidden too.
+       "plane": an LED is hidden by any body the 2D segment crosses, cells never. -->
+  <camera range="0.335" height="0.122" occlusion="heights"/>
   <!-- LEDs of a lit block: reference.md §5 says 2 coloured LEDs facing inward. Their position
        along the block is not recorded; guess: a quarter of the block's length either side of
        its middle (+-0.0625 m on a 0.25 m wall block), on the face toward the floor's centre.
@@ -41,4 +54,14 @@
     <led along="-0.25"/>
     <led along="0.25"/>
   </leds>
+  <!-- Semantics of the control software's modules (automode/modules.h). This profile is the
+       original stack, so it runs them as the original AutoMoDe-Habanero code does (the public
+       fork the ARGoS3 reference tables of tests/data/argos/ were recorded with; docs/argos.md):
+       waggle: spins one way for ever; pheromone_behaviours: Go-to-/Avoid-Pheromone steer by
+       cyan (the fork's colour table maps id 6 to cyan in simulation, so they never see a
+       target); exploration: the original's stepping (forward on the detection step, at least
+       one turning step); goto_without_target: steer along (vel, 0) - 6 prox when no target is
+       in view. "revised" / "magenta" give this project's reading, as the physics profile. -->
+  <modules waggle="original" pheromone_behaviours="cyan" exploration="original"
+           goto_without_target="original"/>
 </profile>

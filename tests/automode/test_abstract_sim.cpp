@@ -67,10 +67,26 @@ world::ArenaModel arena_from(const std::string& body) {
       "test-arena.xml"));
 }
 
+// The shipped profile with the simpler mechanisms it can switch to: LEDs hidden by any body
+// across the 2D segment and floor cells never, rays along RM 4.1's angles from the body edge,
+// equal shares of robot-robot corrections.
+const AbstractProfile& plane_profile() {
+  static const AbstractProfile p = [] {
+    AbstractProfile q = profile();
+    q.height_occlusion = false;
+    q.proximity_ring_start.reset();
+    q.proximity_ring_radius = q.body_radius;
+    q.blocked_pushing = false;
+    return q;
+  }();
+  return p;
+}
+
 AbstractSimulation make(const world::ArenaModel& arena, std::vector<Pose2> poses,
-                        bool noise = false, std::uint64_t seed = 1) {
+                        bool noise = false, std::uint64_t seed = 1,
+                        const AbstractProfile& p = profile()) {
   const int n = static_cast<int>(poses.size());
-  return AbstractSimulation(profile(), epuck_model(), arena, world::StartRegion{}, n, seed, noise,
+  return AbstractSimulation(p, epuck_model(), arena, world::StartRegion{}, n, seed, noise,
                             std::move(poses));
 }
 
@@ -292,7 +308,8 @@ TEST(AbstractProximity, WallAtTwoCentimetresReadsTheRm41Curve) {
       arena_from("<box x=\"0.3\" y=\"0\" size_x=\"0.01\" size_y=\"0.25\" size_z=\"0.1\"/>");
   // Sensor 0 pointed straight at the wall face (x = 0.295), its origin on the body edge 2 cm
   // from it.
-  auto sim = make(arena, {{0.295 - 0.02 - profile().body_radius, 0.0, -m.proximity_angles[0]}});
+  auto sim = make(arena, {{0.295 - 0.02 - profile().body_radius, 0.0, -m.proximity_angles[0]}},
+                  false, 1, plane_profile());
   Rm41Input in;
   sim.read(0, in);
   const double d = 0.02;
@@ -310,7 +327,8 @@ TEST(AbstractProximity, SeesOtherRobotsAndNothingInOpenSpace) {
   const double r = profile().body_radius;
   const auto arena = arena_from("");
   // Robot 1 to the left of robot 0 (sensor 2, heading pi/2), 3 cm between the bodies.
-  auto sim = make(arena, {{0, 0, 0}, {0, 2 * r + 0.03, 0}, {0.4, 0.4, 0}});
+  auto sim = make(arena, {{0, 0, 0}, {0, 2 * r + 0.03, 0}, {0.4, 0.4, 0}}, false, 1,
+                  plane_profile());
   Rm41Input in;
   sim.read(0, in);
   EXPECT_NEAR(in.proximity[2], m.proximity_response(0.03), 1e-9);
@@ -476,12 +494,119 @@ TEST(AbstractCamera, LedHiddenByRobotInBetween) {
   const auto arena = arena_from(kBlueBlock);
   // Robot 1 halfway to the lower LED (0.195, 0.0375); the line to the upper LED passes 4.8 cm
   // from its centre, outside its body.
-  auto sim = make(arena, {{0, 0, 0}, {0.0975, 0.01875, 0}});
+  auto sim = make(arena, {{0, 0, 0}, {0.0975, 0.01875, 0}}, false, 1, plane_profile());
   const auto blue = blobs_of(sim, 0, BlobColour::kBlue);
   ASSERT_EQ(blue.size(), 1u);
   EXPECT_NEAR(blue[0].angle, std::atan2(0.1625, 0.195), 1e-12);
   // Robot 1 itself sees both.
   EXPECT_EQ(blobs_of(sim, 1, BlobColour::kBlue).size(), 2u);
+  // With ARGoS's height test (the shipped profile) the line from the camera, 0.122 m high,
+  // enters robot 1's outline a third of the way to the LED (0.067 m high), at 0.104 m: above
+  // the 0.076 m body, so both LEDs are seen.
+  auto tall = make(arena, {{0, 0, 0}, {0.0975, 0.01875, 0}});
+  EXPECT_EQ(blobs_of(tall, 0, BlobColour::kBlue).size(), 2u);
+  // A wall block (0.1 m high) across the line hides the LED at any entry point up to 0.1 m.
+  const auto walled = arena_from(std::string(kBlueBlock) +
+                                 "<box x=\"0.1\" y=\"0.02\" size_x=\"0.01\" size_y=\"0.03\" "
+                                 "size_z=\"0.1\"/>");
+  auto behind = make(walled, {{0, 0, 0}});
+  const auto seen = blobs_of(behind, 0, BlobColour::kBlue);
+  ASSERT_EQ(seen.size(), 1u);
+  EXPECT_NEAR(seen[0].angle, std::atan2(0.1625, 0.195), 1e-12);
+}
+
+// Floor cells under and just behind a robot are hidden from the others (height test), and
+// never with the plane test.
+TEST(AbstractCamera, FloorCellsBehindARobotAreHiddenByItsBody) {
+  const auto arena = arena_from("");
+  // Robot 2 lays a thick stamp around (0.21, 0); robot 1 stands between it and robot 0.
+  const std::vector<Pose2> poses{{0, 0, 0}, {0.1, 0, 0}, {0.21, 0, 0}};
+  auto count = [&](const AbstractProfile& p) {
+    auto sim = make(arena, poses, false, 1, p);
+    for (int i = 0; i < 3; ++i) sim.write(i, {0, 0, i == 2 ? 9 : 0});
+    sim.step();
+    return blobs_of(sim, 0, BlobColour::kMagenta);
+  };
+  const auto plane = count(plane_profile());
+  const auto heights = count(profile());
+  // The 4 cells within 0.045 m of (0.21, 0) all lie under robot 2: robot 0's lines to them
+  // enter robot 2 low, so the height test hides them.
+  ASSERT_EQ(plane.size(), 4u);
+  EXPECT_LT(heights.size(), plane.size());
+  // What stays visible is what the camera sees over both bodies: check each seen cell against
+  // the rule directly (entry height above 0.076 m for every robot the line enters).
+  const double zc = profile().camera_height, h = profile().body_height, r = profile().body_radius;
+  for (const auto& b : plane) {
+    const Eigen::Vector2d cell(b.distance * std::cos(b.angle), b.distance * std::sin(b.angle));
+    bool hidden = false;
+    for (const Eigen::Vector2d c : {Eigen::Vector2d(0.1, 0), Eigen::Vector2d(0.21, 0)}) {
+      // Entry parameter of the segment 0 -> cell into the circle (c, r).
+      const double a = cell.squaredNorm(), bb = -c.dot(cell), cc = c.squaredNorm() - r * r;
+      const double disc = bb * bb - a * cc;
+      if (disc < 0) continue;
+      const double t = (-bb - std::sqrt(disc)) / a;
+      if (t >= 0 && t < 1 && zc * (1 - t) <= h) hidden = true;
+    }
+    const bool seen = std::any_of(heights.begin(), heights.end(), [&](const Rm41Blob& x) {
+      return std::abs(x.angle - b.angle) < 1e-12 && std::abs(x.distance - b.distance) < 1e-12;
+    });
+    EXPECT_EQ(seen, !hidden) << "cell at " << cell.transpose();
+  }
+}
+
+// ARGoS's e-puck casts its 8 proximity rays from a ring 0.036 m from the centre, evenly spaced
+// from pi/16; the controller is told RM 4.1's angles all the same.
+TEST(AbstractProximity, RaysLeaveTheSensorRingAtItsOwnAngles) {
+  const auto& m = epuck_model();
+  const auto arena =
+      arena_from("<box x=\"0.3\" y=\"0\" size_x=\"0.01\" size_y=\"0.25\" size_z=\"0.1\"/>");
+  ASSERT_TRUE(profile().proximity_ring_start.has_value());
+  const double a0 = *profile().proximity_ring_start;
+  EXPECT_NEAR(a0, kPi / 16, 1e-15);
+  EXPECT_EQ(profile().proximity_ring_radius, 0.036);
+  // Heading 0: ray 0 leaves the ring at angle pi/16 and meets the face x = 0.295 after 0.02 m.
+  const double d = 0.02;
+  const double x0 = 0.295 - (profile().proximity_ring_radius + d) * std::cos(a0);
+  auto sim = make(arena, {{x0, 0.0, 0.0}});
+  Rm41Input in;
+  sim.read(0, in);
+  EXPECT_NEAR(in.proximity[0], m.proximity_response(d), 1e-9);
+  // The ring is not symmetric about the heading: ray 7 leaves at pi/16 + 7 pi/4 = -3 pi/16
+  // (the controller is told -17 degrees), and meets the face after 0.030 m; rays 1 (5 pi/16)
+  // and 6 (-7 pi/16) only beyond their 0.05 m.
+  const double a7 = a0 + 7 * kPi / 4;
+  const double d7 = (0.295 - x0) / std::cos(a7) - profile().proximity_ring_radius;
+  EXPECT_NEAR(d7, 0.0300, 1e-4);
+  EXPECT_NEAR(in.proximity[7], m.proximity_response(d7), 1e-9);
+  EXPECT_EQ(in.proximity[1], 0.0);
+  EXPECT_EQ(in.proximity[6], 0.0);
+  for (int k = 0; k < 8; ++k) {
+    EXPECT_EQ(in.proximity_angle[static_cast<std::size_t>(k)],
+              m.proximity_angles[static_cast<std::size_t>(k)]);
+  }
+}
+
+// A robot driving into a standing one is stopped by it (blocked pushing) instead of shoving it
+// at half speed (shared corrections).
+TEST(AbstractCollisions, ADrivenRobotDoesNotShoveAStandingOne) {
+  const auto arena = arena_from("");
+  const double r = profile().body_radius;
+  for (const bool blocked : {true, false}) {
+    auto sim = make(arena, {{0, 0, 0}, {2 * r + 0.001, 0, 0}}, false, 1,
+                    blocked ? profile() : plane_profile());
+    for (int k = 0; k < 20; ++k) {
+      sim.write(0, {0.12, 0.12, 0});
+      sim.write(1, {0, 0, 0});
+      sim.step();
+    }
+    const Pose2 a = sim.pose(0), b = sim.pose(1);
+    EXPECT_NEAR(b.x - a.x, 2 * r, 1e-9) << blocked;  // touching
+    if (blocked) {
+      EXPECT_NEAR(b.x, 2 * r + 0.001, 1e-12);  // never moved
+    } else {
+      EXPECT_GT(b.x, 2 * r + 0.05);  // shoved: half of 20 steps of 12 mm, less the gap
+    }
+  }
 }
 
 // ---------------------------------------------------------------------------------------------
