@@ -135,11 +135,26 @@ ModelSet load_model_set(const ModelSources& sources) {
   set.scenario = set.mission.scenario;
   set.arena = world::load_arena_model(set.documents[kArena]);
 
+  const auto hex = [](std::uint64_t v) {
+    char buf[17];
+    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
+    return std::string(buf);
+  };
+  const bool abstract = set.profile_kind == "abstract";
   std::uint64_t h = core::fnv1a64("habanero-model-v1");
-  for (const auto& d : set.documents) h = core::fnv1a64(d.canonical(), h);
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  set.hash = buf;
+  for (int k = kPhysics; k <= kArena; ++k) {
+    if (abstract && (k == kMaterial || k == kUv || k == kCamera)) continue;
+    const auto& d = set.documents[static_cast<std::size_t>(k)];
+    const std::string canonical = d.canonical();
+    h = core::fnv1a64(canonical, h);
+    std::error_code ec;
+    auto file = std::filesystem::absolute(d.file(), ec);
+    set.files.push_back({d.root_name(), (ec ? std::filesystem::path(d.file()) : file)
+                                            .lexically_normal()
+                                            .string(),
+                         hex(core::fnv1a64(canonical))});
+  }
+  set.hash = hex(h);
   return set;
 }
 

@@ -34,9 +34,22 @@ struct ModelSources {
   std::vector<std::string> overrides;
 };
 
+/// One model document a run uses: its kind (root element), its file and the hash of its
+/// resolved content (FNV-1a 64 of the canonical form after --set, hex).
+struct ModelFile {
+  std::string model;
+  std::string file;
+  std::string hash;
+  friend bool operator==(const ModelFile&, const ModelFile&) = default;
+};
+
 struct ModelSet {
   // physics, epuck, material, uv_module, camera, profile, mission, arena
   std::vector<core::ModelDocument> documents;
+  /// The documents the profile uses, in the order above: every one for the physics profile;
+  /// for the abstract profile physics (its control step sets the number of steps), epuck,
+  /// profile, mission and arena, not the floor material, the UV module or the camera.
+  std::vector<ModelFile> files;
   world::PhysicsModel physics;
   epuck::EpuckModel robot;
   photochromic::PhotochromicMaterial material;
@@ -48,7 +61,8 @@ struct ModelSet {
   world::ScenarioModel scenario;  // == mission.scenario
   automode::MissionModel mission;
   world::ArenaModel arena;
-  /// FNV-1a 64 of the documents' canonical forms, hex: the provenance of a result.
+  /// FNV-1a 64 of the canonical forms of the documents in `files`, hex: the provenance of a
+  /// result. A model the profile ignores (e.g. --material in the abstract profile) is not in it.
   std::string hash;
 };
 

@@ -90,6 +90,40 @@ TEST(Cli, SetChangesTheModelHash) {
   EXPECT_NE(a["model_hash"], b["model_hash"]);
 }
 
+TEST(Cli, ModelHashCoversExactlyTheModelsTheProfileUses) {
+  // Another floor material: the physics profile uses it, the abstract profile does not.
+  const auto material = scratch("other-material.xml");
+  {
+    std::ifstream in(std::string(HABANERO_MODELS_DIR) + "/floor/phormica.xml");
+    std::stringstream s;
+    s << in.rdbuf();
+    std::string xml = s.str();
+    const auto at = xml.find("per_irradiance=\"0.5\"");
+    ASSERT_NE(at, std::string::npos);
+    xml.replace(at, 20, "per_irradiance=\"0.4\"");
+    std::ofstream(material) << xml;
+  }
+  const auto hash = [](const std::string& args) {
+    const auto r = run("simulate --controller random-walk --duration 0.1 --json " + args);
+    EXPECT_EQ(r.code, 0) << r.out;
+    return nlohmann::json::parse(r.out)["model_hash"].get<std::string>();
+  };
+  const std::string abstract = hash("--profile abstract");
+  // Not the floor material, the UV module or the camera, however given.
+  EXPECT_EQ(hash("--profile abstract --material " + material.string()), abstract);
+  EXPECT_EQ(hash("--profile abstract --set material.colouring.per_irradiance=0.3"), abstract);
+  EXPECT_EQ(hash("--profile abstract --set camera.noise.pixel_sigma=3"), abstract);
+  // The models it uses change it: epuck, physics (its control step), profile, mission, arena.
+  EXPECT_NE(hash("--profile abstract --set epuck.noise.wheels=0.04"), abstract);
+  EXPECT_NE(hash("--profile abstract --set physics.step.control=0.2"), abstract);
+  EXPECT_NE(hash("--profile abstract --mission octagon"), abstract);
+  // The physics profile uses every model, the material included.
+  const std::string physics = hash("");
+  EXPECT_NE(physics, abstract);
+  EXPECT_NE(hash("--material " + material.string()), physics);
+  EXPECT_NE(hash("--set material.colouring.per_irradiance=0.3"), physics);
+}
+
 struct BadCase {
   const char* args;
   const char* message;
