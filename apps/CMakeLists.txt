@@ -8,6 +8,7 @@ add_library(habanero_app
   model_set.cpp
   render.cpp
   simulate.cpp
+  threads.cpp
 )
 target_include_directories(habanero_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(habanero_app PUBLIC habanero_epuck habanero_automode habanero_photochromic nlohmann_json::nlohmann_json

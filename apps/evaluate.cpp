@@ -1,5 +1,6 @@
 #include "apps/evaluate.h"
 #include "apps/progress.h"
+#include "apps/threads.h"
 
 #include <charconv>
 #include <chrono>
@@ -19,7 +20,42 @@
 
 namespace habanero::app {
 
-const char* const kEvaluationHeader = "controller,seed,score,cost,warnings,wall_seconds";
+const char* const kEvaluationHeader =
+    "label,controller,seed,score,cost,warnings,mission,profile,model_hash,wall_seconds";
+
+namespace {
+
+// "LABEL: rest" with LABEL of [A-Za-z0-9_.-]+; "nn: FILE" stays a network line.
+bool split_label(const std::string& text, std::string& label, std::string& rest) {
+  const auto colon = text.find(':');
+  if (colon == std::string::npos || colon == 0 || colon + 1 >= text.size() ||
+      text[colon + 1] != ' ') {
+    return false;
+  }
+  for (std::size_t i = 0; i < colon; ++i) {
+    const char c = text[i];
+    const bool ok = (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') ||
+                    c == '_' || c == '.' || c == '-';
+    if (!ok) return false;
+  }
+  if (text.compare(0, colon, "nn") == 0) return false;
+  label = text.substr(0, colon);
+  const auto first = text.find_first_not_of(" \t", colon + 1);
+  rest = first == std::string::npos ? "" : text.substr(first);
+  return true;
+}
+
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  return out + "\"";
+}
+
+}  // namespace
 
 std::vector<ControllerLine> read_controllers(const std::string& path) {
   std::ifstream in(path);
@@ -35,6 +71,22 @@ std::vector<ControllerLine> read_controllers(const std::string& path) {
     ControllerLine c;
     c.line = n;
     c.text = line.substr(first, last - first + 1);
+    c.label = "line" + std::to_string(n);
+    if (std::string label, rest; split_label(c.text, label, rest)) {
+      if (rest.empty()) {
+        throw core::UsageError(path + ":" + std::to_string(n) + ": label '" + label +
+                               "' names no controller (LABEL: <controller>)");
+      }
+      c.label = label;
+      c.text = rest;
+    }
+    for (const auto& other : out) {
+      if (other.label == c.label) {
+        throw core::UsageError(path + ":" + std::to_string(n) + ": label '" + c.label +
+                               "' is already the label of line " + std::to_string(other.line) +
+                               " (each controller's label is unique: it names its rows)");
+      }
+    }
     if (c.text == "random-walk") {
       c.choice.kind = ControllerChoice::Kind::kRandomWalk;
     } else if (c.text.rfind("nn:", 0) == 0) {
@@ -97,7 +149,7 @@ std::pair<std::uint64_t, std::uint64_t> parse_seed_range(const std::string& text
 }
 
 std::vector<EvaluationRow> run_evaluate(const EvaluateOptions& o) {
-  if (o.jobs < 1) throw core::UsageError("-j: must be at least 1");
+  check_jobs(o.jobs);
   const auto controllers = read_controllers(o.controllers_file);
   const ModelSet models = load_model_set(o.sources);
   const std::uint64_t seeds = o.last_seed - o.first_seed + 1;
@@ -128,7 +180,11 @@ std::vector<EvaluationRow> run_evaluate(const EvaluateOptions& o) {
                                              controller_factory(c.choice), setup.seed,
                                              run.steps, {}, o.stop);
         auto& row = rows[k];
+        row.label = c.label;
         row.controller = static_cast<int>(k / seeds);
+        row.mission = models.scenario.name;
+        row.profile = run.profile;
+        row.model_hash = models.hash;
         row.seed = setup.seed;
         row.score = r.score;
         row.cost = r.cost;
@@ -153,10 +209,9 @@ std::vector<EvaluationRow> run_evaluate(const EvaluateOptions& o) {
       }
     }
   };
-  std::vector<std::thread> threads;
-  for (int t = 1; t < o.jobs; ++t) threads.emplace_back(worker);
-  worker();
-  for (auto& t : threads) t.join();
+  std::string problem;
+  run_on_threads(o.jobs, worker, &problem);
+  if (!problem.empty()) std::cerr << "evaluate: warning: " << problem << "\n";
   if (error) std::rethrow_exception(error);
   return rows;
 }
@@ -166,8 +221,9 @@ std::string evaluation_csv(const std::vector<EvaluationRow>& rows) {
   out << kEvaluationHeader << '\n';
   out.precision(17);
   for (const auto& r : rows) {
-    out << r.controller << ',' << r.seed << ',' << r.score << ',' << r.cost << ',' << r.warnings
-        << ',' << r.wall_seconds << '\n';
+    out << csv_field(r.label) << ',' << r.controller << ',' << r.seed << ',' << r.score << ','
+        << r.cost << ',' << r.warnings << ',' << csv_field(r.mission) << ','
+        << csv_field(r.profile) << ',' << r.model_hash << ',' << r.wall_seconds << '\n';
   }
   return out.str();
 }

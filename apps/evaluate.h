@@ -11,16 +11,19 @@
 
 namespace habanero::app {
 
-/// One line of a controllers file: an FSM string, or `random-walk`.
+/// One line of a controllers file: an FSM string, `random-walk` or `nn:PATH`, with a label.
 struct ControllerLine {
   int line = 0;
-  std::string text;
+  /// `LABEL: <controller>` gives it ([A-Za-z0-9_.-]+, then a colon and a space; not `nn`, which
+  /// reads as a network line); a line without one is `line<N>`, N its 1-based line number.
+  std::string label;
+  std::string text;  ///< the controller, without its label
   ControllerChoice choice;
 };
 
-/// Reads a controllers file: one controller per line, `#` starts a comment, blank lines are
-/// skipped. Throws UsageError "file:line: ..." (with the FSM error's position) on a bad line or
-/// when the file holds no controller.
+/// Reads a controllers file: one controller per line, optionally labelled, `#` starts a comment,
+/// blank lines are skipped. Throws UsageError "file:line: ..." (with the FSM error's position) on
+/// a bad line, a label used twice, or when the file holds no controller.
 std::vector<ControllerLine> read_controllers(const std::string& path);
 
 /// Parses "A..B" (inclusive, A <= B) or a single seed "A".
@@ -38,16 +41,20 @@ struct EvaluateOptions {
 };
 
 struct EvaluationRow {
-  int controller = 0;
+  std::string label;
+  int controller = 0;  ///< 0-based, in the file's order
   std::uint64_t seed = 0;
   double score = 0.0, cost = 0.0, wall_seconds = 0.0;
   int warnings = 0;
+  std::string mission, profile, model_hash;
 };
 
 /// Runs the evaluation; rows in (controller, seed) order.
 std::vector<EvaluationRow> run_evaluate(const EvaluateOptions& options);
 
-/// CSV header and row format of `evaluate --out`.
+/// CSV header and row format of `evaluate --out`: label,controller,seed,score,cost,warnings,
+/// mission,profile,model_hash,wall_seconds (the wall time last: the only column that depends on
+/// the machine and the thread count).
 extern const char* const kEvaluationHeader;
 std::string evaluation_csv(const std::vector<EvaluationRow>& rows);
 

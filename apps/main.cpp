@@ -165,8 +165,7 @@ int main(int argc, char** argv) {
                 "File with one controller per line: an FSM string, random-walk, or nn:FILE (an EvoPheromone network, relative to this file); # comments")
       ->required();
   ev_cmd->add_option("--seeds", ev_seeds, "Seed range A..B (inclusive)")->capture_default_str();
-  ev_cmd->add_option("-j,--jobs", ev.jobs, "Parallel runs (threads)")
-      ->check(CLI::Range(1, 1024))
+  ev_cmd->add_option("-j,--jobs", ev.jobs, "Parallel runs (threads), 1 .. 256")
       ->capture_default_str();
   ev_cmd->add_option("--out", ev.out, "CSV file (default: stdout)");
   ev_cmd->add_option("--profile", ev_profile, "Fidelity profile: physics, abstract or a file")

@@ -22,8 +22,7 @@ for (m in missions) {
     f <- file.path(out, paste0(m, "-assess-", p, ".csv"))
     if (!file.exists(f)) next
     d <- read.csv(f)
-    groups <- split(d$score, factor(d$controller, levels = seq_along(names) - 1,
-                                    labels = names))
+    groups <- split(d$score, factor(d$label, levels = names))
     boxplot(groups, las = 2, main = paste(m, "-", p, "profile"), ylab = "",
             col = c(rep("#f4a582", length(names) - 2), "#92c5de", "#d9d9d9"))
     title(ylab = paste0("score", better), line = 4.3)
@@ -39,13 +38,14 @@ for (m in missions) {
     f <- file.path(out, paste0(m, "-assess-", p, ".csv"))
     if (!file.exists(f)) next
     d <- read.csv(f)
-    score <- function(k) d$score[d$controller == k][order(d$seed[d$controller == k])]
-    designs <- seq_len(length(names) - 2) - 1
+    # Rows by evaluate's label column: the controllers file labels each line with its name.
+    score <- function(k) d$score[d$label == names[k]][order(d$seed[d$label == names[k]])]
+    designs <- seq_len(length(names) - 2)
     for (k in designs) {
-      for (other in c(length(names) - 1, length(names) - 2)) {
+      for (other in c(length(names), length(names) - 1)) {
         t <- suppressWarnings(wilcox.test(score(k), score(other), paired = TRUE, exact = FALSE))
         rows[[length(rows) + 1]] <- data.frame(
-          mission = m, profile = p, design = names[k + 1], against = names[other + 1],
+          mission = m, profile = p, design = names[k], against = names[other],
           median_difference = median(score(k) - score(other)), p_value = signif(t$p.value, 3))
       }
     }

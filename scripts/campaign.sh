@@ -62,15 +62,16 @@ for m in $missions; do
   names=()
   {
     echo "# $m: designs ($profile profile, budget $budget, seed $seed), hand FSM, Random-Walk"
+    # Each line labelled with its controller's name: evaluate's rows carry the label.
     for method in $methods; do
       if [ "$method" = evopheromone ]; then
-        echo "nn:$m-$method-$profile/best.nn"
+        echo "$method: nn:$m-$method-$profile/best.nn"
       else
-        grep -v '^#' "$out/$m-$method-$profile/best.txt" | head -n 1
+        echo "$method: $(grep -v '^#' "$out/$m-$method-$profile/best.txt" | head -n 1)"
       fi
     done
-    grep -v '^#' "models/designs/$m.txt" | grep -v '^ *$' | head -n 1
-    echo random-walk
+    echo "hand: $(grep -v '^#' "models/designs/$m.txt" | grep -v '^ *$' | head -n 1)"
+    echo "random-walk: random-walk"
   } > "$list"
   for method in $methods; do names+=("$method"); done
   names+=(hand random-walk)
@@ -81,13 +82,16 @@ for m in $missions; do
     echo "$m: assessing on seeds $seeds in the $assess profile" >&2
     "$bin" evaluate --mission "$m" --controllers "$list" --seeds "$seeds" -j "$jobs" \
       --profile "$assess" "${extra[@]}" --out "$csv"
+    # evaluate's columns found by name in its header (label, score, ...).
     awk -F, -v m="$m" -v names="${names[*]}" -v dp="$profile" -v ap="$assess" -v sense="$sense" \
-      'BEGIN { split(names, name, " ") }
-       NR > 1 { s[$1] += $3; n[$1]++ }
-       END { for (c = 0; c in n; c++)
-               printf "%s,%s,%s,%s,%d,%.2f,%s\n", m, name[c + 1],
-                      (name[c + 1] == "hand" || name[c + 1] == "random-walk") ? "-" : dp,
-                      ap, n[c], s[c] / n[c], sense }' \
+      'BEGIN { k = split(names, name, " ") }
+       NR == 1 { for (i = 1; i <= NF; i++) col[$i] = i; next }
+       { s[$col["label"]] += $col["score"]; n[$col["label"]]++ }
+       END { for (c = 1; c <= k; c++)
+               if (name[c] in n)
+                 printf "%s,%s,%s,%s,%d,%.2f,%s\n", m, name[c],
+                        (name[c] == "hand" || name[c] == "random-walk") ? "-" : dp,
+                        ap, n[name[c]], s[name[c]] / n[name[c]], sense }' \
       "$csv" >> "$summary.tmp"
   done
 done

@@ -18,16 +18,19 @@ mkdir -p "$out"
 "$bin" design --mission "$mission" --budget "$budget" --seed 1 -j "$jobs" --duration 60 \
   --out "$out/design" > /dev/null
 best=$(grep -v '^#' "$out/design/best.txt" | head -n 1)
-printf '# designed by habanero design (%s)\n%s\nrandom-walk\n' "$out/design" "$best" \
-  > "$out/controllers.txt"
+printf '# designed by habanero design (%s)\ndesign: %s\nrandom-walk: random-walk\n' \
+  "$out/design" "$best" > "$out/controllers.txt"
 "$bin" evaluate --mission "$mission" --controllers "$out/controllers.txt" --seeds 1001..1010 \
   -j "$jobs" --out "$out/held-out.csv"
 sense=$("$bin" simulate --mission "$mission" --controller random-walk --duration 0.1 --json |
         sed 's/.*"sense":"\([a-z]*\)".*/\1/')
-awk -F, -v sense="$sense" -v mission="$mission" 'NR > 1 { s[$1] += $3; n[$1]++ }
+awk -F, -v sense="$sense" -v mission="$mission" '
+  NR == 1 { for (i = 1; i <= NF; i++) col[$i] = i; next }
+  { s[$col["label"]] += $col["score"]; n[$col["label"]]++ }
   END { printf "%s, held-out seeds 1001..1010, mean score (%s):\n", mission, sense;
         printf "  designed by Iterated F-race: %.1f\n  Random-Walk:                 %.1f\n",
-               s[0] / n[0], s[1] / n[1] }' "$out/held-out.csv"
+               s["design"] / n["design"], s["random-walk"] / n["random-walk"] }' \
+  "$out/held-out.csv"
 "$bin" simulate --mission "$mission" --fsm "$best" --seed 1001 --video "$out/design.mp4" \
   --snapshot "$out/design.png" --json > "$out/design-run.json"
 echo "design: $out/design/best.txt; video: $out/design.mp4; picture: $out/design.png" >&2

@@ -13,6 +13,7 @@
 #include <sstream>
 #include <nlohmann/json.hpp>
 #include <thread>
+#include <vector>
 
 namespace {
 
@@ -330,8 +331,133 @@ TEST(Cli, EvaluateGivesTheSameCsvWithOneAndTwoThreads) {
   ASSERT_EQ(run(common + "-j 2 --out " + b.string()).code, 0);
   const auto ja = without_wall_column(a), jb = without_wall_column(b);
   EXPECT_EQ(ja, jb);
-  EXPECT_THAT(ja, HasSubstr("controller,seed,score,cost,warnings\n0,3,"));
+  EXPECT_THAT(ja, HasSubstr("label,controller,seed,score,cost,warnings,mission,profile,"
+                            "model_hash\nline3,0,3,"));
   EXPECT_EQ(std::count(ja.begin(), ja.end(), '\n'), 1 + 3 * 3);
+}
+
+// One CSV line split at its commas (evaluate's fields hold none).
+std::vector<std::string> fields(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream s(line);
+  for (std::string f; std::getline(s, f, ',');) out.push_back(f);
+  return out;
+}
+
+std::vector<std::vector<std::string>> csv_rows(const fs::path& csv) {
+  std::ifstream in(csv);
+  std::vector<std::vector<std::string>> rows;
+  for (std::string l; std::getline(in, l);) rows.push_back(fields(l));
+  return rows;
+}
+
+TEST(Cli, EvaluateLabelsItsRowsAndRecordsMissionProfileAndModelHash) {
+  const auto dir = scratch("labelled");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  {
+    // A network file of evaluate's nn: lines (427 weights).
+    std::ofstream net(dir / "net.nn");
+    net << "habanero-evopheromone-network 1\n";
+    for (int i = 0; i < 427; ++i) net << (i % 7 == 0 ? "0.5\n" : "-0.25\n");
+  }
+  const std::string fsm = "--nstates 1 --s0 0 --rwm0 10 --phe0 2";
+  {
+    std::ofstream list(dir / "controllers.txt");
+    list << "# labelled and plain lines\n"
+         << "rw: random-walk\n"
+         << "hand.v2: " << fsm << "  # a comment\n"
+         << fsm << "\n"
+         << "evo_1: nn:net.nn\n"
+         << "nn:net.nn\n"
+         << "nn: net.nn\n";
+  }
+  const auto csv = dir / "out.csv";
+  const auto r = run("evaluate --mission aggregation --profile abstract --duration 3 --quiet "
+                     "--seeds 7..8 -j 2 --controllers " + (dir / "controllers.txt").string() +
+                     " --out " + csv.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto rows = csv_rows(csv);
+  ASSERT_EQ(rows.size(), 1u + 6 * 2);
+  EXPECT_EQ(rows[0], (std::vector<std::string>{"label", "controller", "seed", "score", "cost",
+                                               "warnings", "mission", "profile", "model_hash",
+                                               "wall_seconds"}));
+  const std::vector<std::string> labels = {"rw", "hand.v2", "line4", "evo_1", "line6", "line7"};
+  const auto hash = nlohmann::json::parse(
+      run("simulate --mission aggregation --profile abstract --duration 3 --json").out)["model_hash"]
+                        .get<std::string>();
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    const std::size_t c = (i - 1) / 2;
+    ASSERT_EQ(rows[i].size(), 10u) << i;
+    EXPECT_EQ(rows[i][0], labels[c]) << i;
+    EXPECT_EQ(rows[i][1], std::to_string(c)) << i;
+    EXPECT_EQ(rows[i][2], (i - 1) % 2 == 0 ? "7" : "8") << i;
+    EXPECT_EQ(rows[i][6], "aggregation") << i;
+    EXPECT_EQ(rows[i][7], "abstract") << i;
+    EXPECT_EQ(rows[i][8], hash) << i;
+  }
+  // A label changes nothing but the label: the labelled and plain lines score alike.
+  EXPECT_EQ(rows[3][3], rows[5][3]);   // hand.v2 and line4, seed 7
+  EXPECT_EQ(rows[7][3], rows[9][3]);   // evo_1 and line6, seed 7
+  EXPECT_EQ(rows[9][3], rows[11][3]);  // nn:net.nn and nn: net.nn
+  // The score is simulate's.
+  const auto sim = nlohmann::json::parse(
+      run("simulate --mission aggregation --profile abstract --duration 3 --seed 8 --json --fsm '" +
+          fsm + "'").out);
+  EXPECT_EQ(std::stod(rows[4][3]), sim["score"].get<double>());
+
+  // A label used twice, or naming nothing, is refused with its line.
+  { std::ofstream(dir / "twice.txt") << "a: random-walk\n\nline4: random-walk\nrandom-walk\n"; }
+  auto bad = run("evaluate --mission aggregation --seeds 1..1 --controllers " +
+                 (dir / "twice.txt").string());
+  EXPECT_EQ(bad.code, 2) << bad.out;
+  EXPECT_THAT(bad.out, HasSubstr("twice.txt:4: label 'line4' is already the label of line 3"));
+  { std::ofstream(dir / "twice.txt") << "a: random-walk\nb: random-walk\na: random-walk\n"; }
+  bad = run("evaluate --mission aggregation --seeds 1..1 --controllers " +
+            (dir / "twice.txt").string());
+  EXPECT_EQ(bad.code, 2) << bad.out;
+  EXPECT_THAT(bad.out, HasSubstr("twice.txt:3: label 'a' is already the label of line 1"));
+  { std::ofstream(dir / "empty.txt") << "random-walk\nlonely:  # nothing\n"; }
+  bad = run("evaluate --mission aggregation --seeds 1..1 --controllers " +
+            (dir / "empty.txt").string());
+  EXPECT_EQ(bad.code, 2) << bad.out;
+  EXPECT_THAT(bad.out, HasSubstr("empty.txt:2:"));
+  { std::ofstream(dir / "badfsm.txt") << "random-walk\nx: --nstates 1 --s0 9 --phe0 0\n"; }
+  bad = run("evaluate --mission aggregation --seeds 1..1 --controllers " +
+            (dir / "badfsm.txt").string());
+  EXPECT_EQ(bad.code, 2) << bad.out;
+  EXPECT_THAT(bad.out, HasSubstr("badfsm.txt:2: FSM string"));
+}
+
+TEST(Cli, EvaluateCapsJobsAndSurvivesThreadsTheSystemRefuses) {
+  const auto controllers = scratch("jobs-controllers.txt");
+  { std::ofstream(controllers) << "random-walk\n"; }
+  const std::string common = "evaluate --mission stop --profile abstract --duration 1 --quiet "
+                             "--seeds 1..300 --controllers " + controllers.string();
+  for (const char* jobs : {"1024", "257", "0"}) {
+    const auto r = run(common + " -j " + jobs);
+    EXPECT_EQ(r.code, 2) << r.out;
+    EXPECT_THAT(r.out, HasSubstr(std::string("-j ") + jobs + ": parallel runs must be 1 .. 256"));
+  }
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "the address sanitizer reserves more address space than the limit below";
+#else
+  // Too little address space for 250 threads' stacks: the threads that start do the work, with a
+  // warning, and the CSV is the one of -j 1.
+  const auto one = scratch("jobs-1.csv"), many = scratch("jobs-250.csv");
+  ASSERT_EQ(run(common + " -j 1 --out " + one.string()).code, 0);
+  const std::string cmd = "sh -c 'ulimit -v 1000000 && exec " + std::string(HABANERO_BINARY) +
+                          " " + common + " -j 250 --out " + many.string() + "' 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  while (std::size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+  const int status = pclose(p);
+  ASSERT_TRUE(WIFEXITED(status)) << out;
+  EXPECT_EQ(WEXITSTATUS(status), 0) << out;
+  EXPECT_THAT(out, HasSubstr("evaluate: warning: -j 250: the system refused to start thread"));
+  EXPECT_EQ(without_wall_column(one), without_wall_column(many));
+#endif
 }
 
 TEST(Cli, EvaluateRejectsABadControllerLineWithItsLineNumber) {
@@ -359,8 +485,8 @@ TEST(Cli, EvaluateKeepsSixtyFourBitSeedsExact) {
   ASSERT_EQ(r.code, 0) << r.out;
   std::ifstream in(out);
   const std::string csv((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  EXPECT_THAT(csv, HasSubstr("\n0,2890028028148083096,"));
-  EXPECT_THAT(csv, HasSubstr("\n0,2890028028148083097,"));
+  EXPECT_THAT(csv, HasSubstr("\nline1,0,2890028028148083096,"));
+  EXPECT_THAT(csv, HasSubstr("\nline1,0,2890028028148083097,"));
   for (const char* bad : {"18446744073709551616..18446744073709551616", "1e3..1e4", "-1..2",
                           "0..18446744073709551615", "1..x"}) {
     const auto rb = run(std::string("evaluate --mission aggregation --seeds ") + bad +
@@ -524,7 +650,11 @@ TEST(Cli, EvoPheromoneDesignIsThreadIndependentAndItsNetworkRuns) {
   const auto rows = slurp(csv);
   const auto score = nlohmann::json::parse(r.out)["score"].get<double>();
   const auto line = rows.substr(rows.find('\n') + 1);
-  EXPECT_EQ(std::stod(line.substr(line.find(',', line.find(',') + 1) + 1)), score) << rows;
+  // label,controller,seed,score,...
+  EXPECT_THAT(line, ::testing::StartsWith("line2,0,1,")) << rows;
+  std::size_t at = 0;
+  for (int k = 0; k < 3; ++k) at = line.find(',', at) + 1;
+  EXPECT_EQ(std::stod(line.substr(at)), score) << rows;
   // A bad network line names the controllers file's line and the network's.
   { std::ofstream(list) << "random-walk\nnn:" << bad.string() << "\n"; }
   const auto rbad = run("evaluate --mission aggregation --seeds 1..1 --controllers " + list.string());
