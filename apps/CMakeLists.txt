@@ -2,6 +2,7 @@ add_library(habanero_app
   design.cpp
   evaluate.cpp
   irace.cpp
+  journal.cpp
   media.cpp
   mission_run.cpp
   mpi_backend.cpp

@@ -1,9 +1,13 @@
 #include "apps/design.h"
+#include "apps/journal.h"
 #include "apps/progress.h"
+#include "apps/threads.h"
 
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <iostream>
+#include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -23,7 +27,32 @@ namespace {
 
 namespace fs = std::filesystem;
 
-nlohmann::json options_json(const DesignOptions& o) {
+// Paths in design.json are absolute, so that --resume finds the same files from any folder.
+std::string absolute_path(const std::string& p) {
+  if (p.empty()) return p;
+  std::error_code ec;
+  const auto a = fs::absolute(p, ec);
+  return (ec ? fs::path(p) : a).lexically_normal().string();
+}
+
+// A mission or profile given as a file (not a name) is recorded as an absolute path.
+std::string normalised_mission(const std::string& m) {
+  return m.find('/') != std::string::npos || m.ends_with(".xml") ? absolute_path(m) : m;
+}
+std::string normalised_profile(const std::string& p) {
+  return p == "physics" || p == "abstract" ? p : absolute_path(p);
+}
+
+void normalise_sources(ModelSources& s) {
+  s.models_dir = absolute_path(s.models_dir.string());
+  s.robot_file = absolute_path(s.robot_file.string());
+  s.physics_file = absolute_path(s.physics_file.string());
+  s.material_file = absolute_path(s.material_file.string());
+  s.mission = normalised_mission(s.mission);
+  s.profile = normalised_profile(s.profile);
+}
+
+nlohmann::json options_json(const DesignOptions& o, const ModelSet& models) {
   nlohmann::json j;
   j["method"] = o.method;
   j["mission"] = o.sources.mission;
@@ -34,7 +63,24 @@ nlohmann::json options_json(const DesignOptions& o) {
   j["noise"] = o.run.noise;
   if (o.run.robots) j["robots"] = *o.run.robots;
   if (o.run.duration) j["duration"] = *o.run.duration;
+  j["models_dir"] = o.sources.models_dir.string();
+  j["robot"] = o.sources.robot_file.string();
+  j["physics"] = o.sources.physics_file.string();
+  j["material"] = o.sources.material_file.string();
+  j["model_hash"] = models.hash;
+  nlohmann::json files = nlohmann::json::array();
+  for (const auto& f : models.files) {
+    files.push_back({{"model", f.model}, {"file", f.file}, {"hash", f.hash}});
+  }
+  j["models"] = files;
   return j;
+}
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
 }
 
 void write_text(const fs::path& path, const std::string& text) {
@@ -43,47 +89,125 @@ void write_text(const fs::path& path, const std::string& text) {
   f.commit();
 }
 
-// The journal: one line per completed evaluation, "config_id,instance_seed,cost", appended and
-// flushed as each finishes (completion order, any thread).
-std::vector<automode::EvaluationRecord> read_journal(const fs::path& path) {
-  std::vector<automode::EvaluationRecord> log;
-  std::ifstream in(path);
-  std::string line;
-  for (int n = 1; std::getline(in, line); ++n) {
-    if (n == 1 || line.empty()) continue;  // header
-    std::istringstream s(line);
-    std::string a, b, c;
-    if (!std::getline(s, a, ',') || !std::getline(s, b, ',') || !std::getline(s, c)) {
-      // A line cut by a kill mid-write is the only damage a journal can take: drop it.
-      continue;
-    }
-    const auto id = core::parse_number(a), seed = core::parse_number(b),
-               cost = core::parse_number(c);
-    if (!id || !seed || !cost) continue;
-    automode::EvaluationRecord r;
-    r.config_id = static_cast<int>(*id);
-    r.instance_seed = static_cast<std::uint64_t>(*seed);
-    r.cost = *cost;
-    log.push_back(r);
-  }
-  return log;
-}
-
 std::string shortest(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.17g", v);
   return buf;
 }
 
+std::string quoted(const std::string& s) { return "'" + s + "'"; }
+
+std::string listed(const std::vector<std::string>& v) {
+  std::string out = "[";
+  for (std::size_t i = 0; i < v.size(); ++i) out += (i ? ", " : "") + quoted(v[i]);
+  return out + "]";
+}
+
+// --resume with design flags: each must say what design.json says.
+void check_given_flags(const DesignOptions& recorded, const DesignOptions& asked) {
+  const auto differ = [](const std::string& what, const std::string& in_json,
+                         const std::string& given) {
+    throw core::UsageError("--resume: design.json says " + what + " " + in_json + ", this run " +
+                           given + " (a resumed design keeps its options; only -j may differ)");
+  };
+  const auto optional_text = [](const auto& v) {
+    if (!v) return std::string("the mission's");
+    std::ostringstream s;
+    s << *v;
+    return s.str();
+  };
+  for (const std::string& flag : asked.given) {
+    const auto& r = recorded.sources;
+    const auto& a = asked.sources;
+    if (flag == "--mission") {
+      const auto m = normalised_mission(a.mission);
+      if (m != r.mission) differ("mission", quoted(r.mission), quoted(m));
+    } else if (flag == "--method") {
+      if (asked.method != recorded.method) {
+        differ("method", quoted(recorded.method), quoted(asked.method));
+      }
+    } else if (flag == "--budget") {
+      if (asked.budget != recorded.budget) {
+        differ("budget", std::to_string(recorded.budget), std::to_string(asked.budget));
+      }
+    } else if (flag == "--seed") {
+      if (asked.seed != recorded.seed) {
+        differ("seed", std::to_string(recorded.seed), std::to_string(asked.seed));
+      }
+    } else if (flag == "--profile") {
+      const auto p = normalised_profile(a.profile);
+      if (p != r.profile) differ("profile", quoted(r.profile), quoted(p));
+    } else if (flag == "--noise") {
+      if (asked.run.noise != recorded.run.noise) {
+        differ("noise", recorded.run.noise ? "on" : "off", asked.run.noise ? "on" : "off");
+      }
+    } else if (flag == "--robots") {
+      if (asked.run.robots != recorded.run.robots) {
+        differ("robots", optional_text(recorded.run.robots), optional_text(asked.run.robots));
+      }
+    } else if (flag == "--duration") {
+      if (asked.run.duration != recorded.run.duration) {
+        differ("duration", optional_text(recorded.run.duration),
+               optional_text(asked.run.duration));
+      }
+    } else if (flag == "--set") {
+      if (a.overrides != r.overrides) differ("--set", listed(r.overrides), listed(a.overrides));
+    } else if (flag == "--models") {
+      const auto d = absolute_path(a.models_dir.string());
+      if (d != r.models_dir.string()) differ("--models", quoted(r.models_dir), quoted(d));
+    } else if (flag == "--robot" || flag == "--physics" || flag == "--material") {
+      const auto& rf = flag == "--robot"     ? r.robot_file
+                       : flag == "--physics" ? r.physics_file
+                                             : r.material_file;
+      const auto& af = flag == "--robot"     ? a.robot_file
+                       : flag == "--physics" ? a.physics_file
+                                             : a.material_file;
+      const auto f = absolute_path(af.string());
+      if (f != rf.string()) {
+        differ(flag, rf.empty() ? "the default" : quoted(rf.string()), quoted(f));
+      }
+    } else {
+      throw core::UsageError("--resume: " + flag + " cannot be changed on a resumed design");
+    }
+  }
+}
+
+// The models a resumed design resolves now must be the ones it started with, file by file.
+void check_resumed_models(const DesignOptions& o, const ModelSet& models) {
+  const std::string where = "--resume: " + (o.out / "design.json").string() + ": ";
+  for (std::size_t i = 0; i < o.recorded_models.size(); ++i) {
+    const ModelFile& was = o.recorded_models[i];
+    if (i >= models.files.size() || models.files[i].model != was.model ||
+        models.files[i].file != was.file) {
+      throw core::UsageError(
+          where + "the " + was.model + " model was '" + was.file + "', now it is " +
+          (i < models.files.size() ? "'" + models.files[i].file + "'" : "not used") +
+          " (a resumed design uses the models it started with)");
+    }
+    if (models.files[i].hash != was.hash) {
+      throw core::UsageError("--resume: model file '" + was.file + "' (" + was.model +
+                             ") has changed since the design started: hash " +
+                             models.files[i].hash + ", design.json says " + was.hash +
+                             " (restore the file, or start a new design)");
+    }
+  }
+  if (models.files.size() != o.recorded_models.size() || models.hash != o.recorded_model_hash) {
+    throw core::UsageError(where + "the models now resolved (model_hash " + models.hash +
+                           ") are not the design's (" + o.recorded_model_hash + ")");
+  }
+}
+
 }  // namespace
 
 DesignOptions resolved_for_resume(const DesignOptions& given) {
   DesignOptions o = given;
-  std::ifstream in(o.out / "design.json");
-  if (!in) throw core::UsageError("--resume: no design.json in '" + o.out.string() + "'");
+  const fs::path json_path = o.out / "design.json";
+  if (!fs::exists(json_path)) {
+    throw core::UsageError("--resume: no design.json in '" + o.out.string() + "'");
+  }
   nlohmann::json j;
   try {
-    in >> j;
+    j = nlohmann::json::parse(read_text(json_path));
     o.method = j.at("method");
     o.sources.mission = j.at("mission");
     o.sources.profile = j.at("profile");
@@ -91,11 +215,27 @@ DesignOptions resolved_for_resume(const DesignOptions& given) {
     o.budget = j.at("budget");
     o.seed = j.at("seed");
     o.run.noise = j.at("noise");
+    o.run.robots.reset();
+    o.run.duration.reset();
     if (j.contains("robots")) o.run.robots = j["robots"].get<int>();
     if (j.contains("duration")) o.run.duration = j["duration"].get<double>();
+    if (!j.contains("models")) {
+      throw core::UsageError("no record of its model files (written by an older habanero): "
+                             "start the design again in a new folder");
+    }
+    o.sources.models_dir = j.at("models_dir").get<std::string>();
+    o.sources.robot_file = j.at("robot").get<std::string>();
+    o.sources.physics_file = j.at("physics").get<std::string>();
+    o.sources.material_file = j.at("material").get<std::string>();
+    o.recorded_model_hash = j.at("model_hash");
+    o.recorded_models.clear();
+    for (const auto& f : j.at("models")) {
+      o.recorded_models.push_back({f.at("model"), f.at("file"), f.at("hash")});
+    }
   } catch (const std::exception& e) {
-    throw core::UsageError("--resume: " + (o.out / "design.json").string() + ": " + e.what());
+    throw core::UsageError("--resume: " + json_path.string() + ": " + e.what());
   }
+  check_given_flags(o, given);
   return o;
 }
 
@@ -135,15 +275,29 @@ DesignOutcome run_design(const DesignOptions& given) {
   if (o.method != "habanero" && o.method != "evopheromone") {
     throw core::UsageError("--method: '" + o.method + "' is not a method (habanero, evopheromone)");
   }
-  if (o.jobs < 1) throw core::UsageError("-j: must be at least 1");
+  check_jobs(o.jobs);
   if (o.out.empty()) throw core::UsageError("--out: a folder is required");
   std::error_code ec;
   const fs::path journal_path = o.out / "journal.csv";
-  std::vector<automode::EvaluationRecord> journal;
+  const fs::path json_path = o.out / "design.json";
+  Journal journal;
+  std::string journal_text;
+  std::string json_hash;
   if (o.resume) {
     o = resolved_for_resume(o);
-    journal = read_journal(journal_path);
+    json_hash = content_hash(read_text(json_path));
+    if (fs::exists(journal_path)) {
+      journal_text = read_text(journal_path);
+      journal = parse_journal(journal_text, journal_path.string());
+      if (!journal.design_hash.empty() && journal.design_hash != json_hash) {
+        throw core::UsageError(
+            "--resume: " + json_path.string() + " is not the design.json this design started "
+            "with (its fnv1a64 is " + json_hash + ", " + journal_path.string() + ":1 says " +
+            journal.design_hash + "): it was edited; restore it, or start a new design");
+      }
+    }
   } else {
+    normalise_sources(o.sources);
     fs::create_directories(o.out, ec);
     if (ec || !fs::is_directory(o.out)) {
       throw core::UsageError("--out: cannot create folder '" + o.out.string() + "'");
@@ -153,10 +307,16 @@ DesignOutcome run_design(const DesignOptions& given) {
                              "' holds a design already (journal.csv): use --resume, or another "
                              "folder");
     }
-    write_text(o.out / "design.json", options_json(o).dump(2) + "\n");
   }
 
   const ModelSet models = load_model_set(o.sources);
+  if (o.resume) {
+    check_resumed_models(o, models);
+  } else {
+    const std::string json_text = options_json(o, models).dump(2) + "\n";
+    write_text(json_path, json_text);
+    json_hash = content_hash(json_text);
+  }
   const bool evo = o.method == "evopheromone";
   const auto space = automode::habanero_param_space();
   automode::IteratedRaceOptions race;
@@ -183,15 +343,28 @@ DesignOutcome run_design(const DesignOptions& given) {
     }
   }
 
-  std::ofstream journal_out(journal_path, std::ios::app);
-  if (!journal_out) throw core::UsageError("--out: cannot write " + journal_path.string());
-  if (journal.empty() && fs::file_size(journal_path, ec) == 0) {
-    journal_out << "config_id,instance_seed,cost\n" << std::flush;
+  // Every check passed: repair the journal (an incomplete last line, or a header cut short, is
+  // cut off) and append to it.
+  if (journal.dropped_line > 2) {
+    std::cerr << "habanero: warning: " << journal_path.string() << ":" << journal.dropped_line
+              << ": incomplete last line (the design was stopped while writing it): dropped; "
+                 "that run is simulated again\n";
   }
+  if (fs::exists(journal_path) && journal.complete_bytes < journal_text.size()) {
+    fs::resize_file(journal_path, journal.complete_bytes, ec);
+    if (ec) throw core::UsageError("--resume: cannot repair " + journal_path.string());
+  }
+  std::ofstream journal_out(journal_path, std::ios::app | std::ios::binary);
+  if (!journal_out) throw core::UsageError("--out: cannot write " + journal_path.string());
+  if (!journal.has_header) journal_out << journal_preamble(json_hash) << std::flush;
+  std::map<std::pair<int, std::uint64_t>, int> journal_line;
+  for (const auto& r : journal.rows) journal_line[{r.config_id, r.instance_seed}] = r.line;
+
   std::mutex journal_mutex;
   const auto started = std::chrono::steady_clock::now();
   std::atomic<long> done{0};
   double evaluating = 0.0;
+  int jobs = o.jobs;
 
   // One backend for both methods: a batch of (journal key, task) evaluated on `jobs` threads or
   // on the MPI worker ranks, costs by index (so neither the thread count nor the number of ranks
@@ -200,8 +373,7 @@ DesignOutcome run_design(const DesignOptions& given) {
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<double> costs(batch.size());
     auto log = [&](std::size_t k) {
-      journal_out << batch[k].first << ',' << batch[k].second.seed << ',' << shortest(costs[k])
-                  << '\n';
+      journal_out << journal_row(batch[k].first, batch[k].second.seed, costs[k]);
       ++done;
     };
     if (o.mpi) {
@@ -231,14 +403,40 @@ DesignOutcome run_design(const DesignOptions& given) {
           }
         }
       };
-      std::vector<std::thread> threads;
-      for (int t = 1; t < o.jobs; ++t) threads.emplace_back(worker);
-      worker();
-      for (auto& t : threads) t.join();
+      std::string problem;
+      const int ran = run_on_threads(jobs, worker, &problem);
+      if (!problem.empty()) {
+        // Fewer threads give the same design; later batches do not try again.
+        std::cerr << "design: warning: " << problem << "\n";
+        jobs = ran;
+      }
       if (error) std::rethrow_exception(error);
     }
     evaluating += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return costs;
+  };
+  // A journal row the design never asks for is not one of its runs: by the time the design needs
+  // its first new run (or ends), every logged run must have been asked for. `keys` are the
+  // logged evaluations not asked for, `sampled` the highest id the design has asked about.
+  const auto refuse_unasked = [&](const std::vector<std::pair<int, std::uint64_t>>& keys,
+                                  int sampled, const char* what) {
+    if (keys.empty()) return;
+    std::pair<int, std::uint64_t> first = keys.front();
+    for (const auto& k : keys) {
+      if (journal_line[k] < journal_line[first]) first = k;
+    }
+    const std::string at = journal_path.string() + ":" + std::to_string(journal_line[first]) + ": ";
+    const std::string rule =
+        " (a journal holds only runs its design asks for; this one belongs to another design or "
+        "was edited)";
+    if (first.first > sampled) {
+      throw core::UsageError(at + "unknown " + what + " id " + std::to_string(first.first) +
+                             ": the design has made " + what + "s 1.." + std::to_string(sampled) +
+                             rule);
+    }
+    throw core::UsageError(at + what + " " + std::to_string(first.first) +
+                           " on instance seed " + std::to_string(first.second) +
+                           " is not a run this design asked for" + rule);
   };
   ProgressLine line;
   const auto bar = [&](long used, long budget, const std::string& where, double best) {
@@ -260,10 +458,15 @@ DesignOutcome run_design(const DesignOptions& given) {
   };
 
   DesignOutcome out;
-  const long replayable = static_cast<long>(journal.size());
   std::ostringstream ev;
+  long replayed = 0;
   if (!evo) {
+    std::vector<automode::EvaluationRecord> logged;
+    for (const auto& r : journal.rows) logged.push_back({0, r.config_id, 0, r.instance_seed, r.cost});
+    automode::ReplayEvaluator* replaying = nullptr;
+    int sampled = 0;
     const automode::Evaluator live = [&](const std::vector<automode::Evaluation>& batch) {
+      refuse_unasked(replaying->unused_keys(), sampled, "configuration");
       std::vector<std::pair<int, MpiTask>> tasks;
       for (const auto& e : batch) {
         tasks.push_back({e.config_id,
@@ -271,15 +474,22 @@ DesignOutcome run_design(const DesignOptions& given) {
       }
       return evaluate_tasks(tasks);
     };
-    automode::ReplayEvaluator replay(journal, live);
+    automode::ReplayEvaluator replay(logged, live);
+    replaying = &replay;
+    const automode::Evaluator asking = [&](const std::vector<automode::Evaluation>& batch) {
+      for (const auto& e : batch) sampled = std::max(sampled, e.config_id);
+      return replay(batch);
+    };
     const auto progress = [&](const automode::Progress& p) {
       bar(static_cast<long>(p.evaluations_used), static_cast<long>(p.budget),
           "iteration " + std::to_string(p.iteration) + ", " + std::to_string(p.alive) + " alive",
           p.best_mean_cost);
       return true;
     };
-    const auto result = automode::iterated_race(space, race, replay.evaluator(), progress);
+    const auto result = automode::iterated_race(space, race, asking, progress);
     if (o.progress) line.finish();
+    refuse_unasked(replay.unused_keys(), sampled, "configuration");
+    replayed = static_cast<long>(replay.replayed());
     out.best_fsm = automode::to_fsm_string(space, result.best);
     out.best_mean_cost = result.best_mean_cost;
     out.evaluations = static_cast<long>(result.evaluations_used);
@@ -311,20 +521,31 @@ DesignOutcome run_design(const DesignOptions& given) {
     out.report = result.full_report();
   } else {
     std::vector<automode::NetworkEvaluationRecord> logged;
-    for (const auto& r : journal) logged.push_back({0, r.config_id, r.instance_seed, r.cost});
+    for (const auto& r : journal.rows) logged.push_back({0, r.config_id, r.instance_seed, r.cost});
+    automode::NetworkReplayEvaluator* replaying = nullptr;
+    int sampled = 0;
     const automode::NetworkEvaluator live = [&](const std::vector<automode::NetworkEvaluation>& b) {
+      refuse_unasked(replaying->unused_keys(), sampled, "individual");
       std::vector<std::pair<int, MpiTask>> tasks;
       for (const auto& e : b) tasks.push_back({e.individual_id, {e.seed, network_text(*e.network)}});
       return evaluate_tasks(tasks);
     };
     automode::NetworkReplayEvaluator replay(logged, live);
+    replaying = &replay;
+    const automode::NetworkEvaluator asking =
+        [&](const std::vector<automode::NetworkEvaluation>& batch) {
+          for (const auto& e : batch) sampled = std::max(sampled, e.individual_id);
+          return replay(batch);
+        };
     const auto progress = [&](const automode::GenerationSummary& g) {
       bar(static_cast<long>(g.evaluations_total), static_cast<long>(g.budget),
           "generation " + std::to_string(g.generation), g.best_mean_cost);
       return true;
     };
-    const auto result = automode::evostick(evostick, replay.evaluator(), progress);
+    const auto result = automode::evostick(evostick, asking, progress);
     if (o.progress) line.finish();
+    refuse_unasked(replay.unused_keys(), sampled, "individual");
+    replayed = static_cast<long>(replay.replayed());
     automode::save_network(o.out / "best.nn", result.best);
     out.best_fsm = (o.out / "best.nn").string();
     out.best_mean_cost = result.best_mean_cost;
@@ -347,7 +568,8 @@ DesignOutcome run_design(const DesignOptions& given) {
     out.report = result.full_report();
   }
   write_text(o.out / "evaluations.csv", ev.str());
-  out.replayed = std::min(replayable, out.evaluations);
+  out.replayed = replayed;
+  out.simulated = done.load();
   out.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   out.evaluating_seconds = evaluating;

@@ -7,6 +7,7 @@
 #include <atomic>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "apps/mission_run.h"
 #include "apps/model_set.h"
@@ -23,6 +24,13 @@ struct DesignOptions {
   int jobs = 1;
   std::filesystem::path out;
   bool resume = false;
+  /// With resume: the design flags given on the command line ("--mission", "--budget", ...).
+  /// Each must agree exactly with design.json (only -j and MPI may differ).
+  std::vector<std::string> given;
+  /// With resume, from design.json: the model files the design was started with and its model
+  /// hash; the models resolved now must be the same.
+  std::vector<ModelFile> recorded_models;
+  std::string recorded_model_hash;
   bool progress = true;
   const std::atomic<bool>* stop = nullptr;
   /// Evaluate on MPI worker ranks instead of threads (this process is rank 0).
@@ -34,7 +42,8 @@ struct DesignOutcome {
   std::string best_fsm;
   double best_mean_cost = 0.0;
   long evaluations = 0;
-  long replayed = 0;  ///< evaluations served from the journal on --resume
+  long replayed = 0;   ///< evaluations served from the journal on --resume
+  long simulated = 0;  ///< evaluations simulated by this run (each appended to the journal)
   std::string brief;
   std::string report;
   /// Wall time of the whole design and of the evaluator calls in it, s: their difference is
@@ -48,7 +57,9 @@ struct DesignOutcome {
 double evaluate_controller(const ModelSet& models, const RunSetup& setup, const MpiTask& task,
                     const std::atomic<bool>* stop = nullptr);
 
-/// The options a design was started with (its design.json), for --resume.
+/// The options a design was started with (its design.json), for --resume. Throws UsageError
+/// naming the difference when a flag in options.given disagrees with design.json, and naming
+/// design.json when its content is not the one its journal was started with.
 DesignOptions resolved_for_resume(const DesignOptions& options);
 
 /// An MPI worker rank of a design: loads the same models and runs tasks until released.

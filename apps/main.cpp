@@ -194,11 +194,12 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   d->add_option("--budget", de.budget, "Simulation runs, never exceeded")->capture_default_str();
   d->add_option("--seed", de.seed, "Seed of the design")->capture_default_str();
-  d->add_option("-j,--jobs", de.jobs, "Parallel runs (threads)")
-      ->check(CLI::Range(1, 1024))
+  d->add_option("-j,--jobs", de.jobs, "Parallel runs (threads), 1 .. 256")
       ->capture_default_str();
-  d->add_option("--out", de.out, "Output folder");
-  d->add_option("--resume", de_resume, "Continue the interrupted design in this folder");
+  auto* de_out_opt = d->add_option("--out", de.out, "Output folder");
+  d->add_option("--resume", de_resume,
+                "Continue the design in this folder (with its design.json's options; other "
+                "design flags must agree with it, only -j may differ)");
   d->add_option("--profile", de_profile, "Fidelity profile")->capture_default_str();
   d->add_option("--noise", de_noise, "Noise")->check(CLI::IsMember({"on", "off"}));
   auto* de_robots_opt = d->add_option("--robots", de_robots, "Robots")->check(CLI::Range(1, 1000));
@@ -363,8 +364,19 @@ int main(int argc, char** argv) {
       de.stop = &g_stop;
       de.progress = !de_quiet;
       if (!de_resume.empty()) {
+        if (*de_out_opt && std::filesystem::absolute(de.out).lexically_normal() !=
+                               std::filesystem::absolute(de_resume).lexically_normal()) {
+          throw UsageError("--resume " + de_resume + " and --out " + de.out.string() +
+                           " name different folders");
+        }
         de.resume = true;
         de.out = de_resume;
+        // Design flags given with --resume must agree with design.json (apps/design.cpp).
+        for (const char* flag : {"--mission", "--method", "--budget", "--seed", "--profile",
+                                 "--noise", "--robots", "--duration", "--set", "--models",
+                                 "--robot", "--physics", "--material"}) {
+          if (d->count(flag) > 0) de.given.push_back(flag);
+        }
       } else if (!*de_mission_opt || de.out.empty()) {
         throw UsageError("design: --mission and --out are required (or --resume DIR)");
       }
@@ -385,7 +397,8 @@ int main(int argc, char** argv) {
         const auto r = habanero::app::run_design(de);
         std::cout << r.best_fsm << "\n";
         std::cerr << "design: " << r.brief << " (" << r.replayed
-                  << " evaluations replayed from the journal); best in "
+                  << " evaluations replayed from the journal, " << r.simulated
+                  << " simulated); best in "
                   << (de.out / (de.method == "evopheromone" ? "best.nn" : "best.txt")).string()
                   << "\n";
       } catch (const habanero::core::Interrupted&) {

@@ -458,6 +458,14 @@ std::vector<double> NetworkReplayEvaluator::operator()(
   return costs;
 }
 
+std::vector<std::pair<int, std::uint64_t>> NetworkReplayEvaluator::unused_keys() const {
+  std::vector<std::pair<int, std::uint64_t>> keys;
+  for (const auto& [key, logged] : cache_) {
+    if (!logged.served) keys.push_back(key);
+  }
+  return keys;
+}
+
 NetworkEvaluator NetworkReplayEvaluator::evaluator() {
   return [this](const std::vector<NetworkEvaluation>& batch) { return (*this)(batch); };
 }

@@ -286,6 +286,8 @@ class NetworkReplayEvaluator {
   std::int64_t evaluated_live() const { return live_count_; }
   /// Logged evaluations the run has not asked for (yet); 0 after a faithful resume.
   std::int64_t unused() const { return static_cast<std::int64_t>(cache_.size()) - served_; }
+  /// Those evaluations, as (individual id, seed).
+  std::vector<std::pair<int, std::uint64_t>> unused_keys() const;
 
  private:
   struct Logged {

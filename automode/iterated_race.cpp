@@ -890,12 +890,12 @@ ReplayEvaluator::ReplayEvaluator(const std::vector<EvaluationRecord>& log, Evalu
     : live_(std::move(live)) {
   for (const EvaluationRecord& r : log) {
     const auto key = std::make_pair(r.config_id, r.instance_seed);
-    const auto [it, inserted] = cache_.emplace(key, r.cost);
-    if (!inserted && it->second != r.cost) {
+    const auto [it, inserted] = cache_.emplace(key, Logged{r.cost, false});
+    if (!inserted && it->second.cost != r.cost) {
       throw UsageError("evaluation log: configuration " + std::to_string(r.config_id) +
                        " on instance seed " + std::to_string(r.instance_seed) +
-                       " is logged twice with different costs (" + number(it->second) + ", " +
-                       number(r.cost) + ")");
+                       " is logged twice with different costs (" + number(it->second.cost) +
+                       ", " + number(r.cost) + ")");
     }
   }
 }
@@ -907,8 +907,12 @@ std::vector<double> ReplayEvaluator::operator()(const std::vector<Evaluation>& b
   for (std::size_t i = 0; i < batch.size(); ++i) {
     const auto hit = cache_.find({batch[i].config_id, batch[i].instance_seed});
     if (hit != cache_.end()) {
-      costs[i] = hit->second;
+      costs[i] = hit->second.cost;
       ++replayed_;
+      if (!hit->second.served) {
+        hit->second.served = true;
+        ++served_;
+      }
     } else {
       missing.push_back(batch[i]);
       where.push_back(i);
@@ -916,6 +920,14 @@ std::vector<double> ReplayEvaluator::operator()(const std::vector<Evaluation>& b
   }
   evaluate_missing(missing, where, live_, costs, live_count_);
   return costs;
+}
+
+std::vector<std::pair<int, std::uint64_t>> ReplayEvaluator::unused_keys() const {
+  std::vector<std::pair<int, std::uint64_t>> keys;
+  for (const auto& [key, logged] : cache_) {
+    if (!logged.served) keys.push_back(key);
+  }
+  return keys;
 }
 
 Evaluator ReplayEvaluator::evaluator() {

@@ -238,12 +238,19 @@ class ReplayEvaluator {
   std::int64_t replayed() const { return replayed_; }
   std::int64_t evaluated_live() const { return live_count_; }
   /// Logged evaluations the run has not asked for (yet); 0 after a faithful resume.
-  std::int64_t unused() const { return static_cast<std::int64_t>(cache_.size()) - replayed_; }
+  std::int64_t unused() const { return static_cast<std::int64_t>(cache_.size()) - served_; }
+  /// Those evaluations, as (configuration id, instance seed).
+  std::vector<std::pair<int, std::uint64_t>> unused_keys() const;
 
  private:
-  std::map<std::pair<int, std::uint64_t>, double> cache_;
+  struct Logged {
+    double cost = 0.0;
+    bool served = false;
+  };
+  std::map<std::pair<int, std::uint64_t>, Logged> cache_;
   Evaluator live_;
   std::int64_t replayed_ = 0;
+  std::int64_t served_ = 0;  // distinct logged evaluations served at least once
   std::int64_t live_count_ = 0;
 };
 
