@@ -364,8 +364,11 @@ int main(int argc, char** argv) {
       de.stop = &g_stop;
       de.progress = !de_quiet;
       if (!de_resume.empty()) {
-        if (*de_out_opt && std::filesystem::absolute(de.out).lexically_normal() !=
-                               std::filesystem::absolute(de_resume).lexically_normal()) {
+        const auto folder = [](const std::filesystem::path& p) {
+          auto a = std::filesystem::absolute(p).lexically_normal();
+          return a.has_filename() ? a : a.parent_path();  // "D/" is "D"
+        };
+        if (*de_out_opt && folder(de.out) != folder(de_resume)) {
           throw UsageError("--resume " + de_resume + " and --out " + de.out.string() +
                            " name different folders");
         }
