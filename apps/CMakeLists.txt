@@ -2,12 +2,14 @@ add_library(habanero_app
   design.cpp
   evaluate.cpp
   irace.cpp
+  journal.cpp
   media.cpp
   mission_run.cpp
   mpi_backend.cpp
   model_set.cpp
   render.cpp
   simulate.cpp
+  threads.cpp
 )
 target_include_directories(habanero_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(habanero_app PUBLIC habanero_epuck habanero_automode habanero_photochromic nlohmann_json::nlohmann_json

@@ -165,8 +165,7 @@ int main(int argc, char** argv) {
                 "File with one controller per line: an FSM string, random-walk, or nn:FILE (an EvoPheromone network, relative to this file); # comments")
       ->required();
   ev_cmd->add_option("--seeds", ev_seeds, "Seed range A..B (inclusive)")->capture_default_str();
-  ev_cmd->add_option("-j,--jobs", ev.jobs, "Parallel runs (threads)")
-      ->check(CLI::Range(1, 1024))
+  ev_cmd->add_option("-j,--jobs", ev.jobs, "Parallel runs (threads), 1 .. 256")
       ->capture_default_str();
   ev_cmd->add_option("--out", ev.out, "CSV file (default: stdout)");
   ev_cmd->add_option("--profile", ev_profile, "Fidelity profile: physics, abstract or a file")
@@ -195,11 +194,12 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   d->add_option("--budget", de.budget, "Simulation runs, never exceeded")->capture_default_str();
   d->add_option("--seed", de.seed, "Seed of the design")->capture_default_str();
-  d->add_option("-j,--jobs", de.jobs, "Parallel runs (threads)")
-      ->check(CLI::Range(1, 1024))
+  d->add_option("-j,--jobs", de.jobs, "Parallel runs (threads), 1 .. 256")
       ->capture_default_str();
-  d->add_option("--out", de.out, "Output folder");
-  d->add_option("--resume", de_resume, "Continue the interrupted design in this folder");
+  auto* de_out_opt = d->add_option("--out", de.out, "Output folder");
+  d->add_option("--resume", de_resume,
+                "Continue the design in this folder (with its design.json's options; other "
+                "design flags must agree with it, only -j may differ)");
   d->add_option("--profile", de_profile, "Fidelity profile")->capture_default_str();
   d->add_option("--noise", de_noise, "Noise")->check(CLI::IsMember({"on", "off"}));
   auto* de_robots_opt = d->add_option("--robots", de_robots, "Robots")->check(CLI::Range(1, 1000));
@@ -366,8 +366,22 @@ int main(int argc, char** argv) {
       de.stop = &g_stop;
       de.progress = !de_quiet;
       if (!de_resume.empty()) {
+        const auto folder = [](const std::filesystem::path& p) {
+          auto a = std::filesystem::absolute(p).lexically_normal();
+          return a.has_filename() ? a : a.parent_path();  // "D/" is "D"
+        };
+        if (*de_out_opt && folder(de.out) != folder(de_resume)) {
+          throw UsageError("--resume " + de_resume + " and --out " + de.out.string() +
+                           " name different folders");
+        }
         de.resume = true;
         de.out = de_resume;
+        // Design flags given with --resume must agree with design.json (apps/design.cpp).
+        for (const char* flag : {"--mission", "--method", "--budget", "--seed", "--profile",
+                                 "--noise", "--robots", "--duration", "--set", "--models",
+                                 "--robot", "--physics", "--material"}) {
+          if (d->count(flag) > 0) de.given.push_back(flag);
+        }
       } else if (!*de_mission_opt || de.out.empty()) {
         throw UsageError("design: --mission and --out are required (or --resume DIR)");
       }
@@ -388,7 +402,8 @@ int main(int argc, char** argv) {
         const auto r = habanero::app::run_design(de);
         std::cout << r.best_fsm << "\n";
         std::cerr << "design: " << r.brief << " (" << r.replayed
-                  << " evaluations replayed from the journal); best in "
+                  << " evaluations replayed from the journal, " << r.simulated
+                  << " simulated); best in "
                   << (de.out / (de.method == "evopheromone" ? "best.nn" : "best.txt")).string()
                   << "\n";
       } catch (const habanero::core::Interrupted&) {
