@@ -9,8 +9,6 @@ for (m in missions) {
   ref <- read.csv(file.path(data, paste0(m, ".csv")), comment.char = "#")
   ref$score <- suppressWarnings(as.numeric(ref$score))
   ours <- read.csv(file.path(out, paste0(profile, "-", m, ".csv")))
-  # evaluate's rows name the controller by label, or (older CSVs) by 0-based index.
-  ours$label <- if ("label" %in% names(ours)) ours$label else labels[ours$controller + 1]
   for (l in labels) {
     a <- ref$score[ref$label == l & !is.na(ref$score)]
     b <- ours$score[ours$label == l]

@@ -35,7 +35,7 @@ overrides() {
   esac
 }
 
-# Labels and controllers, in file order (evaluate numbers controllers in this order too).
+# The labelled controllers (evaluate names each row by its label).
 grep -v '^[[:space:]]*#' "$data/controllers.txt" | grep -v '^[[:space:]]*$' > "$out/labelled.txt"
 if [ -n "${LABELS:-}" ]; then
   for l in $LABELS; do
@@ -44,7 +44,6 @@ if [ -n "${LABELS:-}" ]; then
   grep -E "^($(echo $LABELS | tr ' ' '|')): " "$out/labelled.txt" > "$out/subset.txt"
   mv "$out/subset.txt" "$out/labelled.txt"
 fi
-sed 's/^[^:]*: //' "$out/labelled.txt" > "$out/controllers.txt"
 sed 's/: .*$//' "$out/labelled.txt" > "$out/labels.txt"
 
 for profile in "${profiles[@]}"; do
@@ -52,7 +51,7 @@ for profile in "${profiles[@]}"; do
     csv="$out/$profile-$mission.csv"
     if [ ! -s "$csv" ]; then
       # shellcheck disable=SC2046
-      "$bin" evaluate --mission "$mission" --profile "$profile" --controllers "$out/controllers.txt" \
+      "$bin" evaluate --mission "$mission" --profile "$profile" --controllers "$out/labelled.txt" \
         --seeds 1..20 -j "$jobs" --robots 8 --duration 180 $(overrides "$mission") --out "$csv" >&2
     fi
   done
