@@ -103,7 +103,9 @@ fs::path finished_design(const std::string& name, const std::string& extra = "")
 TEST(DesignResume, ReplaysEveryJournalRowAndSimulatesOnlyTheRest) {
   const auto whole = finished_design("whole");
   const long total = static_cast<long>(lines_of(slurp(whole / "evaluations.csv")).size()) - 1;
-  ASSERT_EQ(total, 1008);
+  // The race spends at most its budget; how much of it depends on the results (the model).
+  ASSERT_GT(total, 900);
+  ASSERT_LE(total, 1008);
   // The same design, killed hard once it has logged some evaluations.
   const auto cut = scratch("cut");
   const pid_t pid = fork();
@@ -154,7 +156,10 @@ TEST(DesignResume, ResumingAFinishedDesignSimulatesNothingAndKeepsItsJournal) {
   const auto r = run("design --quiet --resume " + d.string());
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_EQ(simulated(r.out), 0);
-  EXPECT_THAT(r.out, HasSubstr("(1008 evaluations replayed from the journal, 0 simulated)"));
+  const long total = static_cast<long>(lines_of(evaluations).size()) - 1;
+  ASSERT_GT(total, 900);
+  EXPECT_THAT(r.out, HasSubstr("(" + std::to_string(total) +
+                               " evaluations replayed from the journal, 0 simulated)"));
   EXPECT_EQ(slurp(d / "journal.csv"), journal);
   EXPECT_EQ(slurp(d / "evaluations.csv"), evaluations);
   EXPECT_EQ(slurp(d / "best.txt"), best);
