@@ -5,6 +5,7 @@
 #include "automode/abstract_sim.h"
 #include "automode/physics_sim.h"
 #include "core/error.h"
+#include "core/format.h"
 
 namespace habanero::app {
 
@@ -56,11 +57,31 @@ PreparedRun prepare_run(const ModelSet& models, const RunSetup& setup, bool came
   run.events = automode::draw_events(models.mission, models.arena, setup.seed);
   const auto arena = automode::lit_arena(models.mission, run.events, models.arena);
 
+  // Start poses, the same in both profiles: drawn from the mission's region with the run's
+  // seed ("start/poses"), never on a wall or off the floor; robot 0's may be given instead.
+  const double radius = models.robot.body_radius;
+  const double height = models.robot.clearance + models.robot.body_height;
+  core::RandomStream placement(setup.seed, "start/poses");
+  auto poses = world::place_robots(
+      models.scenario.start, run.robots, placement, [&](const world::Pose2& p) {
+        return world::start_pose_problem(models.arena, radius, height, p).empty();
+      });
+  if (setup.pose) {
+    const auto& p = *setup.pose;
+    if (const auto problem = world::start_pose_problem(models.arena, radius, height, p);
+        !problem.empty()) {
+      throw core::UsageError("--pose " + core::format_number(p.x) + "," +
+                             core::format_number(p.y) + "," + core::format_number(p.yaw) +
+                             ": robot 0 cannot start there: " + problem);
+    }
+    poses[0] = p;
+  }
+
   epuck::SwarmSetup swarm;
   swarm.robots = run.robots;
   swarm.seed = setup.seed;
   swarm.noise = setup.noise;
-  swarm.pose0 = setup.pose;
+  swarm.poses = poses;
   if (models.profile_kind == "physics") {
     automode::PhysicsSetup ps;
     ps.physics = &models.physics;
@@ -73,10 +94,6 @@ PreparedRun prepare_run(const ModelSet& models, const RunSetup& setup, bool came
                                                             swarm);
     run.profile = "physics";
   } else {
-    // The same start poses as the physics profile draws ("start/poses"), robot 0 overridden.
-    core::RandomStream placement(setup.seed, "start/poses");
-    auto poses = world::place_robots(models.scenario.start, run.robots, placement);
-    if (setup.pose) poses[0] = *setup.pose;
     run.sim = std::make_unique<automode::AbstractSimulation>(
         models.abstract, models.robot, arena, models.scenario.start, run.robots, setup.seed,
         setup.noise, poses);

@@ -78,6 +78,35 @@ void check_physics_profile(const core::ModelDocument& doc) {
   reader.finish();
 }
 
+// Physical ranges of the abstract profile's parameters (its loader asks only for positive
+// numbers): outside the first interval an error, outside the usual one a warning.
+void check_abstract_ranges(const core::ModelDocument& doc) {
+  using core::Range;
+  core::ModelReader reader(doc);
+  auto root = reader.root("profile");
+  auto robot = root.child("robot");
+  robot.number("radius", Range::between(0.01, 0.2).usual(0.03, 0.04));
+  robot.number("wheel_separation", Range::between(0.01, 0.4).usual(0.045, 0.06));
+  // Robots move up to 0.16 m/s: a step of 1 s already carries one 16 cm, 4 body radii.
+  root.child("step").number("control", Range{0.0, 1.0, true, false}.usual(0.05, 0.2));
+  auto collisions = root.child("collisions");
+  collisions.number("margin", Range::between(0, 0.2).usual(0.005, 0.1));
+  collisions.number("tolerance", Range{0.0, 0.05, true, false}.usual(1e-4, 0.01));
+  auto pheromone = root.child("pheromone");
+  // 5 mm cells: a 20 x 20 m floor is 16 M cells already.
+  pheromone.number("pitch", Range::between(0.005, 0.2).usual(0.01, 0.05));
+  pheromone.number("thin_radius", Range::between(0, 0.2).usual(0.005, 0.1));
+  pheromone.number("thick_radius", Range::between(0, 0.2).usual(0.005, 0.1));
+  // The camera sees a few decimetres (ARGoS: 0.335 m); 2 m is far beyond any turret.
+  root.child("camera").number("range", Range{0.0, 2.0, true, false}.usual(0.1, 0.6));
+  if (!reader.problems().empty()) {
+    std::string message;
+    for (const auto& p : reader.problems()) message += (message.empty() ? "" : "\n") + p;
+    throw core::ModelError(message);
+  }
+  for (const auto& w : reader.warnings()) doc.add_warning(w);
+}
+
 }  // namespace
 
 ModelSet load_model_set(const ModelSources& sources) {
@@ -128,12 +157,23 @@ ModelSet load_model_set(const ModelSources& sources) {
   set.profile_kind = profile_kind(set.documents[kProfile]);
   if (set.profile_kind == "abstract") {
     set.abstract = automode::load_abstract_profile(set.documents[kProfile]);
+    check_abstract_ranges(set.documents[kProfile]);
   } else {
     check_physics_profile(set.documents[kProfile]);
   }
   set.mission = automode::load_mission_model(set.documents[kMission]);
   set.scenario = set.mission.scenario;
   set.arena = world::load_arena_model(set.documents[kArena]);
+  if (const auto problem =
+          world::start_region_problem(set.arena, set.scenario.start, set.robot.body_radius);
+      !problem.empty()) {
+    throw core::ModelError(set.documents[kMission].file() + ":" +
+                           std::to_string(set.scenario.start.line) + ": <start>: " + problem);
+  }
+
+  for (const auto& d : set.documents) {
+    set.warnings.insert(set.warnings.end(), d.warnings().begin(), d.warnings().end());
+  }
 
   std::uint64_t h = core::fnv1a64("habanero-model-v1");
   for (const auto& d : set.documents) h = core::fnv1a64(d.canonical(), h);
@@ -165,6 +205,7 @@ std::vector<std::string> validate_model_file(const std::filesystem::path& file) 
     } else if (root == "profile") {
       if (profile_kind(doc) == "abstract") {
         automode::load_abstract_profile(doc);
+        check_abstract_ranges(doc);
       } else {
         check_physics_profile(doc);
       }

@@ -50,6 +50,8 @@ struct ModelSet {
   world::ArenaModel arena;
   /// FNV-1a 64 of the documents' canonical forms, hex: the provenance of a result.
   std::string hash;
+  /// Possible but unusual values found while loading ("file:line: ... usually in [a, b]").
+  std::vector<std::string> warnings;
 };
 
 /// Resolves a mission name or path to a file; throws UsageError naming the known missions.

@@ -167,13 +167,16 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
     write_bytes(o.floor_out, floor_png(physics->swarm().world(), physics->time()));
   }
 
-  // What the world counted in `warnings` (numerical trouble, e.g. ODE's solver messages), with
-  // its time, for whoever reads stderr.
+  // Every warning, for whoever reads stderr and in --json's warning_messages: the models'
+  // unusual values, what the world counted (numerical trouble, e.g. ODE's solver messages,
+  // with its time) and the run's health (automode::RunResult::health).
+  std::vector<std::string> messages = models.warnings;
   if (physics != nullptr) {
-    for (const auto& w : physics->swarm().world().warning_messages()) {
-      std::cerr << "simulate: warning: " << w << "\n";
-    }
+    const auto& w = physics->swarm().world().warning_messages();
+    messages.insert(messages.end(), w.begin(), w.end());
   }
+  messages.insert(messages.end(), result.health.begin(), result.health.end());
+  for (const auto& w : messages) std::cerr << "simulate: warning: " << w << "\n";
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   nlohmann::json j;
@@ -188,7 +191,8 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
   j["duration"] = static_cast<double>(run.steps) * models.physics.control_step;
   j["noise"] = o.run.noise;
   j["wall_seconds"] = wall;
-  j["warnings"] = result.warnings;
+  j["warnings"] = result.warnings + static_cast<int>(models.warnings.size());
+  j["warning_messages"] = messages;
   // Sub-steps ODE's solver failed and the world redid with the wheels' other friction bound.
   j["redone_substeps"] = physics != nullptr ? physics->swarm().world().redone_substeps() : 0;
   j["model_hash"] = models.hash;

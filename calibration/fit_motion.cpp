@@ -240,6 +240,16 @@ MotionFit fit_motion(const TrackingData& data, double nominal_radius, double nom
       residuals.push_back({static_cast<int>(r), i, costs.back().get()});
     }
   }
+  constexpr std::size_t kMinResidualsForOutliers = 10;
+  // Each residual block gives 3 numbers for 4 parameters: fewer than 2 blocks cannot determine
+  // them (a log of 3 poses with a window start in the middle has 1).
+  if (residuals.size() < 2) {
+    throw core::UsageError(data.description + ": " + std::to_string(data.pose_count()) +
+                           " poses leave " + std::to_string(residuals.size()) +
+                           " predicted pose(s) to compare with the model (window starts and "
+                           "tracker glitches are not compared); the motion fit needs at least 2: "
+                           "record more poses");
+  }
   const std::vector<double*> blocks = {&u[kRadius], &u[kSeparation], &u[kTimeConstant], &u[kSlip]};
   ceres::Problem::Options problem_options;
   problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -252,12 +262,17 @@ MotionFit fit_motion(const TrackingData& data, double nominal_radius, double nom
   problem.SetParameterLowerBound(&u[kTimeConstant], 0, std::log(options.min_time_constant));
   // Far outside any e-puck, against overflow on wild trial steps.
   problem.SetParameterUpperBound(&u[kTimeConstant], 0, std::log(10.0));
-  for (int i : {kRadius, kSeparation}) {
-    problem.SetParameterLowerBound(&u[i], 0, std::log(1e-3));
-    problem.SetParameterUpperBound(&u[i], 0, std::log(1.0));
-  }
-  problem.SetParameterLowerBound(&u[kSlip], 0, -10.0);
-  problem.SetParameterUpperBound(&u[kSlip], 0, 10.0);
+  // The robot model's admissible wheel radius and separation (robots/epuck/epuck_model.cpp):
+  // a fit outside them would write a model no run can load.
+  auto bound = [&](ceres::Problem& p) {
+    p.SetParameterLowerBound(&u[kRadius], 0, std::log(0.005));
+    p.SetParameterUpperBound(&u[kRadius], 0, std::log(0.1));
+    p.SetParameterLowerBound(&u[kSeparation], 0, std::log(0.01));
+    p.SetParameterUpperBound(&u[kSeparation], 0, std::log(0.4));
+    p.SetParameterLowerBound(&u[kSlip], 0, -10.0);
+    p.SetParameterUpperBound(&u[kSlip], 0, 10.0);
+  };
+  bound(problem);
 
   FitSummary summary;
   summary.title = "Motion fit";
@@ -320,7 +335,9 @@ MotionFit fit_motion(const TrackingData& data, double nominal_radius, double nom
     const auto e = raw(r);
     const double worst = std::max({std::abs(e[0]) / sigma_position, std::abs(e[1]) / sigma_position,
                                    std::abs(e[2]) / sigma_yaw});
-    if (worst > options.fit.outlier_threshold) {
+    // The robust scale of a handful of residuals says nothing about outliers (a 3-pose log's
+    // 2 residuals were both "outliers" of their own scale): a short log keeps every pose.
+    if (residuals.size() >= kMinResidualsForOutliers && worst > options.fit.outlier_threshold) {
       outlier[r.robot][r.sample] = true;
       continue;
     }
@@ -328,7 +345,16 @@ MotionFit fit_motion(const TrackingData& data, double nominal_radius, double nom
     clusters.cluster.push_back(cluster_offset[r.robot] +
                                trajectories[r.robot]->window_of(r.sample));
   }
+  if (clusters.blocks.size() < 2) {
+    throw core::UsageError(
+        data.description + ": " + std::to_string(clusters.blocks.size()) + " of " +
+        std::to_string(residuals.size()) + " predicted poses are inliers (the others are more "
+        "than " + format_number(options.fit.outlier_threshold) + " robust sigmas off the "
+        "model); the motion fit needs at least 2: record more poses");
+  }
   inliers.SetParameterLowerBound(&u[kTimeConstant], 0, std::log(options.min_time_constant));
+  inliers.SetParameterUpperBound(&u[kTimeConstant], 0, std::log(10.0));
+  bound(inliers);
   solve(options.fit, solver, inliers, solved);
   summary.iterations += static_cast<int>(solved.iterations.size());
   if (solved.termination_type == ceres::FAILURE) {
@@ -386,6 +412,10 @@ MotionFit fit_motion(const TrackingData& data, double nominal_radius, double nom
   summary.sources = data.sources;
   summary.notes.push_back("commands are taken as m/s at the nominal wheel radius " +
                           format_number(nominal_radius) + " m");
+  if (residuals.size() < kMinResidualsForOutliers) {
+    summary.notes.push_back("only " + std::to_string(residuals.size()) +
+                            " predicted poses: too few to tell outliers, all are used");
+  }
   summary.notes.push_back("prediction windows of " + format_number(options.window) +
                           " s restart from observed poses; " + std::to_string(glitches) +
                           " tracker glitches were not used as window starts");
@@ -511,7 +541,13 @@ void write_robot_model(const std::filesystem::path& path, const MotionFit& fit,
   buffer << in.rdbuf();
   const std::string text = robot_model_xml(fit, buffer.str(), robot_model_file.string(), data);
   // The simulator must accept what is written: load it back first.
-  epuck::load_epuck_model(core::ModelDocument::parse(text, path.string()));
+  try {
+    epuck::load_epuck_model(core::ModelDocument::parse(text, path.string()));
+  } catch (const core::ModelError& e) {
+    throw core::UsageError(data.description + ": the fitted robot model would be invalid, so " +
+                           path.string() + " is not written (do the data determine the fit? " +
+                           "record more poses):\n" + e.what());
+  }
   core::AtomicFile out(path);
   out.stream() << text;
   out.commit();

@@ -28,6 +28,10 @@ std::string Range::describe() const {
   return "must be a finite number";
 }
 
+std::string Range::describe_usual() const {
+  return "usually in [" + format_number(usual_lo, 6) + ", " + format_number(usual_hi, 6) + "]";
+}
+
 std::optional<double> parse_number(std::string_view text) {
   while (!text.empty() && (text.front() == ' ' || text.front() == '\t')) text.remove_prefix(1);
   while (!text.empty() && (text.back() == ' ' || text.back() == '\t')) text.remove_suffix(1);
@@ -45,11 +49,36 @@ std::optional<double> parse_number(std::string_view text) {
 // ModelDocument
 
 ModelDocument ModelDocument::load_file(const std::filesystem::path& path) {
+  // A device or FIFO (/dev/zero) would be read until memory runs out, a folder not at all.
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (!std::filesystem::exists(status)) throw ModelError(path.string() + ": no such model file");
+  if (!std::filesystem::is_regular_file(status)) {
+    throw ModelError(path.string() + ": not a regular file (" +
+                     (std::filesystem::is_directory(status)       ? "a folder"
+                      : std::filesystem::is_character_file(status) ? "a character device"
+                      : std::filesystem::is_fifo(status)           ? "a FIFO"
+                                                                   : "a special file") +
+                     "): a model file must be a regular file");
+  }
+  const auto size = std::filesystem::file_size(path, ec);
+  if (!ec && size > kMaxModelFileBytes) {
+    throw ModelError(path.string() + ": " + std::to_string(size) +
+                     " bytes: a model file must not exceed " +
+                     std::to_string(kMaxModelFileBytes / (1024 * 1024)) + " MB");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ModelError(path.string() + ": cannot open model file");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  return parse(buffer.str(), path.string());
+  std::string text;
+  char buffer[65536];
+  while (in.read(buffer, sizeof buffer) || in.gcount() > 0) {
+    text.append(buffer, static_cast<std::size_t>(in.gcount()));
+    if (text.size() > kMaxModelFileBytes) {  // grew while being read
+      throw ModelError(path.string() + ": a model file must not exceed " +
+                       std::to_string(kMaxModelFileBytes / (1024 * 1024)) + " MB");
+    }
+  }
+  return parse(text, path.string());
 }
 
 ModelDocument ModelDocument::parse(std::string_view text, std::string name) {
@@ -66,6 +95,10 @@ ModelDocument ModelDocument::parse(std::string_view text, std::string name) {
     throw ModelError(d.file_ + ":1: broken XML: no root element");
   }
   return d;
+}
+
+void ModelDocument::add_warning(std::string warning) const {
+  warnings_->push_back(std::move(warning));
 }
 
 std::string ModelDocument::root_name() const { return doc_->RootElement()->Name(); }
@@ -167,6 +200,16 @@ void ModelNode::attribute_error(const char* attribute, const std::string& rule) 
   error(msg + ": " + rule);
 }
 
+void ModelNode::attribute_warning(const char* attribute, const std::string& note) const {
+  if (!element_) return;
+  const char* v = element_->Attribute(attribute);
+  std::string msg = "<" + name() + "> attribute '" + attribute + "' = '" + (v ? v : "") + "'";
+  if (auto o = reader_->document().override_of(element_, attribute)) {
+    msg += " (from --set " + *o + ")";
+  }
+  reader_->warning(element_, msg + ": " + note);
+}
+
 bool ModelNode::has(const char* attribute) const {
   return element_ && element_->Attribute(attribute) != nullptr;
 }
@@ -187,7 +230,11 @@ double ModelNode::number(const char* attribute, const Range& range) const {
     attribute_error(attribute, "not a number");
     return std::isfinite(range.lo) ? range.lo : 0.0;
   }
-  if (!range.contains(*parsed)) attribute_error(attribute, range.describe());
+  if (!range.contains(*parsed)) {
+    attribute_error(attribute, range.describe());
+  } else if (!range.is_usual(*parsed)) {
+    attribute_warning(attribute, "possible but unusual: " + range.describe_usual());
+  }
   return *parsed;
 }
 
@@ -305,6 +352,11 @@ void ModelReader::error(const tinyxml2::XMLElement* at, const std::string& messa
   problems_.push_back(document_.file() + ":" + std::to_string(line) + ": " + message);
 }
 
+void ModelReader::warning(const tinyxml2::XMLElement* at, const std::string& message) {
+  const int line = at ? at->GetLineNum() : 0;
+  warnings_.push_back(document_.file() + ":" + std::to_string(line) + ": " + message);
+}
+
 void ModelReader::report_unknown(const tinyxml2::XMLElement* element) {
   for (auto* a = element->FirstAttribute(); a; a = a->Next()) {
     if (!seen_attributes_.count({element, a->Name()})) {
@@ -326,7 +378,11 @@ void ModelReader::report_unknown(const tinyxml2::XMLElement* element) {
 
 void ModelReader::finish() {
   if (seen_elements_.count(document_.root())) report_unknown(document_.root());
-  if (problems_.empty()) return;
+  if (problems_.empty()) {
+    for (auto& w : warnings_) document_.add_warning(w);
+    warnings_.clear();
+    return;
+  }
   std::string message;
   for (const auto& p : problems_) message += (message.empty() ? "" : "\n") + p;
   throw ModelError(message);

@@ -11,6 +11,7 @@
 
 #include <filesystem>
 #include <initializer_list>
+#include <cstdint>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -37,19 +38,41 @@ struct Range {
   bool contains(double v) const;
   /// "must be > 0", "must be in [0, 1]", ...
   std::string describe() const;
+
+  /// The values a real robot, floor or solver plausibly has, inside the admissible interval: a
+  /// value outside [usual_lo, usual_hi] is accepted with a warning (possible but unusual).
+  double usual_lo = -std::numeric_limits<double>::infinity();
+  double usual_hi = std::numeric_limits<double>::infinity();
+  Range usual(double a, double b) const {
+    Range r = *this;
+    r.usual_lo = a;
+    r.usual_hi = b;
+    return r;
+  }
+  bool is_usual(double v) const { return v >= usual_lo && v <= usual_hi; }
+  /// "usually in [a, b]"
+  std::string describe_usual() const;
 };
 
 /// Parses a decimal number strictly (the whole string, finite); nullopt otherwise.
 std::optional<double> parse_number(std::string_view text);
 
+/// Largest model file read, bytes: the shipped ones are a few kB.
+inline constexpr std::uintmax_t kMaxModelFileBytes = 16u * 1024 * 1024;
+
 class ModelDocument {
  public:
-  /// Reads and parses `path`; throws ModelError "path:line: XML error: ..." on broken XML.
+  /// Reads and parses `path`; throws ModelError "path:line: XML error: ..." on broken XML, and
+  /// "path: ..." on a path that is not a regular file or is larger than kMaxModelFileBytes.
   static ModelDocument load_file(const std::filesystem::path& path);
   /// Parses `text` as if it were the file `name` (tests, embedded defaults).
   static ModelDocument parse(std::string_view text, std::string name);
 
   const std::string& file() const { return file_; }
+  /// Warnings of the loaders that read this document: values that are possible but unusual
+  /// ("file:line: ... usually in [a, b]"), in the order found; shared by copies.
+  const std::vector<std::string>& warnings() const { return *warnings_; }
+  void add_warning(std::string warning) const;
   std::string root_name() const;
   const tinyxml2::XMLElement* root() const { return doc_->RootElement(); }
 
@@ -68,6 +91,8 @@ class ModelDocument {
  private:
   std::shared_ptr<tinyxml2::XMLDocument> doc_;
   std::string file_;
+  std::shared_ptr<std::vector<std::string>> warnings_ =
+      std::make_shared<std::vector<std::string>>();
   struct Override {
     const tinyxml2::XMLElement* element;
     std::string attribute;
@@ -116,6 +141,8 @@ class ModelNode {
   void error(const std::string& message) const;
   /// Records a problem about one attribute of this element, quoting its value.
   void attribute_error(const char* attribute, const std::string& rule) const;
+  /// Records a warning about one attribute of this element, quoting its value.
+  void attribute_warning(const char* attribute, const std::string& note) const;
 
  private:
   const char* raw(const char* attribute, bool required) const;
@@ -130,6 +157,9 @@ class ModelReader {
   /// The root element, which must be called `name`.
   ModelNode root(const char* name);
   void error(const tinyxml2::XMLElement* at, const std::string& message);
+  /// Records a warning (kept in the document's warnings() when finish() finds no problem).
+  void warning(const tinyxml2::XMLElement* at, const std::string& message);
+  const std::vector<std::string>& warnings() const { return warnings_; }
   /// Reports elements and attributes no loader asked for, then throws ModelError listing every
   /// problem if there is any.
   void finish();
@@ -143,6 +173,7 @@ class ModelReader {
   std::set<const tinyxml2::XMLElement*> seen_elements_;
   std::set<std::pair<const tinyxml2::XMLElement*, std::string>> seen_attributes_;
   std::vector<std::string> problems_;
+  std::vector<std::string> warnings_;
 };
 
 }  // namespace habanero::core

@@ -20,6 +20,9 @@ core::Range half_angle_range() { return {0.0, 90.0, true, true}; }
 // that changes the footprint, 10° far coarser than a useful one.
 core::Range tilt_step_range() { return core::Range::between(0.01, 10.0); }
 core::Range cutoff_range() { return {0.0, 1.0, true, true}; }
+// Radiant power of one LED, W: 0 (off) to 1 W (a high-power UV LED; the ring's 5 mm LEDs give
+// a few mW).
+core::Range power_range() { return core::Range::between(0.0, 1.0).usual(0.0005, 0.05); }
 constexpr int kMaxSupersampling = 32;
 constexpr int kMaxCacheSize = 1000000;
 
@@ -151,7 +154,7 @@ std::vector<std::string> UvModuleModel::validate() const {
     check(at + "position.y", l.position.y(), core::Range::any());
     check(at + "position.z", l.position.z(), core::Range::positive());
     check(at + "half_angle (degrees)", l.half_angle / kDegree, half_angle_range());
-    check(at + "power", l.power, core::Range::non_negative());
+    check(at + "power", l.power, power_range());
     if (!(std::abs(l.axis.norm() - 1.0) < 1e-9) || !(l.axis.z() < -1e-9)) {
       problems.push_back(at + "axis: must be a unit vector pointing below the horizon");
     }
@@ -199,7 +202,7 @@ UvModuleModel load_uv_module_model(const core::ModelDocument& document) {
   if (leds.valid()) {
     if (leds.has("z")) default_z = leds.number("z", Range::positive());
     if (leds.has("half_angle")) default_half_angle = leds.number("half_angle", half_angle_range());
-    if (leds.has("power")) default_power = leds.number("power", Range::non_negative());
+    if (leds.has("power")) default_power = leds.number("power", power_range());
     if (leds.has("axis")) default_axis = read_axis(leds);
   }
   auto value = [](const core::ModelNode& led, const char* attribute, const Range& range,
@@ -218,7 +221,7 @@ UvModuleModel load_uv_module_model(const core::ModelDocument& document) {
     l.position.y() = node.number("y");
     l.position.z() = value(node, "z", Range::positive(), default_z);
     l.half_angle = value(node, "half_angle", half_angle_range(), default_half_angle) * kDegree;
-    l.power = value(node, "power", Range::non_negative(), default_power);
+    l.power = value(node, "power", power_range(), default_power);
     if (node.has("axis")) {
       l.axis = read_axis(node).value_or(l.axis);
     } else if (default_axis) {

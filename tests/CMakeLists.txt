@@ -19,6 +19,9 @@ habanero_test(test_behaviours SOURCES automode/test_behaviours.cpp automode/test
 habanero_test(test_cli SOURCES apps/test_cli.cpp LIBS habanero_app LABELS cli)
 target_compile_definitions(test_cli PRIVATE HABANERO_BINARY="$<TARGET_FILE:habanero>")
 add_dependencies(test_cli habanero)
+habanero_test(test_hardening SOURCES apps/test_hardening.cpp LIBS habanero_app LABELS cli)
+target_compile_definitions(test_hardening PRIVATE HABANERO_BINARY="$<TARGET_FILE:habanero>")
+add_dependencies(test_hardening habanero habanero-calibrate)
 add_subdirectory(photochromic)
 habanero_test(test_automode SOURCES automode/test_mission.cpp automode/test_fsm_string.cpp
               automode/test_lazy_camera.cpp

@@ -3,7 +3,10 @@
 #include <cmath>
 #include <numbers>
 
+#include <algorithm>
+
 #include "core/error.h"
+#include "core/format.h"
 
 namespace habanero::world {
 
@@ -17,6 +20,7 @@ ScenarioModel read_scenario(const core::ModelNode& root, const std::string& file
   s.robots = run.integer("robots", 1, 1000);
   s.duration = run.number("duration", Range::positive());
   auto start = root.child("start");
+  s.start.line = start.line();
   s.start.shape = start.choice("shape", {"ellipse", "rectangle"}) == "ellipse"
                       ? StartRegion::Shape::kEllipse
                       : StartRegion::Shape::kRectangle;
@@ -35,7 +39,8 @@ ScenarioModel read_scenario(const core::ModelNode& root, const std::string& file
   return s;
 }
 
-std::vector<Pose2> place_robots(const StartRegion& region, int n, core::RandomStream& random) {
+std::vector<Pose2> place_robots(const StartRegion& region, int n, core::RandomStream& random,
+                                const std::function<bool(const Pose2&)>& allowed) {
   std::vector<Pose2> poses;
   poses.reserve(static_cast<std::size_t>(n));
   constexpr int kAttemptsPerRobot = 10000;
@@ -46,8 +51,9 @@ std::vector<Pose2> place_robots(const StartRegion& region, int n, core::RandomSt
       if (region.shape == StartRegion::Shape::kEllipse && u * u + v * v > 1) continue;
       Pose2 p{region.x + u * region.half_x, region.y + v * region.half_y, region.yaw};
       if (region.random_yaw) p.yaw = random.uniform(-std::numbers::pi, std::numbers::pi);
-      placed = true;
+      placed = !allowed || allowed(p);
       for (const auto& q : poses) {
+        if (!placed) break;
         if (std::hypot(p.x - q.x, p.y - q.y) < region.min_separation) {
           placed = false;
           break;
@@ -57,11 +63,70 @@ std::vector<Pose2> place_robots(const StartRegion& region, int n, core::RandomSt
     }
     if (!placed) {
       throw core::UsageError("cannot place " + std::to_string(n) +
-                             " robots in the start region without overlap (placed " +
+                             " robots in the start region without overlap" +
+                             std::string(allowed ? " or walls" : "") + " (placed " +
                              std::to_string(i) + ")");
     }
   }
   return poses;
+}
+
+namespace {
+std::string point(double x, double y) {
+  return "(" + core::format_number(x, 6) + ", " + core::format_number(y, 6) + ")";
+}
+std::string floor_extent(const ArenaModel& a) {
+  return "x in [" + core::format_number(a.floor_x_min, 6) + ", " +
+         core::format_number(a.floor_x_max, 6) + "], y in [" +
+         core::format_number(a.floor_y_min, 6) + ", " + core::format_number(a.floor_y_max, 6) +
+         "] m";
+}
+}  // namespace
+
+std::string start_pose_problem(const ArenaModel& arena, double radius, double height,
+                               const Pose2& pose) {
+  if (!std::isfinite(pose.x) || !std::isfinite(pose.y) || !std::isfinite(pose.yaw)) {
+    return "not a finite pose";
+  }
+  const std::string at = point(pose.x, pose.y);
+  if (pose.x - radius < arena.floor_x_min || pose.x + radius > arena.floor_x_max ||
+      pose.y - radius < arena.floor_y_min || pose.y + radius > arena.floor_y_max) {
+    return "a robot (radius " + core::format_number(radius, 6) + " m) at " + at +
+           " m is not on the floor of arena '" + arena.name + "' (" + floor_extent(arena) + ")";
+  }
+  for (const auto& b : arena.boxes) {
+    if (b.z - b.size_z / 2 >= height || b.z + b.size_z / 2 <= 0) continue;  // above or below
+    // The robot's centre in the box's frame, then the nearest point of its footprint.
+    const double c = std::cos(b.yaw), s = std::sin(b.yaw);
+    const double dx = pose.x - b.x, dy = pose.y - b.y;
+    const double u = c * dx + s * dy, v = -s * dx + c * dy;
+    const double nu = std::clamp(u, -b.size_x / 2, b.size_x / 2);
+    const double nv = std::clamp(v, -b.size_y / 2, b.size_y / 2);
+    if (std::hypot(u - nu, v - nv) < radius) {
+      return "a robot (radius " + core::format_number(radius, 6) + " m) at " + at +
+             " m overlaps box '" + b.name + "' of arena '" + arena.name + "' (centre " +
+             point(b.x, b.y) + ")";
+    }
+  }
+  for (const auto& cy : arena.cylinders) {
+    if (std::hypot(pose.x - cy.x, pose.y - cy.y) < radius + cy.radius) {
+      return "a robot (radius " + core::format_number(radius, 6) + " m) at " + at +
+             " m overlaps the cylinder at " + point(cy.x, cy.y) + " of arena '" + arena.name +
+             "'";
+    }
+  }
+  return "";
+}
+
+std::string start_region_problem(const ArenaModel& arena, const StartRegion& r, double radius) {
+  if (r.x - r.half_x - radius < arena.floor_x_min || r.x + r.half_x + radius > arena.floor_x_max ||
+      r.y - r.half_y - radius < arena.floor_y_min || r.y + r.half_y + radius > arena.floor_y_max) {
+    return "the start region (centre " + point(r.x, r.y) + ", half sizes " +
+           core::format_number(r.half_x, 6) + " x " + core::format_number(r.half_y, 6) +
+           " m) with a robot's radius (" + core::format_number(radius, 6) +
+           " m) reaches off the floor of arena '" + arena.name + "' (" + floor_extent(arena) + ")";
+  }
+  return "";
 }
 
 }  // namespace habanero::world

@@ -2,11 +2,13 @@
 // A scenario (mission file without its objective, which the automode layer adds): which arena,
 // how many robots for how long by default, and where they start.
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
 #include "core/model.h"
 #include "core/random.h"
+#include "world/arena.h"
 
 namespace habanero::world {
 
@@ -24,6 +26,8 @@ struct StartRegion {
   double yaw = 0.0;
   /// Minimum distance between two robots' centres at the start, metres.
   double min_separation = 0.08;
+  /// Line of <start> in its file, for messages (0 when built by hand).
+  int line = 0;
 };
 
 struct ScenarioModel {
@@ -40,8 +44,21 @@ struct ScenarioModel {
 /// the rest of the mission: objective, lights) and calls finish().
 ScenarioModel read_scenario(const core::ModelNode& root, const std::string& file);
 
-/// Start poses for `n` robots drawn uniformly in the region, rejecting overlaps. Throws
-/// UsageError if the robots do not fit after many attempts.
-std::vector<Pose2> place_robots(const StartRegion& region, int n, core::RandomStream& random);
+/// Start poses for `n` robots drawn uniformly in the region, rejecting overlaps and, when
+/// `allowed` is given, poses it refuses (a robot inside a wall). Throws UsageError if the
+/// robots do not fit after many attempts.
+std::vector<Pose2> place_robots(const StartRegion& region, int n, core::RandomStream& random,
+                                const std::function<bool(const Pose2&)>& allowed = {});
+
+/// Why a robot, a disc of `radius` and `height` (m) standing on the floor, cannot start at
+/// `pose` in `arena`: its centre is not a finite point, its disc leaves the floor's extent, or
+/// it overlaps a box or cylinder reaching below `height`. Empty when it can.
+std::string start_pose_problem(const ArenaModel& arena, double radius, double height,
+                               const Pose2& pose);
+
+/// Why robots of `radius` drawn in `region` could leave the floor's extent (the region's
+/// bounding box grown by the radius is not inside it). Empty when they cannot.
+std::string start_region_problem(const ArenaModel& arena, const StartRegion& region,
+                                 double radius);
 
 }  // namespace habanero::world

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <string>
 
+#include "core/format.h"
+
 namespace habanero::epuck {
 
 double EpuckModel::proximity_response(double d) const {
@@ -34,24 +36,46 @@ EpuckModel load_epuck_model(const core::ModelDocument& document) {
   auto root = reader.root("epuck");
   EpuckModel m;
 
+  // Admissible ranges: a small differential-drive robot (centimetres, up to 2 kg); usual
+  // ranges: an e-puck (0.2 kg, 7 cm across, 4.1 cm wheels). Outside the first the file is
+  // refused, outside the second it loads with a warning (docs/models.md).
   auto body = root.child("body");
-  m.mass = body.number("mass", Range::positive());
-  m.body_radius = body.number("radius", Range::positive());
-  m.body_height = body.number("height", Range::positive());
-  m.clearance = body.number("clearance", Range::non_negative());
-  m.com_x = body.number("com_x", 0.0, Range::any());
-  m.com_height = body.number("com_height", Range::positive());
-  m.inertia = {body.number("ixx", Range::positive()), body.number("iyy", Range::positive()),
-               body.number("izz", Range::positive())};
+  m.mass = body.number("mass", Range::between(0.02, 2.0).usual(0.1, 0.4));
+  m.body_radius = body.number("radius", Range::between(0.01, 0.2).usual(0.03, 0.04));
+  m.body_height = body.number("height", Range::between(0.005, 0.3).usual(0.03, 0.08));
+  m.clearance = body.number("clearance", Range::between(0, 0.02).usual(0.0005, 0.005));
+  m.com_x = body.number("com_x", 0.0, Range::between(-0.05, 0.05).usual(-0.01, 0.01));
+  m.com_height = body.number("com_height", Range{0.0, 0.2, true, false}.usual(0.005, 0.04));
+  // Principal moments of a body of at most 2 kg within 0.2 m: below 2 x 0.2^2 kg m^2.
+  const Range inertia = Range{0.0, 0.08, true, false}.usual(1e-5, 1e-3);
+  m.inertia = {body.number("ixx", inertia), body.number("iyy", inertia),
+               body.number("izz", inertia)};
+  if (body.valid()) {
+    // Any rigid body's principal moments obey the triangle inequality.
+    const char* names[] = {"ixx", "iyy", "izz"};
+    for (int k = 0; k < 3; ++k) {
+      const double a = m.inertia[k], b = m.inertia[(k + 1) % 3], c = m.inertia[(k + 2) % 3];
+      if (a > 0 && b > 0 && c > 0 && a > (b + c) * (1 + 1e-9)) {
+        body.attribute_error(names[k], "must not exceed the sum of the other two principal "
+                                       "moments (" + core::format_number(b + c, 6) +
+                                       " kg m^2): no rigid body has such an inertia");
+      }
+    }
+  }
 
   auto wheels = root.child("wheels");
-  m.wheel_radius = wheels.number("radius", Range::positive());
-  m.wheel_separation = wheels.number("separation", Range::positive());
-  m.wheel_mass = wheels.number("mass", Range::positive());
-  m.tyre_friction = wheels.number("friction", Range::non_negative());
-  m.max_torque = wheels.number("max_torque", Range::positive());
-  m.max_speed = wheels.number("max_speed", Range::positive());
-  m.command_limit = wheels.number("command_limit", Range::positive());
+  m.wheel_radius = wheels.number("radius", Range::between(0.005, 0.1).usual(0.019, 0.022));
+  m.wheel_separation = wheels.number("separation", Range::between(0.01, 0.4).usual(0.045, 0.06));
+  m.wheel_mass = wheels.number("mass", Range{0.0, 0.5, true, false}.usual(0.001, 0.02));
+  m.tyre_friction = wheels.number("friction", Range::between(0, 3).usual(0.3, 1.5));
+  m.max_torque = wheels.number("max_torque", Range{0.0, 10.0, true, false}.usual(0.01, 0.2));
+  m.max_speed = wheels.number("max_speed", Range{0.0, 1.0, true, false}.usual(0.1, 0.16));
+  m.command_limit = wheels.number("command_limit", Range{0.0, 1.0, true, false}.usual(0.1, 0.16));
+  if (body.valid() && wheels.valid() && m.wheel_separation > 2 * m.body_radius + 0.02) {
+    wheels.attribute_error("separation", "must be within the body's diameter (" +
+                                             core::format_number(2 * m.body_radius, 6) +
+                                             " m) plus 2 cm");
+  }
   if (body.valid() && wheels.valid() && m.mass <= 2 * m.wheel_mass) {
     body.attribute_error("mass", "must exceed the two wheels' mass");
   }
@@ -73,21 +97,21 @@ EpuckModel load_epuck_model(const core::ModelDocument& document) {
   }
 
   auto skids = root.child("skids");
-  m.skid_radius = skids.number("radius", Range::positive());
-  m.skid_front_x = skids.number("front_x", Range::positive());
-  m.skid_back_x = skids.number("back_x", Range(Range::any().lo, 0.0, false, true));
-  m.skid_clearance = skids.number("clearance", Range::non_negative());
+  m.skid_radius = skids.number("radius", Range{0.0, 0.02, true, false}.usual(0.001, 0.01));
+  m.skid_front_x = skids.number("front_x", Range{0.0, 0.2, true, false}.usual(0.01, 0.04));
+  m.skid_back_x = skids.number("back_x", Range{-0.2, 0.0, false, true}.usual(-0.04, -0.01));
+  m.skid_clearance = skids.number("clearance", Range::between(0, 0.01).usual(0, 0.002));
 
   auto prox = root.child("proximity");
-  m.proximity_height = prox.number("height", Range::positive());
-  m.proximity_range = prox.number("range", Range::positive());
+  m.proximity_height = prox.number("height", Range{0.0, 0.3, true, false}.usual(0.01, 0.06));
+  m.proximity_range = prox.number("range", Range{0.0, 1.0, true, false}.usual(0.02, 0.1));
   const auto sensors = prox.children("sensor");
   if (prox.valid() && sensors.size() != 8) {
     prox.error("<proximity> needs exactly 8 <sensor> elements, found " +
                std::to_string(sensors.size()));
   }
   for (std::size_t i = 0; i < sensors.size() && i < 8; ++i) {
-    m.proximity_angles[i] = sensors[i].number("angle");
+    m.proximity_angles[i] = sensors[i].number("angle", Range::between(-7, 7));
   }
   const std::string curve = prox.choice("curve", {"rm41", "table"}, "rm41");
   if (curve == "rm41") {
@@ -107,7 +131,7 @@ EpuckModel load_epuck_model(const core::ModelDocument& document) {
     auto t = prox.child("table");
     double last = -1.0;
     for (const auto& p : t.children("point")) {
-      ProximityCurvePoint pt{p.number("distance", Range::non_negative()),
+      ProximityCurvePoint pt{p.number("distance", Range::between(0, 1)),
                              p.number("value", Range::between(0, 1))};
       if (pt.distance <= last) p.attribute_error("distance", "must increase from point to point");
       last = pt.distance;
@@ -122,7 +146,8 @@ EpuckModel load_epuck_model(const core::ModelDocument& document) {
     ground.error("<ground> needs exactly 3 <sensor> elements, found " + std::to_string(gs.size()));
   }
   for (std::size_t i = 0; i < gs.size() && i < 3; ++i) {
-    m.ground_positions[i] = {gs[i].number("x"), gs[i].number("y")};
+    m.ground_positions[i] = {gs[i].number("x", Range::between(-0.2, 0.2)),
+                             gs[i].number("y", Range::between(-0.2, 0.2))};
   }
   m.ground_magenta_darkening = ground.number("magenta_darkening", Range::between(0, 1));
   auto filter = ground.child("filter");
@@ -135,9 +160,9 @@ EpuckModel load_epuck_model(const core::ModelDocument& document) {
   }
 
   auto noise = root.child("noise");
-  m.wheel_noise = noise.number("wheels", Range::non_negative());
-  m.proximity_noise = noise.number("proximity", Range::non_negative());
-  m.ground_noise = noise.number("ground", Range::non_negative());
+  m.wheel_noise = noise.number("wheels", Range::between(0, 1).usual(0, 0.2));
+  m.proximity_noise = noise.number("proximity", Range::between(0, 1).usual(0, 0.2));
+  m.ground_noise = noise.number("ground", Range::between(0, 1).usual(0, 0.2));
 
   reader.finish();
   return m;

@@ -119,7 +119,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"simulate --set foo.bar=1", "'foo' is not a model"},
         BadCase{"simulate --set epuck.wheel.radius=1", "no element 'wheel'"},
         BadCase{"simulate --set epuck.body.mass=-1", "<body> attribute 'mass' = '-1' (from --set "
-                                                     "epuck.body.mass): must be > 0"},
+                                                     "epuck.body.mass): must be in [0.02, 2]"},
         BadCase{"simulate --set epuck.body.mass", "expected PATH=VALUE"},
         BadCase{"simulate --frobnicate", "frobnicate"},
         BadCase{"simulate --trace /nonexistent-dir/t.csv", "cannot write"},
@@ -193,7 +193,7 @@ TEST(Cli, ValidateReportsEveryProblemWithLines) {
   }
   const auto r = run("validate " + path.string());
   EXPECT_EQ(r.code, 2);
-  EXPECT_THAT(r.out, HasSubstr("bad-epuck.xml:2: <body> attribute 'mass' = '-1': must be > 0"));
+  EXPECT_THAT(r.out, HasSubstr("bad-epuck.xml:2: <body> attribute 'mass' = '-1': must be in [0.02, 2]"));
   EXPECT_THAT(r.out, HasSubstr("bad-epuck.xml:4: <wheels> is missing required attribute 'separation'"));
   EXPECT_THAT(r.out, HasSubstr("bad-epuck.xml:5: unknown element <gearbox>"));
   EXPECT_THAT(r.out, HasSubstr("is missing required element <proximity>"));

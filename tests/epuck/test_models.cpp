@@ -62,7 +62,7 @@ TEST(EpuckModelFile, NegativeMassIsRejectedWithLine) {
   const int line = line_of(t, "<body mass=\"0.20\"");
   t = std::regex_replace(t, std::regex("<body mass=\"0.20\""), "<body mass=\"-0.2\"");
   EXPECT_THAT(epuck_error(t), HasSubstr("epuck.xml:" + std::to_string(line) +
-                                        ": <body> attribute 'mass' = '-0.2': must be > 0"));
+                                        ": <body> attribute 'mass' = '-0.2': must be in [0.02, 2]"));
 }
 
 TEST(EpuckModelFile, ContactDriveNeedsATorqueLimitAboveTraction) {

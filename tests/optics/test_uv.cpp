@@ -496,7 +496,7 @@ TEST(UvFootprint, RejectsAnInvalidModelOrGeometry) {
     UvFootprint footprint(model, epuck(), 0.0025);
     FAIL() << "no error";
   } catch (const std::invalid_argument& e) {
-    EXPECT_THAT(e.what(), HasSubstr("leds[0].power = -1: must be >= 0"));
+    EXPECT_THAT(e.what(), HasSubstr("leds[0].power = -1: must be in [0, 1]"));
     EXPECT_THAT(e.what(), HasSubstr("tilt_step (degrees) = 0: must be in [0.01, 10]"));
   }
   EXPECT_THROW(UvFootprint(one_led({-0.05, 0.0, 0.01}, 30.0, 0.005), epuck(), 0.0),
@@ -983,7 +983,7 @@ TEST(UvModuleFile, NegativePowerNamesFileAndLine) {
   auto lines = valid_lines();
   lines[5] = R"(    <led id="1" x="-0.04" y="0.0" power="-0.001"/>)";
   EXPECT_THAT(load_error(join(lines)),
-              HasSubstr("bad.xml:6: <led> attribute 'power' = '-0.001': must be >= 0"));
+              HasSubstr("bad.xml:6: <led> attribute 'power' = '-0.001': must be in [0, 1]"));
 }
 
 TEST(UvModuleFile, HalfAngleMustBeInsideZeroToNinety) {
@@ -1053,7 +1053,7 @@ TEST(UvModuleFile, OverrideErrorsSayTheyCameFromTheCommandLine) {
     FAIL() << "no error";
   } catch (const core::ModelError& e) {
     EXPECT_THAT(e.what(), HasSubstr("uv-ring.xml:"));
-    EXPECT_THAT(e.what(), HasSubstr("(from --set uv_module.leds.led[4].power): must be >= 0"));
+    EXPECT_THAT(e.what(), HasSubstr("(from --set uv_module.leds.led[4].power): must be in [0, 1]"));
   }
   // A valid override takes effect for that LED only (led[4] is LED 1, the centre).
   auto ok = core::ModelDocument::load_file(kModels / "optics" / "uv-ring.xml");

@@ -1,0 +1,237 @@
+// Reported defects of the command line: crashes, hangs and nonsense accepted silently. Each
+// test runs the reported command: it aborted, hung or exited 0 before its fix.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::Not;
+namespace fs = std::filesystem;
+
+struct Result {
+  int code;  // exit code; 128 + N when killed by signal N
+  std::string out;  // stdout and stderr together
+};
+
+Result run(const std::string& args, const std::string& prefix = "") {
+  const std::string cmd = prefix + std::string(HABANERO_BINARY) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  while (std::size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+  const int status = pclose(p);
+  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return {code, out};
+}
+
+fs::path scratch(const std::string& name) {
+  const auto dir = fs::temp_directory_path() / ("habanero-hardening-" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  return dir / name;
+}
+
+const std::string kStop = "simulate --mission stop --robots 2 --duration 1 ";
+
+// --- start poses -----------------------------------------------------------------------------
+
+TEST(Hardening, StartPoseFarAwayIsRefusedBeforeTheRun) {
+  // ODE aborted (collision_space.cpp) on a robot at 1e9 m.
+  const auto r = run(kStop + "--pose 1e9,0,0");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("--pose 1000000000,0,0: robot 0 cannot start there"));
+  EXPECT_THAT(r.out, HasSubstr("is not on the floor of arena 'octagon'"));
+}
+
+TEST(Hardening, StartPoseOffTheFloorOrInAWallIsRefused) {
+  const auto off = run(kStop + "--pose 100,100,0");
+  EXPECT_EQ(off.code, 2) << off.out;
+  EXPECT_THAT(off.out, HasSubstr("is not on the floor"));
+  const auto edge = run(kStop + "--pose 0.59,0,0");  // its disc reaches beyond x = 0.6
+  EXPECT_EQ(edge.code, 2) << edge.out;
+  EXPECT_THAT(edge.out, HasSubstr("is not on the floor"));
+  const auto wall = run(kStop + "--pose 0.54,0.01,0");
+  EXPECT_EQ(wall.code, 2) << wall.out;
+  EXPECT_THAT(wall.out, HasSubstr("overlaps box 'sideE+0.00'"));
+  const auto inside = run(kStop + "--pose 0.3,0,0 --json");
+  EXPECT_EQ(inside.code, 0) << inside.out;
+}
+
+TEST(Hardening, StartRegionOffTheFloorIsAModelError) {
+  const auto moved = run(kStop + "--set mission.start.x=100");
+  EXPECT_EQ(moved.code, 2) << moved.out;
+  EXPECT_THAT(moved.out, HasSubstr("stop.xml:9: <start>: the start region"));
+  EXPECT_THAT(moved.out, HasSubstr("reaches off the floor of arena 'octagon'"));
+  const auto large = run(kStop + "--set mission.start.half_x=5");
+  EXPECT_EQ(large.code, 2) << large.out;
+  EXPECT_THAT(large.out, HasSubstr("reaches off the floor"));
+  const auto abstract = run(kStop + "--profile abstract --set mission.start.half_y=2");
+  EXPECT_EQ(abstract.code, 2) << abstract.out;
+}
+
+// --- physical ranges of the model files --------------------------------------------------------
+
+TEST(Hardening, AbsurdModelValuesAreRefusedWithTheirRange) {
+  struct Case {
+    const char* set;
+    const char* message;
+  };
+  // Each aborted in ODE, failed with an internal error or hung before.
+  const Case cases[] = {
+      {"epuck.body.izz=1e300", "<body> attribute 'izz' = '1e300' (from --set epuck.body.izz): must be in (0, 0.08]"},
+      {"physics.gravity.g=1e300", "<gravity> attribute 'g' = '1e300' (from --set physics.gravity.g): must be in [0, 100]"},
+      {"physics.gravity.g=1e9", "must be in [0, 100]"},
+      {"uv_module.leds.power=1e300", "<leds> attribute 'power' = '1e300' (from --set uv_module.leds.power): must be in [0, 1]"},
+      {"physics.floor_field.cell_size=1e-9", "'cell_size' = '1e-9' (from --set physics.floor_field.cell_size): must be in [0.001, 0.1]"},
+      {"physics.floor_field.cell_size=1e-5", "must be in [0.001, 0.1]"},
+      {"physics.contact.cfm=1e300", "<contact> attribute 'cfm' = '1e300' (from --set physics.contact.cfm): must be in [0, 0.001]"},
+      {"epuck.wheels.radius=1e-9", "<wheels> attribute 'radius' = '1e-9' (from --set epuck.wheels.radius): must be in [0.005, 0.1]"},
+      {"epuck.wheels.radius=20.5", "must be in [0.005, 0.1]"},
+      {"epuck.body.mass=200", "<body> attribute 'mass' = '200' (from --set epuck.body.mass): must be in [0.02, 2]"},
+  };
+  for (const auto& c : cases) {
+    const auto r = run(kStop + "--wheels 0.1,0.1 --uv thick --set " + c.set);
+    EXPECT_EQ(r.code, 2) << c.set << ": " << r.out;
+    EXPECT_THAT(r.out, HasSubstr("invalid model")) << c.set;
+    EXPECT_THAT(r.out, HasSubstr(c.message)) << c.set;
+  }
+}
+
+TEST(Hardening, AbstractProfileValuesAreRefusedWithTheirRange) {
+  const std::string a = kStop + "--profile abstract --fsm \"--nstates 1 --s0 5 --fov0 1 --vel0 1 --phe0 2\" ";
+  // bad_alloc (pitch, camera range) and 12.5 m jumps a step (control) before.
+  const std::pair<const char*, const char*> cases[] = {
+      {"profile.pheromone.pitch=1e-5", "'pitch' = '1e-5' (from --set profile.pheromone.pitch): must be in [0.005, 0.2]"},
+      {"profile.camera.range=1000", "'range' = '1000' (from --set profile.camera.range): must be in (0, 2]"},
+      {"profile.camera.range=1e9", "must be in (0, 2]"},
+      {"profile.step.control=100", "'control' = '100' (from --set profile.step.control): must be in (0, 1]"},
+  };
+  for (const auto& [set, message] : cases) {
+    const auto r = run(a + "--set " + set);
+    EXPECT_EQ(r.code, 2) << set << ": " << r.out;
+    EXPECT_THAT(r.out, HasSubstr(message)) << set;
+  }
+}
+
+TEST(Hardening, UnusualModelValuesRunWithAWarningInTheJson) {
+  // floor_margin 0 lets the robots rock and tip: possible, but worth a warning.
+  const auto r = run(kStop + "--json --set physics.contact.floor_margin=0");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out.substr(r.out.find('{')));
+  EXPECT_GE(j["warnings"].get<int>(), 1);
+  ASSERT_TRUE(j.contains("warning_messages"));
+  EXPECT_THAT(j["warning_messages"].dump(),
+              HasSubstr("attribute 'floor_margin' = '0' (from --set "
+                        "physics.contact.floor_margin): possible but unusual: usually in "
+                        "[0.0001, 0.005]"));
+  const auto plain = run(kStop + "--json");
+  ASSERT_EQ(plain.code, 0) << plain.out;
+  EXPECT_EQ(nlohmann::json::parse(plain.out)["warnings"], 0);
+}
+
+TEST(Hardening, ValidateRefusesAGiantRobot) {
+  const auto file = scratch("giant.xml");
+  std::ifstream in(std::string(HABANERO_MODELS_DIR) + "/epuck.xml");
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  text.replace(text.find("mass=\"0.20\""), 11, "mass=\"200\"");
+  text.replace(text.find("radius=\"0.0205\""), 15, "radius=\"20.5\"");
+  std::ofstream(file) << text;
+  const auto r = run("validate " + file.string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("'mass' = '200': must be in [0.02, 2]"));
+  EXPECT_THAT(r.out, HasSubstr("'radius' = '20.5': must be in [0.005, 0.1]"));
+}
+
+// --- calibration -----------------------------------------------------------------------------
+
+TEST(Hardening, MotionCalibrationOfAFewPosesDoesNotCrash) {
+  // Ceres aborted ("Parameter block not found") on logs of 3 and 4 poses: every residual was an
+  // "outlier" of its own robust scale and the inlier problem was empty. The documented minimum,
+  // 3 poses, now fits (ill-conditioned, with a warning); 4 wild poses give an error naming the
+  // data, and nothing is written.
+  const std::string rows[] = {"0.00,epuck1,0.1822,0.0553,-2.016,0.0000,0.0000",
+                              "0.05,epuck1,0.1834,0.0552,-2.033,0.0600,0.0600",
+                              "0.10,epuck1,0.1837,0.0547,-2.030,0.0600,0.0600",
+                              "0.15,epuck1,0.1840,0.0540,-2.031,0.0600,0.0600"};
+  for (int n : {3, 4}) {
+    const auto data = scratch("track" + std::to_string(n) + ".csv");
+    const auto out = scratch("fit" + std::to_string(n) + ".xml");
+    {
+      std::ofstream f(data);
+      f << "time_s,robot,x_m,y_m,yaw_rad,v_left_m_s,v_right_m_s\n";
+      for (int k = 0; k < n; ++k) f << rows[k] << "\n";
+    }
+    const auto r = run("calibrate motion --data " + data.string() + " --out " + out.string());
+    if (n == 3) {
+      EXPECT_EQ(r.code, 0) << r.out;
+      EXPECT_THAT(r.out, HasSubstr("ILL-CONDITIONED"));
+      EXPECT_TRUE(fs::exists(out));
+    } else {
+      EXPECT_EQ(r.code, 2) << r.out;
+      EXPECT_THAT(r.out, HasSubstr("the fitted robot model would be invalid"));
+      EXPECT_FALSE(fs::exists(out));
+    }
+  }
+}
+
+// --- inputs that are not model files ----------------------------------------------------------
+
+TEST(Hardening, DevicesFifosAndHugeFilesAreNotReadAsModels) {
+  // --mission /dev/zero read until memory ran out; a FIFO blocked for ever.
+  const auto zero = run("simulate --mission /dev/zero");
+  EXPECT_EQ(zero.code, 2) << zero.out;
+  EXPECT_THAT(zero.out, HasSubstr("/dev/zero: not a regular file (a character device)"));
+  const auto fifo = scratch("fifo.xml");
+  fs::remove(fifo);
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  const auto r = run("simulate --robot " + fifo.string(), "timeout 10 ");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("not a regular file (a FIFO)"));
+  const auto big = scratch("big.xml");
+  {
+    std::ofstream f(big);
+    f << "<mission name=\"big\">";
+    const std::string pad(1 << 20, ' ');
+    for (int k = 0; k < 17; ++k) f << pad;
+    f << "</mission>";
+  }
+  const auto huge = run("simulate --mission " + big.string());
+  EXPECT_EQ(huge.code, 2) << huge.out;
+  EXPECT_THAT(huge.out, HasSubstr("a model file must not exceed 16 MB"));
+  fs::remove(big);
+}
+
+// --- run health ------------------------------------------------------------------------------
+
+TEST(Hardening, ARobotLeavingTheFloorIsAWarningWithTimeAndRobot) {
+  const auto dir = scratch("tile");
+  fs::create_directories(dir);
+  std::ofstream(dir / "arena.xml")
+      << "<arena name=\"tile\"><floor x_min=\"-0.2\" x_max=\"0.2\" y_min=\"-0.2\" "
+         "y_max=\"0.2\" colour=\"white\"/></arena>";
+  std::ofstream(dir / "tile.xml")
+      << "<mission name=\"tile\"><arena file=\"arena.xml\"/><run robots=\"1\" "
+         "duration=\"5\"/><start shape=\"ellipse\" x=\"0\" y=\"0\" half_x=\"0.05\" "
+         "half_y=\"0.05\" yaw=\"0\"/></mission>";
+  for (const char* profile : {"physics", "abstract"}) {
+    const auto r = run("simulate --mission " + (dir / "tile.xml").string() +
+                       " --wheels 0.12,0.12 --json --profile " + profile);
+    ASSERT_EQ(r.code, 0) << r.out;
+    const auto j = nlohmann::json::parse(r.out.substr(r.out.find('{')));
+    EXPECT_EQ(j["warnings"], 1) << profile;
+    EXPECT_THAT(j["warning_messages"].dump(),
+                HasSubstr("t = 2.2 s: robot 0: off the arena's floor at (0.2517"))
+        << profile;
+  }
+}
+
+}  // namespace
