@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "core/allocator.h"
+#include "core/atomic_file.h"
 #include "calibration/command.h"
 #include "core/error.h"
 
@@ -31,6 +32,8 @@ int main(int argc, char** argv) {
   app.add_option("--uv-module", o.uv_module, "UV module file (pwm + distance data)");
   app.add_option("--led", o.led_id, "LED id for pwm + distance data")->capture_default_str();
   app.add_option("--name", o.material_name, "Name of the written material");
+  app.add_flag("--force", o.force,
+               "Replace an existing --out file and an existing --report folder (as a whole)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -40,6 +43,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   o.kind = kind == "motion" ? CalibrateOptions::Kind::kMotion : CalibrateOptions::Kind::kPhotochromic;
+  // A fit does not poll for Ctrl-C: a signal removes the temporaries and ends the program.
+  habanero::core::remove_temporaries_on_fatal_signals(/*termination=*/true);
   try {
     return habanero::calibration::run_calibrate(o);
   } catch (const habanero::core::ModelError& e) {

@@ -4,6 +4,8 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
+#include <thread>
 #include <cerrno>
 #include <cstring>
 #include <cstdio>
@@ -33,6 +35,21 @@ using habanero::core::UsageError;
 // Set by SIGINT/SIGTERM; long runs poll it and unwind so no output is left half-written.
 std::atomic<bool> g_stop{false};
 extern "C" void on_signal(int) { g_stop.store(true); }
+
+// Runs poll g_stop once per control step, but not every phase polls it (building a world,
+// loading, a long single step). A signal must stop every command within a second: if the
+// command has not unwound 0.8 s after it, this thread removes the live temporaries and exits
+// with the same code 130.
+void start_stop_watchdog() {
+  std::thread([] {
+    while (!g_stop.load()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    std::this_thread::sleep_for(std::chrono::milliseconds(800));
+    habanero::core::remove_live_temporaries();
+    static const char message[] = "habanero: interrupted; partial outputs removed\n";
+    (void)!::write(2, message, sizeof message - 1);
+    ::_exit(130);
+  }).detach();
+}
 
 /// Parses "a,b[,c...]" into exactly n finite numbers; throws UsageError naming the flag.
 std::vector<double> parse_list(const std::string& flag, const std::string& text, std::size_t n,
@@ -277,8 +294,10 @@ int main(int argc, char** argv) {
     return 2;
   }
 
+  habanero::core::remove_temporaries_on_fatal_signals();
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  start_stop_watchdog();
   try {
     if (*s) {
       sim.stop = &g_stop;

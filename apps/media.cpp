@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <mutex>
 
+#include "core/atomic_file.h"
 #include "core/error.h"
 
 namespace habanero::app {
@@ -61,7 +62,17 @@ std::vector<unsigned char> encode_png(const cv::Mat& image) {
 }
 
 VideoSink::VideoSink(const std::string& path, cv::Size size, double fps) : path_(path) {
-  tmp_ = path + ".tmp-" + std::to_string(::getpid()) + ".mp4";
+  // Through a symbolic link to the file it names (core/atomic_file.h); never onto a device.
+  const auto problem = core::output_file_problem(path);
+  if (!problem.empty()) throw core::UsageError("--video: " + problem);
+  target_ = core::output_target(path).string();
+  std::error_code ec;
+  if (std::filesystem::exists(target_, ec) && !std::filesystem::is_regular_file(target_, ec)) {
+    throw core::UsageError("--video: '" + path + "' is not a regular file: an MP4 is written "
+                           "to a file, not to a device or FIFO");
+  }
+  tmp_ = target_ + ".tmp-" + std::to_string(::getpid()) + ".mp4";
+  live_ = std::make_unique<core::LiveTemporary>(tmp_);
   writer_ = plugin().video_open(tmp_.c_str(), size.width, size.height, fps);
   if (!writer_) {
     throw core::UsageError("--video: cannot write '" + path +
@@ -83,7 +94,7 @@ void VideoSink::finish() {
   plugin().video_close(writer_);
   writer_ = nullptr;
   std::error_code ec;
-  std::filesystem::rename(tmp_, path_, ec);
+  std::filesystem::rename(tmp_, target_, ec);
   if (ec) throw core::UsageError("--video: cannot write '" + path_ + "': " + ec.message());
   finished_ = true;
 }

@@ -1,8 +1,11 @@
 #pragma once
 // Pictures and videos through the media plug-in (apps/media_plugin.cpp), loaded on first use.
+#include <memory>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
+
+#include "core/atomic_file.h"
 
 namespace habanero::app {
 
@@ -22,7 +25,8 @@ class VideoSink {
   void finish();
 
  private:
-  std::string path_, tmp_;
+  std::string path_, target_, tmp_;
+  std::unique_ptr<core::LiveTemporary> live_;
   void* writer_ = nullptr;
   bool finished_ = false;
 };

@@ -76,8 +76,38 @@ void write_bytes(const std::string& path, const std::vector<unsigned char>& byte
 }
 }  // namespace
 
+namespace {
+// Every output path is checked before any work: a bad one fails in milliseconds, not after the
+// run (when the trace was already written), and two outputs cannot be the same file.
+void check_outputs(const SimulateOptions& o) {
+  std::vector<std::pair<std::string, std::filesystem::path>> seen;
+  for (const auto& [flag, path] : {std::pair<const char*, const std::string&>{"--trace", o.trace_file},
+                                   {"--video", o.video},
+                                   {"--snapshot", o.snapshot},
+                                   {"--floor-out", o.floor_out}}) {
+    if (path.empty()) continue;
+    if (const auto problem = core::output_file_problem(path); !problem.empty()) {
+      throw core::UsageError(std::string(flag) + ": " + problem);
+    }
+    std::error_code ec;
+    auto target = std::filesystem::weakly_canonical(core::output_target(path), ec);
+    if (ec) target = core::output_target(path);
+    const bool device = std::filesystem::exists(target, ec) &&
+                        !std::filesystem::is_regular_file(target, ec);
+    for (const auto& [other, other_target] : seen) {
+      if (!device && other_target == target) {
+        throw core::UsageError(std::string(flag) + " '" + path + "' is the same file as " + other +
+                               ": give each output its own file");
+      }
+    }
+    seen.emplace_back(flag, target);
+  }
+}
+}  // namespace
+
 nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sink) {
   const auto started = std::chrono::steady_clock::now();
+  check_outputs(o);
   const ModelSet models = load_model_set(o.sources);
   const auto& c = o.controller;
   if (c.kind == ControllerChoice::Kind::kWheels) {
@@ -112,6 +142,10 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
     throw core::UsageError("--floor-out: only the physics profile has a photochromic floor");
   }
 
+  // The pictures' files are opened now, so a path that cannot be written fails before the run.
+  std::unique_ptr<core::AtomicFile> snapshot_file, floor_file;
+  if (!o.snapshot.empty()) snapshot_file = std::make_unique<core::AtomicFile>(o.snapshot);
+  if (!o.floor_out.empty()) floor_file = std::make_unique<core::AtomicFile>(o.floor_out);
   std::unique_ptr<core::AtomicFile> trace;
   if (!o.trace_file.empty()) {
     trace = std::make_unique<core::AtomicFile>(o.trace_file);
@@ -156,16 +190,20 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
   const auto result =
       automode::run_mission(*run.sim, models.mission.objective, run.events,
                             controller_factory(c), o.run.seed, run.steps, observer, o.stop);
-  if (trace) trace->commit();
-  if (video) video->finish();
-  if (!o.snapshot.empty()) {
+  // Everything is produced before anything is renamed into place.
+  auto put_bytes = [](core::AtomicFile& f, const std::vector<unsigned char>& bytes) {
+    f.stream().write(reinterpret_cast<const char*>(bytes.data()),
+                     static_cast<std::streamsize>(bytes.size()));
+  };
+  if (snapshot_file) {
     renderer->draw(*run.sim, last_states, frame);
-    const auto png = encode_png(frame);
-    write_bytes(o.snapshot, png);
+    put_bytes(*snapshot_file, encode_png(frame));
   }
-  if (!o.floor_out.empty()) {
-    write_bytes(o.floor_out, floor_png(physics->swarm().world(), physics->time()));
-  }
+  if (floor_file) put_bytes(*floor_file, floor_png(physics->swarm().world(), physics->time()));
+  if (snapshot_file) snapshot_file->commit();
+  if (floor_file) floor_file->commit();
+  if (video) video->finish();
+  if (trace) trace->commit();
 
   // Every warning, for whoever reads stderr and in --json's warning_messages: the models'
   // unusual values, what the world counted (numerical trouble, e.g. ODE's solver messages,

@@ -1,10 +1,14 @@
 #include "calibration/command.h"
 
+#include <unistd.h>
+
 #include <iostream>
+#include <memory>
 #include <optional>
 
 #include "calibration/motion_data.h"
 #include "calibration/report.h"
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/model.h"
 #include "photochromic/material.h"
@@ -13,6 +17,62 @@
 namespace habanero::calibration {
 
 namespace {
+
+// The report is written into a fresh sibling folder and swapped in for the requested one only
+// when the model file is written too: a failure leaves neither, and an old report (--force)
+// is replaced as a whole.
+class StagedFolder {
+ public:
+  explicit StagedFolder(std::filesystem::path final_path) : final_(std::move(final_path)) {
+    if (final_.empty()) return;
+    tmp_ = final_;
+    tmp_ += ".tmp-" + std::to_string(::getpid());
+    std::error_code ec;
+    std::filesystem::remove_all(tmp_, ec);
+    live_ = std::make_unique<core::LiveFolder>(tmp_);
+  }
+  StagedFolder(const StagedFolder&) = delete;
+  StagedFolder& operator=(const StagedFolder&) = delete;
+  ~StagedFolder() {
+    if (!tmp_.empty() && !done_) {
+      std::error_code ec;
+      std::filesystem::remove_all(tmp_, ec);
+    }
+  }
+  const std::filesystem::path& path() const { return tmp_; }
+  void commit() {
+    if (tmp_.empty()) return;
+    std::error_code ec;
+    if (std::filesystem::exists(final_, ec)) {
+      auto old = final_;
+      old += ".old-" + std::to_string(::getpid());
+      std::filesystem::rename(final_, old, ec);
+      if (ec) throw core::UsageError("--report '" + final_.string() + "': " + ec.message());
+      std::filesystem::rename(tmp_, final_, ec);
+      if (ec) {
+        std::filesystem::rename(old, final_, ec);
+        throw core::UsageError("--report '" + final_.string() + "': cannot replace the folder");
+      }
+      std::filesystem::remove_all(old, ec);
+    } else {
+      std::filesystem::rename(tmp_, final_, ec);
+      if (ec) throw core::UsageError("--report '" + final_.string() + "': " + ec.message());
+    }
+    done_ = true;
+  }
+
+ private:
+  std::filesystem::path final_, tmp_;
+  std::unique_ptr<core::LiveFolder> live_;
+  bool done_ = false;
+};
+
+bool same_file(const std::filesystem::path& a, const std::filesystem::path& b) {
+  std::error_code ec;
+  if (a.empty() || b.empty()) return false;
+  if (std::filesystem::equivalent(a, b, ec) && !ec) return true;
+  return std::filesystem::weakly_canonical(a, ec) == std::filesystem::weakly_canonical(b, ec);
+}
 
 std::filesystem::path or_default(const std::filesystem::path& given,
                                  const std::filesystem::path& models_dir, const char* relative) {
@@ -56,8 +116,10 @@ int run_photochromic(const CalibrateOptions& o) {
                       : load_floor_video(o.video, o.regions, o.data, o.video_options, led_ptr);
 
   const PhotochromicFit fit = fit_photochromic(data, prior, o.photochromic);
+  StagedFolder report(o.report_dir);
+  if (!o.report_dir.empty()) write_photochromic_report(report.path(), fit);
   write_material(o.out, fit, data, prior_file.string());
-  if (!o.report_dir.empty()) write_photochromic_report(o.report_dir, fit);
+  report.commit();
   std::cout << fit.summary.brief_report() << "\n";
   warn(fit.summary);
   return 0;
@@ -69,8 +131,10 @@ int run_motion(const CalibrateOptions& o) {
   const auto robot = epuck::load_epuck_model(core::ModelDocument::load_file(robot_file));
   const TrackingData data = load_tracking_table(o.data);
   const MotionFit fit = fit_motion(data, robot.wheel_radius, robot.wheel_separation, o.motion);
+  StagedFolder report(o.report_dir);
+  if (!o.report_dir.empty()) write_motion_report(report.path(), fit);
   write_robot_model(o.out, fit, robot_file, data);
-  if (!o.report_dir.empty()) write_motion_report(o.report_dir, fit);
+  report.commit();
   std::cout << fit.summary.brief_report() << "\n";
   warn(fit.summary);
   return 0;
@@ -88,14 +152,52 @@ std::vector<std::string> CalibrateOptions::validate() const {
     if (!std::filesystem::is_directory(parent)) {
       problems.push_back("out = '" + out.string() + "': folder '" + parent.string() +
                          "' does not exist");
-    }
-    if (std::filesystem::is_directory(out)) {
+    } else if (std::filesystem::is_directory(out)) {
       problems.push_back("out = '" + out.string() + "': is a folder, not a file");
+    } else if (const auto problem = core::output_file_problem(out); !problem.empty()) {
+      problems.push_back("out = '" + out.string() + "': " + problem);
+    } else if (std::filesystem::is_regular_file(core::output_target(out)) && !force) {
+      problems.push_back("out = '" + out.string() +
+                         "': exists; add --force to replace it");
+    }
+    for (const auto& [input, what] :
+         {std::pair{data, "--data"}, std::pair{video, "--video"}, std::pair{regions, "--regions"},
+          std::pair{prior_material, "--material"}, std::pair{robot_model, "--robot"},
+          std::pair{uv_module, "--uv-module"}}) {
+      if (same_file(out, input)) {
+        problems.push_back("out = '" + out.string() + "': is the input file of " + what +
+                           " (the output must not overwrite an input)");
+      }
     }
   }
-  if (!report_dir.empty() && std::filesystem::exists(report_dir) &&
-      !std::filesystem::is_directory(report_dir)) {
-    problems.push_back("report_dir = '" + report_dir.string() + "': exists and is not a folder");
+  if (!report_dir.empty()) {
+    std::error_code ec;
+    if (std::filesystem::exists(report_dir) && !std::filesystem::is_directory(report_dir)) {
+      problems.push_back("report_dir = '" + report_dir.string() + "': exists and is not a folder");
+    } else if (std::filesystem::is_directory(report_dir) &&
+               !std::filesystem::is_empty(report_dir, ec) && !force) {
+      problems.push_back("report_dir = '" + report_dir.string() +
+                         "': exists and is not empty; add --force to replace it");
+    } else {
+      // The report is staged in a sibling folder: its parent must take a new folder.
+      auto parent = std::filesystem::absolute(report_dir, ec).parent_path();
+      auto probe = parent / (".habanero-probe-" + std::to_string(::getpid()));
+      if (!std::filesystem::is_directory(parent, ec)) {
+        problems.push_back("report_dir = '" + report_dir.string() + "': folder '" +
+                           parent.string() + "' does not exist");
+      } else if (!std::filesystem::create_directory(probe, ec) || ec) {
+        problems.push_back("report_dir = '" + report_dir.string() +
+                           "': cannot create a folder in '" + parent.string() + "'" +
+                           (ec ? ": " + ec.message() : ""));
+      } else {
+        std::filesystem::remove(probe, ec);
+      }
+    }
+    for (const auto& input : {data, video, regions, out}) {
+      if (same_file(report_dir, input)) {
+        problems.push_back("report_dir = '" + report_dir.string() + "': is an input or output file");
+      }
+    }
   }
   if (!video.empty() && !photochromic_kind) {
     problems.push_back("video = '" + video.string() +

@@ -46,6 +46,10 @@ struct CalibrateOptions {
   int led_id = 1;
   /// Name of the written material; empty: the output file's stem.
   std::string material_name;
+  /// Replace an existing `out` and an existing non-empty `report_dir` (which is then replaced
+  /// as a whole: no picture of an older report stays beside the new ones). Without it both are
+  /// refused before any fit.
+  bool force = false;
 
   VideoOptions video_options;
   PhotochromicFitOptions photochromic;

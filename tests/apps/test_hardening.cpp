@@ -6,6 +6,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -232,6 +234,122 @@ TEST(Hardening, ARobotLeavingTheFloorIsAWarningWithTimeAndRobot) {
                 HasSubstr("t = 2.2 s: robot 0: off the arena's floor at (0.2517"))
         << profile;
   }
+}
+
+// --- outputs ---------------------------------------------------------------------------------
+
+int temporaries_in(const fs::path& dir) {
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    n += e.path().filename().string().find(".tmp-") != std::string::npos ? 1 : 0;
+  }
+  return n;
+}
+
+TEST(Hardening, OutputPathsAreCheckedBeforeTheRun) {
+  // --snapshot /proc/x.png failed after the whole run, with the trace already written.
+  const auto dir = scratch("outputs");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const auto trace = dir / "t.csv";
+  const auto r = run("simulate --duration 1 --trace " + trace.string() + " --snapshot /proc/x.png");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("--snapshot: cannot write '/proc/x.png'"));
+  EXPECT_FALSE(fs::exists(trace));
+  const auto same = run("simulate --duration 1 --trace " + trace.string() + " --floor-out " +
+                        trace.string());
+  EXPECT_EQ(same.code, 2) << same.out;
+  EXPECT_THAT(same.out, HasSubstr("is the same file as --trace"));
+  const auto folder = run("simulate --duration 1 --snapshot " + dir.string());
+  EXPECT_EQ(folder.code, 2) << folder.out;
+  EXPECT_THAT(folder.out, HasSubstr("is a folder"));
+  EXPECT_EQ(temporaries_in(dir), 0);
+}
+
+TEST(Hardening, TraceThroughASymlinkAndToDevices) {
+  // A symlink was replaced by a regular file; as root /dev/full was replaced by one.
+  const auto dir = scratch("links");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "real.csv") << "old\n";
+  fs::create_symlink("real.csv", dir / "link.csv");
+  const auto r = run("simulate --duration 1 --trace " + (dir / "link.csv").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(fs::is_symlink(dir / "link.csv"));
+  std::ifstream in(dir / "real.csv");
+  std::string header;
+  std::getline(in, header);
+  EXPECT_EQ(header, "t,robot,x,y,z,yaw,pitch,roll,v_left,v_right");
+  EXPECT_EQ(temporaries_in(dir), 0);
+  const auto null = run("simulate --duration 1 --trace /dev/null");
+  EXPECT_EQ(null.code, 0) << null.out;
+  EXPECT_TRUE(fs::is_character_file("/dev/null"));
+  const auto full = run("simulate --duration 1 --trace /dev/full");
+  EXPECT_EQ(full.code, 2) << full.out;
+  EXPECT_THAT(full.out, HasSubstr("cannot write '/dev/full': No space left on device"));
+  EXPECT_TRUE(fs::is_character_file("/dev/full"));
+}
+
+TEST(Hardening, ASignalStopsARunWithinASecondAndRemovesTemporaries) {
+  const auto dir = scratch("signal");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const auto trace = dir / "t.csv";
+  const std::string cmd = std::string(HABANERO_BINARY) +
+                          " simulate --mission aggregation --duration 5000 --controller "
+                          "random-walk --trace " + trace.string() + " >/dev/null 2>&1";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", ("exec " + cmd).c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  usleep(800 * 1000);
+  EXPECT_EQ(temporaries_in(dir), 1) << "the run should be writing its trace";
+  const auto t0 = std::chrono::steady_clock::now();
+  kill(pid, SIGTERM);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  const double waited =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_LT(waited, 1.0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  EXPECT_EQ(temporaries_in(dir), 0);
+  EXPECT_FALSE(fs::exists(trace));
+}
+
+TEST(Hardening, CalibrateChecksItsOutputsBeforeTheFit) {
+  const auto dir = scratch("calibrate");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const auto data = dir / "track.csv";
+  fs::copy_file(std::string(HABANERO_MODELS_DIR) + "/data/sample-tracking.csv", data);
+  const auto model = dir / "m.xml";
+  const std::string base = "calibrate motion --data " + data.string() + " ";
+  // The data overwritten by the model.
+  const auto self = run(base + "--out " + data.string() + " --force");
+  EXPECT_EQ(self.code, 2) << self.out;
+  EXPECT_THAT(self.out, HasSubstr("is the input file of --data"));
+  // A report folder that cannot be made: nothing written (the model file was).
+  const auto proc = run(base + "--out " + model.string() + " --report /proc/rep");
+  EXPECT_EQ(proc.code, 2) << proc.out;
+  EXPECT_THAT(proc.out, HasSubstr("report_dir = '/proc/rep': cannot create a folder in '/proc'"));
+  EXPECT_FALSE(fs::exists(model));
+  // First fit, then a second one without and with --force.
+  const auto report = dir / "report";
+  ASSERT_EQ(run(base + "--out " + model.string() + " --report " + report.string()).code, 0);
+  std::ofstream(report / "old-picture.png") << "stale";
+  const auto again = run(base + "--out " + model.string() + " --report " + report.string());
+  EXPECT_EQ(again.code, 2) << again.out;
+  EXPECT_THAT(again.out, HasSubstr("out = '" + model.string() + "': exists; add --force"));
+  EXPECT_THAT(again.out, HasSubstr("exists and is not empty; add --force"));
+  const auto forced =
+      run(base + "--out " + model.string() + " --report " + report.string() + " --force");
+  EXPECT_EQ(forced.code, 0) << forced.out;
+  EXPECT_FALSE(fs::exists(report / "old-picture.png"));
+  EXPECT_TRUE(fs::exists(report / "summary.txt"));
+  EXPECT_EQ(temporaries_in(dir), 0);
 }
 
 }  // namespace
