@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <thread>
@@ -11,6 +12,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <charconv>
+#include <cmath>
 #include <csignal>
 #include <iostream>
 #include <memory>
@@ -21,6 +23,7 @@
 #include "apps/design.h"
 #include "apps/evaluate.h"
 #include "apps/irace.h"
+#include "apps/mission_run.h"
 #include "apps/model_set.h"
 #include "core/atomic_file.h"
 #include "core/simd.h"
@@ -84,6 +87,98 @@ std::uint64_t parse_seed(const std::string& text) {
   return v;
 }
 
+// A CLI11 check of a number in `range` (finite; a whole number when `integer`), run on the
+// text before conversion, so "nan", "inf" and "1e400" are refused; the message states the rule
+// in words ("'0' must be >= 1"), not CLI11's 300-digit bounds.
+CLI::Validator number_in(const habanero::core::Range& range, bool integer = false) {
+  std::string rule = range.describe();
+  if (rule.starts_with("must be ")) rule = rule.substr(8);
+  return CLI::Validator(
+      [range, integer](std::string& text) -> std::string {
+        const auto v = habanero::core::parse_number(text);
+        if (!v) return "'" + text + "' is not a finite number";
+        if (integer && *v != std::floor(*v)) return "'" + text + "' is not a whole number";
+        if (!range.contains(*v)) return "'" + text + "' " + range.describe();
+        return {};
+      },
+      (integer ? "INTEGER " : "NUMBER ") + rule);
+}
+CLI::Validator count_in(int lo, int hi) {
+  return number_in(habanero::core::Range::between(lo, hi), true);
+}
+// Run lengths: (0, kMaxDuration] of simulated time.
+CLI::Validator duration_check() {
+  return number_in({0.0, habanero::app::kMaxDuration, true, false});
+}
+
+// Levenshtein distance, for "did you mean" hints.
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] != b[j - 1] ? 1u : 0u)});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// The closest of `names` to `word` when close enough to be a typo (at most 2 edits, and fewer
+// than half the word), else empty.
+std::string closest(const std::string& word, const std::vector<std::string>& names) {
+  std::string best;
+  std::size_t best_distance = std::max<std::size_t>(1, std::min<std::size_t>(2, word.size() / 2));
+  for (const auto& n : names) {
+    const std::size_t d = edit_distance(word, n);
+    if (d <= best_distance && (best.empty() || d < best_distance)) {
+      best = n;
+      best_distance = d;
+    }
+  }
+  return best;
+}
+
+// "did you mean" for a misspelt subcommand or flag of the command line that failed to parse.
+std::vector<std::string> suggestions(CLI::App& app, int argc, char** argv) {
+  std::vector<std::string> commands;
+  for (const auto* sub : app.get_subcommands({})) commands.push_back(sub->get_name());
+  std::vector<std::string> out;
+  if (argc < 2) return out;
+  const std::string first = argv[1];
+  CLI::App* sub = nullptr;
+  for (auto* c : app.get_subcommands({})) {
+    if (c->get_name() == first) sub = c;
+  }
+  if (sub == nullptr) {
+    if (!first.starts_with("-")) {
+      if (const auto c = closest(first, commands); !c.empty()) {
+        out.push_back("'" + first + "': did you mean '" + c + "'?");
+      }
+    }
+    return out;
+  }
+  if (sub->get_prefix_command()) return out;  // calibrate: its own program checks the rest
+  std::vector<std::string> flags = {"--help"};
+  for (const auto* o : sub->get_options()) {
+    for (const auto& l : o->get_lnames()) flags.push_back("--" + l);
+  }
+  for (int i = 2; i < argc; ++i) {
+    std::string a = argv[i];
+    if (a == "--") break;
+    if (!a.starts_with("--")) continue;
+    if (const auto eq = a.find('='); eq != std::string::npos) a.resize(eq);
+    if (std::find(flags.begin(), flags.end(), a) != flags.end()) continue;
+    if (const auto c = closest(a, flags); !c.empty()) {
+      out.push_back("'" + a + "': did you mean '" + c + "'?");
+    }
+  }
+  return out;
+}
+
 void add_model_options(CLI::App* cmd, habanero::app::ModelSources& src) {
   cmd->add_option("--models", src.models_dir, "Folder of model files")->check(CLI::ExistingDirectory);
   cmd->add_option("--robot", src.robot_file, "Robot model file (default models/epuck.xml)")
@@ -123,44 +218,48 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   add_model_options(s, sim.sources);
   auto* robots_opt = s->add_option("--robots", robots, "Number of robots (default: the mission's)")
-                         ->check(CLI::Range(1, 1000));
+                         ->check(count_in(1, 1000));
   auto* duration_opt =
       s->add_option("--duration", duration, "Run length in seconds (default: the mission's)")
-          ->check(CLI::PositiveNumber);
+          ->check(duration_check());
   std::string seed = "1";
   s->add_option("--seed", seed, "Master seed of all random streams (0 .. 2^64-1)")
       ->capture_default_str();
   s->add_option("--noise", noise, "Sensor and actuator noise")
       ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
-  s->add_option("--wheels", wheels, "Built-in controller: constant wheel speeds L,R in m/s")
-      ->capture_default_str();
+  auto* wheels_opt =
+      s->add_option("--wheels", wheels, "Built-in controller: constant wheel speeds L,R in m/s")
+          ->capture_default_str();
   s->add_option("--pose", pose, "Start pose of robot 0: x,y,yaw (m, m, rad)");
   s->add_option("--trace", sim.trace_file, "Write a CSV trace (t,robot,x,y,z,yaw,pitch,roll,"
                                            "v_left,v_right) per robot per control step");
   std::string uv = "none";
   double uv_for = -1;
-  s->add_option("--uv", uv, "Built-in controller: UV module none|thin|thick")
+  auto* uv_opt = s->add_option("--uv", uv, "Built-in controller: UV module none|thin|thick")
       ->check(CLI::IsMember({"none", "thin", "thick"}))
       ->capture_default_str();
-  s->add_option("--uv-for", uv_for, "Keep the UV module on for the first SEC seconds only")
-      ->check(CLI::NonNegativeNumber);
+  auto* uv_for_opt =
+      s->add_option("--uv-for", uv_for, "Keep the UV module on for the first SEC seconds only")
+          ->check(number_in(habanero::core::Range::non_negative()));
   s->add_option("--video", sim.video, "Write a top-down MP4 of the run (30 frames/s, 3x real time)");
   s->add_option("--snapshot", sim.snapshot, "Write a top-down PNG of the end of the run");
   s->add_option("--floor-out", sim.floor_out,
                 "Write the floor's coloured fraction at the end as a 16-bit PNG, a pixel a cell");
   s->add_option("--camera-dump", sim.camera_dump, "Write camera images into this folder");
   s->add_option("--camera-robot", sim.camera_robot, "Robot whose camera is dumped")
+      ->check(count_in(0, 999))
       ->capture_default_str();
   s->add_option("--camera-every", sim.camera_every, "Dump every N control steps")
-      ->check(CLI::PositiveNumber)
+      ->check(count_in(1, 100000))
       ->capture_default_str();
   s->add_flag("--json", json, "Print the result as one JSON object on stdout");
   std::string fsm, controller = "wheels", profile = "physics";
   bool legacy_waggle = false;
-  s->add_option("--fsm", fsm, "Control software: an AutoMoDe FSM string (quote it)");
+  auto* fsm_opt =
+      s->add_option("--fsm", fsm, "Control software: an AutoMoDe FSM string (quote it)");
   std::string nn;
-  s->add_option("--nn", nn, "Control software: an EvoPheromone network file")
+  auto* nn_opt = s->add_option("--nn", nn, "Control software: an EvoPheromone network file")
       ->check(CLI::ExistingFile);
   auto* controller_opt =
       s->add_option("--controller", controller, "Built-in controller: wheels or random-walk")
@@ -192,9 +291,9 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
   auto* ev_robots_opt = ev_cmd->add_option("--robots", ev_robots, "Number of robots")
-                            ->check(CLI::Range(1, 1000));
+                            ->check(count_in(1, 1000));
   auto* ev_duration_opt =
-      ev_cmd->add_option("--duration", ev_duration, "Run length, s")->check(CLI::PositiveNumber);
+      ev_cmd->add_option("--duration", ev_duration, "Run length, s")->check(duration_check());
   bool ev_quiet = false;
   ev_cmd->add_flag("--quiet", ev_quiet, "No progress on stderr");
   add_model_options(ev_cmd, ev.sources);
@@ -219,9 +318,9 @@ int main(int argc, char** argv) {
   d->add_option("--resume", de_resume, "Continue the interrupted design in this folder");
   d->add_option("--profile", de_profile, "Fidelity profile")->capture_default_str();
   d->add_option("--noise", de_noise, "Noise")->check(CLI::IsMember({"on", "off"}));
-  auto* de_robots_opt = d->add_option("--robots", de_robots, "Robots")->check(CLI::Range(1, 1000));
+  auto* de_robots_opt = d->add_option("--robots", de_robots, "Robots")->check(count_in(1, 1000));
   auto* de_duration_opt =
-      d->add_option("--duration", de_duration, "Run length, s")->check(CLI::PositiveNumber);
+      d->add_option("--duration", de_duration, "Run length, s")->check(duration_check());
   d->add_flag("--quiet", de_quiet, "No progress bar");
   add_model_options(d, de.sources);
 
@@ -239,9 +338,9 @@ int main(int argc, char** argv) {
   tr->add_option("--mission", tr_sources.mission, "Mission (when the instance is '-')");
   tr->add_option("--profile", tr_profile, "Fidelity profile")->capture_default_str();
   tr->add_option("--noise", tr_noise, "Noise")->check(CLI::IsMember({"on", "off"}));
-  auto* tr_robots_opt = tr->add_option("--robots", tr_robots, "Robots")->check(CLI::Range(1, 1000));
+  auto* tr_robots_opt = tr->add_option("--robots", tr_robots, "Robots")->check(count_in(1, 1000));
   auto* tr_duration_opt =
-      tr->add_option("--duration", tr_duration, "Run length, s")->check(CLI::PositiveNumber);
+      tr->add_option("--duration", tr_duration, "Run length, s")->check(duration_check());
   add_model_options(tr, tr_sources);
   tr->add_option("args", tr_args, "irace's arguments, after --");
 
@@ -260,9 +359,9 @@ int main(int argc, char** argv) {
   irs->add_option("--parallel", is.parallel, "irace's parallel runs")->capture_default_str();
   irs->add_option("--profile", is_profile, "Fidelity profile")->capture_default_str();
   irs->add_option("--noise", is_noise, "Noise")->check(CLI::IsMember({"on", "off"}));
-  auto* is_robots_opt = irs->add_option("--robots", is_robots, "Robots")->check(CLI::Range(1, 1000));
+  auto* is_robots_opt = irs->add_option("--robots", is_robots, "Robots")->check(count_in(1, 1000));
   auto* is_duration_opt =
-      irs->add_option("--duration", is_duration, "Run length, s")->check(CLI::PositiveNumber);
+      irs->add_option("--duration", is_duration, "Run length, s")->check(duration_check());
   irs->add_option("--set", is_sets, "Model overrides passed to every run")->type_name("PATH=VALUE");
 
   // calibrate: a separate program (apps/calibrate_main.cpp says why), executed with the rest of
@@ -290,6 +389,7 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     std::cerr << "habanero: " << e.what() << "\n";
+    for (const auto& hint : suggestions(app, argc, argv)) std::cerr << "habanero: " << hint << "\n";
     std::cerr << "Run with --help for more information.\n";
     return 2;
   }
@@ -307,9 +407,28 @@ int main(int argc, char** argv) {
       c.right = w[1];
       c.uv_leds = uv == "thick" ? 9 : uv == "thin" ? 3 : 0;
       if (uv_for >= 0) c.uv_for = uv_for;
-      if (static_cast<int>(!fsm.empty()) + static_cast<int>(!nn.empty()) +
+      if (static_cast<int>(static_cast<bool>(*fsm_opt)) +
+              static_cast<int>(static_cast<bool>(*nn_opt)) +
               static_cast<int>(static_cast<bool>(*controller_opt)) > 1) {
         throw UsageError("--fsm, --nn and --controller exclude each other");
+      }
+      if (*fsm_opt && fsm.find_first_not_of(" \t\n") == std::string::npos) {
+        throw UsageError("--fsm '" + fsm + "': empty FSM string (expected e.g. \"--nstates 1 "
+                         "--s0 0\"; --controller random-walk or --wheels L,R for the built-in "
+                         "controllers)");
+      }
+      // --wheels, --uv and --uv-for configure the built-in wheels controller only.
+      const bool wheels_controller = !*fsm_opt && !*nn_opt && controller == "wheels";
+      if (!wheels_controller) {
+        const char* other = *fsm_opt ? "--fsm" : *nn_opt ? "--nn" : "--controller random-walk";
+        for (const auto& [given, flag] : {std::pair{static_cast<bool>(*wheels_opt), "--wheels"},
+                                          std::pair{static_cast<bool>(*uv_opt), "--uv"},
+                                          std::pair{static_cast<bool>(*uv_for_opt), "--uv-for"}}) {
+          if (given) {
+            throw UsageError(std::string(flag) + " sets the built-in wheels controller and " +
+                             "cannot be combined with " + other + " (the controller decides)");
+          }
+        }
       }
       if (!nn.empty()) {
         c.kind = habanero::app::ControllerChoice::Kind::kNetwork;
@@ -330,6 +449,7 @@ int main(int argc, char** argv) {
       sim.sources.profile = profile;
       if (*robots_opt) sim.run.robots = robots;
       if (*duration_opt) sim.run.duration = duration;
+      sim.warnings_to_stderr = !json;
       const auto result = habanero::app::run_simulate(sim);
       if (json) {
         std::cout << result.dump() << "\n";

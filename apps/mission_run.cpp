@@ -52,9 +52,40 @@ PreparedRun prepare_run(const ModelSet& models, const RunSetup& setup, bool came
   if (run.robots < 1) {
     throw core::UsageError("--robots: must be at least 1, got " + std::to_string(run.robots));
   }
-  if (!(duration > 0)) throw core::UsageError("--duration: must be > 0 seconds");
+  if (!(duration > 0) || !(duration <= kMaxDuration)) {
+    throw core::UsageError("--duration " + core::format_number(duration) + ": must be in (0, " +
+                           core::format_number(kMaxDuration) + "] seconds");
+  }
   run.steps = std::lround(duration / models.physics.control_step);
+  if (run.steps < 1) {
+    throw core::UsageError("--duration " + core::format_number(duration) +
+                           ": shorter than one control step (" +
+                           core::format_number(models.physics.control_step) +
+                           " s)");
+  }
   run.events = automode::draw_events(models.mission, models.arena, setup.seed);
+  // A run that ends before the mission's scheduled event never sees it: worth a warning.
+  const double end = static_cast<double>(run.steps) * models.physics.control_step;
+  auto before = [&](double t, const std::string& what) {
+    if (std::isfinite(t) && t < 1e299 && t > end) {
+      run.warnings.push_back("the run ends at " + core::format_number(end, 6) + " s, before " +
+                             what + " at " + core::format_number(t, 6) +
+                             " s: the objective never sees it");
+    }
+  };
+  if (models.mission.random_light) {
+    const auto& r = *models.mission.random_light;
+    before(run.events.event_time, "the mission's event (a block lights up; drawn from U[" +
+                                      core::format_number(r.at_min, 6) + ", " +
+                                      core::format_number(r.at_max, 6) + "] s)");
+  }
+  for (std::size_t g = 0; g < run.events.lights_off.size() && g < models.mission.lights.size(); ++g) {
+    const auto& l = models.mission.lights[g];
+    before(run.events.lights_off[g], "light group " + std::to_string(g) +
+                                         " switches off (drawn from U[" +
+                                         core::format_number(l.off_min, 6) + ", " +
+                                         core::format_number(l.off_max, 6) + "] s)");
+  }
   const auto arena = automode::lit_arena(models.mission, run.events, models.arena);
 
   // Start poses, the same in both profiles: drawn from the mission's region with the run's

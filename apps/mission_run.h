@@ -51,7 +51,12 @@ struct PreparedRun {
   automode::MissionEvents events;
   std::unique_ptr<automode::SwarmSimulation> sim;
   std::string profile;
+  /// Possible but suspicious set-ups, e.g. a run that ends before a scheduled mission event.
+  std::vector<std::string> warnings;
 };
+
+/// Longest run, simulated seconds (10^7 control steps of 0.1 s).
+inline constexpr double kMaxDuration = 1e6;
 
 PreparedRun prepare_run(const ModelSet& models, const RunSetup& setup, bool cameras);
 

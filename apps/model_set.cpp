@@ -25,6 +25,12 @@ std::filesystem::path resolve_mission(const std::filesystem::path& models_dir,
       known += std::string(known.empty() ? "" : ", ") + e.path().stem().string();
     }
   }
+  if (known.empty()) {
+    throw core::UsageError("--mission '" + mission + "': the models folder '" +
+                           models_dir.string() + "' holds no mission files (" +
+                           (models_dir / "missions").string() +
+                           "/*.xml): is --models a folder of model files like models/?");
+  }
   throw core::UsageError("--mission: unknown mission '" + mission + "' (known: " + known +
                          "; or give a path to a mission file)");
 }

@@ -209,12 +209,19 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
   // unusual values, what the world counted (numerical trouble, e.g. ODE's solver messages,
   // with its time) and the run's health (automode::RunResult::health).
   std::vector<std::string> messages = models.warnings;
+  messages.insert(messages.end(), run.warnings.begin(), run.warnings.end());
   if (physics != nullptr) {
-    const auto& w = physics->swarm().world().warning_messages();
-    messages.insert(messages.end(), w.begin(), w.end());
+    for (const auto& w : physics->swarm().world().warning_messages()) {
+      std::cerr << "simulate: warning: " << w << "\n";
+      messages.push_back(w);
+    }
   }
   messages.insert(messages.end(), result.health.begin(), result.health.end());
-  for (const auto& w : messages) std::cerr << "simulate: warning: " << w << "\n";
+  if (o.warnings_to_stderr) {
+    for (const auto& w : models.warnings) std::cerr << "simulate: warning: " << w << "\n";
+    for (const auto& w : run.warnings) std::cerr << "simulate: warning: " << w << "\n";
+    for (const auto& w : result.health) std::cerr << "simulate: warning: " << w << "\n";
+  }
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   nlohmann::json j;
@@ -229,7 +236,8 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
   j["duration"] = static_cast<double>(run.steps) * models.physics.control_step;
   j["noise"] = o.run.noise;
   j["wall_seconds"] = wall;
-  j["warnings"] = result.warnings + static_cast<int>(models.warnings.size());
+  j["warnings"] =
+      result.warnings + static_cast<int>(models.warnings.size() + run.warnings.size());
   j["warning_messages"] = messages;
   // Sub-steps ODE's solver failed and the world redid with the wheels' other friction bound.
   j["redone_substeps"] = physics != nullptr ? physics->swarm().world().redone_substeps() : 0;

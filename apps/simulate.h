@@ -28,6 +28,9 @@ struct SimulateOptions {
   std::string camera_dump;
   int camera_robot = 0;
   int camera_every = 1;
+  /// Print the warnings of the models, the set-up and the run's health on stderr (--json
+  /// carries them in warning_messages instead; the world's messages go to stderr either way).
+  bool warnings_to_stderr = true;
   /// Polled once per control step; when it becomes true the run throws core::Interrupted.
   const std::atomic<bool>* stop = nullptr;
 };

@@ -1,5 +1,6 @@
 #include "core/model.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -16,20 +17,28 @@ bool Range::contains(double v) const {
   return true;
 }
 
+namespace {
+// A bound in a rule: whole numbers in full ("1000000", not "1e+06"), others to 6 digits.
+std::string bound(double v) {
+  if (std::abs(v) < 1e15 && v == std::floor(v)) return format_number(v, 16);
+  return format_number(v, 6);
+}
+}  // namespace
+
 std::string Range::describe() const {
   const bool has_lo = std::isfinite(lo);
   const bool has_hi = std::isfinite(hi);
   if (has_lo && has_hi) {
-    return "must be in " + std::string(lo_open ? "(" : "[") + format_number(lo, 6) + ", " +
-           format_number(hi, 6) + (hi_open ? ")" : "]");
+    return "must be in " + std::string(lo_open ? "(" : "[") + bound(lo) + ", " +
+           bound(hi) + (hi_open ? ")" : "]");
   }
-  if (has_lo) return std::string(lo_open ? "must be > " : "must be >= ") + format_number(lo, 6);
-  if (has_hi) return std::string(hi_open ? "must be < " : "must be <= ") + format_number(hi, 6);
+  if (has_lo) return std::string(lo_open ? "must be > " : "must be >= ") + bound(lo);
+  if (has_hi) return std::string(hi_open ? "must be < " : "must be <= ") + bound(hi);
   return "must be a finite number";
 }
 
 std::string Range::describe_usual() const {
-  return "usually in [" + format_number(usual_lo, 6) + ", " + format_number(usual_hi, 6) + "]";
+  return "usually in [" + bound(usual_lo) + ", " + bound(usual_hi) + "]";
 }
 
 std::optional<double> parse_number(std::string_view text) {
@@ -81,18 +90,56 @@ ModelDocument ModelDocument::load_file(const std::filesystem::path& path) {
   return parse(text, path.string());
 }
 
+namespace {
+// tinyxml2's error, in words ("XML_ERROR_MISMATCHED_ELEMENT ErrorID=14 ..." says little).
+std::string xml_error_words(const tinyxml2::XMLDocument& doc) {
+  std::string detail = doc.ErrorStr() ? doc.ErrorStr() : "";
+  // tinyxml2 appends "XMLElement name=run" or similar: the element it was reading.
+  std::string element;
+  if (const auto at = detail.find("name="); at != std::string::npos) {
+    element = detail.substr(at + 5);
+    if (const auto end = element.find_first_of(" \t\n"); end != std::string::npos) {
+      element.resize(end);
+    }
+  }
+  const std::string in = element.empty() ? "" : " <" + element + ">";
+  switch (doc.ErrorID()) {
+    case tinyxml2::XML_ERROR_MISMATCHED_ELEMENT:
+      return "element" + in + " is not closed, or closed by an end tag of another name";
+    case tinyxml2::XML_ERROR_PARSING_ELEMENT:
+      return "malformed element" + in + " (a tag not closed by '>', or an end tag missing)";
+    case tinyxml2::XML_ERROR_PARSING_ATTRIBUTE:
+      return "malformed attribute" + in + " (expected name=\"value\", quotes closed)";
+    case tinyxml2::XML_ERROR_PARSING_TEXT: return "malformed text" + in;
+    case tinyxml2::XML_ERROR_PARSING_CDATA: return "malformed CDATA section";
+    case tinyxml2::XML_ERROR_PARSING_COMMENT: return "unclosed comment (expected '-->')";
+    case tinyxml2::XML_ERROR_PARSING_DECLARATION: return "malformed <?xml ...?> declaration";
+    case tinyxml2::XML_ERROR_PARSING_UNKNOWN: return "malformed <!...> section";
+    case tinyxml2::XML_ERROR_EMPTY_DOCUMENT: return "the file is empty (no XML element)";
+    case tinyxml2::XML_ELEMENT_DEPTH_EXCEEDED: return "elements nested too deep";
+    default: return "not well-formed XML";
+  }
+}
+}  // namespace
+
 ModelDocument ModelDocument::parse(std::string_view text, std::string name) {
   ModelDocument d;
   d.file_ = std::move(name);
   d.doc_ = std::make_shared<tinyxml2::XMLDocument>();
   const auto rc = d.doc_->Parse(text.data(), text.size());
   if (rc != tinyxml2::XML_SUCCESS) {
-    const char* detail = d.doc_->ErrorStr();
-    throw ModelError(d.file_ + ":" + std::to_string(d.doc_->ErrorLineNum()) +
-                     ": broken XML: " + (detail ? detail : "parse error"));
+    throw ModelError(d.file_ + ":" + std::to_string(std::max(1, d.doc_->ErrorLineNum())) +
+                     ": broken XML: " + xml_error_words(*d.doc_));
   }
   if (d.doc_->RootElement() == nullptr) {
     throw ModelError(d.file_ + ":1: broken XML: no root element");
+  }
+  if (const auto* second = d.doc_->RootElement()->NextSiblingElement()) {
+    throw ModelError(d.file_ + ":" + std::to_string(second->GetLineNum()) +
+                     ": broken XML: a second root element <" + second->Name() + "> after <" +
+                     d.doc_->RootElement()->Name() + "> (line " +
+                     std::to_string(d.doc_->RootElement()->GetLineNum()) +
+                     "): a model file has exactly one");
   }
   return d;
 }
@@ -310,10 +357,14 @@ ModelNode ModelNode::child(const char* name) const {
     error("<" + this->name() + "> is missing required element <" + name + ">");
     return {reader_, nullptr};
   }
-  if (const auto* again = c->NextSiblingElement(name)) {
-    reader_->error(again, "<" + std::string(name) + "> may appear only once inside <" +
-                              this->name() + "> (first at line " +
-                              std::to_string(c->GetLineNum()) + ")");
+  for (const auto* again = c->NextSiblingElement(name); again;
+       again = again->NextSiblingElement(name)) {
+    // Reported once; its attributes and children are not reported again as unknown.
+    if (reader_->duplicates_.insert(again).second) {
+      reader_->error(again, "<" + std::string(name) + "> may appear only once inside <" +
+                                this->name() + "> (first at line " +
+                                std::to_string(c->GetLineNum()) + ")");
+    }
     reader_->seen_elements_.insert(again);
   }
   reader_->seen_elements_.insert(c);
@@ -367,6 +418,7 @@ void ModelReader::report_unknown(const tinyxml2::XMLElement* element) {
     }
   }
   for (auto* c = element->FirstChildElement(); c; c = c->NextSiblingElement()) {
+    if (duplicates_.count(c)) continue;
     if (!seen_elements_.count(c)) {
       error(c, "unknown element <" + std::string(c->Name()) + "> inside <" + element->Name() +
                    ">");

@@ -171,6 +171,7 @@ class ModelReader {
   void report_unknown(const tinyxml2::XMLElement* element);
   const ModelDocument& document_;
   std::set<const tinyxml2::XMLElement*> seen_elements_;
+  std::set<const tinyxml2::XMLElement*> duplicates_;
   std::set<std::pair<const tinyxml2::XMLElement*, std::string>> seen_attributes_;
   std::vector<std::string> problems_;
   std::vector<std::string> warnings_;

@@ -18,7 +18,7 @@ ScenarioModel read_scenario(const core::ModelNode& root, const std::string& file
   s.arena_file = std::filesystem::path(file).parent_path() / arena;
   auto run = root.child("run");
   s.robots = run.integer("robots", 1, 1000);
-  s.duration = run.number("duration", Range::positive());
+  s.duration = run.number("duration", Range{0.0, 1e6, true, false}.usual(1, 3600));
   auto start = root.child("start");
   s.start.line = start.line();
   s.start.shape = start.choice("shape", {"ellipse", "rectangle"}) == "ellipse"

@@ -126,7 +126,7 @@ TEST(Hardening, AbstractProfileValuesAreRefusedWithTheirRange) {
 
 TEST(Hardening, UnusualModelValuesRunWithAWarningInTheJson) {
   // floor_margin 0 lets the robots rock and tip: possible, but worth a warning.
-  const auto r = run(kStop + "--json --set physics.contact.floor_margin=0");
+  const auto r = run("simulate --duration 1 --json --set physics.contact.floor_margin=0");
   ASSERT_EQ(r.code, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out.substr(r.out.find('{')));
   EXPECT_GE(j["warnings"].get<int>(), 1);
@@ -135,7 +135,7 @@ TEST(Hardening, UnusualModelValuesRunWithAWarningInTheJson) {
               HasSubstr("attribute 'floor_margin' = '0' (from --set "
                         "physics.contact.floor_margin): possible but unusual: usually in "
                         "[0.0001, 0.005]"));
-  const auto plain = run(kStop + "--json");
+  const auto plain = run("simulate --duration 1 --json");
   ASSERT_EQ(plain.code, 0) << plain.out;
   EXPECT_EQ(nlohmann::json::parse(plain.out)["warnings"], 0);
 }
@@ -350,6 +350,114 @@ TEST(Hardening, CalibrateChecksItsOutputsBeforeTheFit) {
   EXPECT_FALSE(fs::exists(report / "old-picture.png"));
   EXPECT_TRUE(fs::exists(report / "summary.txt"));
   EXPECT_EQ(temporaries_in(dir), 0);
+}
+
+// --- nonsense accepted silently --------------------------------------------------------------
+
+TEST(Hardening, CommandLineNumbersAreFiniteAndInRange) {
+  const std::pair<const char*, const char*> cases[] = {
+      // printed -9223372036854775808 steps
+      {"--duration 1e308", "--duration: '1e308' must be in (0, 1000000]"},
+      {"--duration 0.01", "--duration 0.01: shorter than one control step (0.1 s)"},
+      {"--uv-for nan", "--uv-for: 'nan' is not a finite number"},
+      {"--camera-every 0", "--camera-every: '0' must be in [1, 100000]"},
+      {"--robots 0", "--robots: '0' must be in [1, 1000]"},
+      {"--robots 2.5", "--robots: '2.5' is not a whole number"},
+  };
+  for (const auto& [args, message] : cases) {
+    const auto r = run(std::string("simulate ") + args);
+    EXPECT_EQ(r.code, 2) << args << ": " << r.out;
+    EXPECT_THAT(r.out, HasSubstr(message)) << args;
+    EXPECT_THAT(r.out, Not(HasSubstr("not in range"))) << args;
+  }
+}
+
+TEST(Hardening, EmptyFsmAndConflictingControllerFlagsAreErrors) {
+  const auto empty = run("simulate --fsm \"\"");  // ran the wheels controller at 0,0
+  EXPECT_EQ(empty.code, 2) << empty.out;
+  EXPECT_THAT(empty.out, HasSubstr("--fsm '': empty FSM string"));
+  const std::string fsm = "simulate --fsm \"--nstates 1 --s0 0\" ";
+  const std::pair<const char*, const char*> cases[] = {
+      {"--wheels 0.1,0.1", "--wheels sets the built-in wheels controller and cannot be combined with --fsm"},
+      {"--uv thick", "--uv sets the built-in wheels controller and cannot be combined with --fsm"},
+      {"--uv-for 3", "--uv-for sets the built-in wheels controller"},
+  };
+  for (const auto& [args, message] : cases) {
+    const auto r = run(fsm + args);
+    EXPECT_EQ(r.code, 2) << args << ": " << r.out;
+    EXPECT_THAT(r.out, HasSubstr(message)) << args;
+  }
+  const auto walk = run("simulate --controller random-walk --wheels 0.1,0.1");
+  EXPECT_EQ(walk.code, 2) << walk.out;
+  EXPECT_THAT(walk.out, HasSubstr("cannot be combined with --controller random-walk"));
+  EXPECT_EQ(run("simulate --wheels 0.1,0.1 --uv thick --uv-for 1 --duration 1").code, 0);
+}
+
+TEST(Hardening, ARunEndingBeforeTheMissionsEventWarns) {
+  // STOP's light comes at 70-90 s: a 30 s run never sees it.
+  const auto r = run("simulate --mission stop --duration 30 --controller random-walk --json");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out.substr(r.out.find('{')));
+  EXPECT_EQ(j["warnings"], 1);
+  EXPECT_THAT(j["warning_messages"].dump(),
+              HasSubstr("the run ends at 30 s, before the mission's event (a block lights up; "
+                        "drawn from U[70, 90] s)"));
+  const auto full = run("simulate --mission stop --duration 100 --controller random-walk --json");
+  ASSERT_EQ(full.code, 0) << full.out;
+  EXPECT_EQ(nlohmann::json::parse(full.out.substr(full.out.find('{')))["warnings"], 0);
+}
+
+// --- messages --------------------------------------------------------------------------------
+
+TEST(Hardening, MisspeltSubcommandsAndFlagsGetASuggestion) {
+  const auto command = run("simulat --mission stop");
+  EXPECT_EQ(command.code, 2);
+  EXPECT_THAT(command.out, HasSubstr("'simulat': did you mean 'simulate'?"));
+  const auto flag = run("simulate --misison stop");
+  EXPECT_EQ(flag.code, 2);
+  EXPECT_THAT(flag.out, HasSubstr("'--misison': did you mean '--mission'?"));
+  const auto far = run("simulate --zzzzzz");
+  EXPECT_EQ(far.code, 2);
+  EXPECT_THAT(far.out, Not(HasSubstr("did you mean")));
+}
+
+TEST(Hardening, BrokenXmlIsExplainedInWords) {
+  const auto unclosed = scratch("unclosed.xml");
+  std::ofstream(unclosed) << "<?xml version=\"1.0\"?>\n<mission name=\"x\">\n"
+                             "  <arena file=\"../arenas/open.xml\">\n"
+                             "  <run robots=\"1\" duration=\"10\"/>\n</mission>\n";
+  const auto r = run("validate " + unclosed.string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("unclosed.xml:3: broken XML: element <arena> is not closed"));
+  EXPECT_THAT(r.out, Not(HasSubstr("ErrorID")));
+  const auto two = scratch("two-roots.xml");
+  std::ofstream(two) << "<arena name=\"a\"><floor x_min=\"-1\" x_max=\"1\" y_min=\"-1\" "
+                        "y_max=\"1\" colour=\"white\"/></arena>\n<arena name=\"b\"/>\n";
+  const auto t = run("validate " + two.string());  // passed before
+  EXPECT_EQ(t.code, 2) << t.out;
+  EXPECT_THAT(t.out, HasSubstr("two-roots.xml:2: broken XML: a second root element <arena>"));
+}
+
+TEST(Hardening, ADuplicatedElementIsReportedOnce) {
+  const auto dup = scratch("dup.xml");
+  std::ofstream(dup) << "<arena name=\"a\">\n"
+                        "<floor x_min=\"-1\" x_max=\"1\" y_min=\"-1\" y_max=\"1\" colour=\"white\"/>\n"
+                        "<floor x_min=\"-1\" x_max=\"1\" y_min=\"-1\" y_max=\"1\" colour=\"white\"/>\n"
+                        "</arena>\n";
+  const auto r = run("validate " + dup.string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("dup.xml:3: <floor> may appear only once inside <arena> (first at line 2)"));
+  EXPECT_THAT(r.out, Not(HasSubstr("unknown attribute")));
+  EXPECT_THAT(r.out, HasSubstr("1 problem\n"));
+}
+
+TEST(Hardening, AModelsFolderWithoutMissionsSaysSo) {
+  const auto dir = scratch("no-models");
+  fs::create_directories(dir);
+  const auto r = run("simulate --models " + dir.string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("holds no mission files"));
+  EXPECT_THAT(r.out, Not(HasSubstr("known: ;")));
 }
 
 }  // namespace
