@@ -10,6 +10,7 @@
 #include <cerrno>
 #include <cstring>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <charconv>
 #include <cmath>
@@ -394,6 +395,16 @@ int main(int argc, char** argv) {
     return 2;
   }
 
+  // Results go to stdout: a write that fails there (--json > /dev/full) must not exit 0.
+  std::atexit([] {
+    std::cout.flush();
+    if (!std::cout) {
+      static const char message[] =
+          "habanero: cannot write the result to stdout (I/O error: disk full?)\n";
+      (void)!::write(2, message, sizeof message - 1);
+      ::_exit(2);
+    }
+  });
   habanero::core::remove_temporaries_on_fatal_signals();
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);

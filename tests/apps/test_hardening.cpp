@@ -290,6 +290,37 @@ TEST(Hardening, TraceThroughASymlinkAndToDevices) {
   EXPECT_TRUE(fs::is_character_file("/dev/full"));
 }
 
+TEST(Hardening, AResultThatCannotBeWrittenToStdoutIsAnError) {
+  // Exited 0. stderr to the pipe, stdout to /dev/full:
+  const auto r = run("simulate --duration 1 --json 2>&1 >/dev/full #");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("cannot write the result to stdout"));
+}
+
+TEST(Hardening, ACrashRemovesTemporaries) {
+  // A run killed by SIGABRT (as an ODE assertion does) left FILE.tmp-PID behind.
+  const auto dir = scratch("crash");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string cmd = std::string(HABANERO_BINARY) +
+                          " simulate --mission aggregation --duration 5000 --controller "
+                          "random-walk --trace " + (dir / "t.csv").string() + " >/dev/null 2>&1";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", ("exec " + cmd).c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  usleep(800 * 1000);
+  EXPECT_EQ(temporaries_in(dir), 1) << "the run should be writing its trace";
+  kill(pid, SIGABRT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status));
+  EXPECT_EQ(WTERMSIG(status), SIGABRT);
+  EXPECT_EQ(temporaries_in(dir), 0);
+}
+
 TEST(Hardening, ASignalStopsARunWithinASecondAndRemovesTemporaries) {
   const auto dir = scratch("signal");
   fs::remove_all(dir);
