@@ -5,6 +5,7 @@
 #include "automode/abstract_sim.h"
 #include "automode/physics_sim.h"
 #include "core/error.h"
+#include "core/format.h"
 
 namespace habanero::app {
 
@@ -55,16 +56,67 @@ PreparedRun prepare_run(const ModelSet& models, const RunSetup& setup, bool came
   if (run.robots < 1) {
     throw core::UsageError("--robots: must be at least 1, got " + std::to_string(run.robots));
   }
-  if (!(duration > 0)) throw core::UsageError("--duration: must be > 0 seconds");
+  if (!(duration > 0) || !(duration <= kMaxDuration)) {
+    throw core::UsageError("--duration " + core::format_number(duration) + ": must be in (0, " +
+                           core::format_number(kMaxDuration) + "] seconds");
+  }
   run.steps = std::lround(duration / models.physics.control_step);
+  if (run.steps < 1) {
+    throw core::UsageError("--duration " + core::format_number(duration) +
+                           ": shorter than one control step (" +
+                           core::format_number(models.physics.control_step) +
+                           " s)");
+  }
   run.events = automode::draw_events(models.mission, models.arena, setup.seed);
+  // A run that ends before the mission's scheduled event never sees it: worth a warning.
+  const double end = static_cast<double>(run.steps) * models.physics.control_step;
+  auto before = [&](double t, const std::string& what) {
+    if (std::isfinite(t) && t < 1e299 && t > end) {
+      run.warnings.push_back("the run ends at " + core::format_number(end, 6) + " s, before " +
+                             what + " at " + core::format_number(t, 6) +
+                             " s: the objective never sees it");
+    }
+  };
+  if (models.mission.random_light) {
+    const auto& r = *models.mission.random_light;
+    before(run.events.event_time, "the mission's event (a block lights up; drawn from U[" +
+                                      core::format_number(r.at_min, 6) + ", " +
+                                      core::format_number(r.at_max, 6) + "] s)");
+  }
+  for (std::size_t g = 0; g < run.events.lights_off.size() && g < models.mission.lights.size(); ++g) {
+    const auto& l = models.mission.lights[g];
+    before(run.events.lights_off[g], "light group " + std::to_string(g) +
+                                         " switches off (drawn from U[" +
+                                         core::format_number(l.off_min, 6) + ", " +
+                                         core::format_number(l.off_max, 6) + "] s)");
+  }
   const auto arena = automode::lit_arena(models.mission, run.events, models.arena);
+
+  // Start poses, the same in both profiles: drawn from the mission's region with the run's
+  // seed ("start/poses"), never on a wall or off the floor; robot 0's may be given instead.
+  const double radius = models.robot.body_radius;
+  const double height = models.robot.clearance + models.robot.body_height;
+  core::RandomStream placement(setup.seed, "start/poses");
+  auto poses = world::place_robots(
+      models.scenario.start, run.robots, placement, [&](const world::Pose2& p) {
+        return world::start_pose_problem(models.arena, radius, height, p).empty();
+      });
+  if (setup.pose) {
+    const auto& p = *setup.pose;
+    if (const auto problem = world::start_pose_problem(models.arena, radius, height, p);
+        !problem.empty()) {
+      throw core::UsageError("--pose " + core::format_number(p.x) + "," +
+                             core::format_number(p.y) + "," + core::format_number(p.yaw) +
+                             ": robot 0 cannot start there: " + problem);
+    }
+    poses[0] = p;
+  }
 
   epuck::SwarmSetup swarm;
   swarm.robots = run.robots;
   swarm.seed = setup.seed;
   swarm.noise = setup.noise;
-  swarm.pose0 = setup.pose;
+  swarm.poses = poses;
   if (models.profile_kind == "physics") {
     automode::PhysicsSetup ps;
     ps.physics = &models.physics;
@@ -77,10 +129,6 @@ PreparedRun prepare_run(const ModelSet& models, const RunSetup& setup, bool came
                                                             swarm);
     run.profile = "physics";
   } else {
-    // The same start poses as the physics profile draws ("start/poses"), robot 0 overridden.
-    core::RandomStream placement(setup.seed, "start/poses");
-    auto poses = world::place_robots(models.scenario.start, run.robots, placement);
-    if (setup.pose) poses[0] = *setup.pose;
     run.sim = std::make_unique<automode::AbstractSimulation>(
         models.abstract, models.robot, arena, models.scenario.start, run.robots, setup.seed,
         setup.noise, poses);

@@ -66,6 +66,8 @@ struct ModelSet {
   /// FNV-1a 64 of the canonical forms of the documents in `files`, hex: the provenance of a
   /// result. A model the profile ignores (e.g. --material in the abstract profile) is not in it.
   std::string hash;
+  /// Possible but unusual values found while loading ("file:line: ... usually in [a, b]").
+  std::vector<std::string> warnings;
 };
 
 /// Resolves a mission name or path to a file; throws UsageError naming the known missions.

@@ -1,5 +1,6 @@
 #include "core/model.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -16,16 +17,28 @@ bool Range::contains(double v) const {
   return true;
 }
 
+namespace {
+// A bound in a rule: whole numbers in full ("1000000", not "1e+06"), others to 6 digits.
+std::string bound(double v) {
+  if (std::abs(v) < 1e15 && v == std::floor(v)) return format_number(v, 16);
+  return format_number(v, 6);
+}
+}  // namespace
+
 std::string Range::describe() const {
   const bool has_lo = std::isfinite(lo);
   const bool has_hi = std::isfinite(hi);
   if (has_lo && has_hi) {
-    return "must be in " + std::string(lo_open ? "(" : "[") + format_number(lo, 6) + ", " +
-           format_number(hi, 6) + (hi_open ? ")" : "]");
+    return "must be in " + std::string(lo_open ? "(" : "[") + bound(lo) + ", " +
+           bound(hi) + (hi_open ? ")" : "]");
   }
-  if (has_lo) return std::string(lo_open ? "must be > " : "must be >= ") + format_number(lo, 6);
-  if (has_hi) return std::string(hi_open ? "must be < " : "must be <= ") + format_number(hi, 6);
+  if (has_lo) return std::string(lo_open ? "must be > " : "must be >= ") + bound(lo);
+  if (has_hi) return std::string(hi_open ? "must be < " : "must be <= ") + bound(hi);
   return "must be a finite number";
+}
+
+std::string Range::describe_usual() const {
+  return "usually in [" + bound(usual_lo) + ", " + bound(usual_hi) + "]";
 }
 
 std::optional<double> parse_number(std::string_view text) {
@@ -45,12 +58,69 @@ std::optional<double> parse_number(std::string_view text) {
 // ModelDocument
 
 ModelDocument ModelDocument::load_file(const std::filesystem::path& path) {
+  // A device or FIFO (/dev/zero) would be read until memory runs out, a folder not at all.
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (!std::filesystem::exists(status)) throw ModelError(path.string() + ": no such model file");
+  if (!std::filesystem::is_regular_file(status)) {
+    throw ModelError(path.string() + ": not a regular file (" +
+                     (std::filesystem::is_directory(status)       ? "a folder"
+                      : std::filesystem::is_character_file(status) ? "a character device"
+                      : std::filesystem::is_fifo(status)           ? "a FIFO"
+                                                                   : "a special file") +
+                     "): a model file must be a regular file");
+  }
+  const auto size = std::filesystem::file_size(path, ec);
+  if (!ec && size > kMaxModelFileBytes) {
+    throw ModelError(path.string() + ": " + std::to_string(size) +
+                     " bytes: a model file must not exceed " +
+                     std::to_string(kMaxModelFileBytes / (1024 * 1024)) + " MB");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ModelError(path.string() + ": cannot open model file");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  return parse(buffer.str(), path.string());
+  std::string text;
+  char buffer[65536];
+  while (in.read(buffer, sizeof buffer) || in.gcount() > 0) {
+    text.append(buffer, static_cast<std::size_t>(in.gcount()));
+    if (text.size() > kMaxModelFileBytes) {  // grew while being read
+      throw ModelError(path.string() + ": a model file must not exceed " +
+                       std::to_string(kMaxModelFileBytes / (1024 * 1024)) + " MB");
+    }
+  }
+  return parse(text, path.string());
 }
+
+namespace {
+// tinyxml2's error, in words ("XML_ERROR_MISMATCHED_ELEMENT ErrorID=14 ..." says little).
+std::string xml_error_words(const tinyxml2::XMLDocument& doc) {
+  std::string detail = doc.ErrorStr() ? doc.ErrorStr() : "";
+  // tinyxml2 appends "XMLElement name=run" or similar: the element it was reading.
+  std::string element;
+  if (const auto at = detail.find("name="); at != std::string::npos) {
+    element = detail.substr(at + 5);
+    if (const auto end = element.find_first_of(" \t\n"); end != std::string::npos) {
+      element.resize(end);
+    }
+  }
+  const std::string in = element.empty() ? "" : " <" + element + ">";
+  switch (doc.ErrorID()) {
+    case tinyxml2::XML_ERROR_MISMATCHED_ELEMENT:
+      return "element" + in + " is not closed, or closed by an end tag of another name";
+    case tinyxml2::XML_ERROR_PARSING_ELEMENT:
+      return "malformed element" + in + " (a tag not closed by '>', or an end tag missing)";
+    case tinyxml2::XML_ERROR_PARSING_ATTRIBUTE:
+      return "malformed attribute" + in + " (expected name=\"value\", quotes closed)";
+    case tinyxml2::XML_ERROR_PARSING_TEXT: return "malformed text" + in;
+    case tinyxml2::XML_ERROR_PARSING_CDATA: return "malformed CDATA section";
+    case tinyxml2::XML_ERROR_PARSING_COMMENT: return "unclosed comment (expected '-->')";
+    case tinyxml2::XML_ERROR_PARSING_DECLARATION: return "malformed <?xml ...?> declaration";
+    case tinyxml2::XML_ERROR_PARSING_UNKNOWN: return "malformed <!...> section";
+    case tinyxml2::XML_ERROR_EMPTY_DOCUMENT: return "the file is empty (no XML element)";
+    case tinyxml2::XML_ELEMENT_DEPTH_EXCEEDED: return "elements nested too deep";
+    default: return "not well-formed XML";
+  }
+}
+}  // namespace
 
 ModelDocument ModelDocument::parse(std::string_view text, std::string name) {
   ModelDocument d;
@@ -58,14 +128,24 @@ ModelDocument ModelDocument::parse(std::string_view text, std::string name) {
   d.doc_ = std::make_shared<tinyxml2::XMLDocument>();
   const auto rc = d.doc_->Parse(text.data(), text.size());
   if (rc != tinyxml2::XML_SUCCESS) {
-    const char* detail = d.doc_->ErrorStr();
-    throw ModelError(d.file_ + ":" + std::to_string(d.doc_->ErrorLineNum()) +
-                     ": broken XML: " + (detail ? detail : "parse error"));
+    throw ModelError(d.file_ + ":" + std::to_string(std::max(1, d.doc_->ErrorLineNum())) +
+                     ": broken XML: " + xml_error_words(*d.doc_));
   }
   if (d.doc_->RootElement() == nullptr) {
     throw ModelError(d.file_ + ":1: broken XML: no root element");
   }
+  if (const auto* second = d.doc_->RootElement()->NextSiblingElement()) {
+    throw ModelError(d.file_ + ":" + std::to_string(second->GetLineNum()) +
+                     ": broken XML: a second root element <" + second->Name() + "> after <" +
+                     d.doc_->RootElement()->Name() + "> (line " +
+                     std::to_string(d.doc_->RootElement()->GetLineNum()) +
+                     "): a model file has exactly one");
+  }
   return d;
+}
+
+void ModelDocument::add_warning(std::string warning) const {
+  warnings_->push_back(std::move(warning));
 }
 
 std::string ModelDocument::root_name() const { return doc_->RootElement()->Name(); }
@@ -167,6 +247,16 @@ void ModelNode::attribute_error(const char* attribute, const std::string& rule) 
   error(msg + ": " + rule);
 }
 
+void ModelNode::attribute_warning(const char* attribute, const std::string& note) const {
+  if (!element_) return;
+  const char* v = element_->Attribute(attribute);
+  std::string msg = "<" + name() + "> attribute '" + attribute + "' = '" + (v ? v : "") + "'";
+  if (auto o = reader_->document().override_of(element_, attribute)) {
+    msg += " (from --set " + *o + ")";
+  }
+  reader_->warning(element_, msg + ": " + note);
+}
+
 bool ModelNode::has(const char* attribute) const {
   return element_ && element_->Attribute(attribute) != nullptr;
 }
@@ -187,7 +277,11 @@ double ModelNode::number(const char* attribute, const Range& range) const {
     attribute_error(attribute, "not a number");
     return std::isfinite(range.lo) ? range.lo : 0.0;
   }
-  if (!range.contains(*parsed)) attribute_error(attribute, range.describe());
+  if (!range.contains(*parsed)) {
+    attribute_error(attribute, range.describe());
+  } else if (!range.is_usual(*parsed)) {
+    attribute_warning(attribute, "possible but unusual: " + range.describe_usual());
+  }
   return *parsed;
 }
 
@@ -263,10 +357,14 @@ ModelNode ModelNode::child(const char* name) const {
     error("<" + this->name() + "> is missing required element <" + name + ">");
     return {reader_, nullptr};
   }
-  if (const auto* again = c->NextSiblingElement(name)) {
-    reader_->error(again, "<" + std::string(name) + "> may appear only once inside <" +
-                              this->name() + "> (first at line " +
-                              std::to_string(c->GetLineNum()) + ")");
+  for (const auto* again = c->NextSiblingElement(name); again;
+       again = again->NextSiblingElement(name)) {
+    // Reported once; its attributes and children are not reported again as unknown.
+    if (reader_->duplicates_.insert(again).second) {
+      reader_->error(again, "<" + std::string(name) + "> may appear only once inside <" +
+                                this->name() + "> (first at line " +
+                                std::to_string(c->GetLineNum()) + ")");
+    }
     reader_->seen_elements_.insert(again);
   }
   reader_->seen_elements_.insert(c);
@@ -305,6 +403,11 @@ void ModelReader::error(const tinyxml2::XMLElement* at, const std::string& messa
   problems_.push_back(document_.file() + ":" + std::to_string(line) + ": " + message);
 }
 
+void ModelReader::warning(const tinyxml2::XMLElement* at, const std::string& message) {
+  const int line = at ? at->GetLineNum() : 0;
+  warnings_.push_back(document_.file() + ":" + std::to_string(line) + ": " + message);
+}
+
 void ModelReader::report_unknown(const tinyxml2::XMLElement* element) {
   for (auto* a = element->FirstAttribute(); a; a = a->Next()) {
     if (!seen_attributes_.count({element, a->Name()})) {
@@ -315,6 +418,7 @@ void ModelReader::report_unknown(const tinyxml2::XMLElement* element) {
     }
   }
   for (auto* c = element->FirstChildElement(); c; c = c->NextSiblingElement()) {
+    if (duplicates_.count(c)) continue;
     if (!seen_elements_.count(c)) {
       error(c, "unknown element <" + std::string(c->Name()) + "> inside <" + element->Name() +
                    ">");
@@ -326,7 +430,11 @@ void ModelReader::report_unknown(const tinyxml2::XMLElement* element) {
 
 void ModelReader::finish() {
   if (seen_elements_.count(document_.root())) report_unknown(document_.root());
-  if (problems_.empty()) return;
+  if (problems_.empty()) {
+    for (auto& w : warnings_) document_.add_warning(w);
+    warnings_.clear();
+    return;
+  }
   std::string message;
   for (const auto& p : problems_) message += (message.empty() ? "" : "\n") + p;
   throw ModelError(message);

@@ -23,6 +23,9 @@ habanero_test(test_design_resume SOURCES apps/test_design_resume.cpp LIBS habane
 target_compile_definitions(test_design_resume PRIVATE HABANERO_BINARY="$<TARGET_FILE:habanero>")
 add_dependencies(test_design_resume habanero)
 habanero_test(test_app SOURCES apps/test_threads.cpp LIBS habanero_app LABELS cli)
+habanero_test(test_hardening SOURCES apps/test_hardening.cpp LIBS habanero_app LABELS cli)
+target_compile_definitions(test_hardening PRIVATE HABANERO_BINARY="$<TARGET_FILE:habanero>")
+add_dependencies(test_hardening habanero habanero-calibrate)
 add_subdirectory(photochromic)
 habanero_test(test_automode SOURCES automode/test_mission.cpp automode/test_fsm_string.cpp
               automode/test_lazy_camera.cpp
