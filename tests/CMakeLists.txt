@@ -44,6 +44,12 @@ set_tests_properties(Irace.StockIraceRunsTheTargetRunnerToCompletion PROPERTIES
 add_test(NAME Mpi.ThreeRanksDesignLikeOneThread
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/mpi_test.sh $<TARGET_FILE:habanero>)
 set_tests_properties(Mpi.ThreeRanksDesignLikeOneThread PROPERTIES LABELS "mpi" TIMEOUT 600)
+# The abstract profile against the ARGoS3 reference tables, on a subset (docs/argos.md).
+add_test(NAME ArgosReference.AbstractProfileAgreesOnASubset
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/argos_reference_test.sh $<TARGET_FILE:habanero>)
+set_tests_properties(ArgosReference.AbstractProfileAgreesOnASubset PROPERTIES
+  ENVIRONMENT "ARGOS_LABELS=scenario-decision scenario-rendezvous scenario-stop goto-blue avoid-pheromone-thick cond-white cond-pheromone-front"
+  TIMEOUT 300 LABELS cli)
 add_test(NAME Campaign.ScriptDesignsAssessesAndKeepsFinishedDesigns
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/campaign_test.sh $<TARGET_FILE:habanero>)
 set_tests_properties(Campaign.ScriptDesignsAssessesAndKeepsFinishedDesigns PROPERTIES

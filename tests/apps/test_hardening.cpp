@@ -71,7 +71,21 @@ TEST(Hardening, StartPoseOffTheFloorOrInAWallIsRefused) {
 TEST(Hardening, StartRegionOffTheFloorIsAModelError) {
   const auto moved = run(kStop + "--set mission.start.x=100");
   EXPECT_EQ(moved.code, 2) << moved.out;
-  EXPECT_THAT(moved.out, HasSubstr("stop.xml:9: <start>: the start region"));
+  // The line of <start> in the shipped file, found independently.
+  int start_line = 0;
+  {
+    std::ifstream in(std::string(HABANERO_MODELS_DIR) + "/missions/stop.xml");
+    std::string line;
+    for (int n = 1; std::getline(in, line); ++n) {
+      if (line.find("<start ") != std::string::npos) {
+        start_line = n;
+        break;
+      }
+    }
+  }
+  ASSERT_GT(start_line, 0);
+  EXPECT_THAT(moved.out,
+              HasSubstr("stop.xml:" + std::to_string(start_line) + ": <start>: the start region"));
   EXPECT_THAT(moved.out, HasSubstr("reaches off the floor of arena 'octagon'"));
   const auto large = run(kStop + "--set mission.start.half_x=5");
   EXPECT_EQ(large.code, 2) << large.out;
