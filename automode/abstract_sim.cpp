@@ -637,6 +637,7 @@ void AbstractSimulation::sense_blobs(int i) {
     if (a <= -kPi) a = kPi;
     r.blobs.push_back({colour, a, d});
   };
+  gather_sight_obstacles(i);
 
   // Magenta cells: only the rows and columns of the camera's disc, not the whole grid.
   const double pitch = profile_.pheromone_pitch;
@@ -653,8 +654,9 @@ void AbstractSimulation::sense_blobs(int i) {
       const double dx = grid_x0_ + (ix + 0.5) * pitch - x;
       const double d2 = dx * dx + dy * dy;
       if (d2 > range2) continue;  // rounding at the disc's edge
+      // Floor cells are hidden only by the height test (the plane test never hides them).
       if (profile_.height_occlusion &&
-          ray_blocked_3d(r.position, r.position + Eigen::Vector2d(dx, dy), 0.0, i, -1)) {
+          line_of_sight_blocked(r.position, r.position + Eigen::Vector2d(dx, dy), 0.0, -1)) {
         continue;
       }
       add(BlobColour::kMagenta, dx, dy, std::sqrt(d2));
@@ -667,77 +669,76 @@ void AbstractSimulation::sense_blobs(int i) {
     const Eigen::Vector2d d = leds_[k].position - r.position;
     const double d2 = d.squaredNorm();
     if (d2 > range2) continue;
-    const bool blocked =
-        profile_.height_occlusion
-            ? ray_blocked_3d(r.position, leds_[k].position,
-                             arena_.boxes[static_cast<std::size_t>(leds_[k].box)].led_height, i,
-                             leds_[k].box)
-            : segment_blocked(r.position, leds_[k].position, i, leds_[k].box);
+    const bool blocked = line_of_sight_blocked(
+        r.position, leds_[k].position,
+        arena_.boxes[static_cast<std::size_t>(leds_[k].box)].led_height, leds_[k].box);
     if (blocked) continue;
     add(led_colour_[k], d.x(), d.y(), std::sqrt(d2));
   }
 }
 
-bool AbstractSimulation::ray_blocked_3d(const Eigen::Vector2d& a, const Eigen::Vector2d& b,
-                                        double z_b, int self, int own_box) const {
-  const Eigen::Vector2d d = b - a;
-  const double zc = profile_.camera_height;
-  const auto height_at = [&](double t) { return zc + t * (z_b - zc); };
-  constexpr double kEnd = 1.0 - 1e-9;  // as segment_blocked: the target's own face is no hit
-  const double len = std::sqrt(d.squaredNorm());
+void AbstractSimulation::gather_sight_obstacles(int i) {
+  // A body can cut a line from the camera to a target within the range only if it reaches
+  // into the disc of that range: a pure cull, the same answers as testing every body.
+  const Eigen::Vector2d& p = robots_[static_cast<std::size_t>(i)].position;
+  const double range = profile_.camera_range;
+  sight_robots_.clear();
+  sight_boxes_.clear();
+  sight_cylinders_.clear();
   for (int j = 0; j < robots(); ++j) {
-    if (j == self) continue;
-    const Eigen::Vector2d& c = robots_[static_cast<std::size_t>(j)].position;
-    if ((c - a).squaredNorm() > (len + profile_.body_radius) * (len + profile_.body_radius)) {
-      continue;
-    }
-    if (const auto t = ray_circle(a, d, kEnd, c, profile_.body_radius)) {
-      const double z = height_at(*t);
-      if (z >= 0.0 && z <= profile_.body_height) return true;
+    const double s = range + profile_.body_radius;
+    if (j != i && (robots_[static_cast<std::size_t>(j)].position - p).squaredNorm() <= s * s) {
+      sight_robots_.push_back(j);
     }
   }
-  for (const auto& cyl : arena_.cylinders) {
-    if (const auto t = ray_circle(a, d, kEnd, Eigen::Vector2d(cyl.x, cyl.y), cyl.radius)) {
-      const double z = height_at(*t);
-      if (z >= 0.0 && z <= cyl.height) return true;
+  for (std::size_t b = 0; b < boxes_.size(); ++b) {
+    const double s = range + boxes_[b].bound;
+    if ((boxes_[b].centre - p).squaredNorm() <= s * s) sight_boxes_.push_back(static_cast<int>(b));
+  }
+  for (std::size_t c = 0; c < arena_.cylinders.size(); ++c) {
+    const auto& cyl = arena_.cylinders[c];
+    const double s = range + cyl.radius;
+    if ((Eigen::Vector2d(cyl.x, cyl.y) - p).squaredNorm() <= s * s) {
+      sight_cylinders_.push_back(static_cast<int>(c));
     }
   }
-  for (std::size_t bi = 0; bi < boxes_.size(); ++bi) {
-    if (static_cast<int>(bi) == own_box) continue;
-    const Box& box = boxes_[bi];
-    const Eigen::Vector2d m = box.centre - a;
-    if (m.squaredNorm() > (len + box.bound) * (len + box.bound)) continue;
-    double t0 = 0.0, t1 = kEnd;
-    const Eigen::Vector2d p = a - box.centre;
-    if (clip_slab(p.dot(box.axis_x), d.dot(box.axis_x), box.half_x, t0, t1) &&
-        clip_slab(p.dot(box.axis_y), d.dot(box.axis_y), box.half_y, t0, t1)) {
-      const auto& spec = arena_.boxes[bi];
-      const double z = height_at(t0);
-      if (z >= spec.z - spec.size_z / 2 && z <= spec.z + spec.size_z / 2) return true;
-    }
-  }
-  return false;
 }
 
-bool AbstractSimulation::segment_blocked(const Eigen::Vector2d& a, const Eigen::Vector2d& b,
-                                         int self, int own_box) const {
+bool AbstractSimulation::line_of_sight_blocked(const Eigen::Vector2d& a,
+                                               const Eigen::Vector2d& b, double z_b,
+                                               int own_box) const {
   const Eigen::Vector2d d = b - a;
   // The far end lies on the LED's own face; stop just short of it so that touching a
   // neighbouring block at that point is no occlusion.
   constexpr double kEnd = 1.0 - 1e-9;
-  for (int j = 0; j < robots(); ++j) {
-    if (j == self) continue;
-    if (ray_circle(a, d, kEnd, robots_[static_cast<std::size_t>(j)].position,
-                   profile_.body_radius)) {
-      return true;
+  // Whether a body spanning heights [bottom, top] that the segment enters at parameter t hides
+  // the target: always with the plane test; with the height test when the line from the camera
+  // to the target is within the body's heights there.
+  const bool heights = profile_.height_occlusion;
+  const double zc = profile_.camera_height;
+  const auto hides = [&](double t, double bottom, double top) {
+    if (!heights) return true;
+    const double z = zc + t * (z_b - zc);
+    return z >= bottom && z <= top;
+  };
+  const double len = std::sqrt(d.squaredNorm());
+  for (int j : sight_robots_) {
+    const Eigen::Vector2d& c = robots_[static_cast<std::size_t>(j)].position;
+    const double reach = len + profile_.body_radius;
+    if ((c - a).squaredNorm() > reach * reach) continue;
+    if (const auto t = ray_circle(a, d, kEnd, c, profile_.body_radius)) {
+      if (hides(*t, 0.0, profile_.body_height)) return true;
     }
   }
-  for (const auto& cyl : arena_.cylinders) {
-    if (ray_circle(a, d, kEnd, Eigen::Vector2d(cyl.x, cyl.y), cyl.radius)) return true;
+  for (int ci : sight_cylinders_) {
+    const auto& cyl = arena_.cylinders[static_cast<std::size_t>(ci)];
+    if (const auto t = ray_circle(a, d, kEnd, Eigen::Vector2d(cyl.x, cyl.y), cyl.radius)) {
+      if (hides(*t, 0.0, cyl.height)) return true;
+    }
   }
-  const double len = std::sqrt(d.squaredNorm());
-  for (std::size_t bi = 0; bi < boxes_.size(); ++bi) {
-    if (static_cast<int>(bi) == own_box) continue;
+  for (int b : sight_boxes_) {
+    const auto bi = static_cast<std::size_t>(b);
+    if (b == own_box) continue;
     const Box& box = boxes_[bi];
     // Cheap rejection: the box's circumscribed circle must come within reach of the segment.
     const Eigen::Vector2d m = box.centre - a;
@@ -746,7 +747,8 @@ bool AbstractSimulation::segment_blocked(const Eigen::Vector2d& a, const Eigen::
     const Eigen::Vector2d p = a - box.centre;
     if (clip_slab(p.dot(box.axis_x), d.dot(box.axis_x), box.half_x, t0, t1) &&
         clip_slab(p.dot(box.axis_y), d.dot(box.axis_y), box.half_y, t0, t1)) {
-      return true;
+      const auto& spec = arena_.boxes[bi];
+      if (hides(t0, spec.z - spec.size_z / 2, spec.z + spec.size_z / 2)) return true;
     }
   }
   return false;

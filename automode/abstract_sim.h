@@ -171,14 +171,15 @@ class AbstractSimulation : public SwarmSimulation {
   /// Distance along the ray o + t u (|u| = 1), t in [0, max], to the first of the obstacles
   /// gathered in near_robots_ / near_boxes_ / near_cylinders_; `max` when nothing is hit.
   double cast_ray(const Eigen::Vector2d& o, const Eigen::Vector2d& u, double max) const;
-  /// Whether the segment a-b crosses a robot other than `self`, or an obstacle other than box
-  /// `own_box`.
-  bool segment_blocked(const Eigen::Vector2d& a, const Eigen::Vector2d& b, int self,
-                       int own_box) const;
-  /// Whether the camera of robot `self` (above a) sees the point b at height z_b past every
-  /// body but box `own_box` (-1: none), with the height test of `height_occlusion`.
-  bool ray_blocked_3d(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double z_b, int self,
-                      int own_box) const;
+  /// Fills sight_robots_ / sight_boxes_ / sight_cylinders_ for robot i's camera.
+  void gather_sight_obstacles(int i);
+  /// Whether the camera of the robot last passed to gather_sight_obstacles (at a) is kept from
+  /// seeing the point b at height z_b (within the camera range) by another robot, a cylinder
+  /// or a box other than `own_box` (-1: none), among those gather_sight_obstacles listed:
+  /// with height_occlusion, ARGoS's test at the point where the line enters each body; without,
+  /// any body the 2D segment a-b crosses.
+  bool line_of_sight_blocked(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double z_b,
+                             int own_box) const;
   /// Grid index of the cell containing p, -1 off the grid.
   int cell_of(const Eigen::Vector2d& p) const;
   bool cell_magenta(int cell) const { return expiry_[static_cast<std::size_t>(cell)] > steps_; }
@@ -197,6 +198,9 @@ class AbstractSimulation : public SwarmSimulation {
   std::vector<std::pair<int, int>> contact_pairs_, contact_statics_;
   // Obstacles within reach of the robot being sensed (scratch, reused).
   std::vector<int> near_robots_, near_boxes_, near_cylinders_;
+  // Bodies that can stand in the camera's lines of sight of the robot being sensed: those
+  // reaching into its camera range (scratch, reused; line_of_sight_blocked reads them).
+  std::vector<int> sight_robots_, sight_boxes_, sight_cylinders_;
 
   // Pheromone grid: cell (ix, iy) has centre (x0 + (ix + 1/2) pitch, y0 + (iy + 1/2) pitch).
   // A cell is magenta while steps_ < expiry, which equals the original's per-tick countdown

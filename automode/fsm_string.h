@@ -1,5 +1,5 @@
 #pragma once
-// The AutoMoDe FSM command line (reference.md §3), read and written.
+// The AutoMoDe FSM command line (docs/fsm.md), read and written.
 //
 // Reading accepts what the original AutoMoDe builder (AutoMoDeFsmBuilder) accepts, with the same
 // meaning, and is strict where the original would misread a string or crash on it (it reads
@@ -7,7 +7,7 @@
 // FsmError whose message names the offending token, where it is and the rule, e.g.
 //   FSM string, token 11 ('--n0x0' at character 46): destination 3 out of range: state 0 of 3
 //   can go to 0..1
-// (the example of reference.md §3 with "--n0x0 3"). A value error names its key's token.
+// (the example of docs/fsm.md with "--n0x0 3"). A value error names its key's token.
 // Token indices and character positions are 1-based (the first character of the string is
 // character 1), like compiler columns. For the argv form the position is the argument
 // (1-based index into the vector) and, when that argument holds several tokens because a shell
@@ -41,7 +41,7 @@
 //   original requires it), so strings from a grammar that drops constant parameters stay valid;
 //   when given it must be in (0, 1]. It is always written.
 // - Writing puts reals in the shortest text that reads back to the same double, in fixed
-//   notation with at least one decimal ("1.0", "0.05"), so the example of reference.md §3 is
+//   notation with at least one decimal ("1.0", "0.05"), so the example of docs/fsm.md is
 //   canonical. Reading also accepts exponents ("5e-2") and integers ("1") for reals.
 #include <string>
 #include <string_view>

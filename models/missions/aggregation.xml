@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- AGGREGATION (reference.md §5): no lit block; minimise F_a = sum over the 100 ms steps of
+<!-- AGGREGATION (the Habanero paper; the original loop functions: docs/argos.md): no lit block; minimise F_a = sum over the 100 ms steps of
      the mean pairwise distance between robots (normalisation="robots" divides the sum of pair
      distances by N instead, as the original loop function does). 8 robots, 180 s (the paper;
      the original scenario file runs 120 s). -->

@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- STOP (reference.md §5): one block drawn at random turns blue at t ~ U[70, 90] s; minimise
+<!-- STOP (the Habanero paper; the original loop functions: docs/argos.md): one block drawn at random turns blue at t ~ U[70, 90] s; minimise
      F_s = sum over steps up to t of the robots stopped + sum after t of the robots moving
      ("moving": displaced more than 0.5 mm since the previous step). -->
 <mission name="stop">

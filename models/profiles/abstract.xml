@@ -1,10 +1,11 @@
 <?xml version="1.0"?>
 <!-- The `abstract` fidelity profile: the ORIGINAL ARGoS abstraction of the Habanero
      experiments, kept to compare against the physics profile in reality-gap studies
-     (automode/abstract_sim.h). Units: metres, seconds, control steps. Sources:
-     ../shared/spec/reference.md §1 (RM 4.1, ARGoS geometry), §6 (the original's pheromone),
-     physics.md §5 (ARGoS camera). Sensor angles, the proximity curve, the ground sensors and
-     their filter, and the noise levels are not repeated here: they come from epuck.xml. -->
+     (automode/abstract_sim.h). Units: metres, seconds, control steps. Sources: the original
+     stack's code (ARGoS3 3.0.0-beta48, argos3-epuck sim_habanero, Phormica, the Habanero loop
+     functions; revisions and what each value reproduces in docs/argos.md). Sensor angles, the
+     proximity curve, the ground sensors and their filter, and the noise levels are not
+     repeated here: they come from epuck.xml. -->
 <profile kind="abstract">
   <!-- radius 0.035, wheel_separation 0.053, height 0.076: the geometry of the original
        simulator's e-puck (argos3-epuck's CEPuckEntity). -->
@@ -29,8 +30,8 @@
        driven by velocity constraints whose maximum force, 1.5 N, equals the force that holds a
        standing robot in place); "shared": equal shares. -->
   <collisions iterations="16" margin="0.035" tolerance="0.001" pushing="blocked"/>
-  <!-- The original's 2052 virtual floor LEDs at 3 cm pitch (reference.md §6); here the grid
-       covers the arena's floor extent. Each tick every cell whose centre lies within thin_radius
+  <!-- The original's virtual floor LEDs at 3 cm pitch (the Phormica floor); here the grid
+       covers the arena's floor extent (the original's rows are offset by 1 cm, docs/argos.md). Each tick every cell whose centre lies within thin_radius
        (3 UV LEDs) or thick_radius (9 UV LEDs) of the robot CENTRE is set to timer = 400 ticks
        (40 s at 0.1 s) and shows magenta until the timer runs out: binary, no dose, no fade. -->
   <pheromone pitch="0.03" timer="400" thin_radius="0.02" thick_radius="0.045"/>
@@ -46,9 +47,10 @@
        boxes and cylinders their own); floor cells (height 0) can be hidden too.
        "plane": an LED is hidden by any body the 2D segment crosses, cells never. -->
   <camera range="0.335" height="0.122" occlusion="heights"/>
-  <!-- LEDs of a lit block: reference.md §5 says 2 coloured LEDs facing inward. Their position
-       along the block is not recorded; guess: a quarter of the block's length either side of
-       its middle (+-0.0625 m on a 0.25 m wall block), on the face toward the floor's centre.
+  <!-- LEDs of a lit block: 2 coloured LEDs facing inward, a quarter of the block's length
+       either side of its middle (+-0.0625 m on a 0.25 m wall block, as the original scenario
+       files place them, 0.067 m high), here on the face toward the floor's centre (the
+       original: 2.5 mm in front of it).
        along: fraction of the block's long side, 0 = middle, +-0.5 = ends. -->
   <leds>
     <led along="-0.25"/>
