@@ -15,25 +15,15 @@
 #include <thread>
 #include <vector>
 
+#include "tests/apps/run_habanero.h"
+
 namespace {
 
 using ::testing::HasSubstr;
 namespace fs = std::filesystem;
 
-struct Result {
-  int code;
-  std::string out;  // stdout and stderr together
-};
-
-Result run(const std::string& args) {
-  const std::string cmd = std::string(HABANERO_BINARY) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (std::size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  const int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+using habanero::test::Result;
+using habanero::test::run;
 
 fs::path scratch(const std::string& name) {
   const auto dir = fs::temp_directory_path() / ("habanero-cli-" + std::to_string(getpid()));

@@ -14,27 +14,16 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "tests/apps/run_habanero.h"
+
 namespace {
 
 using ::testing::HasSubstr;
 using ::testing::Not;
 namespace fs = std::filesystem;
 
-struct Result {
-  int code;  // exit code; 128 + N when killed by signal N
-  std::string out;  // stdout and stderr together
-};
-
-Result run(const std::string& args, const std::string& prefix = "") {
-  const std::string cmd = prefix + std::string(HABANERO_BINARY) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (std::size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  const int status = pclose(p);
-  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  return {code, out};
-}
+using habanero::test::Result;
+using habanero::test::run;
 
 fs::path scratch(const std::string& name) {
   const auto dir = fs::temp_directory_path() / ("habanero-hardening-" + std::to_string(getpid()));
