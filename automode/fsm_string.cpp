@@ -1,5 +1,6 @@
 #include "automode/fsm_string.h"
 
+#include <algorithm>
 #include <array>
 #include <charconv>
 #include <climits>
@@ -247,6 +248,22 @@ class Parser {
   // may give them after the keys they govern.
   void read_entries() {
     const int n = static_cast<int>(tokens_.size());
+    // Text pasted from a document often carries non-breaking spaces, which do not separate
+    // tokens: name them (and any other non-ASCII byte) rather than report an unknown key or a
+    // bad number.
+    for (int t = 0; t < n; ++t) {
+      const std::string_view text = tokens_[t].text;
+      if (const auto nbsp = text.find("\xC2\xA0"); nbsp != std::string_view::npos) {
+        fail(t, "contains a non-breaking space (U+00A0) at byte " + std::to_string(nbsp + 1) +
+                    " of the token: separate keys and values with plain spaces");
+      }
+      const auto ascii = [](char c) { return static_cast<unsigned char>(c) < 0x80; };
+      if (const auto it = std::find_if_not(text.begin(), text.end(), ascii); it != text.end()) {
+        fail(t, "contains a non-ASCII character at byte " +
+                    std::to_string(it - text.begin() + 1) +
+                    " of the token: FSM strings are plain ASCII");
+      }
+    }
     int i = 0;
     while (i < n) {
       const std::string_view text = tokens_[i].text;

@@ -756,6 +756,17 @@ TEST(FsmStringError, ArgvPositionsNameTheArgument) {
               HasSubstr("FSM arguments, token 5 ('--phe0', argument 5): key without a value"));
 }
 
+TEST(FsmStringError, NonBreakingSpacesAndOtherNonAsciiAreNamed) {
+  // "--s0\u00A01": pasted from a document, the two look like one token.
+  const std::string s = "--nstates 1 --s0\xC2\xA0" "1 --phe0 0";
+  EXPECT_THAT(ErrorOf(s), HasSubstr("token 3 ('--s0\xC2\xA0" "1' at character 13): contains a "
+                                    "non-breaking space (U+00A0) at byte 5 of the token: "
+                                    "separate keys and values with plain spaces"));
+  const std::string t = "--nstates 1 --s0 1 --phe0 0\xC3\xA9";
+  EXPECT_THAT(ErrorOf(t), HasSubstr("token 6 ('0\xC3\xA9' at character 27): contains a non-ASCII "
+                                    "character at byte 2 of the token"));
+}
+
 TEST(FsmStringError, LongTokensAreShortenedInMessages) {
   const std::string s = kOneStop + " --" + std::string(500, 'z') + " 1";
   const std::string e = ErrorOf(s);
