@@ -436,15 +436,10 @@ TEST(Cli, EvaluateCapsJobsAndSurvivesThreadsTheSystemRefuses) {
   // warning, and the CSV is the one of -j 1.
   const auto one = scratch("jobs-1.csv"), many = scratch("jobs-250.csv");
   ASSERT_EQ(run(common + " -j 1 --out " + one.string()).code, 0);
-  const std::string cmd = "sh -c 'ulimit -v 1000000 && exec " + std::string(HABANERO_BINARY) +
-                          " " + common + " -j 250 --out " + many.string() + "' 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (std::size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  const int status = pclose(p);
-  ASSERT_TRUE(WIFEXITED(status)) << out;
-  EXPECT_EQ(WEXITSTATUS(status), 0) << out;
+  // The limit applies to the shell that runs the program, and so to the program.
+  const auto r = run(common + " -j 250 --out " + many.string(), "ulimit -v 1000000 && exec ");
+  EXPECT_EQ(r.code, 0) << r.out;
+  const std::string& out = r.out;
   EXPECT_THAT(out, HasSubstr("evaluate: warning: -j 250: the system refused to start thread"));
   EXPECT_EQ(without_wall_column(one), without_wall_column(many));
 #endif

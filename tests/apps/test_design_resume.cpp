@@ -371,15 +371,10 @@ TEST(DesignResume, JobsAreCappedAndThreadsTheSystemRefusesAreSurvived) {
   // with a warning, and it is the design of -j 2.
   const auto two = finished_design("jobs-2");
   const auto many = scratch("jobs-250");
-  const std::string cmd = "sh -c 'ulimit -v 1000000 && exec " + std::string(HABANERO_BINARY) +
-                          kDesign + "-j 250 --out " + many.string() + "' 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (std::size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  const int status = pclose(p);
-  ASSERT_TRUE(WIFEXITED(status)) << out;
-  EXPECT_EQ(WEXITSTATUS(status), 0) << out;
+  // The limit applies to the shell that runs the program, and so to the program.
+  const auto r = run(kDesign + "-j 250 --out " + many.string(), "ulimit -v 1000000 && exec ");
+  EXPECT_EQ(r.code, 0) << r.out;
+  const std::string& out = r.out;
   EXPECT_THAT(out, HasSubstr("design: warning: -j 250: the system refused to start thread"));
   EXPECT_EQ(slurp(two / "evaluations.csv"), slurp(many / "evaluations.csv"));
 #endif
