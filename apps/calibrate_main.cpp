@@ -48,7 +48,12 @@ int main(int argc, char** argv) {
   try {
     return habanero::calibration::run_calibrate(o);
   } catch (const habanero::core::ModelError& e) {
-    std::cerr << "habanero calibrate: invalid model:\n" << e.what() << "\n";
+    // Problems of a data table (file.csv:LINE: ...) are not problems of a model file.
+    const std::string what = e.what();
+    const std::string first = what.substr(0, what.find(':'));
+    const bool model = first.size() >= 4 && first.compare(first.size() - 4, 4, ".xml") == 0;
+    std::cerr << "habanero calibrate: " << (model ? "invalid model" : "invalid data") << ":\n"
+              << what << "\n";
     return 2;
   } catch (const habanero::core::UsageError& e) {
     std::cerr << "habanero calibrate: " << e.what() << "\n";

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <system_error>
 #include <cstdio>
+#include <cctype>
 #include <fstream>
 #include <iostream>
 #include <mutex>
@@ -16,6 +17,7 @@
 #include "automode/evopheromone.h"
 #include "automode/fsm_string.h"
 #include "core/error.h"
+#include "core/format.h"
 #include "core/model.h"
 
 namespace habanero::app {
@@ -104,6 +106,18 @@ std::vector<ControllerLine> read_controllers(const std::string& path) {
       } catch (const std::exception& e) {
         throw core::UsageError(path + ":" + std::to_string(n) + ": " + e.what());
       }
+    } else if (c.text.rfind("--", 0) != 0) {
+      // Not an FSM string (which starts with --nstates): most likely a misspelt keyword.
+      std::string letters;
+      for (char ch : c.text)
+        if (std::isalnum(static_cast<unsigned char>(ch)))
+          letters += static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+      const bool walk = letters == "randomwalk" || letters == "rw" || letters == "random";
+      throw core::UsageError(
+          path + ":" + std::to_string(n) + ": '" + core::printable(c.text, 60) + "' is not a controller" +
+          (walk ? "; did you mean 'random-walk'?"
+                : " (one per line: an FSM string --nstates ..., random-walk or nn:FILE, each "
+                  "optionally after 'LABEL: ')"));
     } else {
       try {
         c.choice.kind = ControllerChoice::Kind::kFsm;

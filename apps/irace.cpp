@@ -5,6 +5,8 @@
 #include <sstream>
 
 #include "automode/fsm_string.h"
+#include "automode/iterated_race.h"
+#include "automode/param_space.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/model.h"
@@ -71,6 +73,14 @@ void write_file(const std::filesystem::path& path, const std::string& text, bool
 
 void write_irace_setup(const IraceSetupOptions& o) {
   if (o.budget < 1) throw core::UsageError("--budget: must be at least 1 run");
+  // irace refuses a budget below its computeMinimumBudget, but only once it has started.
+  const std::int64_t minimum = automode::minimum_budget(
+      automode::IteratedRaceOptions{}, automode::habanero_param_space().variable_count());
+  if (o.budget < minimum) {
+    throw core::UsageError("--budget: " + std::to_string(o.budget) +
+                           " runs is below irace's minimum for the Habanero space (" +
+                           std::to_string(minimum) + ")");
+  }
   std::error_code ec;
   std::filesystem::create_directories(o.out, ec);
   if (ec || !std::filesystem::is_directory(o.out)) {

@@ -31,6 +31,7 @@
 #include "apps/simulate.h"
 #include "automode/fsm_string.h"
 #include "core/error.h"
+#include "core/format.h"
 
 namespace {
 
@@ -309,8 +310,11 @@ int main(int argc, char** argv) {
   d->add_option("--method", de.method,
                 "habanero (Iterated F-race over the AutoMoDe space) or evopheromone (EvoStick)")
       ->capture_default_str();
-  d->add_option("--budget", de.budget, "Simulation runs, never exceeded")->capture_default_str();
-  d->add_option("--seed", de.seed, "Seed of the design")->capture_default_str();
+  d->add_option("--budget", de.budget, "Simulation runs, never exceeded (1 .. 10^9)")
+      ->check(count_in(1, 1000000000))
+      ->capture_default_str();
+  std::string de_seed = "1";
+  d->add_option("--seed", de_seed, "Seed of the design (0 .. 2^64-1)")->capture_default_str();
   d->add_option("-j,--jobs", de.jobs, "Parallel runs (threads), 1 .. 256")
       ->capture_default_str();
   auto* de_out_opt = d->add_option("--out", de.out, "Output folder");
@@ -349,21 +353,25 @@ int main(int argc, char** argv) {
   std::string is_profile = "physics", is_noise = "on";
   int is_robots = 0;
   double is_duration = 0;
-  std::vector<std::string> is_sets;
+  std::string is_seed = "1";
+  habanero::app::ModelSources is_sources;
   auto* irs = app.add_subcommand("irace-setup",
                                  "Write an irace 3.5 scenario, parameters file and target runner");
   irs->add_option("--mission", is.mission, "Mission name or file")->required();
   irs->add_option("--out", is.out, "Folder to write")->required();
-  irs->add_option("--budget", is.budget, "irace's maxExperiments (simulation runs)")
+  irs->add_option("--budget", is.budget, "irace's maxExperiments (simulation runs, 1 .. 10^9)")
+      ->check(count_in(1, 1000000000))
       ->capture_default_str();
-  irs->add_option("--seed", is.seed, "irace's seed")->capture_default_str();
-  irs->add_option("--parallel", is.parallel, "irace's parallel runs")->capture_default_str();
+  irs->add_option("--seed", is_seed, "irace's seed (0 .. 2^64-1)")->capture_default_str();
+  irs->add_option("--parallel", is.parallel, "irace's parallel runs (1 .. 256)")
+      ->check(count_in(1, 256))
+      ->capture_default_str();
   irs->add_option("--profile", is_profile, "Fidelity profile")->capture_default_str();
   irs->add_option("--noise", is_noise, "Noise")->check(CLI::IsMember({"on", "off"}));
   auto* is_robots_opt = irs->add_option("--robots", is_robots, "Robots")->check(count_in(1, 1000));
   auto* is_duration_opt =
       irs->add_option("--duration", is_duration, "Run length, s")->check(duration_check());
-  irs->add_option("--set", is_sets, "Model overrides passed to every run")->type_name("PATH=VALUE");
+  add_model_options(irs, is_sources);
 
   // calibrate: a separate program (apps/calibrate_main.cpp says why), executed with the rest of
   // the command line.
@@ -513,6 +521,7 @@ int main(int argc, char** argv) {
       throw UsageError("calibrate: cannot run " + program + ": " + std::strerror(errno));
     }
     if (*d) {
+      de.seed = parse_seed(de_seed);
       de.stop = &g_stop;
       de.progress = !de_quiet;
       if (!de_resume.empty()) {
@@ -578,11 +587,29 @@ int main(int argc, char** argv) {
       is.executable = std::filesystem::canonical("/proc/self/exe", ec);
       if (ec) is.executable = argv[0];
       is.out = std::filesystem::absolute(is.out);
+      is.seed = parse_seed(is_seed);
+      // irace runs the target runner from the scenario's folder: every path it is given must
+      // be absolute. A mission or profile that names an existing file is a path, else a name.
+      const auto absolute_if_file = [](const std::string& text) {
+        std::error_code fe;
+        return std::filesystem::is_regular_file(text, fe) ? std::filesystem::absolute(text).string() : text;
+      };
+      is.mission = absolute_if_file(is.mission);
+      is_profile = absolute_if_file(is_profile);
+      // The models are checked now, not at irace's first run.
+      is_sources.mission = is.mission;
+      is_sources.profile = is_profile;
+      habanero::app::load_model_set(is_sources);
       auto& a = is.runner_arguments;
       a = {"--mission", is.mission, "--profile", is_profile, "--noise", is_noise};
       if (*is_robots_opt) a.insert(a.end(), {"--robots", std::to_string(is_robots)});
-      if (*is_duration_opt) a.insert(a.end(), {"--duration", std::to_string(is_duration)});
-      for (const auto& set : is_sets) a.insert(a.end(), {"--set", set});
+      if (*is_duration_opt) a.insert(a.end(), {"--duration", habanero::core::format_number(is_duration, 17)});
+      const auto abs = [](const std::filesystem::path& p) { return std::filesystem::absolute(p).string(); };
+      if (irs->count("--models") > 0) a.insert(a.end(), {"--models", abs(is_sources.models_dir)});
+      if (!is_sources.robot_file.empty()) a.insert(a.end(), {"--robot", abs(is_sources.robot_file)});
+      if (!is_sources.physics_file.empty()) a.insert(a.end(), {"--physics", abs(is_sources.physics_file)});
+      if (!is_sources.material_file.empty()) a.insert(a.end(), {"--material", abs(is_sources.material_file)});
+      for (const auto& set : is_sources.overrides) a.insert(a.end(), {"--set", set});
       habanero::app::write_irace_setup(is);
       std::cerr << "irace-setup: wrote " << is.out.string()
                 << "/{parameters.txt,scenario.txt,instances.txt,target-runner}; run: cd "

@@ -1,4 +1,5 @@
 #include "apps/model_set.h"
+#include "core/format.h"
 
 #include <cstdio>
 #include <sstream>
@@ -73,7 +74,7 @@ std::string profile_kind(const core::ModelDocument& doc) {
   if (doc.root_name() != "profile" || (k != "physics" && k != "abstract")) {
     throw core::ModelError(doc.file() + ":" + std::to_string(doc.root()->GetLineNum()) +
                            ": a profile is <profile kind=\"physics|abstract\">, found <" +
-                           doc.root_name() + (kind ? " kind=\"" + k + "\"" : "") + ">");
+                           doc.root_name() + (kind ? " kind=\"" + core::printable(k) + "\"" : "") + ">");
   }
   return k;
 }
@@ -245,8 +246,28 @@ std::vector<std::string> validate_model_file(const std::filesystem::path& file) 
       }
       if (!s.arena_file.empty()) {
         if (std::filesystem::exists(s.arena_file)) {
-          const auto sub = validate_model_file(s.arena_file);
-          problems.insert(problems.end(), sub.begin(), sub.end());
+          // Read as an arena, whatever it holds: a mission naming itself (or another
+          // mission) as its arena would otherwise be checked again and again.
+          try {
+            const auto arena = world::load_arena_model(core::ModelDocument::load_file(s.arena_file));
+            // The start region must fit the floor; for the robot, the shipped e-puck's radius
+            // (a run checks it again with the robot it is given).
+            double radius = 0.035;
+            try {
+              radius = epuck::load_epuck_model(core::ModelDocument::load_file(
+                                                   std::filesystem::path(HABANERO_MODELS_DIR) /
+                                                   "epuck.xml"))
+                           .body_radius;
+            } catch (const std::exception&) {
+            }
+            const std::string p = world::start_region_problem(arena, s.start, radius);
+            if (!p.empty()) {
+              problems.push_back(file.string() + ":" + std::to_string(s.start.line) +
+                                 ": <start>: " + p);
+            }
+          } catch (const core::ModelError& e) {
+            collect(e);
+          }
         } else {
           problems.push_back(file.string() + ": <arena> file '" + s.arena_file.string() +
                              "' does not exist");

@@ -66,14 +66,22 @@ CsvTable parse_csv(std::string_view text, std::string name) {
   table.content_hash = core::fnv1a64(text);
   ProblemList problems;
   int line_number = 0;
-  std::size_t start = 0;
+  // A UTF-8 byte order mark, which spreadsheets write first, is not part of the header.
+  std::size_t start = text.substr(0, 3) == "\xEF\xBB\xBF" ? 3 : 0;
   while (start < text.size()) {
-    const auto end = text.find('\n', start);
+    // Lines end in LF, CR LF or a lone CR (old Mac spreadsheets).
+    const auto end = text.find_first_of("\r\n", start);
     const auto line = text.substr(start, end == std::string_view::npos ? end : end - start);
-    start = end == std::string_view::npos ? text.size() : end + 1;
+    start = end == std::string_view::npos ? text.size()
+            : text[end] == '\r' && end + 1 < text.size() && text[end + 1] == '\n' ? end + 2
+                                                                                 : end + 1;
     ++line_number;
     const auto content = trim(line);
     if (content.empty() || content.front() == '#') continue;
+    if (content.find('\0') != std::string_view::npos) {
+      problems.add(table.at(line_number) + "NUL byte: not a text file");
+      continue;
+    }
     if (content.find('"') != std::string_view::npos) {
       problems.add(table.at(line_number) +
                    "quoted fields are not supported (fields cannot contain commas)");

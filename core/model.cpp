@@ -240,7 +240,7 @@ void ModelNode::error(const std::string& message) const { reader_->error(element
 void ModelNode::attribute_error(const char* attribute, const std::string& rule) const {
   if (!element_) return;
   const char* v = element_->Attribute(attribute);
-  std::string msg = "<" + name() + "> attribute '" + attribute + "' = '" + (v ? v : "") + "'";
+  std::string msg = "<" + name() + "> attribute '" + attribute + "' = '" + printable(v ? v : "") + "'";
   if (auto o = reader_->document().override_of(element_, attribute)) {
     msg += " (from --set " + *o + ")";
   }
@@ -250,7 +250,7 @@ void ModelNode::attribute_error(const char* attribute, const std::string& rule) 
 void ModelNode::attribute_warning(const char* attribute, const std::string& note) const {
   if (!element_) return;
   const char* v = element_->Attribute(attribute);
-  std::string msg = "<" + name() + "> attribute '" + attribute + "' = '" + (v ? v : "") + "'";
+  std::string msg = "<" + name() + "> attribute '" + attribute + "' = '" + printable(v ? v : "") + "'";
   if (auto o = reader_->document().override_of(element_, attribute)) {
     msg += " (from --set " + *o + ")";
   }

@@ -1,6 +1,7 @@
 #include "core/format.h"
 #include "optics/camera_model.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -93,13 +94,16 @@ CameraModel load_camera_model(const core::ModelDocument& document) {
   CameraModel m;
   m.name = root.text("name", "");
 
-  m.height = root.child("mount").number("height", Range::positive());
+  // Physical ranges (docs/models.md): a turret on a small robot, a mirror imaged by a small
+  // sensor (the e-puck's is 352 x 288 px).
+  m.height = root.child("mount").number("height", Range{0.0, 1.0, true, false}.usual(0.05, 0.3));
 
   auto projection = root.child("projection");
-  m.alpha_cm = projection.number("alpha_cm", Range::positive());
+  m.alpha_cm = projection.number("alpha_cm", Range{0.0, 1000.0, true, false}.usual(0.1, 10));
   m.beta = projection.number("beta", beta_range());
-  m.mirror_radius = projection.number("mirror_radius", Range::positive());
-  m.self_mask_distance = projection.number("self_mask_distance", Range::positive());
+  m.mirror_radius = projection.number("mirror_radius", Range{0.0, 1e4, true, false}.usual(20, 1000));
+  m.self_mask_distance =
+      projection.number("self_mask_distance", Range{0.0, 1.0, true, false}.usual(0.02, 0.1));
   const bool projection_ok = projection.valid() && m.alpha_cm > 0.0 && m.beta > 1.0 &&
                              m.mirror_radius > 0.0 && m.self_mask_distance > 0.0;
   if (projection_ok && m.self_mask_distance < 0.01 * m.alpha_cm) {
@@ -125,15 +129,21 @@ CameraModel load_camera_model(const core::ModelDocument& document) {
   auto mirror = root.child("mirror_image");
   m.mirror_image.width = mirror.integer("width", 1, 100000);
   m.mirror_image.height = mirror.integer("height", 1, 100000);
-  m.mirror_image.centre_x = mirror.number("centre_x");
-  m.mirror_image.centre_y = mirror.number("centre_y");
-  m.mirror_image.forward_angle = mirror.number("forward_angle");
+  // The mirror's centre lies on the image (a pixel coordinate); the forward direction is an
+  // angle in radians.
+  m.mirror_image.centre_x =
+      mirror.number("centre_x", Range::between(0, std::max(1, m.mirror_image.width)));
+  m.mirror_image.centre_y =
+      mirror.number("centre_y", Range::between(0, std::max(1, m.mirror_image.height)));
+  m.mirror_image.forward_angle = mirror.number("forward_angle", Range::between(-7, 7));
   m.mirror_image.mirrored = mirror.flag("mirrored", false);
 
   auto radiometry = root.child("radiometry");
-  m.illumination = radiometry.number("illumination", Range::positive());
-  m.exposure = radiometry.number("exposure", Range::positive());
-  m.led_radiance = radiometry.number("led_radiance", Range::positive());
+  // Relative to the shipped calibration (1): a thousandfold is another camera.
+  const Range relative = Range{0.0, 1000.0, true, false}.usual(0.1, 10);
+  m.illumination = radiometry.number("illumination", relative);
+  m.exposure = radiometry.number("exposure", relative);
+  m.led_radiance = radiometry.number("led_radiance", relative);
 
   // Optional: absent means a noise-free camera. Present means enabled unless enabled="false",
   // which lets a file document levels without using them.
@@ -183,8 +193,8 @@ CameraModel load_camera_model(const core::ModelDocument& document) {
       colour.attribute_error("value_min",
                              "must be <= value_max (" + std::to_string(w.value_max) + ")");
     }
-    w.min_area = colour.number("min_area", Range::non_negative());
-    w.max_area = colour.number("max_area", Range::non_negative());
+    w.min_area = colour.number("min_area", Range::between(0, 1e8));
+    w.max_area = colour.number("max_area", Range::between(0, 1e8));
     if (colour.has("min_area") && colour.has("max_area") && w.max_area < w.min_area) {
       colour.attribute_error("max_area", "must be >= min_area (" + core::format_number(w.min_area) + ")");
     }

@@ -22,6 +22,12 @@ core::Range tilt_step_range() { return core::Range::between(0.01, 10.0); }
 core::Range cutoff_range() { return {0.0, 1.0, true, true}; }
 // Radiant power of one LED, W: 0 (off) to 1 W (a high-power UV LED; the ring's 5 mm LEDs give
 // a few mW).
+// LEDs sit on the robot: within 0.2 m of its centre horizontally (the e-puck is 0.035 m in
+// radius; usually within 0.06 m) and below 0.2 m above the floor (usually 2-50 mm).
+core::Range led_xy_range() { return core::Range::between(-0.2, 0.2).usual(-0.06, 0.06); }
+core::Range led_z_range() { return core::Range{0.0, 0.2, true, false}.usual(0.002, 0.05); }
+// Footprints are cut at a radius of at most 0.5 m (a spot a few centimetres across usually).
+core::Range max_radius_range() { return core::Range{0.0, 0.5, true, false}.usual(0.005, 0.2); }
 core::Range power_range() { return core::Range::between(0.0, 1.0).usual(0.0005, 0.05); }
 constexpr int kMaxSupersampling = 32;
 constexpr int kMaxCacheSize = 1000000;
@@ -150,9 +156,9 @@ std::vector<std::string> UvModuleModel::validate() const {
       if (leds[q].id == l.id)
         problems.push_back(at + "id = " + std::to_string(l.id) + ": repeated");
     }
-    check(at + "position.x", l.position.x(), core::Range::any());
-    check(at + "position.y", l.position.y(), core::Range::any());
-    check(at + "position.z", l.position.z(), core::Range::positive());
+    check(at + "position.x", l.position.x(), led_xy_range());
+    check(at + "position.y", l.position.y(), led_xy_range());
+    check(at + "position.z", l.position.z(), led_z_range());
     check(at + "half_angle (degrees)", l.half_angle / kDegree, half_angle_range());
     check(at + "power", l.power, power_range());
     if (!(std::abs(l.axis.norm() - 1.0) < 1e-9) || !(l.axis.z() < -1e-9)) {
@@ -179,7 +185,7 @@ std::vector<std::string> UvModuleModel::validate() const {
   check("supersampling", supersampling, core::Range::between(1, kMaxSupersampling));
   check("relative_cutoff", relative_cutoff, cutoff_range());
   check("tilt_step (degrees)", tilt_step / kDegree, tilt_step_range());
-  check("max_radius", max_radius, core::Range::positive());
+  check("max_radius", max_radius, max_radius_range());
   check("cache_size", cache_size, core::Range::between(1, kMaxCacheSize));
   return problems;
 }
@@ -200,7 +206,7 @@ UvModuleModel load_uv_module_model(const core::ModelDocument& document) {
   std::optional<double> default_power;
   std::optional<Eigen::Vector3d> default_axis;
   if (leds.valid()) {
-    if (leds.has("z")) default_z = leds.number("z", Range::positive());
+    if (leds.has("z")) default_z = leds.number("z", led_z_range());
     if (leds.has("half_angle")) default_half_angle = leds.number("half_angle", half_angle_range());
     if (leds.has("power")) default_power = leds.number("power", power_range());
     if (leds.has("axis")) default_axis = read_axis(leds);
@@ -217,9 +223,9 @@ UvModuleModel load_uv_module_model(const core::ModelDocument& document) {
     if (const UvLed* first = m.led(l.id); first != nullptr && node.has("id")) {
       node.attribute_error("id", "repeats the id of the LED at " + first->origin);
     }
-    l.position.x() = node.number("x");
-    l.position.y() = node.number("y");
-    l.position.z() = value(node, "z", Range::positive(), default_z);
+    l.position.x() = node.number("x", led_xy_range());
+    l.position.y() = node.number("y", led_xy_range());
+    l.position.z() = value(node, "z", led_z_range(), default_z);
     l.half_angle = value(node, "half_angle", half_angle_range(), default_half_angle) * kDegree;
     l.power = value(node, "power", power_range(), default_power);
     if (node.has("axis")) {
@@ -238,7 +244,7 @@ UvModuleModel load_uv_module_model(const core::ModelDocument& document) {
   m.supersampling = footprint.integer("supersampling", 1, kMaxSupersampling);
   m.relative_cutoff = footprint.number("relative_cutoff", cutoff_range());
   m.tilt_step = footprint.number("tilt_step", tilt_step_range()) * kDegree;
-  m.max_radius = footprint.number("max_radius", Range::positive());
+  m.max_radius = footprint.number("max_radius", max_radius_range());
   m.cache_size = footprint.integer("cache_size", 1, kMaxCacheSize);
 
   reader.finish();

@@ -72,14 +72,19 @@ PhotochromicMaterial load_photochromic_material(const core::ModelDocument& docum
   PhotochromicMaterial m;
   m.name = root.text("name", "");
 
-  // k_uv = 0 is a floor that never colours: legal (a control surface), so >= 0.
-  m.colouring_per_irradiance =
-      root.child("colouring").number("per_irradiance", Range::non_negative());
+  // Physical ranges of the file (docs/models.md): wide enough for any calibration, narrow
+  // enough to catch a unit mistake. k_uv = 0 is a floor that never colours (a control
+  // surface); above 1000 m^2/J a floor saturates under a millijoule per square metre.
+  m.colouring_per_irradiance = root.child("colouring").number(
+      "per_irradiance", Range::between(0, 1000).usual(0.01, 20));
 
   auto fading = root.child("fading");
   m.fast_share = fading.number("fast_share", fraction_range());
-  m.fast_fading_rate = fading.number("fast_rate", rate_range());
-  m.slow_fading_rate = fading.number("slow_rate", rate_range());
+  // Fading rates: a trail that fades within 1 ms (1000 /s) or lasts longer than a day
+  // (1e-5 /s) is outside any photochromic floor; usually seconds to an hour.
+  const Range rates = Range{0.0, 1000.0, true, false}.usual(1e-4, 10);
+  m.fast_fading_rate = fading.number("fast_rate", rates);
+  m.slow_fading_rate = fading.number("slow_rate", rates);
   if (fading.valid() && fading.has("fast_rate") && fading.has("slow_rate") &&
       m.fast_fading_rate < m.slow_fading_rate) {
     fading.attribute_error("fast_rate",
@@ -90,10 +95,14 @@ PhotochromicMaterial load_photochromic_material(const core::ModelDocument& docum
   // enabled="false", which lets a file document values without using them.
   if (auto arrhenius = root.optional_child("arrhenius")) {
     m.arrhenius = arrhenius->flag("enabled", true);
-    m.fast_activation_energy = arrhenius->number("fast_activation_energy", Range::non_negative());
-    m.slow_activation_energy = arrhenius->number("slow_activation_energy", Range::non_negative());
-    m.reference_temperature = arrhenius->number("reference_temperature", Range::positive());
-    m.temperature = arrhenius->number("temperature", Range::positive());
+    // J/mol: thermal fading of spiro-compounds, 50-120 kJ/mol; chemistry rarely exceeds
+    // 500 kJ/mol. Kelvin: a lab, usually 250-350 K.
+    const Range energy = Range::between(0, 1e6).usual(1e4, 2e5);
+    const Range kelvin = Range::between(1, 1000).usual(250, 350);
+    m.fast_activation_energy = arrhenius->number("fast_activation_energy", energy);
+    m.slow_activation_energy = arrhenius->number("slow_activation_energy", energy);
+    m.reference_temperature = arrhenius->number("reference_temperature", kelvin);
+    m.temperature = arrhenius->number("temperature", kelvin);
   }
 
   if (auto fatigue = root.optional_child("fatigue")) {
@@ -107,7 +116,8 @@ PhotochromicMaterial load_photochromic_material(const core::ModelDocument& docum
   for (int c = 0; c < 3; ++c) {
     m.white_reflectance[c] = white.number(channel[c], reflectance_range());
     m.coloured_density[c] =
-        density.number(channel[c], c == 1 ? Range::positive() : Range::non_negative());
+        density.number(channel[c], (c == 1 ? Range{0.0, 10.0, true, false} : Range::between(0, 10))
+                                       .usual(0, 3));
   }
 
   m.detection_green_drop = root.child("detection").number("green_drop", open_unit_range());

@@ -55,3 +55,17 @@ add_test(NAME Campaign.ScriptDesignsAssessesAndKeepsFinishedDesigns
 set_tests_properties(Campaign.ScriptDesignsAssessesAndKeepsFinishedDesigns PROPERTIES
                      LABELS "campaign" TIMEOUT 600)
 add_subdirectory(calibration)
+# The seeded mutation fuzzer (docs/fuzzing.md): a brief run of each target with a fixed seed.
+add_executable(habanero-fuzz fuzz/fuzz.cpp)
+target_link_libraries(habanero-fuzz PRIVATE habanero_app habanero_calibration)
+target_include_directories(habanero-fuzz PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(habanero-fuzz PRIVATE HABANERO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+foreach(target_iterations fsm:200000 model:10000 csv:50000)
+  string(REPLACE ":" ";" pair ${target_iterations})
+  list(GET pair 0 fuzz_target)
+  list(GET pair 1 fuzz_iterations)
+  add_test(NAME Fuzz.${fuzz_target}
+           COMMAND habanero-fuzz ${fuzz_target} --iterations ${fuzz_iterations} --seed 1
+                   --out ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(Fuzz.${fuzz_target} PROPERTIES LABELS fuzz TIMEOUT 600)
+endforeach()

@@ -90,6 +90,13 @@ double patch_reflectance(const core::ModelNode& node) {
 
 }  // namespace
 
+// Physical ranges (docs/models.md): a lab arena fits in a room, so positions lie within 100 m
+// of the origin and lengths below 100 m (usually within 10 m and 20 m: the shipped open floor
+// is 20 x 20 m); times of LED switches within the longest run (10^6 s).
+const core::Range kCoordinate = core::Range::between(-100, 100).usual(-10, 10);
+const core::Range kLength = core::Range{0.0, 100.0, true, false}.usual(1e-3, 20);
+const core::Range kHeight = core::Range::between(0, 100).usual(0, 2);
+
 ArenaModel load_arena_model(const core::ModelDocument& document) {
   using core::Range;
   core::ModelReader reader(document);
@@ -98,10 +105,10 @@ ArenaModel load_arena_model(const core::ModelDocument& document) {
   a.name = root.text("name");
 
   auto floor = root.child("floor");
-  a.floor_x_min = floor.number("x_min");
-  a.floor_x_max = floor.number("x_max");
-  a.floor_y_min = floor.number("y_min");
-  a.floor_y_max = floor.number("y_max");
+  a.floor_x_min = floor.number("x_min", kCoordinate);
+  a.floor_x_max = floor.number("x_max", kCoordinate);
+  a.floor_y_min = floor.number("y_min", kCoordinate);
+  a.floor_y_max = floor.number("y_max", kCoordinate);
   if (floor.valid() && a.floor_x_max <= a.floor_x_min) floor.attribute_error("x_max", "must be > x_min");
   if (floor.valid() && a.floor_y_max <= a.floor_y_min) floor.attribute_error("y_max", "must be > y_min");
   a.floor_reflectance = patch_reflectance(floor);
@@ -112,11 +119,11 @@ ArenaModel load_arena_model(const core::ModelDocument& document) {
     const std::string shape = p.choice("shape", {"disc", "polygon"});
     if (shape == "disc") {
       patch.shape = FloorPatch::Shape::kDisc;
-      patch.centre = {p.number("x"), p.number("y")};
-      patch.radius = p.number("radius", Range::positive());
+      patch.centre = {p.number("x", kCoordinate), p.number("y", kCoordinate)};
+      patch.radius = p.number("radius", kLength);
     } else {
       patch.shape = FloorPatch::Shape::kPolygon;
-      for (const auto& v : p.children("vertex")) patch.vertices.emplace_back(v.number("x"), v.number("y"));
+      for (const auto& v : p.children("vertex")) patch.vertices.emplace_back(v.number("x", kCoordinate), v.number("y", kCoordinate));
       if (patch.vertices.size() < 3) p.error("<patch shape=\"polygon\"> needs at least 3 <vertex>");
     }
     a.patches.push_back(std::move(patch));
@@ -125,22 +132,23 @@ ArenaModel load_arena_model(const core::ModelDocument& document) {
   for (const auto& b : root.children("box")) {
     BoxSpec box;
     box.name = b.text("name", "box" + std::to_string(a.boxes.size()));
-    box.x = b.number("x");
-    box.y = b.number("y");
-    box.yaw = b.number("yaw", 0.0, Range::any());
-    box.size_x = b.number("size_x", Range::positive());
-    box.size_y = b.number("size_y", Range::positive());
-    box.size_z = b.number("size_z", Range::positive());
+    box.x = b.number("x", kCoordinate);
+    box.y = b.number("y", kCoordinate);
+    // Radians; more than a few turns is a unit mistake (degrees).
+    box.yaw = b.number("yaw", 0.0, Range::between(-100, 100).usual(-7, 7));
+    box.size_x = b.number("size_x", kLength);
+    box.size_y = b.number("size_y", kLength);
+    box.size_z = b.number("size_z", kLength);
     // Boxes stand on the floor unless lifted.
-    box.z = b.number("z", box.size_z / 2, Range::any());
+    box.z = b.number("z", box.size_z / 2, Range::between(-100, 100).usual(-0.1, 2));
     if (auto leds = b.optional_child("leds")) {
       box.has_leds = true;
       box.initial_colour = read_led_colour(*leds, "colour", "off");
-      box.led_height = leds->number("height", Range::non_negative());
+      box.led_height = leds->number("height", kHeight);
       double last = -1.0;
       for (const auto& s : leds->children("switch")) {
         ColourSwitch cs;
-        cs.time = s.number("t", Range::non_negative());
+        cs.time = s.number("t", Range::between(0, 1e6));
         cs.colour = read_led_colour(s, "colour", "off");
         if (cs.time < last) s.attribute_error("t", "switch times must not decrease");
         last = cs.time;
@@ -151,8 +159,8 @@ ArenaModel load_arena_model(const core::ModelDocument& document) {
   }
 
   for (const auto& c : root.children("cylinder")) {
-    a.cylinders.push_back({c.number("x"), c.number("y"), c.number("radius", Range::positive()),
-                           c.number("height", Range::positive())});
+    a.cylinders.push_back({c.number("x", kCoordinate), c.number("y", kCoordinate),
+                           c.number("radius", kLength), c.number("height", kLength)});
   }
   reader.finish();
   return a;

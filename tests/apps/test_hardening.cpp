@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "core/model.h"
 #include "tests/apps/run_habanero.h"
 
 namespace {
@@ -154,6 +155,42 @@ TEST(Hardening, ValidateRefusesAGiantRobot) {
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_THAT(r.out, HasSubstr("'mass' = '200': must be in [0.02, 2]"));
   EXPECT_THAT(r.out, HasSubstr("'radius' = '20.5': must be in [0.005, 0.1]"));
+}
+
+// Found by the fuzzer (habanero-fuzz model, seed 1): an internal error, a crash, a message
+// split over lines.
+TEST(Hardening, ArenaAndUvModuleCoordinatesHaveARange) {
+  const std::pair<const char*, const char*> cases[] = {
+      // std::invalid_argument from the floor field before ("too many cells").
+      {"arena.floor.x_max=1e308", "'x_max' = '1e308' (from --set arena.floor.x_max): must be in [-100, 100]"},
+      {"arena.box[0].size_x=1e9", "must be in (0, 100]"},
+      // "cannot create std::vector larger than max_size()" before.
+      {"uv_module.leds.led[6].y=2147483647", "'y' = '2147483647' (from --set uv_module.leds.led[6].y): must be in [-0.2, 0.2]"},
+  };
+  for (const auto& [set, message] : cases) {
+    const auto r = run(kStop + "--wheels 0.1,0.1 --uv thick --set " + set);
+    EXPECT_EQ(r.code, 2) << set << ": " << r.out;
+    EXPECT_THAT(r.out, HasSubstr(message)) << set;
+  }
+}
+
+TEST(Hardening, AMissionNamingItselfAsItsArenaIsAnErrorNotAStackOverflow) {
+  const auto file = scratch("self.xml");
+  std::ifstream in(std::string(HABANERO_MODELS_DIR) + "/missions/octagon.xml");
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  text.replace(text.find("../arenas/octagon.xml"), 21, "self.xml");
+  std::ofstream(file) << text;
+  const auto r = run("validate " + file.string());  // SIGSEGV (endless recursion) before
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("root element is <mission>, expected <arena>"));
+}
+
+TEST(Hardening, ValuesWithNewlinesAreShownOnOneLine) {
+  const auto file = scratch("profile-newline.xml");
+  std::ofstream(file) << "<profile kind=\"phys\nics\"/>\n";
+  const auto r = run("validate " + file.string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("found <profile kind=\"phys\\nics\">"));
 }
 
 // --- calibration -----------------------------------------------------------------------------
@@ -492,6 +529,123 @@ TEST(Hardening, AModelsFolderWithoutMissionsSaysSo) {
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_THAT(r.out, HasSubstr("holds no mission files"));
   EXPECT_THAT(r.out, Not(HasSubstr("known: ;")));
+}
+
+// --- design and irace-setup flags --------------------------------------------------------------
+
+TEST(Hardening, DesignBudgetAndSeedAreCheckedBeforeTheRace) {
+  const auto dir = scratch("design-flags");
+  fs::remove_all(dir);
+  // 0 evaluations, a mean cost of nan and an unevaluated best before.
+  auto r = run("design --mission stop --budget 9223372036854775807 --out " + dir.string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("'9223372036854775807' must be in [1, 1000000000]"));
+  // Both became 2^64-1 before.
+  for (const char* seed : {"-1", "18446744073709551616"}) {
+    r = run("design --mission stop --budget 5000 --seed " + std::string(seed) + " --out " + dir.string());
+    EXPECT_EQ(r.code, 2) << seed << ": " << r.out;
+    EXPECT_THAT(r.out, HasSubstr("--seed '" + std::string(seed) +
+                                 "': expected an integer in 0 .. 18446744073709551615"));
+  }
+  EXPECT_FALSE(fs::exists(dir));
+}
+
+TEST(Hardening, IraceSetupWritesAbsolutePathsAndChecksItsBudget) {
+  const auto dir = scratch("irace-rel");
+  fs::remove_all(dir);
+  fs::create_directories(dir / "work");
+  const std::string models = HABANERO_MODELS_DIR;
+  fs::copy_file(models + "/missions/stop.xml", dir / "work" / "stop.xml");
+  fs::copy_file(models + "/arenas/octagon.xml", dir / "arenas-octagon.xml");
+  {  // the copy's arena, relative to it
+    std::ifstream in(dir / "work" / "stop.xml");
+    std::string text((std::istreambuf_iterator<char>(in)), {});
+    text.replace(text.find("../arenas/octagon.xml"), 21, "../arenas-octagon.xml");
+    std::ofstream(dir / "work" / "stop.xml") << text;
+  }
+  fs::copy_file(models + "/floor/phormica.xml", dir / "work" / "floor.xml");
+  // Relative paths, from the folder they are relative to.
+  const std::string cd = "cd " + (dir / "work").string() + " && ";
+  auto r = run("irace-setup --mission stop.xml --material floor.xml --budget 5000 --out ../setup", cd);
+  ASSERT_EQ(r.code, 0) << r.out;  // --material was refused before
+  std::ifstream runner(dir / "setup" / "target-runner");
+  const std::string text((std::istreambuf_iterator<char>(runner)), {});
+  EXPECT_THAT(text, HasSubstr("'--mission' '" + (dir / "work" / "stop.xml").string() + "'"));
+  EXPECT_THAT(text, HasSubstr("'--material' '" + (dir / "work" / "floor.xml").string() + "'"));
+  // The target runner works from the scenario's folder, as irace calls it (it failed before).
+  const std::string call = "cd " + (dir / "setup").string() + " && ./target-runner 1 1 7 " +
+                           (dir / "work" / "stop.xml").string() +
+                           " --nstates 1 --s0 1 --phe0 0 2>&1";
+  FILE* p = popen(call.c_str(), "r");
+  char buf[256] = {0};
+  const std::size_t n = fread(buf, 1, sizeof buf - 1, p);
+  EXPECT_EQ(pclose(p), 0) << std::string(buf, n);
+  EXPECT_TRUE(habanero::core::parse_number(std::string(buf, n > 0 ? n - 1 : 0)).has_value())
+      << std::string(buf, n);
+  // irace stops at once on a budget below its minimum; it is refused up front.
+  r = run("irace-setup --mission stop --budget 10 --out " + (dir / "small").string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("--budget: 10 runs is below irace's minimum for the Habanero space"));
+  EXPECT_FALSE(fs::exists(dir / "small"));
+  // A broken model is found now, not at irace's first run.
+  r = run("irace-setup --mission stop --budget 5000 --set epuck.body.mass=200 --out " +
+          (dir / "bad").string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("must be in [0.02, 2]"));
+}
+
+// --- data files --------------------------------------------------------------------------------
+
+TEST(Hardening, CalibrationTablesWithABomOrCrLineEndsAreRead) {
+  const auto dir = scratch("csv-dialects");
+  fs::create_directories(dir);
+  const std::string rows = "time_s,spot,irradiance_W_m2,g\n0,a,0,200\n";
+  std::ofstream(dir / "bom.csv") << "\xEF\xBB\xBF" << rows;
+  std::ofstream(dir / "cr.csv") << "time_s,spot,irradiance_W_m2,g\r0,a,0,200\r";
+  for (const char* f : {"bom.csv", "cr.csv"}) {
+    // Misread before: "unknown column '\xEF\xBB\xBFtime_s'", "no data rows after the header".
+    const auto r = run("calibrate photochromic --data " + (dir / f).string() + " --out " +
+                       (dir / (std::string(f) + ".xml")).string());
+    EXPECT_THAT(r.out, Not(HasSubstr("unknown column"))) << f;
+    EXPECT_THAT(r.out, Not(HasSubstr("no data rows"))) << f;
+    // The one row was read (a fit that nothing constrains, but a fit).
+    EXPECT_THAT(r.out, HasSubstr("1 residuals")) << f << ": " << r.out;
+  }
+  // A bad value in a data table is bad data, not a bad model (the prefix said "invalid model").
+  std::ofstream(dir / "bad.csv") << "time_s,spot,irradiance_W_m2,g\nsoon,a,0,200\n";
+  const auto r = run("calibrate photochromic --data " + (dir / "bad.csv").string() + " --out " +
+                     (dir / "bad.xml").string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("habanero calibrate: invalid data:\n")) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("bad.csv:2:")) << r.out;
+}
+
+TEST(Hardening, AControllersLineThatIsNoControllerGetsAHint) {
+  const auto file = scratch("controllers-hint.txt");
+  std::ofstream(file) << "# controllers\nrandomwalk\n";
+  auto r = run("evaluate --mission stop --controllers " + file.string() + " --seeds 1");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("controllers-hint.txt:2: 'randomwalk' is not a controller; did you mean 'random-walk'?"));
+  std::ofstream(file) << "exploration\n";
+  r = run("evaluate --mission stop --controllers " + file.string() + " --seeds 1");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_THAT(r.out, HasSubstr(":1: 'exploration' is not a controller (one per line: an FSM string"));
+}
+
+TEST(Hardening, ValidateChecksAMissionsStartRegionAgainstItsArena) {
+  const auto file = scratch("far-start.xml");
+  std::ifstream in(std::string(HABANERO_MODELS_DIR) + "/missions/octagon.xml");
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  text.replace(text.find("../arenas/octagon.xml"),
+               21, std::string(HABANERO_MODELS_DIR) + "/arenas/octagon.xml");
+  const auto start = text.find("x=\"0\" y=\"0\" half_x");
+  ASSERT_NE(start, std::string::npos);
+  text.replace(start, 5, "x=\"5\"");
+  std::ofstream(file) << text;
+  const auto r = run("validate " + file.string());  // exit 0 before; simulate refused it
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("<start>: the start region"));
+  EXPECT_THAT(r.out, HasSubstr("reaches off the floor of arena"));
 }
 
 }  // namespace

@@ -1357,7 +1357,7 @@ TEST(CameraModelFile, BadNumbersAreReportedWithTheirLine) {
   EXPECT_THAT(load_error(join(edited(4, R"(beta="1.03848")", R"(beta="1")"))),
               HasSubstr("bad.xml:4: <projection> attribute 'beta' = '1': must be > 1"));
   EXPECT_THAT(load_error(join(edited(3, R"(height="0.122")", R"(height="-0.1")"))),
-              HasSubstr("bad.xml:3: <mount> attribute 'height' = '-0.1': must be > 0"));
+              HasSubstr("bad.xml:3: <mount> attribute 'height' = '-0.1': must be in (0, 1]"));
   EXPECT_THAT(load_error(join(edited(5, R"(bearings="60")", R"(bearings="7.5")"))),
               HasSubstr("bad.xml:5: <sampling> attribute 'bearings' = '7.5': not an integer"));
   EXPECT_THAT(load_error(join(edited(5, R"(bearings="60")", R"(bearings="4")"))),

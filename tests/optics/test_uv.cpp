@@ -1007,7 +1007,7 @@ TEST(UvModuleFile, BadValuesAreAllReported) {
   lines[10] = R"(  <footprint supersampling="0" relative_cutoff="1" tilt_step="0.5")";
   const std::string error = load_error(join(lines));
   EXPECT_THAT(error, HasSubstr("bad.xml:3: <driver> attribute 'pwm' = '300': must be in [0, 255]"));
-  EXPECT_THAT(error, HasSubstr("bad.xml:5: <led> attribute 'z' = '-0.01': must be > 0"));
+  EXPECT_THAT(error, HasSubstr("bad.xml:5: <led> attribute 'z' = '-0.01': must be in (0, 0.2]"));
   EXPECT_THAT(error, HasSubstr("bad.xml:7: <led> attribute 'id' = '2': repeats the id of the "
                                "LED at bad.xml:5"));
   EXPECT_THAT(error, HasSubstr("bad.xml:7: <led> attribute 'axis' = '0 0 1': must point below "

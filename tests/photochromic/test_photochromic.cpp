@@ -823,7 +823,7 @@ TEST(PhotochromicMaterialFile, NegativeRateNamesFileAndLine) {
   lines[3] = R"(  <fading fast_share="0.6" fast_rate="0.2" slow_rate="-0.042"/>)";
   const std::string error = load_error(join(lines));
   EXPECT_THAT(error,
-              HasSubstr("bad.xml:4: <fading> attribute 'slow_rate' = '-0.042': must be > 0"));
+              HasSubstr("bad.xml:4: <fading> attribute 'slow_rate' = '-0.042': must be in (0, 1000]"));
 }
 
 TEST(PhotochromicMaterialFile, OutOfRangeValuesAreAllReported) {
@@ -836,7 +836,7 @@ TEST(PhotochromicMaterialFile, OutOfRangeValuesAreAllReported) {
               HasSubstr("bad.xml:4: <fading> attribute 'fast_share' = '1.5': must be in [0, 1]"));
   EXPECT_THAT(
       error, HasSubstr("bad.xml:4: <fading> attribute 'fast_rate' = '0.01': must be >= slow_rate"));
-  EXPECT_THAT(error, HasSubstr("bad.xml:11: <density> attribute 'g' = '0': must be > 0"));
+  EXPECT_THAT(error, HasSubstr("bad.xml:11: <density> attribute 'g' = '0': must be in (0, 10]"));
   EXPECT_THAT(error,
               HasSubstr("bad.xml:13: <detection> attribute 'green_drop' = '1': must be in (0, 1)"));
 }
@@ -886,7 +886,7 @@ TEST(PhotochromicMaterialFile, LoadFileReportsItsPath) {
     FAIL() << "expected core::ModelError";
   } catch (const core::ModelError& e) {
     EXPECT_THAT(e.what(), HasSubstr(path.string() + ":3: <colouring> attribute 'per_irradiance'"));
-    EXPECT_THAT(e.what(), HasSubstr("must be >= 0"));
+    EXPECT_THAT(e.what(), HasSubstr("must be in [0, 1000]"));
   }
   std::filesystem::remove(path);
 }
@@ -899,7 +899,7 @@ TEST(PhotochromicMaterialFile, OverrideErrorsSayTheyCameFromTheCommandLine) {
     FAIL() << "expected core::ModelError";
   } catch (const core::ModelError& e) {
     EXPECT_THAT(e.what(), HasSubstr("phormica.xml:"));
-    EXPECT_THAT(e.what(), HasSubstr("(from --set material.fading.slow_rate): must be > 0"));
+    EXPECT_THAT(e.what(), HasSubstr("(from --set material.fading.slow_rate): must be in (0, 1000]"));
   }
   auto warm = shipped_document();
   ASSERT_TRUE(warm.apply_override("material.arrhenius.enabled", "true"));
