@@ -28,7 +28,7 @@ target_compile_definitions(test_hardening PRIVATE HABANERO_BINARY="$<TARGET_FILE
 add_dependencies(test_hardening habanero habanero-calibrate)
 add_subdirectory(photochromic)
 habanero_test(test_automode SOURCES automode/test_mission.cpp automode/test_fsm_string.cpp
-              automode/test_lazy_camera.cpp
+              automode/test_lazy_camera.cpp automode/test_health.cpp
               automode/test_abstract_sim.cpp LIBS habanero_app LABELS automode)
 habanero_test(test_race SOURCES automode/test_race_stats.cpp automode/test_param_space.cpp
               automode/test_race_iterated.cpp automode/test_evopheromone.cpp
