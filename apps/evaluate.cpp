@@ -170,6 +170,7 @@ std::vector<EvaluationRow> run_evaluate(const EvaluateOptions& o) {
   check_jobs(o.jobs);
   const auto controllers = read_controllers(o.controllers_file);
   const ModelSet models = load_model_set(o.sources);
+  for (const auto& w : models.warnings) std::cerr << "evaluate: warning: " << w << "\n";
   const std::uint64_t seeds = o.last_seed - o.first_seed + 1;
   const std::size_t total = controllers.size() * seeds;
   std::vector<EvaluationRow> rows(total);
@@ -206,7 +207,9 @@ std::vector<EvaluationRow> run_evaluate(const EvaluateOptions& o) {
         row.seed = setup.seed;
         row.score = r.score;
         row.cost = r.cost;
-        row.warnings = r.warnings;
+        // As simulate's --json counts them: the run's numerical and health warnings, the
+        // models' unusual values and the set-up's (a run ending before the mission's event).
+        row.warnings = r.warnings + static_cast<int>(models.warnings.size() + run.warnings.size());
         row.wall_seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         const std::size_t d = done.fetch_add(1) + 1;

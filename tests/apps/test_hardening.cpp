@@ -12,7 +12,9 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "core/model.h"
 #include "tests/apps/run_habanero.h"
@@ -142,6 +144,45 @@ TEST(Hardening, UnusualModelValuesRunWithAWarningInTheJson) {
   const auto plain = run("simulate --duration 1 --json");
   ASSERT_EQ(plain.code, 0) << plain.out;
   EXPECT_EQ(nlohmann::json::parse(plain.out)["warnings"], 0);
+}
+
+TEST(Hardening, UnusualModelValuesAreCountedInEvaluatesCsv) {
+  const auto file = scratch("controllers-unusual.txt");
+  std::ofstream(file) << "rw: random-walk\n";
+  const std::string base = "evaluate --mission stop --robots 2 --duration 1 --controllers " +
+                           file.string() + " --seeds 1..2 --quiet";
+  const auto count_warnings = [](const std::string& csv) {
+    // label,controller,seed,score,cost,warnings,...: the sixth field of each row
+    std::vector<int> w;
+    std::istringstream lines(csv);
+    for (std::string l; std::getline(lines, l);) {
+      if (l.rfind("rw,", 0) != 0) continue;
+      std::istringstream fields(l);
+      std::string f;
+      for (int k = 0; k < 6; ++k) std::getline(fields, f, ',');
+      w.push_back(std::stoi(f));
+    }
+    return w;
+  };
+  const auto plain = run(base);
+  ASSERT_EQ(plain.code, 0) << plain.out;
+  EXPECT_EQ(count_warnings(plain.out), (std::vector<int>{1, 1}))  // STOP's event after 1 s
+      << plain.out;
+  const auto unusual = run(base + " --set physics.contact.floor_margin=0");
+  ASSERT_EQ(unusual.code, 0) << unusual.out;
+  // Counted as simulate --json counts them (0 in the CSV before), seed by seed: floor_margin
+  // 0 lets the robots sink and tip too.
+  std::vector<int> simulated;
+  for (int seed : {1, 2}) {
+    const auto j = run("simulate --mission stop --robots 2 --duration 1 --controller random-walk "
+                       "--json --set physics.contact.floor_margin=0 --seed " + std::to_string(seed));
+    ASSERT_EQ(j.code, 0) << j.out;
+    simulated.push_back(nlohmann::json::parse(j.out.substr(j.out.find('{')))["warnings"].get<int>());
+  }
+  EXPECT_EQ(count_warnings(unusual.out), simulated) << unusual.out;
+  for (int w : count_warnings(unusual.out)) EXPECT_GE(w, 2);
+  EXPECT_THAT(unusual.out, HasSubstr("evaluate: warning: "));
+  EXPECT_THAT(unusual.out, HasSubstr("'floor_margin' = '0' (from --set physics.contact.floor_margin): possible but unusual"));
 }
 
 TEST(Hardening, ValidateRefusesAGiantRobot) {
