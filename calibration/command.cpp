@@ -96,6 +96,9 @@ void warn(const FitSummary& summary) {
   }
 }
 
+// A long fit says how it is going (every 5 s once a solve has run 5 s), on stderr.
+void report_progress(const std::string& line) { std::cerr << "calibrate: " << line << "\n"; }
+
 int run_photochromic(const CalibrateOptions& o) {
   const auto prior_file = or_default(o.prior_material, o.models_dir, "floor/phormica.xml");
   require_file(prior_file, "prior material");
@@ -115,7 +118,11 @@ int run_photochromic(const CalibrateOptions& o) {
       o.video.empty() ? parse_floor_table(table, led_ptr)
                       : load_floor_video(o.video, o.regions, o.data, o.video_options, led_ptr);
 
-  const PhotochromicFit fit = fit_photochromic(data, prior, o.photochromic);
+  PhotochromicFitOptions fit_options = o.photochromic;
+  if (!fit_options.fit.progress) fit_options.fit.progress = report_progress;
+  std::cerr << "calibrate: fitting " << data.observation_count() << " observations of "
+            << data.spots.size() << " spots\n";
+  const PhotochromicFit fit = fit_photochromic(data, prior, fit_options);
   StagedFolder report(o.report_dir);
   if (!o.report_dir.empty()) write_photochromic_report(report.path(), fit);
   write_material(o.out, fit, data, prior_file.string());
@@ -130,7 +137,9 @@ int run_motion(const CalibrateOptions& o) {
   require_file(robot_file, "robot model");
   const auto robot = epuck::load_epuck_model(core::ModelDocument::load_file(robot_file));
   const TrackingData data = load_tracking_table(o.data);
-  const MotionFit fit = fit_motion(data, robot.wheel_radius, robot.wheel_separation, o.motion);
+  MotionFitOptions fit_options = o.motion;
+  if (!fit_options.fit.progress) fit_options.fit.progress = report_progress;
+  const MotionFit fit = fit_motion(data, robot.wheel_radius, robot.wheel_separation, fit_options);
   StagedFolder report(o.report_dir);
   if (!o.report_dir.empty()) write_motion_report(report.path(), fit);
   write_robot_model(o.out, fit, robot_file, data);

@@ -1,5 +1,9 @@
 #include "calibration/estimation.h"
 
+#include <optional>
+
+#include <chrono>
+
 #include <Eigen/Cholesky>
 #include <Eigen/SVD>
 #include <algorithm>
@@ -108,18 +112,51 @@ class InterruptCallback : public ceres::IterationCallback {
 
 }  // namespace
 
+// Reports a long solve's progress (FitOptions::progress); never changes the solve.
+class ProgressCallback : public ceres::IterationCallback {
+ public:
+  ProgressCallback(const FitOptions& options, int solve_number)
+      : report_(options.progress), every_(options.progress_every), solve_(solve_number) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
+    const double elapsed = seconds_since(start_);
+    if (elapsed >= next_) {
+      next_ = elapsed + every_;
+      char line[160];
+      std::snprintf(line, sizeof line, "solve %d, iteration %d, cost %.4g, %.0f s in this solve",
+                    solve_, s.iteration, s.cost, elapsed);
+      report_(line);
+    }
+    return ceres::SOLVER_CONTINUE;
+  }
+ private:
+  static double seconds_since(std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+  }
+  const std::function<void(const std::string&)>& report_;
+  double every_;
+  int solve_;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+  double next_ = every_;
+};
+
 void solve(const FitOptions& options, const ceres::Solver::Options& solver, ceres::Problem& problem,
            ceres::Solver::Summary& summary) {
-  if (!options.interrupted) {
-    ceres::Solve(solver, &problem, &summary);
-    return;
+  if (options.interrupted && options.interrupted()) throw core::Interrupted();
+  ceres::Solver::Options with_callbacks = solver;
+  std::optional<InterruptCallback> interrupt;
+  if (options.interrupted) {
+    interrupt.emplace(options.interrupted);
+    with_callbacks.callbacks.push_back(&*interrupt);
   }
-  if (options.interrupted()) throw core::Interrupted();
-  InterruptCallback callback(options.interrupted);
-  ceres::Solver::Options with_callback = solver;
-  with_callback.callbacks.push_back(&callback);
-  ceres::Solve(with_callback, &problem, &summary);
-  if (options.interrupted()) throw core::Interrupted();
+  // Solves are numbered within a process, for the progress lines only.
+  static thread_local int solves = 0;
+  std::optional<ProgressCallback> progress;
+  if (options.progress) {
+    progress.emplace(options, ++solves);
+    with_callbacks.callbacks.push_back(&*progress);
+  }
+  ceres::Solve(with_callbacks, &problem, &summary);
+  if (options.interrupted && options.interrupted()) throw core::Interrupted();
 }
 
 double robust_sigma(std::vector<double> values) {

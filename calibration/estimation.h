@@ -64,6 +64,11 @@ struct FitOptions {
   /// Polled at every solver iteration; returning true abandons the fit by throwing
   /// core::Interrupted (Ctrl-C in the command line). Empty: never.
   std::function<bool()> interrupted;
+  /// Long fits (10^6 observations take minutes): called with a line such as "solve 3, iteration
+  /// 41, cost 1.52e+04, 63 s" at most every `progress_every` seconds once a solve has run that
+  /// long. Empty: silent.
+  std::function<void(const std::string&)> progress;
+  double progress_every = 5.0;
 
   /// Every rule broken, as "field = value: rule"; empty if usable.
   std::vector<std::string> validate() const;

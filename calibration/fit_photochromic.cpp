@@ -1,6 +1,8 @@
 #include "calibration/fit_photochromic.h"
 
 #include <algorithm>
+#include <cstdint>
+#include <optional>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -396,11 +398,28 @@ PhotochromicFit fit_photochromic(const FloorData& data,
   summary.title = "Photochromic fit";
   const ceres::Solver::Options solver = solver_options(options.fit);
   ceres::Solver::Summary solved;
-  auto solve_robust = [&]() {
-    solve(options.fit, solver, problem, solved);
+  auto solve_robust = [&](ceres::Problem& p) {
+    solve(options.fit, solver, p, solved);
     summary.iterations += static_cast<int>(solved.iterations.size());
     return solved.final_cost;
   };
+
+  // The starting points only choose a basin: on a large data set they are compared on a
+  // fixed, evenly spread subset of about kStartResiduals residuals (a 10^6-row table would
+  // otherwise take one full solve per start), and the full problem is solved from the best.
+  constexpr std::size_t kStartResiduals = 20000;
+  const std::size_t stride = (residuals.size() + kStartResiduals - 1) / kStartResiduals;
+  std::optional<ceres::Problem> subset;
+  if (stride > 1) {
+    subset.emplace(problem_options);
+    for (std::size_t k = 0; k < residuals.size(); ++k) {
+      // A multiplicative hash, so that no channel or spot is left out by a regular stride.
+      if ((static_cast<std::uint64_t>(k) * 11400714819323198485ull >> 40) % stride != 0) continue;
+      subset->AddResidualBlock(residuals[k].cost, loss.get(), blocks_of(residuals[k].channel));
+    }
+    constrain(*subset);
+  }
+  ceres::Problem& start_problem = subset ? *subset : problem;
 
   // Starting points: the prior and the kinetic rates scaled together, then the best one.
   const std::array<double, kParameterCount> start = u;
@@ -411,7 +430,7 @@ PhotochromicFit fit_photochromic(const FloorData& data,
   for (std::size_t k = 0; k < factors.size(); ++k) {
     u = start;
     for (int i : {kColouring, kFastRate, kSlowRate}) u[i] += std::log(factors[k]);
-    const double cost = solve_robust();
+    const double cost = solve_robust(start_problem);
     if (solved.termination_type != ceres::FAILURE && cost < best_cost) {
       best_cost = cost;
       best = u;
@@ -436,7 +455,7 @@ PhotochromicFit fit_photochromic(const FloorData& data,
         sigma[c] = std::max(robust_sigma(by_channel[c]), sigma_floor(observable));
       }
     }
-    solve_robust();
+    solve_robust(problem);
   }
   if (solved.termination_type == ceres::FAILURE) {
     throw std::runtime_error("photochromic fit failed: " + solved.message);

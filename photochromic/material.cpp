@@ -74,9 +74,9 @@ PhotochromicMaterial load_photochromic_material(const core::ModelDocument& docum
 
   // Physical ranges of the file (docs/models.md): wide enough for any calibration, narrow
   // enough to catch a unit mistake. k_uv = 0 is a floor that never colours (a control
-  // surface); above 1000 m^2/J a floor saturates under a millijoule per square metre.
+  // surface); the bound is the calibration's (10^4 m^2/J: a floor that saturates under 0.1 mJ/m^2).
   m.colouring_per_irradiance = root.child("colouring").number(
-      "per_irradiance", Range::between(0, 1000).usual(0.01, 20));
+      "per_irradiance", Range::between(0, 1e4).usual(0.01, 20));
 
   auto fading = root.child("fading");
   m.fast_share = fading.number("fast_share", fraction_range());
@@ -116,7 +116,7 @@ PhotochromicMaterial load_photochromic_material(const core::ModelDocument& docum
   for (int c = 0; c < 3; ++c) {
     m.white_reflectance[c] = white.number(channel[c], reflectance_range());
     m.coloured_density[c] =
-        density.number(channel[c], (c == 1 ? Range{0.0, 10.0, true, false} : Range::between(0, 10))
+        density.number(channel[c], (c == 1 ? Range{0.0, 20.0, true, false} : Range::between(0, 20))
                                        .usual(0, 3));
   }
 

@@ -836,7 +836,7 @@ TEST(PhotochromicMaterialFile, OutOfRangeValuesAreAllReported) {
               HasSubstr("bad.xml:4: <fading> attribute 'fast_share' = '1.5': must be in [0, 1]"));
   EXPECT_THAT(
       error, HasSubstr("bad.xml:4: <fading> attribute 'fast_rate' = '0.01': must be >= slow_rate"));
-  EXPECT_THAT(error, HasSubstr("bad.xml:11: <density> attribute 'g' = '0': must be in (0, 10]"));
+  EXPECT_THAT(error, HasSubstr("bad.xml:11: <density> attribute 'g' = '0': must be in (0, 20]"));
   EXPECT_THAT(error,
               HasSubstr("bad.xml:13: <detection> attribute 'green_drop' = '1': must be in (0, 1)"));
 }
@@ -886,7 +886,7 @@ TEST(PhotochromicMaterialFile, LoadFileReportsItsPath) {
     FAIL() << "expected core::ModelError";
   } catch (const core::ModelError& e) {
     EXPECT_THAT(e.what(), HasSubstr(path.string() + ":3: <colouring> attribute 'per_irradiance'"));
-    EXPECT_THAT(e.what(), HasSubstr("must be in [0, 1000]"));
+    EXPECT_THAT(e.what(), HasSubstr("must be in [0, 10000]"));
   }
   std::filesystem::remove(path);
 }
