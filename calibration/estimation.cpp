@@ -281,10 +281,16 @@ void analyse_uncertainty(ceres::Problem& problem, const std::vector<double*>& bl
     }
   }
   const Eigen::MatrixXd scaled = jacobian * norms.cwiseInverse().asDiagonal();
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(scaled, Eigen::ComputeThinV);
+  // Full V: with fewer residuals than parameters (a table of one row) there are fewer singular
+  // values than parameters, the smallest is 0, and its direction is in V's last column.
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(scaled, Eigen::ComputeFullV);
   const Eigen::VectorXd& s = svd.singularValues();
+  const auto smallest = [n](const Eigen::VectorXd& values) {
+    return values.size() < n ? 0.0 : values[n - 1];
+  };
   summary.condition_number =
-      (n == 0) ? 1.0 : (s[n - 1] > 0 ? s[0] / s[n - 1] : std::numeric_limits<double>::infinity());
+      (n == 0) ? 1.0
+               : (smallest(s) > 0 ? s[0] / smallest(s) : std::numeric_limits<double>::infinity());
   std::string weakest;
   if (n > 0) {
     const Eigen::VectorXd v = svd.matrixV().col(n - 1);
@@ -316,7 +322,8 @@ void analyse_uncertainty(ceres::Problem& problem, const std::vector<double*>& bl
   bool full_rank = n > 0;
   if (full_rank) {
     const Eigen::VectorXd raw = Eigen::JacobiSVD<Eigen::MatrixXd>(jacobian).singularValues();
-    full_rank = raw[n - 1] > std::sqrt(covariance_options.min_reciprocal_condition_number) * raw[0];
+    full_rank = raw.size() > 0 &&
+                smallest(raw) > std::sqrt(covariance_options.min_reciprocal_condition_number) * raw[0];
   }
   summary.covariance_available = full_rank && zero_columns.empty() && enough_clusters &&
                                  (clusters != nullptr || variance_factor > 0) &&

@@ -1,3 +1,13 @@
+# Sanitized builds run several times slower: the time limits of the script tests scale.
+if(HABANERO_SANITIZE)
+  set(HABANERO_TIMEOUT_FACTOR 8)
+else()
+  set(HABANERO_TIMEOUT_FACTOR 1)
+endif()
+math(EXPR T300 "300 * ${HABANERO_TIMEOUT_FACTOR}")
+math(EXPR T600 "600 * ${HABANERO_TIMEOUT_FACTOR}")
+math(EXPR T900 "900 * ${HABANERO_TIMEOUT_FACTOR}")
+
 # One executable per module; every test is registered with CTest through gtest_discover_tests.
 function(habanero_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
@@ -40,20 +50,20 @@ habanero_test(test_camera SOURCES optics/test_camera.cpp LIBS habanero_optics LA
 add_test(NAME Irace.StockIraceRunsTheTargetRunnerToCompletion
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/irace_test.sh $<TARGET_FILE:habanero>)
 set_tests_properties(Irace.StockIraceRunsTheTargetRunnerToCompletion PROPERTIES
-                     LABELS "irace;slow" TIMEOUT 900)
+                     LABELS "irace;slow" TIMEOUT ${T900})
 add_test(NAME Mpi.ThreeRanksDesignLikeOneThread
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/mpi_test.sh $<TARGET_FILE:habanero>)
-set_tests_properties(Mpi.ThreeRanksDesignLikeOneThread PROPERTIES LABELS "mpi" TIMEOUT 600)
+set_tests_properties(Mpi.ThreeRanksDesignLikeOneThread PROPERTIES LABELS "mpi" TIMEOUT ${T600})
 # The abstract profile against the ARGoS3 reference tables, on a subset (docs/argos.md).
 add_test(NAME ArgosReference.AbstractProfileAgreesOnASubset
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/argos_reference_test.sh $<TARGET_FILE:habanero>)
 set_tests_properties(ArgosReference.AbstractProfileAgreesOnASubset PROPERTIES
   ENVIRONMENT "ARGOS_LABELS=scenario-decision scenario-rendezvous scenario-stop goto-blue avoid-pheromone-thick cond-white cond-pheromone-front"
-  TIMEOUT 300 LABELS cli)
+  TIMEOUT ${T300} LABELS cli)
 add_test(NAME Campaign.ScriptDesignsAssessesAndKeepsFinishedDesigns
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/campaign_test.sh $<TARGET_FILE:habanero>)
 set_tests_properties(Campaign.ScriptDesignsAssessesAndKeepsFinishedDesigns PROPERTIES
-                     LABELS "campaign" TIMEOUT 600)
+                     LABELS "campaign" TIMEOUT ${T600})
 add_subdirectory(calibration)
 # The seeded mutation fuzzer (docs/fuzzing.md): a brief run of each target with a fixed seed.
 add_executable(habanero-fuzz fuzz/fuzz.cpp)
@@ -67,5 +77,5 @@ foreach(target_iterations fsm:200000 model:10000 csv:50000)
   add_test(NAME Fuzz.${fuzz_target}
            COMMAND habanero-fuzz ${fuzz_target} --iterations ${fuzz_iterations} --seed 1
                    --out ${CMAKE_CURRENT_BINARY_DIR})
-  set_tests_properties(Fuzz.${fuzz_target} PROPERTIES LABELS fuzz TIMEOUT 600)
+  set_tests_properties(Fuzz.${fuzz_target} PROPERTIES LABELS fuzz TIMEOUT ${T600})
 endforeach()

@@ -651,6 +651,9 @@ TEST(Hardening, CalibrationTablesWithABomOrCrLineEndsAreRead) {
     EXPECT_THAT(r.out, Not(HasSubstr("no data rows"))) << f;
     // The one row was read (a fit that nothing constrains, but a fit).
     EXPECT_THAT(r.out, HasSubstr("1 residuals")) << f << ": " << r.out;
+    // One residual, six parameters: rank deficient. The uncertainty analysis read past the
+    // singular values (there is one) before: a heap overflow under AddressSanitizer.
+    EXPECT_THAT(r.out, HasSubstr("condition inf: ILL-CONDITIONED")) << f << ": " << r.out;
   }
   // A bad value in a data table is bad data, not a bad model (the prefix said "invalid model").
   std::ofstream(dir / "bad.csv") << "time_s,spot,irradiance_W_m2,g\nsoon,a,0,200\n";

@@ -459,7 +459,7 @@ long now_ms() {
 
 // A crash is a finding too: the handler writes the input under test to the path prepared for
 // it (open/write only: it runs in a signal handler), then lets the signal end the process.
-// Sanitizers report to stderr and, with abort_on_error=1 (tests/fuzz/sanitize.env), abort.
+// Sanitizers report to stderr and, with abort_on_error=1 (the sanitize test preset), abort.
 char g_crash_path[4096];
 const char* volatile g_crash_data = nullptr;
 volatile std::size_t g_crash_size = 0;
