@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <sstream>
 #include <chrono>
 #include <memory>
 
@@ -142,6 +143,15 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
     throw core::UsageError("--floor-out: only the physics profile has a photochromic floor");
   }
 
+  std::string provenance;
+  {
+    std::ostringstream p;
+    p << "# habanero simulate: mission " << models.scenario.name << ", profile " << run.profile
+      << ", seed " << o.run.seed << ", noise " << (o.run.noise ? "on" : "off") << ", robots "
+      << run.robots << ", model_hash " << models.hash << "\n";
+    for (const auto& f : models.files) p << "# model " << f.model << " " << f.hash << " " << f.file << "\n";
+    provenance = p.str();
+  }
   // The pictures' files are opened now, so a path that cannot be written fails before the run.
   std::unique_ptr<core::AtomicFile> snapshot_file, floor_file;
   if (!o.snapshot.empty()) snapshot_file = std::make_unique<core::AtomicFile>(o.snapshot);
@@ -149,7 +159,9 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
   std::unique_ptr<core::AtomicFile> trace;
   if (!o.trace_file.empty()) {
     trace = std::make_unique<core::AtomicFile>(o.trace_file);
-    trace->stream() << kTraceHeader << '\n';
+    // Provenance first, as comment lines (the repository's CSV convention; R: read.csv(file,
+    // comment.char = "#")): what ran, and every model file with the hash of its resolved content.
+    trace->stream() << provenance << kTraceHeader << '\n';
   }
   std::unique_ptr<TopDownRenderer> renderer;
   std::unique_ptr<VideoSink> video;
@@ -204,6 +216,12 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
   if (floor_file) floor_file->commit();
   if (video) video->finish();
   if (trace) trace->commit();
+  // A camera dump's folder says what made its images.
+  if (!o.camera_dump.empty()) {
+    core::AtomicFile f((std::filesystem::path(o.camera_dump) / "provenance.txt").string());
+    f.stream() << provenance;
+    f.commit();
+  }
 
   // Every warning, for whoever reads stderr and in --json's warning_messages: the models'
   // unusual values, what the world counted (numerical trouble, e.g. ODE's solver messages,
@@ -242,6 +260,12 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
   // Sub-steps ODE's solver failed and the world redid with the wheels' other friction bound.
   j["redone_substeps"] = physics != nullptr ? physics->swarm().world().redone_substeps() : 0;
   j["model_hash"] = models.hash;
+  // The resolved model set: every file the profile uses, with the hash of its content after
+  // --set (model_hash combines them).
+  j["models"] = nlohmann::json::array();
+  for (const auto& f : models.files) {
+    j["models"].push_back({{"model", f.model}, {"file", f.file}, {"hash", f.hash}});
+  }
   j["profile"] = run.profile;
   j["floor_coloured_area_m2"] = result.floor_coloured_area;
   return j;

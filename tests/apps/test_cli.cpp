@@ -151,13 +151,34 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"validate /nonexistent.xml", "nonexistent.xml"},
         BadCase{"", "subcommand"}));
 
+TEST(Cli, JsonListsTheResolvedModelSet) {
+  const auto r = run("simulate --duration 0.1 --json --profile abstract --mission stop");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out.substr(r.out.find('{')));
+  ASSERT_TRUE(j.contains("models"));
+  std::vector<std::string> kinds;
+  for (const auto& m : j["models"]) {
+    kinds.push_back(m["model"].get<std::string>());
+    EXPECT_EQ(m["hash"].get<std::string>().size(), 16u) << m.dump();
+    EXPECT_TRUE(fs::exists(m["file"].get<std::string>())) << m.dump();
+  }
+  // The abstract profile ignores the floor material, the UV module and the camera.
+  EXPECT_EQ(kinds, (std::vector<std::string>{"physics", "epuck", "profile", "mission", "arena"}));
+}
+
 TEST(Cli, TraceHasHeaderAndOneRowPerRobotPerStep) {
   const auto path = scratch("trace.csv");
   const auto r = run("simulate --mission octagon --robots 3 --duration 1 --trace " + path.string());
   ASSERT_EQ(r.code, 0) << r.out;
   std::ifstream in(path);
   std::string header;
+  // Provenance comment lines first: the run, then one line per model file with its hash.
   std::getline(in, header);
+  EXPECT_THAT(header, HasSubstr("# habanero simulate: mission octagon, profile physics, seed 1"));
+  EXPECT_THAT(header, HasSubstr("model_hash "));
+  int models = 0;
+  while (std::getline(in, header) && header.rfind("# model ", 0) == 0) ++models;
+  EXPECT_EQ(models, 8);  // physics, epuck, material, uv_module, camera, profile, mission, arena
   EXPECT_EQ(header, "t,robot,x,y,z,yaw,pitch,roll,v_left,v_right");
   int rows = 0;
   for (std::string l; std::getline(in, l);) ++rows;
@@ -261,6 +282,10 @@ TEST(Cli, FloorOutCameraDumpSnapshotAndVideoAreWritten) {
   int images = 0;
   for (const auto& e : fs::directory_iterator(dir)) images += e.path().extension() == ".png";
   EXPECT_EQ(images, 4);  // steps 5, 10, 15, 20
+  std::ifstream provenance(dir / "provenance.txt");
+  std::string first;
+  std::getline(provenance, first);
+  EXPECT_THAT(first, HasSubstr("# habanero simulate: mission decision-making, profile physics"));
   for (const char* suffix : {"-floor.png", "-snap.png", ".mp4"}) {
     EXPECT_GT(fs::file_size(dir.string() + suffix), 1000u) << suffix;
   }
