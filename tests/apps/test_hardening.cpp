@@ -359,7 +359,8 @@ TEST(Hardening, TraceThroughASymlinkAndToDevices) {
   EXPECT_TRUE(fs::is_symlink(dir / "link.csv"));
   std::ifstream in(dir / "real.csv");
   std::string header;
-  std::getline(in, header);
+  while (std::getline(in, header) && header.rfind('#', 0) == 0) {
+  }  // provenance lines
   EXPECT_EQ(header, "t,robot,x,y,z,yaw,pitch,roll,v_left,v_right");
   EXPECT_EQ(temporaries_in(dir), 0);
   const auto null = run("simulate --duration 1 --trace /dev/null");
