@@ -456,7 +456,7 @@ int main(int argc, char** argv) {
         c.kind = habanero::app::ControllerChoice::Kind::kFsm;
         std::vector<std::string> ignored;
         c.fsm = habanero::automode::parse_fsm(fsm, {}, &ignored);
-        for (const std::string& w : ignored) std::cerr << "habanero: warning: " << w << "\n";
+        for (const std::string& message : ignored) std::cerr << "habanero: warning: " << message << "\n";
       } else if (controller == "random-walk") {
         c.kind = habanero::app::ControllerChoice::Kind::kRandomWalk;
       }

@@ -1,5 +1,9 @@
 #include "apps/media.h"
 
+#include <zlib.h>
+
+#include <cstdint>
+
 #include <dlfcn.h>
 #include <unistd.h>
 
@@ -55,9 +59,28 @@ const Plugin& plugin() {
 
 }  // namespace
 
-std::vector<unsigned char> encode_png(const cv::Mat& image) {
+std::vector<unsigned char> encode_png(const cv::Mat& image, const std::string& comment) {
   std::vector<unsigned char> out;
   if (!plugin().encode_png(&image, &out)) throw core::UsageError("PNG encoding failed");
+  // A PNG is an 8-byte signature, then chunks (length, type, data, CRC-32 of type and data);
+  // the first is IHDR (13 bytes of data). The tEXt chunk goes right after it: keyword, NUL,
+  // Latin-1 text.
+  constexpr std::size_t kAfterIhdr = 8 + 4 + 4 + 13 + 4;
+  if (comment.empty() || out.size() < kAfterIhdr) return out;
+  std::vector<unsigned char> chunk = {'t', 'E', 'X', 't'};
+  for (char c : std::string("Comment")) chunk.push_back(static_cast<unsigned char>(c));
+  chunk.push_back(0);
+  for (char c : comment) chunk.push_back(static_cast<unsigned char>(c));
+  const auto crc = static_cast<std::uint32_t>(
+      crc32(crc32(0L, Z_NULL, 0), chunk.data(), static_cast<uInt>(chunk.size())));
+  std::vector<unsigned char> bytes;
+  const auto big_endian = [&](std::uint32_t v) {
+    for (int k = 3; k >= 0; --k) bytes.push_back(static_cast<unsigned char>(v >> (8 * k)));
+  };
+  big_endian(static_cast<std::uint32_t>(chunk.size() - 4));
+  bytes.insert(bytes.end(), chunk.begin(), chunk.end());
+  big_endian(crc);
+  out.insert(out.begin() + static_cast<std::ptrdiff_t>(kAfterIhdr), bytes.begin(), bytes.end());
   return out;
 }
 

@@ -9,9 +9,10 @@
 
 namespace habanero::app {
 
-/// PNG bytes of an 8-bit (1 or 3 channel) or 16-bit grey image. Throws UsageError naming the
-/// plug-in when it cannot be loaded.
-std::vector<unsigned char> encode_png(const cv::Mat& image);
+/// PNG bytes of an 8-bit (1 or 3 channel) or 16-bit grey image, with `comment` (if not empty) as
+/// a tEXt chunk "Comment" (what made the picture: `exiftool` and `identify -verbose` show it).
+/// Throws UsageError naming the plug-in when it cannot be loaded.
+std::vector<unsigned char> encode_png(const cv::Mat& image, const std::string& comment = "");
 
 /// An MP4 writer (codec mp4v) whose file is written under a temporary name and renamed by
 /// finish(), so an interrupted run leaves none.

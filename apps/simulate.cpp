@@ -38,7 +38,8 @@ void write_trace_row(std::ostream& out, const TraceRow& r) {
   out << '\n';
 }
 
-std::vector<unsigned char> floor_png(const world::World& world, double t) {
+std::vector<unsigned char> floor_png(const world::World& world, double t,
+                                     const std::string& comment) {
   const auto* field = world.floor_field();
   if (!field) throw core::UsageError("--floor-out: the run has no photochromic floor");
   int c0 = 0, r0 = 0, c1 = field->columns() - 1, r1 = field->rows() - 1;
@@ -65,7 +66,7 @@ std::vector<unsigned char> floor_png(const world::World& world, double t) {
     image.at<std::uint16_t>(r1 - c.iy, c.ix - c0) =
         static_cast<std::uint16_t>(std::lround(std::clamp(x, 0.0, 1.0) * 65535.0));
   });
-  return encode_png(image);
+  return encode_png(image, comment);
 }
 
 namespace {
@@ -182,7 +183,7 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
     }
     if (!o.camera_dump.empty() && step % o.camera_every == 0) {
       physics->swarm().render_camera(o.camera_robot, camera_image);
-      const auto png = encode_png(camera_image);
+      const auto png = encode_png(camera_image, provenance);
       char name[64];
       std::snprintf(name, sizeof name, "robot%d-step%06ld.png", o.camera_robot, step);
       write_bytes((std::filesystem::path(o.camera_dump) / name).string(), png);
@@ -209,9 +210,9 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
   };
   if (snapshot_file) {
     renderer->draw(*run.sim, last_states, frame);
-    put_bytes(*snapshot_file, encode_png(frame));
+    put_bytes(*snapshot_file, encode_png(frame, provenance));
   }
-  if (floor_file) put_bytes(*floor_file, floor_png(physics->swarm().world(), physics->time()));
+  if (floor_file) put_bytes(*floor_file, floor_png(physics->swarm().world(), physics->time(), provenance));
   if (snapshot_file) snapshot_file->commit();
   if (floor_file) floor_file->commit();
   if (video) video->finish();

@@ -53,7 +53,8 @@ nlohmann::json run_simulate(const SimulateOptions& options, const TraceSink& ext
 /// coloured; north up: row 0 is the largest y). The whole floor when it has at most 16 M
 /// cells, else the box of the cells that received UV (plus 8 cells), so a 20 x 20 m floor does
 /// not make a 64 M-pixel file. Throws UsageError when there is no floor field.
-std::vector<unsigned char> floor_png(const world::World& world, double t);
+std::vector<unsigned char> floor_png(const world::World& world, double t,
+                                     const std::string& comment = "");
 
 /// Writes a trace row as CSV (shortest round-trip decimal form of each double).
 void write_trace_row(std::ostream& out, const TraceRow& row);

@@ -26,7 +26,7 @@ habanero_test(test_world SOURCES world/test_arena.cpp LIBS habanero_app LABELS w
 habanero_test(test_behaviours SOURCES automode/test_behaviours.cpp automode/test_trail_fade.cpp
               LIBS habanero_app
               LABELS automode)
-habanero_test(test_cli SOURCES apps/test_cli.cpp LIBS habanero_app LABELS cli)
+habanero_test(test_cli SOURCES apps/test_cli.cpp LIBS habanero_app ZLIB::ZLIB LABELS cli)
 target_compile_definitions(test_cli PRIVATE HABANERO_BINARY="$<TARGET_FILE:habanero>")
 add_dependencies(test_cli habanero)
 habanero_test(test_design_resume SOURCES apps/test_design_resume.cpp LIBS habanero_app LABELS cli)

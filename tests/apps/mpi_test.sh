@@ -7,8 +7,13 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 # CI runs as root; OpenMPI refuses root unless told otherwise.
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+# Under the sanitize preset, the ranks' leak check is off: Open MPI's plugins allocate and are
+# unloaded before LeakSanitizer runs, so their leaks have no module name a suppression could
+# match. Memory errors are still checked; the -j 1 run below keeps the leak check.
+mpi_env=()
+if [[ -n "${ASAN_OPTIONS:-}" ]]; then mpi_env=(-x "ASAN_OPTIONS=$ASAN_OPTIONS:detect_leaks=0"); fi
 args=(design --mission stop --budget 1008 --seed 11 --profile abstract --duration 10 --quiet)
-mpirun -np 3 --oversubscribe "$habanero" "${args[@]}" --out "$work/mpi" > /dev/null
+mpirun -np 3 --oversubscribe "${mpi_env[@]}" "$habanero" "${args[@]}" --out "$work/mpi" > /dev/null
 "$habanero" "${args[@]}" -j 1 --out "$work/threads" > /dev/null
 cmp "$work/mpi/evaluations.csv" "$work/threads/evaluations.csv"
 cmp "$work/mpi/best.txt" "$work/threads/best.txt"

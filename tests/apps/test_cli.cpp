@@ -1,6 +1,7 @@
 // The command line as a user meets it: exit codes, messages, JSON, trace files.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <zlib.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -288,6 +289,27 @@ TEST(Cli, FloorOutCameraDumpSnapshotAndVideoAreWritten) {
   EXPECT_THAT(first, HasSubstr("# habanero simulate: mission decision-making, profile physics"));
   for (const char* suffix : {"-floor.png", "-snap.png", ".mp4"}) {
     EXPECT_GT(fs::file_size(dir.string() + suffix), 1000u) << suffix;
+  }
+  // The PNGs say what made them: a tEXt chunk right after IHDR, with a valid CRC-32.
+  for (const std::string& file : {dir.string() + "-floor.png", dir.string() + "-snap.png",
+                                 (dir / "robot0-step000005.png").string()}) {
+    std::ifstream in(file, std::ios::binary);
+    const std::string png((std::istreambuf_iterator<char>(in)), {});
+    ASSERT_GT(png.size(), 41u) << file;
+    const auto be32 = [&](std::size_t at) {
+      std::uint32_t v = 0;
+      for (int k = 0; k < 4; ++k) v = v << 8 | static_cast<unsigned char>(png[at + k]);
+      return v;
+    };
+    const std::size_t at = 33;  // signature 8 + IHDR 25
+    const std::uint32_t length = be32(at);
+    ASSERT_EQ(png.substr(at + 4, 4), "tEXt") << file;
+    const std::string data = png.substr(at + 8, length);
+    EXPECT_EQ(data.substr(0, 8), std::string("Comment\0", 8)) << file;
+    EXPECT_THAT(data, HasSubstr("# habanero simulate: mission decision-making, profile physics")) << file;
+    EXPECT_THAT(data, HasSubstr("# model epuck ")) << file;
+    const auto crc = crc32(0L, reinterpret_cast<const Bytef*>(png.data() + at + 4), length + 4);
+    EXPECT_EQ(be32(at + 8 + length), static_cast<std::uint32_t>(crc)) << file;
   }
 }
 
