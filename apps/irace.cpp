@@ -15,7 +15,7 @@ namespace habanero::app {
 
 std::string irace_parameters() {
   std::ostringstream p;
-  p << "# Habanero (AutoMoDe) parameter space, reference.md §4, for stock irace 3.5.\n"
+  p << "# Habanero (AutoMoDe) parameter space, docs/original.md §4, for stock irace 3.5.\n"
        "# Written by `habanero irace-setup`. N{i}x{j}'s upper bound depends on NumStates (an\n"
        "# irace 3.5 dependent domain), replacing the original's patched `dependencyFile`.\n"
        "# name              switch          type values                conditions\n";

@@ -11,7 +11,7 @@
 
 namespace habanero::app {
 
-/// The Habanero grammar of reference.md §4 in irace's parameters-file syntax: 109 lines (105
+/// The Habanero grammar of docs/original.md §4 in irace's parameters-file syntax: 109 lines (105
 /// tuned, 4 constant VEL). The original patched irace's `dependencyFile` for the upper bound of
 /// N{i}x{j}; irace 3.5 writes it as a dependent domain (0, "NumStates-2").
 std::string irace_parameters();

@@ -499,7 +499,7 @@ void AbstractSimulation::stamp_pheromone() {
   for (const auto& r : robots_) {
     if (r.uv_leds == 0) continue;
     // The original lit the virtual floor LEDs around the robot centre, not under the rear UV
-    // LEDs (reference.md §6).
+    // LEDs (docs/original.md §6).
     const double radius = r.uv_leds == 9 ? profile_.thick_stamp_radius : profile_.thin_stamp_radius;
     const double r2 = radius * radius;
     const auto [iy0, iy1] = cells_within(r.position.y(), radius, grid_y0_, pitch, grid_ny_);
@@ -736,9 +736,9 @@ bool AbstractSimulation::line_of_sight_blocked(const Eigen::Vector2d& a,
       if (hides(*t, 0.0, cyl.height)) return true;
     }
   }
-  for (int b : sight_boxes_) {
-    const auto bi = static_cast<std::size_t>(b);
-    if (b == own_box) continue;
+  for (int box_index : sight_boxes_) {
+    const auto bi = static_cast<std::size_t>(box_index);
+    if (box_index == own_box) continue;
     const Box& box = boxes_[bi];
     // Cheap rejection: the box's circumscribed circle must come within reach of the segment.
     const Eigen::Vector2d m = box.centre - a;

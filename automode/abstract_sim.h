@@ -1,6 +1,6 @@
 #pragma once
 // The `abstract` fidelity profile: the ORIGINAL ARGoS abstraction of the Habanero experiments
-// (reference.md §1, §6; physics.md §5), kept so that reality-gap studies can compare it with
+// (docs/original.md §1, §6; docs/sources.md §5), kept so that reality-gap studies can compare it with
 // the physics-accurate profile on the same controllers and missions.
 //
 // What it models, per 100 ms control step, and nothing more:
@@ -37,7 +37,7 @@ namespace habanero::automode {
 
 /// Constants of the ARGoS abstraction (models/profiles/abstract.xml; sources there).
 struct AbstractProfile {
-  // Robot geometry (ARGoS e-puck, reference.md §1).
+  // Robot geometry (ARGoS e-puck, docs/original.md §1).
   double body_radius = 0.035;       ///< m
   double wheel_separation = 0.053;  ///< m between the wheels
   double body_height = 0.076;       ///< m (camera occlusion)
@@ -65,7 +65,7 @@ struct AbstractProfile {
   /// so that a wedged pile still comes apart.)
   bool blocked_pushing = false;
 
-  // Pheromone grid (reference.md §6).
+  // Pheromone grid (docs/original.md §6).
   double pheromone_pitch = 0.03;      ///< cell side, m
   int pheromone_timer = 400;          ///< steps a stamped cell stays magenta
   double thin_stamp_radius = 0.02;    ///< m around the robot centre, 3 UV LEDs

@@ -1,5 +1,5 @@
 #pragma once
-// Control software: the probabilistic finite-state machine of AutoMoDe (reference.md §2) and
+// Control software: the probabilistic finite-state machine of AutoMoDe (docs/original.md §2) and
 // the Random-Walk baseline (§9), both reading RM 4.1 inputs and writing RM 4.1 outputs.
 #include <memory>
 #include <string>
@@ -48,7 +48,7 @@ class FsmController : public Controller {
   std::vector<int> order_;
 };
 
-/// Random-Walk (reference.md §9): straight on; on an obstacle, turn in place for a random number
+/// Random-Walk (docs/original.md §9): straight on; on an obstacle, turn in place for a random number
 /// of control steps (Uniform{0..max_turn_steps-1}), then go on. It is the Exploration module
 /// without pheromone; `max_turn_steps` is its rwm.
 class RandomWalkController : public Controller {

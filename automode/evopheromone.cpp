@@ -29,7 +29,7 @@ std::string number(double v) {
   return std::string(buffer, result.ptr);
 }
 
-// Writes the 4 clipped projections of a colour vector, after the squashing of reference.md §8:
+// Writes the 4 clipped projections of a colour vector, after the squashing of docs/original.md §8:
 // the direction is kept and the length |V| becomes 2 / (1 + e^-|V|) - 1, in [0, 1).
 void colour_inputs(Eigen::Vector2d v, double* x) {
   const double length = v.norm();

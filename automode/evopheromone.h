@@ -1,5 +1,5 @@
 #pragma once
-// EvoPheromone (reference.md §8; Salman et al. 2024, Methods): a fully connected feed-forward
+// EvoPheromone (docs/original.md §8; Salman et al. 2024, Methods): a fully connected feed-forward
 // network without hidden layer, read from RM 4.1 and writing RM 4.1, and EvoStick (Francesca
 // et al., "AutoMoDe: a novel approach to the automatic design of control software for robot
 // swarms", Swarm Intelligence 8, 2014), the elitist neuroevolution that tunes its weights.
@@ -17,12 +17,12 @@
 //   60      constant 1 (the NEAT genome's own bias node)
 //
 // Why the ground is repeated: RM 4.1 hands the control software one filtered ground value
-// (the 15-reading majority filter of reference.md §1), and Rm41Input carries only that value.
+// (the 15-reading majority filter of docs/original.md §1), and Rm41Input carries only that value.
 // The original controller (ARGoS3-NEAT NeuralNetworkRM4Dot0) also fed the RM's filtered value
 // to all three ground inputs, but replaced a grey reading by a random recorded grey sample per
 // sensor; that resampling is not reproduced (it injects noise the robot's RM does not have).
 //
-// Why two constant inputs: the paper and reference.md §8 count 61 inputs and 427 = 61 x 7
+// Why two constant inputs: the paper and docs/original.md §8 count 61 inputs and 427 = 61 x 7
 // weights, but the inputs they list (8 + 3 + 24 + 24 + bias) are 60, the size of the original
 // controller's input array (NeuralNetworkRM4Dot0's m_inputs[60], its last entry a constant 1).
 // The 61st is taken to be the bias node that NEAT start genomes add to the sensor nodes (an
@@ -38,13 +38,13 @@
 // the unit vectors at pi/4, 3pi/4, 5pi/4, 7pi/4 (front-left, back-left, back-right, front-right),
 // clipped at 0, are the 4 inputs. At most two of them are non-zero. The original code projected
 // cyan on -pi/4, pi/4, 3pi/4, 5pi/4 (an index slip, i - 32 for i - 31); every colour here uses
-// the directions of reference.md §8.
+// the directions of docs/original.md §8.
 //
 // Outputs: o0..o3 are mapped linearly from [0, 1] to [0, 0.12] m/s (12 cm/s) and the wheels are
 // left = o0 - o1, right = o2 - o3, so each is in [-0.12, 0.12] m/s. The UV module shows 0, 3 or
 // 9 LEDs as o4, o5 or o6 is the largest; ties go to the first, as in the original's if-chain.
 //
-// EvoStick (evostick()), with reference.md §8's settings as defaults (EvoStickOptions):
+// EvoStick (evostick()), with docs/original.md §8's settings as defaults (EvoStickOptions):
 // - Generation 0: `population` networks with every weight drawn from U[-1, 1], as NEAT spawns
 //   its first population from a zero-weight start genome (a "cold" mutation of power 1).
 // - Every generation draws `seeds_per_generation` distinct simulation seeds; every individual,
@@ -53,7 +53,7 @@
 //   their position in the population (elites first, in their previous rank).
 // - The next generation: the best `elites` are cloned unchanged; each of the other
 //   population - elites is a mutant of a parent drawn uniformly from those elites. Mutation
-//   adds independent U[-1, 1] noise to every weight (reference.md §8: "adds uniform noise
+//   adds independent U[-1, 1] noise to every weight (docs/original.md §8: "adds uniform noise
 //   U[-1, 1] to weights", read as every weight), then clamps it to [-5, 5].
 //   `mutation_probability` < 1 perturbs each weight only with that probability (an extension;
 //   the default 1 is the reading above). NEAT's mutate_link_weights, on which the original

@@ -1,6 +1,6 @@
 #pragma once
 // Plain data describing an AutoMoDe-Habanero probabilistic finite-state machine: what the FSM
-// command line (reference.md §3) says, decoded. Ids are those of the original command line so
+// command line (docs/original.md §3) says, decoded. Ids are those of the original command line so
 // that a spec can be printed back to exactly the string it came from (fsm_string.h).
 //
 // Fields a module does not use (rwm of a Stop state, l of a Pheromone-Detected condition) are
@@ -14,7 +14,7 @@
 
 namespace habanero::automode {
 
-/// Limits of the Habanero grammar (reference.md §4): i = 0..3, j = 0..3.
+/// Limits of the Habanero grammar (docs/original.md §4): i = 0..3, j = 0..3.
 inline constexpr int kMaxStates = 4;
 inline constexpr int kMaxTransitionsPerState = 4;
 
@@ -25,7 +25,7 @@ class FsmError : public core::UsageError {
   using core::UsageError::UsageError;
 };
 
-/// Behaviour modules, with their command-line ids (reference.md §2).
+/// Behaviour modules, with their command-line ids (docs/original.md §2).
 enum class BehaviourId : int {
   kExploration = 0,
   kStop = 1,
@@ -57,7 +57,7 @@ enum class FieldOfView : int { kFront = 0, kOmnidirectional = 1 };
 /// UV module setting (`phe`): 0 → off, 1 → thin trail (3 LEDs), 2 → thick trail (9 LEDs).
 enum class PheromoneTrail : int { kNone = 0, kThin = 1, kThick = 2 };
 
-/// Which parameters each module reads (reference.md §4 conditions of the irace grammar).
+/// Which parameters each module reads (docs/original.md §4 conditions of the irace grammar).
 bool behaviour_uses_rwm(BehaviourId id);     ///< rwm: Exploration
 bool behaviour_uses_colour(BehaviourId id);  ///< clr: Go-to-/Avoid-Colour
 bool behaviour_uses_fov(BehaviourId id);     ///< fov and vel: 2, 3, 5, 6

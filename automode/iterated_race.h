@@ -1,5 +1,5 @@
 #pragma once
-// Elitist Iterated F-race as irace 3.5 does it (reference.md §7; López-Ibáñez et al., "The irace
+// Elitist Iterated F-race as irace 3.5 does it (docs/original.md §7; López-Ibáñez et al., "The irace
 // package", Operations Research Perspectives 3, 2016, and irace's R/irace.R, R/race.R,
 // R/model.R, R/generation.R), over any ParamSpace, with the target runs delegated to the
 // caller in batches.
@@ -12,7 +12,7 @@
 //   N_i = min(floor((B_i + E·T_old) / max(μ + T_each·min(5, i), T_old + T_new)), 1024)
 //   configurations, μ = max(mu, firstTest), E the elites, T_old the instances seen so far and
 //   T_new = elitistNewInstances: irace 3.5's computeNbConfigurations, which credits the elites'
-//   earlier results. In iteration 1 (E = T_old = 0) this is reference.md §7's
+//   earlier results. In iteration 1 (E = T_old = 0) this is docs/original.md §7's
 //   floor(B_i / (μ + min(5, i))); CandidateCountRule::kReferenceSummary applies that simpler
 //   form in every iteration.
 // - irace's stops before a race: fewer than min_survival + 1 configurations, no room for a new

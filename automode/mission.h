@@ -1,5 +1,5 @@
 #pragma once
-// Missions (reference.md §5): a scenario (arena, robots, duration, start region), lit blocks
+// Missions (docs/original.md §5): a scenario (arena, robots, duration, start region), lit blocks
 // with their schedules, and an objective function. Loaded from models/missions/*.xml.
 #include <Eigen/Core>
 #include <optional>

@@ -1,5 +1,5 @@
 #pragma once
-// The seven behaviours and six conditions of AutoMoDe-Habanero (reference.md §2), written
+// The seven behaviours and six conditions of AutoMoDe-Habanero (docs/original.md §2), written
 // against RM 4.1 only. Ids and parameters are those of the FSM command line (fsm_spec.h).
 #include <Eigen/Core>
 
@@ -52,7 +52,7 @@ Eigen::Vector2d proximity_vector(const Rm41Input& in);
 void wheels_towards(const Eigen::Vector2d& direction, Rm41Output& out);
 
 /// Attraction of blobs of `colour` within 4.5-30 cm and the window: sum of (1 / (d_cm + 1),
-/// angle) vectors (reference.md §2).
+/// angle) vectors (docs/original.md §2).
 Eigen::Vector2d attraction(const Rm41Input& in, BlobColour colour, FieldOfView fov);
 
 /// True if a blob of `colour` lies within 4.5-30 cm and the window.

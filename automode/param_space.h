@@ -1,7 +1,7 @@
 #pragma once
 // A configuration space in the sense of irace's parameter files: named parameters with a
 // command-line switch, a type (integer, real, categorical), a domain and an activation condition,
-// held as data so that the same Iterated F-race can tune the Habanero grammar (reference.md §4)
+// held as data so that the same Iterated F-race can tune the Habanero grammar (docs/original.md §4)
 // or a small synthetic space in a test.
 //
 // Conditions and dependent domains are small expression structures over earlier parameters,
@@ -98,7 +98,7 @@ class ParamSpace {
   const std::vector<ParamDef>& params() const { return params_; }
   const ParamDef& param(int index) const { return params_[index]; }
   int size() const { return static_cast<int>(params_.size()); }
-  /// Parameters that are tuned (not fixed): irace's nbVariable, N_param of reference.md §7.
+  /// Parameters that are tuned (not fixed): irace's nbVariable, N_param of docs/original.md §7.
   int variable_count() const;
   /// Index of a parameter by name; throws core::UsageError if there is none.
   int index(std::string_view name) const;
@@ -136,7 +136,7 @@ class ParamSpace {
   std::vector<ParamDef> params_;
 };
 
-/// The Habanero grammar of reference.md §4: NumStates, then per state i = 0..3 S{i}, RWM{i},
+/// The Habanero grammar of docs/original.md §4: NumStates, then per state i = 0..3 S{i}, RWM{i},
 /// FOV{i}, VEL{i}, CLR{i}, PHE{i}, NumConnections{i}, and per transition j = 0..3 N{i}x{j},
 /// C{i}x{j}, P{i}x{j}, F{i}x{j}, L{i}x{j}: 109 parameters, of which the 4 VEL{i} are constant
 /// (1.0) and 105 are tuned. N{i}x{j} has the dependent domain (0, NumStates − 2).
@@ -144,7 +144,7 @@ ParamSpace habanero_param_space();
 
 /// The machine a configuration of habanero_param_space() describes. N{i}x{j} = D, an index
 /// among the other states, becomes the absolute destination D + 1 if D >= i, else D
-/// (reference.md §3). Throws core::UsageError if the configuration is not valid in `space` or
+/// (docs/original.md §3). Throws core::UsageError if the configuration is not valid in `space` or
 /// the space is not the Habanero grammar.
 FsmSpec to_fsm_spec(const ParamSpace& space, const Configuration& config);
 

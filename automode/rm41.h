@@ -1,5 +1,5 @@
 #pragma once
-// Reference model RM 4.1 (reference.md §1): the only view the control software has of a robot.
+// Reference model RM 4.1 (docs/original.md §1): the only view the control software has of a robot.
 // Every fidelity profile fills the same Rm41Input and reads the same Rm41Output, so one
 // controller runs in any of them (and, in principle, on the robot).
 #include <array>
@@ -62,7 +62,7 @@ inline constexpr double kBlobMinDistance = 0.045;  ///< m: closer blobs are igno
 inline constexpr double kBlobMaxDistance = 0.30;   ///< m: farther blobs are ignored
 inline constexpr double kFrontFov = 0.26;          ///< rad: half-width of the "front" window
 
-/// The angles RM 4.1 reports for the 8 proximity sensors (reference.md §1).
+/// The angles RM 4.1 reports for the 8 proximity sensors (docs/original.md §1).
 std::array<double, 8> rm41_proximity_angles();
 
 }  // namespace habanero::automode

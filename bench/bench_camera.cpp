@@ -52,7 +52,7 @@ using Clock = std::chrono::steady_clock;
 constexpr double kPi = std::numbers::pi;
 const std::filesystem::path kModels = HABANERO_MODELS_DIR;
 
-// The missions' octagon (reference.md §5): 0.01 × 0.25 × 0.1 m blocks, LEDs at 0.067 m.
+// The missions' octagon (docs/original.md §5): 0.01 × 0.25 × 0.1 m blocks, LEDs at 0.067 m.
 std::vector<SceneBox> octagon_walls() {
   std::vector<SceneBox> boxes;
   auto add = [&](double x, double y, double yaw) {

@@ -39,7 +39,7 @@ app::ModelSet models(const std::vector<std::string>& overrides, const std::strin
   return app::load_model_set(src);
 }
 
-// Random walk (reference.md §9): straight on; when something is ahead, turn in place for a
+// Random walk (docs/original.md §9): straight on; when something is ahead, turn in place for a
 // random number of steps.
 struct RandomWalk {
   std::vector<int> turn_left;

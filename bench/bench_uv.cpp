@@ -36,7 +36,7 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-// The e-puck's body and wheels from models/epuck.xml; tyre width 5 mm (physics.md §2: the
+// The e-puck's body and wheels from models/epuck.xml; tyre width 5 mm (docs/sources.md §2: the
 // robot model has none).
 optics::RobotOccluder epuck_occluder() {
   const auto doc = core::ModelDocument::load_file(kModels / "epuck.xml");

@@ -1,5 +1,5 @@
 #pragma once
-// Fitting the e-puck's motion (physics.md §1) to a tracking log, and writing the fitted wheel
+// Fitting the e-puck's motion (docs/sources.md §1) to a tracking log, and writing the fitted wheel
 // geometry into a robot model file (the schema of models/epuck.xml).
 //
 // Model, per robot: each wheel's rim speed u follows the commanded speed c (m/s at the nominal

@@ -1,5 +1,5 @@
 #pragma once
-// Fitting the photochromic floor model (photochromic/material.h, physics.md §3) to spot colour
+// Fitting the photochromic floor model (photochromic/material.h, docs/sources.md §3) to spot colour
 // series, and writing the result as a material file (the schema of models/floor/phormica.xml).
 //
 // Model: every spot starts with fresh pigment, x = 0. Between events the irradiance is constant

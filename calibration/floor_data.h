@@ -1,5 +1,5 @@
 #pragma once
-// Floor calibration data (physics.md §6 (a), (b)): the colour of floor spots over time under a
+// Floor calibration data (docs/sources.md §6 (a), (b)): the colour of floor spots over time under a
 // known UV schedule, read from a spot time-series table or extracted from a video of the floor.
 // docs/calibration.md documents the formats with examples.
 //
@@ -22,7 +22,7 @@ namespace habanero::calibration {
 
 inline constexpr int kChannels = 3;  // R, G, B, the material's appearance channels
 
-/// What a colour column measures (physics.md §3, appearance).
+/// What a colour column measures (docs/sources.md §3, appearance).
 enum class FloorObservable {
   kSrgb8,        ///< 8-bit camera value, sRGB-encoded (cameras, videos, images): r, g, b
   kLinear8,      ///< 8-bit camera value linear in reflectance (raw, gamma off): r_linear, ...
@@ -71,7 +71,7 @@ struct FloorData {
 };
 
 /// One UV LED of the module, for converting "pwm" + "distance" columns to irradiance with the
-/// point-source law (physics.md §4): E = (pwm/255) (m+1) P h^(m+1) / (2π (ρ² + h²)^((m+3)/2)).
+/// point-source law (docs/sources.md §4): E = (pwm/255) (m+1) P h^(m+1) / (2π (ρ² + h²)^((m+3)/2)).
 struct PointSourceLed {
   double power = 0.0;       ///< radiant power at full PWM (255), W
   double half_angle = 0.0;  ///< half-intensity half-angle θ½, rad

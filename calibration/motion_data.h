@@ -1,5 +1,5 @@
 #pragma once
-// Robot tracking logs (physics.md §6 (c)): poses of robots over time from an external tracker,
+// Robot tracking logs (docs/sources.md §6 (c)): poses of robots over time from an external tracker,
 // with the wheel speeds the controller commanded. docs/calibration.md documents the format.
 //
 // A row's commanded speeds hold from its time until the robot's next row (the controller's

@@ -1,6 +1,6 @@
 #pragma once
 // Generators of the shipped sample data (models/data/), written by calibration/tools/
-// make_samples. No recording of the real floor or robots exists (physics.md §6), so the samples
+// make_samples. No recording of the real floor or robots exists (docs/sources.md §6), so the samples
 // are synthetic, and made on purpose with a process the fits do NOT assume, so that fitting
 // them shows how the fits behave on imperfect data:
 //

@@ -1,7 +1,7 @@
 <?xml version="1.0"?>
 <!-- The e-puck (v1) with Linux board, UV ring and omnidirectional turret (robots/epuck).
-     Units: metres, kilograms, seconds, radians. Sources: ../shared/spec/physics.md §1 and
-     reference.md §1 (RM 4.1); "guess" marks a value that calibration must replace. -->
+     Units: metres, kilograms, seconds, radians. Sources: docs/sources.md §1 and
+     docs/original.md §1 (RM 4.1); "guess" marks a value that calibration must replace. -->
 <epuck>
   <!-- mass: e-puck1 0.15 kg (Webots) / 0.152 kg (Enki) plus Linux board, UV ring and turret:
          guess 0.20 kg.
@@ -14,7 +14,7 @@
         com_height="0.0155" ixx="9.786e-5" iyy="8.643e-5" izz="8.749e-5"/>
   <!-- radius 0.0205: 41 mm O-ring tyre (GCtronic). separation 0.053: hardware spec (Webots 0.052,
          course templates 0.0535): calibrate by rotating in place.
-       mass 0.005 each: guess (the prototype of physics.md §2).
+       mass 0.005 each: guess (the prototype of docs/sources.md §2).
        friction 0.7: ARGoS chipmunk e-puck tyre; guess, calibrate.
        max_torque 0.05 N m: not published; the prototype found traction caps usable torque near
          0.013 N m, so any limit in 0.02-0.1 behaves alike; guess.
@@ -40,7 +40,7 @@
        constraint rows per robot to every physics step. -->
   <skids radius="0.004" front_x="0.03" back_x="-0.03" clearance="0.0002"/>
   <!-- IR proximity: 8 rays from the body edge, height 0.033 (Webots), range 0.05 beyond which
-       RM 4.1 reads 0. Headings are the angles RM 4.1 reports (reference.md §1):
+       RM 4.1 reads 0. Headings are the angles RM 4.1 reports (docs/original.md §1):
        pi/10.5884, pi/3.5999, pi/2, pi/1.2, pi/0.8571, pi/0.6667, pi/0.5806, pi/0.5247.
        curve="rm41": 298.701 d^2 - 36.8961 d + 1.08212 clipped to [0,1] (RM 4.1);
        curve="table" selects the table below (Webots LUT normalised by its 0 mm value, for
@@ -64,7 +64,7 @@
       <point distance="0.050" value="0.0293"/>
     </table>
   </proximity>
-  <!-- Ground sensors: 3 downward sensors 3 cm ahead, 9 mm apart (RM 4.1, reference.md §1).
+  <!-- Ground sensors: 3 downward sensors 3 cm ahead, 9 mm apart (RM 4.1, docs/original.md §1).
        RM 4.1 filter: last 5 readings of the 3 sensors; black if more than 10 are below 0.1,
        white if more than 10 are above 0.95, grey otherwise.
        magenta_darkening 0.1: guess. The ground sensors work in the near infrared, where a

@@ -1,9 +1,9 @@
 <?xml version="1.0"?>
 <!-- Rigid-body solver settings (world::PhysicsModel). Values chosen from the accuracy and cost
      measurements recorded in docs/physics.md ("Accuracy and cost frontier", bench_physics
-     --frontier); see physics.md §2 for the prototype that motivated them. -->
+     --frontier); see docs/sources.md §2 for the prototype that motivated them. -->
 <physics>
-  <!-- control: RM 4.1 control step, 100 ms (reference.md §1).
+  <!-- control: RM 4.1 control step, 100 ms (docs/original.md §1).
        substep: physics sub-step; dWorldStep (dense, exact LCP) at 100 ms, one sub-step per
        control step, with the contact wheel drive (models/epuck.xml) and the floor margin below,
        meets every motion accuracy target with a margin of three (spin rate -0.30 % against

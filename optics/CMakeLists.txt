@@ -1,5 +1,5 @@
 # Optics: the UV ring's ray-traced footprint and swept dose; the omnidirectional camera
-# (rendering and perception). Uses OpenCV; knows nothing of ODE (architecture.md, layers).
+# (rendering and perception). Uses OpenCV; knows nothing of ODE (docs/architecture.md, layers).
 add_library(habanero_optics
   camera_floor.cpp
   camera_mirror.cpp

@@ -1,7 +1,7 @@
 #pragma once
 // The arena floor as the camera sees it: a base reflectance factor (grey patches: 1 white,
 // 0 black or off the floor) under the photochromic coating,
-//     R_c = grey(p) · R_white,c · 10^(−2 density_c x(p, t))     (physics.md §3),
+//     R_c = grey(p) · R_white,c · 10^(−2 density_c x(p, t))     (docs/sources.md §3),
 // with x the coating's coloured fraction (photochromic::PhotochromicField). Off the field's
 // rectangle the coating is taken as uncoloured.
 //

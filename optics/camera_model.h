@@ -1,5 +1,5 @@
 #pragma once
-// The e-puck's omnidirectional camera as a model (models/optics/camera.xml, physics.md §5).
+// The e-puck's omnidirectional camera as a model (models/optics/camera.xml, docs/sources.md §5).
 //
 // Projection. The real robot's camera looks up at a convex mirror; its 352 × 288 image shows
 // the mirror as a disc of radius 140 px, and the robot's software turns the pixel radius ρ of

@@ -46,7 +46,7 @@ struct SceneBox {
   /// True if the LEDs are lit, with emission `led`.
   bool has_leds = false;
   Rgb led;
-  /// Height of the LEDs' centre above the floor, metres (reference.md §5: 0.067 m).
+  /// Height of the LEDs' centre above the floor, metres (docs/original.md §5: 0.067 m).
   double led_height = 0.067;
   /// Height of the lit band, metres (guess: an LED behind a diffuser looks 1–2 cm tall).
   double led_band_height = 0.02;

@@ -1,6 +1,6 @@
 #pragma once
 // The swept UV dose: what a moving robot's footprint deposits on the floor field during one
-// physics sub-step (architecture.md, "The tick", step 2; physics.md §4: the robot moves several
+// physics sub-step (docs/architecture.md, "The tick", step 2; docs/sources.md §4: the robot moves several
 // centimetres per control step, so the dose is integrated along the path, not stamped).
 //
 // Over a sub-step of length dt the planar pose is interpolated linearly (x, y and yaw, the yaw

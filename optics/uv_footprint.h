@@ -1,7 +1,7 @@
 #pragma once
 // The UV footprint: the irradiance the module's lit LEDs put on the floor, as a kernel of cells
 // in the robot's heading frame, ray-traced with occlusion by the robot's own body and wheels
-// (architecture.md, "Footprint"; physics.md §4).
+// (docs/architecture.md, "Footprint"; docs/sources.md §4).
 //
 // Frames. Robot frame: x forward, y left, z up, origin on the floor under the midpoint of the
 // wheel axle. Heading frame: the robot frame with the tilt removed (the floor is z = 0, x is
@@ -36,7 +36,7 @@
 
 namespace habanero::optics {
 
-/// Which LEDs are lit (reference.md §1: `phe` 0, 1, 2 → none, 3 LEDs, 9 LEDs).
+/// Which LEDs are lit (docs/original.md §1: `phe` 0, 1, 2 → none, 3 LEDs, 9 LEDs).
 enum class UvMode { kOff = 0, kThin = 1, kThick = 2 };
 
 /// The parts of the robot that shade its own UV footprint, robot frame (metres). Taken from the

@@ -13,9 +13,10 @@ namespace {
 
 constexpr double kDegree = std::numbers::pi / 180.0;
 
-// Half-intensity half-angles strictly between 0 and 90 degrees: 0 would be a laser (m → ∞) and
-// 90 an emitter whose intensity never halves (m → 0).
-core::Range half_angle_range() { return {0.0, 90.0, true, true}; }
+// Half-intensity half-angles, degrees: 0 would be a laser (m → ∞; a denormal also underflows to
+// 0 radians) and 90 an emitter whose intensity never halves (m → 0). LEDs beam between a few
+// degrees and about 70.
+core::Range half_angle_range() { return core::Range::between(0.1, 89).usual(5, 75); }
 // The cache key packs tilt bins of ±π into 24 bits each; 0.01° bins are far finer than any tilt
 // that changes the footprint, 10° far coarser than a useful one.
 core::Range tilt_step_range() { return core::Range::between(0.01, 10.0); }

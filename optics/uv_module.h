@@ -1,5 +1,5 @@
 #pragma once
-// The e-puck's UV module (physics.md §4): a row of down-facing UV LEDs at the rear of the robot
+// The e-puck's UV module (docs/sources.md §4): a row of down-facing UV LEDs at the rear of the robot
 // that lays the photochromic pheromone, and the radiometry of one LED.
 //
 // Each LED is a point source with a generalised Lambertian pattern
@@ -83,7 +83,7 @@ struct UvModuleModel {
 /// core::ModelError listing them all.
 UvModuleModel load_uv_module_model(const core::ModelDocument& document);
 
-// Radiometry of one LED (physics.md §4).
+// Radiometry of one LED (docs/sources.md §4).
 
 /// Lambertian order m = −ln 2 / ln cos θ½ for a half-intensity half-angle in (0, π/2), radians.
 double lambertian_order(double half_angle);

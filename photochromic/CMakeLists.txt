@@ -1,5 +1,5 @@
 # The photochromic floor: material model, exact kinetics, sparse field, appearance.
-# Pure C++ and Eigen: no ODE, no OpenCV (architecture.md, layers).
+# Pure C++ and Eigen: no ODE, no OpenCV (docs/architecture.md, layers).
 add_library(habanero_photochromic
   material.cpp
   kinetics.cpp

@@ -217,7 +217,7 @@ class PhotochromicField {
   std::uint32_t batch_number_ = 0;   // batches applied (mod 2^32, never 0 once one was)
 };
 
-// Appearance (physics.md §3).
+// Appearance (docs/sources.md §3).
 
 /// Reflectance (R, G, B) of the coating at coloured fraction x: R_c = R_white,c · 10^(−2 D_c),
 /// D_c = density_c · x (Beer–Lambert, light crossing the coating twice).

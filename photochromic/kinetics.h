@@ -1,5 +1,5 @@
 #pragma once
-// Exact evolution of one pigment population under constant UV irradiance (physics.md §3).
+// Exact evolution of one pigment population under constant UV irradiance (docs/sources.md §3).
 //
 // For a population with coloured fraction x and colourable fraction c (fractions of the cell's
 // whole pigment), photo-colouring rate k_uv, thermal fading rate k and fatigue β:

@@ -1,5 +1,5 @@
 #pragma once
-// Parameters of a photochromic floor coating (models/floor/*.xml), physics.md §3.
+// Parameters of a photochromic floor coating (models/floor/*.xml), docs/sources.md §3.
 //
 // The coating holds a pigment that a UV photon switches from its colourless form A to its coloured
 // form B; B reverts thermally. The pigment sits in two environments of the binder that fade at

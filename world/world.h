@@ -61,7 +61,7 @@ class World {
                       const Eigen::Vector3d& offset, const Surface* surface);
 
   /// Registers a geom that touches the floor (wheel, caster): it is collided directly with the
-  /// floor plane, which is cheaper than going through a space (physics.md §2).
+  /// floor plane, which is cheaper than going through a space (docs/sources.md §2).
   void add_floor_geom(dGeomID geom);
 
   /// One physics sub-step of length physics().substep.

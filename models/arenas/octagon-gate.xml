@@ -1,7 +1,7 @@
 <?xml version="1.0"?>
 <!-- RENDEZVOUS POINT's arena: the octagon below plus a wall of two boxes 0.4 x 0.063 x 0.15 m
-     centred at (+-0.36, -0.10), leaving a central gate |x| < 0.16 (reference.md §5).
-     The missions' elongated octagon (reference.md §5): 20 wall blocks 0.01 x 0.25 x 0.1 m,
+     centred at (+-0.36, -0.10), leaving a central gate |x| < 0.16 (docs/original.md §5).
+     The missions' elongated octagon (docs/original.md §5): 20 wall blocks 0.01 x 0.25 x 0.1 m,
      side walls at x = +-0.565 (centres y in {0, +-0.25, +-0.5}), end walls at y = +-0.81
      (centres x in {0, +-0.25}), corner blocks at (+-0.47, +-0.7175) turned +-45 degrees. Each
      block carries LEDs facing inward at 0.067 m (off here; missions light them). White

@@ -1,7 +1,7 @@
 <?xml version="1.0"?>
 <!-- Phormica floor (photochromic::PhotochromicMaterial): acrylic binder with 20 % w/w
      photochromic pigment that turns magenta under UV and fades back to white "in about 50 s"
-     (Habanero paper, Methods; physics.md §3). No measured kinetics of this coating is
+     (Habanero paper, Methods; docs/sources.md §3). No measured kinetics of this coating is
      published, so every constant below is a guess chosen to reproduce that one observation;
      calibration (habanero calibrate photochromic) must replace them.
      Units: seconds, metres, joules, kelvin.
@@ -12,7 +12,7 @@
      How the priors were chosen (the arithmetic the test "default material fades in 50 s" pins):
      * Assumed thick trail: a floor point passes under the 9-LED row of a robot moving at
        0.1 m/s; the lit spot is about 3 cm long along the track, so it is lit for 0.3 s, at a
-       guessed irradiance E = 20 W/m^2 (LED power and beam are unpublished, physics.md §4).
+       guessed irradiance E = 20 W/m^2 (LED power and beam are unpublished, docs/sources.md §4).
      * per_irradiance 0.5 m^2/J gives k_uv = 10 /s, (k_uv + k_p) 0.3 s ~ 3, so the trail reaches
        95 % of the photostationary state x_pss,p = share_p k_uv / (k_uv + k_p):
          fast: 0.6 * 10/10.2   = 0.5882 -> 0.5607 after 0.3 s,
@@ -32,12 +32,12 @@
        LEDs) for the same trail. Only the product per_irradiance * E is identifiable from floor
        data: calibrate it together with the LED power. -->
   <colouring per_irradiance="0.5"/>
-  <!-- Bi-exponential fading of photochromes in polymer (physics.md §3). fast_share 0.6,
+  <!-- Bi-exponential fading of photochromes in polymer (docs/sources.md §3). fast_share 0.6,
        fast_rate 0.2 /s (5 s lifetime): guesses. slow_rate 0.042 /s (24 s lifetime): chosen for
        the 50 s trail lifetime above. -->
   <fading fast_share="0.6" fast_rate="0.2" slow_rate="0.042"/>
   <!-- Activation energy: 80 kJ/mol, inside the 66-85 kJ/mol reported for spirooxazines in
-       polymer films (physics.md §3), i.e. rates x2.85 per 10 K near room temperature. Disabled:
+       polymer films (docs/sources.md §3), i.e. rates x2.85 per 10 K near room temperature. Disabled:
        the rates above are taken to hold at the lab's temperature, 25 C (guess). -->
   <arrhenius enabled="false" fast_activation_energy="80000" slow_activation_energy="80000"
              reference_temperature="298.15" temperature="298.15"/>
@@ -54,6 +54,6 @@
     <density r="0.08" g="0.5" b="0.12"/>
   </appearance>
   <!-- Camera side: magenta is seen where green is more than 10 % below white (guess; the real
-       robots' magenta HSV thresholds are not published, physics.md §5). -->
+       robots' magenta HSV thresholds are not published, docs/sources.md §5). -->
   <detection green_drop="0.10"/>
 </material>

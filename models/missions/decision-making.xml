@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- DECISION MAKING (reference.md §5): green on the 3 blocks of the bottom-left corner, blue on
+<!-- DECISION MAKING (docs/original.md §5): green on the 3 blocks of the bottom-left corner, blue on
      the 3 of the top-right corner, both switched off at a time drawn from U[70, 90] s (the
      paper; the original code drew U[85, 90]: set off_min to 85 for it). Maximise
      F_d = sum over steps and robots of I: 1 in the green region (x <= -0.125, y <= -0.375),

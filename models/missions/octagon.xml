@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- The missions' octagon without an objective (score 0): 8 robots for 180 s (reference.md §5),
+<!-- The missions' octagon without an objective (score 0): 8 robots for 180 s (docs/original.md §5),
      started uniformly in x in [-0.455, 0.455], y in [-0.705, 0.705] with random yaw. -->
 <mission name="octagon">
   <arena file="../arenas/octagon.xml"/>

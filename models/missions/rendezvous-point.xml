@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- RENDEZVOUS POINT (reference.md §5): blue on the 4 blocks of the bottom-right, green on the
+<!-- RENDEZVOUS POINT (docs/original.md §5): blue on the 4 blocks of the bottom-right, green on the
      4 of the bottom-left, switched off at U[70, 90] s; a wall of two boxes leaves a central gate
      (arena octagon-gate). Maximise F_r = K_in - K_out at the end, "in" being the green region
      x <= -0.17, y <= -0.10. Start: the paper says "the left side", the original code draws

@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- The e-puck's omnidirectional camera turret (optics::CameraModel, physics.md §5).
+<!-- The e-puck's omnidirectional camera turret (optics::CameraModel, docs/sources.md §5).
      Units: metres, radians, real-image pixels (the robot's 352 x 288 image), 8-bit levels.
 
      Projection: the real robot converts a blob's pixel radius rho (from the mirror centre, in a
@@ -16,12 +16,12 @@
      floor fit at its centroid radius scaled by (h - z) / h, z the height of what shows the colour:
      0 for the pheromone, the LEDs' height for lit blocks. -->
 <camera name="epuck-omnidirectional">
-  <!-- height 0.122: turret camera height of the ARGoS e-puck model and RM 4.1 (physics.md §1,
-       reference.md §1). -->
+  <!-- height 0.122: turret camera height of the ARGoS e-puck model and RM 4.1 (docs/sources.md §1,
+       docs/original.md §1). -->
   <mount height="0.122"/>
   <!-- alpha_cm 1.25455, beta 1.03848: the published distance fit of one configuration of the
-       real robot's camera software (physics.md §5); mirror_radius 140: its image's mirror disc.
-       self_mask_distance 0.045: RM 4.1 uses blobs from 4.5 cm on (reference.md §1); the turret
+       real robot's camera software (docs/sources.md §5); mirror_radius 140: its image's mirror disc.
+       self_mask_distance 0.045: RM 4.1 uses blobs from 4.5 cm on (docs/original.md §1); the turret
        and body fill the image inside it (guess: the exact edge of the self-image is not
        published). -->
   <projection alpha_cm="1.25455" beta="1.03848" mirror_radius="140" self_mask_distance="0.045"/>
@@ -37,7 +37,7 @@
        outer_radius 112 px sees the floor out to 0.86 m and an LED band at 0.067 m out to
        0.32 m: every blob the behaviours use (4.5-30 cm). -->
   <sampling bearings="60" radial_bins="26" outer_radius="112"/>
-  <!-- The real image, for reading recorded images: 352 x 288 (physics.md §5); centre and the
+  <!-- The real image, for reading recorded images: 352 x 288 (docs/sources.md §5); centre and the
        direction of the robot's front in the image: guesses (image centre, front up, not
        mirrored) to be measured on a recorded image of a known scene. -->
   <mirror_image width="352" height="288" centre_x="175.5" centre_y="143.5"
@@ -56,7 +56,7 @@
   <noise enabled="true" pixel_sigma="2" gain_sigma="0.03" white_balance_sigma="0.01"
          blur_sigma="0"/>
   <!-- HSV windows on OpenCV's 8-bit scale (hue = degrees / 2). The real robots' thresholds are
-       not published (physics.md §5): these are guesses centred on the primaries (red 0, yellow
+       not published (docs/sources.md §5): these are guesses centred on the primaries (red 0, yellow
        30, green 60, cyan 90, blue 120, magenta 150), each +-10..15 wide, with hue_min > hue_max
        wrapping through 0.
        LEDs: saturation >= 100 and value >= 100 (a lit LED is bright and saturated, a grey or
@@ -78,7 +78,7 @@
        at 30 cm covers ~ 17 px^2 (guess). max_area 100000: no upper limit (the whole disc is
        61575 px^2; guess: the real limits are not published).
        height: what shows the colour, metres above the floor: LEDs of the arena blocks at 0.067
-       (reference.md §5); the pheromone on the floor (0). A magenta LED is read as pheromone. -->
+       (docs/original.md §5); the pheromone on the floor (0). A magenta LED is read as pheromone. -->
   <blobs connectivity="8">
     <colour name="red" hue_min="170" hue_max="10" saturation_min="100" saturation_max="255"
             value_min="100" value_max="255" min_area="10" max_area="100000" height="0.067"/>

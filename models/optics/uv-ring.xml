@@ -1,13 +1,13 @@
 <?xml version="1.0"?>
-<!-- The e-puck's UV module (optics::UvModuleModel; physics.md §4): nine down-facing UV LEDs in
+<!-- The e-puck's UV module (optics::UvModuleModel; docs/sources.md §4): nine down-facing UV LEDs in
      one row across the rear of the robot, numbered 8 6 4 2 1 3 5 7 9 from left (+y) to right
-     (-y) seen from above. Mode "thin" lights the central three, "thick" all nine (reference.md
+     (-y) seen from above. Mode "thin" lights the central three, "thick" all nine (docs/original.md
      §1: `phe` 1 -> 3 LEDs, 2 -> 9 LEDs).
      Robot frame: x forward, y left, z up, origin on the floor under the wheel axle's midpoint.
      Units: metres, watts; angles in degrees.
 
      Wavelength, radiant power, beam angle and exact height of the LEDs are not published
-     (physics.md §4): every value below is a guess for calibration to replace. The floor data
+     (docs/sources.md §4): every value below is a guess for calibration to replace. The floor data
      identify only the product of the LED irradiance with the floor's per_irradiance
      (models/floor/phormica.xml), so calibrate the power together with that.
 
@@ -21,7 +21,7 @@
      thin trail's) and a peak cell irradiance of 58 W/m^2 under the thick footprint.
 -->
 <uv_module name="uv-ring">
-  <!-- pwm 200: the duty cycle the Habanero scenarios set (physics.md §4). Radiant power is
+  <!-- pwm 200: the duty cycle the Habanero scenarios set (docs/sources.md §4). Radiant power is
        taken as linear in pwm / 255 (guess: the average LED current of a PWM driver is linear in
        the duty cycle, and UV LED output is close to linear in current). -->
   <driver pwm="200"/>
@@ -33,9 +33,9 @@
          narrow 5 mm UV LEDs (15-30 degrees) and bare SMD emitters (120 degrees) on datasheets.
        power 0.0065 W radiant at full PWM (5.1 mW at pwm 200): chosen for the 6 J/m^2
          thick-trail dose above; small 365-405 nm LEDs give a few mW at 20 mA.
-       axis "0 0 -1": straight down (the row faces the floor, physics.md §4). -->
+       axis "0 0 -1": straight down (the row faces the floor, docs/sources.md §4). -->
   <leds z="0.010" half_angle="30" power="0.0065" axis="0 0 -1">
-    <!-- x -0.040: the original simulator's virtual LEDs (physics.md §4), just behind the
+    <!-- x -0.040: the original simulator's virtual LEDs (docs/sources.md §4), just behind the
          0.035 m body. y: nine LEDs evenly spread between the original's outer virtual LEDs at
          +-0.0312, a pitch of 0.0078 (guess). Listed left to right seen from above. -->
     <led id="8" x="-0.040" y="0.0312"/>
@@ -48,7 +48,7 @@
     <led id="7" x="-0.040" y="-0.0234"/>
     <led id="9" x="-0.040" y="-0.0312"/>
   </leds>
-  <!-- physics.md §4: thin lights the central three, thick all nine. -->
+  <!-- docs/sources.md §4: thin lights the central three, thick all nine. -->
   <thin leds="1 2 3"/>
   <thick leds="1 2 3 4 5 6 7 8 9"/>
   <!-- Numerical settings of the traced footprint (optics/uv_footprint.h), not physics:

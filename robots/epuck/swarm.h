@@ -1,5 +1,5 @@
 #pragma once
-// A swarm of e-pucks in one world, advanced by the tick of architecture.md: control, physics
+// A swarm of e-pucks in one world, advanced by the tick of docs/architecture.md: control, physics
 // sub-steps, sensing. Controllers are callbacks so that this layer knows nothing of automode.
 #include <functional>
 #include <memory>

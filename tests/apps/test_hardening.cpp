@@ -207,6 +207,8 @@ TEST(Hardening, ArenaAndUvModuleCoordinatesHaveARange) {
       {"arena.box[0].size_x=1e9", "must be in (0, 100]"},
       // "cannot create std::vector larger than max_size()" before.
       {"uv_module.leds.led[6].y=2147483647", "'y' = '2147483647' (from --set uv_module.leds.led[6].y): must be in [-0.2, 0.2]"},
+      // A denormal half-angle underflowed to 0 rad: "UV footprint: invalid UV module model".
+      {"uv_module.leds.half_angle=4.9e-324", "'half_angle' = '4.9e-324' (from --set uv_module.leds.half_angle): must be in [0.1, 89]"},
   };
   for (const auto& [set, message] : cases) {
     const auto r = run(kStop + "--wheels 0.1,0.1 --uv thick --set " + set);

@@ -539,7 +539,7 @@ TEST(AbstractCamera, FloorCellsBehindARobotAreHiddenByItsBody) {
   for (const auto& b : plane) {
     const Eigen::Vector2d cell(b.distance * std::cos(b.angle), b.distance * std::sin(b.angle));
     bool hidden = false;
-    for (const Eigen::Vector2d c : {Eigen::Vector2d(0.1, 0), Eigen::Vector2d(0.21, 0)}) {
+    for (const Eigen::Vector2d& c : {Eigen::Vector2d(0.1, 0), Eigen::Vector2d(0.21, 0)}) {
       // Entry parameter of the segment 0 -> cell into the circle (c, r).
       const double a = cell.squaredNorm(), bb = -c.dot(cell), cc = c.squaredNorm() - r * r;
       const double disc = bb * bb - a * cc;
@@ -627,7 +627,7 @@ MissionRun lit_mission(const std::string& name, std::uint64_t seed) {
   return r;
 }
 
-// reference.md §3's example: explore; to blue laying a thick trail; stop laying.
+// docs/original.md §3's example: explore; to blue laying a thick trail; stop laying.
 const char* kExampleFsm =
     "--nstates 3 --s0 0 --rwm0 20 --phe0 0 --n0 2 --n0x0 0 --c0x0 5 --p0x0 0.9 --l0x0 3 "
     "--f0x0 1 --n0x1 1 --c0x1 6 --p0x1 0.5 --f0x1 0 --s1 2 --clr1 3 --fov1 1 --vel1 1.0 "

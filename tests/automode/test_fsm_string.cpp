@@ -21,7 +21,7 @@ namespace {
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
 
-// reference.md §3, verbatim (its three lines).
+// docs/original.md §3, verbatim (its three lines).
 constexpr const char* kReferenceExample =
     "--nstates 3 --s0 0 --rwm0 20 --phe0 0 --n0 2 --n0x0 0 --c0x0 5 --p0x0 0.9 --l0x0 3 --f0x0 1\n"
     "--n0x1 1 --c0x1 6 --p0x1 0.5 --f0x1 0 --s1 2 --clr1 3 --fov1 1 --vel1 1.0 --phe1 2 --n1 1\n"

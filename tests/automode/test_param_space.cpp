@@ -21,7 +21,7 @@ using ::testing::HasSubstr;
 
 constexpr int kSamples = 4000;
 
-// reference.md §3 on one line.
+// docs/original.md §3 on one line.
 constexpr const char* kReferenceExample =
     "--nstates 3 --s0 0 --rwm0 20 --phe0 0 --n0 2 --n0x0 0 --c0x0 5 --p0x0 0.9 --l0x0 3 "
     "--f0x0 1 --n0x1 1 --c0x1 6 --p0x1 0.5 --f0x1 0 --s1 2 --clr1 3 --fov1 1 --vel1 1.0 "
@@ -40,7 +40,7 @@ bool In(const std::optional<double>& v, std::initializer_list<double> set) {
   return false;
 }
 
-// The conditions of reference.md §4, written out by name, independently of the space's
+// The conditions of docs/original.md §4, written out by name, independently of the space's
 // condition structures: whether parameter `name` must be active in `c`.
 bool ExpectedActive(const ParamSpace& space, const Configuration& c, const std::string& name) {
   const double n = *Get(space, c, "NumStates");

@@ -119,7 +119,7 @@ TEST(IteratedRace, MinimumBudgetIsIracesAndIsEnforced) {
 }
 
 // Recomputes, from the log and the summaries alone, the iteration budgets and candidate counts
-// of irace 3.5 (reference.md §7 and computeNbConfigurations).
+// of irace 3.5 (docs/original.md §7 and computeNbConfigurations).
 TEST(IteratedRace, IterationBudgetsAndCandidateCountsFollowIrace) {
   const ParamSpace space = SyntheticSpace();
   for (const std::int64_t budget : {180, 600, 1500, 5000}) {
@@ -148,7 +148,7 @@ TEST(IteratedRace, IterationBudgetsAndCandidateCountsFollowIrace) {
       EXPECT_LE(elites_before, 4);
     }
   }
-  // The simplified rule of reference.md §7: N_i = floor(B_i / (5 + min(5, i))).
+  // The simplified rule of docs/original.md §7: N_i = floor(B_i / (5 + min(5, i))).
   IteratedRaceOptions o = Options(3000, 3);
   o.candidate_count = CandidateCountRule::kReferenceSummary;
   const IteratedRaceResult r = iterated_race(space, o, Sequential);

@@ -79,7 +79,7 @@ TEST(FloorTable, ClippedValuesAreDropped) {
 }
 
 TEST(FloorTable, PwmAndDistanceFollowThePointSourceLaw) {
-  // E = (pwm/255) (m+1) P h^(m+1) / (2π (ρ² + h²)^((m+3)/2)), physics.md §4.
+  // E = (pwm/255) (m+1) P h^(m+1) / (2π (ρ² + h²)^((m+3)/2)), docs/sources.md §4.
   const PointSourceLed led{0.0065, 30.0 * std::numbers::pi / 180.0, 0.010, "test"};
   const double m = -std::log(2.0) / std::log(std::cos(led.half_angle));
   auto law = [&](double pwm, double rho) {

@@ -29,7 +29,7 @@ TEST(Proximity, ReadingsAtOneToFourCentimetresMatchTheResponseCurve) {
       const double expected = m.robot.proximity_response(d);
       EXPECT_NEAR(r.proximity()[sensor], expected, 0.02)
           << "sensor " << sensor << " at " << d << " m";
-      // The RM 4.1 curve itself (reference.md §1).
+      // The RM 4.1 curve itself (docs/original.md §1).
       EXPECT_NEAR(expected, 298.701 * d * d - 36.8961 * d + 1.08212, 1e-12);
     }
   }

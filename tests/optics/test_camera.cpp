@@ -104,7 +104,7 @@ SceneBox lit_block(double bearing, double distance, BlobColour colour) {
   return box;
 }
 
-// Another e-puck: body radius 0.035 m (physics.md §1), turret top above the camera (guess).
+// Another e-puck: body radius 0.035 m (docs/sources.md §1), turret top above the camera (guess).
 SceneCylinder robot_at(const Eigen::Vector2d& p) {
   SceneCylinder c;
   c.x = p.x();
@@ -198,7 +198,7 @@ struct Target {
 class MagentaSpot : public ::testing::TestWithParam<Target> {};
 
 // Spots as wide as the thin trail (4 cm: the original's cells within 2 cm of the robot,
-// reference.md §6). Smaller features can fall between the image's samples (bench_camera).
+// docs/original.md §6). Smaller features can fall between the image's samples (bench_camera).
 constexpr double kSpotRadius = 0.02;
 
 TEST_P(MagentaSpot, DetectedAtItsBearingAndDistance) {

@@ -1,4 +1,4 @@
-// Tests of the UV module (physics.md §4): the LED radiometry against closed forms, the traced
+// Tests of the UV module (docs/sources.md §4): the LED radiometry against closed forms, the traced
 // footprint against the point-source law, energy bookkeeping against view factors computed here
 // independently, the robot's own shadow, the tilt cache, the swept dose (continuity, energy,
 // alignment with the floor grid), the shipped priors against the floor's trail assumption, and
@@ -75,7 +75,7 @@ RobotOccluder transparent() {
 
 // The e-puck's body and wheels from the shipped robot model (models/epuck.xml), read here with
 // the bare XML API so this test needs no robot library. The robot model has no tyre width:
-// 5 mm is the width of the prototype's cylinder wheels (physics.md §2).
+// 5 mm is the width of the prototype's cylinder wheels (docs/sources.md §2).
 RobotOccluder epuck() {
   const auto doc = core::ModelDocument::load_file(kModels / "epuck.xml");
   const auto* body = doc.root()->FirstChildElement("body");
@@ -133,7 +133,7 @@ Quadrature gauss_legendre(int n) {
   return q;
 }
 
-// Irradiance of a downward point source at height h, horizontal distance rho (physics.md §4):
+// Irradiance of a downward point source at height h, horizontal distance rho (docs/sources.md §4):
 // E = (m + 1) P h^{m+1} / (2π (ρ² + h²)^{(m+3)/2}).
 double point_source(double power, double m, double h, double rho) {
   return (m + 1.0) * power * std::pow(h, m + 1.0) /
@@ -992,9 +992,9 @@ TEST(UvModuleFile, HalfAngleMustBeInsideZeroToNinety) {
   lines[6] = R"(    <led id="3" x="-0.04" y="-0.0078" half_angle="0"/>)";
   const std::string error = load_error(join(lines));
   EXPECT_THAT(error,
-              HasSubstr("bad.xml:4: <leds> attribute 'half_angle' = '90': must be in (0, 90)"));
+              HasSubstr("bad.xml:4: <leds> attribute 'half_angle' = '90': must be in [0.1, 89]"));
   EXPECT_THAT(error,
-              HasSubstr("bad.xml:7: <led> attribute 'half_angle' = '0': must be in (0, 90)"));
+              HasSubstr("bad.xml:7: <led> attribute 'half_angle' = '0': must be in [0.1, 89]"));
 }
 
 TEST(UvModuleFile, BadValuesAreAllReported) {

@@ -59,7 +59,7 @@ struct Segment {
   double duration;    // s
 };
 
-// The closed forms of physics.md §3, coded independently of kinetics.h: under UV
+// The closed forms of docs/sources.md §3, coded independently of kinetics.h: under UV
 // x <- x_pss + (x - x_pss) e^{-(k_uv + k) dt}, in the dark x <- x e^{-k dt}.
 class ClosedForm {
  public:
