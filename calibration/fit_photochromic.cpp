@@ -8,10 +8,13 @@
 #include <limits>
 #include <memory>
 #include <sstream>
+#include <cstdio>
+#include <fstream>
 
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/model.h"
+#include "core/random.h"
 #include "photochromic/kinetics.h"
 
 namespace habanero::calibration {
@@ -630,8 +633,17 @@ std::string material_xml(const PhotochromicFit& fit, const FloorData& data,
   c << "provenance: habanero calibrate photochromic\n";
   c << "data: " << s.data << "\n";
   for (const auto& src : data.sources) c << "  " << src << "\n";
-  c << "prior: " << prior_file
-    << " (starting values; arrhenius, detection and the parameters held come from it)\n";
+  c << "prior: " << prior_file;
+  // The prior's bytes, as the data's: a model file can change under the same name.
+  if (std::ifstream in(prior_file, std::ios::binary); in) {
+    std::ostringstream bytes;
+    bytes << in.rdbuf();
+    char hash[32];
+    std::snprintf(hash, sizeof hash, "0x%016llx",
+                  static_cast<unsigned long long>(core::fnv1a64(bytes.str())));
+    c << " (FNV-1a " << hash << ")";
+  }
+  c << " (starting values; arrhenius, detection and the parameters held come from it)\n";
   c << "fit: " << s.brief_report() << "\n";
   c << "residuals (data units):\n";
   for (const auto& g : s.residuals) {

@@ -4,6 +4,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <fstream>
+
+#include <filesystem>
+
 #include <cmath>
 #include <map>
 #include <opencv2/core.hpp>
@@ -309,6 +313,12 @@ TEST(PhotochromicFit, MaterialFileCarriesProvenance) {
               1e-9 * fit.material.fast_fading_rate);
   EXPECT_EQ(loaded.detection_green_drop, prior.detection_green_drop);
   EXPECT_EQ(loaded.reference_temperature, prior.reference_temperature);
+  // A prior file that can be read is named with the hash of its bytes, as the data is.
+  const auto prior_path = std::filesystem::temp_directory_path() / "habanero-prior-hash.xml";
+  { std::ofstream(prior_path) << "abc"; }  // FNV-1a 64 of "abc": 0xe71fa2190541574b
+  const std::string hashed = material_xml(fit, data, prior_path.string());
+  EXPECT_THAT(hashed, HasSubstr("prior: " + prior_path.string() + " (FNV-1a 0xe71fa2190541574b)"));
+  std::filesystem::remove(prior_path);
 }
 
 TEST(PhotochromicFit, VideoRoundTrip) {
