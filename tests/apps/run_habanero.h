@@ -13,9 +13,9 @@ struct Result {
   std::string out;  // stdout and stderr together
 };
 
-/// `prefix` goes before the program (e.g. "ulimit -v 1000000; ").
-inline Result run(const std::string& args, const std::string& prefix = "") {
-  const std::string cmd = prefix + std::string(HABANERO_BINARY) + " " + args + " 2>&1";
+/// Runs a shell command line, stdout and stderr together.
+inline Result run_shell(const std::string& command) {
+  const std::string cmd = command + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   std::string out;
   char buf[4096];
@@ -23,6 +23,11 @@ inline Result run(const std::string& args, const std::string& prefix = "") {
   const int status = pclose(p);
   const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   return {code, out};
+}
+
+/// The habanero program with `args`; `prefix` goes before it (e.g. "ulimit -v 1000000; ").
+inline Result run(const std::string& args, const std::string& prefix = "") {
+  return run_shell(prefix + std::string(HABANERO_BINARY) + " " + args);
 }
 
 }  // namespace habanero::test

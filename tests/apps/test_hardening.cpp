@@ -617,15 +617,12 @@ TEST(Hardening, IraceSetupWritesAbsolutePathsAndChecksItsBudget) {
   EXPECT_THAT(text, HasSubstr("'--mission' '" + (dir / "work" / "stop.xml").string() + "'"));
   EXPECT_THAT(text, HasSubstr("'--material' '" + (dir / "work" / "floor.xml").string() + "'"));
   // The target runner works from the scenario's folder, as irace calls it (it failed before).
-  const std::string call = "cd " + (dir / "setup").string() + " && ./target-runner 1 1 7 " +
-                           (dir / "work" / "stop.xml").string() +
-                           " --nstates 1 --s0 1 --phe0 0 2>&1";
-  FILE* p = popen(call.c_str(), "r");
-  char buf[256] = {0};
-  const std::size_t n = fread(buf, 1, sizeof buf - 1, p);
-  EXPECT_EQ(pclose(p), 0) << std::string(buf, n);
-  EXPECT_TRUE(habanero::core::parse_number(std::string(buf, n > 0 ? n - 1 : 0)).has_value())
-      << std::string(buf, n);
+  const auto cost = habanero::test::run_shell(
+      "cd " + (dir / "setup").string() + " && ./target-runner 1 1 7 " +
+      (dir / "work" / "stop.xml").string() + " --nstates 1 --s0 1 --phe0 0");
+  EXPECT_EQ(cost.code, 0) << cost.out;
+  EXPECT_TRUE(habanero::core::parse_number(cost.out.substr(0, cost.out.find('\n'))).has_value())
+      << cost.out;
   // irace stops at once on a budget below its minimum; it is refused up front.
   r = run("irace-setup --mission stop --budget 10 --out " + (dir / "small").string());
   EXPECT_EQ(r.code, 2) << r.out;
