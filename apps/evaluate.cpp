@@ -22,6 +22,8 @@
 
 namespace habanero::app {
 
+using core::csv_field;
+
 const char* const kEvaluationHeader =
     "label,controller,seed,score,cost,warnings,mission,profile,model_hash,wall_seconds";
 
@@ -47,15 +49,6 @@ bool split_label(const std::string& text, std::string& label, std::string& rest)
   return true;
 }
 
-std::string csv_field(const std::string& s) {
-  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"') out += '"';
-    out += c;
-  }
-  return out + "\"";
-}
 
 }  // namespace
 

@@ -1,3 +1,4 @@
+#include "core/format.h"
 #include "apps/journal.h"
 
 #include <charconv>
@@ -44,10 +45,7 @@ bool parse_integer(std::string_view s, T& v) {
 }  // namespace
 
 std::string content_hash(std::string_view bytes) {
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx",
-                static_cast<unsigned long long>(core::fnv1a64(bytes)));
-  return buf;
+  return core::hex64(core::fnv1a64(bytes));
 }
 
 std::string journal_preamble(const std::string& design_hash) {

@@ -7,7 +7,10 @@
 #include <dlfcn.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <mutex>
 
 #include "core/atomic_file.h"
@@ -84,7 +87,72 @@ std::vector<unsigned char> encode_png(const cv::Mat& image, const std::string& c
   return out;
 }
 
-VideoSink::VideoSink(const std::string& path, cv::Size size, double fps) : path_(path) {
+bool add_mp4_comment(std::vector<unsigned char>& mp4, const std::string& comment) {
+  // ISO/IEC 14496-12 boxes: a 32-bit big-endian size (1: a 64-bit size follows the type; 0: to
+  // the end of the file), a four-character type, the content.
+  const auto be32 = [&](std::size_t at) {
+    return (std::uint32_t{mp4[at]} << 24) | (std::uint32_t{mp4[at + 1]} << 16) |
+           (std::uint32_t{mp4[at + 2]} << 8) | std::uint32_t{mp4[at + 3]};
+  };
+  std::size_t at = 0, moov = 0, moov_header = 0;
+  bool found = false, last = false;
+  while (at + 8 <= mp4.size()) {
+    std::uint64_t size = be32(at);
+    std::size_t header = 8;
+    if (size == 1) {
+      if (at + 16 > mp4.size()) return false;
+      size = (std::uint64_t{be32(at + 8)} << 32) | be32(at + 12);
+      header = 16;
+    } else if (size == 0) {
+      size = mp4.size() - at;
+    }
+    if (size < header || size > mp4.size() - at) return false;
+    const bool is_moov = std::equal(mp4.begin() + static_cast<std::ptrdiff_t>(at + 4),
+                                    mp4.begin() + static_cast<std::ptrdiff_t>(at + 8), "moov");
+    if (is_moov) {
+      found = true;
+      moov = at;
+      moov_header = header;
+    }
+    at += static_cast<std::size_t>(size);
+    last = is_moov && at == mp4.size();
+  }
+  if (!found || !last || at != mp4.size()) return false;
+  const std::string text = comment.substr(0, 0xFFFF);
+  std::vector<unsigned char> udta;
+  const auto put32 = [&](std::uint32_t v) {
+    for (int k = 3; k >= 0; --k) udta.push_back(static_cast<unsigned char>(v >> (8 * k)));
+  };
+  const auto cmt_size = static_cast<std::uint32_t>(8 + 4 + text.size());
+  put32(8 + cmt_size);
+  for (char c : std::string("udta")) udta.push_back(static_cast<unsigned char>(c));
+  put32(cmt_size);
+  udta.push_back(0xA9);
+  for (char c : std::string("cmt")) udta.push_back(static_cast<unsigned char>(c));
+  // QuickTime's international text: a 16-bit length, a 16-bit language code (0: unspecified).
+  udta.push_back(static_cast<unsigned char>(text.size() >> 8));
+  udta.push_back(static_cast<unsigned char>(text.size() & 0xFF));
+  udta.push_back(0);
+  udta.push_back(0);
+  udta.insert(udta.end(), text.begin(), text.end());
+  const std::uint64_t new_size = mp4.size() - moov + udta.size();
+  if (moov_header == 8) {
+    if (new_size > 0xFFFFFFFFu) return false;
+    for (int k = 0; k < 4; ++k) {
+      mp4[moov + static_cast<std::size_t>(k)] = static_cast<unsigned char>(new_size >> (8 * (3 - k)));
+    }
+  } else {
+    for (int k = 0; k < 8; ++k) {
+      mp4[moov + 8 + static_cast<std::size_t>(k)] =
+          static_cast<unsigned char>(new_size >> (8 * (7 - k)));
+    }
+  }
+  mp4.insert(mp4.end(), udta.begin(), udta.end());
+  return true;
+}
+
+VideoSink::VideoSink(const std::string& path, cv::Size size, double fps, std::string comment)
+    : path_(path), comment_(std::move(comment)) {
   // Through a symbolic link to the file it names (core/atomic_file.h); never onto a device.
   const auto problem = core::output_file_problem(path);
   if (!problem.empty()) throw core::UsageError("--video: " + problem);
@@ -116,6 +184,20 @@ void VideoSink::add(const cv::Mat& frame) { plugin().video_write(writer_, &frame
 void VideoSink::finish() {
   plugin().video_close(writer_);
   writer_ = nullptr;
+  if (!comment_.empty()) {
+    std::vector<unsigned char> bytes;
+    {
+      std::ifstream in(tmp_, std::ios::binary);
+      bytes.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    // A layout the comment cannot be added to keeps its video, without the comment.
+    if (add_mp4_comment(bytes, comment_)) {
+      std::ofstream out(tmp_, std::ios::binary | std::ios::trunc);
+      out.write(reinterpret_cast<const char*>(bytes.data()),
+                static_cast<std::streamsize>(bytes.size()));
+      if (!out.flush()) throw core::UsageError("--video: cannot write '" + tmp_ + "'");
+    }
+  }
   std::error_code ec;
   std::filesystem::rename(tmp_, target_, ec);
   if (ec) throw core::UsageError("--video: cannot write '" + path_ + "': " + ec.message());

@@ -14,11 +14,19 @@ namespace habanero::app {
 /// Throws UsageError naming the plug-in when it cannot be loaded.
 std::vector<unsigned char> encode_png(const cv::Mat& image, const std::string& comment = "");
 
+/// `mp4` (the bytes of an MP4 file) with `comment` as a QuickTime user-data comment: a box
+/// "\xA9cmt" in a "udta" box at the end of "moov" (ffprobe shows it as the tag `comment`,
+/// exiftool as Comment). Only when "moov" is the file's last top-level box, as FFmpeg's MP4
+/// muxer writes it, since moving the boxes after it would break the sample offsets; returns
+/// false, leaving `mp4` unchanged, otherwise or when the file is not a well-formed MP4.
+/// A comment longer than 65,535 bytes is cut there (the box's 16-bit length).
+bool add_mp4_comment(std::vector<unsigned char>& mp4, const std::string& comment);
+
 /// An MP4 writer (codec mp4v) whose file is written under a temporary name and renamed by
-/// finish(), so an interrupted run leaves none.
+/// finish(), so an interrupted run leaves none. The file carries `comment` (add_mp4_comment).
 class VideoSink {
  public:
-  VideoSink(const std::string& path, cv::Size size, double fps);
+  VideoSink(const std::string& path, cv::Size size, double fps, std::string comment = "");
   VideoSink(const VideoSink&) = delete;
   VideoSink& operator=(const VideoSink&) = delete;
   ~VideoSink();
@@ -26,7 +34,7 @@ class VideoSink {
   void finish();
 
  private:
-  std::string path_, target_, tmp_;
+  std::string path_, target_, tmp_, comment_;
   std::unique_ptr<core::LiveTemporary> live_;
   void* writer_ = nullptr;
   bool finished_ = false;

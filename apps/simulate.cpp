@@ -1,3 +1,4 @@
+#include "core/format.h"
 #include "apps/simulate.h"
 #include "apps/media.h"
 #include "apps/render.h"
@@ -20,11 +21,7 @@ namespace habanero::app {
 const char* const kTraceHeader = "t,robot,x,y,z,yaw,pitch,roll,v_left,v_right";
 
 namespace {
-void put(std::ostream& out, double v) {
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  out.write(buf, r.ptr - buf);
-}
+void put(std::ostream& out, double v) { out << core::shortest_number(v); }
 }  // namespace
 
 void write_trace_row(std::ostream& out, const TraceRow& r) {
@@ -170,7 +167,7 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
   if (!o.video.empty() || !o.snapshot.empty()) {
     renderer = std::make_unique<TopDownRenderer>(run.sim->arena());
   }
-  if (!o.video.empty()) video = std::make_unique<VideoSink>(o.video, renderer->size(), 30.0);
+  if (!o.video.empty()) video = std::make_unique<VideoSink>(o.video, renderer->size(), 30.0, provenance);
   std::vector<int> last_states;
   cv::Mat camera_image;
   long step = 0;

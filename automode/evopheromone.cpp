@@ -1,3 +1,4 @@
+#include "core/format.h"
 #include "automode/replay.h"
 #include "automode/evopheromone.h"
 
@@ -23,11 +24,7 @@ using core::UsageError;
 
 namespace {
 
-std::string number(double v) {
-  char buffer[64];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, v);
-  return std::string(buffer, result.ptr);
-}
+std::string number(double v) { return core::shortest_number(v); }
 
 // Writes the 4 clipped projections of a colour vector, after the squashing of docs/original.md §8:
 // the direction is kept and the length |V| becomes 2 / (1 + e^-|V|) - 1, in [0, 1).

@@ -1,3 +1,4 @@
+#include "core/format.h"
 #include "automode/fsm_spec.h"
 
 #include <charconv>
@@ -27,13 +28,7 @@ bool valid_trail(PheromoneTrail t) {
   return v >= 0 && v <= 2;
 }
 
-// Shortest round-trip text, so that a value just outside a bound (1.0000000000000002) is shown
-// as it is rather than rounded into the range by a fixed precision.
-std::string number(double v) {
-  char buffer[64];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, v);
-  return std::string(buffer, result.ptr);
-}
+std::string number(double v) { return core::shortest_number(v); }
 
 [[noreturn]] void fail(const std::string& field, const std::string& value,
                        const std::string& rule) {

@@ -1,3 +1,4 @@
+#include "core/format.h"
 #include "automode/replay.h"
 #include "automode/iterated_race.h"
 
@@ -23,11 +24,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // irace's model starts every numeric standard deviation at half the range (init.model.numeric).
 constexpr double kInitialRelativeSd = 0.5;
 
-std::string number(double v) {
-  char buffer[64];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, v);
-  return std::string(buffer, result.ptr);
-}
+std::string number(double v) { return core::shortest_number(v); }
 
 [[noreturn]] void fail_option(const std::string& field, const std::string& value,
                               const std::string& rule) {

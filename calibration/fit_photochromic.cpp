@@ -1,3 +1,4 @@
+#include "core/format.h"
 #include "calibration/fit_photochromic.h"
 
 #include <algorithm>
@@ -638,10 +639,7 @@ std::string material_xml(const PhotochromicFit& fit, const FloorData& data,
   if (std::ifstream in(prior_file, std::ios::binary); in) {
     std::ostringstream bytes;
     bytes << in.rdbuf();
-    char hash[32];
-    std::snprintf(hash, sizeof hash, "0x%016llx",
-                  static_cast<unsigned long long>(core::fnv1a64(bytes.str())));
-    c << " (FNV-1a " << hash << ")";
+    c << " (FNV-1a 0x" << core::hex64(core::fnv1a64(bytes.str())) << ")";
   }
   c << " (starting values; arrhenius, detection and the parameters held come from it)\n";
   c << "fit: " << s.brief_report() << "\n";

@@ -1,3 +1,4 @@
+#include "core/format.h"
 #include "calibration/floor_data.h"
 
 #include <algorithm>
@@ -18,11 +19,7 @@ namespace habanero::calibration {
 
 namespace {
 
-std::string hex(std::uint64_t v) {
-  char buffer[19];
-  std::snprintf(buffer, sizeof buffer, "0x%016llx", static_cast<unsigned long long>(v));
-  return buffer;
-}
+std::string hex(std::uint64_t v) { return "0x" + core::hex64(v); }
 
 std::string format(double v) {
   char buffer[32];

@@ -1,10 +1,39 @@
 #pragma once
 // Numbers in messages: the shortest readable form at a given precision ("0.0205", "1e-09").
+#include <charconv>
 #include <sstream>
 #include <string>
 #include <string_view>
 
 namespace habanero::core {
+
+/// The shortest text that reads back as exactly `v` (std::to_chars): for files a program reads
+/// again, and for messages about a value just outside a bound (1.0000000000000002 stays so).
+inline std::string shortest_number(double v) {
+  char buffer[32];
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, v);
+  return std::string(buffer, result.ptr);
+}
+
+/// 16 lower-case hex digits of a 64-bit value (hashes: FNV-1a of model files, journals, data).
+inline std::string hex64(unsigned long long v) {
+  static const char digits[] = "0123456789abcdef";
+  std::string out(16, '0');
+  for (int i = 15; i >= 0; --i, v >>= 4) out[static_cast<std::size_t>(i)] = digits[v & 15];
+  return out;
+}
+
+/// A CSV field (RFC 4180): quoted, with its quotes doubled, when it holds a comma, a quote or a
+/// line break; as it is otherwise.
+inline std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  return out + "\"";
+}
 
 inline std::string format_number(double v, int significant_digits = 10) {
   std::ostringstream s;

@@ -16,6 +16,7 @@
 #include <thread>
 #include <vector>
 
+#include "apps/media.h"
 #include "tests/apps/run_habanero.h"
 
 namespace {
@@ -310,6 +311,61 @@ TEST(Cli, FloorOutCameraDumpSnapshotAndVideoAreWritten) {
     EXPECT_THAT(data, HasSubstr("# model epuck ")) << file;
     const auto crc = crc32(0L, reinterpret_cast<const Bytef*>(png.data() + at + 4), length + 4);
     EXPECT_EQ(be32(at + 8 + length), static_cast<std::uint32_t>(crc)) << file;
+  }
+  // So does the video: moov, the last top-level box, ends in udta > \xA9cmt, and every
+  // top-level box's size adds up to the file's.
+  std::ifstream in(dir.string() + ".mp4", std::ios::binary);
+  const std::string mp4((std::istreambuf_iterator<char>(in)), {});
+  const auto be32 = [&](std::size_t at) {
+    std::uint32_t v = 0;
+    for (int k = 0; k < 4; ++k) v = v << 8 | static_cast<unsigned char>(mp4[at + k]);
+    return v;
+  };
+  std::size_t at = 0, moov = std::string::npos;
+  while (at + 8 <= mp4.size()) {
+    if (mp4.substr(at + 4, 4) == "moov") moov = at;
+    ASSERT_GE(be32(at), 8u);
+    at += be32(at);
+  }
+  EXPECT_EQ(at, mp4.size());
+  ASSERT_NE(moov, std::string::npos);
+  const auto udta = mp4.rfind("udta");
+  ASSERT_NE(udta, std::string::npos);
+  EXPECT_EQ(udta - 4 + be32(udta - 4), mp4.size());
+  EXPECT_EQ(mp4.substr(udta + 8, 4), "\xA9" "cmt");
+  const std::string comment = mp4.substr(udta + 16);
+  EXPECT_EQ(comment.size(), (static_cast<unsigned char>(mp4[udta + 12]) << 8 |
+                             static_cast<unsigned char>(mp4[udta + 13])));
+  EXPECT_THAT(comment, HasSubstr("# habanero simulate: mission decision-making, profile physics"));
+  EXPECT_THAT(comment, HasSubstr("model_hash "));
+}
+
+TEST(Cli, Mp4CommentGoesOnlyWhereTheLayoutAllows) {
+  using habanero::app::add_mp4_comment;
+  const auto box = [](const std::string& type, const std::string& content) {
+    std::string b(4, '\0');
+    const auto n = static_cast<std::uint32_t>(8 + content.size());
+    for (int k = 0; k < 4; ++k) b[k] = static_cast<char>(n >> (8 * (3 - k)));
+    return b + type + content;
+  };
+  const auto bytes = [](const std::string& s) { return std::vector<unsigned char>(s.begin(), s.end()); };
+  const std::string ftyp = box("ftyp", "isom0000"), mdat = box("mdat", "frames"),
+                    moov = box("moov", box("mvhd", "header"));
+  // moov last: the comment is appended inside it and its size grows by the udta box's.
+  auto good = bytes(ftyp + mdat + moov);
+  ASSERT_TRUE(add_mp4_comment(good, "made by a test"));
+  const std::string udta = box("udta", box("\xA9" "cmt", std::string("\0\x0e\0\0", 4) + "made by a test"));
+  EXPECT_EQ(std::string(good.begin(), good.end()),
+            ftyp + mdat + box("moov", box("mvhd", "header") + udta));
+  // moov before mdat (a "fast start" file): growing moov would shift the samples; unchanged.
+  auto fast = bytes(ftyp + moov + mdat);
+  EXPECT_FALSE(add_mp4_comment(fast, "x"));
+  EXPECT_EQ(fast, bytes(ftyp + moov + mdat));
+  // Not an MP4 (a size past the end, no moov, too short): unchanged.
+  for (std::string bad : {ftyp + mdat, std::string("\0\0\0\x40moov"), std::string("moo")}) {
+    auto b = bytes(bad);
+    EXPECT_FALSE(add_mp4_comment(b, "x"));
+    EXPECT_EQ(b, bytes(bad));
   }
 }
 
