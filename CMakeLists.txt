@@ -47,6 +47,7 @@ add_subdirectory(world)
 add_subdirectory(robots/epuck)
 add_subdirectory(automode)
 add_subdirectory(calibration)
+add_subdirectory(study)
 add_subdirectory(apps)
 
 if(HABANERO_BUILD_TESTS)

@@ -23,9 +23,11 @@
 #include "core/allocator.h"
 #include "apps/design.h"
 #include "apps/evaluate.h"
+#include "apps/gap.h"
 #include "apps/irace.h"
 #include "apps/mission_run.h"
 #include "apps/model_set.h"
+#include "apps/realities.h"
 #include "core/atomic_file.h"
 #include "core/simd.h"
 #include "apps/simulate.h"
@@ -382,10 +384,66 @@ int main(int argc, char** argv) {
   cal->prefix_command();
   cal->set_help_flag();
 
+  // realities
+  habanero::app::RealitiesOptions re;
+  std::string re_seed = "1";
+  auto* rea = app.add_subcommand(
+      "realities", "Write pseudo-realities: model folders drawn from a perturbation file");
+  rea->add_option("--perturb", re.perturb, "Perturbation file (docs/perturbations.md)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  rea->add_option("--count", re.count, "Number of realities, 1 .. 100000")
+      ->check(count_in(1, 100000))
+      ->capture_default_str();
+  rea->add_option("--seed", re_seed, "Seed of the draws (0 .. 2^64-1)")->capture_default_str();
+  rea->add_option("--out", re.out, "Output folder (new; --force replaces one this command wrote)")
+      ->required();
+  rea->add_option("--models", re.models_dir, "Folder of the model files to perturb")
+      ->check(CLI::ExistingDirectory);
+  rea->add_flag("--force", re.force, "Replace an existing output folder of realities");
+
+  // gap
+  habanero::app::GapOptions ga;
+  std::string ga_seeds = "1..10", ga_noise = "on", ga_profile = "physics", ga_realities_seed = "1";
+  int ga_robots = 0;
+  double ga_duration = 0;
+  bool ga_quiet = false;
+  auto* gap = app.add_subcommand(
+      "gap", "Run controllers in the design model and in pseudo-realities; report the gap");
+  gap->add_option("--mission", ga.sources.mission, "Mission name or file")->required();
+  gap->add_option("--controllers", ga.controllers_file,
+                  "Controllers file (as evaluate's: 'label: <controller>' lines)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  auto* ga_realities_opt = gap->add_option("--realities", ga.realities_dir,
+                                           "Folder written by `habanero realities`")
+                               ->check(CLI::ExistingDirectory);
+  auto* ga_perturb_opt = gap->add_option("--perturb", ga.perturb,
+                                         "Perturbation file: draw the realities into OUT/realities")
+                             ->check(CLI::ExistingFile);
+  gap->add_option("--count", ga.count, "Realities to draw with --perturb")->check(count_in(1, 100000));
+  gap->add_option("--realities-seed", ga_realities_seed, "Seed of the draws with --perturb")
+      ->capture_default_str();
+  gap->add_option("--seeds", ga_seeds, "Run seeds A..B, the same in every model")
+      ->capture_default_str();
+  gap->add_option("-j,--jobs", ga.jobs, "Parallel runs (threads), 1 .. 256")->capture_default_str();
+  gap->add_option("--out", ga.out, "Output folder")->required();
+  gap->add_flag("--resume", ga.resume, "Continue the study in --out (same options)");
+  gap->add_option("--profile", ga_profile, "Fidelity profile of every model")->capture_default_str();
+  gap->add_option("--noise", ga_noise, "Noise")->check(CLI::IsMember({"on", "off"}))->capture_default_str();
+  auto* ga_robots_opt = gap->add_option("--robots", ga_robots, "Robots")->check(count_in(1, 1000));
+  auto* ga_duration_opt =
+      gap->add_option("--duration", ga_duration, "Run length, s")->check(duration_check());
+  gap->add_flag("--quiet", ga_quiet, "No progress on stderr");
+  add_model_options(gap, ga.sources);
+  ga_realities_opt->excludes(ga_perturb_opt);
+
   // validate
   std::vector<std::string> validate_files;
   auto* v = app.add_subcommand("validate", "Check model files and report every problem found");
-  v->add_option("files", validate_files, "Model files (physics, epuck, arena or mission)")
+  v->add_option("files", validate_files,
+                "Model files (physics, epuck, material, uv_module, camera, profile, arena, "
+                "mission) or perturbation files")
       ->required();
 
   try {
@@ -614,6 +672,51 @@ int main(int argc, char** argv) {
       std::cerr << "irace-setup: wrote " << is.out.string()
                 << "/{parameters.txt,scenario.txt,instances.txt,target-runner}; run: cd "
                 << is.out.string() << " && irace --scenario scenario.txt\n";
+      return 0;
+    }
+    if (*gap) {
+      // A file or an override given here would replace the perturbed one in every reality.
+      for (const char* flag : {"--robot", "--physics", "--material", "--set"}) {
+        if (gap->count(flag) > 0) {
+          throw UsageError(std::string("gap: ") + flag + " would apply to every reality too, "
+                           "undoing its perturbation: put the models in a folder, give it "
+                           "to `realities --models` and to gap's --models");
+        }
+      }
+      if (!*ga_realities_opt && !*ga_perturb_opt) {
+        throw UsageError("gap: give --realities DIR or --perturb FILE --count N");
+      }
+      if (*ga_perturb_opt && gap->count("--count") == 0) {
+        throw UsageError("gap: --perturb needs --count N");
+      }
+      ga.stop = &g_stop;
+      std::tie(ga.first_seed, ga.last_seed) = habanero::app::parse_seed_range(ga_seeds);
+      ga.realities_seed = parse_seed(ga_realities_seed);
+      ga.sources.profile = ga_profile;
+      ga.run.noise = ga_noise == "on";
+      if (*ga_robots_opt) ga.run.robots = ga_robots;
+      if (*ga_duration_opt) ga.run.duration = ga_duration;
+      ga.progress = !ga_quiet;
+      try {
+        const auto r = habanero::app::run_gap(ga);
+        std::cerr << "gap: " << r.models << " models (" << r.simulated << " run now, "
+                  << r.models - r.simulated << " read back), " << r.rows.size() << " runs; "
+                  << (ga.out / "report.md").string() << ", " << (ga.out / "gap.csv").string()
+                  << "\n";
+      } catch (const habanero::core::Interrupted&) {
+        std::cerr << "\nhabanero: interrupted; every finished model is in "
+                  << (ga.out / "runs").string() << ": continue with the same command and --resume\n";
+        return 130;
+      }
+      return 0;
+    }
+    if (*rea) {
+      re.seed = parse_seed(re_seed);
+      re.stop = &g_stop;
+      const auto r = habanero::app::write_realities(re);
+      std::cerr << "realities: " << r.folders.size() << " model folders, " << r.draws
+                << " values drawn, in " << re.out.string() << " (draws.csv, realities.json); "
+                << "run in one with --models " << (re.out / "reality-…").string() << "\n";
       return 0;
     }
     if (*v) {

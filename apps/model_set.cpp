@@ -1,4 +1,5 @@
 #include "apps/model_set.h"
+#include "apps/realities.h"
 #include "core/format.h"
 
 #include <cstdio>
@@ -186,11 +187,7 @@ ModelSet load_model_set(const ModelSources& sources) {
     set.warnings.insert(set.warnings.end(), d.warnings().begin(), d.warnings().end());
   }
 
-  const auto hex = [](std::uint64_t v) {
-    char buf[17];
-    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
-    return std::string(buf);
-  };
+  const auto hex = [](std::uint64_t v) { return core::hex64(v); };
   const bool abstract = set.profile_kind == "abstract";
   std::uint64_t h = core::fnv1a64("habanero-model-v1");
   for (int k = kPhysics; k <= kArena; ++k) {
@@ -273,14 +270,21 @@ std::vector<std::string> validate_model_file(const std::filesystem::path& file) 
                              "' does not exist");
         }
       }
+    } else if (root == "perturbations") {
+      // Its entries must name parameters of the shipped models (a study may perturb another
+      // models folder: `realities --models` checks against that one).
+      const auto found = perturbation_problems(study::load_perturbations(doc), HABANERO_MODELS_DIR);
+      problems.insert(problems.end(), found.begin(), found.end());
     } else {
       problems.push_back(file.string() + ":" + std::to_string(doc.root()->GetLineNum()) +
                          ": unknown kind of model <" + root +
-                         "> (expected physics, epuck, material, uv_module, camera, profile, arena or "
-                         "mission)");
+                         "> (expected physics, epuck, material, uv_module, camera, profile, arena, "
+                         "mission or perturbations)");
     }
   } catch (const core::ModelError& e) {
     collect(e);
+  } catch (const core::UsageError& e) {
+    problems.push_back(e.what());
   }
   return problems;
 }

@@ -150,7 +150,9 @@ void ModelDocument::add_warning(std::string warning) const {
 
 std::string ModelDocument::root_name() const { return doc_->RootElement()->Name(); }
 
-bool ModelDocument::apply_override(std::string_view path, std::string_view value) {
+std::pair<tinyxml2::XMLElement*, std::string> ModelDocument::resolve(std::string_view path,
+                                                                    std::string_view what) const {
+  const std::string flag = std::string(what) + " " + std::string(path);
   std::vector<std::string> segments;
   std::size_t start = 0;
   while (true) {
@@ -159,7 +161,7 @@ bool ModelDocument::apply_override(std::string_view path, std::string_view value
     if (dot == std::string_view::npos) break;
     start = dot + 1;
   }
-  if (segments.size() < 2 || segments.front() != root_name()) return false;
+  if (segments.size() < 2 || segments.front() != root_name()) return {nullptr, ""};
   tinyxml2::XMLElement* element = doc_->RootElement();
   std::string walked = segments.front();
   for (std::size_t i = 1; i + 1 < segments.size(); ++i) {
@@ -170,7 +172,7 @@ bool ModelDocument::apply_override(std::string_view path, std::string_view value
       const auto parsed = parse_number(std::string_view(name).substr(
           bracket + 1, close == std::string::npos ? std::string::npos : close - bracket - 1));
       if (close != name.size() - 1 || !parsed || *parsed < 0 || *parsed != std::floor(*parsed)) {
-        throw UsageError("--set " + std::string(path) + ": bad element index in '" + name + "'");
+        throw UsageError(flag + ": bad element index in '" + name + "'");
       }
       index = static_cast<int>(*parsed);
       name = name.substr(0, bracket);
@@ -182,18 +184,39 @@ bool ModelDocument::apply_override(std::string_view path, std::string_view value
       for (auto* c = element->FirstChildElement(); c; c = c->NextSiblingElement()) {
         known += std::string(known.empty() ? "" : ", ") + c->Name();
       }
-      throw UsageError("--set " + std::string(path) + ": unknown path: <" + walked +
-                       "> in " + file_ + " has no element '" + segments[i] + "'" +
+      throw UsageError(flag + ": unknown path: <" + walked + "> in " + file_ +
+                       " has no element '" + segments[i] + "'" +
                        (known.empty() ? "" : " (it has: " + known + ")"));
     }
     element = next;
     walked += "." + segments[i];
   }
   const std::string& attribute = segments.back();
-  if (attribute.empty()) throw UsageError("--set " + std::string(path) + ": empty attribute name");
+  if (attribute.empty()) throw UsageError(flag + ": empty attribute name");
+  return {element, attribute};
+}
+
+bool ModelDocument::apply_override(std::string_view path, std::string_view value) {
+  const auto [element, attribute] = resolve(path, "--set");
+  if (element == nullptr) return false;
   element->SetAttribute(attribute.c_str(), std::string(value).c_str());
   overrides_.push_back({element, attribute, std::string(path)});
   return true;
+}
+
+std::optional<std::string> ModelDocument::value_at(std::string_view path,
+                                                   std::string_view what) const {
+  const auto [element, attribute] = resolve(path, what);
+  if (element == nullptr) return std::nullopt;
+  const char* v = element->Attribute(attribute.c_str());
+  if (v == nullptr) return std::nullopt;
+  return std::string(v);
+}
+
+std::string ModelDocument::text() const {
+  tinyxml2::XMLPrinter printer;
+  doc_->Print(&printer);
+  return std::string(printer.CStr(), static_cast<std::size_t>(std::max(0, printer.CStrSize() - 1)));
 }
 
 std::optional<std::string> ModelDocument::override_of(const tinyxml2::XMLElement* element,

@@ -80,6 +80,13 @@ class ModelDocument {
   /// returns false otherwise. Throws UsageError if an element on the path does not exist.
   /// A missing final attribute is created: the loader then accepts it or reports it unknown.
   bool apply_override(std::string_view path, std::string_view value);
+  /// The text of the attribute `path` (as in apply_override) names; nullopt if the path's root
+  /// is not this document's or its element exists without that attribute. Throws UsageError
+  /// if an element on the path does not exist (the message starts with `what`).
+  std::optional<std::string> value_at(std::string_view path, std::string_view what = "--set") const;
+  /// The document as XML text, comments kept: what a derived model file (a pseudo-reality)
+  /// writes.
+  std::string text() const;
   /// True if `attribute` of `element` was set by an override (used to word error messages).
   std::optional<std::string> override_of(const tinyxml2::XMLElement* element,
                                          std::string_view attribute) const;
@@ -89,6 +96,10 @@ class ModelDocument {
   std::string canonical() const;
 
  private:
+  /// The element `path` leads to (all its segments but the last) and the attribute's name;
+  /// element nullptr if the root is not this document's. Throws UsageError as apply_override.
+  std::pair<tinyxml2::XMLElement*, std::string> resolve(std::string_view path,
+                                                         std::string_view what) const;
   std::shared_ptr<tinyxml2::XMLDocument> doc_;
   std::string file_;
   std::shared_ptr<std::vector<std::string>> warnings_ =

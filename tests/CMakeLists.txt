@@ -36,6 +36,13 @@ habanero_test(test_app SOURCES apps/test_threads.cpp LIBS habanero_app LABELS cl
 habanero_test(test_hardening SOURCES apps/test_hardening.cpp LIBS habanero_app LABELS cli)
 target_compile_definitions(test_hardening PRIVATE HABANERO_BINARY="$<TARGET_FILE:habanero>")
 add_dependencies(test_hardening habanero habanero-calibrate)
+habanero_test(test_realities SOURCES apps/test_realities.cpp LIBS habanero_app LABELS cli)
+target_compile_definitions(test_realities PRIVATE HABANERO_BINARY="$<TARGET_FILE:habanero>")
+add_dependencies(test_realities habanero)
+habanero_test(test_gap SOURCES apps/test_gap.cpp LIBS habanero_app LABELS cli)
+target_compile_definitions(test_gap PRIVATE HABANERO_BINARY="$<TARGET_FILE:habanero>")
+add_dependencies(test_gap habanero)
+habanero_test(test_study SOURCES study/test_perturbation.cpp LIBS habanero_study LABELS study)
 add_subdirectory(photochromic)
 habanero_test(test_automode SOURCES automode/test_mission.cpp automode/test_fsm_string.cpp
               automode/test_lazy_camera.cpp automode/test_health.cpp

@@ -40,6 +40,7 @@
 #include "apps/journal.h"
 #include "apps/mission_run.h"
 #include "apps/model_set.h"
+#include "apps/realities.h"
 #include "automode/evopheromone.h"
 #include "automode/fsm_string.h"
 #include "calibration/csv.h"
@@ -300,9 +301,22 @@ void fuzz_model(const Context& c, const Seed& seed, const std::string& input) {
   for (const auto& p : problems)
     if (p.empty()) throw std::logic_error("validate gave an empty problem");
 
+  const std::string& k = seed.kind;
+  if (k.rfind("perturbations/", 0) == 0) {
+    // A perturbation file is used by drawing realities from it (of the models beside it).
+    if (!problems.empty()) return;
+    app::RealitiesOptions r;
+    r.perturb = file;
+    r.count = 2;
+    r.seed = 1 + input.size();
+    r.out = c.scratch / "realities";
+    r.models_dir = models;
+    r.force = true;
+    app::write_realities(r);
+    return;
+  }
   app::ModelSources sources;
   sources.models_dir = models;
-  const std::string& k = seed.kind;
   if (k.rfind("missions/", 0) == 0) {
     sources.mission = file.string();
   } else if (k.rfind("arenas/", 0) == 0) {

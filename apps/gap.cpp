@@ -1,0 +1,425 @@
+#include "apps/gap.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <numeric>
+#include <sstream>
+#include <stdexcept>
+
+#include "automode/race_stats.h"
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/format.h"
+#include "core/random.h"
+
+namespace habanero::app {
+
+namespace fs = std::filesystem;
+using core::UsageError;
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A number for JSON: NaN and infinities as null (JSON has no NaN).
+nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+
+std::string fmt(double v, int digits = 4) {
+  return std::isfinite(v) ? core::format_number(v, digits) : std::string("NA");
+}
+
+double mean(const std::vector<double>& v) {
+  return v.empty() ? kNaN : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+}
+
+// R's median (type 7 quantile at 0.5).
+double median(std::vector<double> v) {
+  if (v.empty()) return kNaN;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// The evaluate CSV a model's runs were kept in, read back exactly (17 significant digits).
+std::vector<EvaluationRow> read_runs(const fs::path& file) {
+  std::ifstream in(file);
+  std::string line;
+  std::vector<EvaluationRow> rows;
+  if (!std::getline(in, line) || line != kEvaluationHeader) {
+    throw UsageError(file.string() + ":1: not an evaluate CSV (header '" + core::printable(line) +
+                     "'): remove it to run that model again");
+  }
+  int n = 1;
+  while (std::getline(in, line)) {
+    ++n;
+    // label may be quoted (RFC 4180); the other fields never are.
+    std::vector<std::string> f;
+    std::string cur;
+    bool quoted = false;
+    for (std::size_t i = 0; i < line.size(); ++i) {
+      const char c = line[i];
+      if (quoted) {
+        if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+          cur += '"';
+          ++i;
+        } else if (c == '"') {
+          quoted = false;
+        } else {
+          cur += c;
+        }
+      } else if (c == '"') {
+        quoted = true;
+      } else if (c == ',') {
+        f.push_back(cur);
+        cur.clear();
+      } else {
+        cur += c;
+      }
+    }
+    f.push_back(cur);
+    EvaluationRow r;
+    const auto score = f.size() == 10 ? core::parse_number(f[3]) : std::nullopt;
+    const auto cost = f.size() == 10 ? core::parse_number(f[4]) : std::nullopt;
+    const auto seed = f.size() == 10 ? core::parse_number(f[2]) : std::nullopt;
+    if (!score || !cost || !seed) {
+      throw UsageError(file.string() + ":" + std::to_string(n) + ": damaged row '" +
+                       core::printable(line) + "': remove the file to run that model again");
+    }
+    r.label = f[0];
+    r.controller = std::atoi(f[1].c_str());
+    r.seed = std::stoull(f[2]);
+    r.score = *score;
+    r.cost = *cost;
+    r.warnings = std::atoi(f[5].c_str());
+    r.mission = f[6];
+    r.profile = f[7];
+    r.model_hash = f[8];
+    r.wall_seconds = core::parse_number(f[9]).value_or(0.0);
+    rows.push_back(std::move(r));
+  }
+  return rows;
+}
+
+struct ModelRuns {
+  std::string name;  // "design", "reality-001", ...
+  int reality = 0;
+  fs::path models_dir;
+};
+
+}  // namespace
+
+double kendall_tau_b(const std::vector<double>& x, const std::vector<double>& y) {
+  if (x.size() != y.size() || x.size() < 2) {
+    throw std::invalid_argument("kendall_tau_b: two vectors of the same size >= 2");
+  }
+  double concordant = 0, discordant = 0, tied_x = 0, tied_y = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    for (std::size_t j = i + 1; j < x.size(); ++j) {
+      const double dx = x[i] - x[j], dy = y[i] - y[j];
+      if (dx == 0 && dy == 0) continue;
+      if (dx == 0) {
+        ++tied_x;
+      } else if (dy == 0) {
+        ++tied_y;
+      } else if ((dx > 0) == (dy > 0)) {
+        ++concordant;
+      } else {
+        ++discordant;
+      }
+    }
+  }
+  const double denominator =
+      std::sqrt((concordant + discordant + tied_x) * (concordant + discordant + tied_y));
+  return denominator == 0 ? kNaN : (concordant - discordant) / denominator;
+}
+
+GapResult run_gap(const GapOptions& o) {
+  const bool from_file = !o.perturb.empty();
+  if (from_file == !o.realities_dir.empty()) {
+    throw UsageError("gap: give either --realities DIR or --perturb FILE --count N");
+  }
+  if (from_file && o.count < 1) throw UsageError("gap: --perturb needs --count N (N >= 1)");
+  const auto controllers = read_controllers(o.controllers_file);
+  // The design model is checked before anything is written (and says the objective's sense).
+  const ModelSet design_model = load_model_set(o.sources);
+
+  // The study's options, as design.json keeps a design's: a resumed study must be the same one.
+  const fs::path out = o.out;
+  nlohmann::json options = {
+      {"mission", o.sources.mission},
+      {"profile", o.sources.profile},
+      {"models", fs::absolute(o.sources.models_dir).lexically_normal().string()},
+      {"set", o.sources.overrides},
+      {"controllers", fs::absolute(o.controllers_file).string()},
+      {"controllers_hash", core::hex64(core::fnv1a64(slurp(o.controllers_file)))},
+      {"seeds", std::to_string(o.first_seed) + ".." + std::to_string(o.last_seed)},
+      {"noise", o.run.noise},
+      {"robots", o.run.robots ? nlohmann::json(*o.run.robots) : nlohmann::json()},
+      {"duration", o.run.duration ? nlohmann::json(*o.run.duration) : nlohmann::json()},
+  };
+  if (from_file) {
+    options["perturb"] = fs::absolute(o.perturb).string();
+    options["perturb_hash"] = study::load_perturbations(o.perturb).hash;
+    options["count"] = o.count;
+    options["realities_seed"] = std::to_string(o.realities_seed);
+  } else {
+    options["realities"] = fs::absolute(o.realities_dir).lexically_normal().string();
+    const fs::path index = o.realities_dir / "realities.json";
+    if (!fs::is_regular_file(index)) {
+      throw UsageError("--realities '" + o.realities_dir.string() +
+                       "': no realities.json (write the folder with `habanero realities`)");
+    }
+    options["realities_hash"] = core::hex64(core::fnv1a64(slurp(index)));
+  }
+  std::error_code ec;
+  if (!o.resume) {
+    if (fs::exists(fs::symlink_status(out, ec))) {
+      throw UsageError("--out '" + out.string() + "' exists: continue it with --resume, or "
+                       "choose another folder");
+    }
+    if (!fs::create_directories(out / "runs", ec)) {
+      throw UsageError("--out '" + out.string() + "': cannot create it: " + ec.message());
+    }
+    core::AtomicFile f((out / "gap.json").string());
+    f.stream() << options.dump(2) << "\n";
+    f.commit();
+  } else {
+    const fs::path saved = out / "gap.json";
+    if (!fs::is_regular_file(saved)) {
+      throw UsageError("--resume '" + out.string() + "': no gap.json: not a gap study folder");
+    }
+    nlohmann::json before;
+    try {
+      before = nlohmann::json::parse(slurp(saved));
+    } catch (const std::exception& e) {
+      throw UsageError(saved.string() + ": damaged (" + std::string(e.what()) + ")");
+    }
+    for (const auto& [key, value] : options.items()) {
+      if (!before.contains(key) || before[key] != value) {
+        throw UsageError("--resume " + out.string() + ": " + key + " differs: the study ran with " +
+                         (before.contains(key) ? before[key].dump() : std::string("none")) +
+                         ", now " + value.dump() + " (a resumed study keeps its options)");
+      }
+    }
+    for (const auto& [key, value] : before.items()) {
+      if (!options.contains(key)) {
+        throw UsageError("--resume " + out.string() + ": the study ran with " + key + " " +
+                         value.dump() + ", now without it");
+      }
+    }
+    fs::create_directories(out / "runs", ec);
+  }
+
+  // The realities.
+  fs::path realities = o.realities_dir;
+  if (from_file) {
+    realities = out / "realities";
+    if (!fs::exists(realities / "realities.json")) {
+      RealitiesOptions r;
+      r.perturb = o.perturb;
+      r.count = o.count;
+      r.seed = o.realities_seed;
+      r.out = realities;
+      r.models_dir = o.sources.models_dir;
+      r.stop = o.stop;
+      write_realities(r);
+    }
+  }
+  nlohmann::json index;
+  try {
+    index = nlohmann::json::parse(slurp(realities / "realities.json"));
+  } catch (const std::exception& e) {
+    throw UsageError((realities / "realities.json").string() + ": damaged (" + e.what() + ")");
+  }
+  if (!from_file && index.contains("models") &&
+      fs::path(index["models"].get<std::string>()).lexically_normal() !=
+          fs::absolute(o.sources.models_dir).lexically_normal()) {
+    std::cerr << "gap: warning: the realities perturb " << index["models"].get<std::string>()
+              << ", the design model is " << o.sources.models_dir.string() << "\n";
+  }
+  std::vector<ModelRuns> models = {{"design", 0, o.sources.models_dir}};
+  for (const auto& r : index["realities"]) {
+    models.push_back({r["folder"].get<std::string>(), r["reality"].get<int>(),
+                      realities / r["folder"].get<std::string>()});
+  }
+
+  // Each model's runs: evaluate, kept in runs/MODEL.csv (the unit of --resume).
+  GapResult result;
+  result.models = static_cast<int>(models.size());
+  std::vector<std::vector<EvaluationRow>> runs(models.size());
+  const std::size_t expected = controllers.size() * (o.last_seed - o.first_seed + 1);
+  for (std::size_t m = 0; m < models.size(); ++m) {
+    if (o.stop && o.stop->load()) throw core::Interrupted();
+    const fs::path file = out / "runs" / (models[m].name + ".csv");
+    if (fs::exists(file)) {
+      runs[m] = read_runs(file);
+      if (runs[m].size() != expected) {
+        throw UsageError(file.string() + ": " + std::to_string(runs[m].size()) + " rows, " +
+                         std::to_string(expected) +
+                         " expected: remove the file to run that model again");
+      }
+      continue;
+    }
+    if (o.progress) {
+      std::cerr << "gap: model " << m + 1 << "/" << models.size() << " (" << models[m].name
+                << "): " << expected << " runs\n";
+    }
+    EvaluateOptions e;
+    e.sources = o.sources;
+    e.sources.models_dir = models[m].models_dir;
+    e.run = o.run;
+    e.controllers_file = o.controllers_file;
+    e.first_seed = o.first_seed;
+    e.last_seed = o.last_seed;
+    e.jobs = o.jobs;
+    e.progress = o.progress;
+    e.stop = o.stop;
+    runs[m] = run_evaluate(e);
+    core::AtomicFile f(file.string());
+    f.stream() << evaluation_csv(runs[m]);
+    f.commit();
+    ++result.simulated;
+  }
+
+  // gap.csv: one row per run, in (model, controller, seed) order.
+  std::ostringstream csv;
+  csv.precision(17);
+  csv << "label,model,reality,seed,score,cost,model_hash\n";
+  for (std::size_t m = 0; m < models.size(); ++m) {
+    for (const auto& r : runs[m]) {
+      result.rows.push_back({r.label, models[m].name, models[m].reality, r.seed, r.score, r.cost,
+                             r.model_hash, r.wall_seconds});
+      csv << core::csv_field(r.label) << ',' << models[m].name << ',' << models[m].reality << ','
+          << r.seed << ',' << r.score << ',' << r.cost << ',' << r.model_hash << '\n';
+    }
+  }
+
+  // The report. cost[m][c][s]: model m, controller c, seed index s (lower is better).
+  const std::size_t nc = controllers.size(), ns = o.last_seed - o.first_seed + 1;
+  const auto at = [&](std::size_t m, std::size_t c, std::size_t s) -> const EvaluationRow& {
+    return runs[m][c * ns + s];
+  };
+  const bool maximise = design_model.mission.objective.sense == automode::Sense::kMaximise;
+  nlohmann::json report = {{"options", options}, {"controllers", nlohmann::json::array()},
+                           {"rankings", nlohmann::json::array()}};
+  std::ostringstream md;
+  md << "# Reality gap: " << o.sources.mission << ", profile " << o.sources.profile << "\n\n"
+     << models.size() - 1 << " realities ("
+     << (from_file ? o.perturb.string() + ", seed " + std::to_string(o.realities_seed)
+                   : o.realities_dir.string())
+     << "), seeds " << o.first_seed << ".." << o.last_seed << ". The objective is "
+     << (maximise ? "maximised (higher scores are better)" : "minimised (lower scores are better)")
+     << ". Drop: how much worse in the realities (positive: worse), in score units and "
+        "relative to the design model's mean. Wilcoxon: paired over seeds, the design model's "
+        "score against the mean of the realities' scores on the same seed.\n\n"
+     << "| controller | design mean | design median | realities mean | realities median | drop | "
+        "relative drop | Wilcoxon V | p |\n|---|---|---|---|---|---|---|---|---|\n";
+  std::vector<double> design_means(nc);
+  for (std::size_t c = 0; c < nc; ++c) {
+    std::vector<double> design, pooled, design_cost, reality_cost;
+    for (std::size_t s = 0; s < ns; ++s) {
+      design.push_back(at(0, c, s).score);
+      design_cost.push_back(at(0, c, s).cost);
+      double sum_cost = 0;
+      for (std::size_t m = 1; m < models.size(); ++m) {
+        pooled.push_back(at(m, c, s).score);
+        sum_cost += at(m, c, s).cost;
+      }
+      reality_cost.push_back(sum_cost / static_cast<double>(models.size() - 1));
+    }
+    design_means[c] = mean(design_cost);
+    const double drop = mean(reality_cost) - mean(design_cost);
+    const double relative = drop / std::abs(mean(design));
+    automode::WilcoxonResult w{kNaN, kNaN, 0, false, kNaN};
+    bool any_difference = false;
+    for (std::size_t s = 0; s < ns; ++s) any_difference |= design_cost[s] != reality_cost[s];
+    if (any_difference) w = automode::wilcoxon_signed_rank(design_cost, reality_cost);
+    nlohmann::json per_reality = nlohmann::json::array();
+    for (std::size_t m = 1; m < models.size(); ++m) {
+      std::vector<double> x;
+      for (std::size_t s = 0; s < ns; ++s) x.push_back(at(m, c, s).score);
+      per_reality.push_back({{"model", models[m].name}, {"mean", num(mean(x))},
+                             {"median", num(median(x))}});
+    }
+    report["controllers"].push_back({{"label", controllers[c].label},
+                                     {"design_mean", num(mean(design))},
+                                     {"design_median", num(median(design))},
+                                     {"realities_mean", num(mean(pooled))},
+                                     {"realities_median", num(median(pooled))},
+                                     {"drop", num(drop)},
+                                     {"relative_drop", num(relative)},
+                                     {"wilcoxon_v", num(w.statistic)},
+                                     {"wilcoxon_p", num(w.p_value)},
+                                     {"wilcoxon_exact", w.exact},
+                                     {"realities", per_reality}});
+    md << "| " << controllers[c].label << " | " << fmt(mean(design)) << " | "
+       << fmt(median(design)) << " | " << fmt(mean(pooled)) << " | " << fmt(median(pooled))
+       << " | " << fmt(drop) << " | " << fmt(100 * relative, 3) << " % | " << fmt(w.statistic)
+       << " | " << fmt(w.p_value, 3) << " |\n";
+  }
+  // Rankings: each model orders the controllers by mean cost (rank 1 best, ties averaged).
+  if (nc >= 2) {
+    md << "\n## Rankings\n\nRank 1 is the best mean in that model. Kendall's tau-b between the "
+          "design model's order and each reality's (1: the same order).\n\n"
+       << "| model | tau | pairs that swap |\n|---|---|---|\n";
+    const auto design_ranks = automode::average_ranks(design_means);
+    std::vector<double> taus;
+    for (std::size_t m = 1; m < models.size(); ++m) {
+      std::vector<double> means(nc);
+      for (std::size_t c = 0; c < nc; ++c) {
+        std::vector<double> x;
+        for (std::size_t s = 0; s < ns; ++s) x.push_back(at(m, c, s).cost);
+        means[c] = mean(x);
+      }
+      const double tau = kendall_tau_b(design_means, means);
+      taus.push_back(tau);
+      nlohmann::json swaps = nlohmann::json::array();
+      std::string swapped;
+      for (std::size_t i = 0; i < nc; ++i) {
+        for (std::size_t j = i + 1; j < nc; ++j) {
+          const double d = design_means[i] - design_means[j], r = means[i] - means[j];
+          if (d != 0 && r != 0 && (d > 0) != (r > 0)) {
+            swaps.push_back({controllers[i].label, controllers[j].label});
+            swapped += (swapped.empty() ? "" : ", ") + controllers[i].label + " / " +
+                       controllers[j].label;
+          }
+        }
+      }
+      const auto ranks = automode::average_ranks(means);
+      report["rankings"].push_back({{"model", models[m].name},
+                                    {"ranks", ranks},
+                                    {"kendall_tau", num(tau)},
+                                    {"swapped_pairs", swaps}});
+      md << "| " << models[m].name << " | " << fmt(tau, 3) << " | "
+         << (swapped.empty() ? "none" : swapped) << " |\n";
+    }
+    report["design_ranks"] = design_ranks;
+    report["mean_kendall_tau"] = num(mean(taus));
+    md << "\nMean tau over the realities: " << fmt(mean(taus), 3) << ".\n";
+  }
+
+  core::AtomicFile gap_csv((out / "gap.csv").string());
+  gap_csv.stream() << csv.str();
+  core::AtomicFile report_json((out / "report.json").string());
+  report_json.stream() << report.dump(2) << "\n";
+  core::AtomicFile report_md((out / "report.md").string());
+  report_md.stream() << md.str();
+  gap_csv.commit();
+  report_json.commit();
+  report_md.commit();
+  return result;
+}
+
+}  // namespace habanero::app

@@ -1,0 +1,200 @@
+#include "study/perturbation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "core/error.h"
+#include "core/format.h"
+#include "core/random.h"
+
+namespace habanero::study {
+
+namespace {
+
+// The root elements of the model files a --set path can start with.
+constexpr std::string_view kRoots[] = {"physics", "epuck",   "material", "uv_module",
+                                       "camera",  "profile", "mission",  "arena"};
+
+std::vector<std::string> split_list(const std::string& text) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (true) {
+    const auto comma = text.find(',', start);
+    std::string item = text.substr(start, comma == std::string::npos ? comma : comma - start);
+    const auto first = item.find_first_not_of(" \t");
+    const auto last = item.find_last_not_of(" \t");
+    out.push_back(first == std::string::npos ? "" : item.substr(first, last - first + 1));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return out;
+}
+
+std::string where(const PerturbationFile& f, const Perturbation& p) {
+  return f.file + ":" + std::to_string(p.line) + ": <perturb path=\"" + p.path + "\">";
+}
+
+}  // namespace
+
+PerturbationFile load_perturbations(const core::ModelDocument& document) {
+  PerturbationFile out;
+  out.file = document.file();
+  out.hash = core::hex64(core::fnv1a64(document.canonical()));
+  core::ModelReader reader(document);
+  const auto root = reader.root("perturbations");
+  for (const auto& node : root.children("perturb")) {
+    Perturbation p;
+    p.line = node.line();
+    p.path = node.text("path");
+    const auto dot = p.path.find('.');
+    const std::string head = p.path.substr(0, dot);
+    if (!p.path.empty() &&
+        (dot == std::string::npos || dot + 1 == p.path.size() ||
+         std::find(std::begin(kRoots), std::end(kRoots), head) == std::end(kRoots))) {
+      node.attribute_error("path", "must be a --set path root.element.attribute whose root is "
+                                   "one of physics, epuck, material, uv_module, camera, "
+                                   "profile, mission, arena");
+    }
+    const std::string distribution =
+        node.choice("distribution", {"uniform", "normal", "lognormal", "choice"});
+    const std::string scope = node.choice("scope", {"run", "robot"}, "run");
+    p.scope = scope == "robot" ? Scope::robot : Scope::run;
+    if (p.scope == Scope::robot && head != "epuck") {
+      node.attribute_error("scope", "'robot' varies the robot model only (paths epuck.*): the "
+                                    "other models are shared by every robot of a run");
+    }
+    if (distribution == "choice") {
+      p.distribution = Distribution::choice;
+      p.values = split_list(node.text("values"));
+      for (const auto& v : p.values) {
+        if (v.empty()) {
+          node.attribute_error("values", "must be a comma-separated list of non-empty values");
+          break;
+        }
+      }
+      if (node.has("weights")) {
+        for (const auto& w : split_list(node.text("weights"))) {
+          const auto v = core::parse_number(w);
+          if (!v || *v < 0) {
+            node.attribute_error("weights", "must be numbers >= 0, one per value");
+            break;
+          }
+          p.weights.push_back(*v);
+        }
+        if (p.weights.size() != p.values.size()) {
+          node.attribute_error("weights", "must have one weight per value (" +
+                                              std::to_string(p.values.size()) + " values)");
+        } else if (std::accumulate(p.weights.begin(), p.weights.end(), 0.0) <= 0) {
+          node.attribute_error("weights", "must not all be 0");
+        }
+      } else {
+        p.weights.assign(p.values.size(), 1.0);
+      }
+      if (node.has("apply") && node.text("apply") != "set") {
+        node.attribute_error("apply", "a choice sets the value: apply must be 'set' or absent");
+      }
+      out.entries.push_back(std::move(p));
+      continue;
+    }
+    const std::string apply = node.choice("apply", {"set", "scale", "add"}, "set");
+    p.apply = apply == "scale" ? Apply::scale : apply == "add" ? Apply::add : Apply::set;
+    if (distribution == "uniform") {
+      p.distribution = Distribution::uniform;
+      p.a = node.number("low");
+      p.b = node.number("high");
+      if (p.b < p.a) node.attribute_error("high", "must be >= low (" + core::shortest_number(p.a) + ")");
+    } else if (distribution == "normal") {
+      p.distribution = Distribution::normal;
+      p.a = node.number("mean");
+      p.b = node.number("sd", core::Range::non_negative());
+    } else {
+      p.distribution = Distribution::lognormal;
+      p.a = node.number("mu");
+      p.b = node.number("sigma", core::Range::non_negative());
+    }
+    if (node.has("min")) p.min = node.number("min");
+    if (node.has("max")) p.max = node.number("max");
+    if (p.min && p.max && *p.max < *p.min) {
+      node.attribute_error("max", "must be >= min (" + core::shortest_number(*p.min) + ")");
+    }
+    out.entries.push_back(std::move(p));
+  }
+  reader.finish();
+  if (out.entries.empty()) {
+    throw core::ModelError(out.file + ":" + std::to_string(root.line()) +
+                           ": <perturbations> has no <perturb> entry");
+  }
+  return out;
+}
+
+PerturbationFile load_perturbations(const std::filesystem::path& file) {
+  return load_perturbations(core::ModelDocument::load_file(file));
+}
+
+double draw(const PerturbationFile& file, std::size_t entry, std::uint64_t seed, int reality,
+            int robot) {
+  const Perturbation& p = file.entries.at(entry);
+  core::RandomStream rng(seed, "perturb/reality/" + std::to_string(reality) + "/robot/" +
+                                   std::to_string(robot) + "/entry/" + std::to_string(entry));
+  if (p.distribution == Distribution::choice) {
+    const double total = std::accumulate(p.weights.begin(), p.weights.end(), 0.0);
+    double u = rng.uniform() * total;
+    for (std::size_t k = 0; k < p.weights.size(); ++k) {
+      if (u < p.weights[k]) return static_cast<double>(k);
+      u -= p.weights[k];
+    }
+    // Rounding left u just above the last positive weight.
+    for (std::size_t k = p.weights.size(); k-- > 0;) {
+      if (p.weights[k] > 0) return static_cast<double>(k);
+    }
+    return 0.0;
+  }
+  const auto sample = [&] {
+    switch (p.distribution) {
+      case Distribution::uniform:
+        return p.a == p.b ? p.a : rng.uniform(p.a, p.b);
+      case Distribution::normal:
+        return p.b == 0 ? p.a : p.a + p.b * rng.gaussian();
+      default:
+        return p.b == 0 ? std::exp(p.a) : std::exp(p.a + p.b * rng.gaussian());
+    }
+  };
+  constexpr int kTries = 10000;
+  for (int i = 0; i < kTries; ++i) {
+    const double v = sample();
+    if ((!p.min || v >= *p.min) && (!p.max || v <= *p.max)) return v;
+  }
+  throw core::UsageError(where(file, p) + ": no draw in " + std::to_string(kTries) +
+                         " fell inside [min, max]: the truncation keeps (almost) nothing of the "
+                         "distribution");
+}
+
+std::string applied_value(const PerturbationFile& file, std::size_t entry, double d,
+                          const std::string& nominal) {
+  const Perturbation& p = file.entries.at(entry);
+  if (p.distribution == Distribution::choice) {
+    return p.values.at(static_cast<std::size_t>(d));
+  }
+  double value = d;
+  const auto n = core::parse_number(nominal);
+  if (p.apply != Apply::set) {
+    if (!n) {
+      throw core::UsageError(where(file, p) + ": apply=\"" +
+                             std::string(p.apply == Apply::scale ? "scale" : "add") +
+                             "\" needs a number, but the model's value is '" +
+                             core::printable(nominal) + "'");
+    }
+    value = p.apply == Apply::scale ? *n * d : *n + d;
+  }
+  if (!std::isfinite(value)) {
+    throw core::UsageError(where(file, p) + ": the drawn value is not finite (" +
+                           core::shortest_number(value) + ")");
+  }
+  // A value equal to the nominal keeps the file's text, so a zero-width perturbation writes
+  // the model file as it was (and its model hash stays the same).
+  if (n && *n == value) return nominal;
+  return core::shortest_number(value);
+}
+
+}  // namespace habanero::study

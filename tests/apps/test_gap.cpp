@@ -1,0 +1,191 @@
+// `habanero gap`: controllers run in the design model and in pseudo-realities. A zero-width
+// ensemble reproduces the design model; a parameter a controller never reads changes none of
+// its scores; the study is the same at any -j, and killed and resumed gives the same CSV.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "apps/gap.h"
+#include "tests/apps/run_habanero.h"
+
+namespace {
+
+using ::testing::HasSubstr;
+namespace fs = std::filesystem;
+using habanero::test::run;
+
+fs::path scratch(const std::string& name) {
+  const auto dir = fs::temp_directory_path() / ("habanero-gap-" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  return dir / name;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+fs::path write(const std::string& name, const std::string& text) {
+  const auto p = scratch(name);
+  std::ofstream(p) << text;
+  return p;
+}
+
+// gap.csv's scores per (label, seed), for one model.
+std::map<std::string, std::string> scores_of(const std::string& csv, const std::string& model) {
+  std::map<std::string, std::string> out;
+  std::istringstream lines(csv);
+  std::string line;
+  std::getline(lines, line);
+  while (std::getline(lines, line)) {
+    std::istringstream f(line);
+    std::string label, m, reality, seed, score;
+    std::getline(f, label, ',');
+    std::getline(f, m, ',');
+    std::getline(f, reality, ',');
+    std::getline(f, seed, ',');
+    std::getline(f, score, ',');
+    if (m == model) out[label + "/" + seed] = score;
+  }
+  return out;
+}
+
+const std::string kControllers = std::string(
+    "walk: random-walk\n"
+    "hand: --nstates 2 --s0 0 --rwm0 20 --phe0 2 --n0 1 --n0x0 0 --c0x0 6 --p0x0 0.3 --f0x0 1 "
+    "--s1 5 --fov1 1 --vel1 1.0 --phe1 2 --n1 1 --n1x0 0 --c1x0 4 --p1x0 0.02\n"
+    "explore: --nstates 1 --s0 0 --rwm0 5 --phe0 0\n");
+
+TEST(Gap, KendallTauBEqualsR) {
+  using habanero::app::kendall_tau_b;
+  // R 4.2: cor(c(1,2,3,4,5), c(3,1,2,5,4), method = "kendall") = 0.4;
+  // cor(c(1,2,2,4,5), c(3,1,1,5,1), method = "kendall") = -0.1259882; constant x: NA.
+  EXPECT_NEAR(kendall_tau_b({1, 2, 3, 4, 5}, {3, 1, 2, 5, 4}), 0.4, 1e-12);
+  EXPECT_NEAR(kendall_tau_b({1, 2, 2, 4, 5}, {3, 1, 1, 5, 1}), -0.1259882, 1e-7);
+  EXPECT_TRUE(std::isnan(kendall_tau_b({1, 1, 1}, {1, 2, 3})));
+  EXPECT_THROW(kendall_tau_b({1}, {1}), std::invalid_argument);
+}
+
+TEST(Gap, ZeroWidthRealitiesReproduceTheDesignModel) {
+  const auto controllers = write("controllers.txt", kControllers);
+  const auto zero = write("zero.xml", R"(<perturbations>
+  <perturb path="epuck.wheels.radius" distribution="normal" mean="1" sd="0" apply="scale"/>
+  <perturb path="profile.pheromone.timer" distribution="uniform" low="0" high="0" apply="add"/>
+</perturbations>)");
+  const auto out = scratch("zero-study");
+  fs::remove_all(out);
+  const auto r = run("gap --mission aggregation --profile abstract --controllers " +
+                     controllers.string() + " --perturb " + zero.string() +
+                     " --count 2 --seeds 1..4 --duration 30 --quiet --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const std::string csv = slurp(out / "gap.csv");
+  EXPECT_THAT(csv, HasSubstr("label,model,reality,seed,score,cost,model_hash\n"));
+  const auto design = scores_of(csv, "design");
+  EXPECT_EQ(design.size(), 12u);
+  EXPECT_EQ(scores_of(csv, "reality-001"), design);
+  EXPECT_EQ(scores_of(csv, "reality-002"), design);
+  const auto report = nlohmann::json::parse(slurp(out / "report.json"));
+  for (const auto& c : report["controllers"]) {
+    EXPECT_EQ(c["drop"], 0.0) << c["label"];
+    EXPECT_TRUE(c["wilcoxon_p"].is_null()) << c["label"];  // every difference is zero
+  }
+  ASSERT_EQ(report["rankings"].size(), 2u);
+  EXPECT_EQ(report["rankings"][0]["kendall_tau"], 1.0);
+  EXPECT_TRUE(report["rankings"][0]["swapped_pairs"].empty());
+  EXPECT_THAT(slurp(out / "report.md"), HasSubstr("| walk |"));
+}
+
+TEST(Gap, AParameterTheControllerNeverReadsChangesNoneOfItsScores) {
+  // Random-Walk never looks through the camera: camera noise cannot move its scores.
+  const auto controllers = write("walk.txt", "walk: random-walk\n");
+  const auto camera = write("camera.xml", R"(<perturbations>
+  <perturb path="camera.noise.pixel_sigma" distribution="uniform" low="0.2" high="5" apply="scale"/>
+  <perturb path="camera.noise.gain_sigma" distribution="uniform" low="0" high="0.2"/>
+</perturbations>)");
+  const auto out = scratch("camera-study");
+  fs::remove_all(out);
+  const auto r = run("gap --mission aggregation --controllers " + controllers.string() +
+                     " --perturb " + camera.string() + " --count 2 --seeds 1..2 --robots 4 "
+                     "--duration 3 --quiet --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const std::string csv = slurp(out / "gap.csv");
+  const auto design = scores_of(csv, "design");
+  ASSERT_EQ(design.size(), 2u);
+  EXPECT_EQ(scores_of(csv, "reality-001"), design);
+  EXPECT_EQ(scores_of(csv, "reality-002"), design);
+  // ... while the model hashes say the realities are other models.
+  EXPECT_NE(slurp(out / "realities/reality-001/optics/camera.xml"),
+            slurp(std::string(HABANERO_MODELS_DIR) + "/optics/camera.xml"));
+}
+
+TEST(Gap, SameStudyAtAnyThreadCountAndWhenResumed) {
+  const auto controllers = write("controllers2.txt", kControllers);
+  const std::string mild = std::string(HABANERO_MODELS_DIR) + "/perturbations/mild.xml";
+  const std::string args = "gap --mission aggregation --profile abstract --controllers " +
+                           controllers.string() + " --perturb " + mild +
+                           " --count 3 --seeds 1..3 --duration 30 --quiet --out ";
+  const auto one = scratch("j1"), two = scratch("j2");
+  fs::remove_all(one);
+  fs::remove_all(two);
+  ASSERT_EQ(run(args + one.string() + " -j 1").code, 0);
+  ASSERT_EQ(run(args + two.string() + " -j 2").code, 0);
+  const std::string csv = slurp(one / "gap.csv");
+  EXPECT_EQ(slurp(two / "gap.csv"), csv);
+  // The realities differ from the design model (mild perturbs the abstract profile's timer
+  // and the robot's noise), so some scores move.
+  EXPECT_NE(scores_of(csv, "reality-001"), scores_of(csv, "design"));
+  // "Killed" after two models: the others' runs and the outputs are gone; --resume runs only
+  // what is missing and writes the same CSV.
+  fs::remove(two / "runs/reality-002.csv");
+  fs::remove(two / "runs/reality-003.csv");
+  fs::remove(two / "gap.csv");
+  fs::remove(two / "report.json");
+  const auto resumed = run(args + two.string() + " -j 2 --resume");
+  ASSERT_EQ(resumed.code, 0) << resumed.out;
+  EXPECT_THAT(resumed.out, HasSubstr("4 models (2 run now, 2 read back)"));
+  EXPECT_EQ(slurp(two / "gap.csv"), csv);
+  EXPECT_EQ(slurp(two / "report.json"), slurp(one / "report.json"));
+  // A resumed study keeps its options; a new one does not overwrite an old folder.
+  const auto other = run("gap --mission aggregation --profile abstract --controllers " +
+                         controllers.string() + " --perturb " + mild +
+                         " --count 3 --seeds 1..4 --duration 30 --quiet --resume --out " +
+                         two.string());
+  EXPECT_EQ(other.code, 2);
+  EXPECT_THAT(other.out, HasSubstr("seeds differs: the study ran with \"1..3\", now \"1..4\""));
+  const auto again = run(args + two.string());
+  EXPECT_EQ(again.code, 2);
+  EXPECT_THAT(again.out, HasSubstr("exists: continue it with --resume"));
+  // A damaged run file is named, with its line.
+  std::ofstream(two / "runs/reality-001.csv", std::ios::app) << "walk,0,9,abc\n";
+  fs::remove(two / "runs/reality-003.csv");
+  const auto damaged = run(args + two.string() + " --resume");
+  EXPECT_EQ(damaged.code, 2);
+  EXPECT_THAT(damaged.out, HasSubstr("reality-001.csv:11: damaged row 'walk,0,9,abc'"));
+}
+
+TEST(Gap, FlagsThatWouldUndoThePerturbationAreRefused) {
+  const auto controllers = write("controllers3.txt", kControllers);
+  const std::string mild = std::string(HABANERO_MODELS_DIR) + "/perturbations/mild.xml";
+  const auto r = run("gap --mission aggregation --controllers " + controllers.string() +
+                     " --perturb " + mild + " --count 2 --set epuck.wheels.radius=0.02 --out " +
+                     scratch("refused").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.out, HasSubstr("--set would apply to every reality too"));
+  EXPECT_FALSE(fs::exists(scratch("refused")));
+  const auto n = run("gap --mission aggregation --controllers " + controllers.string() +
+                     " --perturb " + mild + " --out " + scratch("refused").string());
+  EXPECT_EQ(n.code, 2);
+  EXPECT_THAT(n.out, HasSubstr("--perturb needs --count N"));
+}
+
+}  // namespace

@@ -1,0 +1,214 @@
+// `habanero realities` and perturbation files through the command line: folders every command
+// loads, zero-width realities that reproduce the design model bit for bit, draws that make an
+// invalid model refused before anything is written, and outputs never half-written.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "tests/apps/run_habanero.h"
+
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::Not;
+namespace fs = std::filesystem;
+using habanero::test::run;
+
+fs::path scratch(const std::string& name) {
+  const auto dir = fs::temp_directory_path() / ("habanero-realities-" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  return dir / name;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+fs::path write(const std::string& name, const std::string& text) {
+  const auto p = scratch(name);
+  std::ofstream(p) << text;
+  return p;
+}
+
+// The CSV's score column (4th), for every row.
+std::vector<std::string> scores(const std::string& csv) {
+  std::vector<std::string> out;
+  std::istringstream lines(csv);
+  std::string line;
+  std::getline(lines, line);  // header
+  while (std::getline(lines, line)) {
+    std::istringstream fields(line);
+    std::string f;
+    for (int k = 0; k < 4; ++k) std::getline(fields, f, ',');
+    out.push_back(f);
+  }
+  return out;
+}
+
+std::string column(const std::string& csv, int index) {
+  std::istringstream lines(csv);
+  std::string line;
+  std::getline(lines, line);
+  std::getline(lines, line);
+  std::istringstream fields(line);
+  std::string f;
+  for (int k = 0; k <= index; ++k) std::getline(fields, f, ',');
+  return f;
+}
+
+TEST(Realities, ShippedPerturbationFileIsValid) {
+  const auto r = run("validate " + std::string(HABANERO_MODELS_DIR) + "/perturbations/mild.xml");
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("mild.xml: ok"));
+}
+
+TEST(Realities, ValidateNamesAnEntryNoModelHas) {
+  const auto p = write("unknown.xml", R"(<perturbations>
+  <perturb path="epuck.wheels.radius" distribution="normal" mean="1" sd="0" apply="scale"/>
+  <perturb path="epuck.wheels.radiuss" distribution="normal" mean="1" sd="0" apply="scale"/>
+  <perturb path="epuck.wheel.radius" distribution="normal" mean="1" sd="0" apply="scale"/>
+  <perturb path="epuck.body.mass" distribution="normal" mean="1" sd="0" scope="robot"/>
+</perturbations>)");
+  const auto r = run("validate " + p.string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("unknown.xml:3: <perturb path=\"epuck.wheels.radiuss\">: no model "
+                               "file in"));
+  EXPECT_THAT(r.out, HasSubstr("has no attribute 'radiuss' there"));
+  EXPECT_THAT(r.out, HasSubstr("unknown.xml:4: <perturb path=\"epuck.wheel.radius\">"));
+  EXPECT_THAT(r.out, HasSubstr("has no element 'wheel' (it has: body, wheels"));
+  EXPECT_THAT(r.out, HasSubstr("unknown.xml:5: <perturb path=\"epuck.body.mass\">: "
+                               "scope=\"robot\" is not simulated yet"));
+  EXPECT_THAT(r.out, Not(HasSubstr("unknown.xml:2:")));
+  // realities refuses it before writing anything.
+  const auto out = scratch("unknown-out");
+  const auto w = run("realities --perturb " + p.string() + " --count 2 --out " + out.string());
+  EXPECT_EQ(w.code, 2) << w.out;
+  EXPECT_THAT(w.out, HasSubstr("radiuss"));
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(Realities, WritesFoldersEveryCommandLoadsWithTheirDrawsAndHashes) {
+  const auto out = scratch("mild");
+  fs::remove_all(out);
+  const std::string mild = std::string(HABANERO_MODELS_DIR) + "/perturbations/mild.xml";
+  const auto r = run("realities --perturb " + mild + " --count 3 --seed 5 --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  for (const char* f : {"realities.json", "draws.csv", "reality-001/reality.json",
+                        "reality-003/epuck.xml", "reality-003/missions/aggregation.xml",
+                        "reality-002/profiles/abstract.xml"}) {
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  }
+  const auto index = nlohmann::json::parse(slurp(out / "realities.json"));
+  EXPECT_EQ(index["count"], 3);
+  EXPECT_EQ(index["seed"], "5");
+  ASSERT_EQ(index["realities"].size(), 3u);
+  // Every reality differs from the others, and its radius is the one draws.csv says.
+  const std::string draws = slurp(out / "draws.csv");
+  EXPECT_THAT(draws, HasSubstr("reality,entry,line,path,scope,robot,draw,file,nominal,value"));
+  const auto info = nlohmann::json::parse(slurp(out / "reality-002/reality.json"));
+  std::string radius;
+  for (const auto& d : info["draws"]) {
+    if (d["path"] == "epuck.wheels.radius") radius = d["value"];
+  }
+  ASSERT_FALSE(radius.empty());
+  EXPECT_NE(radius, "0.0205");
+  EXPECT_THAT(slurp(out / "reality-002/epuck.xml"), HasSubstr("radius=\"" + radius + "\""));
+  EXPECT_THAT(slurp(out / "reality-002/epuck.xml"), HasSubstr("Pseudo-reality 2 of"));
+  // A command run in the folder reports the hash realities computed for it.
+  const auto sim = run("simulate --mission aggregation --models " + (out / "reality-002").string() +
+                       " --controller random-walk --duration 1 --json");
+  ASSERT_EQ(sim.code, 0) << sim.out;
+  const auto j = nlohmann::json::parse(sim.out);
+  EXPECT_EQ(j["model_hash"], info["model_hash"]["aggregation"]["physics"]);
+  EXPECT_NE(index["realities"][0]["model_hash"]["aggregation"]["physics"],
+            index["realities"][1]["model_hash"]["aggregation"]["physics"]);
+  // Same file, seed and models: the same realities, byte for byte.
+  const auto again = scratch("mild-again");
+  fs::remove_all(again);
+  ASSERT_EQ(run("realities --perturb " + mild + " --count 3 --seed 5 --out " + again.string()).code, 0);
+  EXPECT_EQ(slurp(again / "reality-003/epuck.xml"), slurp(out / "reality-003/epuck.xml"));
+  std::string d2 = slurp(again / "draws.csv"), d1 = draws;
+  EXPECT_EQ(d2.substr(d2.find('\n')), d1.substr(d1.find('\n')));  // the first line names the folder
+  // An existing output is refused without --force, and --force replaces only realities' own.
+  const auto refused = run("realities --perturb " + mild + " --count 1 --out " + out.string());
+  EXPECT_EQ(refused.code, 2);
+  EXPECT_THAT(refused.out, HasSubstr("exists: give --force"));
+  EXPECT_TRUE(fs::exists(out / "reality-003"));
+  const auto other = scratch("not-realities");
+  fs::create_directories(other);
+  std::ofstream(other / "keep.txt") << "mine";
+  const auto kept = run("realities --perturb " + mild + " --count 1 --force --out " + other.string());
+  EXPECT_EQ(kept.code, 2);
+  EXPECT_THAT(kept.out, HasSubstr("this is not one"));
+  EXPECT_TRUE(fs::exists(other / "keep.txt"));
+  ASSERT_EQ(run("realities --perturb " + mild + " --count 1 --force --out " + out.string()).code, 0);
+  EXPECT_FALSE(fs::exists(out / "reality-003"));
+  EXPECT_TRUE(fs::exists(out / "reality-001"));
+}
+
+TEST(Realities, ZeroWidthRealityReproducesTheDesignModelBitForBit) {
+  const auto p = write("zero.xml", R"(<perturbations>
+  <perturb path="epuck.wheels.radius" distribution="normal" mean="1" sd="0" apply="scale"/>
+  <perturb path="epuck.wheels.friction" distribution="uniform" low="0" high="0" apply="add"/>
+  <perturb path="material.fading.fast_rate" distribution="lognormal" mu="0" sigma="0" apply="scale"/>
+  <perturb path="profile.pheromone.timer" distribution="choice" values="400"/>
+</perturbations>)");
+  const auto out = scratch("zero");
+  fs::remove_all(out);
+  ASSERT_EQ(run("realities --perturb " + p.string() + " --count 1 --out " + out.string()).code, 0);
+  const std::string args = "evaluate --mission aggregation --controllers " +
+                           std::string(HABANERO_MODELS_DIR) + "/designs/aggregation.txt "
+                           "--seeds 1..2 --duration 20 --quiet";
+  for (const char* profile : {"physics", "abstract"}) {
+    const auto nominal = run(args + " --profile " + profile);
+    const auto reality = run(args + " --profile " + profile + " --models " + (out / "reality-001").string());
+    ASSERT_EQ(nominal.code, 0) << nominal.out;
+    ASSERT_EQ(reality.code, 0) << reality.out;
+    EXPECT_EQ(scores(nominal.out), scores(reality.out)) << profile;
+    EXPECT_FALSE(scores(nominal.out).empty());
+    EXPECT_EQ(column(nominal.out, 8), column(reality.out, 8)) << profile << ": model_hash";
+  }
+}
+
+TEST(Realities, ADrawThatMakesAnInvalidModelIsRefusedNamingIt) {
+  const auto p = write("negative.xml", R"(<perturbations>
+  <perturb path="epuck.body.mass" distribution="uniform" low="-0.5" high="-0.3" apply="add"/>
+</perturbations>)");
+  const auto out = scratch("negative");
+  fs::remove_all(out);
+  const auto r = run("realities --perturb " + p.string() + " --count 4 --out " + out.string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("reality 1 (seed 1) makes an invalid model"));
+  EXPECT_THAT(r.out, HasSubstr("negative.xml:2: epuck.body.mass 0.20 -> -0."));
+  EXPECT_THAT(r.out, HasSubstr("negative/reality-001/epuck.xml:15: <body> attribute 'mass' = '-0."));
+  EXPECT_FALSE(fs::exists(out));
+  // Nothing staged is left beside it.
+  for (const auto& e : fs::directory_iterator(out.parent_path())) {
+    EXPECT_THAT(e.path().filename().string(), Not(HasSubstr("negative.tmp-")));
+  }
+}
+
+TEST(Realities, BadPerturbationFilesAreLocated) {
+  const auto p = write("bad.xml", R"(<perturbations>
+  <perturb path="epuck.body.mass" distribution="normal" mean="1" sd="-2" apply="times"/>
+</perturbations>)");
+  const auto r = run("realities --perturb " + p.string() + " --count 1 --out " + scratch("bad-out").string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("bad.xml:2: <perturb> attribute 'apply' = 'times'"));
+  EXPECT_THAT(r.out, HasSubstr("bad.xml:2: <perturb> attribute 'sd' = '-2': must be >= 0"));
+  const auto broken = write("broken.xml", "<perturbations><perturb path=\"epuck.body.mass\"");
+  const auto b = run("validate " + broken.string());
+  EXPECT_EQ(b.code, 2);
+  EXPECT_THAT(b.out, HasSubstr("broken.xml:1: broken XML"));
+}
+
+}  // namespace

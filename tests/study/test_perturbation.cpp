@@ -1,0 +1,157 @@
+// Perturbation files: parsing with located errors, draws that depend only on (seed, reality,
+// robot, entry), the distributions' moments, truncation and how a draw becomes a value.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "core/error.h"
+#include "study/perturbation.h"
+
+namespace {
+
+using habanero::core::ModelDocument;
+using habanero::core::ModelError;
+using habanero::core::UsageError;
+using namespace habanero::study;
+using ::testing::HasSubstr;
+
+PerturbationFile parse(const std::string& entries) {
+  return load_perturbations(
+      ModelDocument::parse("<perturbations>\n" + entries + "\n</perturbations>\n", "p.xml"));
+}
+
+std::string error_of(const std::string& entries) {
+  try {
+    parse(entries);
+  } catch (const ModelError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Perturbation, ReadsEveryDistribution) {
+  const auto f = parse(
+      R"(<perturb path="epuck.wheels.radius" distribution="normal" mean="1" sd="0.01" apply="scale" min="0.9" max="1.1"/>
+<perturb path="physics.gravity.g" distribution="uniform" low="9.7" high="9.9"/>
+<perturb path="material.fading.fast_rate" distribution="lognormal" mu="0" sigma="0.2" apply="scale"/>
+<perturb path="profile.pheromone.timer" distribution="choice" values="350, 400" weights="1,3"/>
+<perturb path="epuck.body.mass" distribution="normal" mean="0" sd="0.001" apply="add" scope="robot"/>)");
+  ASSERT_EQ(f.entries.size(), 5u);
+  EXPECT_EQ(f.entries[0].line, 2);
+  EXPECT_EQ(f.entries[0].apply, Apply::scale);
+  EXPECT_EQ(*f.entries[0].min, 0.9);
+  EXPECT_EQ(f.entries[1].distribution, Distribution::uniform);
+  EXPECT_EQ(f.entries[1].apply, Apply::set);
+  EXPECT_EQ(f.entries[2].distribution, Distribution::lognormal);
+  EXPECT_EQ(f.entries[3].values, (std::vector<std::string>{"350", "400"}));
+  EXPECT_EQ(f.entries[3].weights, (std::vector<double>{1, 3}));
+  EXPECT_EQ(f.entries[4].scope, Scope::robot);
+  EXPECT_EQ(f.hash.size(), 16u);
+}
+
+TEST(Perturbation, ErrorsNameTheFileLineAndRule) {
+  EXPECT_THAT(error_of(R"(<perturb path="wheels.radius" distribution="normal" mean="1" sd="0"/>)"),
+              HasSubstr("p.xml:2: <perturb> attribute 'path' = 'wheels.radius': must be a --set path"));
+  EXPECT_THAT(error_of(R"(<perturb path="epuck.wheels.radius" distribution="normal" mean="1" sd="-1"/>)"),
+              HasSubstr("p.xml:2: <perturb> attribute 'sd' = '-1': must be >= 0"));
+  EXPECT_THAT(error_of(R"(<perturb path="epuck.wheels.radius" distribution="uniform" low="2" high="1"/>)"),
+              HasSubstr("must be >= low (2)"));
+  EXPECT_THAT(error_of(R"(<perturb path="epuck.wheels.radius" distribution="gauss" mean="1" sd="0"/>)"),
+              HasSubstr("distribution"));
+  // A parameter of another distribution is an unknown attribute, not silently ignored.
+  EXPECT_THAT(error_of(R"(<perturb path="epuck.wheels.radius" distribution="uniform" low="1" high="2" sd="1"/>)"),
+              HasSubstr("sd"));
+  EXPECT_THAT(error_of(R"(<perturb path="epuck.wheels.drive" distribution="choice" values="a,b" weights="1"/>)"),
+              HasSubstr("one weight per value (2 values)"));
+  EXPECT_THAT(error_of(R"(<perturb path="epuck.wheels.drive" distribution="choice" values="a,,b"/>)"),
+              HasSubstr("non-empty values"));
+  EXPECT_THAT(error_of(R"(<perturb path="physics.gravity.g" distribution="normal" mean="9.8" sd="0" scope="robot"/>)"),
+              HasSubstr("'robot' varies the robot model only"));
+  EXPECT_THAT(error_of(R"(<perturb path="epuck.body.mass" distribution="normal" mean="1" sd="0" min="2" max="1"/>)"),
+              HasSubstr("must be >= min (2)"));
+  EXPECT_THAT(error_of(""), HasSubstr("has no <perturb> entry"));
+  EXPECT_THAT(error_of(R"(<perturbation path="epuck.body.mass"/>)"), HasSubstr("perturbation"));
+}
+
+TEST(Perturbation, DrawsDependOnlyOnSeedRealityRobotAndEntry) {
+  const auto f = parse(R"(<perturb path="epuck.wheels.radius" distribution="normal" mean="1" sd="0.1"/>
+<perturb path="epuck.body.mass" distribution="normal" mean="1" sd="0.1"/>)");
+  const auto g = parse(R"(<perturb path="epuck.wheels.radius" distribution="normal" mean="1" sd="0.1"/>)");
+  EXPECT_EQ(draw(f, 0, 7, 3, -1), draw(f, 0, 7, 3, -1));
+  EXPECT_EQ(draw(f, 0, 7, 3, -1), draw(g, 0, 7, 3, -1));  // another entry shifts nothing
+  EXPECT_NE(draw(f, 0, 7, 3, -1), draw(f, 0, 7, 4, -1));
+  EXPECT_NE(draw(f, 0, 7, 3, -1), draw(f, 0, 8, 3, -1));
+  EXPECT_NE(draw(f, 0, 7, 3, -1), draw(f, 1, 7, 3, -1));
+  EXPECT_NE(draw(f, 0, 7, 3, 0), draw(f, 0, 7, 3, 1));
+}
+
+// Moments over 20,000 realities, within 4 standard errors of the analytic values (the
+// variances within 5 %).
+TEST(Perturbation, MomentsOfEachDistribution) {
+  const auto f = parse(R"(<perturb path="epuck.b.c" distribution="uniform" low="2" high="4"/>
+<perturb path="epuck.b.c" distribution="normal" mean="1" sd="0.5"/>
+<perturb path="epuck.b.c" distribution="lognormal" mu="0.1" sigma="0.3"/>
+<perturb path="epuck.b.c" distribution="normal" mean="0" sd="1" min="0"/>
+<perturb path="epuck.b.c" distribution="choice" values="x,y,z" weights="1,0,3"/>)");
+  constexpr int n = 20000;
+  std::vector<double> sum(5, 0.0), sum2(5, 0.0);
+  std::vector<int> chosen(3, 0);
+  double lo3 = 1e9;
+  for (int r = 1; r <= n; ++r) {
+    for (std::size_t e = 0; e < 4; ++e) {
+      const double d = draw(f, e, 1, r, -1);
+      sum[e] += d;
+      sum2[e] += d * d;
+    }
+    lo3 = std::min(lo3, draw(f, 3, 1, r, -1));
+    ++chosen[static_cast<std::size_t>(draw(f, 4, 1, r, -1))];
+  }
+  const auto check = [&](std::size_t e, double mean, double var) {
+    const double m = sum[e] / n;
+    const double v = sum2[e] / n - m * m;
+    EXPECT_NEAR(m, mean, 4 * std::sqrt(var / n)) << "entry " << e;
+    EXPECT_NEAR(v, var, 0.05 * var) << "entry " << e;
+  };
+  check(0, 3.0, 4.0 / 12.0);
+  check(1, 1.0, 0.25);
+  const double s2 = 0.09;
+  check(2, std::exp(0.1 + s2 / 2), (std::exp(s2) - 1) * std::exp(0.2 + s2));
+  // Half-normal: mean sqrt(2/pi), variance 1 - 2/pi; never below the truncation.
+  check(3, std::sqrt(2 / M_PI), 1 - 2 / M_PI);
+  EXPECT_GE(lo3, 0.0);
+  EXPECT_EQ(chosen[1], 0);
+  EXPECT_NEAR(chosen[2] / double(n), 0.75, 4 * std::sqrt(0.75 * 0.25 / n));
+}
+
+TEST(Perturbation, ATruncationThatKeepsNothingIsRefused) {
+  const auto f = parse(R"(<perturb path="epuck.b.c" distribution="normal" mean="0" sd="1" min="50"/>)");
+  try {
+    draw(f, 0, 1, 1, -1);
+    ADD_FAILURE() << "no error";
+  } catch (const UsageError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("p.xml:2: <perturb path=\"epuck.b.c\">: no draw in 10000"));
+  }
+}
+
+TEST(Perturbation, AppliedValues) {
+  const auto f = parse(R"(<perturb path="epuck.b.c" distribution="normal" mean="1" sd="0.1" apply="scale"/>
+<perturb path="epuck.b.c" distribution="normal" mean="0" sd="0.1" apply="add"/>
+<perturb path="epuck.b.c" distribution="normal" mean="0" sd="0.1"/>
+<perturb path="epuck.b.c" distribution="choice" values="hinge,velocity"/>)");
+  EXPECT_EQ(applied_value(f, 0, 1.5, "0.02"), "0.03");
+  EXPECT_EQ(applied_value(f, 1, 0.25, "0.5"), "0.75");
+  EXPECT_EQ(applied_value(f, 2, 0.125, "7"), "0.125");
+  EXPECT_EQ(applied_value(f, 3, 1, "hinge"), "velocity");
+  // The nominal's own text when the value does not change (a zero-width entry).
+  EXPECT_EQ(applied_value(f, 0, 1.0, "2.05e-2"), "2.05e-2");
+  EXPECT_EQ(applied_value(f, 1, 0.0, "1e-9"), "1e-9");
+  // Shortest round-trip text otherwise.
+  EXPECT_EQ(applied_value(f, 0, 1.1, "0.0205"), "0.022550000000000004");
+  EXPECT_THROW(applied_value(f, 0, 1.1, "hinge"), UsageError);
+  EXPECT_THROW(applied_value(f, 0, 1e300, "1e300"), UsageError);  // not finite
+}
+
+}  // namespace
