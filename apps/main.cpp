@@ -28,6 +28,8 @@
 #include "apps/mission_run.h"
 #include "apps/model_set.h"
 #include "apps/realities.h"
+#include "apps/report.h"
+#include "apps/score.h"
 #include "core/atomic_file.h"
 #include "core/simd.h"
 #include "apps/simulate.h"
@@ -246,6 +248,11 @@ int main(int argc, char** argv) {
   auto* uv_for_opt =
       s->add_option("--uv-for", uv_for, "Keep the UV module on for the first SEC seconds only")
           ->check(number_in(habanero::core::Range::non_negative()));
+  s->add_option("--tracking-out", sim.tracking_out,
+                "Write the run as a tracking log (time_s,robot,x_m,y_m,yaw_rad,v_left_m_s,"
+                "v_right_m_s), as `score` and `calibrate motion` read it");
+  s->add_option("--events-out", sim.events_out,
+                "Write the mission's events as `score --events` reads them (STOP's light)");
   s->add_option("--video", sim.video, "Write a top-down MP4 of the run (30 frames/s, 3x real time)");
   s->add_option("--snapshot", sim.snapshot, "Write a top-down PNG of the end of the run");
   s->add_option("--floor-out", sim.floor_out,
@@ -400,6 +407,10 @@ int main(int argc, char** argv) {
       ->required();
   rea->add_option("--models", re.models_dir, "Folder of the model files to perturb")
       ->check(CLI::ExistingDirectory);
+  rea->add_option("--robots", re.robots,
+                  "With scope=\"robot\" entries: robots that get their own model (default: the "
+                  "most any mission starts with)")
+      ->check(count_in(1, 1000));
   rea->add_flag("--force", re.force, "Replace an existing output folder of realities");
 
   // gap
@@ -437,6 +448,38 @@ int main(int argc, char** argv) {
   gap->add_flag("--quiet", ga_quiet, "No progress on stderr");
   add_model_options(gap, ga.sources);
   ga_realities_opt->excludes(ga_perturb_opt);
+
+  // score
+  habanero::app::ScoreOptions sc;
+  double sc_duration = 0, sc_start = 0;
+  bool sc_json = false;
+  auto* score = app.add_subcommand("score", "Score a recorded run (a tracking log) with a mission's objective");
+  score->add_option("--mission", sc.sources.mission, "Mission name or file")->required();
+  score->add_option("--tracking", sc.tracking, "Tracking log (docs/calibration.md, section 1.3)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  score->add_option("--events", sc.events, "What the arena logged (event,time_s[,block]: stop)")
+      ->check(CLI::ExistingFile);
+  auto* sc_duration_opt = score->add_option("--duration", sc_duration,
+                                            "Run length, s (default: the mission's)")
+                              ->check(duration_check());
+  auto* sc_start_opt = score->add_option("--start", sc_start,
+                                         "The log's time of the run's start, s (default: its first)");
+  score->add_flag("--json", sc_json, "Print the result as one JSON object");
+  add_model_options(score, sc.sources);
+
+  // report
+  habanero::app::ReportOptions rp;
+  auto* report = app.add_subcommand(
+      "report", "Box plots, paired Wilcoxon tests and Friedman ranks from evaluate and gap CSVs");
+  report->add_option("--design", rp.design, "evaluate CSV of the design model (repeatable)")
+      ->check(CLI::ExistingFile);
+  report->add_option("--reality", rp.reality,
+                     "evaluate CSV of reality: another profile, a pseudo-reality, real runs (repeatable)")
+      ->check(CLI::ExistingFile);
+  report->add_option("--gap", rp.gaps, "gap study folder (repeatable)")->check(CLI::ExistingPath);
+  report->add_option("--out", rp.out, "Output folder")->required();
+  report->add_flag("--force", rp.force, "Replace an existing report in --out");
 
   // validate
   std::vector<std::string> validate_files;
@@ -707,6 +750,33 @@ int main(int argc, char** argv) {
         std::cerr << "\nhabanero: interrupted; every finished model is in "
                   << (ga.out / "runs").string() << ": continue with the same command and --resume\n";
         return 130;
+      }
+      return 0;
+    }
+    if (*report) {
+      const auto r = habanero::app::run_report(rp);
+      std::cerr << "report: " << r["missions"].size() << " missions"
+                << (r.contains("friedman") ? ", Friedman ranks" : "") << "; "
+                << (rp.out / "report.md").string() << "\n";
+      return 0;
+    }
+    if (*score) {
+      if (*sc_duration_opt) sc.duration = sc_duration;
+      if (*sc_start_opt) {
+        if (!std::isfinite(sc_start)) throw UsageError("--start: must be a finite time in s");
+        sc.start = sc_start;
+      }
+      const auto r = habanero::app::run_score(sc);
+      if (sc_json) {
+        std::cout << r.dump() << "\n";
+      } else {
+        for (const auto& w : r["warning_messages"]) {
+          std::cerr << "score: warning: " << w.get<std::string>() << "\n";
+        }
+        std::cout << "mission " << r["mission"].get<std::string>() << ", " << r["robots"]
+                  << " robots, " << r["steps"] << " steps, score " << r["score"] << " ("
+                  << r["objective"].get<std::string>() << ", " << r["sense"].get<std::string>()
+                  << "), warnings " << r["warnings"] << "\n";
       }
       return 0;
     }

@@ -117,6 +117,16 @@ PreparedRun prepare_run(const ModelSet& models, const RunSetup& setup, bool came
   swarm.seed = setup.seed;
   swarm.noise = setup.noise;
   swarm.poses = poses;
+  if (!models.robot_models.empty()) {
+    if (static_cast<int>(models.robot_models.size()) < run.robots) {
+      throw core::UsageError(
+          "the models folder has per-robot models (robots/epuck-NNN.xml) for " +
+          std::to_string(models.robot_models.size()) + " robots; this run has " +
+          std::to_string(run.robots) + " (write the realities with `realities --robots " +
+          std::to_string(run.robots) + "`)");
+    }
+    swarm.robot_models = &models.robot_models;
+  }
   if (models.profile_kind == "physics") {
     automode::PhysicsSetup ps;
     ps.physics = &models.physics;
@@ -131,7 +141,7 @@ PreparedRun prepare_run(const ModelSet& models, const RunSetup& setup, bool came
   } else {
     run.sim = std::make_unique<automode::AbstractSimulation>(
         models.abstract, models.robot, arena, models.scenario.start, run.robots, setup.seed,
-        setup.noise, poses);
+        setup.noise, poses, models.robot_models.empty() ? nullptr : &models.robot_models);
     run.profile = "abstract";
   }
   return run;

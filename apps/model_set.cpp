@@ -120,6 +120,12 @@ void check_abstract_ranges(const core::ModelDocument& doc) {
 
 }  // namespace
 
+std::string robot_model_file(int k) {
+  std::string n = std::to_string(k);
+  if (n.size() < 3) n.insert(0, 3 - n.size(), '0');
+  return "robots/epuck-" + n + ".xml";
+}
+
 ModelSet load_model_set(const ModelSources& sources) {
   const auto physics_file =
       sources.physics_file.empty() ? sources.models_dir / "physics.xml" : sources.physics_file;
@@ -162,6 +168,19 @@ ModelSet load_model_set(const ModelSources& sources) {
 
   set.physics = world::load_physics_model(set.documents[kPhysics]);
   set.robot = epuck::load_epuck_model(set.documents[kRobot]);
+  // Per-robot models: numbered from 000 without gaps; the --set overrides apply to each.
+  std::vector<core::ModelDocument> robot_documents;
+  if (sources.robot_file.empty()) {
+    for (int k = 0; k < 100000; ++k) {
+      const auto f = sources.models_dir / robot_model_file(k);
+      std::error_code ec;
+      if (!std::filesystem::exists(f, ec)) break;
+      robot_documents.push_back(core::ModelDocument::load_file(f));
+      std::vector<bool> each(sources.overrides.size(), false);
+      apply_overrides({&robot_documents.back()}, sources.overrides, false, each);
+      set.robot_models.push_back(epuck::load_epuck_model(robot_documents.back()));
+    }
+  }
   set.material = photochromic::load_photochromic_material(set.documents[kMaterial]);
   set.uv = optics::load_uv_module_model(set.documents[kUv]);
   set.camera = optics::load_camera_model(set.documents[kCamera]);
@@ -186,6 +205,9 @@ ModelSet load_model_set(const ModelSources& sources) {
   for (const auto& d : set.documents) {
     set.warnings.insert(set.warnings.end(), d.warnings().begin(), d.warnings().end());
   }
+  for (const auto& d : robot_documents) {
+    set.warnings.insert(set.warnings.end(), d.warnings().begin(), d.warnings().end());
+  }
 
   const auto hex = [](std::uint64_t v) { return core::hex64(v); };
   const bool abstract = set.profile_kind == "abstract";
@@ -193,6 +215,17 @@ ModelSet load_model_set(const ModelSources& sources) {
   for (int k = kPhysics; k <= kArena; ++k) {
     if (abstract && (k == kMaterial || k == kUv || k == kCamera)) continue;
     const auto& d = set.documents[static_cast<std::size_t>(k)];
+    const std::string canonical = d.canonical();
+    h = core::fnv1a64(canonical, h);
+    std::error_code ec;
+    auto file = std::filesystem::absolute(d.file(), ec);
+    set.files.push_back({d.root_name(), (ec ? std::filesystem::path(d.file()) : file)
+                                            .lexically_normal()
+                                            .string(),
+                         hex(core::fnv1a64(canonical))});
+  }
+  // The per-robot models after the others (a folder without them hashes as before).
+  for (const auto& d : robot_documents) {
     const std::string canonical = d.canonical();
     h = core::fnv1a64(canonical, h);
     std::error_code ec;

@@ -52,6 +52,10 @@ struct ModelSet {
   std::vector<ModelFile> files;
   world::PhysicsModel physics;
   epuck::EpuckModel robot;
+  /// Each robot's own model when the models folder has robots/epuck-000.xml, -001, ... (a
+  /// pseudo-reality with robot-to-robot differences, docs/perturbations.md): robot i runs
+  /// with the i-th; empty otherwise (every robot is `robot`), and with --robot.
+  std::vector<epuck::EpuckModel> robot_models;
   photochromic::PhotochromicMaterial material;
   optics::UvModuleModel uv;
   optics::CameraModel camera;
@@ -69,6 +73,9 @@ struct ModelSet {
   /// Possible but unusual values found while loading ("file:line: ... usually in [a, b]").
   std::vector<std::string> warnings;
 };
+
+/// "robots/epuck-007.xml": robot k's own model file in a models folder.
+std::string robot_model_file(int k);
 
 /// Resolves a mission name or path to a file; throws UsageError naming the known missions.
 std::filesystem::path resolve_mission(const std::filesystem::path& models_dir,

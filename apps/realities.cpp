@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "core/format.h"
 #include "core/random.h"
+#include "automode/mission.h"
 
 namespace habanero::app {
 
@@ -121,10 +122,12 @@ std::vector<std::string> perturbation_problems(const study::PerturbationFile& fi
   const auto files = read_models_folder(models_dir);
   targets(file, files, models_dir, &problems);
   for (std::size_t e = 0; e < file.entries.size(); ++e) {
-    if (file.entries[e].scope == study::Scope::robot) {
-      problems.push_back(entry_where(file, e) +
-                         ": scope=\"robot\" is not simulated yet: every robot of a run shares "
-                         "one robot model (use scope=\"run\")");
+    if (file.entries[e].scope == study::Scope::robot &&
+        std::none_of(files.begin(), files.end(), [](const SourceFile& f) {
+          return f.xml && f.relative == "epuck.xml" && f.root == "epuck";
+        })) {
+      problems.push_back(entry_where(file, e) + ": scope=\"robot\" varies the folder's "
+                         "epuck.xml per robot, and " + models_dir.string() + " has none");
     }
   }
   return problems;
@@ -141,7 +144,41 @@ RealitiesResult write_realities(const RealitiesOptions& o) {
     throw UsageError(m);
   }
   std::vector<std::string> ignored;
-  const auto where = targets(perturbations, files, o.models_dir, &ignored);
+  auto where = targets(perturbations, files, o.models_dir, &ignored);
+  // Robot-scope entries: robot k's model is the folder's epuck.xml (after the run's draws)
+  // with robot k's draws, written as robots/epuck-NNN.xml; the source's own per-robot files,
+  // if it is itself a reality, are replaced.
+  const bool per_robot = std::any_of(perturbations.entries.begin(), perturbations.entries.end(),
+                                     [](const study::Perturbation& p) { return p.scope == study::Scope::robot; });
+  std::size_t robot_base = files.size();
+  std::vector<char> skip(files.size(), 0);
+  int robots = o.robots;
+  if (per_robot) {
+    for (std::size_t k = 0; k < files.size(); ++k) {
+      if (files[k].relative == "epuck.xml") robot_base = k;
+      if (files[k].relative.begin() != files[k].relative.end() &&
+          *files[k].relative.begin() == "robots") {
+        skip[k] = 1;
+      }
+    }
+    for (auto& w : where) {
+      w.erase(std::remove_if(w.begin(), w.end(), [&](std::size_t k) { return skip[k] != 0; }),
+              w.end());
+    }
+    if (robots == 0) {
+      for (const auto& f : files) {
+        if (!f.xml || f.root != "mission") continue;
+        try {
+          robots = std::max(robots, automode::load_mission_model(core::ModelDocument::parse(
+                                        f.bytes, (o.models_dir / f.relative).string()))
+                                        .scenario.robots);
+        } catch (const core::ModelError&) {
+          // an invalid mission is reported when it is used
+        }
+      }
+      if (robots == 0) robots = 1;
+    }
+  }
 
   // The output: a new folder, or (with --force) one an earlier `realities` wrote.
   std::error_code ec;
@@ -199,6 +236,7 @@ RealitiesResult write_realities(const RealitiesOptions& o) {
     std::map<std::size_t, std::vector<std::string>> notes;  // per changed file
     for (std::size_t e = 0; e < perturbations.entries.size(); ++e) {
       const auto& entry = perturbations.entries[e];
+      if (entry.scope == study::Scope::robot) continue;
       const double d = study::draw(perturbations, e, o.seed, r, -1);
       const std::string drawn = entry.distribution == study::Distribution::choice
                                     ? entry.values[static_cast<std::size_t>(d)]
@@ -225,18 +263,46 @@ RealitiesResult write_realities(const RealitiesOptions& o) {
         ++result.draws;
       }
     }
-    // Every file, the changed ones with a comment saying what changed.
-    for (std::size_t k = 0; k < files.size(); ++k) {
-      const auto it = changed.find(k);
-      if (it == changed.end()) {
-        write_file(folder / files[k].relative, files[k].bytes);
-        continue;
+    // Each robot's own model: the run's epuck.xml with the robot's draws.
+    std::vector<std::pair<fs::path, core::ModelDocument>> robot_documents;
+    std::vector<std::vector<std::string>> robot_notes;
+    if (per_robot) {
+      const auto base = changed.find(robot_base);
+      const std::string base_text = base != changed.end() ? base->second.text() : files[robot_base].bytes;
+      for (int k = 0; k < robots; ++k) {
+        const fs::path relative = robot_model_file(k);
+        auto doc = core::ModelDocument::parse(base_text, (folder / relative).string());
+        std::vector<std::string> n;
+        for (std::size_t e = 0; e < perturbations.entries.size(); ++e) {
+          const auto& entry = perturbations.entries[e];
+          if (entry.scope != study::Scope::robot) continue;
+          const double d = study::draw(perturbations, e, o.seed, r, k);
+          const std::string drawn = entry.distribution == study::Distribution::choice
+                                        ? entry.values[static_cast<std::size_t>(d)]
+                                        : core::shortest_number(d);
+          const std::string nominal = *doc.value_at(entry.path, "path");
+          const std::string value = study::applied_value(perturbations, e, d, nominal);
+          doc.apply_override(entry.path, value);
+          const std::string file = relative.generic_string();
+          draws_csv << r << "," << e + 1 << "," << entry.line << "," << csv_field(entry.path)
+                    << ",robot," << k << "," << csv_field(drawn) << "," << csv_field(file) << ","
+                    << csv_field(nominal) << "," << csv_field(value) << "\n";
+          draws.push_back({{"entry", e + 1}, {"line", entry.line}, {"path", entry.path},
+                           {"robot", k}, {"draw", drawn}, {"file", file}, {"nominal", nominal},
+                           {"value", value}});
+          n.push_back(perturbations.file + ":" + std::to_string(entry.line) + ": " + entry.path +
+                      " " + nominal + " -> " + value);
+          ++result.draws;
+        }
+        robot_documents.emplace_back(relative, std::move(doc));
+        robot_notes.push_back(std::move(n));
       }
-      std::string text = it->second.text();
-      std::string comment = "<!-- Pseudo-reality " + std::to_string(r) + " of " + o.perturb.string() +
-                            " (FNV-1a " + perturbations.hash + "), seed " + std::to_string(o.seed) +
-                            ", written by `habanero realities`:";
-      for (const auto& n : notes[k]) {
+    }
+    const auto with_comment = [&](std::string text, const std::vector<std::string>& lines) {
+      std::string comment = "<!-- Pseudo-reality " + std::to_string(r) + " of " +
+                            o.perturb.string() + " (FNV-1a " + perturbations.hash + "), seed " +
+                            std::to_string(o.seed) + ", written by `habanero realities`:";
+      for (const auto& n : lines) {
         std::string safe = n;  // "--" may not appear in an XML comment
         for (std::size_t pos; (pos = safe.find("--")) != std::string::npos;) safe.replace(pos, 2, "- -");
         comment += "\n     " + safe;
@@ -247,16 +313,37 @@ RealitiesResult write_realities(const RealitiesOptions& o) {
                                  ? text.find('\n', decl) + 1
                                  : 0;
       text.insert(at, comment);
-      write_file(folder / files[k].relative, text);
+      return text;
+    };
+    for (std::size_t k = 0; k < robot_documents.size(); ++k) {
+      write_file(folder / robot_documents[k].first,
+                 with_comment(robot_documents[k].second.text(), robot_notes[k]));
+    }
+    // Every file, the changed ones with a comment saying what changed.
+    for (std::size_t k = 0; k < files.size(); ++k) {
+      if (skip[k]) continue;
+      const auto it = changed.find(k);
+      if (it == changed.end()) {
+        write_file(folder / files[k].relative, files[k].bytes);
+        continue;
+      }
+      write_file(folder / files[k].relative, with_comment(it->second.text(), notes[k]));
     }
     // A draw that makes an invalid model is refused here, naming it, before any run.
+    std::vector<std::pair<fs::path, const std::vector<std::string>*>> written;
     for (const auto& [k, doc] : changed) {
       (void)doc;
-      const auto found = validate_model_file(folder / files[k].relative);
+      written.emplace_back(files[k].relative, &notes[k]);
+    }
+    for (std::size_t k = 0; k < robot_documents.size(); ++k) {
+      written.emplace_back(robot_documents[k].first, &robot_notes[k]);
+    }
+    for (const auto& [relative, file_notes] : written) {
+      const auto found = validate_model_file(folder / relative);
       if (!found.empty()) {
         std::string m = "realities: reality " + std::to_string(r) + " (seed " +
                         std::to_string(o.seed) + ") makes an invalid model:";
-        for (const auto& n : notes[k]) m += "\n  drew " + n + " in " + files[k].relative.generic_string();
+        for (const auto& n : *file_notes) m += "\n  drew " + n + " in " + relative.generic_string();
         // Named as the file would have been (the staging folder is removed).
         for (std::string p : found) {
           if (const auto pos = p.find(staging.string()); pos != std::string::npos) {

@@ -19,6 +19,9 @@ struct RealitiesOptions {
   std::filesystem::path out;
   /// The models the realities perturb (default: the shipped ones).
   std::filesystem::path models_dir = HABANERO_MODELS_DIR;
+  /// Robots that get their own model (robots/epuck-NNN.xml) when the file has scope="robot"
+  /// entries; 0: the most any mission of the folder starts with.
+  int robots = 0;
   /// Replace an existing output folder (only one `realities` wrote: it holds realities.json).
   bool force = false;
   const std::atomic<bool>* stop = nullptr;
@@ -36,7 +39,8 @@ std::vector<std::string> perturbation_problems(const study::PerturbationFile& fi
 
 /// Writes `count` pseudo-realities into `out` (staged in a sibling folder and renamed when all
 /// are written and valid): out/reality-NNN/ (a models folder, with reality.json: its draws and
-/// model hashes), out/draws.csv (every draw: reality, entry, robot, file, nominal, value) and
+/// model hashes; with scope="robot" entries, robots/epuck-NNN.xml: each robot's own model, the
+/// folder's epuck.xml with the robot's draws), out/draws.csv (every draw: reality, entry, robot, file, nominal, value) and
 /// out/realities.json. Throws core::UsageError naming the entry, the reality and the value
 /// when a draw makes an invalid model, before anything is written under `out`.
 RealitiesResult write_realities(const RealitiesOptions& options);

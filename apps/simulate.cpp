@@ -1,5 +1,6 @@
 #include "core/format.h"
 #include "apps/simulate.h"
+#include "apps/score.h"
 #include "apps/media.h"
 #include "apps/render.h"
 #include "automode/physics_sim.h"
@@ -83,7 +84,9 @@ void check_outputs(const SimulateOptions& o) {
   for (const auto& [flag, path] : {std::pair<const char*, const std::string&>{"--trace", o.trace_file},
                                    {"--video", o.video},
                                    {"--snapshot", o.snapshot},
-                                   {"--floor-out", o.floor_out}}) {
+                                   {"--floor-out", o.floor_out},
+                                   {"--tracking-out", o.tracking_out},
+                                   {"--events-out", o.events_out}}) {
     if (path.empty()) continue;
     if (const auto problem = core::output_file_problem(path); !problem.empty()) {
       throw core::UsageError(std::string(flag) + ": " + problem);
@@ -161,6 +164,36 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
     // comment.char = "#")): what ran, and every model file with the hash of its resolved content.
     trace->stream() << provenance << kTraceHeader << '\n';
   }
+  // The tracking log: provenance comments, the header, every robot's pose at t = 0.
+  std::unique_ptr<core::AtomicFile> tracking;
+  if (!o.tracking_out.empty()) {
+    tracking = std::make_unique<core::AtomicFile>(o.tracking_out);
+    tracking->stream() << provenance << "time_s,robot,x_m,y_m,yaw_rad,v_left_m_s,v_right_m_s\n";
+  }
+  // A log row's speeds are the ones commanded from that row on: a row waits for the next
+  // step's speeds (the last rows keep the last step's).
+  std::vector<std::string> pending_rows;
+  const auto track = [&](const automode::SwarmSimulation& sim) {
+    for (int i = 0; i < sim.robots(); ++i) {
+      const auto v = sim.view(i);
+      if (!pending_rows.empty()) {
+        tracking->stream() << pending_rows[static_cast<std::size_t>(i)] << ','
+                           << core::shortest_number(v.v_left) << ','
+                           << core::shortest_number(v.v_right) << '\n';
+      }
+    }
+    pending_rows.clear();
+    for (int i = 0; i < sim.robots(); ++i) {
+      const auto v = sim.view(i);
+      pending_rows.push_back(core::shortest_number(sim.time()) + ",robot" + std::to_string(i) +
+                             ',' + core::shortest_number(v.position.x()) + ',' +
+                             core::shortest_number(v.position.y()) + ',' +
+                             core::shortest_number(v.yaw));
+    }
+  };
+  if (tracking) track(*run.sim);
+  std::unique_ptr<core::AtomicFile> events_file;
+  if (!o.events_out.empty()) events_file = std::make_unique<core::AtomicFile>(o.events_out);
   std::unique_ptr<TopDownRenderer> renderer;
   std::unique_ptr<VideoSink> video;
   cv::Mat frame;
@@ -185,6 +218,7 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
       std::snprintf(name, sizeof name, "robot%d-step%06ld.png", o.camera_robot, step);
       write_bytes((std::filesystem::path(o.camera_dump) / name).string(), png);
     }
+    if (tracking) track(sim);
     if (trace || extra_sink) {
       for (int i = 0; i < sim.robots(); ++i) {
         const auto v = sim.view(i);
@@ -212,8 +246,26 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
   if (floor_file) put_bytes(*floor_file, floor_png(physics->swarm().world(), physics->time(), provenance));
   if (snapshot_file) snapshot_file->commit();
   if (floor_file) floor_file->commit();
+  if (tracking) {
+    // The last rows, with the last step's speeds.
+    for (int i = 0; i < run.sim->robots(); ++i) {
+      const auto v = run.sim->view(i);
+      tracking->stream() << pending_rows[static_cast<std::size_t>(i)] << ','
+                         << core::shortest_number(v.v_left) << ','
+                         << core::shortest_number(v.v_right) << '\n';
+    }
+  }
+  if (events_file) {
+    const std::string block =
+        run.events.stop_block >= 0
+            ? models.arena.boxes[static_cast<std::size_t>(run.events.stop_block)].name
+            : std::string();
+    events_file->stream() << provenance << events_csv(models, run.events.event_time, block);
+  }
   if (video) video->finish();
   if (trace) trace->commit();
+  if (tracking) tracking->commit();
+  if (events_file) events_file->commit();
   // A camera dump's folder says what made its images.
   if (!o.camera_dump.empty()) {
     core::AtomicFile f((std::filesystem::path(o.camera_dump) / "provenance.txt").string());

@@ -18,6 +18,11 @@ struct SimulateOptions {
   ControllerChoice controller;
   /// CSV trace path; empty for none.
   std::string trace_file;
+  /// The run as a tracking log (docs/calibration.md §1.3: time_s,robot,x_m,y_m,yaw_rad,
+  /// v_left_m_s,v_right_m_s, from t = 0) and the events `habanero score` needs
+  /// (apps/score.h); empty for none. Scoring the two gives this run's score.
+  std::string tracking_out;
+  std::string events_out;
   /// Top-down MP4 of the run (a frame per control step, 30 frames/s: 3 x real time) and a
   /// top-down PNG of its end; empty for none.
   std::string video;

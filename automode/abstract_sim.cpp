@@ -166,10 +166,22 @@ AbstractSimulation::AbstractSimulation(const AbstractProfile& profile,
                                        const world::ArenaModel& arena,
                                        const world::StartRegion& start, int robots,
                                        std::uint64_t seed, bool noise,
-                                       std::optional<std::vector<world::Pose2>> poses)
-    : profile_(profile), model_(robot), arena_(arena), noise_(noise) {
+                                       std::optional<std::vector<world::Pose2>> poses,
+                                       const std::vector<epuck::EpuckModel>* robot_models)
+    : profile_(profile), arena_(arena), noise_(noise) {
   if (robots < 1) throw core::UsageError("abstract simulation needs at least one robot");
-  if (model_.ground_window < 1) throw core::UsageError("e-puck ground filter window must be >= 1");
+  if (robot_models) {
+    if (static_cast<int>(robot_models->size()) < robots) {
+      throw core::UsageError("per-robot models for " + std::to_string(robot_models->size()) +
+                             " robots, the run has " + std::to_string(robots));
+    }
+    models_.assign(robot_models->begin(), robot_models->begin() + robots);
+  } else {
+    models_ = {robot};
+  }
+  for (const auto& m : models_) {
+    if (m.ground_window < 1) throw core::UsageError("e-puck ground filter window must be >= 1");
+  }
   if (profile_.led_positions.empty()) throw core::UsageError("abstract profile has no LED layout");
   std::vector<world::Pose2> start_poses;
   if (poses) {
@@ -185,8 +197,10 @@ AbstractSimulation::AbstractSimulation(const AbstractProfile& profile,
 
   robots_.reserve(start_poses.size());
   for (std::size_t i = 0; i < start_poses.size(); ++i) {
-    robots_.emplace_back(seed, static_cast<int>(i), model_.ground_window);
+    const std::size_t m = models_.size() == 1 ? 0 : i;
+    robots_.emplace_back(seed, static_cast<int>(i), models_[m].ground_window);
     Robot& r = robots_.back();
+    r.model = m;
     r.position = {start_poses[i].x, start_poses[i].y};
     r.yaw = wrap(start_poses[i].yaw);
   }
@@ -266,7 +280,7 @@ const AbstractSimulation::Robot& AbstractSimulation::robot_at(int i) const {
 void AbstractSimulation::read(int i, Rm41Input& in, bool blobs) {
   const Robot& r = robot_at(i);
   in.proximity = r.proximity;
-  in.proximity_angle = model_.proximity_angles;
+  in.proximity_angle = model_of(r).proximity_angles;
   in.ground = r.ground;
   in.pending = {};
   if (blobs) {
@@ -282,7 +296,7 @@ void AbstractSimulation::write(int i, const Rm41Output& out) {
     throw core::UsageError("robot " + std::to_string(i) + ": uv_leds = " +
                            std::to_string(out.uv_leds) + ": must be 0, 3 or 9 (RM 4.1)");
   }
-  const double lim = model_.command_limit;
+  const double lim = model_of(r).command_limit;
   auto command = [&](double v) {
     if (std::isfinite(v)) return std::clamp(v, -lim, lim);
     ++warnings_;  // a controller produced a bad number: stop that wheel, keep the run going
@@ -330,11 +344,11 @@ void AbstractSimulation::update_leds() {
 
 void AbstractSimulation::move(Robot& r) {
   double vl = r.left, vr = r.right;
-  if (noise_ && model_.wheel_noise > 0) {
+  if (noise_ && model_of(r).wheel_noise > 0) {
     // RM 4.1: v += v N(0, sigma). Both numbers are drawn every step whatever the command, so
     // the stream does not depend on what the controller does.
-    vl += vl * model_.wheel_noise * r.wheel_random.gaussian();
-    vr += vr * model_.wheel_noise * r.wheel_random.gaussian();
+    vl += vl * model_of(r).wheel_noise * r.wheel_random.gaussian();
+    vr += vr * model_of(r).wheel_noise * r.wheel_random.gaussian();
   }
   // Exact unicycle integration over the step at constant wheel speeds. The arc of turn dtheta
   // and length v dt has the chord v dt sinc(dtheta / 2) along the mean heading; written so, it
@@ -526,7 +540,7 @@ void AbstractSimulation::sense(int i) {
 void AbstractSimulation::sense_proximity(int i) {
   Robot& r = robots_[static_cast<std::size_t>(i)];
   const double rad = profile_.body_radius;
-  const double range = model_.proximity_range;
+  const double range = model_of(r).proximity_range;
   // Every ray starts on the body edge and ends within rad + range of the centre: only what
   // reaches into that disc can be hit.
   const double reach = std::max(rad, profile_.proximity_ring_radius) + range;
@@ -560,16 +574,16 @@ void AbstractSimulation::sense_proximity(int i) {
     if (near) {
       const double heading = profile_.proximity_ring_start
                                  ? *profile_.proximity_ring_start + k * (kPi / 4)
-                                 : model_.proximity_angles[static_cast<std::size_t>(k)];
+                                 : model_of(r).proximity_angles[static_cast<std::size_t>(k)];
       const double a = r.yaw + heading;
       const Eigen::Vector2d u(std::cos(a), std::sin(a));
       d = cast_ray(r.position + u * ring, u, range);
     }
-    double v = model_.proximity_response(d);
+    double v = model_of(r).proximity_response(d);
     // Drawn whether or not anything is near, so the stream does not depend on the scene.
-    if (noise_ && model_.proximity_noise > 0) {
+    if (noise_ && model_of(r).proximity_noise > 0) {
       v = std::clamp(
-          v + r.proximity_random.uniform(-model_.proximity_noise, model_.proximity_noise), 0.0,
+          v + r.proximity_random.uniform(-model_of(r).proximity_noise, model_of(r).proximity_noise), 0.0,
           1.0);
     }
     r.proximity[static_cast<std::size_t>(k)] = v;
@@ -602,16 +616,16 @@ double AbstractSimulation::cast_ray(const Eigen::Vector2d& o, const Eigen::Vecto
 }
 
 void AbstractSimulation::sense_ground(Robot& r) {
-  const int window = model_.ground_window;
+  const int window = model_of(r).ground_window;
   const double c = std::cos(r.yaw), s = std::sin(r.yaw);
   for (int j = 0; j < 3; ++j) {
-    const Eigen::Vector2d& g = model_.ground_positions[static_cast<std::size_t>(j)];
+    const Eigen::Vector2d& g = model_of(r).ground_positions[static_cast<std::size_t>(j)];
     const Eigen::Vector2d p =
         r.position + Eigen::Vector2d(c * g.x() - s * g.y(), s * g.x() + c * g.y());
     // The pheromone is invisible to the ground sensors in this profile, as in the original.
     double v = arena_.reflectance_at(p);
-    if (noise_ && model_.ground_noise > 0) {
-      v = std::clamp(v + r.ground_random.uniform(-model_.ground_noise, model_.ground_noise), 0.0,
+    if (noise_ && model_of(r).ground_noise > 0) {
+      v = std::clamp(v + r.ground_random.uniform(-model_of(r).ground_noise, model_of(r).ground_noise), 0.0,
                      1.0);
     }
     r.ground_history[static_cast<std::size_t>(j * window + r.ground_head)] = v;
@@ -619,10 +633,10 @@ void AbstractSimulation::sense_ground(Robot& r) {
   r.ground_head = (r.ground_head + 1) % window;
   int black = 0, white = 0;
   for (double v : r.ground_history) {
-    if (v < model_.ground_black) ++black;
-    if (v > model_.ground_white) ++white;
+    if (v < model_of(r).ground_black) ++black;
+    if (v > model_of(r).ground_white) ++white;
   }
-  r.ground = black > model_.ground_majority ? 0.0 : white > model_.ground_majority ? 1.0 : 0.5;
+  r.ground = black > model_of(r).ground_majority ? 0.0 : white > model_of(r).ground_majority ? 1.0 : 0.5;
 }
 
 void AbstractSimulation::sense_blobs(int i) {

@@ -97,11 +97,14 @@ class AbstractSimulation : public SwarmSimulation {
  public:
   /// `arena` is the lit arena (mission schedule written into its blocks); it is copied. Start
   /// poses are drawn from `start` with the stream "start/poses" unless `poses` is given (its
-  /// size must equal `robots`). Throws core::UsageError on inconsistent arguments.
+  /// size must equal `robots`). `robot_models`, if given, is each robot's own model (robot i
+  /// the i-th; at least `robots` of them): its sensors, noise and ground filter; `robot` is
+  /// every robot's otherwise. Throws core::UsageError on inconsistent arguments.
   AbstractSimulation(const AbstractProfile& profile, const epuck::EpuckModel& robot,
                      const world::ArenaModel& arena, const world::StartRegion& start, int robots,
                      std::uint64_t seed, bool noise,
-                     std::optional<std::vector<world::Pose2>> poses = std::nullopt);
+                     std::optional<std::vector<world::Pose2>> poses = std::nullopt,
+                     const std::vector<epuck::EpuckModel>* robot_models = nullptr);
 
   int robots() const override { return static_cast<int>(robots_.size()); }
   void read(int i, Rm41Input& in, bool blobs = true) override;
@@ -124,6 +127,7 @@ class AbstractSimulation : public SwarmSimulation {
  private:
   struct Robot {
     Robot(std::uint64_t seed, int index, int ground_window);
+    std::size_t model = 0;  // index into models_
     Eigen::Vector2d position = Eigen::Vector2d::Zero();  // m
     double yaw = 0.0;                                    // rad
     double left = 0.0, right = 0.0;                      // commanded wheel speeds, m/s
@@ -185,7 +189,9 @@ class AbstractSimulation : public SwarmSimulation {
   bool cell_magenta(int cell) const { return expiry_[static_cast<std::size_t>(cell)] > steps_; }
 
   AbstractProfile profile_;
-  epuck::EpuckModel model_;
+  // Every robot's model (one, shared) or each robot's own (Robot::model indexes it).
+  std::vector<epuck::EpuckModel> models_;
+  const epuck::EpuckModel& model_of(const Robot& r) const { return models_[r.model]; }
   world::ArenaModel arena_;
   bool noise_;
   std::vector<Robot> robots_;

@@ -10,7 +10,6 @@ PhysicsSimulation::PhysicsSimulation(const PhysicsSetup& s, const world::ArenaMo
                                      const epuck::SwarmSetup& swarm)
     : swarm_(*s.physics, arena, *s.robot, start, swarm, s.floor,
              epuck::SwarmOptics{s.uv, s.camera}) {
-  angles_ = s.robot->proximity_angles;
   if (s.cameras && s.camera) swarm_.set_cameras(true);
 }
 
@@ -31,7 +30,7 @@ BlobColour to_rm41(optics::BlobColour c) {
 void PhysicsSimulation::read(int i, Rm41Input& in, bool blobs) {
   const auto& r = *swarm_.robots()[static_cast<std::size_t>(i)];
   in.proximity = r.proximity();
-  in.proximity_angle = angles_;
+  in.proximity_angle = r.model().proximity_angles;
   in.ground = r.ground();
   in.blobs.clear();
   in.pending = {};

@@ -40,7 +40,6 @@ class PhysicsSimulation : public SwarmSimulation {
 
  private:
   epuck::Swarm swarm_;
-  std::array<double, 8> angles_{};
 };
 
 }  // namespace habanero::automode

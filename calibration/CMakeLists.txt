@@ -4,14 +4,21 @@
 find_package(Ceres 2 REQUIRED)
 # (OpenCV is found by the root CMakeLists.txt.)
 
+# The data tables (CSV reader, tracking logs) without Ceres or OpenCV: `habanero score` reads
+# tracking logs too.
+add_library(habanero_tables
+  csv.cpp
+  motion_data.cpp
+)
+target_include_directories(habanero_tables PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(habanero_tables PUBLIC habanero_core)
+
 add_library(habanero_calibration
   command.cpp
-  csv.cpp
   estimation.cpp
   fit_motion.cpp
   fit_photochromic.cpp
   floor_data.cpp
-  motion_data.cpp
   plot.cpp
   report.cpp
   samples.cpp
@@ -22,7 +29,7 @@ target_include_directories(habanero_calibration SYSTEM PUBLIC ${OpenCV_INCLUDE_D
 # habanero_optics: the UV LED model and point-source law for pwm + distance data;
 # habanero_epuck: the robot model loader, to check the model file a motion fit writes.
 target_link_libraries(habanero_calibration
-  PUBLIC habanero_photochromic habanero_core Ceres::ceres
+  PUBLIC habanero_tables habanero_photochromic habanero_core Ceres::ceres
   PRIVATE habanero_optics habanero_epuck opencv_core opencv_imgproc opencv_imgcodecs
           opencv_videoio)
 

@@ -22,16 +22,16 @@ std::size_t TrackingData::pose_count() const {
   return n;
 }
 
-TrackingData parse_tracking_table(const CsvTable& table) {
+TrackingData parse_tracking_table(const CsvTable& table, const TrackingNeeds& needs) {
   constexpr double kDegree = std::numbers::pi / 180.0;
   const std::vector<ColumnSpec> specs = {
       {"time", {{"s", 1.0}, {"ms", 1e-3}}, true},
       {"robot", {{"", 1.0}}, true},
       {"x", {{"m", 1.0}, {"mm", 1e-3}}, true},
       {"y", {{"m", 1.0}, {"mm", 1e-3}}, true},
-      {"yaw", {{"rad", 1.0}, {"deg", kDegree}}, true},
-      {"v_left", {{"m_s", 1.0}, {"mm_s", 1e-3}}, true},
-      {"v_right", {{"m_s", 1.0}, {"mm_s", 1e-3}}, true},
+      {"yaw", {{"rad", 1.0}, {"deg", kDegree}}, needs.yaw},
+      {"v_left", {{"m_s", 1.0}, {"mm_s", 1e-3}}, needs.commands},
+      {"v_right", {{"m_s", 1.0}, {"mm_s", 1e-3}}, needs.commands},
   };
   ProblemList problems;
   const auto m = match_columns(table, specs, problems);
@@ -51,6 +51,7 @@ TrackingData parse_tracking_table(const CsvTable& table) {
     double v[7] = {};
     bool ok = robot.has_value();
     for (int k : {0, 2, 3, 4, 5, 6}) {
+      if (m[static_cast<std::size_t>(k)].index < 0) continue;  // an optional column absent: 0
       const auto n = cell_number(table, row, m[k], problems);
       if (n) {
         v[k] = *n;
@@ -74,17 +75,18 @@ TrackingData parse_tracking_table(const CsvTable& table) {
     poses.push_back({v[0], v[2], v[3], v[4], v[5], v[6], row.line});
   }
   for (const auto& r : data.robots) {
-    if (r.poses.size() < 3) {
+    if (r.poses.size() < needs.min_poses) {
       problems.add(table.at(first_line[r.name]) + "robot '" + r.name + "' has " +
-                   std::to_string(r.poses.size()) + " poses; a fit needs at least 3");
+                   std::to_string(r.poses.size()) + " poses; " + needs.purpose +
+                   " needs at least " + std::to_string(needs.min_poses));
     }
   }
   problems.throw_if_any();
   return data;
 }
 
-TrackingData load_tracking_table(const std::filesystem::path& path) {
-  return parse_tracking_table(read_csv(path));
+TrackingData load_tracking_table(const std::filesystem::path& path, const TrackingNeeds& needs) {
+  return parse_tracking_table(read_csv(path), needs);
 }
 
 }  // namespace habanero::calibration

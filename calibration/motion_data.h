@@ -37,8 +37,17 @@ struct TrackingData {
   std::size_t pose_count() const;
 };
 
+/// What a reader of tracking logs needs: a motion fit needs the commanded speeds and the
+/// headings and 3 poses per robot; scoring a run (`habanero score`) needs positions only.
+struct TrackingNeeds {
+  bool commands = true;  ///< v_left, v_right required (else optional, 0 when absent)
+  bool yaw = true;       ///< yaw required (else optional, 0 when absent)
+  std::size_t min_poses = 3;
+  const char* purpose = "a fit";  ///< for the message on too few poses
+};
+
 /// Throws core::ModelError listing every problem with file:line.
-TrackingData parse_tracking_table(const CsvTable& table);
-TrackingData load_tracking_table(const std::filesystem::path& path);
+TrackingData parse_tracking_table(const CsvTable& table, const TrackingNeeds& needs = {});
+TrackingData load_tracking_table(const std::filesystem::path& path, const TrackingNeeds& needs = {});
 
 }  // namespace habanero::calibration

@@ -39,10 +39,17 @@ add_dependencies(test_hardening habanero habanero-calibrate)
 habanero_test(test_realities SOURCES apps/test_realities.cpp LIBS habanero_app LABELS cli)
 target_compile_definitions(test_realities PRIVATE HABANERO_BINARY="$<TARGET_FILE:habanero>")
 add_dependencies(test_realities habanero)
+habanero_test(test_score SOURCES apps/test_score.cpp LIBS habanero_app LABELS cli)
+target_compile_definitions(test_score PRIVATE HABANERO_BINARY="$<TARGET_FILE:habanero>")
+add_dependencies(test_score habanero)
+habanero_test(test_report SOURCES apps/test_report.cpp LIBS habanero_app LABELS cli)
+target_compile_definitions(test_report PRIVATE HABANERO_BINARY="$<TARGET_FILE:habanero>")
+add_dependencies(test_report habanero)
 habanero_test(test_gap SOURCES apps/test_gap.cpp LIBS habanero_app LABELS cli)
 target_compile_definitions(test_gap PRIVATE HABANERO_BINARY="$<TARGET_FILE:habanero>")
 add_dependencies(test_gap habanero)
-habanero_test(test_study SOURCES study/test_perturbation.cpp LIBS habanero_study LABELS study)
+habanero_test(test_study SOURCES study/test_perturbation.cpp study/test_statistics.cpp
+              study/test_plots.cpp LIBS habanero_study tinyxml2::tinyxml2 LABELS study)
 add_subdirectory(photochromic)
 habanero_test(test_automode SOURCES automode/test_mission.cpp automode/test_fsm_string.cpp
               automode/test_lazy_camera.cpp automode/test_health.cpp
@@ -70,6 +77,10 @@ set_tests_properties(ArgosReference.AbstractProfileAgreesOnASubset PROPERTIES
 add_test(NAME Campaign.ScriptDesignsAssessesAndKeepsFinishedDesigns
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/campaign_test.sh $<TARGET_FILE:habanero>)
 set_tests_properties(Campaign.ScriptDesignsAssessesAndKeepsFinishedDesigns PROPERTIES
+                     LABELS "campaign" TIMEOUT ${T600})
+add_test(NAME Study.ScriptDesignsAssessesAndReports
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/study_test.sh $<TARGET_FILE:habanero>)
+set_tests_properties(Study.ScriptDesignsAssessesAndReports PROPERTIES
                      LABELS "campaign" TIMEOUT ${T600})
 add_subdirectory(calibration)
 # The seeded mutation fuzzer (docs/fuzzing.md): a brief run of each target with a fixed seed.

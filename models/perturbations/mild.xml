@@ -4,18 +4,20 @@
      a guess, stated as such, for calibration to replace: `calibrate` reports the standard
      errors of the parameters it fits (docs/calibration.md), which are the widths to use. -->
 <perturbations>
-  <!-- Wheels: tyre wear and manufacturing spread of the 41 mm wheels, about 1 % (a guess). -->
-  <perturb path="epuck.wheels.radius" distribution="normal" mean="1" sd="0.01" apply="scale"
-           min="0.97" max="1.03"/>
+  <!-- (No wheel radius: the robot converts commanded speeds with its own radius, so a
+       different radius changes its shape, not how fast it drives. docs/perturbations.md.) -->
   <!-- Tyre-floor friction of a coated floor varies with dust and wear: +/- 20 % (a guess). -->
   <perturb path="epuck.wheels.friction" distribution="uniform" low="0.8" high="1.2" apply="scale"/>
   <!-- Battery and extension boards change the mass by a few percent (a guess). -->
   <perturb path="epuck.body.mass" distribution="normal" mean="1" sd="0.03" apply="scale"
            min="0.9" max="1.1"/>
-  <!-- Actuator and sensor noise levels: a factor spread log-normally, sigma 0.3 (a guess). -->
+  <!-- Actuator and sensor noise levels: a factor spread log-normally, sigma 0.3 (a guess);
+       the sensors' per robot (each e-puck its own), the wheels' per arena (the floor). -->
   <perturb path="epuck.noise.wheels" distribution="lognormal" mu="0" sigma="0.3" apply="scale"/>
-  <perturb path="epuck.noise.proximity" distribution="lognormal" mu="0" sigma="0.3" apply="scale"/>
-  <perturb path="epuck.noise.ground" distribution="lognormal" mu="0" sigma="0.3" apply="scale"/>
+  <perturb path="epuck.noise.proximity" distribution="lognormal" mu="0" sigma="0.3" apply="scale"
+           scope="robot"/>
+  <perturb path="epuck.noise.ground" distribution="lognormal" mu="0" sigma="0.3" apply="scale"
+           scope="robot"/>
   <!-- Photochromic kinetics: batches of coating and room temperature change the rates; the
        fit of models/floor/phormica.xml leaves them uncertain by tens of percent (a guess). -->
   <perturb path="material.colouring.per_irradiance" distribution="lognormal" mu="0" sigma="0.2"

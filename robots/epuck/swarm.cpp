@@ -31,9 +31,19 @@ Swarm::Swarm(const world::PhysicsModel& physics, const world::ArenaModel& arena,
     throw core::UsageError("start poses given for " + std::to_string(poses.size()) +
                            " robots, expected " + std::to_string(setup.robots));
   }
+  if (setup.robot_models && setup.robot_models->size() < poses.size()) {
+    throw core::UsageError("per-robot models for " + std::to_string(setup.robot_models->size()) +
+                           " robots, the run has " + std::to_string(poses.size()));
+  }
   robots_.reserve(poses.size());
   for (std::size_t i = 0; i < poses.size(); ++i) {
-    robots_.push_back(std::make_unique<Epuck>(*world_, robot, static_cast<int>(i), poses[i],
+    const EpuckModel& own = setup.robot_models ? (*setup.robot_models)[i] : robot;
+    if (physics.contact_margin < 2 * own.max_speed * physics.substep) {
+      throw core::ModelError("robot " + std::to_string(i) + ": physics contact margin " +
+                             std::to_string(physics.contact_margin) +
+                             " m is below 2 x max_speed x substep: raise physics.contact.margin");
+    }
+    robots_.push_back(std::make_unique<Epuck>(*world_, own, static_cast<int>(i), poses[i],
                                               setup.seed, setup.noise));
   }
   for (auto& r : robots_) r->sense();

@@ -26,6 +26,10 @@ struct SwarmSetup {
   std::optional<world::Pose2> pose0;
   /// Overrides every start pose (tests, scripted scenes); size must equal `robots`.
   std::vector<world::Pose2> poses;
+  /// Each robot's own model (robot i the i-th; at least `robots` of them), e.g. a
+  /// pseudo-reality's robot-to-robot differences; null: every robot is the Swarm's `robot`.
+  /// Must outlive the Swarm. The UV footprint's self-occlusion keeps the shared model's shape.
+  const std::vector<EpuckModel>* robot_models = nullptr;
 };
 
 /// The e-puck's optical devices; each may be absent.

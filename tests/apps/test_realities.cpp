@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -76,7 +77,6 @@ TEST(Realities, ValidateNamesAnEntryNoModelHas) {
   <perturb path="epuck.wheels.radius" distribution="normal" mean="1" sd="0" apply="scale"/>
   <perturb path="epuck.wheels.radiuss" distribution="normal" mean="1" sd="0" apply="scale"/>
   <perturb path="epuck.wheel.radius" distribution="normal" mean="1" sd="0" apply="scale"/>
-  <perturb path="epuck.body.mass" distribution="normal" mean="1" sd="0" scope="robot"/>
 </perturbations>)");
   const auto r = run("validate " + p.string());
   EXPECT_EQ(r.code, 2) << r.out;
@@ -85,8 +85,6 @@ TEST(Realities, ValidateNamesAnEntryNoModelHas) {
   EXPECT_THAT(r.out, HasSubstr("has no attribute 'radiuss' there"));
   EXPECT_THAT(r.out, HasSubstr("unknown.xml:4: <perturb path=\"epuck.wheel.radius\">"));
   EXPECT_THAT(r.out, HasSubstr("has no element 'wheel' (it has: body, wheels"));
-  EXPECT_THAT(r.out, HasSubstr("unknown.xml:5: <perturb path=\"epuck.body.mass\">: "
-                               "scope=\"robot\" is not simulated yet"));
   EXPECT_THAT(r.out, Not(HasSubstr("unknown.xml:2:")));
   // realities refuses it before writing anything.
   const auto out = scratch("unknown-out");
@@ -111,18 +109,21 @@ TEST(Realities, WritesFoldersEveryCommandLoadsWithTheirDrawsAndHashes) {
   EXPECT_EQ(index["count"], 3);
   EXPECT_EQ(index["seed"], "5");
   ASSERT_EQ(index["realities"].size(), 3u);
-  // Every reality differs from the others, and its radius is the one draws.csv says.
+  // Every reality differs from the others, and its friction is the one draws.csv says.
   const std::string draws = slurp(out / "draws.csv");
   EXPECT_THAT(draws, HasSubstr("reality,entry,line,path,scope,robot,draw,file,nominal,value"));
   const auto info = nlohmann::json::parse(slurp(out / "reality-002/reality.json"));
-  std::string radius;
+  std::string friction;
   for (const auto& d : info["draws"]) {
-    if (d["path"] == "epuck.wheels.radius") radius = d["value"];
+    if (d["path"] == "epuck.wheels.friction") friction = d["value"];
   }
-  ASSERT_FALSE(radius.empty());
-  EXPECT_NE(radius, "0.0205");
-  EXPECT_THAT(slurp(out / "reality-002/epuck.xml"), HasSubstr("radius=\"" + radius + "\""));
+  ASSERT_FALSE(friction.empty());
+  EXPECT_NE(friction, "0.7");
+  EXPECT_THAT(slurp(out / "reality-002/epuck.xml"), HasSubstr("friction=\"" + friction + "\""));
   EXPECT_THAT(slurp(out / "reality-002/epuck.xml"), HasSubstr("Pseudo-reality 2 of"));
+  // mild.xml varies the sensors' noise per robot: each of the 8 robots has its own file.
+  EXPECT_TRUE(fs::exists(out / "reality-002/robots/epuck-007.xml"));
+  EXPECT_THAT(draws, HasSubstr("epuck.noise.proximity,robot,7,"));
   // A command run in the folder reports the hash realities computed for it.
   const auto sim = run("simulate --mission aggregation --models " + (out / "reality-002").string() +
                        " --controller random-walk --duration 1 --json");
@@ -209,6 +210,72 @@ TEST(Realities, BadPerturbationFilesAreLocated) {
   const auto b = run("validate " + broken.string());
   EXPECT_EQ(b.code, 2);
   EXPECT_THAT(b.out, HasSubstr("broken.xml:1: broken XML"));
+}
+
+TEST(Realities, RobotScopeGivesEachRobotItsOwnModel) {
+  const auto p = write("robot.xml", R"(<perturbations>
+  <perturb path="epuck.wheels.command_limit" distribution="uniform" low="0.05" high="0.1" scope="robot"/>
+  <perturb path="epuck.noise.wheels" distribution="lognormal" mu="0" sigma="0.3" apply="scale"/>
+</perturbations>)");
+  const auto out = scratch("robot");
+  fs::remove_all(out);
+  const auto r = run("realities --perturb " + p.string() + " --count 2 --robots 3 --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_TRUE(fs::exists(out / ("reality-001/robots/epuck-00" + std::to_string(k) + ".xml")));
+  }
+  EXPECT_FALSE(fs::exists(out / "reality-001/robots/epuck-003.xml"));
+  // Each robot's file holds the run's draw (the noise) and its own (the speed limit).
+  const auto info = nlohmann::json::parse(slurp(out / "reality-001/reality.json"));
+  std::map<int, std::string> limit;
+  std::string noise;
+  for (const auto& d : info["draws"]) {
+    if (d["path"] == "epuck.wheels.command_limit") limit[d["robot"].get<int>()] = d["value"];
+    if (d["path"] == "epuck.noise.wheels") noise = d["value"];
+  }
+  ASSERT_EQ(limit.size(), 3u);
+  EXPECT_NE(limit[0], limit[1]);
+  const std::string robot1 = slurp(out / "reality-001/robots/epuck-001.xml");
+  EXPECT_THAT(robot1, HasSubstr("command_limit=\"" + limit[1] + "\""));
+  EXPECT_THAT(robot1, HasSubstr("wheels=\"" + noise + "\""));
+  EXPECT_THAT(slurp(out / "draws.csv"), HasSubstr(",robot,1,"));
+  // In a run, each robot drives at its own clamp: the trace's commanded speeds say so.
+  const auto trace = scratch("robot-trace.csv");
+  const auto sim = run("simulate --models " + (out / "reality-001").string() +
+                       " --robots 3 --wheels 0.12,0.12 --noise off --duration 1 --trace " +
+                       trace.string());
+  ASSERT_EQ(sim.code, 0) << sim.out;
+  const std::string t = slurp(trace);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_THAT(t, HasSubstr("," + limit[k] + "," + limit[k] + "\n")) << "robot " << k;
+  }
+  // In both profiles; a run with more robots than have a model is refused, saying how to fix it.
+  EXPECT_EQ(run("simulate --profile abstract --models " + (out / "reality-001").string() +
+                " --robots 3 --controller random-walk --duration 1").code, 0);
+  const auto more = run("simulate --models " + (out / "reality-001").string() + " --robots 4 --duration 1");
+  EXPECT_EQ(more.code, 2);
+  EXPECT_THAT(more.out, HasSubstr("per-robot models (robots/epuck-NNN.xml) for 3 robots; this "
+                                  "run has 4 (write the realities with `realities --robots 4`)"));
+}
+
+TEST(Realities, ZeroWidthRobotScopeReproducesTheDesignModel) {
+  const auto p = write("robot-zero.xml", R"(<perturbations>
+  <perturb path="epuck.noise.proximity" distribution="normal" mean="1" sd="0" apply="scale" scope="robot"/>
+</perturbations>)");
+  const auto out = scratch("robot-zero");
+  fs::remove_all(out);
+  ASSERT_EQ(run("realities --perturb " + p.string() + " --count 1 --out " + out.string()).code, 0);
+  ASSERT_TRUE(fs::exists(out / "reality-001/robots/epuck-007.xml"));  // the missions start 8
+  EXPECT_FALSE(fs::exists(out / "reality-001/robots/epuck-008.xml"));
+  const std::string args = "evaluate --mission aggregation --controllers " +
+                           std::string(HABANERO_MODELS_DIR) + "/designs/aggregation.txt "
+                           "--seeds 1..2 --duration 10 --quiet";
+  for (const char* profile : {"physics", "abstract"}) {
+    const auto nominal = run(args + " --profile " + profile);
+    const auto reality = run(args + " --profile " + profile + " --models " + (out / "reality-001").string());
+    ASSERT_EQ(reality.code, 0) << reality.out;
+    EXPECT_EQ(scores(nominal.out), scores(reality.out)) << profile;
+  }
 }
 
 }  // namespace
