@@ -159,6 +159,32 @@ std::pair<std::uint64_t, std::uint64_t> parse_seed_range(const std::string& text
   return {a, b};
 }
 
+EvaluationRow evaluate_one(const ModelSet& models, const RunSetup& base,
+                           const ControllerLine& line, int controller, std::uint64_t seed,
+                           const std::atomic<bool>* stop) {
+  RunSetup setup = base;
+  setup.seed = seed;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto run = prepare_run(models, setup, line.choice.needs_camera());
+  const auto r = automode::run_mission(*run.sim, models.mission.objective, run.events,
+                                       controller_factory(line.choice, models.modules), setup.seed,
+                                       run.steps, {}, stop);
+  EvaluationRow row;
+  row.label = line.label;
+  row.controller = controller;
+  row.mission = models.scenario.name;
+  row.profile = run.profile;
+  row.model_hash = models.hash;
+  row.seed = setup.seed;
+  row.score = r.score;
+  row.cost = r.cost;
+  // As simulate's --json counts them: the run's numerical and health warnings, the models'
+  // unusual values and the set-up's (a run ending before the mission's event).
+  row.warnings = r.warnings + static_cast<int>(models.warnings.size() + run.warnings.size());
+  row.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return row;
+}
+
 std::vector<EvaluationRow> run_evaluate(const EvaluateOptions& o) {
   check_jobs(o.jobs);
   const auto controllers = read_controllers(o.controllers_file);
@@ -183,28 +209,8 @@ std::vector<EvaluationRow> run_evaluate(const EvaluateOptions& o) {
       }
       try {
         if (o.stop && o.stop->load()) throw core::Interrupted();
-        const auto& c = controllers[k / seeds];
-        RunSetup setup = o.run;
-        setup.seed = o.first_seed + k % seeds;
-        const auto t0 = std::chrono::steady_clock::now();
-        auto run = prepare_run(models, setup, c.choice.needs_camera());
-        const auto r = automode::run_mission(*run.sim, models.mission.objective, run.events,
-                                             controller_factory(c.choice, models.modules), setup.seed,
-                                             run.steps, {}, o.stop);
-        auto& row = rows[k];
-        row.label = c.label;
-        row.controller = static_cast<int>(k / seeds);
-        row.mission = models.scenario.name;
-        row.profile = run.profile;
-        row.model_hash = models.hash;
-        row.seed = setup.seed;
-        row.score = r.score;
-        row.cost = r.cost;
-        // As simulate's --json counts them: the run's numerical and health warnings, the
-        // models' unusual values and the set-up's (a run ending before the mission's event).
-        row.warnings = r.warnings + static_cast<int>(models.warnings.size() + run.warnings.size());
-        row.wall_seconds =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        rows[k] = evaluate_one(models, o.run, controllers[k / seeds], static_cast<int>(k / seeds),
+                               o.first_seed + k % seeds, o.stop);
         const std::size_t d = done.fetch_add(1) + 1;
         if (o.progress) {
           const double el =

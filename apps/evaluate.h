@@ -49,6 +49,12 @@ struct EvaluationRow {
   std::string mission, profile, model_hash;
 };
 
+/// One run of `controller` on `seed` in `models`: its row (as evaluate writes it; `controller`
+/// is the row's 0-based controller index).
+EvaluationRow evaluate_one(const ModelSet& models, const RunSetup& base,
+                           const ControllerLine& line, int controller, std::uint64_t seed,
+                           const std::atomic<bool>* stop = nullptr);
+
 /// Runs the evaluation; rows in (controller, seed) order.
 std::vector<EvaluationRow> run_evaluate(const EvaluateOptions& options);
 

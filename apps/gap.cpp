@@ -118,7 +118,52 @@ struct ModelRuns {
   fs::path models_dir;
 };
 
+// The design model and every reality of the study, in order.
+std::vector<ModelRuns> study_models(const GapOptions& o, const fs::path& realities) {
+  nlohmann::json index;
+  try {
+    index = nlohmann::json::parse(slurp(realities / "realities.json"));
+  } catch (const std::exception& e) {
+    throw UsageError((realities / "realities.json").string() + ": damaged (" + e.what() + ")");
+  }
+  std::vector<ModelRuns> models = {{"design", 0, o.sources.models_dir}};
+  for (const auto& r : index["realities"]) {
+    models.push_back({r["folder"].get<std::string>(), r["reality"].get<int>(),
+                      realities / r["folder"].get<std::string>()});
+  }
+  return models;
+}
+
+fs::path realities_of(const GapOptions& o) {
+  return o.perturb.empty() ? o.realities_dir : o.out / "realities";
+}
+
 }  // namespace
+
+void serve_gap(const GapOptions& o, MpiSession& mpi) {
+  const auto controllers = read_controllers(o.controllers_file);
+  std::vector<ModelRuns> models;  // read when the first task comes: rank 0 draws them first
+  // Built in place: a ModelSet is not moved (load_model_set's result initialises it).
+  std::map<std::size_t, std::unique_ptr<ModelSet>> loaded;
+  mpi.serve_values([&](const MpiTask& t) {
+    if (models.empty()) models = study_models(o, realities_of(o));
+    std::size_t m = 0, c = 0;
+    std::istringstream(t.fsm) >> m >> c;
+    if (m >= models.size() || c >= controllers.size()) {
+      throw UsageError("gap worker: no model " + std::to_string(m) + " or controller " +
+                       std::to_string(c));
+    }
+    auto it = loaded.find(m);
+    if (it == loaded.end()) {
+      ModelSources s = o.sources;
+      s.models_dir = models[m].models_dir;
+      it = loaded.emplace(m, std::unique_ptr<ModelSet>(new ModelSet(load_model_set(s)))).first;
+    }
+    const auto row = evaluate_one(*it->second, o.run, controllers[c], static_cast<int>(c), t.seed);
+    return std::vector<double>{row.score, row.cost, static_cast<double>(row.warnings),
+                               row.wall_seconds};
+  });
+}
 
 double kendall_tau_b(const std::vector<double>& x, const std::vector<double>& y) {
   if (x.size() != y.size() || x.size() < 2) {
@@ -237,31 +282,22 @@ GapResult run_gap(const GapOptions& o) {
       write_realities(r);
     }
   }
-  nlohmann::json index;
-  try {
-    index = nlohmann::json::parse(slurp(realities / "realities.json"));
-  } catch (const std::exception& e) {
-    throw UsageError((realities / "realities.json").string() + ": damaged (" + e.what() + ")");
-  }
-  if (!from_file && index.contains("models") &&
+  const nlohmann::json index = nlohmann::json::parse(slurp(realities / "realities.json"), nullptr, false);
+  if (!from_file && index.is_object() && index.contains("models") &&
       fs::path(index["models"].get<std::string>()).lexically_normal() !=
           fs::absolute(o.sources.models_dir).lexically_normal()) {
     std::cerr << "gap: warning: the realities perturb " << index["models"].get<std::string>()
               << ", the design model is " << o.sources.models_dir.string() << "\n";
   }
-  std::vector<ModelRuns> models = {{"design", 0, o.sources.models_dir}};
-  for (const auto& r : index["realities"]) {
-    models.push_back({r["folder"].get<std::string>(), r["reality"].get<int>(),
-                      realities / r["folder"].get<std::string>()});
-  }
+  const std::vector<ModelRuns> models = study_models(o, realities);
 
   // Each model's runs: evaluate, kept in runs/MODEL.csv (the unit of --resume).
   GapResult result;
   result.models = static_cast<int>(models.size());
   std::vector<std::vector<EvaluationRow>> runs(models.size());
   const std::size_t expected = controllers.size() * (o.last_seed - o.first_seed + 1);
+  std::vector<std::size_t> missing;
   for (std::size_t m = 0; m < models.size(); ++m) {
-    if (o.stop && o.stop->load()) throw core::Interrupted();
     const fs::path file = out / "runs" / (models[m].name + ".csv");
     if (fs::exists(file)) {
       runs[m] = read_runs(file);
@@ -270,8 +306,58 @@ GapResult run_gap(const GapOptions& o) {
                          std::to_string(expected) +
                          " expected: remove the file to run that model again");
       }
-      continue;
+    } else {
+      missing.push_back(m);
     }
+  }
+  if (o.mpi && !missing.empty()) {
+    // Every missing model's runs at once over the ranks; rows as evaluate writes them.
+    std::vector<MpiTask> tasks;
+    for (std::size_t m : missing) {
+      for (std::size_t c = 0; c < controllers.size(); ++c) {
+        for (std::uint64_t s = o.first_seed; s <= o.last_seed; ++s) {
+          tasks.push_back({s, std::to_string(m) + " " + std::to_string(c)});
+        }
+      }
+    }
+    if (o.progress) {
+      std::cerr << "gap: " << missing.size() << " models, " << tasks.size() << " runs on "
+                << o.mpi->size() - 1 << " MPI ranks\n";
+    }
+    const auto answers = o.mpi->evaluate_values(tasks);
+    std::size_t k = 0;
+    for (std::size_t m : missing) {
+      ModelSources s = o.sources;
+      s.models_dir = models[m].models_dir;
+      const ModelSet set = load_model_set(s);
+      for (std::size_t c = 0; c < controllers.size(); ++c) {
+        for (std::uint64_t seed = o.first_seed; seed <= o.last_seed; ++seed, ++k) {
+          const auto& a = answers[k];
+          if (a.size() != 4) throw UsageError("gap: a malformed answer from an MPI worker");
+          EvaluationRow row;
+          row.label = controllers[c].label;
+          row.controller = static_cast<int>(c);
+          row.seed = seed;
+          row.score = a[0];
+          row.cost = a[1];
+          row.warnings = static_cast<int>(a[2]);
+          row.wall_seconds = a[3];
+          row.mission = set.scenario.name;
+          row.profile = set.profile_kind;
+          row.model_hash = set.hash;
+          runs[m].push_back(row);
+        }
+      }
+      core::AtomicFile f((out / "runs" / (models[m].name + ".csv")).string());
+      f.stream() << evaluation_csv(runs[m]);
+      f.commit();
+      ++result.simulated;
+    }
+    missing.clear();
+  }
+  for (std::size_t m : missing) {
+    if (o.stop && o.stop->load()) throw core::Interrupted();
+    const fs::path file = out / "runs" / (models[m].name + ".csv");
     if (o.progress) {
       std::cerr << "gap: model " << m + 1 << "/" << models.size() << " (" << models[m].name
                 << "): " << expected << " runs\n";

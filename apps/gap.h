@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "apps/evaluate.h"
+#include "apps/mpi_backend.h"
 #include "apps/realities.h"
 
 namespace habanero::app {
@@ -33,6 +34,8 @@ struct GapOptions {
   bool resume = false;
   bool progress = true;
   const std::atomic<bool>* stop = nullptr;
+  /// Rank 0 of `mpirun -np N habanero gap ...`: the runs go to ranks 1..N-1 (serve_gap).
+  MpiSession* mpi = nullptr;
 };
 
 /// One row of gap.csv.
@@ -59,6 +62,10 @@ struct GapResult {
 /// on bad options, an existing OUT without --resume, or a --resume whose options differ from
 /// gap.json (naming the difference); core::Interrupted on a signal (finished models are kept).
 GapResult run_gap(const GapOptions& options);
+
+/// Ranks > 0 of an MPI study: run the tasks rank 0 sends (a model, a controller, a seed)
+/// until it releases them.
+void serve_gap(const GapOptions& options, MpiSession& mpi);
 
 /// Kendall's tau-b between two rankings' values (R: cor(x, y, method = "kendall")); NaN when
 /// either is constant. Throws std::invalid_argument unless both have the same size >= 2.

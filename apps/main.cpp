@@ -740,6 +740,15 @@ int main(int argc, char** argv) {
       if (*ga_robots_opt) ga.run.robots = ga_robots;
       if (*ga_duration_opt) ga.run.duration = ga_duration;
       ga.progress = !ga_quiet;
+      std::unique_ptr<habanero::app::MpiSession> ga_mpi;
+      if (habanero::app::launched_by_mpirun()) {
+        ga_mpi = std::make_unique<habanero::app::MpiSession>();
+        if (ga_mpi->rank() > 0) {
+          habanero::app::serve_gap(ga, *ga_mpi);
+          return 0;
+        }
+        ga.mpi = ga_mpi.get();
+      }
       try {
         const auto r = habanero::app::run_gap(ga);
         std::cerr << "gap: " << r.models << " models (" << r.simulated << " run now, "

@@ -38,8 +38,15 @@ void MpiSession::release_workers() {
 }
 
 std::vector<double> MpiSession::evaluate(const std::vector<MpiTask>& tasks) {
+  const auto values = evaluate_values(tasks);
+  std::vector<double> costs(values.size());
+  for (std::size_t i = 0; i < values.size(); ++i) costs[i] = values[i].at(0);
+  return costs;
+}
+
+std::vector<std::vector<double>> MpiSession::evaluate_values(const std::vector<MpiTask>& tasks) {
   if (size_ < 2) throw core::UsageError("MPI: no worker rank (run with mpirun -np 2 or more)");
-  std::vector<double> costs(tasks.size());
+  std::vector<std::vector<double>> costs(tasks.size());
   std::size_t next = 0, pending = 0;
   auto send = [&](int worker) {
     // Message: index (8 bytes), seed (8 bytes), FSM string.
@@ -75,11 +82,12 @@ std::vector<double> MpiSession::evaluate(const std::vector<MpiTask>& tasks) {
     if (status.MPI_TAG == kFailure) {
       failure = message;
     } else {
+      // Reply: index (8 bytes), then the answer's numbers (8 bytes each).
       std::uint64_t index = 0;
-      double cost = 0;
       std::memcpy(&index, message.data(), 8);
-      std::memcpy(&cost, message.data() + 8, 8);
-      costs[index] = cost;
+      std::vector<double> answer((message.size() - 8) / 8);
+      if (!answer.empty()) std::memcpy(answer.data(), message.data() + 8, 8 * answer.size());
+      costs[index] = std::move(answer);
     }
     if (failure.empty() && next < tasks.size()) send(status.MPI_SOURCE);
   }
@@ -88,6 +96,10 @@ std::vector<double> MpiSession::evaluate(const std::vector<MpiTask>& tasks) {
 }
 
 void MpiSession::serve(const std::function<double(const MpiTask&)>& run) {
+  serve_values([&](const MpiTask& t) { return std::vector<double>{run(t)}; });
+}
+
+void MpiSession::serve_values(const std::function<std::vector<double>(const MpiTask&)>& run) {
   while (true) {
     MPI_Status status;
     MPI_Probe(0, MPI_ANY_TAG, MPI_COMM_WORLD, &status);
@@ -103,11 +115,11 @@ void MpiSession::serve(const std::function<double(const MpiTask&)>& run) {
     std::memcpy(&t.seed, message.data() + 8, 8);
     t.fsm = message.substr(16);
     try {
-      const double cost = run(t);
-      char reply[16];
-      std::memcpy(reply, &index, 8);
-      std::memcpy(reply + 8, &cost, 8);
-      MPI_Send(reply, 16, MPI_CHAR, 0, kResult, MPI_COMM_WORLD);
+      const std::vector<double> answer = run(t);
+      std::string reply(8 + 8 * answer.size(), '\0');
+      std::memcpy(reply.data(), &index, 8);
+      if (!answer.empty()) std::memcpy(reply.data() + 8, answer.data(), 8 * answer.size());
+      MPI_Send(reply.data(), static_cast<int>(reply.size()), MPI_CHAR, 0, kResult, MPI_COMM_WORLD);
     } catch (const std::exception& e) {
       const std::string what = e.what();
       MPI_Send(what.data(), static_cast<int>(what.size()), MPI_CHAR, 0, kFailure,

@@ -30,10 +30,14 @@ class MpiSession {
   /// Rank 0: evaluates the tasks on the worker ranks, one task per idle worker at a time; costs
   /// in the tasks' order. A worker's error is rethrown here as UsageError with its message.
   std::vector<double> evaluate(const std::vector<MpiTask>& tasks);
+  /// Rank 0: as evaluate(), for tasks whose answer is several numbers (serve_values()).
+  std::vector<std::vector<double>> evaluate_values(const std::vector<MpiTask>& tasks);
   /// Rank 0: tells the workers to stop (also done by the destructor).
   void release_workers();
   /// Ranks > 0: serve tasks with `run` until rank 0 releases them.
   void serve(const std::function<double(const MpiTask&)>& run);
+  /// Ranks > 0: as serve(), each answer several numbers.
+  void serve_values(const std::function<std::vector<double>(const MpiTask&)>& run);
 
  private:
   int rank_ = 0;

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The MPI backend on one machine: `mpirun -np 3 --oversubscribe habanero design` (rank 0 races,
-# ranks 1-2 simulate) gives the same design and the same evaluation log as `-j 1`.
+# ranks 1-2 simulate) gives the same design and the same evaluation log as `-j 1`; a reality-gap
+# study (`habanero gap`) under MPI writes the same gap.csv and report as with -j 1.
 set -euo pipefail
 habanero=$1
 work=$(mktemp -d)
@@ -18,3 +19,12 @@ mpirun -np 3 --oversubscribe "${mpi_env[@]}" "$habanero" "${args[@]}" --out "$wo
 cmp "$work/mpi/evaluations.csv" "$work/threads/evaluations.csv"
 cmp "$work/mpi/best.txt" "$work/threads/best.txt"
 echo "mpirun -np 3 and -j 1: identical designs ($(($(wc -l < "$work/mpi/evaluations.csv") - 1)) evaluations)"
+printf 'walk: random-walk\nexplore: --nstates 1 --s0 0 --rwm0 5 --phe0 0\n' > "$work/controllers.txt"
+gap=(gap --mission aggregation --profile abstract --controllers "$work/controllers.txt"
+     --perturb "$(dirname "$0")/../../models/perturbations/mild.xml" --count 3 --seeds 1..3
+     --duration 20 --quiet)
+mpirun -np 3 --oversubscribe "${mpi_env[@]}" "$habanero" "${gap[@]}" --out "$work/gap-mpi" > /dev/null
+"$habanero" "${gap[@]}" -j 1 --out "$work/gap-threads" > /dev/null
+cmp "$work/gap-mpi/gap.csv" "$work/gap-threads/gap.csv"
+cmp "$work/gap-mpi/report.json" "$work/gap-threads/report.json"
+echo "gap: mpirun -np 3 and -j 1: identical gap.csv ($(($(wc -l < "$work/gap-mpi/gap.csv") - 1)) runs)"
