@@ -11,7 +11,9 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "apps/score.h"
 #include "automode/race_stats.h"
+#include "calibration/csv.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/format.h"
@@ -120,6 +122,7 @@ struct ModelRuns {
 
 // The design model and every reality of the study, in order.
 std::vector<ModelRuns> study_models(const GapOptions& o, const fs::path& realities) {
+  if (realities.empty()) return {{"design", 0, o.sources.models_dir}};  // real runs only
   nlohmann::json index;
   try {
     index = nlohmann::json::parse(slurp(realities / "realities.json"));
@@ -136,6 +139,81 @@ std::vector<ModelRuns> study_models(const GapOptions& o, const fs::path& realiti
 
 fs::path realities_of(const GapOptions& o) {
   return o.perturb.empty() ? o.realities_dir : o.out / "realities";
+}
+
+// One scored real run.
+struct RealRun {
+  std::size_t controller = 0;
+  std::uint64_t seed = 0;
+  double score = 0.0, cost = 0.0;
+  std::string hash;  // the tracking log's FNV-1a
+};
+
+// Reads the real-runs file and scores every run (habanero score), in the file's order.
+std::vector<RealRun> score_real_runs(const GapOptions& o,
+                                     const std::vector<ControllerLine>& controllers) {
+  using namespace calibration;
+  const CsvTable table = read_csv(o.real_runs);
+  const std::vector<ColumnSpec> specs = {{"label", {{"", 1.0}}, true},
+                                         {"seed", {{"", 1.0}}, true},
+                                         {"tracking", {{"", 1.0}}, true},
+                                         {"events", {{"", 1.0}}, false}};
+  ProblemList problems;
+  const auto m = match_columns(table, specs, problems);
+  problems.throw_if_any();
+  std::vector<RealRun> runs;
+  std::map<std::pair<std::size_t, std::uint64_t>, int> seen;
+  const fs::path base = o.real_runs.parent_path();
+  for (const CsvRow& row : table.rows) {
+    const std::string& label = row.cells[static_cast<std::size_t>(m[0].index)];
+    const std::string& seed_text = row.cells[static_cast<std::size_t>(m[1].index)];
+    std::size_t c = controllers.size();
+    for (std::size_t k = 0; k < controllers.size(); ++k) {
+      if (controllers[k].label == label) c = k;
+    }
+    if (c == controllers.size()) {
+      problems.add(table.at(row.line) + "label '" + core::printable(label) +
+                   "' is not a controller of " + o.controllers_file);
+      continue;
+    }
+    const auto seed = core::parse_number(seed_text);
+    if (!seed || *seed < static_cast<double>(o.first_seed) ||
+        *seed > static_cast<double>(o.last_seed) || *seed != std::floor(*seed)) {
+      problems.add(table.at(row.line) + "seed '" + core::printable(seed_text) + "' is not one of "
+                   "the study's seeds " + std::to_string(o.first_seed) + ".." +
+                   std::to_string(o.last_seed) + " (a real run is paired with the design "
+                   "model's run on its seed)");
+      continue;
+    }
+    const auto s = static_cast<std::uint64_t>(*seed);
+    if (const auto [it, fresh] = seen.try_emplace({c, s}, row.line); !fresh) {
+      problems.add(table.at(row.line) + "a second real run of '" + label + "' on seed " +
+                   seed_text + " (the first at line " + std::to_string(it->second) + ")");
+      continue;
+    }
+    ScoreOptions so;
+    so.sources = o.sources;
+    so.tracking = base / row.cells[static_cast<std::size_t>(m[2].index)];
+    if (m[3].index >= 0 && !row.cells[static_cast<std::size_t>(m[3].index)].empty()) {
+      so.events = base / row.cells[static_cast<std::size_t>(m[3].index)];
+    }
+    so.duration = o.run.duration;
+    for (const auto& f : {so.tracking, so.events}) {
+      if (!f.empty() && !fs::is_regular_file(f)) {
+        problems.add(table.at(row.line) + "no file '" + f.string() + "'");
+      }
+    }
+    if (!problems.empty()) continue;
+    try {
+      const auto j = run_score(so);
+      runs.push_back({c, s, j["score"].get<double>(), j["cost"].get<double>(),
+                      j["tracking"]["hash"].get<std::string>()});
+    } catch (const std::exception& e) {
+      problems.add(table.at(row.line) + e.what());
+    }
+  }
+  problems.throw_if_any();
+  return runs;
 }
 
 }  // namespace
@@ -192,8 +270,11 @@ double kendall_tau_b(const std::vector<double>& x, const std::vector<double>& y)
 
 GapResult run_gap(const GapOptions& o) {
   const bool from_file = !o.perturb.empty();
-  if (from_file == !o.realities_dir.empty()) {
-    throw UsageError("gap: give either --realities DIR or --perturb FILE --count N");
+  if (from_file && !o.realities_dir.empty()) {
+    throw UsageError("gap: give either --realities DIR or --perturb FILE --count N, not both");
+  }
+  if (!from_file && o.realities_dir.empty() && o.real_runs.empty()) {
+    throw UsageError("gap: give --realities DIR, --perturb FILE --count N or --real FILE");
   }
   if (from_file && o.count < 1) throw UsageError("gap: --perturb needs --count N (N >= 1)");
   const auto controllers = read_controllers(o.controllers_file);
@@ -219,7 +300,7 @@ GapResult run_gap(const GapOptions& o) {
     options["perturb_hash"] = study::load_perturbations(o.perturb).hash;
     options["count"] = o.count;
     options["realities_seed"] = std::to_string(o.realities_seed);
-  } else {
+  } else if (!o.realities_dir.empty()) {
     options["realities"] = fs::absolute(o.realities_dir).lexically_normal().string();
     const fs::path index = o.realities_dir / "realities.json";
     if (!fs::is_regular_file(index)) {
@@ -228,6 +309,13 @@ GapResult run_gap(const GapOptions& o) {
     }
     options["realities_hash"] = core::hex64(core::fnv1a64(slurp(index)));
   }
+  if (!o.real_runs.empty()) {
+    options["real"] = fs::absolute(o.real_runs).lexically_normal().string();
+    options["real_hash"] = core::hex64(core::fnv1a64(slurp(o.real_runs)));
+  }
+  // Real runs are scored (and their files checked) before anything is written.
+  const std::vector<RealRun> real =
+      o.real_runs.empty() ? std::vector<RealRun>{} : score_real_runs(o, controllers);
   std::error_code ec;
   if (!o.resume) {
     if (fs::exists(fs::symlink_status(out, ec))) {
@@ -282,7 +370,9 @@ GapResult run_gap(const GapOptions& o) {
       write_realities(r);
     }
   }
-  const nlohmann::json index = nlohmann::json::parse(slurp(realities / "realities.json"), nullptr, false);
+  const nlohmann::json index =
+      realities.empty() ? nlohmann::json()
+                        : nlohmann::json::parse(slurp(realities / "realities.json"), nullptr, false);
   if (!from_file && index.is_object() && index.contains("models") &&
       fs::path(index["models"].get<std::string>()).lexically_normal() !=
           fs::absolute(o.sources.models_dir).lexically_normal()) {
@@ -391,6 +481,13 @@ GapResult run_gap(const GapOptions& o) {
           << r.seed << ',' << r.score << ',' << r.cost << ',' << r.model_hash << '\n';
     }
   }
+  // The real runs: model "real", reality -1, the tracking log's hash for a model hash.
+  for (const auto& r : real) {
+    const std::string& label = controllers[r.controller].label;
+    result.rows.push_back({label, "real", -1, r.seed, r.score, r.cost, r.hash, 0.0});
+    csv << core::csv_field(label) << ",real,-1," << r.seed << ',' << r.score << ',' << r.cost
+        << ',' << r.hash << '\n';
+  }
 
   // The report. cost[m][c][s]: model m, controller c, seed index s (lower is better).
   const std::size_t nc = controllers.size(), ns = o.last_seed - o.first_seed + 1;
@@ -401,11 +498,15 @@ GapResult run_gap(const GapOptions& o) {
   nlohmann::json report = {{"options", options}, {"controllers", nlohmann::json::array()},
                            {"rankings", nlohmann::json::array()}};
   std::ostringstream md;
+  const bool pseudo = models.size() > 1;
   md << "# Reality gap: " << o.sources.mission << ", profile " << o.sources.profile << "\n\n"
-     << models.size() - 1 << " realities ("
-     << (from_file ? o.perturb.string() + ", seed " + std::to_string(o.realities_seed)
-                   : o.realities_dir.string())
-     << "), seeds " << o.first_seed << ".." << o.last_seed << ". The objective is "
+     << models.size() - 1 << " pseudo-realities"
+     << (pseudo ? " (" + (from_file ? o.perturb.string() + ", seed " + std::to_string(o.realities_seed)
+                                    : o.realities_dir.string()) + ")"
+                : std::string())
+     << (real.empty() ? std::string() : ", " + std::to_string(real.size()) + " real runs (" +
+                                            o.real_runs.string() + ")")
+     << ", seeds " << o.first_seed << ".." << o.last_seed << ". The objective is "
      << (maximise ? "maximised (higher scores are better)" : "minimised (lower scores are better)")
      << ". Drop: how much worse in the realities (positive: worse), in score units and "
         "relative to the design model's mean. Wilcoxon: paired over seeds, the design model's "
@@ -414,6 +515,11 @@ GapResult run_gap(const GapOptions& o) {
         "relative drop | Wilcoxon V | p |\n|---|---|---|---|---|---|---|---|---|\n";
   std::vector<double> design_means(nc);
   for (std::size_t c = 0; c < nc; ++c) {
+    std::vector<double> x;
+    for (std::size_t s = 0; s < ns; ++s) x.push_back(at(0, c, s).cost);
+    design_means[c] = mean(x);
+  }
+  for (std::size_t c = 0; c < nc && pseudo; ++c) {
     std::vector<double> design, pooled, design_cost, reality_cost;
     for (std::size_t s = 0; s < ns; ++s) {
       design.push_back(at(0, c, s).score);
@@ -425,7 +531,6 @@ GapResult run_gap(const GapOptions& o) {
       }
       reality_cost.push_back(sum_cost / static_cast<double>(models.size() - 1));
     }
-    design_means[c] = mean(design_cost);
     const double drop = mean(reality_cost) - mean(design_cost);
     const double relative = drop / std::abs(mean(design));
     automode::WilcoxonResult w{kNaN, kNaN, 0, false, kNaN};
@@ -454,6 +559,45 @@ GapResult run_gap(const GapOptions& o) {
        << fmt(median(design)) << " | " << fmt(mean(pooled)) << " | " << fmt(median(pooled))
        << " | " << fmt(drop) << " | " << fmt(100 * relative, 3) << " % | " << fmt(w.statistic)
        << " | " << fmt(w.p_value, 3) << " |\n";
+  }
+  if (!pseudo) md << "(no pseudo-realities)\n";
+  // Real runs: each against the design model's run on its seed.
+  std::vector<double> real_means(nc, kNaN);
+  if (!real.empty()) {
+    md << "\n## Real runs\n\nEach real run is paired with the design model's run on its seed "
+          "(the seed's start poses, if the arena was set up from them). Drop: mean real cost "
+          "minus mean design cost on those seeds.\n\n"
+       << "| controller | runs | real mean | real median | design mean (same seeds) | drop | "
+          "Wilcoxon V | p |\n|---|---|---|---|---|---|---|---|\n";
+    report["real"] = nlohmann::json::array();
+    for (std::size_t c = 0; c < nc; ++c) {
+      std::vector<double> scores_real, cost_real, cost_design, scores_design;
+      for (const auto& r : real) {
+        if (r.controller != c) continue;
+        const auto& d = at(0, c, static_cast<std::size_t>(r.seed - o.first_seed));
+        scores_real.push_back(r.score);
+        cost_real.push_back(r.cost);
+        cost_design.push_back(d.cost);
+        scores_design.push_back(d.score);
+      }
+      if (cost_real.empty()) continue;
+      real_means[c] = mean(cost_real);
+      const double drop = mean(cost_real) - mean(cost_design);
+      automode::WilcoxonResult w{kNaN, kNaN, 0, false, kNaN};
+      if (cost_real != cost_design) w = automode::wilcoxon_signed_rank(cost_design, cost_real);
+      report["real"].push_back({{"label", controllers[c].label},
+                                {"runs", cost_real.size()},
+                                {"real_mean", num(mean(scores_real))},
+                                {"real_median", num(median(scores_real))},
+                                {"design_mean", num(mean(scores_design))},
+                                {"drop", num(drop)},
+                                {"wilcoxon_v", num(w.statistic)},
+                                {"wilcoxon_p", num(w.p_value)}});
+      md << "| " << controllers[c].label << " | " << cost_real.size() << " | "
+         << fmt(mean(scores_real)) << " | " << fmt(median(scores_real)) << " | "
+         << fmt(mean(scores_design)) << " | " << fmt(drop) << " | " << fmt(w.statistic) << " | "
+         << fmt(w.p_value, 3) << " |\n";
+    }
   }
   // Rankings: each model orders the controllers by mean cost (rank 1 best, ties averaged).
   if (nc >= 2) {
@@ -493,7 +637,28 @@ GapResult run_gap(const GapOptions& o) {
     }
     report["design_ranks"] = design_ranks;
     report["mean_kendall_tau"] = num(mean(taus));
-    md << "\nMean tau over the realities: " << fmt(mean(taus), 3) << ".\n";
+    if (pseudo) md << "\nMean tau over the pseudo-realities: " << fmt(mean(taus), 3) << ".\n";
+    // The real runs' order, when every controller ran at least once.
+    if (std::none_of(real_means.begin(), real_means.end(), [](double v) { return std::isnan(v); })) {
+      const double tau = kendall_tau_b(design_means, real_means);
+      std::string swapped;
+      nlohmann::json swaps = nlohmann::json::array();
+      for (std::size_t i = 0; i < nc; ++i) {
+        for (std::size_t j = i + 1; j < nc; ++j) {
+          const double d = design_means[i] - design_means[j], r = real_means[i] - real_means[j];
+          if (d != 0 && r != 0 && (d > 0) != (r > 0)) {
+            swaps.push_back({controllers[i].label, controllers[j].label});
+            swapped += (swapped.empty() ? "" : ", ") + controllers[i].label + " / " +
+                       controllers[j].label;
+          }
+        }
+      }
+      report["real_ranking"] = {{"ranks", automode::average_ranks(real_means)},
+                                {"kendall_tau", num(tau)},
+                                {"swapped_pairs", swaps}};
+      md << "\nReal runs against the design model: tau " << fmt(tau, 3) << ", pairs that swap: "
+         << (swapped.empty() ? "none" : swapped) << ".\n";
+    }
   }
 
   core::AtomicFile gap_csv((out / "gap.csv").string());

@@ -28,6 +28,9 @@ struct GapOptions {
   std::filesystem::path perturb;
   int count = 0;
   std::uint64_t realities_seed = 1;
+  /// Scored real runs (a CSV: label, seed, tracking[, events], paths relative to it): the
+  /// model "real" (docs/gap.md). With or without pseudo-realities.
+  std::filesystem::path real_runs;
   int jobs = 1;
   std::filesystem::path out;
   /// Continue the study in `out`: models already run are read back, the others run.

@@ -433,6 +433,9 @@ int main(int argc, char** argv) {
                                          "Perturbation file: draw the realities into OUT/realities")
                              ->check(CLI::ExistingFile);
   gap->add_option("--count", ga.count, "Realities to draw with --perturb")->check(count_in(1, 100000));
+  gap->add_option("--real", ga.real_runs,
+                  "Scored real runs: a CSV label,seed,tracking[,events] (the model 'real')")
+      ->check(CLI::ExistingFile);
   gap->add_option("--realities-seed", ga_realities_seed, "Seed of the draws with --perturb")
       ->capture_default_str();
   gap->add_option("--seeds", ga_seeds, "Run seeds A..B, the same in every model")
@@ -726,8 +729,8 @@ int main(int argc, char** argv) {
                            "to `realities --models` and to gap's --models");
         }
       }
-      if (!*ga_realities_opt && !*ga_perturb_opt) {
-        throw UsageError("gap: give --realities DIR or --perturb FILE --count N");
+      if (!*ga_realities_opt && !*ga_perturb_opt && ga.real_runs.empty()) {
+        throw UsageError("gap: give --realities DIR, --perturb FILE --count N or --real FILE");
       }
       if (*ga_perturb_opt && gap->count("--count") == 0) {
         throw UsageError("gap: --perturb needs --count N");

@@ -39,6 +39,7 @@ struct Table {
   std::map<std::string, bool> maximise;  // per mission
   std::vector<std::string> label_order;  // first seen first
   std::vector<std::string> sources;
+  std::map<std::pair<std::string, std::uint64_t>, Value> real_gap;  // a gap.csv's real rows
 };
 
 std::optional<std::uint64_t> parse_seed(const std::string& s) {
@@ -109,6 +110,11 @@ void read_runs(const fs::path& file, bool gap, const std::string& gap_mission, T
     }
     note_label(t, *label);
     const Value v{*score, *cost};
+    if (gap && *key == "real") {
+      auto& slot = t.real_gap[{*label, *seed}];
+      slot = v;
+      continue;
+    }
     if (gap && *key != "design") {
       auto& s = sums[{*label, *seed}];
       s.first.score += v.score;
@@ -123,6 +129,12 @@ void read_runs(const fs::path& file, bool gap, const std::string& gap_mission, T
     }
   }
   problems.throw_if_any();
+  // A study with real runs: reality is the real runs (the pseudo-realities are its own report).
+  if (!t.real_gap.empty()) {
+    sums.clear();
+    for (const auto& [k, v] : t.real_gap) sums[k] = {v, 1};
+    t.real_gap.clear();
+  }
   for (const auto& [k, s] : sums) {
     auto& slot = t.reality[gap_mission][k.first];
     if (!slot.emplace(k.second, Value{s.first.score / s.second, s.first.cost / s.second}).second) {

@@ -188,4 +188,62 @@ TEST(Gap, FlagsThatWouldUndoThePerturbationAreRefused) {
   EXPECT_THAT(n.out, HasSubstr("--perturb needs --count N"));
 }
 
+// Real runs enter as the model "real": here "real" robots are the physics profile, their runs
+// written as tracking logs and scored; the design model is the abstract profile.
+TEST(Gap, ScoredRealRunsAreTheModelReal) {
+  const auto controllers = write("real-controllers.txt",
+                                 "walk: random-walk\nexplore: --nstates 1 --s0 0 --rwm0 5 --phe0 0\n");
+  std::ofstream list(scratch("real.csv"));
+  list << "label,seed,tracking,events\n";
+  std::map<std::string, double> physics_score;
+  for (const std::string label : {"walk", "explore"}) {
+    for (int seed : {1, 2}) {
+      const std::string name = label + "-" + std::to_string(seed);
+      const std::string controller =
+          label == "walk" ? "--controller random-walk" : "--fsm '--nstates 1 --s0 0 --rwm0 5 --phe0 0'";
+      const auto sim = run("simulate --mission aggregation --duration 20 --seed " +
+                           std::to_string(seed) + " " + controller + " --json --tracking-out " +
+                           scratch(name + ".csv").string() + " --events-out " +
+                           scratch(name + "-events.csv").string());
+      ASSERT_EQ(sim.code, 0) << sim.out;
+      physics_score[name] = nlohmann::json::parse(sim.out)["score"].get<double>();
+      list << label << "," << seed << "," << name << ".csv," << name << "-events.csv\n";
+    }
+  }
+  list.close();
+  const auto out = scratch("real-study");
+  fs::remove_all(out);
+  const auto r = run("gap --mission aggregation --profile abstract --controllers " +
+                     controllers.string() + " --real " + scratch("real.csv").string() +
+                     " --seeds 1..2 --duration 20 --quiet --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto real = scores_of(slurp(out / "gap.csv"), "real");
+  ASSERT_EQ(real.size(), 4u);
+  for (const auto& [key, score] : real) {
+    const std::string name = key.substr(0, key.find('/')) + "-" + key.substr(key.find('/') + 1);
+    EXPECT_EQ(std::stod(score), physics_score[name]) << key;
+  }
+  const auto report = nlohmann::json::parse(slurp(out / "report.json"));
+  ASSERT_EQ(report["real"].size(), 2u);
+  EXPECT_EQ(report["real"][0]["runs"], 2);
+  EXPECT_TRUE(report.contains("real_ranking"));
+  EXPECT_THAT(slurp(out / "report.md"), HasSubstr("## Real runs"));
+  // habanero report takes the real runs as the study's reality.
+  const auto rep = run("report --gap " + out.string() + " --out " + scratch("real-report").string());
+  ASSERT_EQ(rep.code, 0) << rep.out;
+  // A bad real-runs file is refused with its lines, before anything is written.
+  const auto bad = write("bad-real.csv", "label,seed,tracking\nwalk,1,walk-1.csv\nnobody,1,walk-1.csv\n"
+                                          "walk,9,walk-1.csv\nwalk,1,walk-1.csv\nexplore,2,missing.csv\n");
+  fs::copy_file(scratch("walk-1.csv"), scratch("walk-1-copy.csv"), fs::copy_options::overwrite_existing);
+  const auto b = run("gap --mission aggregation --profile abstract --controllers " +
+                     controllers.string() + " --real " + bad.string() +
+                     " --seeds 1..2 --duration 20 --quiet --out " + scratch("bad-real-out").string());
+  EXPECT_EQ(b.code, 2);
+  EXPECT_THAT(b.out, HasSubstr("bad-real.csv:3: label 'nobody' is not a controller"));
+  EXPECT_THAT(b.out, HasSubstr("bad-real.csv:4: seed '9' is not one of the study's seeds 1..2"));
+  EXPECT_THAT(b.out, HasSubstr("bad-real.csv:5: a second real run of 'walk' on seed 1 (the first at line 2)"));
+  EXPECT_THAT(b.out, HasSubstr("bad-real.csv:6: no file"));
+  EXPECT_FALSE(fs::exists(scratch("bad-real-out")));
+}
+
 }  // namespace
