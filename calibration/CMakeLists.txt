@@ -16,6 +16,7 @@ target_link_libraries(habanero_tables PUBLIC habanero_core)
 add_library(habanero_calibration
   command.cpp
   estimation.cpp
+  fit_file.cpp
   fit_motion.cpp
   fit_photochromic.cpp
   floor_data.cpp
@@ -29,7 +30,7 @@ target_include_directories(habanero_calibration SYSTEM PUBLIC ${OpenCV_INCLUDE_D
 # habanero_optics: the UV LED model and point-source law for pwm + distance data;
 # habanero_epuck: the robot model loader, to check the model file a motion fit writes.
 target_link_libraries(habanero_calibration
-  PUBLIC habanero_tables habanero_photochromic habanero_core Ceres::ceres
+  PUBLIC habanero_tables habanero_photochromic habanero_core Ceres::ceres nlohmann_json::nlohmann_json
   PRIVATE habanero_optics habanero_epuck opencv_core opencv_imgproc opencv_imgcodecs
           opencv_videoio)
 

@@ -1,3 +1,4 @@
+#include "calibration/fit_file.h"
 #include "calibration/command.h"
 
 #include <unistd.h>
@@ -126,6 +127,7 @@ int run_photochromic(const CalibrateOptions& o) {
   StagedFolder report(o.report_dir);
   if (!o.report_dir.empty()) write_photochromic_report(report.path(), fit);
   write_material(o.out, fit, data, prior_file.string());
+  write_fit_file(fit_file_of(o.out), fit.summary, "photochromic", "material", o.out);
   report.commit();
   std::cout << fit.summary.brief_report() << "\n";
   warn(fit.summary);
@@ -143,6 +145,7 @@ int run_motion(const CalibrateOptions& o) {
   StagedFolder report(o.report_dir);
   if (!o.report_dir.empty()) write_motion_report(report.path(), fit);
   write_robot_model(o.out, fit, robot_file, data);
+  write_fit_file(fit_file_of(o.out), fit.summary, "motion", "epuck", o.out);
   report.commit();
   std::cout << fit.summary.brief_report() << "\n";
   warn(fit.summary);

@@ -381,6 +381,11 @@ void analyse_uncertainty(ceres::Problem& problem, const std::vector<double*>& bl
       if (!ok) summary.covariance_available = false;
       summary.variance_factor = kNaN;
     }
+    if (summary.covariance_available) {
+      summary.internal_covariance = c;
+      summary.internal_estimate.assign(free_blocks.size(), 0.0);
+      for (int a = 0; a < n; ++a) summary.internal_estimate[static_cast<std::size_t>(a)] = *free_blocks[a];
+    }
     for (int a = 0; a < n && summary.covariance_available; ++a) {
       ParameterEstimate& p = summary.parameters[fitted[a]];
       const double u = *free_blocks[a];

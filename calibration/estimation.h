@@ -179,6 +179,11 @@ struct FitSummary {
   /// Correlations between the fitted parameters (rows/columns in `correlated` order).
   std::vector<int> correlated;
   Eigen::MatrixXd correlation;
+  /// The estimate and its covariance on the internal scale (logarithms, logits: each
+  /// parameter's `transform`), rows/columns in `correlated` order; empty unless
+  /// covariance_available. What a perturbation file draws from (calibration/fit_file.h).
+  std::vector<double> internal_estimate;
+  Eigen::MatrixXd internal_covariance;
   std::vector<ResidualGroup> residuals;
   std::size_t residual_count = 0;
   std::size_t outlier_count = 0;

@@ -9,5 +9,5 @@ target_include_directories(habanero_study PUBLIC ${PROJECT_SOURCE_DIR})
 # SYSTEM: OpenCV 4.6's headers warn under C++20.
 target_include_directories(habanero_study SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 # habanero_automode for automode/race_stats.h (the Friedman test and Conover's post-hoc).
-target_link_libraries(habanero_study PUBLIC habanero_core habanero_automode opencv_core
+target_link_libraries(habanero_study PUBLIC habanero_core habanero_automode nlohmann_json::nlohmann_json opencv_core
                       opencv_imgproc)

@@ -1,8 +1,13 @@
 #include "study/perturbation.h"
 
+#include <Eigen/Cholesky>
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <numeric>
+#include <sstream>
 
 #include "core/error.h"
 #include "core/format.h"
@@ -120,10 +125,123 @@ PerturbationFile load_perturbations(const core::ModelDocument& document) {
     }
     out.entries.push_back(std::move(p));
   }
+  // <fit>: a calibration's parameters and covariance (calibration/fit_file.h); it expands into
+  // one entry per parameter, after the <perturb> entries (adding one shifts no other's draws).
+  int group = 0;
+  for (const auto& node : root.children("fit")) {
+    const std::string file = node.text("file");
+    const std::string scope = node.choice("scope", {"run", "robot"}, "run");
+    const std::string subset = node.text("parameters", "");
+    if (file.empty()) continue;
+    const std::filesystem::path path =
+        std::filesystem::path(document.file()).parent_path() / file;
+    std::ifstream in(path, std::ios::binary);
+    if (!in) {
+      node.attribute_error("file", "cannot be read (" + path.string() + ")");
+      continue;
+    }
+    std::ostringstream bytes;
+    bytes << in.rdbuf();
+    nlohmann::json j = nlohmann::json::parse(bytes.str(), nullptr, false);
+    const auto fail = [&](const std::string& why) { node.error("file '" + file + "': " + why); };
+    if (!j.is_object() || j.value("format", "") != "habanero-fit-1") {
+      fail("not a fit file (format habanero-fit-1, written by `habanero calibrate`)");
+      continue;
+    }
+    if (!j.value("covariance_available", false)) {
+      fail("the fit has no covariance (it was ill-conditioned or rank-deficient): no "
+           "distribution to draw from");
+      continue;
+    }
+    const auto& params = j["parameters"];
+    const auto& cov = j["covariance"];
+    const std::size_t n = params.is_array() ? params.size() : 0;
+    bool ok = n > 0 && cov.is_array() && cov.size() == n;
+    for (std::size_t a = 0; ok && a < n; ++a) {
+      ok = cov[a].is_array() && cov[a].size() == n && params[a].is_object() &&
+           params[a].contains("path") && params[a].contains("internal") &&
+           params[a].contains("transform");
+      for (std::size_t b = 0; ok && b < n; ++b) ok = cov[a][b].is_number();
+    }
+    if (!ok) {
+      fail("damaged: parameters and an n x n covariance expected");
+      continue;
+    }
+    // The parameters used: all, or the ones named (by name or path).
+    std::vector<std::size_t> used;
+    if (subset.empty()) {
+      for (std::size_t a = 0; a < n; ++a) used.push_back(a);
+    } else {
+      std::istringstream words(subset);
+      for (std::string w; words >> w;) {
+        std::size_t found = n;
+        for (std::size_t a = 0; a < n; ++a) {
+          if (params[a].value("name", "") == w || params[a].value("path", "") == w) found = a;
+        }
+        if (found == n) {
+          std::string known;
+          for (std::size_t a = 0; a < n; ++a) known += (a ? ", " : "") + params[a].value("name", "");
+          node.attribute_error("parameters", "'" + w + "' is not a parameter of the fit (" + known + ")");
+          ok = false;
+        } else {
+          used.push_back(found);
+        }
+      }
+    }
+    if (!ok || used.empty()) continue;
+    const auto k = static_cast<Eigen::Index>(used.size());
+    Eigen::MatrixXd c(k, k);
+    for (Eigen::Index a = 0; a < k; ++a) {
+      for (Eigen::Index b = 0; b < k; ++b) {
+        c(a, b) = cov[used[static_cast<std::size_t>(a)]][used[static_cast<std::size_t>(b)]].get<double>();
+      }
+    }
+    Eigen::LLT<Eigen::MatrixXd> llt(c);
+    if (llt.info() != Eigen::Success || !c.isApprox(c.transpose())) {
+      fail("the covariance is not symmetric positive definite");
+      continue;
+    }
+    auto dist = std::make_shared<FitDistribution>();
+    dist->file = path.string();
+    dist->hash = core::hex64(core::fnv1a64(bytes.str()));
+    const Eigen::MatrixXd l = llt.matrixL();
+    for (Eigen::Index a = 0; a < k; ++a) {
+      const auto& p = params[used[static_cast<std::size_t>(a)]];
+      dist->paths.push_back(p["path"].get<std::string>());
+      dist->transforms.push_back(p["transform"].get<std::string>());
+      dist->mean.push_back(p["internal"].get<double>());
+      for (Eigen::Index b = 0; b < k; ++b) dist->cholesky.push_back(l(a, b));
+      const auto& t = dist->transforms.back();
+      if (t != "log" && t != "logit" && t != "identity") {
+        fail("parameter " + dist->paths.back() + ": unknown transform '" + t + "'");
+        ok = false;
+      }
+      const std::string root_of = dist->paths.back().substr(0, dist->paths.back().find('.'));
+      if (scope == "robot" && root_of != "epuck") {
+        node.attribute_error("scope", "'robot' varies the robot model only (paths epuck.*): "
+                                      "this fit's parameters are " + root_of + "'s");
+        ok = false;
+      }
+    }
+    if (!ok) continue;
+    for (std::size_t a = 0; a < dist->paths.size(); ++a) {
+      Perturbation p;
+      p.line = node.line();
+      p.path = dist->paths[a];
+      p.distribution = Distribution::fit;
+      p.apply = Apply::set;
+      p.scope = scope == "robot" ? Scope::robot : Scope::run;
+      p.fit = dist;
+      p.component = a;
+      p.group = group;
+      out.entries.push_back(std::move(p));
+    }
+    ++group;
+  }
   reader.finish();
   if (out.entries.empty()) {
     throw core::ModelError(out.file + ":" + std::to_string(root.line()) +
-                           ": <perturbations> has no <perturb> entry");
+                           ": <perturbations> has no <perturb> or <fit> entry");
   }
   return out;
 }
@@ -135,6 +253,19 @@ PerturbationFile load_perturbations(const std::filesystem::path& file) {
 double draw(const PerturbationFile& file, std::size_t entry, std::uint64_t seed, int reality,
             int robot) {
   const Perturbation& p = file.entries.at(entry);
+  if (p.distribution == Distribution::fit) {
+    // The whole vector from the <fit>'s own stream, so its components stay correlated.
+    core::RandomStream rng(seed, "perturb/reality/" + std::to_string(reality) + "/robot/" +
+                                     std::to_string(robot) + "/fit/" + std::to_string(p.group));
+    const auto& f = *p.fit;
+    const std::size_t n = f.mean.size();
+    std::vector<double> z(n);
+    for (auto& v : z) v = rng.gaussian();
+    double u = f.mean[p.component];
+    for (std::size_t b = 0; b <= p.component; ++b) u += f.cholesky[p.component * n + b] * z[b];
+    const std::string& t = f.transforms[p.component];
+    return t == "log" ? std::exp(u) : t == "logit" ? 1.0 / (1.0 + std::exp(-u)) : u;
+  }
   core::RandomStream rng(seed, "perturb/reality/" + std::to_string(reality) + "/robot/" +
                                    std::to_string(robot) + "/entry/" + std::to_string(entry));
   if (p.distribution == Distribution::choice) {

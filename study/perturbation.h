@@ -5,6 +5,7 @@
 // robot index, entry index), so a study can be rebuilt from its seed alone.
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -13,7 +14,18 @@
 
 namespace habanero::study {
 
-enum class Distribution { uniform, normal, lognormal, choice };
+enum class Distribution { uniform, normal, lognormal, choice, fit };
+
+/// A calibration's uncertainty (calibration/fit_file.h): a multivariate normal on the fit's
+/// internal scale, each component mapped back by its transform (exp, logistic, identity).
+struct FitDistribution {
+  std::string file;  ///< as given, resolved against the perturbation file's folder
+  std::string hash;  ///< FNV-1a 64 of its bytes, hex
+  std::vector<std::string> paths;       ///< the parameters used, as --set paths
+  std::vector<std::string> transforms;  ///< "log", "logit", "identity"
+  std::vector<double> mean;             ///< internal scale
+  std::vector<double> cholesky;         ///< lower-triangular L (row-major), L Lᵀ = covariance
+};
 /// How a draw becomes the parameter's value: `set` (the draw is the value), `scale` (nominal x
 /// draw), `add` (nominal + draw). A choice is always `set`.
 enum class Apply { set, scale, add };
@@ -33,6 +45,11 @@ struct Perturbation {
   /// choice: the values (texts written as they are) and their weights (default equal).
   std::vector<std::string> values;
   std::vector<double> weights;
+  /// fit: the distribution (shared by the entries one <fit> expands into: one per parameter,
+  /// `component` its index, `group` the <fit>'s, whose random stream they share).
+  std::shared_ptr<const FitDistribution> fit;
+  std::size_t component = 0;
+  int group = -1;
 };
 
 struct PerturbationFile {
@@ -47,8 +64,8 @@ PerturbationFile load_perturbations(const core::ModelDocument& document);
 PerturbationFile load_perturbations(const std::filesystem::path& file);
 
 /// The draw of entry `entry` for reality `reality` and robot `robot` (-1 for a run-scope entry)
-/// of the study with seed `seed`: a number (uniform, normal, lognormal) or the index of a
-/// choice, as a double. Throws core::UsageError when the truncation interval keeps less than
+/// of the study with seed `seed`: a number (uniform, normal, lognormal; a fit's component on
+/// its natural scale) or the index of a choice, as a double. Throws core::UsageError when the truncation interval keeps less than
 /// one draw in 10^4 (it names the entry's line).
 double draw(const PerturbationFile& file, std::size_t entry, std::uint64_t seed, int reality,
             int robot);

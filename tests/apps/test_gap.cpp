@@ -19,6 +19,7 @@
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 namespace fs = std::filesystem;
 using habanero::test::run;
 
@@ -244,6 +245,31 @@ TEST(Gap, ScoredRealRunsAreTheModelReal) {
   EXPECT_THAT(b.out, HasSubstr("bad-real.csv:5: a second real run of 'walk' on seed 1 (the first at line 2)"));
   EXPECT_THAT(b.out, HasSubstr("bad-real.csv:6: no file"));
   EXPECT_FALSE(fs::exists(scratch("bad-real-out")));
+}
+
+// Killed for real (SIGINT part-way), then resumed: the same gap.csv as an uninterrupted study.
+TEST(Gap, KilledAndResumedGivesTheSameCsv) {
+  const auto controllers = write("kill-controllers.txt", kControllers);
+  const std::string args = "gap --mission aggregation --profile abstract --controllers " +
+                           controllers.string() + " --perturb " + std::string(HABANERO_MODELS_DIR) +
+                           "/perturbations/mild.xml --count 4 --seeds 1..10 --duration 60 --quiet -j 1 --out ";
+  const auto whole = scratch("kill-whole"), killed = scratch("kill-killed");
+  fs::remove_all(whole);
+  fs::remove_all(killed);
+  ASSERT_EQ(run(args + whole.string()).code, 0);
+  const auto k = run(args + killed.string(), "timeout --preserve-status -s INT 1.0 ");
+  ASSERT_EQ(k.code, 130) << k.out;  // interrupted, not finished
+  EXPECT_THAT(k.out, HasSubstr("continue with the same command and --resume"));
+  EXPECT_FALSE(fs::exists(killed / "gap.csv"));
+  int kept = 0;
+  for (const auto& e : fs::directory_iterator(killed / "runs")) {
+    kept += e.path().extension() == ".csv";
+    EXPECT_THAT(e.path().filename().string(), Not(HasSubstr(".tmp-")));  // nothing half-written
+  }
+  EXPECT_LT(kept, 5);
+  const auto resumed = run(args + killed.string() + " --resume");
+  ASSERT_EQ(resumed.code, 0) << resumed.out;
+  EXPECT_EQ(slurp(killed / "gap.csv"), slurp(whole / "gap.csv"));
 }
 
 }  // namespace

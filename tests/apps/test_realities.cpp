@@ -5,12 +5,14 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "tests/apps/run_habanero.h"
 
@@ -276,6 +278,47 @@ TEST(Realities, ZeroWidthRobotScopeReproducesTheDesignModel) {
     ASSERT_EQ(reality.code, 0) << reality.out;
     EXPECT_EQ(scores(nominal.out), scores(reality.out)) << profile;
   }
+}
+
+// calibrate writes its fit's covariance beside the model; a perturbation file draws from it.
+TEST(Realities, CalibrationUncertaintyDrivesTheDraws) {
+  const auto material = scratch("fitted.xml");
+  const auto c = run("calibrate photochromic --data " + std::string(HABANERO_MODELS_DIR) +
+                     "/data/sample-floor-spots.csv --out " + material.string());
+  ASSERT_EQ(c.code, 0) << c.out;
+  const auto fit = nlohmann::json::parse(slurp(material.string() + ".fit.json"));
+  EXPECT_EQ(fit["format"], "habanero-fit-1");
+  ASSERT_TRUE(fit["covariance_available"].get<bool>());
+  ASSERT_EQ(fit["covariance"].size(), fit["parameters"].size());
+  double rate = 0, se = 0;
+  for (const auto& p : fit["parameters"]) {
+    if (p["path"] == "material.fading.fast_rate") {
+      rate = p["value"];
+      se = p["standard_error"];
+    }
+  }
+  ASSERT_GT(rate, 0);
+  const auto p = write("from-fit.xml", "<perturbations>\n  <fit file=\"fitted.xml.fit.json\" "
+                                        "parameters=\"fading.fast_rate fading.slow_rate\"/>\n</perturbations>\n");
+  EXPECT_EQ(run("validate " + p.string()).code, 0);
+  const auto out = scratch("from-fit");
+  fs::remove_all(out);
+  const auto r = run("realities --perturb " + p.string() + " --count 40 --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  // The drawn rates scatter around the fit by about its standard error.
+  std::vector<double> drawn;
+  std::istringstream rows(slurp(out / "draws.csv"));
+  for (std::string line; std::getline(rows, line);) {
+    if (line.find("material.fading.fast_rate") == std::string::npos) continue;
+    drawn.push_back(std::stod(line.substr(line.rfind(',') + 1)));
+  }
+  ASSERT_EQ(drawn.size(), 40u);
+  double mean = 0, var = 0;
+  for (double v : drawn) mean += v / 40.0;
+  for (double v : drawn) var += (v - mean) * (v - mean) / 39.0;
+  EXPECT_NEAR(mean, rate, 4 * se / std::sqrt(40.0) + 0.01 * rate);
+  EXPECT_GT(std::sqrt(var), 0.5 * se);
+  EXPECT_LT(std::sqrt(var), 2.0 * se);
 }
 
 }  // namespace

@@ -4,6 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <filesystem>
+#include <unistd.h>
 #include <string>
 #include <vector>
 
@@ -72,7 +75,7 @@ TEST(Perturbation, ErrorsNameTheFileLineAndRule) {
               HasSubstr("'robot' varies the robot model only"));
   EXPECT_THAT(error_of(R"(<perturb path="epuck.body.mass" distribution="normal" mean="1" sd="0" min="2" max="1"/>)"),
               HasSubstr("must be >= min (2)"));
-  EXPECT_THAT(error_of(""), HasSubstr("has no <perturb> entry"));
+  EXPECT_THAT(error_of(""), HasSubstr("has no <perturb> or <fit> entry"));
   EXPECT_THAT(error_of(R"(<perturbation path="epuck.body.mass"/>)"), HasSubstr("perturbation"));
 }
 
@@ -152,6 +155,91 @@ TEST(Perturbation, AppliedValues) {
   EXPECT_EQ(applied_value(f, 0, 1.1, "0.0205"), "0.022550000000000004");
   EXPECT_THROW(applied_value(f, 0, 1.1, "hinge"), UsageError);
   EXPECT_THROW(applied_value(f, 0, 1e300, "1e300"), UsageError);  // not finite
+}
+
+// A <fit> entry draws from a calibration's covariance on the fit's own scale.
+class FitEntry : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() / ("habanero-fit-" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  void write_fit(const std::string& text) { std::ofstream(dir_ / "fit.json") << text; }
+  PerturbationFile parse_here(const std::string& entries) {
+    return load_perturbations(ModelDocument::parse(
+        "<perturbations>\n" + entries + "\n</perturbations>\n", (dir_ / "p.xml").string()));
+  }
+  std::string error_here(const std::string& entries) {
+    try {
+      parse_here(entries);
+    } catch (const ModelError& e) {
+      return e.what();
+    }
+    return "";
+  }
+  std::filesystem::path dir_;
+};
+
+// log rate ~ N(-1.6, 0.04), logit share ~ N(0.4, 0.09), correlation 0.5.
+const char* kFit = R"({"format": "habanero-fit-1", "kind": "photochromic", "model": "material",
+  "covariance_available": true,
+  "parameters": [
+    {"name": "fading.fast_rate", "path": "material.fading.fast_rate", "transform": "log", "internal": -1.6},
+    {"name": "fading.fast_share", "path": "material.fading.fast_share", "transform": "logit", "internal": 0.4}],
+  "covariance": [[0.04, 0.03], [0.03, 0.09]]})";
+
+TEST_F(FitEntry, DrawsTheFitsMultivariateNormal) {
+  write_fit(kFit);
+  const auto f = parse_here(R"(<perturb path="epuck.body.mass" distribution="normal" mean="1" sd="0.1"/>
+<fit file="fit.json"/>)");
+  ASSERT_EQ(f.entries.size(), 3u);
+  EXPECT_EQ(f.entries[1].path, "material.fading.fast_rate");
+  EXPECT_EQ(f.entries[2].path, "material.fading.fast_share");
+  EXPECT_EQ(f.entries[1].distribution, Distribution::fit);
+  EXPECT_EQ(f.entries[2].line, 3);
+  constexpr int n = 20000;
+  double s1 = 0, s2 = 0, s11 = 0, s22 = 0, s12 = 0;
+  for (int r = 1; r <= n; ++r) {
+    const double rate = draw(f, 1, 1, r, -1), share = draw(f, 2, 1, r, -1);
+    ASSERT_GT(rate, 0);
+    ASSERT_GT(share, 0);
+    ASSERT_LT(share, 1);
+    const double u1 = std::log(rate), u2 = std::log(share / (1 - share));
+    s1 += u1;
+    s2 += u2;
+    s11 += u1 * u1;
+    s22 += u2 * u2;
+    s12 += u1 * u2;
+  }
+  const double m1 = s1 / n, m2 = s2 / n;
+  // Means within 4 standard errors; variances and the covariance within 5 %.
+  EXPECT_NEAR(m1, -1.6, 4 * std::sqrt(0.04 / n));
+  EXPECT_NEAR(m2, 0.4, 4 * std::sqrt(0.09 / n));
+  EXPECT_NEAR(s11 / n - m1 * m1, 0.04, 0.05 * 0.04);
+  EXPECT_NEAR(s22 / n - m2 * m2, 0.09, 0.05 * 0.09);
+  EXPECT_NEAR(s12 / n - m1 * m2, 0.03, 0.05 * 0.03 + 4 * std::sqrt(0.04 * 0.09 / n));
+  // The same reality draws the same vector; a subset keeps its own marginal.
+  EXPECT_EQ(draw(f, 1, 1, 7, -1), draw(f, 1, 1, 7, -1));
+  const auto only = parse_here(R"(<fit file="fit.json" parameters="fading.fast_share"/>)");
+  ASSERT_EQ(only.entries.size(), 1u);
+  EXPECT_EQ(only.entries[0].path, "material.fading.fast_share");
+}
+
+TEST_F(FitEntry, BadFitFilesAreRefused) {
+  EXPECT_THAT(error_here(R"(<fit file="missing.json"/>)"), HasSubstr("p.xml:2: <fit> attribute 'file' = 'missing.json': cannot be read"));
+  write_fit("{\"format\": \"something\"}");
+  EXPECT_THAT(error_here(R"(<fit file="fit.json"/>)"), HasSubstr("not a fit file"));
+  write_fit(R"({"format": "habanero-fit-1", "covariance_available": false, "parameters": [], "covariance": []})");
+  EXPECT_THAT(error_here(R"(<fit file="fit.json"/>)"), HasSubstr("the fit has no covariance"));
+  std::string singular = kFit;
+  singular.replace(singular.find("0.09]]"), 6, "-0.5]]");
+  write_fit(singular);
+  EXPECT_THAT(error_here(R"(<fit file="fit.json"/>)"), HasSubstr("not symmetric positive definite"));
+  write_fit(kFit);
+  EXPECT_THAT(error_here(R"(<fit file="fit.json" parameters="fading.slow_rate"/>)"),
+              HasSubstr("'fading.slow_rate' is not a parameter of the fit (fading.fast_rate, fading.fast_share)"));
+  EXPECT_THAT(error_here(R"(<fit file="fit.json" scope="robot"/>)"), HasSubstr("'robot' varies the robot model only"));
 }
 
 }  // namespace
