@@ -31,9 +31,6 @@ struct ControllerChoice {
   bool needs_camera() const { return kind == Kind::kFsm || kind == Kind::kNetwork; }
 };
 
-/// `physics`, `abstract`, or a profile file.
-enum class ProfileKind { kPhysics, kAbstract };
-
 struct RunSetup {
   std::optional<int> robots;
   std::optional<double> duration;
