@@ -7,6 +7,7 @@ add_library(habanero_app
   media.cpp
   mission_run.cpp
   mpi_backend.cpp
+  model_draws.cpp
   model_set.cpp
   realities.cpp
   report.cpp

@@ -1,4 +1,6 @@
 #include "apps/design.h"
+#include "apps/model_draws.h"
+#include "core/format.h"
 #include "apps/journal.h"
 #include "apps/progress.h"
 #include "apps/threads.h"
@@ -10,6 +12,7 @@
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -68,6 +71,11 @@ nlohmann::json options_json(const DesignOptions& o, const ModelSet& models) {
   j["physics"] = o.sources.physics_file.string();
   j["material"] = o.sources.material_file.string();
   j["model_hash"] = models.hash;
+  if (!o.perturb.empty()) {
+    j["perturb"] = fs::absolute(o.perturb).lexically_normal().string();
+    j["perturb_hash"] = study::load_perturbations(o.perturb).hash;
+    j["perturb_seed"] = std::to_string(o.perturb_seed);
+  }
   nlohmann::json files = nlohmann::json::array();
   for (const auto& f : models.files) {
     files.push_back({{"model", f.model}, {"file", f.file}, {"hash", f.hash}});
@@ -166,6 +174,17 @@ void check_given_flags(const DesignOptions& recorded, const DesignOptions& asked
       if (f != rf.string()) {
         differ(flag, rf.empty() ? "the default" : quoted(rf.string()), quoted(f));
       }
+    } else if (flag == "--perturb") {
+      const auto f = absolute_path(asked.perturb.string());
+      if (f != recorded.perturb.string()) {
+        differ("--perturb", recorded.perturb.empty() ? "none" : quoted(recorded.perturb.string()),
+               quoted(f));
+      }
+    } else if (flag == "--perturb-seed") {
+      if (asked.perturb_seed != recorded.perturb_seed) {
+        differ("--perturb-seed", std::to_string(recorded.perturb_seed),
+               std::to_string(asked.perturb_seed));
+      }
     } else {
       throw core::UsageError("--resume: " + flag + " cannot be changed on a resumed design");
     }
@@ -228,6 +247,13 @@ DesignOptions resolved_for_resume(const DesignOptions& given) {
     o.sources.physics_file = j.at("physics").get<std::string>();
     o.sources.material_file = j.at("material").get<std::string>();
     o.recorded_model_hash = j.at("model_hash");
+    o.perturb.clear();
+    o.recorded_perturb_hash.clear();
+    if (j.contains("perturb")) {
+      o.perturb = j.at("perturb").get<std::string>();
+      o.recorded_perturb_hash = j.at("perturb_hash");
+      o.perturb_seed = std::stoull(j.at("perturb_seed").get<std::string>());
+    }
     o.recorded_models.clear();
     for (const auto& f : j.at("models")) {
       o.recorded_models.push_back({f.at("model"), f.at("file"), f.at("hash")});
@@ -241,8 +267,8 @@ DesignOptions resolved_for_resume(const DesignOptions& given) {
 
 void serve_design(const DesignOptions& given, MpiSession& mpi) {
   const DesignOptions o = given.resume ? resolved_for_resume(given) : given;
-  const ModelSet models = load_model_set(o.sources);
-  mpi.serve([&](const MpiTask& t) { return evaluate_controller(models, o.run, t); });
+  ModelDraws draws(o.sources, o.perturb, o.perturb_seed, o.run.robots);
+  mpi.serve([&](const MpiTask& t) { return evaluate_controller(*draws.for_instance(t.seed), o.run, t); });
 }
 
 std::string network_text(const automode::NeuralNetwork& network) {
@@ -309,9 +335,16 @@ DesignOutcome run_design(const DesignOptions& given) {
     }
   }
 
-  const ModelSet models = load_model_set(o.sources);
+  ModelDraws draws(o.sources, o.perturb, o.perturb_seed, o.run.robots);
+  const ModelSet& models = draws.base();
   if (o.resume) {
     check_resumed_models(o, models);
+    if (draws.perturbation_hash() != o.recorded_perturb_hash) {
+      throw core::UsageError("--resume: perturbation file '" + o.perturb.string() +
+                             "' has changed since the design started: hash " +
+                             draws.perturbation_hash() + ", design.json says " +
+                             o.recorded_perturb_hash + " (restore it, or start a new design)");
+    }
   } else {
     const std::string json_text = options_json(o, models).dump(2) + "\n";
     write_text(json_path, json_text);
@@ -392,7 +425,8 @@ DesignOutcome run_design(const DesignOptions& given) {
         for (std::size_t k; (k = next.fetch_add(1)) < batch.size();) {
           try {
             if (o.stop && o.stop->load()) throw core::Interrupted();
-            costs[k] = evaluate_controller(models, o.run, batch[k].second, o.stop);
+            costs[k] = evaluate_controller(*draws.for_instance(batch[k].second.seed), o.run,
+                                           batch[k].second, o.stop);
             std::lock_guard<std::mutex> lock(journal_mutex);
             log(k);
             journal_out << std::flush;
@@ -568,6 +602,32 @@ DesignOutcome run_design(const DesignOptions& given) {
     out.report = result.full_report();
   }
   write_text(o.out / "evaluations.csv", ev.str());
+  if (draws.perturbed()) {
+    // Every instance's model, in the order the design first ran it.
+    const std::size_t column = evo ? 2 : 3;
+    std::istringstream rows(ev.str());
+    std::string row;
+    std::getline(rows, row);
+    std::vector<std::uint64_t> instances;
+    std::set<std::uint64_t> seen;
+    while (std::getline(rows, row)) {
+      std::istringstream fields(row);
+      std::string f;
+      for (std::size_t k = 0; k <= column; ++k) std::getline(fields, f, ',');
+      const std::uint64_t seed = std::stoull(f);
+      if (seen.insert(seed).second) instances.push_back(seed);
+    }
+    std::ostringstream dr;
+    dr << "# perturbation " << fs::absolute(o.perturb).string() << " " << draws.perturbation_hash()
+       << ", perturb_seed " << o.perturb_seed << "\ninstance_seed,path,robot,value\n";
+    for (const auto seed : instances) {
+      for (const auto& v : draws.draws(seed)) {
+        dr << seed << ',' << v.path << ',' << (v.robot < 0 ? std::string() : std::to_string(v.robot))
+           << ',' << core::csv_field(v.value) << '\n';
+      }
+    }
+    write_text(o.out / "draws.csv", dr.str());
+  }
   out.replayed = replayed;
   out.simulated = done.load();
   out.wall_seconds =

@@ -31,6 +31,11 @@ struct DesignOptions {
   /// hash; the models resolved now must be the same.
   std::vector<ModelFile> recorded_models;
   std::string recorded_model_hash;
+  /// Noise injection: every simulation's model drawn from this perturbation file, keyed by
+  /// (perturb_seed, instance seed) (apps/model_draws.h); empty: none.
+  std::filesystem::path perturb;
+  std::uint64_t perturb_seed = 1;
+  std::string recorded_perturb_hash;  ///< with resume, from design.json
   bool progress = true;
   const std::atomic<bool>* stop = nullptr;
   /// Evaluate on MPI worker ranks instead of threads (this process is rank 0).
@@ -67,7 +72,8 @@ void serve_design(const DesignOptions& options, MpiSession& mpi);
 
 /// Runs (or resumes) a design; writes into options.out: best.txt (the FSM string),
 /// iterations.csv, evaluations.csv (every evaluation in the race's order), candidates.csv,
-/// summary.txt, design.json (the options, for --resume) and journal.csv (the checkpoint).
+/// summary.txt, design.json (the options, for --resume) and journal.csv (the checkpoint); with
+/// --perturb, draws.csv (every instance's drawn values).
 DesignOutcome run_design(const DesignOptions& options);
 
 }  // namespace habanero::app

@@ -1,4 +1,5 @@
 #include "apps/evaluate.h"
+#include "apps/model_draws.h"
 #include "apps/progress.h"
 #include "apps/threads.h"
 
@@ -188,7 +189,8 @@ EvaluationRow evaluate_one(const ModelSet& models, const RunSetup& base,
 std::vector<EvaluationRow> run_evaluate(const EvaluateOptions& o) {
   check_jobs(o.jobs);
   const auto controllers = read_controllers(o.controllers_file);
-  const ModelSet models = load_model_set(o.sources);
+  ModelDraws draws(o.sources, o.perturb, o.perturb_seed, o.run.robots);
+  const ModelSet& models = draws.base();
   for (const auto& w : models.warnings) std::cerr << "evaluate: warning: " << w << "\n";
   const std::uint64_t seeds = o.last_seed - o.first_seed + 1;
   const std::size_t total = controllers.size() * seeds;
@@ -209,8 +211,9 @@ std::vector<EvaluationRow> run_evaluate(const EvaluateOptions& o) {
       }
       try {
         if (o.stop && o.stop->load()) throw core::Interrupted();
-        rows[k] = evaluate_one(models, o.run, controllers[k / seeds], static_cast<int>(k / seeds),
-                               o.first_seed + k % seeds, o.stop);
+        const std::uint64_t seed = o.first_seed + k % seeds;
+        rows[k] = evaluate_one(*draws.for_instance(seed), o.run, controllers[k / seeds],
+                               static_cast<int>(k / seeds), seed, o.stop);
         const std::size_t d = done.fetch_add(1) + 1;
         if (o.progress) {
           const double el =

@@ -3,6 +3,7 @@
 // one CSV. Results do not depend on the thread count: every run owns its simulation and its
 // seeded streams, and rows are written in (controller, seed) order.
 #include <atomic>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,10 @@ struct EvaluateOptions {
   std::string out;  // CSV path; empty: stdout
   bool progress = true;
   const std::atomic<bool>* stop = nullptr;
+  /// Every run's model drawn from this perturbation file, keyed by (perturb_seed, the run's
+  /// seed) as design draws them (apps/model_draws.h); empty: none.
+  std::filesystem::path perturb;
+  std::uint64_t perturb_seed = 1;
 };
 
 struct EvaluationRow {

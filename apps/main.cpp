@@ -306,6 +306,12 @@ int main(int argc, char** argv) {
       ev_cmd->add_option("--duration", ev_duration, "Run length, s")->check(duration_check());
   bool ev_quiet = false;
   ev_cmd->add_flag("--quiet", ev_quiet, "No progress on stderr");
+  ev_cmd->add_option("--perturb", ev.perturb,
+                     "Draw every run's model from this perturbation file (keyed by the run's seed)")
+      ->check(CLI::ExistingFile);
+  std::string ev_perturb_seed = "1";
+  ev_cmd->add_option("--perturb-seed", ev_perturb_seed, "Seed of the model draws")
+      ->capture_default_str();
   add_model_options(ev_cmd, ev.sources);
 
   // design
@@ -336,6 +342,13 @@ int main(int argc, char** argv) {
   auto* de_duration_opt =
       d->add_option("--duration", de_duration, "Run length, s")->check(duration_check());
   d->add_flag("--quiet", de_quiet, "No progress bar");
+  d->add_option("--perturb", de.perturb,
+                "Noise injection: draw every simulation's model from this perturbation file "
+                "(the instance fixes the seed and the model)")
+      ->check(CLI::ExistingFile);
+  std::string de_perturb_seed = "1";
+  d->add_option("--perturb-seed", de_perturb_seed, "Seed of the model draws (0 .. 2^64-1)")
+      ->capture_default_str();
   add_model_options(d, de.sources);
 
   // target-runner and irace-setup
@@ -597,6 +610,7 @@ int main(int argc, char** argv) {
       if (*ev_robots_opt) ev.run.robots = ev_robots;
       if (*ev_duration_opt) ev.run.duration = ev_duration;
       ev.progress = !ev_quiet;
+      ev.perturb_seed = parse_seed(ev_perturb_seed);
       // Open the output first so a bad path fails before hours of simulation.
       std::unique_ptr<habanero::core::AtomicFile> out;
       if (!ev.out.empty()) out = std::make_unique<habanero::core::AtomicFile>(ev.out);
@@ -626,6 +640,7 @@ int main(int argc, char** argv) {
     }
     if (*d) {
       de.seed = parse_seed(de_seed);
+      de.perturb_seed = parse_seed(de_perturb_seed);
       de.stop = &g_stop;
       de.progress = !de_quiet;
       if (!de_resume.empty()) {
@@ -642,7 +657,8 @@ int main(int argc, char** argv) {
         // Design flags given with --resume must agree with design.json (apps/design.cpp).
         for (const char* flag : {"--mission", "--method", "--budget", "--seed", "--profile",
                                  "--noise", "--robots", "--duration", "--set", "--models",
-                                 "--robot", "--physics", "--material"}) {
+                                 "--robot", "--physics", "--material", "--perturb",
+                                 "--perturb-seed"}) {
           if (d->count(flag) > 0) de.given.push_back(flag);
         }
       } else if (!*de_mission_opt || de.out.empty()) {

@@ -170,7 +170,16 @@ ModelSet load_model_set(const ModelSources& sources) {
   set.robot = epuck::load_epuck_model(set.documents[kRobot]);
   // Per-robot models: numbered from 000 without gaps; the --set overrides apply to each.
   std::vector<core::ModelDocument> robot_documents;
-  if (sources.robot_file.empty()) {
+  if (!sources.robot_overrides.empty()) {
+    // Drawn per robot (apps/model_draws.h): the robot model with each robot's overrides.
+    const std::string text = set.documents[kRobot].text();
+    for (const auto& list : sources.robot_overrides) {
+      robot_documents.push_back(core::ModelDocument::parse(text, set.documents[kRobot].file()));
+      std::vector<bool> each(list.size(), false);
+      apply_overrides({&robot_documents.back()}, list, true, each);
+      set.robot_models.push_back(epuck::load_epuck_model(robot_documents.back()));
+    }
+  } else if (sources.robot_file.empty()) {
     for (int k = 0; k < 100000; ++k) {
       const auto f = sources.models_dir / robot_model_file(k);
       std::error_code ec;

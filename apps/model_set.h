@@ -32,6 +32,9 @@ struct ModelSources {
   std::string profile = "physics";
   /// PATH=VALUE overrides; PATH starts with a document's root element name.
   std::vector<std::string> overrides;
+  /// Each robot's own overrides of the robot model (robot i the i-th list): the run then has
+  /// per-robot models (ModelSet::robot_models), the robot model with the robot's overrides.
+  std::vector<std::vector<std::string>> robot_overrides;
 };
 
 /// One model document a run uses: its kind (root element), its file and the hash of its

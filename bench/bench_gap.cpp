@@ -18,6 +18,7 @@
 #include <string>
 
 #include "apps/gap.h"
+#include "apps/model_draws.h"
 #include "core/allocator.h"
 
 namespace fs = std::filesystem;
@@ -82,6 +83,21 @@ int main(int argc, char** argv) {
               overhead, 100 * overhead / simulation);
   std::printf("  of which drawing and writing realities   %9.3f s   %7.3f ms per reality\n",
               drawing, 1e3 * drawing / realities);
+  // Noise injection (design/evaluate --perturb): the cost of drawing one instance's model
+  // (draws, overrides, loading the model set; every instance new, so nothing is cached).
+  {
+    habanero::app::ModelSources sources = o.sources;
+    habanero::app::ModelDraws draws(sources, o.perturb, 1, std::nullopt);
+    constexpr int kInstances = 200;
+    const auto t2 = std::chrono::steady_clock::now();
+    for (int i = 1; i <= kInstances; ++i) draws.for_instance(1000000 + static_cast<std::uint64_t>(i));
+    const double per =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t2).count() / kInstances;
+    const double run = simulation / static_cast<double>(result.rows.size());
+    std::printf("  drawing one instance's model (--perturb)  %7.3f ms   %7.3f %% of a run "
+                "(target < 1 %%; a race reuses it for every candidate on the instance)\n",
+                1e3 * per, 100 * per / run);
+  }
   fs::remove_all(dir);
   return 0;
 }

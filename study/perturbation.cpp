@@ -250,8 +250,8 @@ PerturbationFile load_perturbations(const std::filesystem::path& file) {
   return load_perturbations(core::ModelDocument::load_file(file));
 }
 
-double draw(const PerturbationFile& file, std::size_t entry, std::uint64_t seed, int reality,
-            int robot) {
+double draw(const PerturbationFile& file, std::size_t entry, std::uint64_t seed,
+            std::uint64_t reality, int robot) {
   const Perturbation& p = file.entries.at(entry);
   if (p.distribution == Distribution::fit) {
     // The whole vector from the <fit>'s own stream, so its components stay correlated.

@@ -67,8 +67,8 @@ PerturbationFile load_perturbations(const std::filesystem::path& file);
 /// of the study with seed `seed`: a number (uniform, normal, lognormal; a fit's component on
 /// its natural scale) or the index of a choice, as a double. Throws core::UsageError when the truncation interval keeps less than
 /// one draw in 10^4 (it names the entry's line).
-double draw(const PerturbationFile& file, std::size_t entry, std::uint64_t seed, int reality,
-            int robot);
+double draw(const PerturbationFile& file, std::size_t entry, std::uint64_t seed,
+            std::uint64_t reality, int robot);
 
 /// The text the parameter takes for draw `d` given its nominal text; throws core::UsageError
 /// (naming the entry) when a numeric entry's nominal value is not a number.

@@ -28,3 +28,11 @@ mpirun -np 3 --oversubscribe "${mpi_env[@]}" "$habanero" "${gap[@]}" --out "$wor
 cmp "$work/gap-mpi/gap.csv" "$work/gap-threads/gap.csv"
 cmp "$work/gap-mpi/report.json" "$work/gap-threads/report.json"
 echo "gap: mpirun -np 3 and -j 1: identical gap.csv ($(($(wc -l < "$work/gap-mpi/gap.csv") - 1)) runs)"
+# Noise injection under MPI: the same design as one thread.
+perturbed=(design --mission stop --budget 1008 --seed 11 --profile abstract --duration 10 --quiet
+           --perturb "$(dirname "$0")/../../models/perturbations/mild.xml")
+mpirun -np 3 --oversubscribe "${mpi_env[@]}" "$habanero" "${perturbed[@]}" --out "$work/pmpi" > /dev/null
+"$habanero" "${perturbed[@]}" -j 1 --out "$work/pthreads" > /dev/null
+cmp "$work/pmpi/evaluations.csv" "$work/pthreads/evaluations.csv"
+cmp "$work/pmpi/draws.csv" "$work/pthreads/draws.csv"
+echo "design --perturb: mpirun -np 3 and -j 1: identical designs"

@@ -1,0 +1,127 @@
+// Design with noise injection (design/evaluate --perturb): a zero-width file gives the
+// unperturbed design bit for bit; a real one gives the same design at any thread count and
+// when resumed, records every instance's draw, and is refused when it does not fit.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <string>
+
+#include "tests/apps/run_habanero.h"
+
+namespace {
+
+using ::testing::HasSubstr;
+namespace fs = std::filesystem;
+using habanero::test::run;
+
+fs::path scratch(const std::string& name) {
+  const auto dir = fs::temp_directory_path() / ("habanero-noise-" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  return dir / name;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+fs::path write(const std::string& name, const std::string& text) {
+  const auto p = scratch(name);
+  std::ofstream(p) << text;
+  return p;
+}
+
+const std::string kDesign =
+    "design --mission stop --budget 1008 --seed 7 --profile abstract --duration 10 --quiet ";
+
+TEST(NoiseInjection, ZeroWidthDesignIsTheUnperturbedOne) {
+  const auto zero = write("zero.xml", R"(<perturbations>
+  <perturb path="epuck.noise.wheels" distribution="normal" mean="1" sd="0" apply="scale"/>
+  <perturb path="epuck.noise.proximity" distribution="lognormal" mu="0" sigma="0" apply="scale" scope="robot"/>
+</perturbations>)");
+  const auto plain = scratch("plain"), zeroed = scratch("zeroed");
+  fs::remove_all(plain);
+  fs::remove_all(zeroed);
+  ASSERT_EQ(run(kDesign + "--out " + plain.string()).code, 0);
+  const auto r = run(kDesign + "--perturb " + zero.string() + " --out " + zeroed.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(slurp(zeroed / "evaluations.csv"), slurp(plain / "evaluations.csv"));
+  EXPECT_EQ(slurp(zeroed / "best.txt"), slurp(plain / "best.txt"));
+  EXPECT_TRUE(fs::exists(zeroed / "draws.csv"));
+  EXPECT_FALSE(fs::exists(plain / "draws.csv"));
+  const auto j = nlohmann::json::parse(slurp(zeroed / "design.json"));
+  EXPECT_EQ(j["perturb_hash"].get<std::string>().size(), 16u);
+}
+
+TEST(NoiseInjection, SameDesignAtAnyThreadCountAndResumed) {
+  const std::string mild = std::string(HABANERO_MODELS_DIR) + "/perturbations/mild.xml";
+  const auto one = scratch("mild-j1"), two = scratch("mild-j2"), plain = scratch("mild-plain");
+  for (const auto& d : {one, two, plain}) fs::remove_all(d);
+  ASSERT_EQ(run(kDesign + "--perturb " + mild + " -j 1 --out " + one.string()).code, 0);
+  ASSERT_EQ(run(kDesign + "--perturb " + mild + " -j 2 --out " + two.string()).code, 0);
+  ASSERT_EQ(run(kDesign + "--out " + plain.string()).code, 0);
+  EXPECT_EQ(slurp(one / "evaluations.csv"), slurp(two / "evaluations.csv"));
+  EXPECT_EQ(slurp(one / "draws.csv"), slurp(two / "draws.csv"));
+  EXPECT_NE(slurp(one / "evaluations.csv"), slurp(plain / "evaluations.csv"));  // the noise acts
+  // Every instance's draw is written: one line per parameter (robot-scope ones per robot).
+  const std::string draws = slurp(one / "draws.csv");
+  EXPECT_THAT(draws, HasSubstr("instance_seed,path,robot,value\n"));
+  EXPECT_THAT(draws, HasSubstr(",epuck.noise.proximity,7,"));
+  EXPECT_THAT(draws, HasSubstr(",profile.pheromone.timer,,"));
+  // Resumed (nothing left to run): the same files; another perturbation file is refused.
+  const auto resumed = run("design --resume " + one.string() + " --quiet");
+  ASSERT_EQ(resumed.code, 0) << resumed.out;
+  EXPECT_THAT(resumed.out, HasSubstr("0 simulated"));
+  EXPECT_EQ(slurp(one / "evaluations.csv"), slurp(two / "evaluations.csv"));
+  const auto other = write("other.xml", R"(<perturbations>
+  <perturb path="epuck.noise.wheels" distribution="normal" mean="1" sd="0.1" apply="scale"/>
+</perturbations>)");
+  const auto refused = run("design --resume " + one.string() + " --perturb " + other.string());
+  EXPECT_EQ(refused.code, 2);
+  EXPECT_THAT(refused.out, HasSubstr("--resume: design.json says --perturb"));
+}
+
+TEST(NoiseInjection, EvaluateDrawsPerSeedAndBadFilesAreRefused) {
+  const std::string mild = std::string(HABANERO_MODELS_DIR) + "/perturbations/mild.xml";
+  const auto controllers = write("c.txt", "walk: random-walk\n");
+  const auto r = run("evaluate --mission aggregation --profile abstract --controllers " +
+                     controllers.string() + " --seeds 1..3 --duration 10 --quiet --perturb " + mild);
+  ASSERT_EQ(r.code, 0) << r.out;
+  // Each seed's model is its own: three model hashes.
+  std::istringstream rows(r.out);
+  std::string line;
+  std::getline(rows, line);
+  std::set<std::string> hashes;
+  while (std::getline(rows, line)) {
+    std::istringstream f(line);
+    std::string field;
+    for (int k = 0; k < 9; ++k) std::getline(f, field, ',');
+    hashes.insert(field);
+  }
+  EXPECT_EQ(hashes.size(), 3u);
+  const auto unknown = write("unknown.xml", R"(<perturbations>
+  <perturb path="epuck.wheels.radiuss" distribution="normal" mean="1" sd="0.1" apply="scale"/>
+</perturbations>)");
+  const auto u = run(kDesign + "--perturb " + unknown.string() + " --out " + scratch("u").string());
+  EXPECT_EQ(u.code, 2);
+  EXPECT_THAT(u.out, HasSubstr("unknown.xml:2: <perturb path=\"epuck.wheels.radiuss\">: no model "
+                               "file of this run has this parameter"));
+  EXPECT_FALSE(fs::exists(scratch("u") / "journal.csv"));
+  const auto negative = write("negative.xml", R"(<perturbations>
+  <perturb path="epuck.body.mass" distribution="uniform" low="-1" high="-0.5" apply="add"/>
+</perturbations>)");
+  const auto n = run(kDesign + "--perturb " + negative.string() + " --out " + scratch("n").string());
+  EXPECT_EQ(n.code, 2);
+  EXPECT_THAT(n.out, HasSubstr("draws an invalid model"));
+  EXPECT_THAT(n.out, HasSubstr("<body> attribute 'mass'"));
+}
+
+}  // namespace
