@@ -1,4 +1,5 @@
 #include "apps/irace.h"
+#include "apps/model_draws.h"
 
 #include <sys/stat.h>
 
@@ -112,7 +113,8 @@ void write_irace_setup(const IraceSetupOptions& o) {
 }
 
 double run_target(const ModelSources& base, const RunSetup& base_setup,
-                  const std::vector<std::string>& positional) {
+                  const std::vector<std::string>& positional, const std::filesystem::path& perturb,
+                  std::uint64_t perturb_seed) {
   if (positional.size() < 4) {
     throw core::UsageError("target-runner: expected <config id> <instance id> <seed> <instance> "
                            "<switches...>, got " + std::to_string(positional.size()) +
@@ -132,7 +134,9 @@ double run_target(const ModelSources& base, const RunSetup& base_setup,
   c.kind = ControllerChoice::Kind::kFsm;
   c.fsm = automode::parse_fsm(
       std::vector<std::string>(positional.begin() + 4, positional.end()));
-  const ModelSet models = load_model_set(sources);
+  ModelDraws draws(sources, perturb, perturb_seed, base_setup.robots);
+  const auto drawn = draws.for_instance(seed);
+  const ModelSet& models = *drawn;
   RunSetup setup = base_setup;
   setup.seed = seed;
   auto run = prepare_run(models, setup, c.needs_camera());

@@ -35,7 +35,10 @@ void write_irace_setup(const IraceSetupOptions& options);
 /// `habanero target-runner [mission options] -- <config id> <instance id> <seed> <instance>
 /// <switches...>`: runs the FSM given by the switches on the instance (a mission name or file,
 /// or `-` for the --mission option) with the seed, and returns the cost to minimise.
+/// With `perturb`, the run's model is drawn from that perturbation file for (perturb_seed, the
+/// instance's seed), as design --perturb draws it (apps/model_draws.h).
 double run_target(const ModelSources& sources, const RunSetup& setup,
-                  const std::vector<std::string>& positional);
+                  const std::vector<std::string>& positional,
+                  const std::filesystem::path& perturb = {}, std::uint64_t perturb_seed = 1);
 
 }  // namespace habanero::app

@@ -26,6 +26,7 @@
 #include "apps/gap.h"
 #include "apps/irace.h"
 #include "apps/mission_run.h"
+#include "apps/model_draws.h"
 #include "apps/model_set.h"
 #include "apps/realities.h"
 #include "apps/report.h"
@@ -369,6 +370,11 @@ int main(int argc, char** argv) {
   auto* tr_duration_opt =
       tr->add_option("--duration", tr_duration, "Run length, s")->check(duration_check());
   add_model_options(tr, tr_sources);
+  std::filesystem::path tr_perturb;
+  std::string tr_perturb_seed = "1";
+  tr->add_option("--perturb", tr_perturb, "Draw the run's model from this perturbation file")
+      ->check(CLI::ExistingFile);
+  tr->add_option("--perturb-seed", tr_perturb_seed, "Seed of the model draws");
   tr->add_option("args", tr_args, "irace's arguments, after --");
 
   habanero::app::IraceSetupOptions is;
@@ -394,6 +400,12 @@ int main(int argc, char** argv) {
   auto* is_duration_opt =
       irs->add_option("--duration", is_duration, "Run length, s")->check(duration_check());
   add_model_options(irs, is_sources);
+  std::filesystem::path is_perturb;
+  std::string is_perturb_seed = "1";
+  irs->add_option("--perturb", is_perturb, "Noise injection: the target runner draws every run's "
+                                           "model from this perturbation file")
+      ->check(CLI::ExistingFile);
+  irs->add_option("--perturb-seed", is_perturb_seed, "Seed of the model draws");
 
   // calibrate: a separate program (apps/calibrate_main.cpp says why), executed with the rest of
   // the command line.
@@ -698,7 +710,8 @@ int main(int argc, char** argv) {
       tr_setup.noise = tr_noise == "on";
       if (*tr_robots_opt) tr_setup.robots = tr_robots;
       if (*tr_duration_opt) tr_setup.duration = tr_duration;
-      const double cost = habanero::app::run_target(tr_sources, tr_setup, tr_args);
+      const double cost = habanero::app::run_target(tr_sources, tr_setup, tr_args, tr_perturb,
+                                                    parse_seed(tr_perturb_seed));
       std::printf("%.17g\n", cost);
       return 0;
     }
@@ -730,6 +743,12 @@ int main(int argc, char** argv) {
       if (!is_sources.physics_file.empty()) a.insert(a.end(), {"--physics", abs(is_sources.physics_file)});
       if (!is_sources.material_file.empty()) a.insert(a.end(), {"--material", abs(is_sources.material_file)});
       for (const auto& set : is_sources.overrides) a.insert(a.end(), {"--set", set});
+      if (!is_perturb.empty()) {
+        habanero::app::ModelDraws check(is_sources, is_perturb, parse_seed(is_perturb_seed),
+                                        std::nullopt);  // refused now, not at irace's first run
+        a.insert(a.end(), {"--perturb", abs(is_perturb), "--perturb-seed",
+                           std::to_string(parse_seed(is_perturb_seed))});
+      }
       habanero::app::write_irace_setup(is);
       std::cerr << "irace-setup: wrote " << is.out.string()
                 << "/{parameters.txt,scenario.txt,instances.txt,target-runner}; run: cd "

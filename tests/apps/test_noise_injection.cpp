@@ -124,4 +124,22 @@ TEST(NoiseInjection, EvaluateDrawsPerSeedAndBadFilesAreRefused) {
   EXPECT_THAT(n.out, HasSubstr("<body> attribute 'mass'"));
 }
 
+TEST(NoiseInjection, TargetRunnerDrawsByTheInstanceSeed) {
+  const std::string mild = std::string(HABANERO_MODELS_DIR) + "/perturbations/mild.xml";
+  const auto zero = write("tr-zero.xml", R"(<perturbations>
+  <perturb path="epuck.noise.wheels" distribution="normal" mean="1" sd="0" apply="scale"/>
+</perturbations>)");
+  const std::string fsm = " -- 1 1 77 aggregation --nstates 1 --s0 0 --rwm0 5 --phe0 0";
+  const std::string base = "target-runner --profile abstract --duration 20";
+  const auto plain = run(base + fsm), zeroed = run(base + " --perturb " + zero.string() + fsm),
+             noisy = run(base + " --perturb " + mild + fsm),
+             again = run(base + " --perturb " + mild + fsm),
+             other = run(base + " --perturb " + mild + " --perturb-seed 2" + fsm);
+  for (const auto* r : {&plain, &zeroed, &noisy, &again, &other}) ASSERT_EQ(r->code, 0) << r->out;
+  EXPECT_EQ(zeroed.out, plain.out);
+  EXPECT_EQ(noisy.out, again.out);
+  EXPECT_NE(noisy.out, plain.out);
+  EXPECT_NE(other.out, noisy.out);
+}
+
 }  // namespace
