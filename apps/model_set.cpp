@@ -1,4 +1,6 @@
 #include "apps/model_set.h"
+
+#include <algorithm>
 #include "apps/realities.h"
 #include "core/format.h"
 
@@ -170,15 +172,21 @@ ModelSet load_model_set(const ModelSources& sources) {
   set.robot = epuck::load_epuck_model(set.documents[kRobot]);
   // Per-robot models: numbered from 000 without gaps; the --set overrides apply to each.
   std::vector<core::ModelDocument> robot_documents;
+  // (file, canonical form) of every per-robot model, for the hash.
+  std::vector<std::pair<std::string, std::string>> robot_records;
+  std::vector<std::string> robot_warnings;
   if (!sources.robot_overrides.empty()) {
-    // Drawn per robot (apps/model_draws.h): the robot model with each robot's overrides.
-    const std::string text = set.documents[kRobot].text();
+    // Drawn per robot (apps/model_draws.h): the robot model with each robot's overrides. One
+    // working copy takes each robot's values in turn (every robot overrides the same
+    // parameters), so the document is parsed once, not once per robot.
+    auto doc = core::ModelDocument::parse(set.documents[kRobot].text(), set.documents[kRobot].file());
     for (const auto& list : sources.robot_overrides) {
-      robot_documents.push_back(core::ModelDocument::parse(text, set.documents[kRobot].file()));
       std::vector<bool> each(list.size(), false);
-      apply_overrides({&robot_documents.back()}, list, true, each);
-      set.robot_models.push_back(epuck::load_epuck_model(robot_documents.back()));
+      apply_overrides({&doc}, list, true, each);
+      set.robot_models.push_back(epuck::load_epuck_model(doc));
+      robot_records.emplace_back(doc.file(), doc.canonical());
     }
+    robot_warnings = doc.warnings();
   } else if (sources.robot_file.empty()) {
     for (int k = 0; k < 100000; ++k) {
       const auto f = sources.models_dir / robot_model_file(k);
@@ -216,6 +224,13 @@ ModelSet load_model_set(const ModelSources& sources) {
   }
   for (const auto& d : robot_documents) {
     set.warnings.insert(set.warnings.end(), d.warnings().begin(), d.warnings().end());
+    robot_records.emplace_back(d.file(), d.canonical());
+  }
+  // A value unusual for every robot is said once.
+  for (const auto& w : robot_warnings) {
+    if (std::find(set.warnings.begin(), set.warnings.end(), w) == set.warnings.end()) {
+      set.warnings.push_back(w);
+    }
   }
 
   const auto hex = [](std::uint64_t v) { return core::hex64(v); };
@@ -234,14 +249,13 @@ ModelSet load_model_set(const ModelSources& sources) {
                          hex(core::fnv1a64(canonical))});
   }
   // The per-robot models after the others (a folder without them hashes as before).
-  for (const auto& d : robot_documents) {
-    const std::string canonical = d.canonical();
+  for (const auto& [name, canonical] : robot_records) {
     h = core::fnv1a64(canonical, h);
     std::error_code ec;
-    auto file = std::filesystem::absolute(d.file(), ec);
-    set.files.push_back({d.root_name(), (ec ? std::filesystem::path(d.file()) : file)
-                                            .lexically_normal()
-                                            .string(),
+    auto file = std::filesystem::absolute(name, ec);
+    set.files.push_back({"epuck", (ec ? std::filesystem::path(name) : file)
+                                      .lexically_normal()
+                                      .string(),
                          hex(core::fnv1a64(canonical))});
   }
   set.hash = hex(h);

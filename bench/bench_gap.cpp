@@ -94,9 +94,15 @@ int main(int argc, char** argv) {
     const double per =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t2).count() / kInstances;
     const double run = simulation / static_cast<double>(result.rows.size());
+    // For comparison, loading the unperturbed model set (what every command does once).
+    const auto t3 = std::chrono::steady_clock::now();
+    for (int i = 0; i < kInstances; ++i) habanero::app::load_model_set(sources);
+    const double load =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t3).count() / kInstances;
     std::printf("  drawing one instance's model (--perturb)  %7.3f ms   %7.3f %% of a run "
                 "(target < 1 %%; a race reuses it for every candidate on the instance)\n",
                 1e3 * per, 100 * per / run);
+    std::printf("    of which loading a model set            %7.3f ms\n", 1e3 * load);
   }
   fs::remove_all(dir);
   return 0;
