@@ -605,6 +605,22 @@ GapResult run_gap(const GapOptions& o) {
           "design model's order and each reality's (1: the same order).\n\n"
        << "| model | tau | pairs that swap |\n|---|---|---|\n";
     const auto design_ranks = automode::average_ranks(design_means);
+    // The pairs of controllers another model orders the other way round (both orders strict),
+    // as JSON and as text.
+    const auto swapped_pairs = [&](const std::vector<double>& means) {
+      nlohmann::json list = nlohmann::json::array();
+      std::string text;
+      for (std::size_t i = 0; i < nc; ++i) {
+        for (std::size_t j = i + 1; j < nc; ++j) {
+          const double d = design_means[i] - design_means[j], r = means[i] - means[j];
+          if (d != 0 && r != 0 && (d > 0) != (r > 0)) {
+            list.push_back({controllers[i].label, controllers[j].label});
+            text += (text.empty() ? "" : ", ") + controllers[i].label + " / " + controllers[j].label;
+          }
+        }
+      }
+      return std::pair<nlohmann::json, std::string>(list, text);
+    };
     std::vector<double> taus;
     for (std::size_t m = 1; m < models.size(); ++m) {
       std::vector<double> means(nc);
@@ -615,18 +631,7 @@ GapResult run_gap(const GapOptions& o) {
       }
       const double tau = kendall_tau_b(design_means, means);
       taus.push_back(tau);
-      nlohmann::json swaps = nlohmann::json::array();
-      std::string swapped;
-      for (std::size_t i = 0; i < nc; ++i) {
-        for (std::size_t j = i + 1; j < nc; ++j) {
-          const double d = design_means[i] - design_means[j], r = means[i] - means[j];
-          if (d != 0 && r != 0 && (d > 0) != (r > 0)) {
-            swaps.push_back({controllers[i].label, controllers[j].label});
-            swapped += (swapped.empty() ? "" : ", ") + controllers[i].label + " / " +
-                       controllers[j].label;
-          }
-        }
-      }
+      const auto [swaps, swapped] = swapped_pairs(means);
       const auto ranks = automode::average_ranks(means);
       report["rankings"].push_back({{"model", models[m].name},
                                     {"ranks", ranks},
@@ -641,18 +646,7 @@ GapResult run_gap(const GapOptions& o) {
     // The real runs' order, when every controller ran at least once.
     if (std::none_of(real_means.begin(), real_means.end(), [](double v) { return std::isnan(v); })) {
       const double tau = kendall_tau_b(design_means, real_means);
-      std::string swapped;
-      nlohmann::json swaps = nlohmann::json::array();
-      for (std::size_t i = 0; i < nc; ++i) {
-        for (std::size_t j = i + 1; j < nc; ++j) {
-          const double d = design_means[i] - design_means[j], r = real_means[i] - real_means[j];
-          if (d != 0 && r != 0 && (d > 0) != (r > 0)) {
-            swaps.push_back({controllers[i].label, controllers[j].label});
-            swapped += (swapped.empty() ? "" : ", ") + controllers[i].label + " / " +
-                       controllers[j].label;
-          }
-        }
-      }
+      const auto [swaps, swapped] = swapped_pairs(real_means);
       report["real_ranking"] = {{"ranks", automode::average_ranks(real_means)},
                                 {"kendall_tau", num(tau)},
                                 {"swapped_pairs", swaps}};
