@@ -172,13 +172,27 @@ std::vector<std::string> CalibrateOptions::validate() const {
       problems.push_back("out = '" + out.string() +
                          "': exists; add --force to replace it");
     }
+    // The fit file written beside it (calibration/fit_file.h) follows the same rules.
+    const auto fit = fit_file_of(out);
+    if (std::filesystem::is_directory(fit)) {
+      problems.push_back("out = '" + out.string() + "': its fit file '" + fit.string() +
+                         "' is a folder");
+    } else if (std::filesystem::is_regular_file(core::output_target(fit)) && !force &&
+               !std::filesystem::is_regular_file(core::output_target(out))) {
+      problems.push_back("out = '" + out.string() + "': its fit file '" + fit.string() +
+                         "' exists; add --force to replace it");
+    }
     for (const auto& [input, what] :
          {std::pair{data, "--data"}, std::pair{video, "--video"}, std::pair{regions, "--regions"},
           std::pair{prior_material, "--material"}, std::pair{robot_model, "--robot"},
           std::pair{uv_module, "--uv-module"}}) {
-      if (same_file(out, input)) {
-        problems.push_back("out = '" + out.string() + "': is the input file of " + what +
-                           " (the output must not overwrite an input)");
+      for (const auto& written : {out, fit}) {
+        if (same_file(written, input)) {
+          problems.push_back("out = '" + out.string() + "': " +
+                             (written == out ? std::string("is") : "its fit file '" + fit.string() + "' is") +
+                             " the input file of " + what +
+                             " (the output must not overwrite an input)");
+        }
       }
     }
   }

@@ -286,6 +286,16 @@ TEST(Realities, CalibrationUncertaintyDrivesTheDraws) {
   const auto c = run("calibrate photochromic --data " + std::string(HABANERO_MODELS_DIR) +
                      "/data/sample-floor-spots.csv --out " + material.string());
   ASSERT_EQ(c.code, 0) << c.out;
+  // The fit file follows --out's rules: an existing one is kept unless --force.
+  const auto other = scratch("other-fitted.xml");
+  fs::remove(other);
+  std::ofstream(other.string() + ".fit.json") << "mine";
+  const auto kept = run("calibrate photochromic --data " + std::string(HABANERO_MODELS_DIR) +
+                        "/data/sample-floor-spots.csv --out " + other.string());
+  EXPECT_EQ(kept.code, 2) << kept.out;
+  EXPECT_THAT(kept.out, HasSubstr(".fit.json' exists; add --force to replace it"));
+  EXPECT_EQ(slurp(other.string() + ".fit.json"), "mine");
+  EXPECT_FALSE(fs::exists(other));
   const auto fit = nlohmann::json::parse(slurp(material.string() + ".fit.json"));
   EXPECT_EQ(fit["format"], "habanero-fit-1");
   ASSERT_TRUE(fit["covariance_available"].get<bool>());
