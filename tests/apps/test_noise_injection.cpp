@@ -17,6 +17,7 @@
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 namespace fs = std::filesystem;
 using habanero::test::run;
 
@@ -140,6 +141,26 @@ TEST(NoiseInjection, TargetRunnerDrawsByTheInstanceSeed) {
   EXPECT_EQ(noisy.out, again.out);
   EXPECT_NE(noisy.out, plain.out);
   EXPECT_NE(other.out, noisy.out);
+}
+
+// Killed by SIGINT part-way and resumed: the same design as an uninterrupted one.
+TEST(NoiseInjection, KilledAndResumedGivesTheSameDesign) {
+  const std::string mild = std::string(HABANERO_MODELS_DIR) + "/perturbations/mild.xml";
+  const auto whole = scratch("kill-whole"), killed = scratch("kill-killed");
+  fs::remove_all(whole);
+  fs::remove_all(killed);
+  const std::string args = kDesign + "--perturb " + mild + " -j 1 --out ";
+  ASSERT_EQ(run(args + whole.string()).code, 0);
+  const auto k = run(args + killed.string(), "timeout --preserve-status -s INT 1.5 ");
+  ASSERT_EQ(k.code, 130) << k.out;
+  EXPECT_TRUE(fs::exists(killed / "journal.csv"));
+  EXPECT_FALSE(fs::exists(killed / "evaluations.csv"));
+  const auto resumed = run("design --resume " + killed.string() + " --quiet");
+  ASSERT_EQ(resumed.code, 0) << resumed.out;
+  EXPECT_THAT(resumed.out, Not(HasSubstr(" 0 evaluations replayed")));
+  EXPECT_EQ(slurp(killed / "evaluations.csv"), slurp(whole / "evaluations.csv"));
+  EXPECT_EQ(slurp(killed / "draws.csv"), slurp(whole / "draws.csv"));
+  EXPECT_EQ(slurp(killed / "best.txt"), slurp(whole / "best.txt"));
 }
 
 }  // namespace
