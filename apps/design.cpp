@@ -84,12 +84,7 @@ nlohmann::json options_json(const DesignOptions& o, const ModelSet& models) {
   return j;
 }
 
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string read_text(const fs::path& path) { return core::read_file(path).value_or(""); }
 
 void write_text(const fs::path& path, const std::string& text) {
   core::AtomicFile f(path);

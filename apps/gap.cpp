@@ -11,6 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "apps/numbers.h"
 #include "apps/score.h"
 #include "automode/race_stats.h"
 #include "calibration/csv.h"
@@ -28,22 +29,11 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 // A number for JSON: NaN and infinities as null (JSON has no NaN).
-nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
-
-std::string fmt(double v, int digits = 4) {
-  return std::isfinite(v) ? core::format_number(v, digits) : std::string("NA");
-}
 
 double mean(const std::vector<double>& v) {
-  return v.empty() ? kNaN : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+  return v.empty() ? kNaN
+                   : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
 }
 
 // R's median (type 7 quantile at 0.5).
@@ -125,7 +115,7 @@ std::vector<ModelRuns> study_models(const GapOptions& o, const fs::path& realiti
   if (realities.empty()) return {{"design", 0, o.sources.models_dir}};  // real runs only
   nlohmann::json index;
   try {
-    index = nlohmann::json::parse(slurp(realities / "realities.json"));
+    index = nlohmann::json::parse(core::read_file(realities / "realities.json").value_or(""));
   } catch (const std::exception& e) {
     throw UsageError((realities / "realities.json").string() + ": damaged (" + e.what() + ")");
   }
@@ -179,9 +169,11 @@ std::vector<RealRun> score_real_runs(const GapOptions& o,
     const auto seed = core::parse_number(seed_text);
     if (!seed || *seed < static_cast<double>(o.first_seed) ||
         *seed > static_cast<double>(o.last_seed) || *seed != std::floor(*seed)) {
-      problems.add(table.at(row.line) + "seed '" + core::printable(seed_text) + "' is not one of "
-                   "the study's seeds " + std::to_string(o.first_seed) + ".." +
-                   std::to_string(o.last_seed) + " (a real run is paired with the design "
+      problems.add(table.at(row.line) + "seed '" + core::printable(seed_text) +
+                   "' is not one of "
+                   "the study's seeds " +
+                   std::to_string(o.first_seed) + ".." + std::to_string(o.last_seed) +
+                   " (a real run is paired with the design "
                    "model's run on its seed)");
       continue;
     }
@@ -289,7 +281,8 @@ GapResult run_gap(const GapOptions& o) {
       {"models", fs::absolute(o.sources.models_dir).lexically_normal().string()},
       {"set", o.sources.overrides},
       {"controllers", fs::absolute(o.controllers_file).string()},
-      {"controllers_hash", core::hex64(core::fnv1a64(slurp(o.controllers_file)))},
+      {"controllers_hash",
+       core::hex64(core::fnv1a64(core::read_file(o.controllers_file).value_or("")))},
       {"seeds", std::to_string(o.first_seed) + ".." + std::to_string(o.last_seed)},
       {"noise", o.run.noise},
       {"robots", o.run.robots ? nlohmann::json(*o.run.robots) : nlohmann::json()},
@@ -307,11 +300,11 @@ GapResult run_gap(const GapOptions& o) {
       throw UsageError("--realities '" + o.realities_dir.string() +
                        "': no realities.json (write the folder with `habanero realities`)");
     }
-    options["realities_hash"] = core::hex64(core::fnv1a64(slurp(index)));
+    options["realities_hash"] = core::hex64(core::fnv1a64(core::read_file(index).value_or("")));
   }
   if (!o.real_runs.empty()) {
     options["real"] = fs::absolute(o.real_runs).lexically_normal().string();
-    options["real_hash"] = core::hex64(core::fnv1a64(slurp(o.real_runs)));
+    options["real_hash"] = core::hex64(core::fnv1a64(core::read_file(o.real_runs).value_or("")));
   }
   // Real runs are scored (and their files checked) before anything is written.
   const std::vector<RealRun> real =
@@ -319,7 +312,8 @@ GapResult run_gap(const GapOptions& o) {
   std::error_code ec;
   if (!o.resume) {
     if (fs::exists(fs::symlink_status(out, ec))) {
-      throw UsageError("--out '" + out.string() + "' exists: continue it with --resume, or "
+      throw UsageError("--out '" + out.string() +
+                       "' exists: continue it with --resume, or "
                        "choose another folder");
     }
     if (!fs::create_directories(out / "runs", ec)) {
@@ -335,7 +329,7 @@ GapResult run_gap(const GapOptions& o) {
     }
     nlohmann::json before;
     try {
-      before = nlohmann::json::parse(slurp(saved));
+      before = nlohmann::json::parse(core::read_file(saved).value_or(""));
     } catch (const std::exception& e) {
       throw UsageError(saved.string() + ": damaged (" + std::string(e.what()) + ")");
     }
@@ -371,8 +365,10 @@ GapResult run_gap(const GapOptions& o) {
     }
   }
   const nlohmann::json index =
-      realities.empty() ? nlohmann::json()
-                        : nlohmann::json::parse(slurp(realities / "realities.json"), nullptr, false);
+      realities.empty()
+          ? nlohmann::json()
+          : nlohmann::json::parse(core::read_file(realities / "realities.json").value_or(""),
+                                  nullptr, false);
   if (!from_file && index.is_object() && index.contains("models") &&
       fs::path(index["models"].get<std::string>()).lexically_normal() !=
           fs::absolute(o.sources.models_dir).lexically_normal()) {
@@ -485,8 +481,8 @@ GapResult run_gap(const GapOptions& o) {
   for (const auto& r : real) {
     const std::string& label = controllers[r.controller].label;
     result.rows.push_back({label, "real", -1, r.seed, r.score, r.cost, r.hash, 0.0});
-    csv << core::csv_field(label) << ",real,-1," << r.seed << ',' << r.score << ',' << r.cost
-        << ',' << r.hash << '\n';
+    csv << core::csv_field(label) << ",real,-1," << r.seed << ',' << r.score << ',' << r.cost << ','
+        << r.hash << '\n';
   }
 
   // The report. cost[m][c][s]: model m, controller c, seed index s (lower is better).
@@ -495,17 +491,21 @@ GapResult run_gap(const GapOptions& o) {
     return runs[m][c * ns + s];
   };
   const bool maximise = design_model.mission.objective.sense == automode::Sense::kMaximise;
-  nlohmann::json report = {{"options", options}, {"controllers", nlohmann::json::array()},
+  nlohmann::json report = {{"options", options},
+                           {"controllers", nlohmann::json::array()},
                            {"rankings", nlohmann::json::array()}};
   std::ostringstream md;
   const bool pseudo = models.size() > 1;
   md << "# Reality gap: " << o.sources.mission << ", profile " << o.sources.profile << "\n\n"
      << models.size() - 1 << " pseudo-realities"
-     << (pseudo ? " (" + (from_file ? o.perturb.string() + ", seed " + std::to_string(o.realities_seed)
-                                    : o.realities_dir.string()) + ")"
+     << (pseudo ? " (" +
+                      (from_file ? o.perturb.string() + ", seed " + std::to_string(o.realities_seed)
+                                 : o.realities_dir.string()) +
+                      ")"
                 : std::string())
-     << (real.empty() ? std::string() : ", " + std::to_string(real.size()) + " real runs (" +
-                                            o.real_runs.string() + ")")
+     << (real.empty()
+             ? std::string()
+             : ", " + std::to_string(real.size()) + " real runs (" + o.real_runs.string() + ")")
      << ", seeds " << o.first_seed << ".." << o.last_seed << ". The objective is "
      << (maximise ? "maximised (higher scores are better)" : "minimised (lower scores are better)")
      << ". Drop: how much worse in the realities (positive: worse), in score units and "
@@ -541,24 +541,26 @@ GapResult run_gap(const GapOptions& o) {
     for (std::size_t m = 1; m < models.size(); ++m) {
       std::vector<double> x;
       for (std::size_t s = 0; s < ns; ++s) x.push_back(at(m, c, s).score);
-      per_reality.push_back({{"model", models[m].name}, {"mean", num(mean(x))},
-                             {"median", num(median(x))}});
+      per_reality.push_back({{"model", models[m].name},
+                             {"mean", json_number(mean(x))},
+                             {"median", json_number(median(x))}});
     }
     report["controllers"].push_back({{"label", controllers[c].label},
-                                     {"design_mean", num(mean(design))},
-                                     {"design_median", num(median(design))},
-                                     {"realities_mean", num(mean(pooled))},
-                                     {"realities_median", num(median(pooled))},
-                                     {"drop", num(drop)},
-                                     {"relative_drop", num(relative)},
-                                     {"wilcoxon_v", num(w.statistic)},
-                                     {"wilcoxon_p", num(w.p_value)},
+                                     {"design_mean", json_number(mean(design))},
+                                     {"design_median", json_number(median(design))},
+                                     {"realities_mean", json_number(mean(pooled))},
+                                     {"realities_median", json_number(median(pooled))},
+                                     {"drop", json_number(drop)},
+                                     {"relative_drop", json_number(relative)},
+                                     {"wilcoxon_v", json_number(w.statistic)},
+                                     {"wilcoxon_p", json_number(w.p_value)},
                                      {"wilcoxon_exact", w.exact},
                                      {"realities", per_reality}});
-    md << "| " << controllers[c].label << " | " << fmt(mean(design)) << " | "
-       << fmt(median(design)) << " | " << fmt(mean(pooled)) << " | " << fmt(median(pooled))
-       << " | " << fmt(drop) << " | " << fmt(100 * relative, 3) << " % | " << fmt(w.statistic)
-       << " | " << fmt(w.p_value, 3) << " |\n";
+    md << "| " << controllers[c].label << " | " << table_number(mean(design)) << " | "
+       << table_number(median(design)) << " | " << table_number(mean(pooled)) << " | "
+       << table_number(median(pooled)) << " | " << table_number(drop) << " | "
+       << table_number(100 * relative, 3) << " % | " << table_number(w.statistic) << " | "
+       << table_number(w.p_value, 3) << " |\n";
   }
   if (!pseudo) md << "(no pseudo-realities)\n";
   // Real runs: each against the design model's run on its seed.
@@ -587,16 +589,16 @@ GapResult run_gap(const GapOptions& o) {
       if (cost_real != cost_design) w = automode::wilcoxon_signed_rank(cost_design, cost_real);
       report["real"].push_back({{"label", controllers[c].label},
                                 {"runs", cost_real.size()},
-                                {"real_mean", num(mean(scores_real))},
-                                {"real_median", num(median(scores_real))},
-                                {"design_mean", num(mean(scores_design))},
-                                {"drop", num(drop)},
-                                {"wilcoxon_v", num(w.statistic)},
-                                {"wilcoxon_p", num(w.p_value)}});
+                                {"real_mean", json_number(mean(scores_real))},
+                                {"real_median", json_number(median(scores_real))},
+                                {"design_mean", json_number(mean(scores_design))},
+                                {"drop", json_number(drop)},
+                                {"wilcoxon_v", json_number(w.statistic)},
+                                {"wilcoxon_p", json_number(w.p_value)}});
       md << "| " << controllers[c].label << " | " << cost_real.size() << " | "
-         << fmt(mean(scores_real)) << " | " << fmt(median(scores_real)) << " | "
-         << fmt(mean(scores_design)) << " | " << fmt(drop) << " | " << fmt(w.statistic) << " | "
-         << fmt(w.p_value, 3) << " |\n";
+         << table_number(mean(scores_real)) << " | " << table_number(median(scores_real)) << " | "
+         << table_number(mean(scores_design)) << " | " << table_number(drop) << " | "
+         << table_number(w.statistic) << " | " << table_number(w.p_value, 3) << " |\n";
     }
   }
   // Rankings: each model orders the controllers by mean cost (rank 1 best, ties averaged).
@@ -615,7 +617,8 @@ GapResult run_gap(const GapOptions& o) {
           const double d = design_means[i] - design_means[j], r = means[i] - means[j];
           if (d != 0 && r != 0 && (d > 0) != (r > 0)) {
             list.push_back({controllers[i].label, controllers[j].label});
-            text += (text.empty() ? "" : ", ") + controllers[i].label + " / " + controllers[j].label;
+            text +=
+                (text.empty() ? "" : ", ") + controllers[i].label + " / " + controllers[j].label;
           }
         }
       }
@@ -635,23 +638,25 @@ GapResult run_gap(const GapOptions& o) {
       const auto ranks = automode::average_ranks(means);
       report["rankings"].push_back({{"model", models[m].name},
                                     {"ranks", ranks},
-                                    {"kendall_tau", num(tau)},
+                                    {"kendall_tau", json_number(tau)},
                                     {"swapped_pairs", swaps}});
-      md << "| " << models[m].name << " | " << fmt(tau, 3) << " | "
+      md << "| " << models[m].name << " | " << table_number(tau, 3) << " | "
          << (swapped.empty() ? "none" : swapped) << " |\n";
     }
     report["design_ranks"] = design_ranks;
-    report["mean_kendall_tau"] = num(mean(taus));
-    if (pseudo) md << "\nMean tau over the pseudo-realities: " << fmt(mean(taus), 3) << ".\n";
+    report["mean_kendall_tau"] = json_number(mean(taus));
+    if (pseudo)
+      md << "\nMean tau over the pseudo-realities: " << table_number(mean(taus), 3) << ".\n";
     // The real runs' order, when every controller ran at least once.
-    if (std::none_of(real_means.begin(), real_means.end(), [](double v) { return std::isnan(v); })) {
+    if (std::none_of(real_means.begin(), real_means.end(),
+                     [](double v) { return std::isnan(v); })) {
       const double tau = kendall_tau_b(design_means, real_means);
       const auto [swaps, swapped] = swapped_pairs(real_means);
       report["real_ranking"] = {{"ranks", automode::average_ranks(real_means)},
-                                {"kendall_tau", num(tau)},
+                                {"kendall_tau", json_number(tau)},
                                 {"swapped_pairs", swaps}};
-      md << "\nReal runs against the design model: tau " << fmt(tau, 3) << ", pairs that swap: "
-         << (swapped.empty() ? "none" : swapped) << ".\n";
+      md << "\nReal runs against the design model: tau " << table_number(tau, 3)
+         << ", pairs that swap: " << (swapped.empty() ? "none" : swapped) << ".\n";
     }
   }
 

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "apps/model_set.h"
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/format.h"
 #include "core/random.h"
@@ -33,11 +34,9 @@ struct SourceFile {
 };
 
 std::string read_bytes(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  if (!in && !in.eof()) throw UsageError("realities: cannot read '" + p.string() + "'");
-  return s.str();
+  auto bytes = core::read_file(p);
+  if (!bytes) throw UsageError("realities: cannot read '" + p.string() + "'");
+  return std::move(*bytes);
 }
 
 std::vector<SourceFile> read_models_folder(const fs::path& dir) {

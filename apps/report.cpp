@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "apps/media.h"
+#include "apps/numbers.h"
 #include "automode/race_stats.h"
 #include "calibration/csv.h"
 #include "core/atomic_file.h"
@@ -63,16 +64,11 @@ void read_runs(const fs::path& file, bool gap, const std::string& gap_mission, T
   // evaluate's columns, or gap's; the ones a report does not read are optional. model_hash
   // before model: the matcher would take it for a "model" with a unit.
   std::vector<ColumnSpec> specs = {
-      {"label", {{"", 1.0}}, true},
-      {"seed", {{"", 1.0}}, true},
-      {"score", {{"", 1.0}}, true},
-      {"cost", {{"", 1.0}}, true},
-      {"model_hash", {{"", 1.0}}, false},
-      {gap ? "model" : "mission", {{"", 1.0}}, true},
-      {"controller", {{"", 1.0}}, false},
-      {"warnings", {{"", 1.0}}, false},
-      {"profile", {{"", 1.0}}, false},
-      {"wall_seconds", {{"", 1.0}}, false},
+      {"label", {{"", 1.0}}, true},       {"seed", {{"", 1.0}}, true},
+      {"score", {{"", 1.0}}, true},       {"cost", {{"", 1.0}}, true},
+      {"model_hash", {{"", 1.0}}, false}, {gap ? "model" : "mission", {{"", 1.0}}, true},
+      {"controller", {{"", 1.0}}, false}, {"warnings", {{"", 1.0}}, false},
+      {"profile", {{"", 1.0}}, false},    {"wall_seconds", {{"", 1.0}}, false},
       {"reality", {{"", 1.0}}, false},
   };
   ProblemList problems;
@@ -124,8 +120,8 @@ void read_runs(const fs::path& file, bool gap, const std::string& gap_mission, T
     }
     auto& slot = (gap ? t.design : *into)[mission][*label];
     if (!slot.emplace(*seed, v).second) {
-      problems.add(table.at(row.line) + "a second run of '" + *label + "' on seed " +
-                   seed_text + " in mission '" + mission + "'");
+      problems.add(table.at(row.line) + "a second run of '" + *label + "' on seed " + seed_text +
+                   " in mission '" + mission + "'");
     }
   }
   problems.throw_if_any();
@@ -144,18 +140,6 @@ void read_runs(const fs::path& file, bool gap, const std::string& gap_mission, T
     }
   }
   t.sources.push_back(fs::absolute(file).lexically_normal().string());
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
-std::string fmt(double v, int digits = 4) {
-  return std::isfinite(v) ? core::format_number(v, digits) : std::string("NA");
 }
 
 // Paired values of a and b on their common seeds, as costs.
@@ -186,7 +170,8 @@ nlohmann::json run_report(const ReportOptions& o) {
   // The output folder: new, or replaced file by file with --force.
   std::error_code ec;
   if (fs::exists(o.out / "report.json", ec) && !o.force) {
-    throw UsageError("--out '" + o.out.string() + "' already holds a report: give --force to "
+    throw UsageError("--out '" + o.out.string() +
+                     "' already holds a report: give --force to "
                      "replace it");
   }
   Table t;
@@ -197,7 +182,7 @@ nlohmann::json run_report(const ReportOptions& o) {
     const fs::path csv = fs::is_directory(g, ec) ? g / "gap.csv" : g;
     nlohmann::json options;
     try {
-      options = nlohmann::json::parse(slurp(dir / "gap.json"));
+      options = nlohmann::json::parse(core::read_file(dir / "gap.json").value_or(""));
     } catch (const std::exception& e) {
       throw UsageError("--gap '" + g.string() + "': " + (dir / "gap.json").string() +
                        " is missing or damaged (" + e.what() + ")");
@@ -221,7 +206,8 @@ nlohmann::json run_report(const ReportOptions& o) {
   md << "# Report\n\nSources: " << t.sources.size() << " files (report.json lists them). Boxes: "
      << "thin for the design model, thick for reality; notches: median ± 1.58 IQR/√n; whiskers "
         "to the extremes. Drop: mean cost in reality minus in the design model (positive: worse "
-        "in reality; in score units, the sign flipped for a maximised mission). Tests: paired Wilcoxon signed-rank (R: wilcox.test(paired = TRUE)) on "
+        "in reality; in score units, the sign flipped for a maximised mission). Tests: paired "
+        "Wilcoxon signed-rank (R: wilcox.test(paired = TRUE)) on "
         "the seeds both sides ran, on costs.\n";
   // Everything is produced, then every file is committed.
   std::vector<std::unique_ptr<core::AtomicFile>> files;
@@ -229,7 +215,8 @@ nlohmann::json run_report(const ReportOptions& o) {
     files.push_back(std::make_unique<core::AtomicFile>((o.out / name).string()));
     files.back()->stream() << bytes;
   };
-  const auto put_png = [&](const std::string& name, const cv::Mat& image, const std::string& comment) {
+  const auto put_png = [&](const std::string& name, const cv::Mat& image,
+                           const std::string& comment) {
     const auto png = encode_png(image, comment);
     put(name, std::string(png.begin(), png.end()));
   };
@@ -240,8 +227,10 @@ nlohmann::json run_report(const ReportOptions& o) {
     study::BoxPlot plot;
     plot.title = mission;
     plot.y_label = std::string("score (") + (max ? "higher" : "lower") + " is better)";
-    nlohmann::json jm = {{"mission", mission}, {"sense", max ? "maximise" : "minimise"},
-                         {"methods", nlohmann::json::array()}, {"tests", nlohmann::json::array()}};
+    nlohmann::json jm = {{"mission", mission},
+                         {"sense", max ? "maximise" : "minimise"},
+                         {"methods", nlohmann::json::array()},
+                         {"tests", nlohmann::json::array()}};
     md << "\n## " << mission << " (" << (max ? "maximised" : "minimised") << ")\n\n"
        << "| method | design n | design median | reality n | reality median | drop | "
           "design vs reality: V | p |\n"
@@ -266,9 +255,10 @@ nlohmann::json run_report(const ReportOptions& o) {
         const auto [x, y] = paired(d.at(l), r.at(l));
         n = x.size();
         if (n > 0 && x != y) w = automode::wilcoxon_signed_rank(x, y);
-        tests << core::csv_field(mission) << "," << core::csv_field(l + ": design vs reality") << ","
-              << n << "," << (std::isfinite(w.statistic) ? core::shortest_number(w.statistic) : "NA")
-              << "," << (std::isfinite(w.p_value) ? core::shortest_number(w.p_value) : "NA") << ","
+        tests << core::csv_field(mission) << "," << core::csv_field(l + ": design vs reality")
+              << "," << n << ","
+              << (std::isfinite(w.statistic) ? core::shortest_number(w.statistic) : "NA") << ","
+              << (std::isfinite(w.p_value) ? core::shortest_number(w.p_value) : "NA") << ","
               << (w.exact ? "true" : "false") << "\n";
       }
       // The drop: mean cost in reality minus in the design model (positive: worse in reality).
@@ -278,20 +268,20 @@ nlohmann::json run_report(const ReportOptions& o) {
         for (const auto& [seed, v] : *runs) sum += v.cost;
         return sum / static_cast<double>(runs->size());
       };
-      const double drop = mean_cost(r.count(l) ? &r.at(l) : nullptr) -
-                          mean_cost(d.count(l) ? &d.at(l) : nullptr);
+      const double drop =
+          mean_cost(r.count(l) ? &r.at(l) : nullptr) - mean_cost(d.count(l) ? &d.at(l) : nullptr);
       jm["methods"].push_back({{"label", l},
-                               {"drop", num(drop)},
+                               {"drop", json_number(drop)},
                                {"design_n", g.design.size()},
-                               {"design_median", num(median(g.design))},
+                               {"design_median", json_number(median(g.design))},
                                {"reality_n", g.reality.size()},
-                               {"reality_median", num(median(g.reality))},
-                               {"wilcoxon_v", num(w.statistic)},
-                               {"wilcoxon_p", num(w.p_value)}});
-      md << "| " << l << " | " << g.design.size() << " | " << fmt(median(g.design)) << " | "
-         << g.reality.size() << " | " << fmt(median(g.reality)) << " | " << fmt(drop) << " | "
-         << fmt(w.statistic)
-         << " | " << fmt(w.p_value, 3) << " |\n";
+                               {"reality_median", json_number(median(g.reality))},
+                               {"wilcoxon_v", json_number(w.statistic)},
+                               {"wilcoxon_p", json_number(w.p_value)}});
+      md << "| " << l << " | " << g.design.size() << " | " << table_number(median(g.design))
+         << " | " << g.reality.size() << " | " << table_number(median(g.reality)) << " | "
+         << table_number(drop) << " | " << table_number(w.statistic) << " | "
+         << table_number(w.p_value, 3) << " |\n";
       plot.groups.push_back(std::move(g));
     }
     // Method against method, in reality when there is one, else in the design model.
@@ -310,10 +300,12 @@ nlohmann::json run_report(const ReportOptions& o) {
               << (std::isfinite(w.statistic) ? core::shortest_number(w.statistic) : "NA") << ","
               << (std::isfinite(w.p_value) ? core::shortest_number(w.p_value) : "NA") << ","
               << (w.exact ? "true" : "false") << "\n";
-        jm["tests"].push_back({{"pair", name}, {"n", x.size()}, {"v", num(w.statistic)},
-                               {"p", num(w.p_value)}});
-        md << "| " << name << " | " << x.size() << " | " << fmt(w.statistic) << " | "
-           << fmt(w.p_value, 3) << " |\n";
+        jm["tests"].push_back({{"pair", name},
+                               {"n", x.size()},
+                               {"v", json_number(w.statistic)},
+                               {"p", json_number(w.p_value)}});
+        md << "| " << name << " | " << x.size() << " | " << table_number(w.statistic) << " | "
+           << table_number(w.p_value, 3) << " |\n";
       }
     }
     put(mission + ".svg", study::to_svg(plot));
@@ -357,24 +349,25 @@ nlohmann::json run_report(const ReportOptions& o) {
     put_png("ranks.png", study::to_image(rp), comment + ", Friedman ranks");
     nlohmann::json jr = {{"on", all_reality ? "reality" : "design model"},
                          {"blocks", s.blocks},
-                         {"statistic", num(s.statistic)},
+                         {"statistic", json_number(s.statistic)},
                          {"df", s.df},
-                         {"p_value", num(s.p_value)},
-                         {"critical_difference", num(s.critical_difference)},
+                         {"p_value", json_number(s.p_value)},
+                         {"critical_difference", json_number(s.critical_difference)},
                          {"methods", nlohmann::json::array()}};
     md << "\n## Friedman rank-sum test across missions (" << jr["on"].get<std::string>()
        << ")\n\nBlocks: (mission, seed) pairs where every method ran, " << s.blocks
-       << " of them; chi-squared " << fmt(s.statistic) << ", df " << s.df << ", p "
-       << fmt(s.p_value, 3) << ". Intervals: average rank ± half Conover's critical difference "
+       << " of them; chi-squared " << table_number(s.statistic) << ", df " << s.df << ", p "
+       << table_number(s.p_value, 3)
+       << ". Intervals: average rank ± half Conover's critical difference "
           "(95 %): two methods whose intervals do not overlap differ significantly.\n\n"
        << "| method | average rank | 95 % interval |\n|---|---|---|\n";
     for (std::size_t k = 0; k < methods.size(); ++k) {
       jr["methods"].push_back({{"label", methods[k]},
-                               {"average_rank", num(s.average_ranks[k])},
-                               {"ci_low", num(s.ci_low[k])},
-                               {"ci_high", num(s.ci_high[k])}});
-      md << "| " << methods[k] << " | " << fmt(s.average_ranks[k]) << " | [" << fmt(s.ci_low[k])
-         << ", " << fmt(s.ci_high[k]) << "] |\n";
+                               {"average_rank", json_number(s.average_ranks[k])},
+                               {"ci_low", json_number(s.ci_low[k])},
+                               {"ci_high", json_number(s.ci_high[k])}});
+      md << "| " << methods[k] << " | " << table_number(s.average_ranks[k]) << " | ["
+         << table_number(s.ci_low[k]) << ", " << table_number(s.ci_high[k]) << "] |\n";
     }
     md << "\n![ranks](ranks.png)\n";
     report["friedman"] = jr;

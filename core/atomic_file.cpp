@@ -1,5 +1,7 @@
 #include "core/atomic_file.h"
 
+#include <sstream>
+
 #include <dirent.h>
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -225,6 +227,15 @@ void remove_temporaries_on_fatal_signals(bool termination) {
   if (termination) {
     for (int sig : {SIGINT, SIGTERM, SIGHUP}) std::signal(sig, on_fatal_signal);
   }
+}
+
+std::optional<std::string> read_file(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return std::nullopt;
+  std::ostringstream s;
+  s << in.rdbuf();
+  if (in.bad()) return std::nullopt;
+  return s.str();
 }
 
 }  // namespace habanero::core

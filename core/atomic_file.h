@@ -13,6 +13,7 @@
 // and, once remove_temporaries_on_fatal_signals() ran, when the process dies of a signal.
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <string>
 
 namespace habanero::core {
@@ -73,6 +74,9 @@ std::string output_file_problem(const std::filesystem::path& path);
 
 /// The file `path` finally writes to: itself, or the end of its chain of symbolic links.
 std::filesystem::path output_target(const std::filesystem::path& path);
+
+/// The whole content of a file, bytes as they are; nullopt when it cannot be read.
+std::optional<std::string> read_file(const std::filesystem::path& path);
 
 /// Installs handlers for SIGABRT, SIGSEGV, SIGBUS, SIGFPE and SIGILL (and, with
 /// `termination` true, SIGINT, SIGTERM and SIGHUP) that remove every live AtomicFile's
