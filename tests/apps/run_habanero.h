@@ -3,7 +3,12 @@
 // the shell, for the command-line tests.
 #include <sys/wait.h>
 
+#include <unistd.h>
+
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 namespace habanero::test {
@@ -28,6 +33,28 @@ inline Result run_shell(const std::string& command) {
 /// The habanero program with `args`; `prefix` goes before it (e.g. "ulimit -v 1000000; ").
 inline Result run(const std::string& args, const std::string& prefix = "") {
   return run_shell(prefix + std::string(HABANERO_BINARY) + " " + args);
+}
+
+/// The file `name` in this test program's scratch folder, /tmp/habanero-SUITE-PID/ (created).
+inline std::filesystem::path scratch_file(const std::string& suite, const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("habanero-" + suite + "-" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  return dir / name;
+}
+
+/// A file's bytes ("" if it cannot be read).
+inline std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// Writes `text` to `p`; returns `p`.
+inline std::filesystem::path write_text(const std::filesystem::path& p, const std::string& text) {
+  std::ofstream(p) << text;
+  return p;
 }
 
 }  // namespace habanero::test

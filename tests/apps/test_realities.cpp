@@ -22,24 +22,13 @@ using ::testing::HasSubstr;
 using ::testing::Not;
 namespace fs = std::filesystem;
 using habanero::test::run;
+using habanero::test::slurp;
 
-fs::path scratch(const std::string& name) {
-  const auto dir = fs::temp_directory_path() / ("habanero-realities-" + std::to_string(getpid()));
-  fs::create_directories(dir);
-  return dir / name;
-}
+fs::path scratch(const std::string& name) { return habanero::test::scratch_file("realities", name); }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 fs::path write(const std::string& name, const std::string& text) {
-  const auto p = scratch(name);
-  std::ofstream(p) << text;
-  return p;
+  return habanero::test::write_text(scratch(name), text);
 }
 
 // The CSV's score column (4th), for every row.

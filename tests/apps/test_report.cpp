@@ -17,19 +17,10 @@ namespace {
 using ::testing::HasSubstr;
 namespace fs = std::filesystem;
 using habanero::test::run;
+using habanero::test::slurp;
 
-fs::path scratch(const std::string& name) {
-  const auto dir = fs::temp_directory_path() / ("habanero-report-" + std::to_string(getpid()));
-  fs::create_directories(dir);
-  return dir / name;
-}
+fs::path scratch(const std::string& name) { return habanero::test::scratch_file("report", name); }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // The test data, as in the R script below: methods A, B, C (k = 0, 1, 2), seeds 1..8.
 int ds(int s, int k) { return 10 + k * 2 + ((s * 7 + k * 3) % 5); }

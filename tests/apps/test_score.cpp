@@ -18,12 +18,9 @@ namespace {
 using ::testing::HasSubstr;
 namespace fs = std::filesystem;
 using habanero::test::run;
+using habanero::test::slurp;
 
-fs::path scratch(const std::string& name) {
-  const auto dir = fs::temp_directory_path() / ("habanero-score-" + std::to_string(getpid()));
-  fs::create_directories(dir);
-  return dir / name;
-}
+fs::path scratch(const std::string& name) { return habanero::test::scratch_file("score", name); }
 
 std::string controller_of(const std::string& mission) {
   std::ifstream in(std::string(HABANERO_MODELS_DIR) + "/designs/" + mission + ".txt");
