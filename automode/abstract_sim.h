@@ -16,7 +16,9 @@
 //    only when no other robot or obstacle cuts the line of sight), exact bearing and
 //    distance, no pixels, no noise.
 // All constants live in models/profiles/abstract.xml (AbstractProfile) and models/epuck.xml
-// (EpuckModel: sensor angles, curve, ground positions and filter, noise levels).
+// (EpuckModel: sensor angles, curve, ground positions and filter, noise levels). The robot
+// model's calibrated motors (speed factor, lag, lateral slip) are not simulated here: the
+// original ARGoS e-puck has no equivalent (docs/physics.md, "Motors").
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>

@@ -29,9 +29,26 @@
          and its steppers keep turning, as with the hinges (docs/physics.md, "Wheel models").
          The hinge model needs physics.step.substep=0.05 (and physics.contact.margin=0.013) to
          meet the spin-rate limit with the same margin: --set those with
-         epuck.wheels.drive=hinge. -->
+         epuck.wheels.drive=hinge.
+       integration="ode": a physics sub-step moves the robot as ODE's semi-implicit step
+         does, along its heading at the sub-step's start, so the path trails the heading by
+         omega x substep / 2 (0.047 rad at 1 rad/s, 100 ms), and turns it by ODE's first-order
+         rotation update, short by (omega x substep)^2 / 12 (0.64 % at 2.8 rad/s): 23 mm off the
+         kinematic path after the 20 s test drive of tests/epuck. "arc" moves along the exact
+         arc's chord and turns exactly (ODE's finite rotation mode); `calibrate motion` writes
+         "arc" because its motion model is the exact one. "ode" is kept here so that results
+         stay as they were (docs/physics.md, "Arcs in a sub-step"). -->
   <wheels radius="0.0205" separation="0.053" mass="0.005" friction="0.7" max_torque="0.05"
-          max_speed="0.129" command_limit="0.12" drive="contact"/>
+          max_speed="0.129" command_limit="0.12" drive="contact" integration="ode"/>
+  <!-- Motors as `habanero calibrate motion` measures them from a tracking log (it writes this
+       element; docs/calibration.md). These values are the ideal motors, a placeholder for
+       calibration to replace: no source gives them for the e-puck.
+       speed_factor 1: ground speed per commanded rim speed (r_eff / r_nominal).
+       time_constant 0: first-order lag of each wheel's speed behind its command, s (0: none).
+       lateral_slip 0: sideways skid in turns, lateral speed -lateral_slip x v x omega, s
+         (contact drive only).
+       The abstract profile ignores all three, as the original ARGoS e-puck has none. -->
+  <motor speed_factor="1" time_constant="0" lateral_slip="0"/>
   <!-- Frictionless support points under the front and back of the body (the e-puck rests on
        its body edge there; a skid with friction froze the robot in the prototype).
        Positions and radius: guesses. clearance 0.0002: guess; the centre of mass hangs below

@@ -199,6 +199,13 @@ void set_drive(dContact& c, const Surface* s, dBodyID body, bool touching, bool 
   c.surface.mu = box ? (touching ? s->side_grip : 0.0) : s->friction;
   c.surface.mu2 = touching ? s->side_grip : 0.0;
   c.surface.slip2 = kTyreSideSlip;
+  // ODE's second friction direction is normal x fdir1: the body's y axis (its left) on the
+  // floor for the upward normal of a wheel's floor contact. Only a non-zero skid sets the mode,
+  // so a robot without one is solved exactly as before.
+  if (s->lateral_speed != 0) {
+    c.surface.mode |= dContactMotion2;
+    c.surface.motion2 = s->lateral_speed;
+  }
 }
 
 }  // namespace

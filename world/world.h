@@ -32,6 +32,9 @@ struct Surface {
   /// The driven wheel's friction bound, newtons, along and across its rolling direction (its
   /// static load times the tyre's friction coefficient; see World's set_drive).
   double side_grip = 0.0;
+  /// The driven wheel's sideways speed, m/s along the body's y axis projected on the floor
+  /// (ODE's dContactMotion2): the tyre's skid in turns (epuck::EpuckModel::lateral_slip).
+  double lateral_speed = 0.0;
 };
 
 class World {

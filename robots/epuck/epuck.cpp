@@ -69,6 +69,11 @@ Epuck::Epuck(world::World& world, const EpuckModel& model, int index, const worl
   const Eigen::Vector3d com = at(m.com_x, 0, m.com_height);
   dBodySetPosition(chassis_, com.x(), com.y(), com.z());
   dBodySetRotation(chassis_, rot);
+  if (m.drive_integration == EpuckModel::DriveIntegration::kArc) {
+    // Rotate by exactly omega dt each step (ODE's default first-order update turns short).
+    dBodySetFiniteRotationMode(chassis_, 1);
+    dBodySetFiniteRotationAxis(chassis_, 0, 0, 0);
+  }
 
   const Eigen::Vector3d body_offset(-m.com_x, 0, m.clearance + m.body_height / 2 - m.com_height);
   body_geom_ = dCreateCylinder(world_.sensor_space(), m.body_radius, m.body_height);
@@ -142,18 +147,53 @@ void Epuck::set_wheels(double left, double right) {
 }
 
 void Epuck::apply_motors() {
+  const auto& m = model_;
   const double cmd[2] = {cmd_left_, cmd_right_};
+  // The motors' lag (EpuckModel::motor_time_constant) is solved exactly over the control step:
+  // each wheel's speed u approaches its target w as w + (u0 - w) e^{-t/tau}, the drive takes
+  // its mean over the step (so the distance and the turn over the step are exact) and u runs on
+  // into the next step. Without lag u = w, as before the lag existed.
+  const double tau = m.motor_time_constant;
+  const double dt = world_.physics().control_step;
+  const double lag_mean = tau > 0 ? -tau * std::expm1(-dt / tau) / dt : 0.0;  // ∫e^{-t/τ}/dt
+  const double lag_decay = tau > 0 ? std::exp(-dt / tau) : 0.0;
+  double target[2], gap[2], mean[2];
   for (int k = 0; k < 2; ++k) {
     double v = cmd[k];
     // RM 4.1: v += v N(0, sigma). Both streams advance every step whatever the command, so
     // the sequence of numbers does not depend on the controller's choices.
-    if (noise_ && model_.wheel_noise > 0) v += v * model_.wheel_noise * wheel_random_.gaussian();
-    v = std::clamp(v, -model_.max_speed, model_.max_speed);
+    if (noise_ && m.wheel_noise > 0) v += v * m.wheel_noise * wheel_random_.gaussian();
+    // The speed factor turns the commanded rim speed into ground speed; max_speed bounds the
+    // ground speed (the contact margin is sized for it, world/physics_model).
+    v = std::clamp(v * m.speed_factor, -m.max_speed, m.max_speed);
+    target[k] = v;
+    gap[k] = tau > 0 ? wheel_speed_[k] - v : 0.0;
+    mean[k] = tau > 0 ? v + gap[k] * lag_mean : v;
+    wheel_speed_[k] = tau > 0 ? v + gap[k] * lag_decay : v;
     if (hinges_[k]) {
-      dJointSetHingeParam(hinges_[k], dParamVel, v / model_.wheel_radius);
+      dJointSetHingeParam(hinges_[k], dParamVel, mean[k] / m.wheel_radius);
     } else {
-      tyre_surfaces_[k].drive_speed = v;
+      tyre_surfaces_[k].drive_speed = mean[k];
     }
+  }
+  const bool mid = m.drive_integration == EpuckModel::DriveIntegration::kArc;
+  if ((m.lateral_slip != 0 || mid) && !hinges_[0]) {
+    // Sideways skid -k v omega at the axle, with the mean of v omega over the step: v and
+    // omega are each a target plus a gap decaying as e^{-t/tau}. With integration "arc" the
+    // sub-step's displacement, along the heading at its start, is turned by half the
+    // sub-step's turn with a sideways speed of v x omega x substep / 2 (to first order: the
+    // path is then (omega substep)^2 / 6 long, 0.15 % at 1 rad/s and 100 ms).
+    const double b = m.wheel_separation;
+    const double v = 0.5 * (target[0] + target[1]), w = (target[1] - target[0]) / b;
+    double product = v * w;
+    if (tau > 0) {
+      const double gv = 0.5 * (gap[0] + gap[1]), gw = (gap[1] - gap[0]) / b;
+      const double lag_mean2 = -0.5 * tau * std::expm1(-2 * dt / tau) / dt;  // ∫e^{-2t/τ}/dt
+      product += (v * gw + w * gv) * lag_mean + gv * gw * lag_mean2;
+    }
+    const double lateral =
+        (-m.lateral_slip + (mid ? 0.5 * world_.physics().substep : 0.0)) * product;
+    for (auto& t : tyre_surfaces_) t.lateral_speed = lateral;
   }
 }
 

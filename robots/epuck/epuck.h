@@ -101,6 +101,8 @@ class Epuck {
   std::array<dGeomID, 2> wheel_geoms_{};
   std::array<dGeomID, 2> skid_geoms_{};
   double cmd_left_ = 0, cmd_right_ = 0;
+  /// Each wheel's ground speed at the end of the last control step (the motors' lag), m/s.
+  std::array<double, 2> wheel_speed_{};
   UvMode uv_ = UvMode::kNone;
   std::array<double, 8> proximity_{};
   std::array<double, 3> ground_raw_{};

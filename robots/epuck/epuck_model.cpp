@@ -82,6 +82,14 @@ EpuckModel load_epuck_model(const core::ModelDocument& document) {
   const std::string drive = wheels.choice("drive", {"contact", "hinge"}, "contact");
   m.wheel_drive = drive == "hinge" ? EpuckModel::WheelDrive::kHinge
                                    : EpuckModel::WheelDrive::kContact;
+  const std::string integration = wheels.choice("integration", {"ode", "arc"}, "ode");
+  m.drive_integration = integration == "arc" ? EpuckModel::DriveIntegration::kArc
+                                             : EpuckModel::DriveIntegration::kOde;
+  if (m.drive_integration == EpuckModel::DriveIntegration::kArc &&
+      m.wheel_drive == EpuckModel::WheelDrive::kHinge) {
+    wheels.attribute_error("integration", "\"arc\" corrects the contact wheel drive only "
+                                          "(drive=\"contact\")");
+  }
   // The contact model turns each wheel at its commanded speed whatever the load: true only if
   // the tyre slips before the stepper stalls, i.e. the torque limit's rim force exceeds the
   // friction a wheel can get carrying half the robot's weight (standard gravity).
@@ -93,6 +101,23 @@ EpuckModel load_epuck_model(const core::ModelDocument& document) {
           "drive", "\"contact\" needs max_torque / radius (" + std::to_string(rim_force) +
                        " N) above friction x half the weight (" + std::to_string(traction) +
                        " N), or the motors would stall before the tyres slip: use \"hinge\"");
+    }
+  }
+
+  // <motor> is optional (files written before it had none); its absence means ideal motors.
+  if (auto motor = root.optional_child("motor")) {
+    m.speed_factor = motor->number("speed_factor", 1.0, Range::between(0.25, 4).usual(0.8, 1.2));
+    m.motor_time_constant =
+        motor->number("time_constant", 0.0, Range::between(0, 2).usual(0, 0.2));
+    // Within +-0.1 s (sideslip angles up to 0.1 x 4.9 rad/s at full turn) the axle's ground
+    // speed stays below max_speed whatever the wheels do (sqrt(v^2 + (k v omega)^2) peaks at
+    // v = max_speed, omega = 0 while |k| < sqrt(3) x separation / max_speed = 0.7 s), so the
+    // physics' contact margin needs no change.
+    m.lateral_slip = motor->number("lateral_slip", 0.0, Range::between(-0.1, 0.1).usual(-0.02, 0.02));
+    if (m.lateral_slip != 0 && m.wheel_drive == EpuckModel::WheelDrive::kHinge) {
+      motor->attribute_error("lateral_slip", "is simulated by the contact wheel drive only "
+                                             "(wheels drive=\"contact\"); the hinge model's "
+                                             "wheels are bodies with their own friction");
     }
   }
 

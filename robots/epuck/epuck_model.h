@@ -31,6 +31,15 @@ struct EpuckModel {
   /// bodies on motor hinges with the torque limit (the model validated first; 1.9-2.2x the solver
   /// cost at the same sub-step).
   enum class WheelDrive { kContact, kHinge } wheel_drive = WheelDrive::kContact;
+  /// How a physics sub-step moves the contact-driven robot (docs/physics.md, "Arcs in a
+  /// sub-step"). kOde: as ODE's semi-implicit step does, along the heading at the sub-step's
+  /// start (the path trails the heading by omega x substep / 2: a sideslip of 0.047 rad at
+  /// 1 rad/s with 100 ms sub-steps) and with its first-order rotation update (turns short by
+  /// (omega x substep)^2 / 12: 0.64 % at 2.8 rad/s); the shipped model's choice, kept so that
+  /// results stay as they were. kArc: along the exact arc's chord direction (a sideways tyre
+  /// speed of v x omega x substep / 2) with ODE's finite rotation mode (turns exact): what the
+  /// motion fit's model assumes, so `calibrate motion` writes it. Contact drive only.
+  enum class DriveIntegration { kOde, kArc } drive_integration = DriveIntegration::kOde;
   double wheel_radius = 0.0;      ///< m
   double wheel_separation = 0.0;  ///< axle length between the wheels' contact points, m
   double wheel_mass = 0.0;        ///< each, kg
@@ -38,6 +47,19 @@ struct EpuckModel {
   double max_torque = 0.0;        ///< stepper torque limit per wheel, N m
   double max_speed = 0.0;         ///< fastest the steppers turn, m/s at the rim
   double command_limit = 0.0;     ///< RM 4.1 clamp on commanded wheel speed, m/s
+
+  // Motors as calibration measures them (`calibrate motion`, docs/calibration.md). The defaults
+  // (1, 0, 0) are the ideal motors of every model before them: results are unchanged bit for
+  // bit. Simulated in the physics profile; the abstract profile, like the original ARGoS e-puck,
+  // has none of them (docs/models.md).
+  /// Ground speed per commanded rim speed (r_eff / r_nominal: tyre compression, longitudinal
+  /// slip, stepper calibration).
+  double speed_factor = 1.0;
+  /// First-order lag of each wheel's speed behind its command, s (0: none).
+  double motor_time_constant = 0.0;
+  /// Sideways skid in turns: lateral speed -lateral_slip x v x omega (m/s) at the axle, so the
+  /// sideslip angle is -lateral_slip x omega; s. Needs the contact wheel drive.
+  double lateral_slip = 0.0;
 
   // Skids (frictionless support points under the body, front and back).
   double skid_radius = 0.0;   ///< m
