@@ -145,9 +145,21 @@ int run_motion(const CalibrateOptions& o) {
   StagedFolder report(o.report_dir);
   if (!o.report_dir.empty()) write_motion_report(report.path(), fit);
   write_robot_model(o.out, fit, robot_file, data);
-  write_fit_file(fit_file_of(o.out), fit.summary, "motion", "epuck", o.out);
+  write_fit_file(fit_file_of(o.out), fit.summary, "motion", "epuck", o.out, fit_members(fit));
   report.commit();
   std::cout << fit.summary.brief_report() << "\n";
+  for (const auto& r : fit.per_robot) {
+    std::cout << "  robot " << r.robot << ": ";
+    if (r.summary.parameters.empty()) {
+      std::cout << "not fitted: " << r.reason << "\n";
+      continue;
+    }
+    std::cout << "speed_factor " << format_number(r.parameters.speed_factor, 5) << ", separation "
+              << format_number(r.parameters.wheel_separation, 5) << " m, time_constant "
+              << format_number(r.parameters.motor_time_constant, 3) << " s, lateral_slip "
+              << format_number(r.parameters.lateral_slip, 3) << " s"
+              << (r.used ? "" : " (not in the spread: " + r.reason + ")") << "\n";
+  }
   warn(fit.summary);
   return 0;
 }

@@ -23,7 +23,8 @@ std::filesystem::path fit_file_of(const std::filesystem::path& model_file) {
 
 void write_fit_file(const std::filesystem::path& path, const FitSummary& s,
                     const std::string& kind, const std::string& root,
-                    const std::filesystem::path& model_file) {
+                    const std::filesystem::path& model_file,
+                    const std::vector<FitMember>& members) {
   nlohmann::json j = {{"format", "habanero-fit-1"},
                       {"kind", kind},
                       {"model", root},
@@ -53,6 +54,39 @@ void write_fit_file(const std::filesystem::path& path, const FitSummary& s,
       }
       j["covariance"].push_back(row);
     }
+  }
+  if (!members.empty()) {
+    nlohmann::json list = nlohmann::json::array();
+    std::vector<const FitMember*> used;
+    for (const auto& m : members) {
+      list.push_back({{"name", m.name}, {"used", m.used}, {"reason", m.reason},
+                      {"internal", m.internal}});
+      if (m.used && m.internal.size() == s.correlated.size()) used.push_back(&m);
+    }
+    nlohmann::json robots = {{"members", list},
+                             {"count", used.size()},
+                             {"spread_available", used.size() >= 2}};
+    if (used.size() >= 2) {
+      const std::size_t k = s.correlated.size();
+      const double n = static_cast<double>(used.size());
+      std::vector<double> mean(k, 0.0);
+      for (const auto* m : used) {
+        for (std::size_t a = 0; a < k; ++a) mean[a] += m->internal[a] / n;
+      }
+      nlohmann::json cov = nlohmann::json::array();
+      for (std::size_t a = 0; a < k; ++a) {
+        nlohmann::json row = nlohmann::json::array();
+        for (std::size_t b = 0; b < k; ++b) {
+          double c = 0;
+          for (const auto* m : used) c += (m->internal[a] - mean[a]) * (m->internal[b] - mean[b]);
+          row.push_back(c / (n - 1));
+        }
+        cov.push_back(row);
+      }
+      robots["mean"] = mean;
+      robots["covariance"] = cov;
+    }
+    j["robots"] = robots;
   }
   core::AtomicFile out(path);
   out.stream() << j.dump(2) << "\n";

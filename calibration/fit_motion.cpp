@@ -19,7 +19,7 @@ namespace habanero::calibration {
 
 namespace {
 
-enum Index { kRadius = 0, kSeparation, kTimeConstant, kSlip, kParameterCount };
+enum Index { kSpeedFactor = 0, kSeparation, kTimeConstant, kSlip, kParameterCount };
 using Jet = ceres::Jet<double, kParameterCount>;
 constexpr double kTwoPi = 2 * std::numbers::pi;
 
@@ -72,7 +72,8 @@ class RobotTrajectory {
   }
 
   std::vector<std::array<double, 3>> poses(const double* u) {
-    const double* p[kParameterCount] = {u + kRadius, u + kSeparation, u + kTimeConstant, u + kSlip};
+    const double* p[kParameterCount] = {u + kSpeedFactor, u + kSeparation, u + kTimeConstant,
+                                        u + kSlip};
     std::vector<std::array<double, 3>> out;
     simulate<double>(p, out);
     return out;
@@ -81,7 +82,7 @@ class RobotTrajectory {
  private:
   template <typename T>
   void simulate(const T* const* p, std::vector<std::array<T, 3>>& out) const {
-    const T scale = to_natural(Transform::kLog, *p[kRadius]) / nominal_radius_;
+    const T scale = to_natural(Transform::kLog, *p[kSpeedFactor]);
     const T separation = to_natural(Transform::kLog, *p[kSeparation]);
     const T tau = to_natural(Transform::kLog, *p[kTimeConstant]);
     const T slip = *p[kSlip];
@@ -122,9 +123,9 @@ struct PoseResidual {
   const double* sigma_yaw;       // rad
 
   template <typename T>
-  bool operator()(const T* radius, const T* separation, const T* tau, const T* slip,
+  bool operator()(const T* factor, const T* separation, const T* tau, const T* slip,
                   T* residual) const {
-    const T* p[kParameterCount] = {radius, separation, tau, slip};
+    const T* p[kParameterCount] = {factor, separation, tau, slip};
     const std::array<T, 3> pose = trajectory->pose<T>(p, sample);
     residual[0] = (pose[0] - x) / *sigma_position;
     residual[1] = (pose[1] - y) / *sigma_position;
@@ -154,7 +155,10 @@ std::vector<std::string> MotionFitOptions::validate() const {
   return problems;
 }
 
-MotionFit fit_motion(const TrackingData& data, double nominal_radius, double nominal_separation,
+namespace {
+
+// One fit of all robots of `data` together (fit_motion adds the per-robot fits).
+MotionFit fit_pooled(const TrackingData& data, double nominal_radius, double nominal_separation,
                      const MotionFitOptions& options) {
   if (const auto problems = options.validate(); !problems.empty()) {
     std::string message = "motion fit options:";
@@ -215,12 +219,11 @@ MotionFit fit_motion(const TrackingData& data, double nominal_radius, double nom
     e.note = std::move(note);
     u[i] = to_internal(t, natural);
   };
-  define(kRadius, "wheels.radius", "m", Transform::kLog, nominal_radius, "");
+  // The names are the robot model's (models/epuck.xml): the fit file's paths are epuck.NAME.
+  define(kSpeedFactor, "motor.speed_factor", "", Transform::kLog, 1.0, "");
   define(kSeparation, "wheels.separation", "m", Transform::kLog, nominal_separation, "");
-  define(kTimeConstant, "motor.time_constant", "s", Transform::kLog, 0.03,
-         "no slot in the robot model yet: reported only");
-  define(kSlip, "motor.lateral_slip", "s", Transform::kIdentity, 0.0,
-         "no slot in the robot model yet: reported only");
+  define(kTimeConstant, "motor.time_constant", "s", Transform::kLog, 0.03, "");
+  define(kSlip, "motor.lateral_slip", "s", Transform::kIdentity, 0.0, "");
 
   std::vector<std::unique_ptr<ceres::CostFunction>> costs;
   struct Residual {
@@ -250,7 +253,8 @@ MotionFit fit_motion(const TrackingData& data, double nominal_radius, double nom
                            "tracker glitches are not compared); the motion fit needs at least 2: "
                            "record more poses");
   }
-  const std::vector<double*> blocks = {&u[kRadius], &u[kSeparation], &u[kTimeConstant], &u[kSlip]};
+  const std::vector<double*> blocks = {&u[kSpeedFactor], &u[kSeparation], &u[kTimeConstant],
+                                      &u[kSlip]};
   ceres::Problem::Options problem_options;
   problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -261,16 +265,16 @@ MotionFit fit_motion(const TrackingData& data, double nominal_radius, double nom
   // running off to −∞ on the log scale when the data say "no lag".
   problem.SetParameterLowerBound(&u[kTimeConstant], 0, std::log(options.min_time_constant));
   // Far outside any e-puck, against overflow on wild trial steps.
-  problem.SetParameterUpperBound(&u[kTimeConstant], 0, std::log(10.0));
-  // The robot model's admissible wheel radius and separation (robots/epuck/epuck_model.cpp):
-  // a fit outside them would write a model no run can load.
+  // The robot model's admissible values (robots/epuck/epuck_model.cpp): a fit outside them
+  // would write a model no run can load.
+  problem.SetParameterUpperBound(&u[kTimeConstant], 0, std::log(2.0));
   auto bound = [&](ceres::Problem& p) {
-    p.SetParameterLowerBound(&u[kRadius], 0, std::log(0.005));
-    p.SetParameterUpperBound(&u[kRadius], 0, std::log(0.1));
+    p.SetParameterLowerBound(&u[kSpeedFactor], 0, std::log(0.25));
+    p.SetParameterUpperBound(&u[kSpeedFactor], 0, std::log(4.0));
     p.SetParameterLowerBound(&u[kSeparation], 0, std::log(0.01));
     p.SetParameterUpperBound(&u[kSeparation], 0, std::log(0.4));
-    p.SetParameterLowerBound(&u[kSlip], 0, -10.0);
-    p.SetParameterUpperBound(&u[kSlip], 0, 10.0);
+    p.SetParameterLowerBound(&u[kSlip], 0, -0.1);
+    p.SetParameterUpperBound(&u[kSlip], 0, 0.1);
   };
   bound(problem);
 
@@ -353,7 +357,7 @@ MotionFit fit_motion(const TrackingData& data, double nominal_radius, double nom
         "model); the motion fit needs at least 2: record more poses");
   }
   inliers.SetParameterLowerBound(&u[kTimeConstant], 0, std::log(options.min_time_constant));
-  inliers.SetParameterUpperBound(&u[kTimeConstant], 0, std::log(10.0));
+  inliers.SetParameterUpperBound(&u[kTimeConstant], 0, std::log(2.0));
   bound(inliers);
   solve(options.fit, solver, inliers, solved);
   summary.iterations += static_cast<int>(solved.iterations.size());
@@ -435,7 +439,7 @@ MotionFit fit_motion(const TrackingData& data, double nominal_radius, double nom
   MotionFit fit;
   fit.nominal_radius = nominal_radius;
   fit.nominal_separation = nominal_separation;
-  fit.parameters = {estimates[kRadius].value, estimates[kSeparation].value,
+  fit.parameters = {estimates[kSpeedFactor].value, estimates[kSeparation].value,
                     estimates[kTimeConstant].value, estimates[kSlip].value};
   for (std::size_t r = 0; r < data.robots.size(); ++r) {
     const auto& robot = data.robots[r];
@@ -460,6 +464,70 @@ MotionFit fit_motion(const TrackingData& data, double nominal_radius, double nom
   return fit;
 }
 
+}  // namespace
+
+MotionFit fit_motion(const TrackingData& data, double nominal_radius, double nominal_separation,
+                     const MotionFitOptions& options) {
+  MotionFit fit = fit_pooled(data, nominal_radius, nominal_separation, options);
+  if (!options.per_robot || data.robots.size() < 2) return fit;
+  // Each robot alone, from the same start: its own geometry and motors. A robot whose poses do
+  // not determine a well-conditioned fit is kept out of the spread, with the reason.
+  for (const auto& robot : data.robots) {
+    TrackingData one;
+    one.description = data.description + ", robot " + robot.name;
+    one.sources = data.sources;
+    one.hash = data.hash;
+    one.robots = {robot};
+    RobotFit r;
+    r.robot = robot.name;
+    try {
+      MotionFit own = fit_pooled(one, nominal_radius, nominal_separation, options);
+      r.parameters = own.parameters;
+      r.summary = std::move(own.summary);
+      if (!r.summary.converged) {
+        r.reason = "the solver did not converge (" + r.summary.termination + ")";
+      } else if (r.summary.ill_conditioned) {
+        r.reason = r.summary.conditioning;
+      } else if (!r.summary.covariance_available) {
+        r.reason = "no covariance";
+      } else {
+        r.used = true;
+      }
+    } catch (const core::UsageError& e) {
+      r.reason = e.what();
+    } catch (const std::runtime_error& e) {
+      r.reason = e.what();
+    }
+    fit.per_robot.push_back(std::move(r));
+  }
+  int used = 0;
+  for (const auto& r : fit.per_robot) used += r.used ? 1 : 0;
+  fit.summary.notes.push_back(
+      "each robot was also fitted alone: " + std::to_string(used) + " of " +
+      std::to_string(fit.per_robot.size()) +
+      " well-conditioned fits make the robots' spread (the fit file's \"robots\")");
+  return fit;
+}
+
+std::vector<FitMember> fit_members(const MotionFit& fit) {
+  std::vector<FitMember> out;
+  for (const auto& r : fit.per_robot) {
+    FitMember m;
+    m.name = r.robot;
+    m.used = r.used;
+    m.reason = r.reason;
+    if (!r.summary.parameters.empty()) {
+      for (int index : fit.summary.correlated) {
+        const ParameterEstimate& pooled = fit.summary.parameters[static_cast<std::size_t>(index)];
+        const ParameterEstimate* own = r.summary.find(pooled.name);
+        m.internal.push_back(own ? to_internal(own->transform, own->value) : kNaN);
+      }
+    }
+    out.push_back(std::move(m));
+  }
+  return out;
+}
+
 std::string robot_model_xml(const MotionFit& fit, const std::string& robot_model_text,
                             const std::string& robot_model_file, const TrackingData& data) {
   tinyxml2::XMLDocument doc;
@@ -480,26 +548,51 @@ std::string robot_model_xml(const MotionFit& fit, const std::string& robot_model
            format_number(100 * s.confidence, 3) + " %: " + format_number(p->lower, 5) + " to " +
            format_number(p->upper, 5) + ")";
   };
-  const double old_radius = wheels->DoubleAttribute("radius");
   const double old_separation = wheels->DoubleAttribute("separation");
-  wheels->SetAttribute("radius", format_number(fit.parameters.wheel_radius, 10).c_str());
-  wheels->SetAttribute("separation", format_number(fit.parameters.wheel_separation, 10).c_str());
+  const std::string old_drive = wheels->Attribute("drive") ? wheels->Attribute("drive") : "contact";
+  const std::string old_integration =
+      wheels->Attribute("integration") ? wheels->Attribute("integration") : "ode";
+  const MotionParameters& f = fit.parameters;
+  wheels->SetAttribute("separation", format_number(f.wheel_separation, 10).c_str());
+  // The motion model fitted is the contact drive's with exact arcs (docs/physics.md).
+  wheels->SetAttribute("drive", "contact");
+  wheels->SetAttribute("integration", "arc");
+  tinyxml2::XMLElement* motor = root->FirstChildElement("motor");
+  if (motor == nullptr) {
+    motor = doc.NewElement("motor");
+    root->InsertAfterChild(wheels, motor);
+  }
+  motor->SetAttribute("speed_factor", format_number(f.speed_factor, 10).c_str());
+  motor->SetAttribute("time_constant", format_number(f.motor_time_constant, 10).c_str());
+  motor->SetAttribute("lateral_slip", format_number(f.lateral_slip, 10).c_str());
 
   std::ostringstream c;
   c << " provenance: habanero calibrate motion\n";
   c << "     data: " << s.data << "\n";
   for (const auto& src : data.sources) c << "       " << src << "\n";
-  c << "     base model: " << robot_model_file << " (everything but wheels radius and "
-    << "separation is kept from it)\n";
+  c << "     base model: " << robot_model_file << " (everything but wheels separation, drive "
+    << "and integration and <motor> is kept from it)\n";
   c << "     fit: " << s.brief_report() << "\n";
-  c << "     wheels radius " << format_number(old_radius) << " -> "
-    << format_number(fit.parameters.wheel_radius, 6) << " m (scale "
-    << format_number(fit.parameters.wheel_radius / fit.nominal_radius, 6) << "), separation "
-    << format_number(old_separation) << " -> " << format_number(fit.parameters.wheel_separation, 6)
-    << " m\n";
+  c << "     wheels separation " << format_number(old_separation) << " -> "
+    << format_number(f.wheel_separation, 6) << " m; drive " << old_drive
+    << " -> contact, integration " << old_integration
+    << " -> arc (the fit's exact motion model)\n";
   for (const auto& p : s.parameters) c << "     " << estimate(p.name) << "\n";
-  c << "     motor.time_constant and motor.lateral_slip have no slot in this model yet: "
-       "reported here only\n";
+  if (!fit.per_robot.empty()) {
+    c << "     each robot alone (the spread a perturbation file draws with <fit spread=\"robots\">):\n";
+    for (const auto& r : fit.per_robot) {
+      c << "       " << r.robot << ": ";
+      if (r.summary.parameters.empty()) {
+        c << "not fitted: " << r.reason << "\n";
+        continue;
+      }
+      c << "speed_factor " << format_number(r.parameters.speed_factor, 6) << ", separation "
+        << format_number(r.parameters.wheel_separation, 6) << " m, time_constant "
+        << format_number(r.parameters.motor_time_constant, 4) << " s, lateral_slip "
+        << format_number(r.parameters.lateral_slip, 4) << " s"
+        << (r.used ? "" : " (not in the spread: " + r.reason + ")") << "\n";
+    }
+  }
   for (const auto& g : s.residuals) {
     c << "     residual " << g.name << ": RMS " << format_number(g.rms_all, 4)
       << ", without outliers " << format_number(g.rms_inliers, 4) << " " << g.unit << "\n";
@@ -514,13 +607,25 @@ std::string robot_model_xml(const MotionFit& fit, const std::string& robot_model
   } else {
     doc.InsertFirstChild(comment);
   }
-  auto* note = doc.NewComment(comment_safe(" calibrated: " + estimate("wheels.radius") +
-                                           ";\n       " + estimate("wheels.separation") + " ")
-                                  .c_str());
+  auto* note = doc.NewComment(
+      comment_safe(" calibrated: " + estimate("wheels.separation") + ";\n       " +
+                   estimate("motor.speed_factor") + ";\n       " +
+                   estimate("motor.time_constant") + ";\n       " +
+                   estimate("motor.lateral_slip") + " ")
+          .c_str());
   if (tinyxml2::XMLNode* previous = wheels->PreviousSibling()) {
     root->InsertAfterChild(previous, note);
   } else {
     root->InsertFirstChild(note);
+  }
+  // The base model's comment on <motor> described its old values: replaced by a pointer to the
+  // provenance.
+  if (tinyxml2::XMLNode* previous = motor->PreviousSibling(); previous && previous->ToComment()) {
+    doc.DeleteNode(previous);
+  }
+  if (tinyxml2::XMLNode* previous = motor->PreviousSibling()) {
+    root->InsertAfterChild(previous, doc.NewComment(" <motor>: fitted by habanero calibrate motion "
+                                                    "(see the provenance comment above <epuck>) "));
   }
   // Two spaces per level, as the project's model files are written.
   class Printer : public tinyxml2::XMLPrinter {

@@ -28,12 +28,13 @@
 #include <vector>
 
 #include "calibration/estimation.h"
+#include "calibration/fit_file.h"
 #include "calibration/motion_data.h"
 
 namespace habanero::calibration {
 
 struct MotionParameters {
-  double wheel_radius = 0.0205;      ///< effective wheel radius, m
+  double speed_factor = 1.0;         ///< ground speed per commanded rim speed, r_eff / r_nominal
   double wheel_separation = 0.053;   ///< effective axle length, m
   double motor_time_constant = 0.0;  ///< first-order lag of the wheel speed, s
   double lateral_slip = 0.0;         ///< sideways speed per unit v ω, s
@@ -47,6 +48,8 @@ struct MotionFitOptions {
   double max_substep = 0.005;
   /// The lag is searched above this, s (below it no tracker resolves it).
   double min_time_constant = 1e-4;
+  /// With several robots, also fit each robot alone (MotionFit::per_robot).
+  bool per_robot = true;
   std::vector<std::string> validate() const;
 };
 
@@ -117,12 +120,25 @@ struct RobotPrediction {
   std::vector<bool> outlier;
 };
 
+/// One robot's own fit, from its poses alone (a log with several robots).
+struct RobotFit {
+  std::string robot;
+  /// In the robots' spread: the fit converged, well-conditioned, with a covariance.
+  bool used = false;
+  std::string reason;  ///< why not used
+  MotionParameters parameters;
+  FitSummary summary;  ///< empty when the fit failed (reason says why)
+};
+
 struct MotionFit {
   MotionParameters parameters;
   double nominal_radius = 0.0;      ///< of the robot model the commands refer to, m
   double nominal_separation = 0.0;  ///< the robot model's, m (starting value)
   FitSummary summary;
   std::vector<RobotPrediction> robots;
+  /// With two robots or more, each robot's own fit, in the log's order (the robot-to-robot
+  /// spread a perturbation file can draw from: fit_file.h "robots").
+  std::vector<RobotFit> per_robot;
 };
 
 /// Fits `data`; the nominal radius converts commands to wheel speeds, the nominal geometry
@@ -130,9 +146,13 @@ struct MotionFit {
 MotionFit fit_motion(const TrackingData& data, double nominal_radius, double nominal_separation,
                      const MotionFitOptions& options);
 
-/// `robot_model_text` (an <epuck> document) with wheels radius and separation replaced and a
-/// provenance comment added; everything else kept. Throws core::ModelError if it has no
-/// <wheels> element.
+/// The per-robot fits as fit-file members (fit_file.h), in the pooled fit's parameter order.
+std::vector<FitMember> fit_members(const MotionFit& fit);
+
+/// `robot_model_text` (an <epuck> document) with the fitted wheels separation and <motor>
+/// (speed_factor, time_constant, lateral_slip) written, wheels drive "contact" and integration
+/// "arc" (the fit's exact motion model, docs/physics.md), and a provenance comment added;
+/// everything else kept. Throws core::ModelError if it has no <wheels> element.
 std::string robot_model_xml(const MotionFit& fit, const std::string& robot_model_text,
                             const std::string& robot_model_file, const TrackingData& data);
 /// Writes robot_model_xml() atomically after checking that epuck::load_epuck_model accepts it.

@@ -144,6 +144,26 @@ void write_motion_report(const std::filesystem::path& directory, const MotionFit
     }
   }
   write_text(directory / "fit.csv", csv.str());
+  if (!fit.per_robot.empty()) {
+    // Each robot's own fit: the robot-to-robot spread (docs/calibration.md).
+    std::ostringstream robots;
+    robots << "# each robot fitted alone (habanero calibrate motion); used = in the fit file's "
+              "robots spread\n";
+    robots << "robot,used,speed_factor,speed_factor_se,separation_m,separation_se,"
+              "time_constant_s,time_constant_se,lateral_slip_s,lateral_slip_se,reason\n";
+    for (const auto& r : fit.per_robot) {
+      robots << r.robot << "," << (r.used ? 1 : 0);
+      for (const char* name : {"motor.speed_factor", "wheels.separation", "motor.time_constant",
+                               "motor.lateral_slip"}) {
+        const ParameterEstimate* p = r.summary.find(name);
+        robots << "," << (p ? num(p->value) : "") << "," << (p ? num(p->standard_error) : "");
+      }
+      std::string reason = r.reason;
+      for (char& c : reason) c = (c == ',' || c == '\n') ? ';' : c;
+      robots << "," << reason << "\n";
+    }
+    write_text(directory / "robots.csv", robots.str());
+  }
 
   constexpr double kDegree = 180.0 / std::numbers::pi;
   for (const auto& robot : fit.robots) {

@@ -132,6 +132,9 @@ PerturbationFile load_perturbations(const core::ModelDocument& document) {
     const std::string file = node.text("file");
     const std::string scope = node.choice("scope", {"run", "robot"}, "run");
     const std::string subset = node.text("parameters", "");
+    // estimate: the calibration's uncertainty about one model; robots: the spread of the
+    // robots a motion log fitted one by one (robot-to-robot variation).
+    const std::string spread = node.choice("spread", {"estimate", "robots"}, "estimate");
     if (file.empty()) continue;
     const std::filesystem::path path =
         std::filesystem::path(document.file()).parent_path() / file;
@@ -148,19 +151,35 @@ PerturbationFile load_perturbations(const core::ModelDocument& document) {
       fail("not a fit file (format habanero-fit-1, written by `habanero calibrate`)");
       continue;
     }
-    if (!j.value("covariance_available", false)) {
+    const bool robots = spread == "robots";
+    if (robots) {
+      const auto& r = j.contains("robots") ? j["robots"] : nlohmann::json();
+      if (!r.is_object()) {
+        fail("spread=\"robots\" needs the spread of robots fitted one by one, which `calibrate "
+             "motion` writes for a log of 2 robots or more; this fit has none");
+        continue;
+      }
+      if (!r.value("spread_available", false)) {
+        fail("spread=\"robots\": only " + std::to_string(r.value("count", 0)) +
+             " of its robots' own fits are well-conditioned; a spread needs at least 2");
+        continue;
+      }
+    } else if (!j.value("covariance_available", false)) {
       fail("the fit has no covariance (it was ill-conditioned or rank-deficient): no "
            "distribution to draw from");
       continue;
     }
     const auto& params = j["parameters"];
-    const auto& cov = j["covariance"];
+    const auto& cov = robots ? j["robots"]["covariance"] : j["covariance"];
+    const nlohmann::json no_mean;
+    const auto& robots_mean = robots ? j["robots"]["mean"] : no_mean;
     const std::size_t n = params.is_array() ? params.size() : 0;
-    bool ok = n > 0 && cov.is_array() && cov.size() == n;
+    bool ok = n > 0 && cov.is_array() && cov.size() == n &&
+              (!robots || (robots_mean.is_array() && robots_mean.size() == n));
     for (std::size_t a = 0; ok && a < n; ++a) {
       ok = cov[a].is_array() && cov[a].size() == n && params[a].is_object() &&
-           params[a].contains("path") && params[a].contains("internal") &&
-           params[a].contains("transform");
+           params[a].contains("path") && params[a].contains("transform") &&
+           (robots ? robots_mean[a].is_number() : params[a].contains("internal"));
       for (std::size_t b = 0; ok && b < n; ++b) ok = cov[a][b].is_number();
     }
     if (!ok) {
@@ -196,20 +215,37 @@ PerturbationFile load_perturbations(const core::ModelDocument& document) {
         c(a, b) = cov[used[static_cast<std::size_t>(a)]][used[static_cast<std::size_t>(b)]].get<double>();
       }
     }
-    Eigen::LLT<Eigen::MatrixXd> llt(c);
-    if (llt.info() != Eigen::Success || !c.isApprox(c.transpose())) {
-      fail("the covariance is not symmetric positive definite");
-      continue;
+    Eigen::MatrixXd l;
+    if (!robots) {
+      Eigen::LLT<Eigen::MatrixXd> llt(c);
+      if (llt.info() != Eigen::Success || !c.isApprox(c.transpose())) {
+        fail("the covariance is not symmetric positive definite");
+        continue;
+      }
+      l = llt.matrixL();
+    } else {
+      // A few robots' sample covariance is singular (rank <= robots - 1): its symmetric square
+      // root V sqrt(L) V^T draws within the robots' span.
+      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(c);
+      const double top = eigen.eigenvalues().cwiseAbs().maxCoeff();
+      if (eigen.info() != Eigen::Success || !c.isApprox(c.transpose()) ||
+          eigen.eigenvalues().minCoeff() < -1e-9 * std::max(top, 1e-300)) {
+        fail("the robots' covariance is not symmetric positive semi-definite");
+        continue;
+      }
+      l = eigen.eigenvectors() * eigen.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal() *
+          eigen.eigenvectors().transpose();
     }
     auto dist = std::make_shared<FitDistribution>();
     dist->file = path.string();
     dist->hash = core::hex64(core::fnv1a64(bytes.str()));
-    const Eigen::MatrixXd l = llt.matrixL();
+    dist->spread = spread;
     for (Eigen::Index a = 0; a < k; ++a) {
       const auto& p = params[used[static_cast<std::size_t>(a)]];
       dist->paths.push_back(p["path"].get<std::string>());
       dist->transforms.push_back(p["transform"].get<std::string>());
-      dist->mean.push_back(p["internal"].get<double>());
+      dist->mean.push_back(robots ? robots_mean[used[static_cast<std::size_t>(a)]].get<double>()
+                                  : p["internal"].get<double>());
       for (Eigen::Index b = 0; b < k; ++b) dist->cholesky.push_back(l(a, b));
       const auto& t = dist->transforms.back();
       if (t != "log" && t != "logit" && t != "identity") {
@@ -234,6 +270,19 @@ PerturbationFile load_perturbations(const core::ModelDocument& document) {
       p.fit = dist;
       p.component = a;
       p.group = group;
+      out.entries.push_back(std::move(p));
+    }
+    // A motion fit's values are those of the exact motion model (docs/calibration.md): the
+    // robot they go into moves by exact arcs, as the model `calibrate motion` writes does.
+    if (j.value("kind", "") == "motion") {
+      Perturbation p;
+      p.line = node.line();
+      p.path = "epuck.wheels.integration";
+      p.distribution = Distribution::choice;
+      p.apply = Apply::set;
+      p.scope = scope == "robot" ? Scope::robot : Scope::run;
+      p.values = {"arc"};
+      p.weights = {1.0};
       out.entries.push_back(std::move(p));
     }
     ++group;
@@ -262,7 +311,9 @@ double draw(const PerturbationFile& file, std::size_t entry, std::uint64_t seed,
     std::vector<double> z(n);
     for (auto& v : z) v = rng.gaussian();
     double u = f.mean[p.component];
-    for (std::size_t b = 0; b <= p.component; ++b) u += f.cholesky[p.component * n + b] * z[b];
+    // The factor is lower-triangular (Cholesky) for an estimate, full (symmetric square root)
+    // for the robots' spread; the upper zeros of the first add nothing.
+    for (std::size_t b = 0; b < n; ++b) u += f.cholesky[p.component * n + b] * z[b];
     const std::string& t = f.transforms[p.component];
     return t == "log" ? std::exp(u) : t == "logit" ? 1.0 / (1.0 + std::exp(-u)) : u;
   }

@@ -24,7 +24,10 @@ struct FitDistribution {
   std::vector<std::string> paths;       ///< the parameters used, as --set paths
   std::vector<std::string> transforms;  ///< "log", "logit", "identity"
   std::vector<double> mean;             ///< internal scale
-  std::vector<double> cholesky;         ///< lower-triangular L (row-major), L Lᵀ = covariance
+  /// A factor L (row-major) with L Lᵀ = covariance: lower-triangular (Cholesky) for the
+  /// estimate's, the symmetric square root for the robots' spread (often singular).
+  std::vector<double> cholesky;
+  std::string spread = "estimate";  ///< "estimate" or "robots" (<fit spread>)
 };
 /// How a draw becomes the parameter's value: `set` (the draw is the value), `scale` (nominal x
 /// draw), `add` (nominal + draw). A choice is always `set`.

@@ -241,8 +241,8 @@ TEST(Hardening, ValuesWithNewlinesAreShownOnOneLine) {
 TEST(Hardening, MotionCalibrationOfAFewPosesDoesNotCrash) {
   // Ceres aborted ("Parameter block not found") on logs of 3 and 4 poses: every residual was an
   // "outlier" of its own robust scale and the inlier problem was empty. The documented minimum,
-  // 3 poses, now fits (ill-conditioned, with a warning); 4 wild poses give an error naming the
-  // data, and nothing is written.
+  // 3 poses, and 4 now fit (ill-conditioned, with a warning naming what no data constrains):
+  // the fit is bounded to the robot model's admissible values, so what it writes loads.
   const std::string rows[] = {"0.00,epuck1,0.1822,0.0553,-2.016,0.0000,0.0000",
                               "0.05,epuck1,0.1834,0.0552,-2.033,0.0600,0.0600",
                               "0.10,epuck1,0.1837,0.0547,-2.030,0.0600,0.0600",
@@ -256,15 +256,12 @@ TEST(Hardening, MotionCalibrationOfAFewPosesDoesNotCrash) {
       for (int k = 0; k < n; ++k) f << rows[k] << "\n";
     }
     const auto r = run("calibrate motion --data " + data.string() + " --out " + out.string());
-    if (n == 3) {
-      EXPECT_EQ(r.code, 0) << r.out;
-      EXPECT_THAT(r.out, HasSubstr("ILL-CONDITIONED"));
-      EXPECT_TRUE(fs::exists(out));
-    } else {
-      EXPECT_EQ(r.code, 2) << r.out;
-      EXPECT_THAT(r.out, HasSubstr("the fitted robot model would be invalid"));
-      EXPECT_FALSE(fs::exists(out));
-    }
+    EXPECT_EQ(r.code, 0) << r.out;
+    EXPECT_THAT(r.out, HasSubstr("ILL-CONDITIONED"));
+    EXPECT_THAT(r.out, HasSubstr("warning: Motion fit is ill-conditioned"));
+    ASSERT_TRUE(fs::exists(out));
+    const auto v = run("validate " + out.string());
+    EXPECT_EQ(v.code, 0) << v.out;
   }
 }
 

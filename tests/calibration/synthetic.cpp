@@ -147,8 +147,7 @@ TrackingData synthetic_tracking(const MotionParameters& truth,
                                 const SyntheticMotionOptions& options, core::RandomStream& rng) {
   TrackingData data;
   data.description = "synthetic tracking log";
-  const double nominal_radius = 0.0205;
-  const double scale = truth.wheel_radius / nominal_radius;
+  const double scale = truth.speed_factor;
   const auto samples = static_cast<int>(std::floor(options.duration / options.sample_period));
   for (int r = 0; r < options.robots; ++r) {
     TrackedRobot robot;

@@ -7,6 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "calibration/command.h"
+#include "calibration/fit_file.h"
 #include "core/error.h"
 #include "core/model.h"
 #include "core/random.h"
@@ -70,14 +71,28 @@ TEST(Calibrate, PhotochromicWritesAMaterialAndAReport) {
 TEST(Calibrate, MotionWritesARobotModelAndAReport) {
   testing::TempDir dir("command-motion");
   core::RandomStream rng(2, "command/motion");
-  const auto data = testing::synthetic_tracking({0.0202, 0.055, 0.05, 0.01}, {}, rng);
+  const auto data = testing::synthetic_tracking({0.0202 / 0.0205, 0.055, 0.05, 0.01}, {}, rng);
   testing::write_file(dir / "track.csv", testing::tracking_table_csv(data));
   auto o = options_for(CalibrateOptions::Kind::kMotion, dir, "track.csv");
   ::testing::internal::CaptureStdout();
   EXPECT_EQ(run_calibrate(o), 0);
-  EXPECT_THAT(::testing::internal::GetCapturedStdout(), HasSubstr("Motion fit: 4 of 4"));
+  const std::string out = ::testing::internal::GetCapturedStdout();
+  EXPECT_THAT(out, HasSubstr("Motion fit: 4 of 4"));
+  EXPECT_THAT(out, HasSubstr("robot epuck1: speed_factor "));
+  EXPECT_THAT(out, HasSubstr("robot epuck2: speed_factor "));
   const auto robot = epuck::load_epuck_model(core::ModelDocument::load_file(o.out));
-  EXPECT_NEAR(robot.wheel_radius, 0.0202, 0.002 * 0.0202);
+  EXPECT_NEAR(robot.speed_factor, 0.0202 / 0.0205, 0.002);
+  // The lag and slip are written (their recovery within the intervals: test_fit_motion).
+  EXPECT_GT(robot.motor_time_constant, 0.0);
+  EXPECT_NE(robot.lateral_slip, 0.0);
+  EXPECT_EQ(robot.drive_integration, epuck::EpuckModel::DriveIntegration::kArc);
+  // The robots' own fits: a table in the report and the spread in the fit file.
+  const auto robots = testing::read_file(o.report_dir / "robots.csv");
+  EXPECT_THAT(robots, HasSubstr("\nepuck1,1,"));
+  EXPECT_THAT(robots, HasSubstr("\nepuck2,1,"));
+  const auto fit_json = testing::read_file(fit_file_of(o.out));
+  EXPECT_THAT(fit_json, HasSubstr("\"spread_available\": true"));
+  EXPECT_THAT(fit_json, HasSubstr("\"path\": \"epuck.motor.speed_factor\""));
   EXPECT_NEAR(robot.wheel_separation, 0.055, 0.005 * 0.055);
   EXPECT_TRUE(std::filesystem::exists(o.report_dir / "robot-epuck1.png"));
   EXPECT_TRUE(std::filesystem::exists(o.report_dir / "robot-epuck2-path.png"));

@@ -23,7 +23,7 @@ constexpr double kNominalRadius = 0.0205;  // models/epuck.xml
 constexpr double kNominalSeparation = 0.053;
 
 void expect_close(const MotionFit& fit, const MotionParameters& truth, double k) {
-  const double values[] = {truth.wheel_radius, truth.wheel_separation, truth.motor_time_constant,
+  const double values[] = {truth.speed_factor, truth.wheel_separation, truth.motor_time_constant,
                            truth.lateral_slip};
   for (std::size_t i = 0; i < 4; ++i) {
     const auto& p = fit.summary.parameters[i];
@@ -36,14 +36,14 @@ void expect_close(const MotionFit& fit, const MotionParameters& truth, double k)
 
 TEST(MotionFit, RecoversPerturbedGeometryLagAndSlip) {
   core::RandomStream rng(1, "motion-fit/known");
-  const MotionParameters truth{0.0199, 0.0562, 0.07, 0.03};
+  const MotionParameters truth{0.0199 / kNominalRadius, 0.0562, 0.07, 0.03};
   const auto data = testing::synthetic_tracking(truth, {}, rng);
   const auto fit = fit_motion(data, kNominalRadius, kNominalSeparation, MotionFitOptions());
   EXPECT_TRUE(fit.summary.converged) << fit.summary.full_report();
   EXPECT_FALSE(fit.summary.ill_conditioned) << fit.summary.conditioning;
   expect_close(fit, truth, 4.0);
   // Stated tolerances, far inside what the simulator's users care about.
-  EXPECT_NEAR(fit.parameters.wheel_radius, truth.wheel_radius, 0.002 * truth.wheel_radius);
+  EXPECT_NEAR(fit.parameters.speed_factor, truth.speed_factor, 0.002 * truth.speed_factor);
   EXPECT_NEAR(fit.parameters.wheel_separation, truth.wheel_separation,
               0.005 * truth.wheel_separation);
   EXPECT_NEAR(fit.parameters.motor_time_constant, truth.motor_time_constant, 0.005);
@@ -52,7 +52,7 @@ TEST(MotionFit, RecoversPerturbedGeometryLagAndSlip) {
 
 TEST(MotionFit, RobustToTrackerMixUps) {
   core::RandomStream rng(2, "motion-fit/outliers");
-  const MotionParameters truth{0.0208, 0.0515, 0.04, 0.01};
+  const MotionParameters truth{0.0208 / kNominalRadius, 0.0515, 0.04, 0.01};
   testing::SyntheticMotionOptions options;
   options.outlier_fraction = 0.03;
   const auto data = testing::synthetic_tracking(truth, options, rng);
@@ -69,7 +69,7 @@ TEST(MotionFit, SampleLogRecoversItsGenerator) {
   const auto fit = fit_motion(data, kNominalRadius, kNominalSeparation, MotionFitOptions());
   EXPECT_TRUE(fit.summary.converged);
   EXPECT_FALSE(fit.summary.ill_conditioned);
-  EXPECT_NEAR(fit.parameters.wheel_radius, 0.0201, 0.005 * 0.0201);
+  EXPECT_NEAR(fit.parameters.speed_factor, 0.0201 / kNominalRadius, 0.005 * 0.0201 / kNominalRadius);
   EXPECT_NEAR(fit.parameters.wheel_separation, 0.0555, 0.01 * 0.0555);
   EXPECT_NEAR(fit.parameters.motor_time_constant, 0.06, 0.01);
   EXPECT_NEAR(fit.parameters.lateral_slip, 0.02, 0.01);
@@ -80,7 +80,7 @@ TEST(MotionFit, SampleLogRecoversItsGenerator) {
 
 TEST(MotionFit, WritesARobotModelTheSimulatorLoads) {
   core::RandomStream rng(3, "motion-fit/xml");
-  const auto data = testing::synthetic_tracking({0.0201, 0.0548, 0.05, 0.0}, {}, rng);
+  const auto data = testing::synthetic_tracking({0.0201 / kNominalRadius, 0.0548, 0.05, 0.0}, {}, rng);
   const auto fit = fit_motion(data, kNominalRadius, kNominalSeparation, MotionFitOptions());
   testing::TempDir dir("motion-xml");
   const std::filesystem::path base = HABANERO_MODELS_DIR "/epuck.xml";
@@ -88,12 +88,16 @@ TEST(MotionFit, WritesARobotModelTheSimulatorLoads) {
   const auto text = testing::read_file(dir / "epuck-fitted.xml");
   EXPECT_THAT(text, HasSubstr("provenance: habanero calibrate motion"));
   EXPECT_THAT(text, HasSubstr("motor.time_constant = "));
-  EXPECT_THAT(text, HasSubstr("no slot in this model yet"));
+  EXPECT_THAT(text, HasSubstr("integration ode -> arc"));
   const auto fitted =
       epuck::load_epuck_model(core::ModelDocument::load_file(dir / "epuck-fitted.xml"));
   const auto original = epuck::load_epuck_model(core::ModelDocument::load_file(base));
   // Written with 10 significant digits.
-  EXPECT_NEAR(fitted.wheel_radius, fit.parameters.wheel_radius, 1e-9 * fitted.wheel_radius);
+  EXPECT_EQ(fitted.wheel_radius, original.wheel_radius) << "the geometry stays";
+  EXPECT_NEAR(fitted.speed_factor, fit.parameters.speed_factor, 1e-9);
+  EXPECT_NEAR(fitted.motor_time_constant, fit.parameters.motor_time_constant, 1e-10);
+  EXPECT_NEAR(fitted.lateral_slip, fit.parameters.lateral_slip, 1e-10);
+  EXPECT_EQ(fitted.drive_integration, epuck::EpuckModel::DriveIntegration::kArc);
   EXPECT_NEAR(fitted.wheel_separation, fit.parameters.wheel_separation,
               1e-9 * fitted.wheel_separation);
   // Everything else is the base model's.
@@ -118,7 +122,7 @@ TEST(MotionFit, ConstantCommandsLeaveTheLagUndetermined) {
   const auto fit = fit_motion(data, kNominalRadius, kNominalSeparation, MotionFitOptions());
   EXPECT_TRUE(fit.summary.ill_conditioned);
   EXPECT_THAT(fit.summary.brief_report(), HasSubstr("ILL-CONDITIONED"));
-  EXPECT_NEAR(fit.parameters.wheel_radius, kNominalRadius, 1e-6);
+  EXPECT_NEAR(fit.parameters.speed_factor, 1.0, 1e-4);
 }
 
 TEST(MotionFit, RobotModelWithoutWheelsIsRefused) {

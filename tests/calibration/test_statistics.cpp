@@ -83,11 +83,13 @@ TEST(CalibrationStatistics, MotionIntervalsCoverTheTruth) {
   Coverage coverage;
   for (int trial = 0; trial < kTrials; ++trial) {
     core::RandomStream rng(static_cast<std::uint64_t>(trial), "statistics/motion");
-    const MotionParameters truth{0.0205 * rng.uniform(0.95, 1.05), rng.uniform(0.050, 0.058),
+    const MotionParameters truth{rng.uniform(0.95, 1.05), rng.uniform(0.050, 0.058),
                                  rng.uniform(0.02, 0.12), rng.uniform(0.0, 0.05)};
     const auto data = testing::synthetic_tracking(truth, {}, rng);
-    const auto fit = fit_motion(data, 0.0205, 0.053, MotionFitOptions());
-    coverage.add(fit.summary, {{"wheels.radius", truth.wheel_radius},
+    MotionFitOptions options;
+    options.per_robot = false;  // the pooled intervals are under test
+    const auto fit = fit_motion(data, 0.0205, 0.053, options);
+    coverage.add(fit.summary, {{"motor.speed_factor", truth.speed_factor},
                                {"wheels.separation", truth.wheel_separation},
                                {"motor.time_constant", truth.motor_time_constant},
                                {"motor.lateral_slip", truth.lateral_slip}});

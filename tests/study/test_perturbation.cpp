@@ -242,4 +242,66 @@ TEST_F(FitEntry, BadFitFilesAreRefused) {
   EXPECT_THAT(error_here(R"(<fit file="fit.json" scope="robot"/>)"), HasSubstr("'robot' varies the robot model only"));
 }
 
+// A motion fit of three robots in three parameters: the robots' sample covariance (of the
+// members' internal values, denominator 2) is singular, rank 2, as a few robots' always is.
+const char* kRobotsFit = R"({"format": "habanero-fit-1", "kind": "motion", "model": "epuck",
+  "covariance_available": true,
+  "parameters": [
+    {"name": "motor.speed_factor", "path": "epuck.motor.speed_factor", "transform": "log", "internal": 0.0},
+    {"name": "wheels.separation", "path": "epuck.wheels.separation", "transform": "log", "internal": -2.93},
+    {"name": "motor.lateral_slip", "path": "epuck.motor.lateral_slip", "transform": "identity", "internal": 0.01}],
+  "covariance": [[1e-6, 0, 0], [0, 1e-6, 0], [0, 0, 1e-6]],
+  "robots": {"members": [{"name": "a", "used": true, "reason": "", "internal": [-0.02, -2.93, 0.0]},
+                         {"name": "b", "used": true, "reason": "", "internal": [0.0, -2.92, 0.01]},
+                         {"name": "c", "used": true, "reason": "", "internal": [0.02, -2.94, 0.02]}],
+             "count": 3, "spread_available": true,
+             "mean": [0.0, -2.93, 0.01],
+             "covariance": [[4e-4, -1e-4, 2e-4], [-1e-4, 1e-4, -5e-5], [2e-4, -5e-5, 1e-4]]}})";
+
+TEST_F(FitEntry, RobotsSpreadDrawsTheRobotToRobotVariation) {
+  write_fit(kRobotsFit);
+  const auto f = parse_here(R"(<fit file="fit.json" spread="robots" scope="robot"/>)");
+  // The three parameters, and the exact arcs the motion fit's values belong to.
+  ASSERT_EQ(f.entries.size(), 4u);
+  EXPECT_EQ(f.entries[0].scope, Scope::robot);
+  EXPECT_EQ(f.entries[3].path, "epuck.wheels.integration");
+  EXPECT_EQ(applied_value(f, 3, draw(f, 3, 5, 1, 0), "ode"), "arc");
+  // Each robot its own draw; the moments are the robots' sample mean and covariance.
+  constexpr int n = 20000;
+  double s1 = 0, s3 = 0, s11 = 0, s33 = 0, s13 = 0;
+  for (int k = 0; k < n; ++k) {
+    const double u1 = std::log(draw(f, 0, 5, 1, k)), u3 = draw(f, 2, 5, 1, k);
+    s1 += u1;
+    s3 += u3;
+    s11 += u1 * u1;
+    s33 += u3 * u3;
+    s13 += u1 * u3;
+  }
+  const double m1 = s1 / n, m3 = s3 / n;
+  EXPECT_NEAR(m1, 0.0, 4 * std::sqrt(4e-4 / n));
+  EXPECT_NEAR(m3, 0.01, 4 * std::sqrt(1e-4 / n));
+  EXPECT_NEAR(s11 / n - m1 * m1, 4e-4, 0.05 * 4e-4);
+  EXPECT_NEAR(s33 / n - m3 * m3, 1e-4, 0.05 * 1e-4);
+  EXPECT_NEAR(s13 / n - m1 * m3, 2e-4, 0.05 * 2e-4);
+  EXPECT_NE(draw(f, 0, 5, 1, 0), draw(f, 0, 5, 1, 1)) << "robots differ";
+  // The estimate's spread of the same file is the calibration's uncertainty instead.
+  const auto e = parse_here(R"(<fit file="fit.json" scope="robot"/>)");
+  double v = 0;
+  for (int k = 0; k < 2000; ++k) v += std::pow(std::log(draw(e, 0, 5, 1, k)), 2) / 2000;
+  EXPECT_NEAR(v, 1e-6, 0.1e-6);
+}
+
+TEST_F(FitEntry, RobotsSpreadNeedsTwoRobots) {
+  write_fit(kFit);
+  EXPECT_THAT(error_here(R"(<fit file="fit.json" spread="robots"/>)"),
+              HasSubstr("p.xml:2: file 'fit.json': spread=\"robots\" needs the spread of robots"));
+  std::string one = kRobotsFit;
+  one.replace(one.find("\"spread_available\": true"), 24, "\"spread_available\": false");
+  one.replace(one.find("\"count\": 3"), 10, "\"count\": 1");
+  write_fit(one);
+  EXPECT_THAT(error_here(R"(<fit file="fit.json" spread="robots"/>)"),
+              HasSubstr("only 1 of its robots' own fits are well-conditioned"));
+  EXPECT_THAT(error_here(R"(<fit file="fit.json" spread="everyone"/>)"), HasSubstr("spread"));
+}
+
 }  // namespace
