@@ -4,6 +4,9 @@ project(habanero VERSION 0.1.0 LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
+# The layers are static libraries linked into the programs and into the shared library of the
+# front end (api/), so they are compiled position-independent.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
@@ -11,6 +14,12 @@ endif()
 option(HABANERO_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
 option(HABANERO_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(HABANERO_BUILD_BENCH "Build the benchmarks" ON)
+# A sanitized module would need the sanitizer runtime preloaded into Python: off there.
+if(HABANERO_SANITIZE)
+  option(HABANERO_BUILD_PYTHON "Build the Python binding (pybind11)" OFF)
+else()
+  option(HABANERO_BUILD_PYTHON "Build the Python binding (pybind11)" ON)
+endif()
 
 # Determinism: no fused multiply-add contraction, so results do not depend on the compiler's
 # choice of instruction (Box2D v3 does the same).
@@ -49,6 +58,39 @@ add_subdirectory(automode)
 add_subdirectory(calibration)
 add_subdirectory(study)
 add_subdirectory(apps)
+add_subdirectory(api)
+if(HABANERO_BUILD_PYTHON)
+  # Debian's interpreter, which python3-numpy and python3-pytest install into (a python3 of
+  # pyenv or a virtualenv earlier in PATH would lack them); -DPython3_EXECUTABLE=... chooses
+  # another.
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG REQUIRED)
+  add_subdirectory(python)
+endif()
+
+# Installation: the front end's library and header, its CMake package (find_package(Habanero),
+# target Habanero::habanero) and the shipped models, which the library finds beside itself
+# (share/habanero/models). docs/library.md.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS habanero_api EXPORT HabaneroTargets
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/habanero DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/habanero/models)
+install(EXPORT HabaneroTargets NAMESPACE Habanero::
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/Habanero)
+configure_package_config_file(cmake/HabaneroConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/HabaneroConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/Habanero)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/HabaneroConfigVersion.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/HabaneroConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/HabaneroConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/Habanero)
 
 if(HABANERO_BUILD_TESTS)
   enable_testing()

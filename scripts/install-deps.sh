@@ -17,6 +17,8 @@ packages=(
   libboost-math-dev   # distributions for Iterated F-race
   r-cran-irace        # stock irace 3.5, driven through `habanero target-runner`
   openmpi-bin libopenmpi-dev  # MPI evaluation backend
+  pybind11-dev python3-dev python3-numpy python3-pytest  # the Python binding and its tests
+  python3-matplotlib  # the README's Python example plots a trajectory
 )
 
 missing=()

@@ -86,6 +86,27 @@ add_test(NAME Study.ScriptDesignsAssessesAndReports
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/study_test.sh $<TARGET_FILE:habanero>)
 set_tests_properties(Study.ScriptDesignsAssessesAndReports PROPERTIES
                      LABELS "campaign" TIMEOUT ${T600})
+# The library front end through its public header (links only Habanero::habanero).
+add_executable(test_api api/test_api.cpp)
+target_link_libraries(test_api PRIVATE Habanero::habanero GTest::gmock GTest::gtest_main)
+gtest_discover_tests(test_api DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "api")
+# The installed package: cmake --install, find_package(Habanero) from examples/embed, run it.
+# (Not in sanitized builds: the example is built without the sanitizer runtime.)
+if(NOT HABANERO_SANITIZE)
+  add_test(NAME Api.InstalledPackageBuildsAndRunsTheExample
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/api/install_test.sh ${PROJECT_BINARY_DIR}
+                   ${PROJECT_SOURCE_DIR})
+  set_tests_properties(Api.InstalledPackageBuildsAndRunsTheExample PROPERTIES
+                       LABELS "api" TIMEOUT ${T300})
+endif()
+if(HABANERO_BUILD_PYTHON)
+  # The Python binding's tests (pytest), with the module of this build.
+  add_test(NAME Python.BindingTests
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                   ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(Python.BindingTests PROPERTIES LABELS "api;python" TIMEOUT ${T300}
+    ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:habanero_python>;HABANERO_CLI=$<TARGET_FILE:habanero>")
+endif()
 add_subdirectory(calibration)
 # The seeded mutation fuzzer (docs/fuzzing.md): a brief run of each target with a fixed seed.
 add_executable(habanero-fuzz fuzz/fuzz.cpp)

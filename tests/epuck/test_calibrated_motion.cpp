@@ -195,7 +195,7 @@ TEST(CalibratedMotion, SimulatedLogIsFittedBackAndTheFittedRobotReproducesIt) {
       spread.push_back(std::sqrt(sum / (2.0 * static_cast<double>(run.size()))));
     }
     std::sort(spread.begin(), spread.end());
-    const double u95 = spread[static_cast<std::size_t>(0.95 * (spread.size() - 1))];
+    const double u95 = spread[spread.size() * 95 / 100 - 1];  // 38th of 40
     const double tracker_rms = rms_position(exact[i], logged);
     const double replay_rms = rms_position(replay, logged);
     const double plain_rms = rms_position(plain, logged);
