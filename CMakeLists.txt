@@ -45,6 +45,7 @@ find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(MPI REQUIRED COMPONENTS CXX)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+find_package(Boost 1.74 REQUIRED)  # header-only: Boost.Math's distributions
 
 # Where the shipped model files live; the command line can point elsewhere with --models.
 set(HABANERO_MODELS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/models")
@@ -55,6 +56,9 @@ add_subdirectory(optics)
 add_subdirectory(world)
 add_subdirectory(robots/epuck)
 add_subdirectory(automode)
+add_subdirectory(missions)
+add_subdirectory(sim)
+add_subdirectory(design)
 add_subdirectory(calibration)
 add_subdirectory(study)
 add_subdirectory(apps)

@@ -19,8 +19,8 @@
 #include "apps/model_set.h"
 #include "automode/evopheromone.h"
 #include "automode/fsm_string.h"
-#include "automode/physics_sim.h"
-#include "automode/run.h"
+#include "sim/physics_sim.h"
+#include "sim/run.h"
 
 namespace habanero {
 

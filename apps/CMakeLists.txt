@@ -18,7 +18,7 @@ add_library(habanero_app
 )
 target_include_directories(habanero_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(habanero_app PRIVATE ZLIB::ZLIB)
-target_link_libraries(habanero_app PUBLIC habanero_epuck habanero_automode habanero_photochromic habanero_study habanero_tables nlohmann_json::nlohmann_json
+target_link_libraries(habanero_app PUBLIC habanero_epuck habanero_automode habanero_sim habanero_design habanero_photochromic habanero_study habanero_tables nlohmann_json::nlohmann_json
                       MPI::MPI_CXX ${CMAKE_DL_LIBS})
 # Pictures and videos: a plug-in loaded on demand (apps/media_plugin.cpp says why).
 add_library(habanero_media MODULE media_plugin.cpp)

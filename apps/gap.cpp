@@ -13,7 +13,7 @@
 
 #include "apps/numbers.h"
 #include "apps/score.h"
-#include "automode/race_stats.h"
+#include "design/race_stats.h"
 #include "calibration/csv.h"
 #include "core/atomic_file.h"
 #include "core/error.h"

@@ -6,8 +6,8 @@
 #include <sstream>
 
 #include "automode/fsm_string.h"
-#include "automode/iterated_race.h"
-#include "automode/param_space.h"
+#include "design/iterated_race.h"
+#include "design/param_space.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/model.h"

@@ -2,8 +2,8 @@
 
 #include <cmath>
 
-#include "automode/abstract_sim.h"
-#include "automode/physics_sim.h"
+#include "sim/abstract_sim.h"
+#include "sim/physics_sim.h"
 #include "core/error.h"
 #include "core/format.h"
 

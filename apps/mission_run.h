@@ -9,8 +9,8 @@
 #include "apps/model_set.h"
 #include "automode/evopheromone.h"
 #include "automode/fsm_spec.h"
-#include "automode/run.h"
-#include "automode/simulation.h"
+#include "sim/run.h"
+#include "sim/simulation.h"
 #include "robots/epuck/epuck.h"
 
 namespace habanero::app {

@@ -6,8 +6,8 @@
 #include <vector>
 
 #include "core/model.h"
-#include "automode/abstract_sim.h"
-#include "automode/mission.h"
+#include "sim/abstract_sim.h"
+#include "missions/mission.h"
 #include "optics/camera_model.h"
 #include "optics/uv_module.h"
 #include "photochromic/material.h"

@@ -13,7 +13,7 @@
 #include "core/error.h"
 #include "core/format.h"
 #include "core/random.h"
-#include "automode/mission.h"
+#include "missions/mission.h"
 
 namespace habanero::app {
 

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "automode/simulation.h"
+#include "sim/simulation.h"
 
 namespace habanero::app {
 

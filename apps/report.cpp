@@ -10,7 +10,7 @@
 
 #include "apps/media.h"
 #include "apps/numbers.h"
-#include "automode/race_stats.h"
+#include "design/race_stats.h"
 #include "calibration/csv.h"
 #include "core/atomic_file.h"
 #include "core/error.h"

@@ -5,7 +5,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "automode/mission.h"
+#include "missions/mission.h"
 #include "calibration/csv.h"
 #include "calibration/motion_data.h"
 #include "core/error.h"

@@ -3,7 +3,7 @@
 #include "apps/score.h"
 #include "apps/media.h"
 #include "apps/render.h"
-#include "automode/physics_sim.h"
+#include "sim/physics_sim.h"
 
 #include <algorithm>
 #include <charconv>

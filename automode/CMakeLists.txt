@@ -1,17 +1,11 @@
-# AutoMoDe-Habanero: RM 4.1, modules, probabilistic FSMs and their strings, missions.
+# AutoMoDe-Habanero's control software: behaviours and conditions (modules), probabilistic FSMs
+# and their strings, controllers, EvoPheromone's network. It sees the robot through RM 4.1 only.
 add_library(habanero_automode
-  abstract_sim.cpp
-  evopheromone.cpp
   controller.cpp
+  evopheromone.cpp
   fsm_spec.cpp
   fsm_string.cpp
-  iterated_race.cpp
-  mission.cpp
   modules.cpp
-  param_space.cpp
-  physics_sim.cpp
-  race_stats.cpp
-  run.cpp
 )
 target_include_directories(habanero_automode PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(habanero_automode PUBLIC habanero_epuck habanero_world Eigen3::Eigen)
+target_link_libraries(habanero_automode PUBLIC habanero_rm41 habanero_core Eigen3::Eigen)

@@ -7,7 +7,7 @@
 
 #include "automode/fsm_spec.h"
 #include "automode/modules.h"
-#include "automode/rm41.h"
+#include "robots/epuck/rm41.h"
 #include "core/random.h"
 
 namespace habanero::automode {

@@ -5,12 +5,6 @@
 
 namespace habanero::automode {
 
-std::array<double, 8> rm41_proximity_angles() {
-  constexpr double pi = std::numbers::pi;
-  return {pi / 10.5884, pi / 3.5999, pi / 2,      pi / 1.2,
-          pi / 0.8571,  pi / 0.6667, pi / 0.5806, pi / 0.5247};
-}
-
 ModuleOptions read_module_options(const core::ModelNode& profile_root) {
   ModuleOptions o;
   const auto m = profile_root.optional_child("modules");

@@ -4,7 +4,7 @@
 #include <Eigen/Core>
 
 #include "automode/fsm_spec.h"
-#include "automode/rm41.h"
+#include "robots/epuck/rm41.h"
 #include "core/model.h"
 #include "core/random.h"
 

@@ -22,7 +22,7 @@
 #include "apps/mission_run.h"
 #include "apps/model_set.h"
 #include "automode/fsm_string.h"
-#include "automode/physics_sim.h"
+#include "sim/physics_sim.h"
 
 namespace {
 

@@ -32,7 +32,7 @@ target_include_directories(habanero_calibration SYSTEM PUBLIC ${OpenCV_INCLUDE_D
 target_link_libraries(habanero_calibration
   PUBLIC habanero_tables habanero_photochromic habanero_core Ceres::ceres nlohmann_json::nlohmann_json
   PRIVATE habanero_optics habanero_epuck opencv_core opencv_imgproc opencv_imgcodecs
-          opencv_videoio)
+          opencv_videoio Boost::headers)
 
 # Regenerates the shipped sample data (models/data/, see models/data/README.md).
 add_executable(habanero_make_samples tools/make_samples.cpp)

@@ -8,6 +8,6 @@ add_library(habanero_study
 target_include_directories(habanero_study PUBLIC ${PROJECT_SOURCE_DIR})
 # SYSTEM: OpenCV 4.6's headers warn under C++20.
 target_include_directories(habanero_study SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
-# habanero_automode for automode/race_stats.h (the Friedman test and Conover's post-hoc).
-target_link_libraries(habanero_study PUBLIC habanero_core habanero_automode nlohmann_json::nlohmann_json opencv_core
+# habanero_design for design/race_stats.h (the Friedman test and Conover's post-hoc).
+target_link_libraries(habanero_study PUBLIC habanero_core habanero_design nlohmann_json::nlohmann_json opencv_core
                       opencv_imgproc)

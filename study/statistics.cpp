@@ -5,7 +5,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "automode/race_stats.h"
+#include "design/race_stats.h"
 
 namespace habanero::study {
 

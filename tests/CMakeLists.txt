@@ -61,7 +61,7 @@ habanero_test(test_automode SOURCES automode/test_mission.cpp automode/test_fsm_
 habanero_test(test_race SOURCES automode/test_race_stats.cpp automode/test_param_space.cpp
               automode/test_race_iterated.cpp automode/test_evopheromone.cpp
               automode/test_modules.cpp
-              LIBS habanero_automode LABELS automode)
+              LIBS habanero_design LABELS automode)
 habanero_test(test_uv SOURCES optics/test_uv.cpp LIBS habanero_optics LABELS optics)
 habanero_test(test_camera SOURCES optics/test_camera.cpp LIBS habanero_optics LABELS optics)
 # Real irace against the target runner (slow: about 2 minutes on 2 cores).

@@ -1,7 +1,7 @@
 <?xml version="1.0"?>
 <!-- The `abstract` fidelity profile: the ORIGINAL ARGoS abstraction of the Habanero
      experiments, kept to compare against the physics profile in reality-gap studies
-     (automode/abstract_sim.h). Units: metres, seconds, control steps. Sources: the original
+     (sim/abstract_sim.h). Units: metres, seconds, control steps. Sources: the original
      stack's code (ARGoS3 3.0.0-beta48, argos3-epuck sim_habanero, Phormica, the Habanero loop
      functions; revisions and what each value reproduces in docs/argos.md). Sensor angles, the
      proximity curve, the ground sensors and their filter, and the noise levels are not

@@ -21,7 +21,8 @@ Epuck::Epuck(world::World& world, const EpuckModel& model, int index, const worl
       noise_(noise),
       wheel_random_(seed, stream_name(index, "wheels")),
       proximity_random_(seed, stream_name(index, "proximity")),
-      ground_random_(seed, stream_name(index, "ground")) {
+      ground_random_(seed, stream_name(index, "ground")),
+      ground_filter_(model.ground_window) {
   const auto& m = model_;
   for (int i = 0; i < 8; ++i) {
     proximity_cos_[i] = std::cos(m.proximity_angles[i]);
@@ -124,7 +125,6 @@ Epuck::Epuck(world::World& world, const EpuckModel& model, int index, const worl
     dJointSetHingeParam(hinges_[k], dParamFMax, m.max_torque);
     dJointSetHingeParam(hinges_[k], dParamVel, 0.0);
   }
-  for (auto& v : ground_history_) v = 1.0;  // RM 4.1 pads the history with white
 }
 
 Epuck::~Epuck() {
@@ -219,8 +219,6 @@ void Epuck::sense() {
     proximity_[i] = v;
   }
 
-  const int window = m.ground_window;
-  int black = 0, white = 0;
   for (int j = 0; j < 3; ++j) {
     const Eigen::Vector3d p = to_world({m.ground_positions[j].x(), m.ground_positions[j].y(), 0});
     double v = world_.arena().reflectance_at({p.x(), p.y()});
@@ -231,15 +229,8 @@ void Epuck::sense() {
       v = std::clamp(v + ground_random_.uniform(-m.ground_noise, m.ground_noise), 0.0, 1.0);
     }
     ground_raw_[j] = v;
-    ground_history_[static_cast<std::size_t>(j * window + ground_head_)] = v;
   }
-  ground_head_ = (ground_head_ + 1) % window;
-  for (int k = 0; k < 3 * window; ++k) {
-    const double v = ground_history_[static_cast<std::size_t>(k)];
-    if (v < m.ground_black) ++black;
-    if (v > m.ground_white) ++white;
-  }
-  ground_filtered_ = black > m.ground_majority ? 0.0 : white > m.ground_majority ? 1.0 : 0.5;
+  ground_filtered_ = ground_filter_.add(ground_raw_, m.ground_majority, m.ground_black, m.ground_white);
 }
 
 Eigen::Vector3d Epuck::to_world(const Eigen::Vector3d& p) const {

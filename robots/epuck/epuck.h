@@ -13,6 +13,7 @@
 #include "core/random.h"
 #include "optics/perception_blobs.h"
 #include "robots/epuck/epuck_model.h"
+#include "robots/epuck/rm41.h"
 #include "world/scenario.h"
 #include "world/world.h"
 
@@ -106,8 +107,7 @@ class Epuck {
   UvMode uv_ = UvMode::kNone;
   std::array<double, 8> proximity_{};
   std::array<double, 3> ground_raw_{};
-  std::array<double, 3 * 100> ground_history_{};
-  int ground_head_ = 0;
+  GroundFilter ground_filter_;
   double ground_filtered_ = 1.0;
   std::vector<optics::Blob> blobs_;
 };

@@ -16,10 +16,10 @@
 #include <string>
 #include <vector>
 
-#include "automode/abstract_sim.h"
+#include "sim/abstract_sim.h"
 #include "automode/controller.h"
 #include "automode/fsm_string.h"
-#include "automode/mission.h"
+#include "missions/mission.h"
 #include "core/error.h"
 
 namespace habanero::automode {

@@ -8,7 +8,7 @@
 #include "apps/model_set.h"
 #include "automode/controller.h"
 #include "automode/fsm_string.h"
-#include "automode/physics_sim.h"
+#include "sim/physics_sim.h"
 
 namespace habanero::automode {
 namespace {

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "automode/evopheromone.h"
+#include "design/evostick.h"
 #include "core/error.h"
 #include "core/random.h"
 

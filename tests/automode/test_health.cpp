@@ -1,4 +1,4 @@
-// The run's health watch (automode/run.cpp): every kind of trouble a simulation can get into is
+// The run's health watch (sim/run.cpp): every kind of trouble a simulation can get into is
 // reported once per robot, with the time and the robot, and counted in the run's warnings. A
 // scripted simulation gives the poses, so each rule is tested on its own.
 #include <gmock/gmock.h>
@@ -8,7 +8,7 @@
 #include <functional>
 #include <limits>
 
-#include "automode/run.h"
+#include "sim/run.h"
 
 namespace habanero::automode {
 namespace {

@@ -10,8 +10,8 @@
 #include "apps/model_set.h"
 #include "automode/controller.h"
 #include "automode/fsm_string.h"
-#include "automode/physics_sim.h"
-#include "automode/run.h"
+#include "sim/physics_sim.h"
+#include "sim/run.h"
 #include "core/simd.h"
 
 namespace habanero::automode {

@@ -6,7 +6,7 @@
 #include <cmath>
 
 #include "apps/model_set.h"
-#include "automode/mission.h"
+#include "missions/mission.h"
 #include "core/error.h"
 
 namespace habanero::automode {

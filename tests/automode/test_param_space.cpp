@@ -10,7 +10,7 @@
 
 #include "automode/fsm_spec.h"
 #include "automode/fsm_string.h"
-#include "automode/param_space.h"
+#include "design/param_space.h"
 #include "core/error.h"
 #include "core/random.h"
 

@@ -13,8 +13,8 @@
 #include <vector>
 
 #include "automode/fsm_string.h"
-#include "automode/iterated_race.h"
-#include "automode/param_space.h"
+#include "design/iterated_race.h"
+#include "design/param_space.h"
 #include "core/error.h"
 #include "core/random.h"
 

@@ -9,7 +9,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "automode/race_stats.h"
+#include "design/race_stats.h"
 
 namespace habanero::automode {
 namespace {

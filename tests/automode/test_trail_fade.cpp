@@ -6,7 +6,7 @@
 #include <numbers>
 
 #include "apps/model_set.h"
-#include "automode/physics_sim.h"
+#include "sim/physics_sim.h"
 
 namespace habanero::automode {
 namespace {

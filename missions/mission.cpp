@@ -1,4 +1,4 @@
-#include "automode/mission.h"
+#include "missions/mission.h"
 
 #include <algorithm>
 #include <cmath>

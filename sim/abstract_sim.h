@@ -27,8 +27,8 @@
 #include <vector>
 
 #include "automode/modules.h"
-#include "automode/rm41.h"
-#include "automode/simulation.h"
+#include "robots/epuck/rm41.h"
+#include "sim/simulation.h"
 #include "core/model.h"
 #include "core/random.h"
 #include "robots/epuck/epuck_model.h"
@@ -139,8 +139,7 @@ class AbstractSimulation : public SwarmSimulation {
     core::RandomStream proximity_random;
     core::RandomStream ground_random;
     std::array<double, 8> proximity{};
-    std::vector<double> ground_history;  // 3 sensors x window, sensor-major ring buffers
-    int ground_head = 0;
+    epuck::GroundFilter ground_filter;
     double ground = 1.0;
     std::vector<Rm41Blob> blobs;  // reused every step: no allocation once warm
   };

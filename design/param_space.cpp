@@ -1,4 +1,4 @@
-#include "automode/param_space.h"
+#include "design/param_space.h"
 
 #include <algorithm>
 #include <charconv>

@@ -1,11 +1,13 @@
 #pragma once
-// Reference model RM 4.1 (docs/original.md §1): the only view the control software has of a robot.
-// Every fidelity profile fills the same Rm41Input and reads the same Rm41Output, so one
-// controller runs in any of them (and, in principle, on the robot).
+// Reference model RM 4.1 (docs/original.md §1): the robot's control interface, the only view
+// the control software has of a robot. Every fidelity profile fills the same Rm41Input and
+// reads the same Rm41Output, so one controller runs in any of them (and, in principle, on the
+// robot). The RM 4.1 ground filter is here too: both profiles' ground sensors go through it.
 #include <array>
+#include <cstddef>
 #include <vector>
 
-namespace habanero::automode {
+namespace habanero::epuck {
 
 /// Colours the omnidirectional camera reports (RM 4.1: R, G, B, C, Y, M; magenta = pheromone).
 enum class BlobColour { kRed, kGreen, kBlue, kCyan, kYellow, kMagenta };
@@ -65,4 +67,45 @@ inline constexpr double kFrontFov = 0.26;          ///< rad: half-width of the "
 /// The angles RM 4.1 reports for the 8 proximity sensors (docs/original.md §1).
 std::array<double, 8> rm41_proximity_angles();
 
+/// RM 4.1's ground filter: the last `window` readings of the 3 ground sensors; black (0) if
+/// more than `majority` of the 3 x window values are below `black`, white (1) if more than
+/// `majority` are above `white`, grey (0.5) otherwise. The history starts white (RM 4.1 pads it
+/// so).
+class GroundFilter {
+ public:
+  explicit GroundFilter(int window = 5)
+      : window_(window), history_(static_cast<std::size_t>(3 * window), 1.0) {}
+  /// Adds one reading of each sensor and returns the filtered value.
+  double add(const std::array<double, 3>& readings, int majority, double black, double white) {
+    for (int j = 0; j < 3; ++j) {
+      history_[static_cast<std::size_t>(j * window_ + head_)] = readings[static_cast<std::size_t>(j)];
+    }
+    head_ = (head_ + 1) % window_;
+    int below = 0, above = 0;
+    for (double v : history_) {
+      if (v < black) ++below;
+      if (v > white) ++above;
+    }
+    return below > majority ? 0.0 : above > majority ? 1.0 : 0.5;
+  }
+
+ private:
+  int window_;
+  int head_ = 0;
+  std::vector<double> history_;  // 3 sensors x window, sensor-major ring buffers
+};
+
+}  // namespace habanero::epuck
+
+namespace habanero::automode {
+// The control software names the interface as its own.
+using epuck::BlobColour;
+using epuck::kBlobMaxDistance;
+using epuck::kBlobMinDistance;
+using epuck::kFrontFov;
+using epuck::kMaxWheelSpeed;
+using epuck::Rm41Blob;
+using epuck::rm41_proximity_angles;
+using epuck::Rm41Input;
+using epuck::Rm41Output;
 }  // namespace habanero::automode

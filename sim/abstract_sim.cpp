@@ -1,4 +1,4 @@
-#include "automode/abstract_sim.h"
+#include "sim/abstract_sim.h"
 
 #include <algorithm>
 #include <cmath>
@@ -159,7 +159,7 @@ AbstractSimulation::Robot::Robot(std::uint64_t seed, int index, int ground_windo
       ground_random(seed, stream_name(index, "ground")),
       // RM 4.1 pads the ground history with white, so a robot starting on black reads white,
       // then grey, before black.
-      ground_history(static_cast<std::size_t>(3 * ground_window), 1.0) {}
+      ground_filter(ground_window) {}
 
 AbstractSimulation::AbstractSimulation(const AbstractProfile& profile,
                                        const epuck::EpuckModel& robot,
@@ -616,7 +616,7 @@ double AbstractSimulation::cast_ray(const Eigen::Vector2d& o, const Eigen::Vecto
 }
 
 void AbstractSimulation::sense_ground(Robot& r) {
-  const int window = model_of(r).ground_window;
+  std::array<double, 3> readings{};
   const double c = std::cos(r.yaw), s = std::sin(r.yaw);
   for (int j = 0; j < 3; ++j) {
     const Eigen::Vector2d& g = model_of(r).ground_positions[static_cast<std::size_t>(j)];
@@ -628,15 +628,10 @@ void AbstractSimulation::sense_ground(Robot& r) {
       v = std::clamp(v + r.ground_random.uniform(-model_of(r).ground_noise, model_of(r).ground_noise), 0.0,
                      1.0);
     }
-    r.ground_history[static_cast<std::size_t>(j * window + r.ground_head)] = v;
+    readings[static_cast<std::size_t>(j)] = v;
   }
-  r.ground_head = (r.ground_head + 1) % window;
-  int black = 0, white = 0;
-  for (double v : r.ground_history) {
-    if (v < model_of(r).ground_black) ++black;
-    if (v > model_of(r).ground_white) ++white;
-  }
-  r.ground = black > model_of(r).ground_majority ? 0.0 : white > model_of(r).ground_majority ? 1.0 : 0.5;
+  const auto& m = model_of(r);
+  r.ground = r.ground_filter.add(readings, m.ground_majority, m.ground_black, m.ground_white);
 }
 
 void AbstractSimulation::sense_blobs(int i) {

@@ -3,7 +3,7 @@
 // omnidirectional camera with the perception pipeline a real robot runs.
 #include <memory>
 
-#include "automode/simulation.h"
+#include "sim/simulation.h"
 #include "robots/epuck/swarm.h"
 
 namespace habanero::automode {

@@ -1,4 +1,4 @@
-#include "automode/physics_sim.h"
+#include "sim/physics_sim.h"
 
 #include <stdexcept>
 #include <string>

@@ -1,6 +1,6 @@
 #include "core/format.h"
-#include "automode/replay.h"
-#include "automode/iterated_race.h"
+#include "design/replay.h"
+#include "design/iterated_race.h"
 
 #include <algorithm>
 #include <charconv>
@@ -12,7 +12,7 @@
 #include <string>
 #include <utility>
 
-#include "automode/race_stats.h"
+#include "design/race_stats.h"
 #include "core/error.h"
 
 namespace habanero::automode {

@@ -73,7 +73,7 @@
 #include <utility>
 #include <vector>
 
-#include "automode/param_space.h"
+#include "design/param_space.h"
 #include "core/random.h"
 
 namespace habanero::automode {

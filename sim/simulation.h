@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "automode/rm41.h"
+#include "robots/epuck/rm41.h"
 #include "world/arena.h"
 
 namespace habanero::automode {

@@ -1,4 +1,4 @@
-#include "automode/race_stats.h"
+#include "design/race_stats.h"
 
 #include <algorithm>
 #include <boost/math/distributions/chi_squared.hpp>

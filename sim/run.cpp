@@ -1,4 +1,4 @@
-#include "automode/run.h"
+#include "sim/run.h"
 
 #include <cmath>
 #include <cstdio>

@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "automode/controller.h"
-#include "automode/mission.h"
-#include "automode/simulation.h"
+#include "missions/mission.h"
+#include "sim/simulation.h"
 
 namespace habanero::automode {
 
