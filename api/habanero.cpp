@@ -127,7 +127,7 @@ MissionResult run_one(const app::ModelSet& models, const app::RunSetup& setup,
   automode::StepObserver observer;
   if (record) observer = [&](const automode::SwarmSimulation& sim, const std::vector<int>&) { snapshot(sim); };
   const auto r = automode::run_mission(*run.sim, models.mission.objective, run.events,
-                                       app::controller_factory(choice, models.modules),
+                                       app::controller_factory(choice, models),
                                        setup.seed, run.steps, observer);
   out.score = r.score;
   out.cost = r.cost;

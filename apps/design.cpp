@@ -288,7 +288,7 @@ double evaluate_controller(const ModelSet& models, const RunSetup& base, const M
   setup.seed = task.seed;
   auto run = prepare_run(models, setup, c.needs_camera());
   return automode::run_mission(*run.sim, models.mission.objective, run.events,
-                               controller_factory(c, models.modules), task.seed, run.steps, {}, stop)
+                               controller_factory(c, models), task.seed, run.steps, {}, stop)
       .cost;
 }
 

@@ -168,7 +168,7 @@ EvaluationRow evaluate_one(const ModelSet& models, const RunSetup& base,
   const auto t0 = std::chrono::steady_clock::now();
   auto run = prepare_run(models, setup, line.choice.needs_camera());
   const auto r = automode::run_mission(*run.sim, models.mission.objective, run.events,
-                                       controller_factory(line.choice, models.modules), setup.seed,
+                                       controller_factory(line.choice, models), setup.seed,
                                        run.steps, {}, stop);
   EvaluationRow row;
   row.label = line.label;

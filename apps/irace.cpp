@@ -141,7 +141,7 @@ double run_target(const ModelSources& base, const RunSetup& base_setup,
   setup.seed = seed;
   auto run = prepare_run(models, setup, c.needs_camera());
   return automode::run_mission(*run.sim, models.mission.objective, run.events,
-                               controller_factory(c, models.modules), seed, run.steps)
+                               controller_factory(c, models), seed, run.steps)
       .cost;
 }
 

@@ -14,30 +14,33 @@ namespace {
 // Constant wheels and UV for --wheels runs: the foundation's test controller.
 class ConstantController : public automode::Controller {
  public:
-  explicit ConstantController(const ControllerChoice& c) : c_(c) {}
+  ConstantController(const ControllerChoice& c, double control_step)
+      : c_(c), control_step_(control_step) {}
   void step(const automode::Rm41Input&, automode::Rm41Output& out) override {
     out.left = c_.left;
     out.right = c_.right;
-    out.uv_leds = static_cast<double>(steps_) * 0.1 < c_.uv_for ? c_.uv_leds : 0;
+    out.uv_leds = static_cast<double>(steps_) * control_step_ < c_.uv_for ? c_.uv_leds : 0;
     ++steps_;
   }
 
  private:
   ControllerChoice c_;
+  double control_step_;
   long steps_ = 0;
 };
 
 }  // namespace
 
 automode::ControllerFactory controller_factory(const ControllerChoice& choice,
-                                               const automode::ModuleOptions& profile_modules) {
-  automode::ModuleOptions modules = profile_modules;
+                                               const ModelSet& models) {
+  automode::ModuleOptions modules = models.modules;
   modules.legacy_waggle = modules.legacy_waggle || choice.modules.legacy_waggle;
-  return [choice, modules](int, core::RandomStream random)
+  const double control_step = models.physics.control_step;
+  return [choice, modules, control_step](int, core::RandomStream random)
              -> std::unique_ptr<automode::Controller> {
     switch (choice.kind) {
       case ControllerChoice::Kind::kWheels:
-        return std::make_unique<ConstantController>(choice);
+        return std::make_unique<ConstantController>(choice, control_step);
       case ControllerChoice::Kind::kFsm:
         return std::make_unique<automode::FsmController>(choice.fsm, random, modules);
       case ControllerChoice::Kind::kNetwork:

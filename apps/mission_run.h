@@ -58,9 +58,10 @@ inline constexpr double kMaxDuration = 1e6;
 
 PreparedRun prepare_run(const ModelSet& models, const RunSetup& setup, bool cameras);
 
-/// Controllers for `choice`, their modules with the profile's semantics (`profile_modules`,
-/// ModelSet::modules); --legacy-waggle (choice.modules.legacy_waggle) adds the original Waggle.
+/// Controllers for `choice`, their modules with the profile's semantics (ModelSet::modules);
+/// --legacy-waggle (choice.modules.legacy_waggle) adds the original Waggle. The wheels
+/// controller's UV timer counts the models' control steps.
 automode::ControllerFactory controller_factory(const ControllerChoice& choice,
-                                               const automode::ModuleOptions& profile_modules);
+                                               const ModelSet& models);
 
 }  // namespace habanero::app

@@ -178,7 +178,7 @@ nlohmann::json run_score(const ScoreOptions& o) {
 
   nlohmann::json j;
   j["mission"] = models.scenario.name;
-  j["objective"] = automode::to_string(models.mission.objective.kind);
+  j["objective"] = models.mission.objective.kind;
   j["sense"] = automode::to_string(models.mission.objective.sense);
   j["score"] = objective.score();
   j["cost"] = objective.cost();

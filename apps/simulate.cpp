@@ -233,7 +233,7 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
   };
   const auto result =
       automode::run_mission(*run.sim, models.mission.objective, run.events,
-                            controller_factory(c, models.modules), o.run.seed, run.steps, observer, o.stop);
+                            controller_factory(c, models), o.run.seed, run.steps, observer, o.stop);
   // Everything is produced before anything is renamed into place.
   auto put_bytes = [](core::AtomicFile& f, const std::vector<unsigned char>& bytes) {
     f.stream().write(reinterpret_cast<const char*>(bytes.data()),
@@ -296,7 +296,7 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
   j["mission"] = models.scenario.name;
   j["seed"] = o.run.seed;
   j["score"] = result.score;
-  j["objective"] = automode::to_string(models.mission.objective.kind);
+  j["objective"] = models.mission.objective.kind;
   j["sense"] = automode::to_string(models.mission.objective.sense);
   j["cost"] = result.cost;
   j["steps"] = result.steps;

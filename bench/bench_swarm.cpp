@@ -137,7 +137,7 @@ void missions(int runs) {
           const auto t0 = std::chrono::steady_clock::now();
           auto run = app::prepare_run(m, setup, c.needs_camera());
           automode::run_mission(*run.sim, m.mission.objective, run.events,
-                                app::controller_factory(c, m.modules), setup.seed, run.steps);
+                                app::controller_factory(c, m), setup.seed, run.steps);
           best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() -
                                                               t0)
                                     .count());

@@ -352,15 +352,21 @@ std::string ModelNode::text(const char* attribute, std::string fallback) const {
 std::string ModelNode::choice(const char* attribute,
                               std::initializer_list<std::string_view> options,
                               std::optional<std::string> fallback) const {
+  return choice(attribute, std::vector<std::string>(options.begin(), options.end()),
+                std::move(fallback));
+}
+
+std::string ModelNode::choice(const char* attribute, const std::vector<std::string>& options,
+                              std::optional<std::string> fallback) const {
   const char* v = raw(attribute, !fallback.has_value());
-  if (!v) return fallback.value_or(options.size() ? std::string(*options.begin()) : "");
-  for (auto o : options) {
+  if (!v) return fallback.value_or(options.empty() ? "" : options.front());
+  for (const auto& o : options) {
     if (o == v) return v;
   }
   std::string list;
-  for (auto o : options) list += std::string(list.empty() ? "" : ", ") + std::string(o);
+  for (const auto& o : options) list += (list.empty() ? "" : ", ") + o;
   attribute_error(attribute, "must be one of: " + list);
-  return std::string(*options.begin());
+  return options.empty() ? "" : options.front();
 }
 
 bool ModelNode::flag(const char* attribute, bool fallback) const {

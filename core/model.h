@@ -138,6 +138,9 @@ class ModelNode {
   /// One of `options`; `fallback` when absent (pass nullopt to make it required).
   std::string choice(const char* attribute, std::initializer_list<std::string_view> options,
                      std::optional<std::string> fallback = std::nullopt) const;
+  /// The same with options known at run time (a registry's keys).
+  std::string choice(const char* attribute, const std::vector<std::string>& options,
+                     std::optional<std::string> fallback = std::nullopt) const;
   bool flag(const char* attribute, bool fallback) const;
   bool has(const char* attribute) const;
 

@@ -7,19 +7,9 @@
 
 #include "core/error.h"
 #include "core/random.h"
+#include "missions/objective.h"
 
 namespace habanero::automode {
-
-const char* to_string(ObjectiveKind k) {
-  switch (k) {
-    case ObjectiveKind::kNone: return "none";
-    case ObjectiveKind::kAggregation: return "aggregation";
-    case ObjectiveKind::kDecisionMaking: return "decision-making";
-    case ObjectiveKind::kRendezvous: return "rendezvous-point";
-    case ObjectiveKind::kStop: return "stop";
-  }
-  return "none";
-}
 
 const char* to_string(Sense s) { return s == Sense::kMinimise ? "minimise" : "maximise"; }
 
@@ -80,32 +70,14 @@ MissionModel load_mission_model(const core::ModelDocument& document) {
   }
 
   if (auto o = root.optional_child("objective")) {
-    const std::string kind =
-        o->choice("kind", {"aggregation", "decision-making", "rendezvous-point", "stop"});
+    // The kinds of the objective registry (missions/objective.h).
+    const std::string kind = o->choice("kind", objective_kinds());
     auto& obj = m.objective;
-    if (kind == "aggregation") {
-      obj.kind = ObjectiveKind::kAggregation;
-      obj.sense = Sense::kMinimise;
-      obj.legacy_normalisation =
-          o->choice("normalisation", {"pairs", "robots"}, "pairs") == "robots";
-    } else if (kind == "decision-making") {
-      obj.kind = ObjectiveKind::kDecisionMaking;
-      obj.sense = Sense::kMaximise;
-    } else if (kind == "rendezvous-point") {
-      obj.kind = ObjectiveKind::kRendezvous;
-      obj.sense = Sense::kMaximise;
-    } else {
-      obj.kind = ObjectiveKind::kStop;
-      obj.sense = Sense::kMinimise;
-      obj.moving_threshold = o->number("moving_threshold", 0.0005, Range::positive());
-      if (!m.random_light) o->error("<objective kind=\"stop\"> needs <lights><random .../>");
-    }
     for (const auto& r : o->children("region")) obj.regions.push_back(read_region(r));
-    if ((obj.kind == ObjectiveKind::kDecisionMaking && obj.regions.empty()) ||
-        (obj.kind == ObjectiveKind::kRendezvous && obj.regions.size() != 1)) {
-      o->error("<objective kind=\"" + kind + "\"> needs " +
-               (obj.kind == ObjectiveKind::kRendezvous ? "exactly one" : "at least one") +
-               " <region>");
+    if (const ObjectiveType* type = find_objective(kind)) {
+      obj.kind = kind;
+      obj.sense = type->sense;
+      if (type->read) type->read(*o, m, obj);
     }
   }
   reader.finish();
@@ -164,62 +136,6 @@ world::ArenaModel lit_arena(const MissionModel& mission, const MissionEvents& ev
     b.schedule.push_back({events.event_time, mission.random_light->colour});
   }
   return arena;
-}
-
-Objective::Objective(const ObjectiveModel& model, const MissionEvents& events)
-    : model_(model), events_(events) {}
-
-void Objective::start(const std::vector<Eigen::Vector2d>& positions) {
-  previous_ = positions;
-  last_ = positions;
-}
-
-void Objective::observe(double t, const std::vector<Eigen::Vector2d>& p) {
-  const int n = static_cast<int>(p.size());
-  switch (model_.kind) {
-    case ObjectiveKind::kNone:
-      break;
-    case ObjectiveKind::kAggregation: {
-      double total = 0;
-      for (int i = 0; i < n; ++i) {
-        for (int j = i + 1; j < n; ++j) total += (p[i] - p[j]).norm();
-      }
-      const double pairs = n * (n - 1) / 2.0;
-      sum_ += model_.legacy_normalisation ? total / n : (pairs > 0 ? total / pairs : 0.0);
-      break;
-    }
-    case ObjectiveKind::kDecisionMaking:
-      for (const auto& q : p) {
-        for (const auto& r : model_.regions) {
-          if (r.contains(q)) {
-            sum_ += r.weight;
-            break;
-          }
-        }
-      }
-      break;
-    case ObjectiveKind::kRendezvous:
-      break;  // scored from the final positions
-    case ObjectiveKind::kStop: {
-      for (int i = 0; i < n && i < static_cast<int>(previous_.size()); ++i) {
-        const bool moving = (p[i] - previous_[i]).norm() > model_.moving_threshold;
-        // Before the signal every stopped robot counts, after it every moving one.
-        sum_ += t <= events_.event_time ? (moving ? 0 : 1) : (moving ? 1 : 0);
-      }
-      break;
-    }
-  }
-  previous_ = p;
-  last_ = p;
-}
-
-double Objective::score() const {
-  if (model_.kind == ObjectiveKind::kRendezvous) {
-    int in = 0;
-    for (const auto& q : last_) in += model_.regions.front().contains(q) ? 1 : 0;
-    return in - (static_cast<int>(last_.size()) - in);
-  }
-  return sum_;
 }
 
 }  // namespace habanero::automode

@@ -2,6 +2,8 @@
 // Missions (docs/original.md §5): a scenario (arena, robots, duration, start region), lit blocks
 // with their schedules, and an objective function. Loaded from models/missions/*.xml.
 #include <Eigen/Core>
+#include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -12,10 +14,8 @@
 
 namespace habanero::automode {
 
-enum class ObjectiveKind { kNone, kAggregation, kDecisionMaking, kRendezvous, kStop };
 enum class Sense { kMinimise, kMaximise };
 
-const char* to_string(ObjectiveKind k);
 const char* to_string(Sense s);
 
 /// Axis-aligned region of the floor (bounds may be infinite), metres.
@@ -46,7 +46,9 @@ struct RandomLight {
 };
 
 struct ObjectiveModel {
-  ObjectiveKind kind = ObjectiveKind::kNone;
+  /// The <objective kind> of the mission file, a key of the objective registry
+  /// (missions/objective.h); "none" for a mission without objective.
+  std::string kind = "none";
   Sense sense = Sense::kMinimise;
   /// Decision making: the weighted regions; rendezvous: the "in" region (first).
   std::vector<Region> regions;
@@ -55,6 +57,8 @@ struct ObjectiveModel {
   bool legacy_normalisation = false;
   /// STOP: a robot moved if it was displaced more than this since the previous step, m.
   double moving_threshold = 0.0005;
+  /// Further numbers of a registered kind's own (its reader fills them).
+  std::map<std::string, double> parameters;
 };
 
 struct MissionModel {
@@ -82,26 +86,37 @@ MissionEvents draw_events(const MissionModel& mission, const world::ArenaModel& 
 world::ArenaModel lit_arena(const MissionModel& mission, const MissionEvents& events,
                             world::ArenaModel arena);
 
-/// Accumulates the objective over a run; observe() after every control step.
+/// One kind of objective function over a run (missions/objective.h registers them).
+class ObjectiveFunction {
+ public:
+  virtual ~ObjectiveFunction() = default;
+  /// Positions at t = 0, before the first control step.
+  virtual void start(const std::vector<Eigen::Vector2d>& positions) { (void)positions; }
+  /// Positions of every robot at the end of the control step that ended at time t.
+  virtual void observe(double t, const std::vector<Eigen::Vector2d>& positions) = 0;
+  /// The objective's value F.
+  virtual double score() const = 0;
+};
+
+/// Accumulates the mission's objective over a run: the registered function of its kind.
+/// observe() after every control step.
 class Objective {
  public:
+  /// Throws core::ModelError for a kind no objective is registered under.
   Objective(const ObjectiveModel& model, const MissionEvents& events);
-  /// Positions at t = 0, before the first control step.
-  void start(const std::vector<Eigen::Vector2d>& positions);
-  /// Positions of every robot at the end of the control step that ended at time t.
-  void observe(double t, const std::vector<Eigen::Vector2d>& positions);
+  void start(const std::vector<Eigen::Vector2d>& positions) { function_->start(positions); }
+  void observe(double t, const std::vector<Eigen::Vector2d>& positions) {
+    function_->observe(t, positions);
+  }
   /// The objective's value F (to be minimised or maximised as model().sense says).
-  double score() const;
+  double score() const { return function_->score(); }
   /// The value to minimise: F or -F (what irace reads).
   double cost() const { return model_.sense == Sense::kMinimise ? score() : -score(); }
   const ObjectiveModel& model() const { return model_; }
 
  private:
   ObjectiveModel model_;
-  MissionEvents events_;
-  double sum_ = 0.0;
-  std::vector<Eigen::Vector2d> last_;
-  std::vector<Eigen::Vector2d> previous_;
+  std::unique_ptr<ObjectiveFunction> function_;
 };
 
 }  // namespace habanero::automode

@@ -82,7 +82,7 @@ Outcome run(const std::string& mission, const std::string& fsm_string, bool alwa
   setup.seed = 4;
   setup.duration = duration;
   auto prepared = app::prepare_run(models, setup, true);
-  auto inner = app::controller_factory(choice, models.modules);
+  auto inner = app::controller_factory(choice, models);
   ControllerFactory factory = [&](int i, core::RandomStream r) -> std::unique_ptr<Controller> {
     auto c = inner(i, std::move(r));
     if (always) return std::make_unique<AlwaysLooks>(std::move(c));

@@ -7,6 +7,7 @@
 
 #include "apps/model_set.h"
 #include "missions/mission.h"
+#include "missions/objective.h"
 #include "core/error.h"
 
 namespace habanero::automode {
@@ -23,7 +24,7 @@ app::ModelSet mission(const std::string& name) {
 
 TEST(Objective, AggregationIsTheSumOfMeanPairwiseDistances) {
   ObjectiveModel m;
-  m.kind = ObjectiveKind::kAggregation;
+  m.kind = "aggregation";
   Objective o(m, {});
   o.start({V(0, 0), V(1, 0), V(0, 1)});
   // Step 1: a 3-4-5 triangle: pairs 3, 4, 5 -> mean 4. Step 2: all at one point -> 0.
@@ -146,6 +147,61 @@ TEST(Mission, ObjectiveErrorsNameTheLine) {
     EXPECT_THAT(e.what(), HasSubstr("m.xml:5: <objective kind=\"rendezvous-point\"> needs exactly "
                                     "one <region>"));
     EXPECT_THAT(e.what(), HasSubstr("m.xml:6: <objective> may appear only once"));
+  }
+}
+
+// A new objective kind: registered once, then named by mission files like the built-in ones.
+class FarthestX : public ObjectiveFunction {
+ public:
+  explicit FarthestX(double scale) : scale_(scale) {}
+  void observe(double, const std::vector<Eigen::Vector2d>& p) override {
+    for (const auto& q : p) best_ = std::max(best_, q.x());
+  }
+  double score() const override { return scale_ * best_; }
+
+ private:
+  double scale_;
+  double best_ = -1e300;
+};
+
+TEST(Mission, ANewObjectiveKindIsRegisteredAndRead) {
+  register_objective("test-farthest-x",
+                     {Sense::kMaximise,
+                      [](const core::ModelNode& node, const MissionModel&, ObjectiveModel& m) {
+                        m.parameters["scale"] = node.number("scale", 1.0, core::Range::positive());
+                      },
+                      [](const ObjectiveModel& m, const MissionEvents&) {
+                        return std::make_unique<FarthestX>(m.parameters.at("scale"));
+                      }});
+  EXPECT_THROW(register_objective("test-farthest-x", {Sense::kMaximise, {}, {}}), core::UsageError);
+  EXPECT_THROW(register_objective("aggregation",
+                                  {Sense::kMaximise, {},
+                                   [](const ObjectiveModel&, const MissionEvents&) {
+                                     return std::unique_ptr<ObjectiveFunction>();
+                                   }}),
+               core::UsageError);
+  const std::string text =
+      "<mission name=\"m\">\n<arena file=\"" HABANERO_MODELS_DIR "/arenas/octagon.xml\"/>\n"
+      "<run robots=\"2\" duration=\"10\"/>\n<start shape=\"ellipse\" x=\"0\" y=\"0\" "
+      "half_x=\"0.3\" half_y=\"0.3\"/>\n<objective kind=\"test-farthest-x\" scale=\"2\"/>\n"
+      "</mission>\n";
+  const auto m = load_mission_model(core::ModelDocument::parse(text, "m.xml"));
+  EXPECT_EQ(m.objective.kind, "test-farthest-x");
+  Objective o(m.objective, {});
+  o.observe(0.1, {V(0.1, 0), V(-0.3, 0)});
+  o.observe(0.2, {V(0.2, 0), V(0.05, 0)});
+  EXPECT_DOUBLE_EQ(o.score(), 0.4);
+  EXPECT_DOUBLE_EQ(o.cost(), -0.4) << "maximised";
+  // An unknown kind names the registered ones.
+  std::string bad = text;
+  bad.replace(bad.find("test-farthest-x"), 15, "test-nowhere-xx");
+  try {
+    load_mission_model(core::ModelDocument::parse(bad, "m.xml"));
+    FAIL() << "accepted";
+  } catch (const core::ModelError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("m.xml:5: <objective> attribute 'kind' = 'test-nowhere-xx': "
+                                    "must be one of: aggregation, decision-making,"));
+    EXPECT_THAT(e.what(), HasSubstr("test-farthest-x"));
   }
 }
 
