@@ -1,5 +1,7 @@
 #include "automode/fsm_string.h"
 
+#include "core/format.h"
+
 #include <algorithm>
 #include <array>
 #include <charconv>
@@ -182,17 +184,7 @@ std::optional<Key> parse_key(std::string_view text) {
 // Number formatting: shortest text that reads back to the same double, fixed notation, at
 // least one decimal so that reals look like reals ("1.0", as in the reference example).
 
-std::string format_real(double v) {
-  // Values are in [0, 1]: the longest shortest-fixed form is that of the smallest subnormal,
-  // "0." + 323 zeros + "5"; 512 bytes cover it.
-  std::array<char, 512> buffer{};
-  const auto result =
-      std::to_chars(buffer.data(), buffer.data() + buffer.size(), v, std::chars_format::fixed);
-  if (result.ec != std::errc{}) throw FsmError("FSM spec: cannot format real number");
-  std::string s(buffer.data(), result.ptr);
-  if (s.find('.') == std::string::npos) s += ".0";
-  return s;
-}
+std::string format_real(double v) { return core::shortest_fixed(v, true); }
 
 // ---------------------------------------------------------------------------------------------
 // The parser.

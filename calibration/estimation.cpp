@@ -1,5 +1,7 @@
 #include "calibration/estimation.h"
 
+#include "core/format.h"
+
 #include <boost/math/distributions/normal.hpp>
 
 #include <optional>
@@ -182,10 +184,8 @@ double normal_quantile(double p) {
 }
 
 std::string format_number(double v, int digits) {
-  if (std::isnan(v)) return "n/a";
-  char buffer[40];
-  std::snprintf(buffer, sizeof buffer, "%.*g", digits, v);
-  return buffer;
+  // The project's formatter, with "n/a" for a value a report does not have.
+  return std::isnan(v) ? "n/a" : core::format_number(v, digits);
 }
 
 const ParameterEstimate* FitSummary::find(std::string_view name) const {

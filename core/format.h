@@ -15,6 +15,35 @@ inline std::string shortest_number(double v) {
   return std::string(buffer, result.ptr);
 }
 
+/// The shortest fixed-notation text that reads back as exactly `v` ("0.0205", never "2.05e-02");
+/// `force_decimal` adds ".0" to an integral value so that a real looks like a real ("1.0"), as
+/// FSM strings and irace's parameter files write them. Any finite double fits the buffer.
+inline std::string shortest_fixed(double v, bool force_decimal = false) {
+  char buffer[512];
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, v, std::chars_format::fixed);
+  if (result.ec != std::errc{}) return "nan";
+  std::string text(buffer, result.ptr);
+  if (force_decimal && text.find('.') == std::string::npos) text += ".0";
+  return text;
+}
+
+/// `v` with exactly `decimals` decimals ("3.50"); "nan" if it does not fit.
+inline std::string fixed_number(double v, int decimals) {
+  char buffer[64];
+  const auto r = std::to_chars(buffer, buffer + sizeof buffer, v, std::chars_format::fixed, decimals);
+  if (r.ec != std::errc()) return "nan";
+  return std::string(buffer, r.ptr);
+}
+
+/// `v` in %g style with `digits` significant digits ("0.0205", "1e-09"); "nan" if it does not
+/// fit.
+inline std::string general_number(double v, int digits) {
+  char buffer[64];
+  const auto r = std::to_chars(buffer, buffer + sizeof buffer, v, std::chars_format::general, digits);
+  if (r.ec != std::errc()) return "nan";
+  return std::string(buffer, r.ptr);
+}
+
 /// 16 lower-case hex digits of a 64-bit value (hashes: FNV-1a of model files, journals, data).
 inline std::string hex64(unsigned long long v) {
   static const char digits[] = "0123456789abcdef";
@@ -35,6 +64,7 @@ inline std::string csv_field(const std::string& s) {
   return out + "\"";
 }
 
+/// `v` in %g style with `significant_digits` digits, for messages ("0.0205", "1e-09").
 inline std::string format_number(double v, int significant_digits = 10) {
   std::ostringstream s;
   s.precision(significant_digits);

@@ -1,5 +1,7 @@
 #include "design/param_space.h"
 
+#include "core/format.h"
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -14,15 +16,7 @@ namespace {
 
 using core::UsageError;
 
-// Shortest text that reads back to the same double, in fixed notation; `force_decimal` adds
-// ".0" to integral values so that reals look like reals ("1.0").
-std::string number(double v, bool force_decimal) {
-  char buffer[64];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, v, std::chars_format::fixed);
-  std::string text(buffer, result.ptr);
-  if (force_decimal && text.find('.') == std::string::npos) text += ".0";
-  return text;
-}
+std::string number(double v, bool force_decimal) { return core::shortest_fixed(v, force_decimal); }
 
 std::string value_text(const ParamDef& def, double v) {
   switch (def.type) {

@@ -1,5 +1,7 @@
 #include "study/plots.h"
 
+#include "core/format.h"
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -137,21 +139,9 @@ void check_size(const FigureSize& size) {
   }
 }
 
-std::string fixed(double value, int decimals) {
-  char buffer[64];
-  const auto r =
-      std::to_chars(buffer, buffer + sizeof buffer, value, std::chars_format::fixed, decimals);
-  if (r.ec != std::errc()) return "nan";
-  return std::string(buffer, r.ptr);
-}
+std::string fixed(double value, int decimals) { return core::fixed_number(value, decimals); }
 
-std::string general(double value, int digits) {
-  char buffer[64];
-  const auto r =
-      std::to_chars(buffer, buffer + sizeof buffer, value, std::chars_format::general, digits);
-  if (r.ec != std::errc()) return "nan";
-  return std::string(buffer, r.ptr);
-}
+std::string general(double value, int digits) { return core::general_number(value, digits); }
 
 // A coordinate of the SVG: two decimals, no trailing zeros.
 std::string coordinate(double value) {
