@@ -7,6 +7,7 @@
 #include <functional>
 #include <span>
 
+#include "core/pose.h"
 #include "optics/camera_model.h"
 
 namespace habanero::optics {
@@ -102,10 +103,6 @@ struct CameraScene {
 /// taken as upright and at its mount height: the e-puck on its skids tilts by about a degree when
 /// it accelerates, which moves a floor point seen at 30 cm by about 5 % (1.4 real-image pixels,
 /// half a radial column at the default sampling), so pitch and roll are ignored.
-struct ViewerPose {
-  double x = 0.0;
-  double y = 0.0;
-  double yaw = 0.0;
-};
+using ViewerPose = core::Pose2;
 
 }  // namespace habanero::optics

@@ -23,6 +23,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/pose.h"
 #include "optics/uv_footprint.h"
 #include "photochromic/field.h"
 
@@ -30,11 +31,7 @@ namespace habanero::optics {
 
 /// Position and heading of a robot on the floor: the point under the midpoint of its wheel
 /// axle (metres, world frame) and the angle of its x axis from the world x axis (radians).
-struct PlanarPose {
-  double x = 0.0;
-  double y = 0.0;
-  double yaw = 0.0;
-};
+using PlanarPose = core::Pose2;
 
 /// The geometry of a floor field's grid: cell (ix, iy) spans [x_min + ix c, x_min + (ix+1) c) ×
 /// [y_min + iy c, y_min + (iy+1) c).

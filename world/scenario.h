@@ -7,15 +7,14 @@
 #include <vector>
 
 #include "core/model.h"
+#include "core/pose.h"
 #include "core/random.h"
 #include "world/arena.h"
 
 namespace habanero::world {
 
 /// Planar pose: position in metres, yaw in radians (counter-clockwise from +x).
-struct Pose2 {
-  double x = 0.0, y = 0.0, yaw = 0.0;
-};
+using Pose2 = core::Pose2;
 
 struct StartRegion {
   /// kEllipse, kRectangle: uniform inside. kRing: the original loop functions' formula for
