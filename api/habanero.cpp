@@ -16,7 +16,7 @@
 #include <thread>
 
 #include "apps/mission_run.h"
-#include "apps/model_set.h"
+#include "sim/model_set.h"
 #include "automode/evopheromone.h"
 #include "automode/fsm_string.h"
 #include "sim/physics_sim.h"

@@ -6,9 +6,9 @@ add_library(habanero_app
   journal.cpp
   media.cpp
   mission_run.cpp
+  validate.cpp
   mpi_backend.cpp
   model_draws.cpp
-  model_set.cpp
   realities.cpp
   report.cpp
   score.cpp

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "apps/mission_run.h"
-#include "apps/model_set.h"
+#include "sim/model_set.h"
 #include "apps/mpi_backend.h"
 
 namespace habanero::app {

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "apps/mission_run.h"
-#include "apps/model_set.h"
+#include "sim/model_set.h"
 
 namespace habanero::app {
 

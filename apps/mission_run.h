@@ -6,7 +6,7 @@
 #include <optional>
 #include <string>
 
-#include "apps/model_set.h"
+#include "sim/model_set.h"
 #include "automode/evopheromone.h"
 #include "automode/fsm_spec.h"
 #include "sim/run.h"

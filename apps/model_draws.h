@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "apps/model_set.h"
+#include "sim/model_set.h"
 #include "study/perturbation.h"
 
 namespace habanero::app {

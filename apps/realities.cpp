@@ -8,7 +8,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "apps/model_set.h"
+#include "sim/model_set.h"
+#include "apps/validate.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/format.h"

@@ -10,7 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "apps/model_set.h"
+#include "sim/model_set.h"
 
 namespace habanero::app {
 

@@ -7,7 +7,7 @@
 #include <string>
 
 #include "apps/mission_run.h"
-#include "apps/model_set.h"
+#include "sim/model_set.h"
 #include "robots/epuck/swarm.h"
 
 namespace habanero::app {

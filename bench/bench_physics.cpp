@@ -18,7 +18,7 @@
 
 #include "bench/start.h"
 #include "core/allocator.h"
-#include "apps/model_set.h"
+#include "sim/model_set.h"
 #include "core/model.h"
 #include "core/random.h"
 #include "robots/epuck/swarm.h"

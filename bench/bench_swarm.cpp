@@ -20,7 +20,7 @@
 #include "bench/start.h"
 #include "core/allocator.h"
 #include "apps/mission_run.h"
-#include "apps/model_set.h"
+#include "sim/model_set.h"
 #include "automode/fsm_string.h"
 #include "sim/physics_sim.h"
 

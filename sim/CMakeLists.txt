@@ -3,6 +3,7 @@
 # and the mission loop that runs controllers and observes the objective (run.h).
 add_library(habanero_sim
   abstract_sim.cpp
+  model_set.cpp
   physics_sim.cpp
   run.cpp
 )

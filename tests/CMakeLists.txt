@@ -22,8 +22,8 @@ habanero_test(test_core SOURCES core/test_model.cpp core/test_random.cpp core/te
 habanero_test(test_epuck SOURCES epuck/test_motion.cpp epuck/test_sensors.cpp
               epuck/test_determinism.cpp epuck/test_models.cpp
               epuck/test_calibrated_motion.cpp
-              LIBS habanero_app habanero_calibration LABELS epuck)
-habanero_test(test_world SOURCES world/test_arena.cpp LIBS habanero_app LABELS world)
+              LIBS habanero_sim habanero_calibration LABELS epuck)
+habanero_test(test_world SOURCES world/test_arena.cpp LIBS habanero_sim LABELS world)
 habanero_test(test_behaviours SOURCES automode/test_behaviours.cpp automode/test_trail_fade.cpp
               LIBS habanero_app
               LABELS automode)

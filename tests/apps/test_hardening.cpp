@@ -2,6 +2,8 @@
 // test runs the reported command: it aborted, hung or exited 0 before its fix.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include "apps/validate.h"
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -687,6 +689,17 @@ TEST(Hardening, ValidateChecksAMissionsStartRegionAgainstItsArena) {
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_THAT(r.out, HasSubstr("<start>: the start region"));
   EXPECT_THAT(r.out, HasSubstr("reaches off the floor of arena"));
+}
+
+// `validate` accepts every shipped model file (moved here from tests/epuck: the check is the
+// command's, apps/validate.h).
+TEST(ShippedModels, AllValidate) {
+  for (const char* f : {"physics.xml", "epuck.xml", "arenas/open.xml", "arenas/octagon.xml",
+                        "missions/open.xml", "missions/octagon.xml"}) {
+    const auto problems =
+        habanero::app::validate_model_file(std::string(HABANERO_MODELS_DIR) + "/" + f);
+    EXPECT_TRUE(problems.empty()) << f << ": " << (problems.empty() ? "" : problems[0]);
+  }
 }
 
 }  // namespace

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "apps/model_set.h"
+#include "sim/model_set.h"
 #include "automode/controller.h"
 #include "automode/fsm_string.h"
 #include "sim/physics_sim.h"

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "apps/mission_run.h"
-#include "apps/model_set.h"
+#include "sim/model_set.h"
 #include "automode/controller.h"
 #include "automode/fsm_string.h"
 #include "sim/physics_sim.h"

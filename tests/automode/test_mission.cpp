@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "apps/model_set.h"
+#include "sim/model_set.h"
 #include "missions/mission.h"
 #include "missions/objective.h"
 #include "core/error.h"

@@ -5,7 +5,7 @@
 #include <vector>
 #include <numbers>
 
-#include "apps/model_set.h"
+#include "sim/model_set.h"
 #include "sim/physics_sim.h"
 
 namespace habanero::automode {

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "apps/model_set.h"
+#include "sim/model_set.h"
 #include "core/model.h"
 #include "robots/epuck/swarm.h"
 

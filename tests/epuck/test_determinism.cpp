@@ -4,7 +4,7 @@
 #include <sstream>
 #include <thread>
 
-#include "apps/simulate.h"
+#include "core/format.h"
 #include "tests/epuck/scene.h"
 
 namespace habanero::testing {
@@ -37,8 +37,13 @@ std::string run_trace(std::uint64_t seed, bool noise = true) {
   for (int k = 0; k < 200; ++k) {
     swarm.step(avoid);
     for (const auto& r : swarm.robots()) {
-      app::write_trace_row(out, {swarm.time(), r->index(), r->pose(), r->commanded_left(),
-                                 r->commanded_right()});
+      // Every number exactly (shortest round-trip text): equal texts are equal runs.
+      const auto p = r->pose();
+      for (double v : {swarm.time(), p.x, p.y, p.z, p.yaw, p.pitch, p.roll, r->commanded_left(),
+                       r->commanded_right()}) {
+        out << core::shortest_number(v) << ',';
+      }
+      out << r->index() << '\n';
     }
   }
   return out.str();

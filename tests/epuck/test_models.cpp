@@ -5,7 +5,7 @@
 #include <fstream>
 #include <regex>
 
-#include "apps/model_set.h"
+#include "sim/model_set.h"
 #include "core/error.h"
 #include "tests/epuck/scene.h"
 
@@ -34,14 +34,6 @@ std::string epuck_error(const std::string& text) {
     return e.what();
   }
   return "";
-}
-
-TEST(ShippedModels, AllValidate) {
-  for (const char* f : {"physics.xml", "epuck.xml", "arenas/open.xml", "arenas/octagon.xml",
-                        "missions/open.xml", "missions/octagon.xml"}) {
-    const auto problems = app::validate_model_file(std::string(HABANERO_MODELS_DIR) + "/" + f);
-    EXPECT_TRUE(problems.empty()) << f << ": " << (problems.empty() ? "" : problems[0]);
-  }
 }
 
 TEST(ShippedModels, OctagonHasTwentyWallBlocks) {

@@ -84,11 +84,11 @@ std::string robot_model_file(int k);
 std::filesystem::path resolve_mission(const std::filesystem::path& models_dir,
                                       const std::string& mission);
 
+/// Checks a fidelity profile document (models/profiles/*.xml) of either kind, with the abstract
+/// profile's physical ranges; throws ModelError.
+void check_profile(const core::ModelDocument& doc);
+
 /// Loads, overrides and compiles every document; throws ModelError / UsageError.
 ModelSet load_model_set(const ModelSources& sources);
-
-/// Checks one model file of any kind (by its root element) and returns every problem found,
-/// empty when it is valid. A mission file's arena is checked too.
-std::vector<std::string> validate_model_file(const std::filesystem::path& file);
 
 }  // namespace habanero::app
