@@ -241,8 +241,25 @@ ModelSet load_model_set(const ModelSources& sources) {
     }
   }
 
-  const auto hex = [](std::uint64_t v) { return core::hex64(v); };
   const bool abstract = set.profile_kind == "abstract";
+  if (abstract) {
+    // Calibrated motors are the physics profile's: the original ARGoS e-puck, which the abstract
+    // profile is, has none (docs/physics.md, "Motors"). Said once, whichever robots have them.
+    auto calibrated = [](const epuck::EpuckModel& r) {
+      return r.speed_factor != 1.0 || r.motor_time_constant != 0.0 || r.lateral_slip != 0.0;
+    };
+    bool motors = calibrated(set.robot);
+    for (const auto& r : set.robot_models) motors = motors || calibrated(r);
+    if (motors) {
+      set.warnings.push_back(
+          set.documents[kRobot].file() +
+          ": <motor> (speed_factor, time_constant, lateral_slip) is not simulated by the "
+          "abstract profile: the original ARGoS e-puck has no equivalent; use the physics "
+          "profile to run calibrated motors");
+    }
+  }
+
+  const auto hex = [](std::uint64_t v) { return core::hex64(v); };
   std::uint64_t h = core::fnv1a64("habanero-model-v1");
   for (int k = kPhysics; k <= kArena; ++k) {
     if (abstract && (k == kMaterial || k == kUv || k == kCamera)) continue;

@@ -114,4 +114,21 @@ TEST(ModelSet, UnknownOverridePathsAreRejected) {
 }
 
 }  // namespace
+TEST(ShippedModels, AbstractProfileSaysItDoesNotSimulateCalibratedMotors) {
+  auto says = [](const std::string& profile, const std::string& set) {
+    app::ModelSources s;
+    s.profile = profile;
+    if (!set.empty()) s.overrides = {set};
+    const auto m = app::load_model_set(s);
+    for (const auto& w : m.warnings) {
+      if (w.find("<motor>") != std::string::npos) return true;
+    }
+    return false;
+  };
+  EXPECT_TRUE(says("abstract", "epuck.motor.time_constant=0.05"));
+  EXPECT_TRUE(says("abstract", "epuck.motor.speed_factor=0.97"));
+  EXPECT_FALSE(says("abstract", "")) << "ideal motors: nothing to say";
+  EXPECT_FALSE(says("physics", "epuck.motor.time_constant=0.05")) << "simulated there";
+}
+
 }  // namespace habanero::testing
