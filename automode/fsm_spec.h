@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/uv_trail.h"
 
 namespace habanero::automode {
 
@@ -55,7 +56,7 @@ enum class TargetColour : int { kGreen = 2, kBlue = 3 };
 enum class FieldOfView : int { kFront = 0, kOmnidirectional = 1 };
 
 /// UV module setting (`phe`): 0 → off, 1 → thin trail (3 LEDs), 2 → thick trail (9 LEDs).
-enum class PheromoneTrail : int { kNone = 0, kThin = 1, kThick = 2 };
+using PheromoneTrail = core::UvTrail;  // core/uv_trail.h
 
 /// Which parameters each module reads (docs/original.md §4 conditions of the irace grammar).
 bool behaviour_uses_rwm(BehaviourId id);     ///< rwm: Exploration

@@ -79,15 +79,6 @@ BlobColour blob_colour(TargetColour c) {
   return c == TargetColour::kGreen ? BlobColour::kGreen : BlobColour::kBlue;
 }
 
-int uv_leds(PheromoneTrail t) {
-  switch (t) {
-    case PheromoneTrail::kNone: return 0;
-    case PheromoneTrail::kThin: return 3;
-    case PheromoneTrail::kThick: return 9;
-  }
-  return 0;
-}
-
 void Behaviour::reset() {
   turn_steps_ = 0;
   turn_direction_ = 1;

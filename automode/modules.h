@@ -59,7 +59,7 @@ Eigen::Vector2d attraction(const Rm41Input& in, BlobColour colour, FieldOfView f
 bool sees(const Rm41Input& in, BlobColour colour, FieldOfView fov);
 
 BlobColour blob_colour(TargetColour c);
-int uv_leds(PheromoneTrail t);
+using core::uv_leds;  // LEDs of a trail (core/uv_trail.h)
 
 /// A behaviour module with its per-activation state.
 class Behaviour {

@@ -205,7 +205,7 @@ UvFootprint::UvFootprint(UvModuleModel model, const RobotOccluder& robot, double
       }
     }
   }
-  for (UvMode mode : {UvMode::kOff, UvMode::kThin, UvMode::kThick}) {
+  for (UvMode mode : {UvMode::kNone, UvMode::kThin, UvMode::kThick}) {
     level_[static_cast<int>(mode)] = std::make_shared<const UvKernel>(trace(mode, 0.0, 0.0));
   }
 }
@@ -223,7 +223,7 @@ std::shared_ptr<const UvKernel> UvFootprint::kernel(UvMode mode, double pitch, d
   }
   const long pitch_bin = std::lround(pitch / model_.tilt_step);
   const long roll_bin = std::lround(roll / model_.tilt_step);
-  if (mode == UvMode::kOff || (pitch_bin == 0 && roll_bin == 0)) {
+  if (mode == UvMode::kNone || (pitch_bin == 0 && roll_bin == 0)) {
     return level_[static_cast<int>(mode)];
   }
   ++clock_;
@@ -254,7 +254,7 @@ UvKernel UvFootprint::trace(UvMode mode, double pitch, double roll) const {
   k.pitch_ = pitch;
   k.roll_ = roll;
   k.cell_size_ = cell_size_;
-  if (mode == UvMode::kOff) return k;
+  if (mode == UvMode::kNone) return k;
 
   const Tilt tilt = make_tilt(pitch, roll, robot_.wheel_separation);
   std::vector<Source> sources;

@@ -32,12 +32,13 @@
 #include <unordered_map>
 #include <vector>
 
+#include "core/uv_trail.h"
 #include "optics/uv_module.h"
 
 namespace habanero::optics {
 
 /// Which LEDs are lit (docs/original.md §1: `phe` 0, 1, 2 → none, 3 LEDs, 9 LEDs).
-enum class UvMode { kOff = 0, kThin = 1, kThick = 2 };
+using UvMode = core::UvTrail;  // core/uv_trail.h
 
 /// The parts of the robot that shade its own UV footprint, robot frame (metres). Taken from the
 /// robot model by the caller (robots/epuck), so this module depends on no physics engine.
@@ -107,7 +108,7 @@ class UvKernel {
 
  private:
   friend class UvFootprint;
-  UvMode mode_ = UvMode::kOff;
+  UvMode mode_ = UvMode::kNone;
   double pitch_ = 0.0;
   double roll_ = 0.0;
   double cell_size_ = 0.0;

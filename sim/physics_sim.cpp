@@ -53,9 +53,7 @@ void PhysicsSimulation::read(int i, Rm41Input& in, bool blobs) {
 void PhysicsSimulation::write(int i, const Rm41Output& out) {
   auto& r = *swarm_.robots()[static_cast<std::size_t>(i)];
   r.set_wheels(out.left, out.right);
-  r.set_uv(out.uv_leds >= 9   ? epuck::UvMode::kThick
-           : out.uv_leds >= 3 ? epuck::UvMode::kThin
-                              : epuck::UvMode::kNone);
+  r.set_uv(core::uv_trail_of_leds(out.uv_leds));
 }
 
 void PhysicsSimulation::step() {
@@ -70,7 +68,7 @@ RobotView PhysicsSimulation::view(int i) const {
   v.position = {p.x, p.y};
   v.yaw = p.yaw;
   v.radius = r.model().body_radius;
-  v.uv_leds = static_cast<int>(r.uv());
+  v.uv_leds = core::uv_leds(r.uv());
   v.z = p.z;
   v.pitch = p.pitch;
   v.roll = p.roll;

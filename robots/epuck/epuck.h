@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/random.h"
+#include "core/uv_trail.h"
 #include "optics/perception_blobs.h"
 #include "robots/epuck/epuck_model.h"
 #include "robots/epuck/rm41.h"
@@ -20,7 +21,7 @@
 namespace habanero::epuck {
 
 /// RM 4.1 UV module: no LEDs, the central 3 (thin trail) or all 9 (thick trail).
-enum class UvMode { kNone = 0, kThin = 3, kThick = 9 };
+using UvMode = core::UvTrail;  // core/uv_trail.h
 
 /// Full 3D pose of the robot frame: origin on the floor under the axle's midpoint when the robot
 /// stands upright, x forward, z up. Metres and radians (ZYX Euler angles).

@@ -116,14 +116,8 @@ void Swarm::set_cameras(bool on) {
 
 namespace {
 
-optics::UvMode optics_mode(UvMode m) {
-  switch (m) {
-    case UvMode::kNone: return optics::UvMode::kOff;
-    case UvMode::kThin: return optics::UvMode::kThin;
-    case UvMode::kThick: return optics::UvMode::kThick;
-  }
-  return optics::UvMode::kOff;
-}
+// The robot's module and the optics name the same trail (core::UvTrail).
+optics::UvMode optics_mode(UvMode m) { return m; }
 
 std::optional<optics::BlobColour> blob_colour(world::LedColour c) {
   switch (c) {

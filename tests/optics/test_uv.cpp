@@ -387,7 +387,7 @@ TEST(UvFootprint, CutoffDropsOnlyFaintCells) {
                         (led.position.z() * led.position.z());
     EXPECT_NEAR(k.cutoff_irradiance(), footprint.model().relative_cutoff * peak, 1e-12);
   }
-  EXPECT_TRUE(footprint.level(UvMode::kOff).empty());
+  EXPECT_TRUE(footprint.level(UvMode::kNone).empty());
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -724,7 +724,7 @@ TEST(UvDose, RejectsMismatchedCellsAndBadPoses) {
   EXPECT_THROW(sweep.sweep(k, {}, {}, -0.02, square_floor(0.5, 0.0025), doses),
                std::invalid_argument);
   // Nothing lit, or no time: no dose.
-  sweep.sweep(footprint.level(UvMode::kOff), {}, {0.001, 0, 0}, 0.02, square_floor(0.5, 0.0025),
+  sweep.sweep(footprint.level(UvMode::kNone), {}, {0.001, 0, 0}, 0.02, square_floor(0.5, 0.0025),
               doses);
   sweep.sweep(k, {}, {0.001, 0, 0}, 0.0, square_floor(0.5, 0.0025), doses);
   EXPECT_TRUE(doses.empty());
