@@ -157,6 +157,80 @@ std::vector<std::string> MotionFitOptions::validate() const {
 
 namespace {
 
+// The tracker's noise from second differences: x_i − (x_{i−1} + x_{i+1})/2 has variance
+// 1.5 σ² plus the motion's curvature, which is small at tracker rates; gross tracker errors
+// stand out against it and do not start a prediction window.
+constexpr double kPositionFloor = 1e-5;  // m: below any tracker's resolution
+constexpr double kYawFloor = 1e-4;       // rad
+
+struct TrackerNoise {
+  double position = 0.0;  ///< m
+  double yaw = 0.0;       ///< rad
+};
+
+std::array<double, 3> second_difference(const std::vector<TrackedPose>& p, std::size_t i) {
+  return {p[i].x - 0.5 * (p[i - 1].x + p[i + 1].x), p[i].y - 0.5 * (p[i - 1].y + p[i + 1].y),
+          0.5 * (wrap(p[i].yaw - p[i - 1].yaw) - wrap(p[i + 1].yaw - p[i].yaw))};
+}
+
+TrackerNoise tracker_noise(const TrackingData& data) {
+  std::vector<double> dev_position, dev_yaw;
+  for (const auto& robot : data.robots) {
+    const auto& p = robot.poses;
+    for (std::size_t i = 1; i + 1 < p.size(); ++i) {
+      const auto d = second_difference(p, i);
+      dev_position.push_back(d[0]);
+      dev_position.push_back(d[1]);
+      dev_yaw.push_back(d[2]);
+    }
+  }
+  return {std::max(robust_sigma(dev_position) / std::sqrt(1.5), kPositionFloor),
+          std::max(robust_sigma(dev_yaw) / std::sqrt(1.5), kYawFloor)};
+}
+
+// Each robot's model trajectory, its prediction windows starting at poses that are not tracker
+// glitches (8 sigmas of second difference off); counts the glitches.
+std::vector<std::unique_ptr<RobotTrajectory>> make_trajectories(const TrackingData& data,
+                                                                const TrackerNoise& noise,
+                                                                const MotionFitOptions& options,
+                                                                double nominal_radius,
+                                                                std::size_t& glitches) {
+  constexpr double kGlitch = 8.0;  // sigmas of second difference that mark a tracker glitch
+  std::vector<std::unique_ptr<RobotTrajectory>> trajectories;
+  for (const auto& robot : data.robots) {
+    const auto& p = robot.poses;
+    std::vector<bool> glitch(p.size(), false);
+    for (std::size_t i = 1; i + 1 < p.size(); ++i) {
+      const auto d = second_difference(p, i);
+      const double limit = kGlitch * std::sqrt(1.5);
+      glitch[i] = std::abs(d[0]) > limit * noise.position ||
+                  std::abs(d[1]) > limit * noise.position || std::abs(d[2]) > limit * noise.yaw;
+      glitches += glitch[i] ? 1 : 0;
+    }
+    trajectories.push_back(std::make_unique<RobotTrajectory>(
+        robot, window_starts(robot, glitch, options.window), nominal_radius, options.max_substep));
+  }
+  return trajectories;
+}
+
+// Data and model of one robot at its poses (the model NaN where a window starts).
+RobotPrediction prediction(const TrackedRobot& robot, RobotTrajectory& trajectory,
+                           const std::vector<bool>& outlier, const double* u) {
+  const auto model = trajectory.poses(u);
+  RobotPrediction p;
+  p.robot = robot.name;
+  p.window_start = trajectory.window_start();
+  p.outlier = outlier;
+  for (std::size_t i = 0; i < robot.poses.size(); ++i) {
+    const auto& pose = robot.poses[i];
+    p.time.push_back(pose.time);
+    p.observed.push_back({pose.x, pose.y, pose.yaw});
+    const bool predicted = static_cast<int>(i) > trajectory.first_start() && !p.window_start[i];
+    p.predicted.push_back(predicted ? model[i] : std::array<double, 3>{kNaN, kNaN, kNaN});
+  }
+  return p;
+}
+
 // One fit of all robots of `data` together (fit_motion adds the per-robot fits).
 MotionFit fit_pooled(const TrackingData& data, double nominal_radius, double nominal_separation,
                      const MotionFitOptions& options) {
@@ -171,41 +245,12 @@ MotionFit fit_pooled(const TrackingData& data, double nominal_radius, double nom
   if (data.robots.empty()) throw core::UsageError(data.description + ": no robots to fit");
   const auto started = std::chrono::steady_clock::now();
 
-  // Tracker noise from second differences (x_i − (x_{i−1} + x_{i+1})/2 has variance 1.5 σ²
-  // plus the motion's curvature, which is small at tracker rates); gross tracker errors
-  // stand out against it and do not start a prediction window.
-  std::vector<double> dev_position, dev_yaw;
-  for (const auto& robot : data.robots) {
-    const auto& p = robot.poses;
-    for (std::size_t i = 1; i + 1 < p.size(); ++i) {
-      dev_position.push_back(p[i].x - 0.5 * (p[i - 1].x + p[i + 1].x));
-      dev_position.push_back(p[i].y - 0.5 * (p[i - 1].y + p[i + 1].y));
-      dev_yaw.push_back(0.5 * (wrap(p[i].yaw - p[i - 1].yaw) - wrap(p[i + 1].yaw - p[i].yaw)));
-    }
-  }
-  constexpr double kPositionFloor = 1e-5;  // m: below any tracker's resolution
-  constexpr double kYawFloor = 1e-4;       // rad
-  double sigma_position = std::max(robust_sigma(dev_position) / std::sqrt(1.5), kPositionFloor);
-  double sigma_yaw = std::max(robust_sigma(dev_yaw) / std::sqrt(1.5), kYawFloor);
-  constexpr double kGlitch = 8.0;  // sigmas of second difference that mark a tracker glitch
-
-  std::vector<std::unique_ptr<RobotTrajectory>> trajectories;
+  TrackerNoise noise = tracker_noise(data);
+  double& sigma_position = noise.position;
+  double& sigma_yaw = noise.yaw;
   std::size_t glitches = 0;
-  for (const auto& robot : data.robots) {
-    const auto& p = robot.poses;
-    std::vector<bool> glitch(p.size(), false);
-    for (std::size_t i = 1; i + 1 < p.size(); ++i) {
-      const double dx = p[i].x - 0.5 * (p[i - 1].x + p[i + 1].x);
-      const double dy = p[i].y - 0.5 * (p[i - 1].y + p[i + 1].y);
-      const double dyaw = 0.5 * (wrap(p[i].yaw - p[i - 1].yaw) - wrap(p[i + 1].yaw - p[i].yaw));
-      const double limit = kGlitch * std::sqrt(1.5);
-      glitch[i] = std::abs(dx) > limit * sigma_position || std::abs(dy) > limit * sigma_position ||
-                  std::abs(dyaw) > limit * sigma_yaw;
-      glitches += glitch[i] ? 1 : 0;
-    }
-    trajectories.push_back(std::make_unique<RobotTrajectory>(
-        robot, window_starts(robot, glitch, options.window), nominal_radius, options.max_substep));
-  }
+  std::vector<std::unique_ptr<RobotTrajectory>> trajectories =
+      make_trajectories(data, noise, options, nominal_radius, glitches);
 
   std::array<double, kParameterCount> u{};
   std::vector<ParameterEstimate> estimates(kParameterCount);
@@ -442,21 +487,7 @@ MotionFit fit_pooled(const TrackingData& data, double nominal_radius, double nom
   fit.parameters = {estimates[kSpeedFactor].value, estimates[kSeparation].value,
                     estimates[kTimeConstant].value, estimates[kSlip].value};
   for (std::size_t r = 0; r < data.robots.size(); ++r) {
-    const auto& robot = data.robots[r];
-    const auto model = trajectories[r]->poses(u.data());
-    RobotPrediction p;
-    p.robot = robot.name;
-    p.window_start = trajectories[r]->window_start();
-    p.outlier = outlier[r];
-    for (std::size_t i = 0; i < robot.poses.size(); ++i) {
-      const auto& pose = robot.poses[i];
-      p.time.push_back(pose.time);
-      p.observed.push_back({pose.x, pose.y, pose.yaw});
-      const bool predicted =
-          static_cast<int>(i) > trajectories[r]->first_start() && !p.window_start[i];
-      p.predicted.push_back(predicted ? model[i] : std::array<double, 3>{kNaN, kNaN, kNaN});
-    }
-    fit.robots.push_back(std::move(p));
+    fit.robots.push_back(prediction(data.robots[r], *trajectories[r], outlier[r], u.data()));
   }
   summary.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
