@@ -187,6 +187,25 @@ std::vector<std::string> suggestions(CLI::App& app, int argc, char** argv) {
   return out;
 }
 
+// The run flags of evaluate, design, target-runner, irace-setup and gap: one definition.
+struct RunFlagOptions {
+  CLI::Option* robots = nullptr;
+  CLI::Option* duration = nullptr;
+};
+RunFlagOptions add_run_flags(CLI::App* cmd, std::string& profile, std::string& noise, int& robots,
+                             double& duration, const char* profile_help = "Fidelity profile") {
+  cmd->add_option("--profile", profile, profile_help)->capture_default_str();
+  cmd->add_option("--noise", noise, "Sensor and actuator noise")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
+  RunFlagOptions o;
+  o.robots = cmd->add_option("--robots", robots, "Number of robots (default: the mission's)")
+                 ->check(count_in(1, 1000));
+  o.duration = cmd->add_option("--duration", duration, "Run length, s (default: the mission's)")
+                   ->check(duration_check());
+  return o;
+}
+
 void add_model_options(CLI::App* cmd, habanero::app::ModelSources& src) {
   cmd->add_option("--models", src.models_dir, "Folder of model files")->check(CLI::ExistingDirectory);
   cmd->add_option("--robot", src.robot_file, "Robot model file (default models/epuck.xml)")
@@ -297,15 +316,10 @@ int main(int argc, char** argv) {
   ev_cmd->add_option("-j,--jobs", ev.jobs, "Parallel runs (threads), 1 .. 256")
       ->capture_default_str();
   ev_cmd->add_option("--out", ev.out, "CSV file (default: stdout)");
-  ev_cmd->add_option("--profile", ev_profile, "Fidelity profile: physics, abstract or a file")
-      ->capture_default_str();
-  ev_cmd->add_option("--noise", ev_noise, "Sensor and actuator noise")
-      ->check(CLI::IsMember({"on", "off"}))
-      ->capture_default_str();
-  auto* ev_robots_opt = ev_cmd->add_option("--robots", ev_robots, "Number of robots")
-                            ->check(count_in(1, 1000));
-  auto* ev_duration_opt =
-      ev_cmd->add_option("--duration", ev_duration, "Run length, s")->check(duration_check());
+  const auto ev_run = add_run_flags(ev_cmd, ev_profile, ev_noise, ev_robots, ev_duration,
+                                    "Fidelity profile: physics, abstract or a file");
+  auto* ev_robots_opt = ev_run.robots;
+  auto* ev_duration_opt = ev_run.duration;
   bool ev_quiet = false;
   ev_cmd->add_flag("--quiet", ev_quiet, "No progress on stderr");
   ev_cmd->add_option("--perturb", ev.perturb,
@@ -338,11 +352,9 @@ int main(int argc, char** argv) {
   d->add_option("--resume", de_resume,
                 "Continue the design in this folder (with its design.json's options; other "
                 "design flags must agree with it, only -j may differ)");
-  d->add_option("--profile", de_profile, "Fidelity profile")->capture_default_str();
-  d->add_option("--noise", de_noise, "Noise")->check(CLI::IsMember({"on", "off"}));
-  auto* de_robots_opt = d->add_option("--robots", de_robots, "Robots")->check(count_in(1, 1000));
-  auto* de_duration_opt =
-      d->add_option("--duration", de_duration, "Run length, s")->check(duration_check());
+  const auto de_run = add_run_flags(d, de_profile, de_noise, de_robots, de_duration);
+  auto* de_robots_opt = de_run.robots;
+  auto* de_duration_opt = de_run.duration;
   d->add_flag("--quiet", de_quiet, "No progress bar");
   d->add_option("--perturb", de.perturb,
                 "Noise injection: draw every simulation's model from this perturbation file "
@@ -365,11 +377,9 @@ int main(int argc, char** argv) {
       "irace's target runner: [mission options] -- <config id> <instance id> <seed> "
       "<instance> <switches...>; prints only the cost (to minimise)");
   tr->add_option("--mission", tr_sources.mission, "Mission (when the instance is '-')");
-  tr->add_option("--profile", tr_profile, "Fidelity profile")->capture_default_str();
-  tr->add_option("--noise", tr_noise, "Noise")->check(CLI::IsMember({"on", "off"}));
-  auto* tr_robots_opt = tr->add_option("--robots", tr_robots, "Robots")->check(count_in(1, 1000));
-  auto* tr_duration_opt =
-      tr->add_option("--duration", tr_duration, "Run length, s")->check(duration_check());
+  const auto tr_run = add_run_flags(tr, tr_profile, tr_noise, tr_robots, tr_duration);
+  auto* tr_robots_opt = tr_run.robots;
+  auto* tr_duration_opt = tr_run.duration;
   add_model_options(tr, tr_sources);
   std::filesystem::path tr_perturb;
   std::string tr_perturb_seed = "1";
@@ -395,11 +405,9 @@ int main(int argc, char** argv) {
   irs->add_option("--parallel", is.parallel, "irace's parallel runs (1 .. 256)")
       ->check(count_in(1, 256))
       ->capture_default_str();
-  irs->add_option("--profile", is_profile, "Fidelity profile")->capture_default_str();
-  irs->add_option("--noise", is_noise, "Noise")->check(CLI::IsMember({"on", "off"}));
-  auto* is_robots_opt = irs->add_option("--robots", is_robots, "Robots")->check(count_in(1, 1000));
-  auto* is_duration_opt =
-      irs->add_option("--duration", is_duration, "Run length, s")->check(duration_check());
+  const auto is_run = add_run_flags(irs, is_profile, is_noise, is_robots, is_duration);
+  auto* is_robots_opt = is_run.robots;
+  auto* is_duration_opt = is_run.duration;
   add_model_options(irs, is_sources);
   std::filesystem::path is_perturb;
   std::string is_perturb_seed = "1";
@@ -469,11 +477,10 @@ int main(int argc, char** argv) {
   gap->add_option("-j,--jobs", ga.jobs, "Parallel runs (threads), 1 .. 256")->capture_default_str();
   gap->add_option("--out", ga.out, "Output folder")->required();
   gap->add_flag("--resume", ga.resume, "Continue the study in --out (same options)");
-  gap->add_option("--profile", ga_profile, "Fidelity profile of every model")->capture_default_str();
-  gap->add_option("--noise", ga_noise, "Noise")->check(CLI::IsMember({"on", "off"}))->capture_default_str();
-  auto* ga_robots_opt = gap->add_option("--robots", ga_robots, "Robots")->check(count_in(1, 1000));
-  auto* ga_duration_opt =
-      gap->add_option("--duration", ga_duration, "Run length, s")->check(duration_check());
+  const auto ga_run =
+      add_run_flags(gap, ga_profile, ga_noise, ga_robots, ga_duration, "Fidelity profile of every model");
+  auto* ga_robots_opt = ga_run.robots;
+  auto* ga_duration_opt = ga_run.duration;
   gap->add_flag("--quiet", ga_quiet, "No progress on stderr");
   add_model_options(gap, ga.sources);
   ga_realities_opt->excludes(ga_perturb_opt);
