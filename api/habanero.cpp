@@ -13,9 +13,9 @@
 #include <filesystem>
 #include <mutex>
 #include <opencv2/core.hpp>
-#include <thread>
 
 #include "apps/mission_run.h"
+#include "apps/threads.h"
 #include "sim/model_set.h"
 #include "automode/evopheromone.h"
 #include "automode/fsm_string.h"
@@ -302,8 +302,9 @@ MissionResult run_mission(const Definition& d, const std::string& controller, bo
 
 std::vector<MissionResult> evaluate(const Definition& d, const std::string& controller,
                                     const std::vector<std::uint64_t>& seeds, int threads) {
-  if (threads < 1 || threads > 1024) {
-    throw Error("evaluate: threads = " + std::to_string(threads) + ": must be in 1..1024");
+  if (threads < 1 || threads > app::kMaxJobs) {
+    throw Error("evaluate: threads = " + std::to_string(threads) + ": must be in 1.." +
+                std::to_string(app::kMaxJobs));
   }
   return guarded([&] {
     const app::ModelSet models = app::load_model_set(sources_of(d));
@@ -326,11 +327,9 @@ std::vector<MissionResult> evaluate(const Definition& d, const std::string& cont
         }
       }
     };
-    std::vector<std::thread> pool;
-    const int n = std::min<int>(threads, static_cast<int>(std::max<std::size_t>(seeds.size(), 1)));
-    for (int t = 1; t < n; ++t) pool.emplace_back(work);
-    work();
-    for (auto& t : pool) t.join();
+    // The command line's pool: a thread the system refuses leaves the work to the others.
+    app::run_on_threads(
+        std::min<int>(threads, static_cast<int>(std::max<std::size_t>(seeds.size(), 1))), work);
     if (error) std::rethrow_exception(error);
     return out;
   });

@@ -1,7 +1,7 @@
 #pragma once
 // The half of resume-by-replay that both design methods share: the evaluations a log did not
 // hold go to the live evaluator in one batch, in their order, and their costs are put back where
-// they came from (design/iterated_race.h ReplayEvaluator, automode/evopheromone.h
+// they came from (design/iterated_race.h ReplayEvaluator, design/evostick.h
 // NetworkReplayEvaluator).
 #include <cstddef>
 #include <cstdint>
