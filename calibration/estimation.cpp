@@ -1,21 +1,17 @@
 #include "calibration/estimation.h"
 
-#include "core/format.h"
-
-#include <boost/math/distributions/normal.hpp>
-
-#include <optional>
-
-#include <chrono>
-
 #include <Eigen/Cholesky>
 #include <Eigen/SVD>
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <numbers>
+#include <optional>
 #include <sstream>
 
 #include "core/error.h"
+#include "core/format.h"
+#include "core/random.h"
 
 namespace habanero::calibration {
 
@@ -178,11 +174,6 @@ double robust_sigma(std::vector<double> values) {
   return 1.4826 * median(values);
 }
 
-double normal_quantile(double p) {
-  // Boost.Math's inverse of the standard normal CDF (exact to double precision).
-  return boost::math::quantile(boost::math::normal_distribution<double>(0.0, 1.0), p);
-}
-
 std::string format_number(double v, int digits) {
   // The project's formatter, with "n/a" for a value a report does not have.
   return std::isnan(v) ? "n/a" : core::format_number(v, digits);
@@ -303,7 +294,7 @@ void analyse_uncertainty(ceres::Problem& problem, const std::vector<double*>& bl
   summary.covariance_available = full_rank && zero_columns.empty() && enough_clusters &&
                                  (clusters != nullptr || variance_factor > 0) &&
                                  covariance.Compute(pairs, &problem);
-  const double z = normal_quantile(0.5 + options.confidence / 2);
+  const double z = core::normal_quantile(0.5 + options.confidence / 2);
   if (summary.covariance_available) {
     Eigen::MatrixXd c(n, n);
     for (int a = 0; a < n; ++a) {

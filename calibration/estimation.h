@@ -89,8 +89,6 @@ void solve(const FitOptions& options, const ceres::Solver::Options& solver, cere
 /// 1.4826 × median absolute deviation from the median: the standard deviation of Gaussian
 /// noise, unmoved by up to half the values being outliers. 0 for no values.
 double robust_sigma(std::vector<double> values);
-/// Standard normal quantile Φ⁻¹(p), p in (0, 1).
-double normal_quantile(double p);
 
 inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 

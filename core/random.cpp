@@ -1,5 +1,6 @@
 #include "core/random.h"
 
+#include <boost/math/distributions/normal.hpp>
 #include <cmath>
 #include <numbers>
 
@@ -10,6 +11,10 @@ std::uint64_t splitmix64(std::uint64_t x) {
   x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
   x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
   return x ^ (x >> 31);
+}
+
+double normal_quantile(double p) {
+  return boost::math::quantile(boost::math::normal_distribution<double>(0.0, 1.0), p);
 }
 
 std::uint64_t fnv1a64(std::string_view bytes, std::uint64_t basis) {

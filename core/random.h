@@ -15,6 +15,9 @@ std::uint64_t splitmix64(std::uint64_t x);
 /// 64-bit FNV-1a hash of a byte string.
 std::uint64_t fnv1a64(std::string_view bytes, std::uint64_t basis = 0xcbf29ce484222325ULL);
 
+/// Standard normal quantile Φ⁻¹(p), p in (0, 1): Boost.Math's, exact to double precision.
+double normal_quantile(double p);
+
 class RandomStream {
  public:
   /// The stream called `name` of the run with master seed `seed`.
