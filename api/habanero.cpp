@@ -86,15 +86,9 @@ app::ControllerChoice controller_of(const std::string& text, const app::ModelSet
     c.network = automode::load_network(text.substr(3));
   } else if (text.rfind("wheels:", 0) == 0) {
     c.kind = app::ControllerChoice::Kind::kWheels;
-    const std::string v = text.substr(7);
-    const auto comma = v.find(',');
-    char* end = nullptr;
-    const double l = comma == std::string::npos ? NAN : std::strtod(v.c_str(), &end);
-    const bool left_ok = comma != std::string::npos && end == v.c_str() + comma;
-    const double r = left_ok ? std::strtod(v.c_str() + comma + 1, &end) : NAN;
-    if (!left_ok || end != v.c_str() + v.size() || !std::isfinite(l) || !std::isfinite(r)) {
-      throw Error("controller '" + text + "': expected wheels:L,R (m/s)");
-    }
+    const auto v = core::parse_number_list(std::string_view(text).substr(7));
+    if (!v || v->size() != 2) throw Error("controller '" + text + "': expected wheels:L,R (m/s)");
+    const double l = (*v)[0], r = (*v)[1];
     const double lim = models.robot.command_limit;
     if (std::abs(l) > lim || std::abs(r) > lim) {
       throw Error("controller '" + text + "': wheel speeds must be within +-" +

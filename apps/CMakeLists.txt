@@ -29,7 +29,7 @@ target_compile_definitions(habanero_app PRIVATE
   HABANERO_MEDIA_PLUGIN="$<TARGET_FILE:habanero_media>")
 add_dependencies(habanero_app habanero_media)
 
-add_executable(habanero main.cpp)
+add_executable(habanero main.cpp cli.cpp commands.cpp)
 target_link_libraries(habanero PRIVATE habanero_app CLI11::CLI11)
 
 # `habanero calibrate` runs this program (Ceres and OpenCV's codecs stay out of `habanero`).

@@ -54,6 +54,22 @@ std::optional<double> parse_number(std::string_view text) {
   return v;
 }
 
+std::optional<std::vector<double>> parse_number_list(std::string_view text, std::string* bad) {
+  std::vector<double> out;
+  while (true) {
+    const auto comma = text.find(',');
+    const auto item = text.substr(0, comma);
+    const auto v = parse_number(item);
+    if (!v) {
+      if (bad != nullptr) *bad = std::string(item);
+      return std::nullopt;
+    }
+    out.push_back(*v);
+    if (comma == std::string_view::npos) return out;
+    text.remove_prefix(comma + 1);
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // ModelDocument
 

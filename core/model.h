@@ -56,6 +56,10 @@ struct Range {
 
 /// Parses a decimal number strictly (the whole string, finite); nullopt otherwise.
 std::optional<double> parse_number(std::string_view text);
+/// Parses "a,b,..." (items split at commas, each by parse_number). On an item that is not a
+/// number: nullopt, and the item in *bad when given.
+std::optional<std::vector<double>> parse_number_list(std::string_view text,
+                                                     std::string* bad = nullptr);
 
 /// Largest model file read, bytes: the shipped ones are a few kB.
 inline constexpr std::uintmax_t kMaxModelFileBytes = 16u * 1024 * 1024;
