@@ -1,5 +1,3 @@
-#include "core/format.h"
-#include "design/replay.h"
 #include "design/iterated_race.h"
 
 #include <algorithm>
@@ -12,8 +10,10 @@
 #include <string>
 #include <utility>
 
-#include "design/race_stats.h"
 #include "core/error.h"
+#include "core/format.h"
+#include "design/race_stats.h"
+#include "design/replay.h"
 
 namespace habanero::automode {
 namespace {
@@ -72,6 +72,32 @@ struct Race {
   std::vector<int> is_elite;  // instances seen before still to be visited (irace's is.elite)
   int new_instances = 0;
   int past_instances = 0;
+
+  int columns() const { return static_cast<int>(ids.size()); }
+  int instance_of(int row) const {
+    return row < static_cast<int>(instance_order.size()) ? instance_order[row] : row;
+  }
+  std::vector<int> alive_columns() const {
+    std::vector<int> out;
+    for (int c = 0; c < columns(); ++c) {
+      if (alive[c]) out.push_back(c);
+    }
+    return out;
+  }
+  // Some elite still has instances seen before to visit.
+  bool any_protected() const {
+    return std::any_of(is_elite.begin(), is_elite.end(), [](int e) { return e > 0; });
+  }
+  // irace's all_elite_instances_evaluated: every instance seen before has a result for some
+  // alive configuration (rows new_instances .. new_instances + past_instances - 1).
+  bool all_seen_evaluated() const {
+    for (int t = new_instances; t < new_instances + past_instances; ++t) {
+      bool any = false;
+      for (int c = 0; c < columns() && !any; ++c) any = alive[c] && !std::isnan(rows[t][c]);
+      if (!any) return false;
+    }
+    return true;
+  }
 };
 
 class Runner {
@@ -116,6 +142,18 @@ class Runner {
   };
   RaceOutcome race(int iteration, const std::vector<int>& ids, int elites,
                    std::int64_t max_experiments, std::int64_t remaining_total);
+  Race start_race(const std::vector<int>& ids, int elites);
+  struct RaceCounters {
+    std::int64_t used = 0;  // evaluations of this race
+    int no_elimination = 0;
+    std::int64_t max_tasks = 0;
+    std::int64_t max_experiments = 0;
+  };
+  std::string stop_reason(const Race& r, int task, int n_alive, std::int64_t n_exe,
+                          const RaceCounters& n) const;
+  int test_and_eliminate(Race& r, const std::vector<int>& which_alive, int task, bool elitist);
+  bool report_progress(const Race& r, int iteration, int task, int best_column, int alive_now);
+  RaceOutcome rank_survivors(const Race& r, RaceOutcome outcome) const;
   std::vector<double> run_batch(int iteration, int instance, const std::vector<int>& ids);
   std::vector<double> overall_ranks(const Race& r, const std::vector<int>& columns) const;
   std::vector<int> extract_elites(const std::vector<int>& ranked_alive, int count) const;
@@ -443,78 +481,158 @@ std::vector<double> Runner::overall_ranks(const Race& r, const std::vector<int>&
   return ranks;
 }
 
-Runner::RaceOutcome Runner::race(int iteration, const std::vector<int>& ids, int elites,
-                                 std::int64_t max_experiments, std::int64_t remaining_total) {
+// A race's table at its start. Instance order (irace's elitrace.init.instances): new instances,
+// the ones seen before in random order, then further new ones (instance index = row beyond the
+// first ones); the elites bring their earlier results.
+Race Runner::start_race(const std::vector<int>& ids, int elites) {
   const int k = static_cast<int>(ids.size());
-  const bool elitist_race = elites > 0;
   Race r;
   r.ids = ids;
   r.alive.assign(k, true);
   r.is_elite.assign(k, 0);
-  // Instance order (irace's elitrace.init.instances): new instances, the ones seen before in
-  // random order, then further new ones (instance index = row beyond the first ones).
-  if (elitist_race) {
-    r.new_instances = options_.elitist_new_instances;
-    r.past_instances = instances_seen_;
-    for (int t = 0; t < r.new_instances; ++t) r.instance_order.push_back(instances_seen_ + t);
-    std::vector<int> past(instances_seen_);
-    std::iota(past.begin(), past.end(), 0);
-    if (options_.sample_instances) {
-      for (int i = static_cast<int>(past.size()) - 1; i > 0; --i) {
-        const auto j = static_cast<int>(instance_order_.below(static_cast<std::uint64_t>(i) + 1));
-        std::swap(past[i], past[j]);
-      }
+  if (elites == 0) return r;
+  r.new_instances = options_.elitist_new_instances;
+  r.past_instances = instances_seen_;
+  for (int t = 0; t < r.new_instances; ++t) r.instance_order.push_back(instances_seen_ + t);
+  std::vector<int> past(instances_seen_);
+  std::iota(past.begin(), past.end(), 0);
+  if (options_.sample_instances) {
+    for (int i = static_cast<int>(past.size()) - 1; i > 0; --i) {
+      const auto j = static_cast<int>(instance_order_.below(static_cast<std::uint64_t>(i) + 1));
+      std::swap(past[i], past[j]);
     }
-    r.instance_order.insert(r.instance_order.end(), past.begin(), past.end());
-    // The elites' earlier results.
-    r.rows.assign(r.instance_order.size(), std::vector<double>(k, kNaN));
-    for (std::size_t t = 0; t < r.instance_order.size(); ++t) {
-      for (int c = 0; c < elites; ++c) {
-        const std::optional<double> v = result(ids[c], r.instance_order[t]);
-        if (v) {
-          r.rows[t][c] = *v;
-          ++r.is_elite[c];
-        }
+  }
+  r.instance_order.insert(r.instance_order.end(), past.begin(), past.end());
+  r.rows.assign(r.instance_order.size(), std::vector<double>(k, kNaN));
+  for (std::size_t t = 0; t < r.instance_order.size(); ++t) {
+    for (int c = 0; c < elites; ++c) {
+      const std::optional<double> v = result(ids[c], r.instance_order[t]);
+      if (v) {
+        r.rows[t][c] = *v;
+        ++r.is_elite[c];
       }
     }
   }
-  const auto instance_of = [&](int t) {
-    return t < static_cast<int>(r.instance_order.size()) ? r.instance_order[t] : t;
-  };
-  const auto any_protected = [&] {
-    return std::any_of(r.is_elite.begin(), r.is_elite.end(), [](int e) { return e > 0; });
-  };
-  // irace's all_elite_instances_evaluated: every instance seen before has a result for some
-  // alive configuration (rows new_instances .. new_instances + past_instances - 1).
-  const auto all_seen_evaluated = [&] {
-    for (int t = r.new_instances; t < r.new_instances + r.past_instances; ++t) {
-      bool any = false;
-      for (int c = 0; c < k && !any; ++c) any = r.alive[c] && !std::isnan(r.rows[t][c]);
-      if (!any) return false;
+  return r;
+}
+
+// Why the race ends before running task `task`, or empty to go on.
+std::string Runner::stop_reason(const Race& r, int task, int n_alive, std::int64_t n_exe,
+                                const RaceCounters& n) const {
+  if (task > options_.first_test) {
+    if (n_alive <= min_survival_ && r.all_seen_evaluated()) {
+      return "alive configurations (" + std::to_string(n_alive) + ") <= minimum survivors (" +
+             std::to_string(min_survival_) + ")";
     }
-    return true;
-  };
+    if ((task - 1) % options_.each_test == 0 &&
+        n.used + n_exe * options_.each_test > n.max_experiments && r.all_seen_evaluated()) {
+      return "evaluations for the next test (" +
+             std::to_string(n.used + n_exe * options_.each_test) + ") > budget (" +
+             std::to_string(n.max_experiments) + ")";
+    }
+  }
+  if (options_.elitist_limit != 0 && n.no_elimination >= options_.elitist_limit &&
+      r.all_seen_evaluated()) {
+    return "tests without elimination (" + std::to_string(n.no_elimination) +
+           ") >= elitist limit (" + std::to_string(options_.elitist_limit) + ")";
+  }
+  // The departure from irace: never overrun the budget, not even before the first test.
+  if (n.used + n_exe > n.max_experiments) {
+    return "evaluations for the next instance (" + std::to_string(n.used + n_exe) + ") > budget (" +
+           std::to_string(n.max_experiments) + ")";
+  }
+  return {};
+}
+
+// After task `task`'s results: the elimination test when one is due (elites still protected
+// stay), and the race's best column: the smallest Friedman rank sum among the configurations
+// alive before the test.
+int Runner::test_and_eliminate(Race& r, const std::vector<int>& which_alive, int task,
+                               bool elitist) {
+  const int n_alive = static_cast<int>(which_alive.size());
+  CostTable table(static_cast<std::size_t>(task), std::vector<double>(which_alive.size()));
+  for (int row = 0; row < task; ++row) {
+    for (std::size_t a = 0; a < which_alive.size(); ++a) {
+      table[row][a] = r.rows[row][which_alive[a]];
+    }
+  }
+  std::vector<bool> alive_after = r.alive;
+  if (task >= options_.first_test && task % options_.each_test == 0 && n_alive > 1) {
+    const RaceTestResult test = race_elimination_test(table, options_.confidence);
+    for (std::size_t a = 0; a < which_alive.size(); ++a) {
+      alive_after[which_alive[a]] = test.survivors[a];
+    }
+  }
+  if (elitist) {
+    for (int c = 0; c < r.columns(); ++c) alive_after[c] = alive_after[c] || r.is_elite[c] > 0;
+  }
+  r.alive = alive_after;
+  int best_column = which_alive.front();
+  if (which_alive.size() > 1) {
+    std::vector<double> sums(which_alive.size(), 0.0);
+    for (const auto& block : table) {
+      const std::vector<double> rk = average_ranks(block);
+      for (std::size_t a = 0; a < rk.size(); ++a) sums[a] += rk[a];
+    }
+    best_column = which_alive[std::min_element(sums.begin(), sums.end()) - sums.begin()];
+  }
+  return best_column;
+}
+
+// The progress callback after a task; false when it asks to stop.
+bool Runner::report_progress(const Race& r, int iteration, int task, int best_column,
+                             int alive_now) {
+  if (!progress_) return true;
+  double sum = 0.0;
+  for (int row = 0; row < task; ++row) sum += r.rows[row][best_column];
+  Progress p;
+  p.iteration = iteration;
+  p.instance_in_race = task;
+  p.evaluations_used = used_;
+  p.budget = options_.max_experiments;
+  p.alive = alive_now;
+  p.best_id = r.ids[best_column];
+  p.best = &config(r.ids[best_column]);
+  p.best_mean_cost = sum / static_cast<double>(task);
+  return progress_(p);
+}
+
+// The survivors, best first by overall rank.
+Runner::RaceOutcome Runner::rank_survivors(const Race& r, RaceOutcome outcome) const {
+  const std::vector<int> alive_columns = r.alive_columns();
+  const std::vector<double> ranks = overall_ranks(r, alive_columns);
+  std::vector<std::size_t> order(alive_columns.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  // Stable: equal ranks keep the race's order (elites first), as R's order() does.
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return ranks[a] < ranks[b]; });
+  for (std::size_t o : order) outcome.ranked_alive.push_back(r.ids[alive_columns[o]]);
+  return outcome;
+}
+
+Runner::RaceOutcome Runner::race(int iteration, const std::vector<int>& ids, int elites,
+                                 std::int64_t max_experiments, std::int64_t remaining_total) {
+  const int k = static_cast<int>(ids.size());
+  const bool elitist_race = elites > 0;
+  Race r = start_race(ids, elites);
+  RaceCounters n;
+  n.max_experiments = max_experiments;
   // irace sizes its instance list to about B_left / min_survival instances beyond those seen.
-  const std::int64_t max_tasks = static_cast<std::int64_t>(r.new_instances + r.past_instances) +
-                                 (remaining_total + min_survival_ - 1) / min_survival_;
+  n.max_tasks = static_cast<std::int64_t>(r.new_instances + r.past_instances) +
+                (remaining_total + min_survival_ - 1) / min_survival_;
 
   RaceOutcome outcome;
-  std::int64_t used = 0;
-  int no_elimination = 0;
   int tasks_reached = 0;
   for (int t = 0;; ++t) {
     const int task = t + 1;  // irace's current.task
-    if (task > max_tasks) {
-      outcome.stop = "all instances (" + std::to_string(max_tasks) + ") evaluated";
+    if (task > n.max_tasks) {
+      outcome.stop = "all instances (" + std::to_string(n.max_tasks) + ") evaluated";
       break;
     }
-    std::vector<int> which_alive;
-    for (int c = 0; c < k; ++c) {
-      if (r.alive[c]) which_alive.push_back(c);
-    }
+    const std::vector<int> which_alive = r.alive_columns();
     if (static_cast<int>(r.rows.size()) <= t) r.rows.emplace_back(k, kNaN);
     std::vector<int> which_exe = which_alive;
-    if (elitist_race && any_protected()) {
+    if (elitist_race && r.any_protected()) {
       which_exe.clear();
       for (int c : which_alive) {
         if (std::isnan(r.rows[t][c])) which_exe.push_back(c);
@@ -529,38 +647,14 @@ Runner::RaceOutcome Runner::race(int iteration, const std::vector<int>& ids, int
     }
     const auto n_alive = static_cast<int>(which_alive.size());
     const auto n_exe = static_cast<std::int64_t>(which_exe.size());
-    if (task > options_.first_test) {
-      if (n_alive <= min_survival_ && all_seen_evaluated()) {
-        outcome.stop = "alive configurations (" + std::to_string(n_alive) +
-                       ") <= minimum survivors (" + std::to_string(min_survival_) + ")";
-        break;
-      }
-      if ((task - 1) % options_.each_test == 0 &&
-          used + n_exe * options_.each_test > max_experiments && all_seen_evaluated()) {
-        outcome.stop = "evaluations for the next test (" +
-                       std::to_string(used + n_exe * options_.each_test) + ") > budget (" +
-                       std::to_string(max_experiments) + ")";
-        break;
-      }
-    }
-    if (options_.elitist_limit != 0 && no_elimination >= options_.elitist_limit &&
-        all_seen_evaluated()) {
-      outcome.stop = "tests without elimination (" + std::to_string(no_elimination) +
-                     ") >= elitist limit (" + std::to_string(options_.elitist_limit) + ")";
-      break;
-    }
-    // The departure from irace: never overrun the budget, not even before the first test.
-    if (used + n_exe > max_experiments) {
-      outcome.stop = "evaluations for the next instance (" + std::to_string(used + n_exe) +
-                     ") > budget (" + std::to_string(max_experiments) + ")";
-      break;
-    }
+    outcome.stop = stop_reason(r, task, n_alive, n_exe, n);
+    if (!outcome.stop.empty()) break;
 
     std::vector<int> exe_ids;
     for (int c : which_exe) exe_ids.push_back(ids[c]);
-    const std::vector<double> costs = run_batch(iteration, instance_of(t), exe_ids);
+    const std::vector<double> costs = run_batch(iteration, r.instance_of(t), exe_ids);
     for (std::size_t e = 0; e < which_exe.size(); ++e) r.rows[t][which_exe[e]] = costs[e];
-    used += n_exe;
+    n.used += n_exe;
     tasks_reached = task;
     // Elites that already had this instance have one fewer left to protect them.
     for (int c : which_alive) {
@@ -569,73 +663,21 @@ Runner::RaceOutcome Runner::race(int iteration, const std::vector<int>& ids, int
         --r.is_elite[c];
       }
     }
-
-    CostTable table(static_cast<std::size_t>(task), std::vector<double>(which_alive.size()));
-    for (int row = 0; row < task; ++row) {
-      for (std::size_t a = 0; a < which_alive.size(); ++a) {
-        table[row][a] = r.rows[row][which_alive[a]];
-      }
-    }
-    std::vector<bool> alive_after = r.alive;
-    if (task >= options_.first_test && task % options_.each_test == 0 && n_alive > 1) {
-      const RaceTestResult test = race_elimination_test(table, options_.confidence);
-      for (std::size_t a = 0; a < which_alive.size(); ++a) {
-        alive_after[which_alive[a]] = test.survivors[a];
-      }
-    }
-    if (elitist_race) {
-      for (int c = 0; c < k; ++c) alive_after[c] = alive_after[c] || r.is_elite[c] > 0;
-    }
-    r.alive = alive_after;
-    // The race's best: smallest Friedman rank sum among the configurations alive before the test.
-    int best_column = which_alive.front();
-    if (which_alive.size() > 1) {
-      std::vector<double> sums(which_alive.size(), 0.0);
-      for (const auto& block : table) {
-        const std::vector<double> rk = average_ranks(block);
-        for (std::size_t a = 0; a < rk.size(); ++a) sums[a] += rk[a];
-      }
-      best_column = which_alive[std::min_element(sums.begin(), sums.end()) - sums.begin()];
-    }
+    const int best_column = test_and_eliminate(r, which_alive, task, elitist_race);
     const int alive_now = static_cast<int>(std::count(r.alive.begin(), r.alive.end(), true));
     outcome.alive_by_instance.push_back(alive_now);
-    if (!any_protected() && task > options_.first_test && task % options_.each_test == 0) {
-      no_elimination = alive_now == n_alive ? no_elimination + 1 : 0;
+    if (!r.any_protected() && task > options_.first_test && task % options_.each_test == 0) {
+      n.no_elimination = alive_now == n_alive ? n.no_elimination + 1 : 0;
     }
-    if (progress_) {
-      double sum = 0.0;
-      for (int row = 0; row < task; ++row) sum += r.rows[row][best_column];
-      Progress p;
-      p.iteration = iteration;
-      p.instance_in_race = task;
-      p.evaluations_used = used_;
-      p.budget = options_.max_experiments;
-      p.alive = alive_now;
-      p.best_id = ids[best_column];
-      p.best = &config(ids[best_column]);
-      p.best_mean_cost = sum / static_cast<double>(task);
-      if (!progress_(p)) {
-        stop_requested_ = true;
-        outcome.stop = "stopped by the progress callback";
-        break;
-      }
+    if (!report_progress(r, iteration, task, best_column, alive_now)) {
+      stop_requested_ = true;
+      outcome.stop = "stopped by the progress callback";
+      break;
     }
   }
-
-  std::vector<int> alive_columns;
-  for (int c = 0; c < k; ++c) {
-    if (r.alive[c]) alive_columns.push_back(c);
-  }
-  const std::vector<double> ranks = overall_ranks(r, alive_columns);
-  std::vector<std::size_t> order(alive_columns.size());
-  std::iota(order.begin(), order.end(), std::size_t{0});
-  // Stable: equal ranks keep the race's order (elites first), as R's order() does.
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::size_t a, std::size_t b) { return ranks[a] < ranks[b]; });
-  for (std::size_t o : order) outcome.ranked_alive.push_back(ids[alive_columns[o]]);
   outcome.instances = tasks_reached;
-  outcome.evaluations = used;
-  return outcome;
+  outcome.evaluations = n.used;
+  return rank_survivors(r, std::move(outcome));
 }
 
 // irace's extractElites: alive configurations, duplicates dropped (the lowest id kept), the best
@@ -891,8 +933,8 @@ ReplayEvaluator::ReplayEvaluator(const std::vector<EvaluationRecord>& log, Evalu
     if (!inserted && it->second.cost != r.cost) {
       throw UsageError("evaluation log: configuration " + std::to_string(r.config_id) +
                        " on instance seed " + std::to_string(r.instance_seed) +
-                       " is logged twice with different costs (" + number(it->second.cost) +
-                       ", " + number(r.cost) + ")");
+                       " is logged twice with different costs (" + number(it->second.cost) + ", " +
+                       number(r.cost) + ")");
     }
   }
 }
