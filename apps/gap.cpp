@@ -13,12 +13,12 @@
 
 #include "apps/numbers.h"
 #include "apps/score.h"
-#include "design/race_stats.h"
 #include "calibration/csv.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/format.h"
 #include "core/random.h"
+#include "design/race_stats.h"
 
 namespace habanero::app {
 
@@ -208,6 +208,444 @@ std::vector<RealRun> score_real_runs(const GapOptions& o,
   return runs;
 }
 
+void check_sources_of_realities(const GapOptions& o) {
+  const bool from_file = !o.perturb.empty();
+  if (from_file && !o.realities_dir.empty()) {
+    throw UsageError("gap: give either --realities DIR or --perturb FILE --count N, not both");
+  }
+  if (!from_file && o.realities_dir.empty() && o.real_runs.empty()) {
+    throw UsageError("gap: give --realities DIR, --perturb FILE --count N or --real FILE");
+  }
+  if (from_file && o.count < 1) throw UsageError("gap: --perturb needs --count N (N >= 1)");
+}
+
+// The study's options, as design.json keeps a design's: a resumed study must be the same one.
+nlohmann::json study_options(const GapOptions& o) {
+  nlohmann::json options = {
+      {"mission", o.sources.mission},
+      {"profile", o.sources.profile},
+      {"models", fs::absolute(o.sources.models_dir).lexically_normal().string()},
+      {"set", o.sources.overrides},
+      {"controllers", fs::absolute(o.controllers_file).string()},
+      {"controllers_hash",
+       core::hex64(core::fnv1a64(core::read_file(o.controllers_file).value_or("")))},
+      {"seeds", std::to_string(o.first_seed) + ".." + std::to_string(o.last_seed)},
+      {"noise", o.run.noise},
+      {"robots", o.run.robots ? nlohmann::json(*o.run.robots) : nlohmann::json()},
+      {"duration", o.run.duration ? nlohmann::json(*o.run.duration) : nlohmann::json()},
+  };
+  if (!o.perturb.empty()) {
+    options["perturb"] = fs::absolute(o.perturb).string();
+    options["perturb_hash"] = study::load_perturbations(o.perturb).hash;
+    options["count"] = o.count;
+    options["realities_seed"] = std::to_string(o.realities_seed);
+  } else if (!o.realities_dir.empty()) {
+    options["realities"] = fs::absolute(o.realities_dir).lexically_normal().string();
+    const fs::path index = o.realities_dir / "realities.json";
+    if (!fs::is_regular_file(index)) {
+      throw UsageError("--realities '" + o.realities_dir.string() +
+                       "': no realities.json (write the folder with `habanero realities`)");
+    }
+    options["realities_hash"] = core::hex64(core::fnv1a64(core::read_file(index).value_or("")));
+  }
+  if (!o.real_runs.empty()) {
+    options["real"] = fs::absolute(o.real_runs).lexically_normal().string();
+    options["real_hash"] = core::hex64(core::fnv1a64(core::read_file(o.real_runs).value_or("")));
+  }
+  return options;
+}
+
+// A new study gets a new folder with its gap.json; a resumed one must have the same options.
+void open_study_folder(const GapOptions& o, const nlohmann::json& options) {
+  const fs::path& out = o.out;
+  std::error_code ec;
+  if (!o.resume) {
+    if (fs::exists(fs::symlink_status(out, ec))) {
+      throw UsageError("--out '" + out.string() +
+                       "' exists: continue it with --resume, or "
+                       "choose another folder");
+    }
+    if (!fs::create_directories(out / "runs", ec)) {
+      throw UsageError("--out '" + out.string() + "': cannot create it: " + ec.message());
+    }
+    core::AtomicFile f((out / "gap.json").string());
+    f.stream() << options.dump(2) << "\n";
+    f.commit();
+    return;
+  }
+  const fs::path saved = out / "gap.json";
+  if (!fs::is_regular_file(saved)) {
+    throw UsageError("--resume '" + out.string() + "': no gap.json: not a gap study folder");
+  }
+  nlohmann::json before;
+  try {
+    before = nlohmann::json::parse(core::read_file(saved).value_or(""));
+  } catch (const std::exception& e) {
+    throw UsageError(saved.string() + ": damaged (" + std::string(e.what()) + ")");
+  }
+  for (const auto& [key, value] : options.items()) {
+    if (!before.contains(key) || before[key] != value) {
+      throw UsageError("--resume " + out.string() + ": " + key + " differs: the study ran with " +
+                       (before.contains(key) ? before[key].dump() : std::string("none")) +
+                       ", now " + value.dump() + " (a resumed study keeps its options)");
+    }
+  }
+  for (const auto& [key, value] : before.items()) {
+    if (!options.contains(key)) {
+      throw UsageError("--resume " + out.string() + ": the study ran with " + key + " " +
+                       value.dump() + ", now without it");
+    }
+  }
+  fs::create_directories(out / "runs", ec);
+}
+
+// The realities' folder: drawn into OUT/realities with --perturb (once), else --realities.
+fs::path prepare_realities(const GapOptions& o) {
+  const bool from_file = !o.perturb.empty();
+  fs::path realities = o.realities_dir;
+  if (from_file) {
+    realities = o.out / "realities";
+    if (!fs::exists(realities / "realities.json")) {
+      RealitiesOptions r;
+      r.perturb = o.perturb;
+      r.count = o.count;
+      r.seed = o.realities_seed;
+      r.out = realities;
+      r.models_dir = o.sources.models_dir;
+      r.stop = o.stop;
+      write_realities(r);
+    }
+  }
+  const nlohmann::json index =
+      realities.empty()
+          ? nlohmann::json()
+          : nlohmann::json::parse(core::read_file(realities / "realities.json").value_or(""),
+                                  nullptr, false);
+  if (!from_file && index.is_object() && index.contains("models") &&
+      fs::path(index["models"].get<std::string>()).lexically_normal() !=
+          fs::absolute(o.sources.models_dir).lexically_normal()) {
+    std::cerr << "gap: warning: the realities perturb " << index["models"].get<std::string>()
+              << ", the design model is " << o.sources.models_dir.string() << "\n";
+  }
+  return realities;
+}
+
+void write_model_runs(const fs::path& file, const std::vector<EvaluationRow>& rows) {
+  core::AtomicFile f(file.string());
+  f.stream() << evaluation_csv(rows);
+  f.commit();
+}
+
+// Every missing model's runs at once over the MPI ranks; rows as evaluate writes them.
+void run_models_on_ranks(const GapOptions& o, const std::vector<ControllerLine>& controllers,
+                         const std::vector<ModelRuns>& models,
+                         const std::vector<std::size_t>& missing,
+                         std::vector<std::vector<EvaluationRow>>& runs, GapResult& result) {
+  std::vector<MpiTask> tasks;
+  for (std::size_t m : missing) {
+    for (std::size_t c = 0; c < controllers.size(); ++c) {
+      for (std::uint64_t s = o.first_seed; s <= o.last_seed; ++s) {
+        tasks.push_back({s, std::to_string(m) + " " + std::to_string(c)});
+      }
+    }
+  }
+  if (o.progress) {
+    std::cerr << "gap: " << missing.size() << " models, " << tasks.size() << " runs on "
+              << o.mpi->size() - 1 << " MPI ranks\n";
+  }
+  const auto answers = o.mpi->evaluate_values(tasks);
+  std::size_t k = 0;
+  for (std::size_t m : missing) {
+    ModelSources s = o.sources;
+    s.models_dir = models[m].models_dir;
+    const ModelSet set = load_model_set(s);
+    for (std::size_t c = 0; c < controllers.size(); ++c) {
+      for (std::uint64_t seed = o.first_seed; seed <= o.last_seed; ++seed, ++k) {
+        const auto& a = answers[k];
+        if (a.size() != 4) throw UsageError("gap: a malformed answer from an MPI worker");
+        EvaluationRow row;
+        row.label = controllers[c].label;
+        row.controller = static_cast<int>(c);
+        row.seed = seed;
+        row.score = a[0];
+        row.cost = a[1];
+        row.warnings = static_cast<int>(a[2]);
+        row.wall_seconds = a[3];
+        row.mission = set.scenario.name;
+        row.profile = set.profile_kind;
+        row.model_hash = set.hash;
+        runs[m].push_back(row);
+      }
+    }
+    write_model_runs(o.out / "runs" / (models[m].name + ".csv"), runs[m]);
+    ++result.simulated;
+  }
+}
+
+// Each model's runs: evaluate, kept in runs/MODEL.csv (the unit of --resume); the files
+// already there are read back.
+std::vector<std::vector<EvaluationRow>> run_models(const GapOptions& o,
+                                                   const std::vector<ControllerLine>& controllers,
+                                                   const std::vector<ModelRuns>& models,
+                                                   GapResult& result) {
+  std::vector<std::vector<EvaluationRow>> runs(models.size());
+  const std::size_t expected = controllers.size() * (o.last_seed - o.first_seed + 1);
+  std::vector<std::size_t> missing;
+  for (std::size_t m = 0; m < models.size(); ++m) {
+    const fs::path file = o.out / "runs" / (models[m].name + ".csv");
+    if (fs::exists(file)) {
+      runs[m] = read_runs(file);
+      if (runs[m].size() != expected) {
+        throw UsageError(file.string() + ": " + std::to_string(runs[m].size()) + " rows, " +
+                         std::to_string(expected) +
+                         " expected: remove the file to run that model again");
+      }
+    } else {
+      missing.push_back(m);
+    }
+  }
+  if (o.mpi && !missing.empty()) {
+    run_models_on_ranks(o, controllers, models, missing, runs, result);
+    return runs;
+  }
+  for (std::size_t m : missing) {
+    if (o.stop && o.stop->load()) throw core::Interrupted();
+    if (o.progress) {
+      std::cerr << "gap: model " << m + 1 << "/" << models.size() << " (" << models[m].name
+                << "): " << expected << " runs\n";
+    }
+    EvaluateOptions e;
+    e.sources = o.sources;
+    e.sources.models_dir = models[m].models_dir;
+    e.run = o.run;
+    e.controllers_file = o.controllers_file;
+    e.first_seed = o.first_seed;
+    e.last_seed = o.last_seed;
+    e.jobs = o.jobs;
+    e.progress = o.progress;
+    e.stop = o.stop;
+    runs[m] = run_evaluate(e);
+    write_model_runs(o.out / "runs" / (models[m].name + ".csv"), runs[m]);
+    ++result.simulated;
+  }
+  return runs;
+}
+
+// What the report is made from. cost of at(m, c, s): model m, controller c, seed index s
+// (lower is better).
+struct Study {
+  const GapOptions& o;
+  const std::vector<ControllerLine>& controllers;
+  const std::vector<ModelRuns>& models;
+  const std::vector<std::vector<EvaluationRow>>& runs;
+  const std::vector<RealRun>& real;
+  std::size_t nc = 0, ns = 0;
+  std::vector<double> design_means;  // per controller, mean cost in the design model
+
+  const EvaluationRow& at(std::size_t m, std::size_t c, std::size_t s) const {
+    return runs[m][c * ns + s];
+  }
+  bool pseudo() const { return models.size() > 1; }
+};
+
+// gap.csv: one row per run, in (model, controller, seed) order, then the real runs: model
+// "real", reality -1, the tracking log's hash for a model hash.
+std::string gap_csv(const Study& st, GapResult& result) {
+  std::ostringstream csv;
+  csv.precision(17);
+  csv << "label,model,reality,seed,score,cost,model_hash\n";
+  for (std::size_t m = 0; m < st.models.size(); ++m) {
+    for (const auto& r : st.runs[m]) {
+      result.rows.push_back({r.label, st.models[m].name, st.models[m].reality, r.seed, r.score,
+                             r.cost, r.model_hash, r.wall_seconds});
+      csv << core::csv_field(r.label) << ',' << st.models[m].name << ',' << st.models[m].reality
+          << ',' << r.seed << ',' << r.score << ',' << r.cost << ',' << r.model_hash << '\n';
+    }
+  }
+  for (const auto& r : st.real) {
+    const std::string& label = st.controllers[r.controller].label;
+    result.rows.push_back({label, "real", -1, r.seed, r.score, r.cost, r.hash, 0.0});
+    csv << core::csv_field(label) << ",real,-1," << r.seed << ',' << r.score << ',' << r.cost << ','
+        << r.hash << '\n';
+  }
+  return csv.str();
+}
+
+// The report's heading and its table of the design model against the pooled realities.
+void report_realities(const Study& st, bool maximise, nlohmann::json& report,
+                      std::ostringstream& md) {
+  const GapOptions& o = st.o;
+  const bool from_file = !o.perturb.empty();
+  md << "# Reality gap: " << o.sources.mission << ", profile " << o.sources.profile << "\n\n"
+     << st.models.size() - 1 << " pseudo-realities"
+     << (st.pseudo()
+             ? " (" +
+                   (from_file ? o.perturb.string() + ", seed " + std::to_string(o.realities_seed)
+                              : o.realities_dir.string()) +
+                   ")"
+             : std::string())
+     << (st.real.empty()
+             ? std::string()
+             : ", " + std::to_string(st.real.size()) + " real runs (" + o.real_runs.string() + ")")
+     << ", seeds " << o.first_seed << ".." << o.last_seed << ". The objective is "
+     << (maximise ? "maximised (higher scores are better)" : "minimised (lower scores are better)")
+     << ". Drop: how much worse in the realities (positive: worse), in score units and "
+        "relative to the design model's mean. Wilcoxon: paired over seeds, the design model's "
+        "score against the mean of the realities' scores on the same seed.\n\n"
+     << "| controller | design mean | design median | realities mean | realities median | drop | "
+        "relative drop | Wilcoxon V | p |\n|---|---|---|---|---|---|---|---|---|\n";
+  for (std::size_t c = 0; c < st.nc && st.pseudo(); ++c) {
+    std::vector<double> design, pooled, design_cost, reality_cost;
+    for (std::size_t s = 0; s < st.ns; ++s) {
+      design.push_back(st.at(0, c, s).score);
+      design_cost.push_back(st.at(0, c, s).cost);
+      double sum_cost = 0;
+      for (std::size_t m = 1; m < st.models.size(); ++m) {
+        pooled.push_back(st.at(m, c, s).score);
+        sum_cost += st.at(m, c, s).cost;
+      }
+      reality_cost.push_back(sum_cost / static_cast<double>(st.models.size() - 1));
+    }
+    const double drop = mean(reality_cost) - mean(design_cost);
+    const double relative = drop / std::abs(mean(design));
+    automode::WilcoxonResult w{kNaN, kNaN, 0, false, kNaN};
+    bool any_difference = false;
+    for (std::size_t s = 0; s < st.ns; ++s) any_difference |= design_cost[s] != reality_cost[s];
+    if (any_difference) w = automode::wilcoxon_signed_rank(design_cost, reality_cost);
+    nlohmann::json per_reality = nlohmann::json::array();
+    for (std::size_t m = 1; m < st.models.size(); ++m) {
+      std::vector<double> x;
+      for (std::size_t s = 0; s < st.ns; ++s) x.push_back(st.at(m, c, s).score);
+      per_reality.push_back({{"model", st.models[m].name},
+                             {"mean", json_number(mean(x))},
+                             {"median", json_number(median(x))}});
+    }
+    report["controllers"].push_back({{"label", st.controllers[c].label},
+                                     {"design_mean", json_number(mean(design))},
+                                     {"design_median", json_number(median(design))},
+                                     {"realities_mean", json_number(mean(pooled))},
+                                     {"realities_median", json_number(median(pooled))},
+                                     {"drop", json_number(drop)},
+                                     {"relative_drop", json_number(relative)},
+                                     {"wilcoxon_v", json_number(w.statistic)},
+                                     {"wilcoxon_p", json_number(w.p_value)},
+                                     {"wilcoxon_exact", w.exact},
+                                     {"realities", per_reality}});
+    md << "| " << st.controllers[c].label << " | " << table_number(mean(design)) << " | "
+       << table_number(median(design)) << " | " << table_number(mean(pooled)) << " | "
+       << table_number(median(pooled)) << " | " << table_number(drop) << " | "
+       << table_number(100 * relative, 3) << " % | " << table_number(w.statistic) << " | "
+       << table_number(w.p_value, 3) << " |\n";
+  }
+  if (!st.pseudo()) md << "(no pseudo-realities)\n";
+}
+
+// Real runs: each against the design model's run on its seed. Returns each controller's mean
+// real cost (NaN for a controller without real runs).
+std::vector<double> report_real_runs(const Study& st, nlohmann::json& report,
+                                     std::ostringstream& md) {
+  std::vector<double> real_means(st.nc, kNaN);
+  if (st.real.empty()) return real_means;
+  md << "\n## Real runs\n\nEach real run is paired with the design model's run on its seed "
+        "(the seed's start poses, if the arena was set up from them). Drop: mean real cost "
+        "minus mean design cost on those seeds.\n\n"
+     << "| controller | runs | real mean | real median | design mean (same seeds) | drop | "
+        "Wilcoxon V | p |\n|---|---|---|---|---|---|---|---|\n";
+  report["real"] = nlohmann::json::array();
+  for (std::size_t c = 0; c < st.nc; ++c) {
+    std::vector<double> scores_real, cost_real, cost_design, scores_design;
+    for (const auto& r : st.real) {
+      if (r.controller != c) continue;
+      const auto& d = st.at(0, c, static_cast<std::size_t>(r.seed - st.o.first_seed));
+      scores_real.push_back(r.score);
+      cost_real.push_back(r.cost);
+      cost_design.push_back(d.cost);
+      scores_design.push_back(d.score);
+    }
+    if (cost_real.empty()) continue;
+    real_means[c] = mean(cost_real);
+    const double drop = mean(cost_real) - mean(cost_design);
+    automode::WilcoxonResult w{kNaN, kNaN, 0, false, kNaN};
+    if (cost_real != cost_design) w = automode::wilcoxon_signed_rank(cost_design, cost_real);
+    report["real"].push_back({{"label", st.controllers[c].label},
+                              {"runs", cost_real.size()},
+                              {"real_mean", json_number(mean(scores_real))},
+                              {"real_median", json_number(median(scores_real))},
+                              {"design_mean", json_number(mean(scores_design))},
+                              {"drop", json_number(drop)},
+                              {"wilcoxon_v", json_number(w.statistic)},
+                              {"wilcoxon_p", json_number(w.p_value)}});
+    md << "| " << st.controllers[c].label << " | " << cost_real.size() << " | "
+       << table_number(mean(scores_real)) << " | " << table_number(median(scores_real)) << " | "
+       << table_number(mean(scores_design)) << " | " << table_number(drop) << " | "
+       << table_number(w.statistic) << " | " << table_number(w.p_value, 3) << " |\n";
+  }
+  return real_means;
+}
+
+// The pairs of controllers another model orders the other way round from the design model
+// (both orders strict), as JSON and as text.
+std::pair<nlohmann::json, std::string> swapped_pairs(const Study& st,
+                                                     const std::vector<double>& means) {
+  nlohmann::json list = nlohmann::json::array();
+  std::string text;
+  for (std::size_t i = 0; i < st.nc; ++i) {
+    for (std::size_t j = i + 1; j < st.nc; ++j) {
+      const double d = st.design_means[i] - st.design_means[j], r = means[i] - means[j];
+      if (d != 0 && r != 0 && (d > 0) != (r > 0)) {
+        list.push_back({st.controllers[i].label, st.controllers[j].label});
+        text +=
+            (text.empty() ? "" : ", ") + st.controllers[i].label + " / " + st.controllers[j].label;
+      }
+    }
+  }
+  return {list, text};
+}
+
+// Rankings: each model orders the controllers by mean cost (rank 1 best, ties averaged).
+void report_rankings(const Study& st, const std::vector<double>& real_means, nlohmann::json& report,
+                     std::ostringstream& md) {
+  if (st.nc < 2) return;
+  md << "\n## Rankings\n\nRank 1 is the best mean in that model. Kendall's tau-b between the "
+        "design model's order and each reality's (1: the same order).\n\n"
+     << "| model | tau | pairs that swap |\n|---|---|---|\n";
+  const auto design_ranks = automode::average_ranks(st.design_means);
+  std::vector<double> taus;
+  for (std::size_t m = 1; m < st.models.size(); ++m) {
+    std::vector<double> means(st.nc);
+    for (std::size_t c = 0; c < st.nc; ++c) {
+      std::vector<double> x;
+      for (std::size_t s = 0; s < st.ns; ++s) x.push_back(st.at(m, c, s).cost);
+      means[c] = mean(x);
+    }
+    const double tau = kendall_tau_b(st.design_means, means);
+    taus.push_back(tau);
+    const auto [swaps, swapped] = swapped_pairs(st, means);
+    const auto ranks = automode::average_ranks(means);
+    report["rankings"].push_back({{"model", st.models[m].name},
+                                  {"ranks", ranks},
+                                  {"kendall_tau", json_number(tau)},
+                                  {"swapped_pairs", swaps}});
+    md << "| " << st.models[m].name << " | " << table_number(tau, 3) << " | "
+       << (swapped.empty() ? "none" : swapped) << " |\n";
+  }
+  report["design_ranks"] = design_ranks;
+  report["mean_kendall_tau"] = json_number(mean(taus));
+  if (st.pseudo()) {
+    md << "\nMean tau over the pseudo-realities: " << table_number(mean(taus), 3) << ".\n";
+  }
+  // The real runs' order, when every controller ran at least once.
+  if (std::none_of(real_means.begin(), real_means.end(), [](double v) { return std::isnan(v); })) {
+    const double tau = kendall_tau_b(st.design_means, real_means);
+    const auto [swaps, swapped] = swapped_pairs(st, real_means);
+    report["real_ranking"] = {{"ranks", automode::average_ranks(real_means)},
+                              {"kendall_tau", json_number(tau)},
+                              {"swapped_pairs", swaps}};
+    md << "\nReal runs against the design model: tau " << table_number(tau, 3)
+       << ", pairs that swap: " << (swapped.empty() ? "none" : swapped) << ".\n";
+  }
+}
+
 }  // namespace
 
 void serve_gap(const GapOptions& o, MpiSession& mpi) {
@@ -261,412 +699,45 @@ double kendall_tau_b(const std::vector<double>& x, const std::vector<double>& y)
 }
 
 GapResult run_gap(const GapOptions& o) {
-  const bool from_file = !o.perturb.empty();
-  if (from_file && !o.realities_dir.empty()) {
-    throw UsageError("gap: give either --realities DIR or --perturb FILE --count N, not both");
-  }
-  if (!from_file && o.realities_dir.empty() && o.real_runs.empty()) {
-    throw UsageError("gap: give --realities DIR, --perturb FILE --count N or --real FILE");
-  }
-  if (from_file && o.count < 1) throw UsageError("gap: --perturb needs --count N (N >= 1)");
+  check_sources_of_realities(o);
   const auto controllers = read_controllers(o.controllers_file);
   // The design model is checked before anything is written (and says the objective's sense).
   const ModelSet design_model = load_model_set(o.sources);
-
-  // The study's options, as design.json keeps a design's: a resumed study must be the same one.
-  const fs::path out = o.out;
-  nlohmann::json options = {
-      {"mission", o.sources.mission},
-      {"profile", o.sources.profile},
-      {"models", fs::absolute(o.sources.models_dir).lexically_normal().string()},
-      {"set", o.sources.overrides},
-      {"controllers", fs::absolute(o.controllers_file).string()},
-      {"controllers_hash",
-       core::hex64(core::fnv1a64(core::read_file(o.controllers_file).value_or("")))},
-      {"seeds", std::to_string(o.first_seed) + ".." + std::to_string(o.last_seed)},
-      {"noise", o.run.noise},
-      {"robots", o.run.robots ? nlohmann::json(*o.run.robots) : nlohmann::json()},
-      {"duration", o.run.duration ? nlohmann::json(*o.run.duration) : nlohmann::json()},
-  };
-  if (from_file) {
-    options["perturb"] = fs::absolute(o.perturb).string();
-    options["perturb_hash"] = study::load_perturbations(o.perturb).hash;
-    options["count"] = o.count;
-    options["realities_seed"] = std::to_string(o.realities_seed);
-  } else if (!o.realities_dir.empty()) {
-    options["realities"] = fs::absolute(o.realities_dir).lexically_normal().string();
-    const fs::path index = o.realities_dir / "realities.json";
-    if (!fs::is_regular_file(index)) {
-      throw UsageError("--realities '" + o.realities_dir.string() +
-                       "': no realities.json (write the folder with `habanero realities`)");
-    }
-    options["realities_hash"] = core::hex64(core::fnv1a64(core::read_file(index).value_or("")));
-  }
-  if (!o.real_runs.empty()) {
-    options["real"] = fs::absolute(o.real_runs).lexically_normal().string();
-    options["real_hash"] = core::hex64(core::fnv1a64(core::read_file(o.real_runs).value_or("")));
-  }
+  const nlohmann::json options = study_options(o);
   // Real runs are scored (and their files checked) before anything is written.
   const std::vector<RealRun> real =
       o.real_runs.empty() ? std::vector<RealRun>{} : score_real_runs(o, controllers);
-  std::error_code ec;
-  if (!o.resume) {
-    if (fs::exists(fs::symlink_status(out, ec))) {
-      throw UsageError("--out '" + out.string() +
-                       "' exists: continue it with --resume, or "
-                       "choose another folder");
-    }
-    if (!fs::create_directories(out / "runs", ec)) {
-      throw UsageError("--out '" + out.string() + "': cannot create it: " + ec.message());
-    }
-    core::AtomicFile f((out / "gap.json").string());
-    f.stream() << options.dump(2) << "\n";
-    f.commit();
-  } else {
-    const fs::path saved = out / "gap.json";
-    if (!fs::is_regular_file(saved)) {
-      throw UsageError("--resume '" + out.string() + "': no gap.json: not a gap study folder");
-    }
-    nlohmann::json before;
-    try {
-      before = nlohmann::json::parse(core::read_file(saved).value_or(""));
-    } catch (const std::exception& e) {
-      throw UsageError(saved.string() + ": damaged (" + std::string(e.what()) + ")");
-    }
-    for (const auto& [key, value] : options.items()) {
-      if (!before.contains(key) || before[key] != value) {
-        throw UsageError("--resume " + out.string() + ": " + key + " differs: the study ran with " +
-                         (before.contains(key) ? before[key].dump() : std::string("none")) +
-                         ", now " + value.dump() + " (a resumed study keeps its options)");
-      }
-    }
-    for (const auto& [key, value] : before.items()) {
-      if (!options.contains(key)) {
-        throw UsageError("--resume " + out.string() + ": the study ran with " + key + " " +
-                         value.dump() + ", now without it");
-      }
-    }
-    fs::create_directories(out / "runs", ec);
-  }
-
-  // The realities.
-  fs::path realities = o.realities_dir;
-  if (from_file) {
-    realities = out / "realities";
-    if (!fs::exists(realities / "realities.json")) {
-      RealitiesOptions r;
-      r.perturb = o.perturb;
-      r.count = o.count;
-      r.seed = o.realities_seed;
-      r.out = realities;
-      r.models_dir = o.sources.models_dir;
-      r.stop = o.stop;
-      write_realities(r);
-    }
-  }
-  const nlohmann::json index =
-      realities.empty()
-          ? nlohmann::json()
-          : nlohmann::json::parse(core::read_file(realities / "realities.json").value_or(""),
-                                  nullptr, false);
-  if (!from_file && index.is_object() && index.contains("models") &&
-      fs::path(index["models"].get<std::string>()).lexically_normal() !=
-          fs::absolute(o.sources.models_dir).lexically_normal()) {
-    std::cerr << "gap: warning: the realities perturb " << index["models"].get<std::string>()
-              << ", the design model is " << o.sources.models_dir.string() << "\n";
-  }
-  const std::vector<ModelRuns> models = study_models(o, realities);
-
-  // Each model's runs: evaluate, kept in runs/MODEL.csv (the unit of --resume).
+  open_study_folder(o, options);
+  const std::vector<ModelRuns> models = study_models(o, prepare_realities(o));
   GapResult result;
   result.models = static_cast<int>(models.size());
-  std::vector<std::vector<EvaluationRow>> runs(models.size());
-  const std::size_t expected = controllers.size() * (o.last_seed - o.first_seed + 1);
-  std::vector<std::size_t> missing;
-  for (std::size_t m = 0; m < models.size(); ++m) {
-    const fs::path file = out / "runs" / (models[m].name + ".csv");
-    if (fs::exists(file)) {
-      runs[m] = read_runs(file);
-      if (runs[m].size() != expected) {
-        throw UsageError(file.string() + ": " + std::to_string(runs[m].size()) + " rows, " +
-                         std::to_string(expected) +
-                         " expected: remove the file to run that model again");
-      }
-    } else {
-      missing.push_back(m);
-    }
-  }
-  if (o.mpi && !missing.empty()) {
-    // Every missing model's runs at once over the ranks; rows as evaluate writes them.
-    std::vector<MpiTask> tasks;
-    for (std::size_t m : missing) {
-      for (std::size_t c = 0; c < controllers.size(); ++c) {
-        for (std::uint64_t s = o.first_seed; s <= o.last_seed; ++s) {
-          tasks.push_back({s, std::to_string(m) + " " + std::to_string(c)});
-        }
-      }
-    }
-    if (o.progress) {
-      std::cerr << "gap: " << missing.size() << " models, " << tasks.size() << " runs on "
-                << o.mpi->size() - 1 << " MPI ranks\n";
-    }
-    const auto answers = o.mpi->evaluate_values(tasks);
-    std::size_t k = 0;
-    for (std::size_t m : missing) {
-      ModelSources s = o.sources;
-      s.models_dir = models[m].models_dir;
-      const ModelSet set = load_model_set(s);
-      for (std::size_t c = 0; c < controllers.size(); ++c) {
-        for (std::uint64_t seed = o.first_seed; seed <= o.last_seed; ++seed, ++k) {
-          const auto& a = answers[k];
-          if (a.size() != 4) throw UsageError("gap: a malformed answer from an MPI worker");
-          EvaluationRow row;
-          row.label = controllers[c].label;
-          row.controller = static_cast<int>(c);
-          row.seed = seed;
-          row.score = a[0];
-          row.cost = a[1];
-          row.warnings = static_cast<int>(a[2]);
-          row.wall_seconds = a[3];
-          row.mission = set.scenario.name;
-          row.profile = set.profile_kind;
-          row.model_hash = set.hash;
-          runs[m].push_back(row);
-        }
-      }
-      core::AtomicFile f((out / "runs" / (models[m].name + ".csv")).string());
-      f.stream() << evaluation_csv(runs[m]);
-      f.commit();
-      ++result.simulated;
-    }
-    missing.clear();
-  }
-  for (std::size_t m : missing) {
-    if (o.stop && o.stop->load()) throw core::Interrupted();
-    const fs::path file = out / "runs" / (models[m].name + ".csv");
-    if (o.progress) {
-      std::cerr << "gap: model " << m + 1 << "/" << models.size() << " (" << models[m].name
-                << "): " << expected << " runs\n";
-    }
-    EvaluateOptions e;
-    e.sources = o.sources;
-    e.sources.models_dir = models[m].models_dir;
-    e.run = o.run;
-    e.controllers_file = o.controllers_file;
-    e.first_seed = o.first_seed;
-    e.last_seed = o.last_seed;
-    e.jobs = o.jobs;
-    e.progress = o.progress;
-    e.stop = o.stop;
-    runs[m] = run_evaluate(e);
-    core::AtomicFile f(file.string());
-    f.stream() << evaluation_csv(runs[m]);
-    f.commit();
-    ++result.simulated;
-  }
+  const auto runs = run_models(o, controllers, models, result);
 
-  // gap.csv: one row per run, in (model, controller, seed) order.
-  std::ostringstream csv;
-  csv.precision(17);
-  csv << "label,model,reality,seed,score,cost,model_hash\n";
-  for (std::size_t m = 0; m < models.size(); ++m) {
-    for (const auto& r : runs[m]) {
-      result.rows.push_back({r.label, models[m].name, models[m].reality, r.seed, r.score, r.cost,
-                             r.model_hash, r.wall_seconds});
-      csv << core::csv_field(r.label) << ',' << models[m].name << ',' << models[m].reality << ','
-          << r.seed << ',' << r.score << ',' << r.cost << ',' << r.model_hash << '\n';
-    }
+  Study st{o, controllers, models, runs, real, controllers.size(), o.last_seed - o.first_seed + 1,
+           {}};
+  st.design_means.resize(st.nc);
+  for (std::size_t c = 0; c < st.nc; ++c) {
+    std::vector<double> x;
+    for (std::size_t s = 0; s < st.ns; ++s) x.push_back(st.at(0, c, s).cost);
+    st.design_means[c] = mean(x);
   }
-  // The real runs: model "real", reality -1, the tracking log's hash for a model hash.
-  for (const auto& r : real) {
-    const std::string& label = controllers[r.controller].label;
-    result.rows.push_back({label, "real", -1, r.seed, r.score, r.cost, r.hash, 0.0});
-    csv << core::csv_field(label) << ",real,-1," << r.seed << ',' << r.score << ',' << r.cost << ','
-        << r.hash << '\n';
-  }
-
-  // The report. cost[m][c][s]: model m, controller c, seed index s (lower is better).
-  const std::size_t nc = controllers.size(), ns = o.last_seed - o.first_seed + 1;
-  const auto at = [&](std::size_t m, std::size_t c, std::size_t s) -> const EvaluationRow& {
-    return runs[m][c * ns + s];
-  };
+  const std::string csv = gap_csv(st, result);
   const bool maximise = design_model.mission.objective.sense == automode::Sense::kMaximise;
   nlohmann::json report = {{"options", options},
                            {"controllers", nlohmann::json::array()},
                            {"rankings", nlohmann::json::array()}};
   std::ostringstream md;
-  const bool pseudo = models.size() > 1;
-  md << "# Reality gap: " << o.sources.mission << ", profile " << o.sources.profile << "\n\n"
-     << models.size() - 1 << " pseudo-realities"
-     << (pseudo ? " (" +
-                      (from_file ? o.perturb.string() + ", seed " + std::to_string(o.realities_seed)
-                                 : o.realities_dir.string()) +
-                      ")"
-                : std::string())
-     << (real.empty()
-             ? std::string()
-             : ", " + std::to_string(real.size()) + " real runs (" + o.real_runs.string() + ")")
-     << ", seeds " << o.first_seed << ".." << o.last_seed << ". The objective is "
-     << (maximise ? "maximised (higher scores are better)" : "minimised (lower scores are better)")
-     << ". Drop: how much worse in the realities (positive: worse), in score units and "
-        "relative to the design model's mean. Wilcoxon: paired over seeds, the design model's "
-        "score against the mean of the realities' scores on the same seed.\n\n"
-     << "| controller | design mean | design median | realities mean | realities median | drop | "
-        "relative drop | Wilcoxon V | p |\n|---|---|---|---|---|---|---|---|---|\n";
-  std::vector<double> design_means(nc);
-  for (std::size_t c = 0; c < nc; ++c) {
-    std::vector<double> x;
-    for (std::size_t s = 0; s < ns; ++s) x.push_back(at(0, c, s).cost);
-    design_means[c] = mean(x);
-  }
-  for (std::size_t c = 0; c < nc && pseudo; ++c) {
-    std::vector<double> design, pooled, design_cost, reality_cost;
-    for (std::size_t s = 0; s < ns; ++s) {
-      design.push_back(at(0, c, s).score);
-      design_cost.push_back(at(0, c, s).cost);
-      double sum_cost = 0;
-      for (std::size_t m = 1; m < models.size(); ++m) {
-        pooled.push_back(at(m, c, s).score);
-        sum_cost += at(m, c, s).cost;
-      }
-      reality_cost.push_back(sum_cost / static_cast<double>(models.size() - 1));
-    }
-    const double drop = mean(reality_cost) - mean(design_cost);
-    const double relative = drop / std::abs(mean(design));
-    automode::WilcoxonResult w{kNaN, kNaN, 0, false, kNaN};
-    bool any_difference = false;
-    for (std::size_t s = 0; s < ns; ++s) any_difference |= design_cost[s] != reality_cost[s];
-    if (any_difference) w = automode::wilcoxon_signed_rank(design_cost, reality_cost);
-    nlohmann::json per_reality = nlohmann::json::array();
-    for (std::size_t m = 1; m < models.size(); ++m) {
-      std::vector<double> x;
-      for (std::size_t s = 0; s < ns; ++s) x.push_back(at(m, c, s).score);
-      per_reality.push_back({{"model", models[m].name},
-                             {"mean", json_number(mean(x))},
-                             {"median", json_number(median(x))}});
-    }
-    report["controllers"].push_back({{"label", controllers[c].label},
-                                     {"design_mean", json_number(mean(design))},
-                                     {"design_median", json_number(median(design))},
-                                     {"realities_mean", json_number(mean(pooled))},
-                                     {"realities_median", json_number(median(pooled))},
-                                     {"drop", json_number(drop)},
-                                     {"relative_drop", json_number(relative)},
-                                     {"wilcoxon_v", json_number(w.statistic)},
-                                     {"wilcoxon_p", json_number(w.p_value)},
-                                     {"wilcoxon_exact", w.exact},
-                                     {"realities", per_reality}});
-    md << "| " << controllers[c].label << " | " << table_number(mean(design)) << " | "
-       << table_number(median(design)) << " | " << table_number(mean(pooled)) << " | "
-       << table_number(median(pooled)) << " | " << table_number(drop) << " | "
-       << table_number(100 * relative, 3) << " % | " << table_number(w.statistic) << " | "
-       << table_number(w.p_value, 3) << " |\n";
-  }
-  if (!pseudo) md << "(no pseudo-realities)\n";
-  // Real runs: each against the design model's run on its seed.
-  std::vector<double> real_means(nc, kNaN);
-  if (!real.empty()) {
-    md << "\n## Real runs\n\nEach real run is paired with the design model's run on its seed "
-          "(the seed's start poses, if the arena was set up from them). Drop: mean real cost "
-          "minus mean design cost on those seeds.\n\n"
-       << "| controller | runs | real mean | real median | design mean (same seeds) | drop | "
-          "Wilcoxon V | p |\n|---|---|---|---|---|---|---|---|\n";
-    report["real"] = nlohmann::json::array();
-    for (std::size_t c = 0; c < nc; ++c) {
-      std::vector<double> scores_real, cost_real, cost_design, scores_design;
-      for (const auto& r : real) {
-        if (r.controller != c) continue;
-        const auto& d = at(0, c, static_cast<std::size_t>(r.seed - o.first_seed));
-        scores_real.push_back(r.score);
-        cost_real.push_back(r.cost);
-        cost_design.push_back(d.cost);
-        scores_design.push_back(d.score);
-      }
-      if (cost_real.empty()) continue;
-      real_means[c] = mean(cost_real);
-      const double drop = mean(cost_real) - mean(cost_design);
-      automode::WilcoxonResult w{kNaN, kNaN, 0, false, kNaN};
-      if (cost_real != cost_design) w = automode::wilcoxon_signed_rank(cost_design, cost_real);
-      report["real"].push_back({{"label", controllers[c].label},
-                                {"runs", cost_real.size()},
-                                {"real_mean", json_number(mean(scores_real))},
-                                {"real_median", json_number(median(scores_real))},
-                                {"design_mean", json_number(mean(scores_design))},
-                                {"drop", json_number(drop)},
-                                {"wilcoxon_v", json_number(w.statistic)},
-                                {"wilcoxon_p", json_number(w.p_value)}});
-      md << "| " << controllers[c].label << " | " << cost_real.size() << " | "
-         << table_number(mean(scores_real)) << " | " << table_number(median(scores_real)) << " | "
-         << table_number(mean(scores_design)) << " | " << table_number(drop) << " | "
-         << table_number(w.statistic) << " | " << table_number(w.p_value, 3) << " |\n";
-    }
-  }
-  // Rankings: each model orders the controllers by mean cost (rank 1 best, ties averaged).
-  if (nc >= 2) {
-    md << "\n## Rankings\n\nRank 1 is the best mean in that model. Kendall's tau-b between the "
-          "design model's order and each reality's (1: the same order).\n\n"
-       << "| model | tau | pairs that swap |\n|---|---|---|\n";
-    const auto design_ranks = automode::average_ranks(design_means);
-    // The pairs of controllers another model orders the other way round (both orders strict),
-    // as JSON and as text.
-    const auto swapped_pairs = [&](const std::vector<double>& means) {
-      nlohmann::json list = nlohmann::json::array();
-      std::string text;
-      for (std::size_t i = 0; i < nc; ++i) {
-        for (std::size_t j = i + 1; j < nc; ++j) {
-          const double d = design_means[i] - design_means[j], r = means[i] - means[j];
-          if (d != 0 && r != 0 && (d > 0) != (r > 0)) {
-            list.push_back({controllers[i].label, controllers[j].label});
-            text +=
-                (text.empty() ? "" : ", ") + controllers[i].label + " / " + controllers[j].label;
-          }
-        }
-      }
-      return std::pair<nlohmann::json, std::string>(list, text);
-    };
-    std::vector<double> taus;
-    for (std::size_t m = 1; m < models.size(); ++m) {
-      std::vector<double> means(nc);
-      for (std::size_t c = 0; c < nc; ++c) {
-        std::vector<double> x;
-        for (std::size_t s = 0; s < ns; ++s) x.push_back(at(m, c, s).cost);
-        means[c] = mean(x);
-      }
-      const double tau = kendall_tau_b(design_means, means);
-      taus.push_back(tau);
-      const auto [swaps, swapped] = swapped_pairs(means);
-      const auto ranks = automode::average_ranks(means);
-      report["rankings"].push_back({{"model", models[m].name},
-                                    {"ranks", ranks},
-                                    {"kendall_tau", json_number(tau)},
-                                    {"swapped_pairs", swaps}});
-      md << "| " << models[m].name << " | " << table_number(tau, 3) << " | "
-         << (swapped.empty() ? "none" : swapped) << " |\n";
-    }
-    report["design_ranks"] = design_ranks;
-    report["mean_kendall_tau"] = json_number(mean(taus));
-    if (pseudo)
-      md << "\nMean tau over the pseudo-realities: " << table_number(mean(taus), 3) << ".\n";
-    // The real runs' order, when every controller ran at least once.
-    if (std::none_of(real_means.begin(), real_means.end(),
-                     [](double v) { return std::isnan(v); })) {
-      const double tau = kendall_tau_b(design_means, real_means);
-      const auto [swaps, swapped] = swapped_pairs(real_means);
-      report["real_ranking"] = {{"ranks", automode::average_ranks(real_means)},
-                                {"kendall_tau", json_number(tau)},
-                                {"swapped_pairs", swaps}};
-      md << "\nReal runs against the design model: tau " << table_number(tau, 3)
-         << ", pairs that swap: " << (swapped.empty() ? "none" : swapped) << ".\n";
-    }
-  }
+  report_realities(st, maximise, report, md);
+  const std::vector<double> real_means = report_real_runs(st, report, md);
+  report_rankings(st, real_means, report, md);
 
-  core::AtomicFile gap_csv((out / "gap.csv").string());
-  gap_csv.stream() << csv.str();
-  core::AtomicFile report_json((out / "report.json").string());
+  core::AtomicFile gap_file((o.out / "gap.csv").string());
+  gap_file.stream() << csv;
+  core::AtomicFile report_json((o.out / "report.json").string());
   report_json.stream() << report.dump(2) << "\n";
-  core::AtomicFile report_md((out / "report.md").string());
+  core::AtomicFile report_md((o.out / "report.md").string());
   report_md.stream() << md.str();
-  gap_csv.commit();
+  gap_file.commit();
   report_json.commit();
   report_md.commit();
   return result;
