@@ -1,19 +1,19 @@
-#include "core/format.h"
 #include "calibration/fit_photochromic.h"
 
 #include <algorithm>
-#include <cstdint>
-#include <optional>
 #include <chrono>
 #include <cmath>
-#include <limits>
-#include <memory>
-#include <sstream>
+#include <cstdint>
 #include <cstdio>
 #include <fstream>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <sstream>
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/format.h"
 #include "core/model.h"
 #include "core/random.h"
 #include "photochromic/kinetics.h"
@@ -207,9 +207,10 @@ std::vector<std::string> PhotochromicFitOptions::validate() const {
   return problems;
 }
 
-PhotochromicFit fit_photochromic(const FloorData& data,
-                                 const photochromic::PhotochromicMaterial& prior,
-                                 const PhotochromicFitOptions& options) {
+namespace {
+
+void check_inputs(const FloorData& data, const photochromic::PhotochromicMaterial& prior,
+                  const PhotochromicFitOptions& options) {
   if (const auto problems = options.validate(); !problems.empty()) {
     std::string message = "photochromic fit options:";
     for (const auto& p : problems) message += "\n  " + p;
@@ -221,109 +222,162 @@ PhotochromicFit fit_photochromic(const FloorData& data,
   if (data.spots.empty() || data.observation_count() == 0) {
     throw core::UsageError(data.description + ": no observations to fit");
   }
-  const auto started = std::chrono::steady_clock::now();
-  const FloorObservable observable = data.observable;
-  const bool density_data = observable == FloorObservable::kDensity;
+}
 
-  // Parameters, their names in the material file and their starting values.
-  std::array<double, kParameterCount> u{};
-  std::vector<ParameterEstimate> estimates(kParameterCount);
-  auto define = [&](int i, std::string name, std::string unit, Transform t, double natural,
-                    bool fitted, std::string note) {
-    ParameterEstimate& e = estimates[i];
+ceres::Problem::Options shared_functions() {
+  ceres::Problem::Options options;
+  options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  return options;
+}
+
+// One photochromic fit, step by step (run() says the order). The Ceres problems hold pointers
+// into the parameters u_ and the noise scales sigma_, so a fitter is neither copied nor moved.
+class PhotochromicFitter {
+ public:
+  PhotochromicFitter(const FloorData& data, const photochromic::PhotochromicMaterial& prior,
+                     const PhotochromicFitOptions& options)
+      : data_(data),
+        prior_(prior),
+        options_(options),
+        observable_(data.observable),
+        density_data_(data.observable == FloorObservable::kDensity),
+        estimates_(kParameterCount),
+        loss_(make_loss(options.fit)),
+        solver_(solver_options(options.fit)) {
+    summary_.title = "Photochromic fit";
+  }
+  PhotochromicFitter(const PhotochromicFitter&) = delete;
+  PhotochromicFitter& operator=(const PhotochromicFitter&) = delete;
+
+  PhotochromicFit run() {
+    define_parameters();
+    make_trajectories();
+    estimate_noise_and_white();
+    estimate_densities();
+    add_residual_blocks();
+    set_bounds();
+    solve_from_starting_points();
+    reestimate_noise_and_solve();
+    solve_inliers();
+    summarise_residuals();
+    compute_uncertainty();
+    describe_solve();
+    return result();
+  }
+
+ private:
+  // One residual block: a channel of a sample of a spot.
+  struct Residual {
+    int spot, sample, channel;
+    ceres::CostFunction* cost;
+  };
+
+  void define(int i, std::string name, std::string unit, Transform t, double natural, bool fitted,
+              std::string note) {
+    ParameterEstimate& e = estimates_[i];
     e.name = std::move(name);
     e.unit = std::move(unit);
     e.transform = t;
     e.fitted = fitted;
     e.value = natural;
     e.note = std::move(note);
-    u[i] = fitted ? to_internal(t, natural) : kNaN;
-  };
-  define(kColouring, "colouring.per_irradiance", "m^2/J", Transform::kLog,
-         prior.colouring_per_irradiance > 0 ? prior.colouring_per_irradiance : 0.1, true, "");
-  define(kShare, "fading.fast_share", "1", Transform::kLogit,
-         std::clamp(prior.fast_share, 0.05, 0.95), true, "");
-  define(kFastRate, "fading.fast_rate", "1/s", Transform::kLog, prior.fast_fading_rate, true, "");
-  // Distinct starting rates: equal ones would leave the two populations indistinguishable.
-  define(kSlowRate, "fading.slow_rate", "1/s", Transform::kLog,
-         std::min(prior.slow_fading_rate, 0.5 * prior.fast_fading_rate), true, "");
-  define(kFatigue, "fatigue.per_conversion", "1", Transform::kLogit,
-         options.fit_fatigue ? std::clamp(prior.fatigue_per_conversion, 1e-4, 0.5)
-                             : prior.fatigue_per_conversion,
-         options.fit_fatigue, "prior's value (fatigue not fitted)");
-  for (int c = 0; c < kChannels; ++c) {
-    const bool present = data.channels[c];
-    define(kWhite + c, std::string("appearance.white.") + kChannelName[c], "1", Transform::kLogit,
-           prior.white_reflectance[c], present && !density_data,
-           !present ? "prior's value (channel not in the data)"
-                    : "prior's value (density data do not determine the white floor)");
-    define(kDensity + c, std::string("appearance.density.") + kChannelName[c], "1", Transform::kLog,
-           std::max(prior.coloured_density[c], 1e-3), present,
-           "prior's value (channel not in the data)");
-    if (!present) estimates[kDensity + c].value = prior.coloured_density[c];
+    u_[i] = fitted ? to_internal(t, natural) : kNaN;
   }
-  // Constant blocks still need finite storage.
-  for (int i = 0; i < kParameterCount; ++i) {
-    if (!estimates[i].fitted) {
-      u[i] = estimates[i].transform == Transform::kLog
-                 ? std::log(std::max(estimates[i].value, 1e-300))
-                 : (estimates[i].transform == Transform::kLogit
-                        ? to_internal(Transform::kLogit,
-                                      std::clamp(estimates[i].value, 1e-12, 1 - 1e-12))
-                        : estimates[i].value);
+
+  // Parameters, their names in the material file and their starting values.
+  void define_parameters() {
+    define(kColouring, "colouring.per_irradiance", "m^2/J", Transform::kLog,
+           prior_.colouring_per_irradiance > 0 ? prior_.colouring_per_irradiance : 0.1, true, "");
+    define(kShare, "fading.fast_share", "1", Transform::kLogit,
+           std::clamp(prior_.fast_share, 0.05, 0.95), true, "");
+    define(kFastRate, "fading.fast_rate", "1/s", Transform::kLog, prior_.fast_fading_rate, true,
+           "");
+    // Distinct starting rates: equal ones would leave the two populations indistinguishable.
+    define(kSlowRate, "fading.slow_rate", "1/s", Transform::kLog,
+           std::min(prior_.slow_fading_rate, 0.5 * prior_.fast_fading_rate), true, "");
+    define(kFatigue, "fatigue.per_conversion", "1", Transform::kLogit,
+           options_.fit_fatigue ? std::clamp(prior_.fatigue_per_conversion, 1e-4, 0.5)
+                                : prior_.fatigue_per_conversion,
+           options_.fit_fatigue, "prior's value (fatigue not fitted)");
+    for (int c = 0; c < kChannels; ++c) {
+      const bool present = data_.channels[c];
+      define(kWhite + c, std::string("appearance.white.") + kChannelName[c], "1", Transform::kLogit,
+             prior_.white_reflectance[c], present && !density_data_,
+             !present ? "prior's value (channel not in the data)"
+                      : "prior's value (density data do not determine the white floor)");
+      define(kDensity + c, std::string("appearance.density.") + kChannelName[c], "1",
+             Transform::kLog, std::max(prior_.coloured_density[c], 1e-3), present,
+             "prior's value (channel not in the data)");
+      if (!present) estimates_[kDensity + c].value = prior_.coloured_density[c];
+    }
+    // Constant blocks still need finite storage.
+    for (int i = 0; i < kParameterCount; ++i) {
+      if (!estimates_[i].fitted) {
+        u_[i] = estimates_[i].transform == Transform::kLog
+                    ? std::log(std::max(estimates_[i].value, 1e-300))
+                    : (estimates_[i].transform == Transform::kLogit
+                           ? to_internal(Transform::kLogit,
+                                         std::clamp(estimates_[i].value, 1e-12, 1 - 1e-12))
+                           : estimates_[i].value);
+      }
     }
   }
 
   // Spot histories.
-  std::vector<std::unique_ptr<SpotTrajectory>> trajectories;
-  for (const auto& spot : data.spots) {
-    trajectories.push_back(
-        std::make_unique<SpotTrajectory>(build_program(spot), spot.samples.size(),
-                                         options.fit_fatigue, prior.fatigue_per_conversion));
+  void make_trajectories() {
+    for (const auto& spot : data_.spots) {
+      trajectories_.push_back(
+          std::make_unique<SpotTrajectory>(build_program(spot), spot.samples.size(),
+                                           options_.fit_fatigue, prior_.fatigue_per_conversion));
+    }
   }
 
   // Starting appearance from the data: the white floor from samples before any UV (or the
-  // brightest values), the densities by a log-linear fit against the prior's kinetics.
-  std::array<double, kChannels> sigma{};
-  for (int c = 0; c < kChannels; ++c) {
-    if (!data.channels[c]) continue;
-    std::vector<double> before, all, steps;
-    for (const auto& spot : data.spots) {
-      const double first_uv = spot.schedule.empty() ? kInfinity : spot.schedule.front().start;
-      const FloorSample* previous = nullptr;
-      for (const auto& s : spot.samples) {
-        if (!s.observed[c]) continue;
-        all.push_back(s.value[c]);
-        if (s.time <= first_uv) before.push_back(s.value[c]);
-        if (previous) steps.push_back(s.value[c] - previous->value[c]);
-        previous = &s;
+  // brightest values), the densities by a log-linear fit against the prior's kinetics
+  // (estimate_densities()). The first noise scales come from differences of samples.
+  void estimate_noise_and_white() {
+    for (int c = 0; c < kChannels; ++c) {
+      if (!data_.channels[c]) continue;
+      std::vector<double> before, all, steps;
+      for (const auto& spot : data_.spots) {
+        const double first_uv = spot.schedule.empty() ? kInfinity : spot.schedule.front().start;
+        const FloorSample* previous = nullptr;
+        for (const auto& s : spot.samples) {
+          if (!s.observed[c]) continue;
+          all.push_back(s.value[c]);
+          if (s.time <= first_uv) before.push_back(s.value[c]);
+          if (previous) steps.push_back(s.value[c] - previous->value[c]);
+          previous = &s;
+        }
+      }
+      // Differences of neighbouring samples are noise (√2 σ) except at the few sharp changes,
+      // which the median ignores.
+      sigma_[c] = std::max(robust_sigma(steps) / std::sqrt(2.0), sigma_floor(observable_));
+      if (!density_data_) {
+        const double white_value = before.empty() ? percentile(all, 0.95) : percentile(before, 0.5);
+        const double w = std::clamp(to_reflectance(observable_, white_value), 0.02, 0.995);
+        estimates_[kWhite + c].value = w;
+        u_[kWhite + c] = to_internal(Transform::kLogit, w);
       }
     }
-    // Differences of neighbouring samples are noise (√2 σ) except at the few sharp changes,
-    // which the median ignores.
-    sigma[c] = std::max(robust_sigma(steps) / std::sqrt(2.0), sigma_floor(observable));
-    if (!density_data) {
-      const double white_value = before.empty() ? percentile(all, 0.95) : percentile(before, 0.5);
-      const double w = std::clamp(to_reflectance(observable, white_value), 0.02, 0.995);
-      estimates[kWhite + c].value = w;
-      u[kWhite + c] = to_internal(Transform::kLogit, w);
-    }
   }
-  {
+
+  void estimate_densities() {
     std::array<double, kChannels> sxx{}, sxd{};
-    for (std::size_t s = 0; s < data.spots.size(); ++s) {
-      const auto x = trajectories[s]->coloured_fractions(u.data());
+    for (std::size_t s = 0; s < data_.spots.size(); ++s) {
+      const auto x = trajectories_[s]->coloured_fractions(u_.data());
       for (std::size_t i = 0; i < x.size(); ++i) {
-        const auto& sample = data.spots[s].samples[i];
+        const auto& sample = data_.spots[s].samples[i];
         for (int c = 0; c < kChannels; ++c) {
           if (!sample.observed[c] || x[i] < 0.01) continue;
           double d;
-          if (density_data) {
+          if (density_data_) {
             d = sample.value[c] / 2.0;
           } else {
-            const double r = to_reflectance(observable, sample.value[c]);
+            const double r = to_reflectance(observable_, sample.value[c]);
             if (!(r > 0)) continue;
-            d = -std::log10(r / estimates[kWhite + c].value) / 2.0;
+            d = -std::log10(r / estimates_[kWhite + c].value) / 2.0;
           }
           sxx[c] += x[i] * x[i];
           sxd[c] += x[i] * d;
@@ -331,264 +385,285 @@ PhotochromicFit fit_photochromic(const FloorData& data,
       }
     }
     for (int c = 0; c < kChannels; ++c) {
-      if (!data.channels[c] || !(sxx[c] > 0)) continue;
+      if (!data_.channels[c] || !(sxx[c] > 0)) continue;
       const double density = std::clamp(sxd[c] / sxx[c], 1e-3, 5.0);
-      u[kDensity + c] = std::log(density);
+      u_[kDensity + c] = std::log(density);
     }
   }
 
-  // Problems: the robust one that is solved, and the inlier one for the covariance. Cost
-  // functions are shared, so neither problem owns them.
-  std::vector<std::unique_ptr<ceres::CostFunction>> costs;
-  struct Residual {
-    int spot, sample, channel;
-    ceres::CostFunction* cost;
-  };
-  std::vector<Residual> residuals;
-  for (std::size_t s = 0; s < data.spots.size(); ++s) {
-    const auto& spot = data.spots[s];
-    for (std::size_t i = 0; i < spot.samples.size(); ++i) {
-      for (int c = 0; c < kChannels; ++c) {
-        if (!spot.samples[i].observed[c]) continue;
-        costs.push_back(
-            std::make_unique<ceres::AutoDiffCostFunction<ChannelResidual, 1, 1, 1, 1, 1, 1, 1, 1>>(
-                new ChannelResidual{trajectories[s].get(), static_cast<int>(i), observable,
-                                    spot.samples[i].value[c], &sigma[c]}));
-        residuals.push_back({static_cast<int>(s), static_cast<int>(i), c, costs.back().get()});
+  std::vector<double*> blocks_of(int c) {
+    return std::vector<double*>{&u_[kColouring], &u_[kShare],     &u_[kFastRate],   &u_[kSlowRate],
+                                &u_[kFatigue],   &u_[kWhite + c], &u_[kDensity + c]};
+  }
+
+  // One residual block per observed channel of a sample, in the robust problem that is
+  // solved. Cost functions are shared with the inlier problem (solve_inliers()), so neither
+  // problem owns them.
+  void add_residual_blocks() {
+    for (std::size_t s = 0; s < data_.spots.size(); ++s) {
+      const auto& spot = data_.spots[s];
+      for (std::size_t i = 0; i < spot.samples.size(); ++i) {
+        for (int c = 0; c < kChannels; ++c) {
+          if (!spot.samples[i].observed[c]) continue;
+          costs_.push_back(std::make_unique<
+                           ceres::AutoDiffCostFunction<ChannelResidual, 1, 1, 1, 1, 1, 1, 1, 1>>(
+              new ChannelResidual{trajectories_[s].get(), static_cast<int>(i), observable_,
+                                  spot.samples[i].value[c], &sigma_[c]}));
+          residuals_.push_back({static_cast<int>(s), static_cast<int>(i), c, costs_.back().get()});
+        }
       }
     }
+    for (const auto& r : residuals_) {
+      problem_.AddResidualBlock(r.cost, loss_.get(), blocks_of(r.channel));
+    }
   }
-  auto blocks_of = [&](int c) {
-    return std::vector<double*>{&u[kColouring], &u[kShare],     &u[kFastRate],   &u[kSlowRate],
-                                &u[kFatigue],   &u[kWhite + c], &u[kDensity + c]};
-  };
-  ceres::Problem::Options problem_options;
-  problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  const auto loss = make_loss(options.fit);
-  ceres::Problem problem(problem_options);
-  for (const auto& r : residuals) {
-    problem.AddResidualBlock(r.cost, loss.get(), blocks_of(r.channel));
-  }
+
   // Bounds on the internal scale, far outside any plausible coating: they keep a wild trial
   // step from a poor starting point from overflowing exp(), and a fit that ends on one is
   // reported.
-  std::array<std::pair<double, double>, kParameterCount> bounds;
-  bounds[kColouring] = {std::log(1e-8), std::log(1e4)};  // m^2/J
-  bounds[kShare] = {-25.0, 25.0};
-  bounds[kFastRate] = bounds[kSlowRate] = {std::log(1e-7), std::log(1e3)};  // 1/s
-  bounds[kFatigue] = {-25.0, 25.0};
-  for (int c = 0; c < kChannels; ++c) {
-    bounds[kWhite + c] = {-25.0, 25.0};
-    bounds[kDensity + c] = {std::log(1e-6), std::log(20.0)};
-  }
-  auto constrain = [&](ceres::Problem& p) {
+  void set_bounds() {
+    bounds_[kColouring] = {std::log(1e-8), std::log(1e4)};  // m^2/J
+    bounds_[kShare] = {-25.0, 25.0};
+    bounds_[kFastRate] = bounds_[kSlowRate] = {std::log(1e-7), std::log(1e3)};  // 1/s
+    bounds_[kFatigue] = {-25.0, 25.0};
+    for (int c = 0; c < kChannels; ++c) {
+      bounds_[kWhite + c] = {-25.0, 25.0};
+      bounds_[kDensity + c] = {std::log(1e-6), std::log(20.0)};
+    }
     for (int i = 0; i < kParameterCount; ++i) {
-      if (!p.HasParameterBlock(&u[i])) continue;
-      if (!estimates[i].fitted) {
-        p.SetParameterBlockConstant(&u[i]);
+      if (estimates_[i].fitted) u_[i] = std::clamp(u_[i], bounds_[i].first, bounds_[i].second);
+    }
+    constrain(problem_);
+  }
+
+  // The bounds, and the parameters not fitted held constant, in problem p.
+  void constrain(ceres::Problem& p) {
+    for (int i = 0; i < kParameterCount; ++i) {
+      if (!p.HasParameterBlock(&u_[i])) continue;
+      if (!estimates_[i].fitted) {
+        p.SetParameterBlockConstant(&u_[i]);
         continue;
       }
-      p.SetParameterLowerBound(&u[i], 0, bounds[i].first);
-      p.SetParameterUpperBound(&u[i], 0, bounds[i].second);
-    }
-  };
-  for (int i = 0; i < kParameterCount; ++i) {
-    if (estimates[i].fitted) u[i] = std::clamp(u[i], bounds[i].first, bounds[i].second);
-  }
-  constrain(problem);
-
-  FitSummary summary;
-  summary.title = "Photochromic fit";
-  const ceres::Solver::Options solver = solver_options(options.fit);
-  ceres::Solver::Summary solved;
-  auto solve_robust = [&](ceres::Problem& p) {
-    solve(options.fit, solver, p, solved);
-    summary.iterations += static_cast<int>(solved.iterations.size());
-    return solved.final_cost;
-  };
-
-  // The starting points only choose a basin: on a large data set they are compared on a
-  // fixed, evenly spread subset of about kStartResiduals residuals (a 10^6-row table would
-  // otherwise take one full solve per start), and the full problem is solved from the best.
-  constexpr std::size_t kStartResiduals = 20000;
-  const std::size_t stride = (residuals.size() + kStartResiduals - 1) / kStartResiduals;
-  std::optional<ceres::Problem> subset;
-  if (stride > 1) {
-    subset.emplace(problem_options);
-    for (std::size_t k = 0; k < residuals.size(); ++k) {
-      // A multiplicative hash, so that no channel or spot is left out by a regular stride.
-      if ((static_cast<std::uint64_t>(k) * 11400714819323198485ull >> 40) % stride != 0) continue;
-      subset->AddResidualBlock(residuals[k].cost, loss.get(), blocks_of(residuals[k].channel));
-    }
-    constrain(*subset);
-  }
-  ceres::Problem& start_problem = subset ? *subset : problem;
-
-  // Starting points: the prior and the kinetic rates scaled together, then the best one.
-  const std::array<double, kParameterCount> start = u;
-  std::array<double, kParameterCount> best = u;
-  double best_cost = kInfinity;
-  std::vector<double> factors = {1.0};
-  factors.insert(factors.end(), options.start_factors.begin(), options.start_factors.end());
-  for (std::size_t k = 0; k < factors.size(); ++k) {
-    u = start;
-    for (int i : {kColouring, kFastRate, kSlowRate}) u[i] += std::log(factors[k]);
-    const double cost = solve_robust(start_problem);
-    if (solved.termination_type != ceres::FAILURE && cost < best_cost) {
-      best_cost = cost;
-      best = u;
+      p.SetParameterLowerBound(&u_[i], 0, bounds_[i].first);
+      p.SetParameterUpperBound(&u_[i], 0, bounds_[i].second);
     }
   }
-  summary.starts = static_cast<int>(factors.size());
-  u = best;
 
-  // Re-estimate the noise scales from the residuals of the best fit, then solve again: the
-  // first scales came from sample differences, which also contain the signal's changes.
-  auto raw_residual = [&](const Residual& r) {
+  double solve_robust(ceres::Problem& p) {
+    solve(options_.fit, solver_, p, solved_);
+    summary_.iterations += static_cast<int>(solved_.iterations.size());
+    return solved_.final_cost;
+  }
+
+  void solve_from_starting_points() {
+    // The starting points only choose a basin: on a large data set they are compared on a
+    // fixed, evenly spread subset of about kStartResiduals residuals (a 10^6-row table would
+    // otherwise take one full solve per start), and the full problem is solved from the best.
+    constexpr std::size_t kStartResiduals = 20000;
+    const std::size_t stride = (residuals_.size() + kStartResiduals - 1) / kStartResiduals;
+    std::optional<ceres::Problem> subset;
+    if (stride > 1) {
+      subset.emplace(shared_functions());
+      for (std::size_t k = 0; k < residuals_.size(); ++k) {
+        // A multiplicative hash, so that no channel or spot is left out by a regular stride.
+        if ((static_cast<std::uint64_t>(k) * 11400714819323198485ull >> 40) % stride != 0) {
+          continue;
+        }
+        subset->AddResidualBlock(residuals_[k].cost, loss_.get(), blocks_of(residuals_[k].channel));
+      }
+      constrain(*subset);
+    }
+    ceres::Problem& start_problem = subset ? *subset : problem_;
+
+    // Starting points: the prior and the kinetic rates scaled together, then the best one.
+    start_ = u_;
+    std::array<double, kParameterCount> best = u_;
+    double best_cost = kInfinity;
+    std::vector<double> factors = {1.0};
+    factors.insert(factors.end(), options_.start_factors.begin(), options_.start_factors.end());
+    for (std::size_t k = 0; k < factors.size(); ++k) {
+      u_ = start_;
+      for (int i : {kColouring, kFastRate, kSlowRate}) u_[i] += std::log(factors[k]);
+      const double cost = solve_robust(start_problem);
+      if (solved_.termination_type != ceres::FAILURE && cost < best_cost) {
+        best_cost = cost;
+        best = u_;
+      }
+    }
+    summary_.starts = static_cast<int>(factors.size());
+    u_ = best;
+  }
+
+  // The residual of block r in the data's unit (not whitened).
+  double raw_residual(const Residual& r) {
     double value = 0.0;
     const auto blocks = blocks_of(r.channel);
     r.cost->Evaluate(blocks.data(), &value, nullptr);
-    return value * sigma[r.channel];
-  };
-  for (int round = 0; round < 2; ++round) {
-    std::array<std::vector<double>, kChannels> by_channel;
-    for (const auto& r : residuals) by_channel[r.channel].push_back(raw_residual(r));
-    for (int c = 0; c < kChannels; ++c) {
-      if (data.channels[c]) {
-        sigma[c] = std::max(robust_sigma(by_channel[c]), sigma_floor(observable));
-      }
-    }
-    solve_robust(problem);
+    return value * sigma_[r.channel];
   }
-  if (solved.termination_type == ceres::FAILURE) {
-    throw std::runtime_error("photochromic fit failed: " + solved.message);
+
+  // Re-estimate the noise scales from the residuals of the best fit, then solve again: the
+  // first scales came from sample differences, which also contain the signal's changes.
+  void reestimate_noise_and_solve() {
+    for (int round = 0; round < 2; ++round) {
+      std::array<std::vector<double>, kChannels> by_channel;
+      for (const auto& r : residuals_) by_channel[r.channel].push_back(raw_residual(r));
+      for (int c = 0; c < kChannels; ++c) {
+        if (data_.channels[c]) {
+          sigma_[c] = std::max(robust_sigma(by_channel[c]), sigma_floor(observable_));
+        }
+      }
+      solve_robust(problem_);
+    }
+    if (solved_.termination_type == ceres::FAILURE) {
+      throw std::runtime_error("photochromic fit failed: " + solved_.message);
+    }
   }
 
   // Outliers by the robust fit; then least squares on the inliers. The robust loss finds the
   // basin and exposes gross errors; the final estimate is the least-squares one on the rest,
   // whose covariance (JᵀJ)⁻¹ scaled by the residual variance is exactly what
   // ceres::Covariance computes, so its intervals are honest for the estimate reported.
-  ceres::Problem inliers(problem_options);
-  std::vector<std::vector<std::array<bool, kChannels>>> outlier(data.spots.size());
-  for (std::size_t s = 0; s < data.spots.size(); ++s) {
-    outlier[s].assign(data.spots[s].samples.size(), {false, false, false});
-  }
-  for (const auto& r : residuals) {
-    if (std::abs(raw_residual(r)) > options.fit.outlier_threshold * sigma[r.channel]) {
-      outlier[r.spot][r.sample][r.channel] = true;
-      continue;
+  void solve_inliers() {
+    outlier_.resize(data_.spots.size());
+    for (std::size_t s = 0; s < data_.spots.size(); ++s) {
+      outlier_[s].assign(data_.spots[s].samples.size(), {false, false, false});
     }
-    inliers.AddResidualBlock(r.cost, nullptr, blocks_of(r.channel));
-  }
-  constrain(inliers);
-  solve(options.fit, solver, inliers, solved);
-  summary.iterations += static_cast<int>(solved.iterations.size());
-  if (solved.termination_type == ceres::FAILURE) {
-    throw std::runtime_error("photochromic fit failed: " + solved.message);
-  }
-  // The populations are labelled by their rates: keep "fast" the faster one.
-  if (u[kFastRate] < u[kSlowRate]) {
-    std::swap(u[kFastRate], u[kSlowRate]);
-    u[kShare] = -u[kShare];
-  }
-
-  std::array<ResidualGroup, kChannels> groups;
-  std::array<double, kChannels> sum_all{}, sum_in{};
-  std::vector<double> inlier_norms;  // squared whitened residuals
-  for (const auto& r : residuals) {
-    const double e = raw_residual(r);
-    auto& g = groups[r.channel];
-    ++g.count;
-    sum_all[r.channel] += e * e;
-    if (outlier[r.spot][r.sample][r.channel]) {
-      ++g.outliers;
-      continue;
+    for (const auto& r : residuals_) {
+      if (std::abs(raw_residual(r)) > options_.fit.outlier_threshold * sigma_[r.channel]) {
+        outlier_[r.spot][r.sample][r.channel] = true;
+        continue;
+      }
+      inliers_.AddResidualBlock(r.cost, nullptr, blocks_of(r.channel));
     }
-    sum_in[r.channel] += e * e;
-    inlier_norms.push_back(e * e / (sigma[r.channel] * sigma[r.channel]));
-  }
-  for (int c = 0; c < kChannels; ++c) {
-    if (!data.channels[c]) continue;
-    auto& g = groups[c];
-    g.name = kChannelName[c];
-    g.unit = std::string(observable_unit(observable));
-    g.sigma = sigma[c];
-    g.rms_all = std::sqrt(sum_all[c] / static_cast<double>(std::max<std::size_t>(g.count, 1)));
-    g.rms_inliers =
-        std::sqrt(sum_in[c] / static_cast<double>(std::max<std::size_t>(g.count - g.outliers, 1)));
-    summary.residuals.push_back(g);
-    summary.residual_count += g.count;
-    summary.outlier_count += g.outliers;
-  }
-
-  for (int i = 0; i < kParameterCount; ++i) {
-    if (estimates[i].fitted) estimates[i].value = to_natural(estimates[i].transform, u[i]);
-  }
-  summary.parameters = estimates;
-  std::vector<double*> blocks;
-  for (int i = 0; i < kParameterCount; ++i) blocks.push_back(&u[i]);
-  int fitted = 0;
-  for (const auto& e : estimates) fitted += e.fitted ? 1 : 0;
-  // The starting point's cost on the same terms as the final one (noise scales, inliers).
-  {
-    const auto fitted_u = u;
-    u = start;
-    inliers.Evaluate(ceres::Problem::EvaluateOptions(), &summary.initial_cost, nullptr, nullptr,
-                     nullptr);
-    u = fitted_u;
-  }
-  // Least squares: the variance factor is the reduced χ² of the whitened inlier residuals.
-  analyse_uncertainty(inliers, blocks, options.fit,
-                      robust_variance_factor(nullptr, inlier_norms, 1, fitted), summary);
-
-  summary.final_cost = solved.final_cost;
-  summary.termination = ceres::TerminationTypeToString(solved.termination_type);
-  summary.converged = solved.termination_type == ceres::CONVERGENCE;
-  summary.solver_report = solved.FullReport();
-  summary.data = data.description + ": " + std::to_string(data.spots.size()) + " spots, " +
-                 std::to_string(data.observation_count()) + " values (" +
-                 std::string(observable_unit(observable)) + ")";
-  summary.sources = data.sources;
-  if (data.saturated > 0) {
-    summary.notes.push_back(std::to_string(data.saturated) +
-                            " clipped 8-bit values (0 or 255) were left out");
-  }
-  summary.notes.push_back(
-      "temperature dependence not fitted: the rates are reference rates at the prior's "
-      "reference temperature (" +
-      format_number(prior.reference_temperature) + " K)");
-  if (!summary.converged) {
-    summary.notes.push_back("the solver stopped before converging (" + summary.termination +
-                            "): " + solved.message);
-  }
-  for (int i = 0; i < kParameterCount; ++i) {
-    if (!estimates[i].fitted) continue;
-    const double margin = 1e-6 * (bounds[i].second - bounds[i].first);
-    if (u[i] < bounds[i].first + margin || u[i] > bounds[i].second - margin) {
-      summary.ill_conditioned = true;
-      summary.conditioning = "ILL-CONDITIONED: " + estimates[i].name +
-                             " ended on its search bound; " + summary.conditioning;
+    constrain(inliers_);
+    solve(options_.fit, solver_, inliers_, solved_);
+    summary_.iterations += static_cast<int>(solved_.iterations.size());
+    if (solved_.termination_type == ceres::FAILURE) {
+      throw std::runtime_error("photochromic fit failed: " + solved_.message);
+    }
+    // The populations are labelled by their rates: keep "fast" the faster one.
+    if (u_[kFastRate] < u_[kSlowRate]) {
+      std::swap(u_[kFastRate], u_[kSlowRate]);
+      u_[kShare] = -u_[kShare];
     }
   }
 
-  PhotochromicFit fit;
-  fit.observable = observable;
-  fit.material = prior;
-  fit.material.colouring_per_irradiance = estimates[kColouring].value;
-  fit.material.fast_share = estimates[kShare].value;
-  fit.material.fast_fading_rate = estimates[kFastRate].value;
-  fit.material.slow_fading_rate = estimates[kSlowRate].value;
-  fit.material.fatigue_per_conversion = estimates[kFatigue].value;
-  for (int c = 0; c < kChannels; ++c) {
-    fit.material.white_reflectance[c] = estimates[kWhite + c].value;
-    fit.material.coloured_density[c] = estimates[kDensity + c].value;
+  // Residual RMS per channel, with and without the outliers, and the squared whitened inlier
+  // residuals (for the variance factor).
+  void summarise_residuals() {
+    std::array<ResidualGroup, kChannels> groups;
+    std::array<double, kChannels> sum_all{}, sum_in{};
+    for (const auto& r : residuals_) {
+      const double e = raw_residual(r);
+      auto& g = groups[r.channel];
+      ++g.count;
+      sum_all[r.channel] += e * e;
+      if (outlier_[r.spot][r.sample][r.channel]) {
+        ++g.outliers;
+        continue;
+      }
+      sum_in[r.channel] += e * e;
+      inlier_norms_.push_back(e * e / (sigma_[r.channel] * sigma_[r.channel]));
+    }
+    for (int c = 0; c < kChannels; ++c) {
+      if (!data_.channels[c]) continue;
+      auto& g = groups[c];
+      g.name = kChannelName[c];
+      g.unit = std::string(observable_unit(observable_));
+      g.sigma = sigma_[c];
+      g.rms_all = std::sqrt(sum_all[c] / static_cast<double>(std::max<std::size_t>(g.count, 1)));
+      g.rms_inliers = std::sqrt(
+          sum_in[c] / static_cast<double>(std::max<std::size_t>(g.count - g.outliers, 1)));
+      summary_.residuals.push_back(g);
+      summary_.residual_count += g.count;
+      summary_.outlier_count += g.outliers;
+    }
   }
 
-  // Predictions for plots and checks.
-  for (std::size_t s = 0; s < data.spots.size(); ++s) {
-    const auto& spot = data.spots[s];
-    const auto x = trajectories[s]->coloured_fractions(u.data());
+  // The estimates' natural values, the initial cost, and standard errors, intervals,
+  // correlations and conditioning from the inlier problem.
+  void compute_uncertainty() {
+    for (int i = 0; i < kParameterCount; ++i) {
+      if (estimates_[i].fitted) estimates_[i].value = to_natural(estimates_[i].transform, u_[i]);
+    }
+    summary_.parameters = estimates_;
+    std::vector<double*> blocks;
+    for (int i = 0; i < kParameterCount; ++i) blocks.push_back(&u_[i]);
+    int fitted = 0;
+    for (const auto& e : estimates_) fitted += e.fitted ? 1 : 0;
+    // The starting point's cost on the same terms as the final one (noise scales, inliers).
+    {
+      const auto fitted_u = u_;
+      u_ = start_;
+      inliers_.Evaluate(ceres::Problem::EvaluateOptions(), &summary_.initial_cost, nullptr, nullptr,
+                        nullptr);
+      u_ = fitted_u;
+    }
+    // Least squares: the variance factor is the reduced χ² of the whitened inlier residuals.
+    analyse_uncertainty(inliers_, blocks, options_.fit,
+                        robust_variance_factor(nullptr, inlier_norms_, 1, fitted), summary_);
+  }
+
+  // The last solve, the data and the notes; a parameter on its search bound makes the fit
+  // ill-conditioned.
+  void describe_solve() {
+    summary_.final_cost = solved_.final_cost;
+    summary_.termination = ceres::TerminationTypeToString(solved_.termination_type);
+    summary_.converged = solved_.termination_type == ceres::CONVERGENCE;
+    summary_.solver_report = solved_.FullReport();
+    summary_.data = data_.description + ": " + std::to_string(data_.spots.size()) + " spots, " +
+                    std::to_string(data_.observation_count()) + " values (" +
+                    std::string(observable_unit(observable_)) + ")";
+    summary_.sources = data_.sources;
+    if (data_.saturated > 0) {
+      summary_.notes.push_back(std::to_string(data_.saturated) +
+                               " clipped 8-bit values (0 or 255) were left out");
+    }
+    summary_.notes.push_back(
+        "temperature dependence not fitted: the rates are reference rates at the prior's "
+        "reference temperature (" +
+        format_number(prior_.reference_temperature) + " K)");
+    if (!summary_.converged) {
+      summary_.notes.push_back("the solver stopped before converging (" + summary_.termination +
+                               "): " + solved_.message);
+    }
+    for (int i = 0; i < kParameterCount; ++i) {
+      if (!estimates_[i].fitted) continue;
+      const double margin = 1e-6 * (bounds_[i].second - bounds_[i].first);
+      if (u_[i] < bounds_[i].first + margin || u_[i] > bounds_[i].second - margin) {
+        summary_.ill_conditioned = true;
+        summary_.conditioning = "ILL-CONDITIONED: " + estimates_[i].name +
+                                " ended on its search bound; " + summary_.conditioning;
+      }
+    }
+  }
+
+  // The prior with the fitted values, the summary, and the predictions for plots and checks.
+  PhotochromicFit result() {
+    PhotochromicFit fit;
+    fit.observable = observable_;
+    fit.material = prior_;
+    fit.material.colouring_per_irradiance = estimates_[kColouring].value;
+    fit.material.fast_share = estimates_[kShare].value;
+    fit.material.fast_fading_rate = estimates_[kFastRate].value;
+    fit.material.slow_fading_rate = estimates_[kSlowRate].value;
+    fit.material.fatigue_per_conversion = estimates_[kFatigue].value;
+    for (int c = 0; c < kChannels; ++c) {
+      fit.material.white_reflectance[c] = estimates_[kWhite + c].value;
+      fit.material.coloured_density[c] = estimates_[kDensity + c].value;
+    }
+    for (std::size_t s = 0; s < data_.spots.size(); ++s) {
+      fit.spots.push_back(prediction(s, fit.material));
+    }
+    fit.summary = std::move(summary_);
+    return fit;
+  }
+
+  // Data and model of spot s at its samples.
+  SpotPrediction prediction(std::size_t s, const photochromic::PhotochromicMaterial& material) {
+    const auto& spot = data_.spots[s];
+    const auto x = trajectories_[s]->coloured_fractions(u_.data());
     SpotPrediction p;
     p.spot = spot.name;
     for (std::size_t i = 0; i < spot.samples.size(); ++i) {
@@ -599,20 +674,56 @@ PhotochromicFit fit_photochromic(const FloorData& data,
       std::array<double, kChannels> obs{}, pred{};
       for (int c = 0; c < kChannels; ++c) {
         obs[c] = sample.observed[c] ? sample.value[c] : kNaN;
-        pred[c] = data.channels[c]
-                      ? predict_observation(observable, fit.material.white_reflectance[c],
-                                            fit.material.coloured_density[c], x[i])
+        pred[c] = data_.channels[c]
+                      ? predict_observation(observable_, material.white_reflectance[c],
+                                            material.coloured_density[c], x[i])
                       : kNaN;
       }
       p.observed.push_back(obs);
       p.predicted.push_back(pred);
     }
-    p.outlier = outlier[s];
-    fit.spots.push_back(std::move(p));
+    p.outlier = outlier_[s];
+    return p;
   }
-  summary.seconds =
+
+  const FloorData& data_;
+  const photochromic::PhotochromicMaterial& prior_;
+  const PhotochromicFitOptions& options_;
+  const FloorObservable observable_;
+  const bool density_data_;
+
+  // Parameters on the internal scale (one Ceres block each), what they are, and their bounds.
+  std::array<double, kParameterCount> u_{};
+  std::vector<ParameterEstimate> estimates_;
+  std::array<std::pair<double, double>, kParameterCount> bounds_;
+  std::array<double, kParameterCount> start_{};  // before the starting points' scaling
+
+  std::vector<std::unique_ptr<SpotTrajectory>> trajectories_;
+  std::array<double, kChannels> sigma_{};  // noise scale per channel, in the data's unit
+  std::vector<std::unique_ptr<ceres::CostFunction>> costs_;
+  std::vector<Residual> residuals_;
+  std::unique_ptr<ceres::LossFunction> loss_;
+  ceres::Problem problem_{shared_functions()};  // robust loss, every residual
+  ceres::Problem inliers_{shared_functions()};  // no loss, the residuals that are not outliers
+  std::vector<std::vector<std::array<bool, kChannels>>> outlier_;  // [spot][sample][channel]
+  std::vector<double> inlier_norms_;                               // squared whitened residuals
+
+  const ceres::Solver::Options solver_;
+  ceres::Solver::Summary solved_;  // of the latest solve
+  FitSummary summary_;
+};
+
+}  // namespace
+
+PhotochromicFit fit_photochromic(const FloorData& data,
+                                 const photochromic::PhotochromicMaterial& prior,
+                                 const PhotochromicFitOptions& options) {
+  check_inputs(data, prior, options);
+  const auto started = std::chrono::steady_clock::now();
+  PhotochromicFitter fitter(data, prior, options);
+  PhotochromicFit fit = fitter.run();
+  fit.summary.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  fit.summary = std::move(summary);
   return fit;
 }
 
