@@ -231,9 +231,11 @@ RobotPrediction prediction(const TrackedRobot& robot, RobotTrajectory& trajector
   return p;
 }
 
-// One fit of all robots of `data` together (fit_motion adds the per-robot fits).
-MotionFit fit_pooled(const TrackingData& data, double nominal_radius, double nominal_separation,
-                     const MotionFitOptions& options) {
+// Fewer predicted poses than this are all inliers (select_inliers()).
+constexpr std::size_t kMinResidualsForOutliers = 10;
+
+void check_inputs(const TrackingData& data, double nominal_radius, double nominal_separation,
+                  const MotionFitOptions& options) {
   if (const auto problems = options.validate(); !problems.empty()) {
     std::string message = "motion fit options:";
     for (const auto& p : problems) message += "\n  " + p;
@@ -243,255 +245,352 @@ MotionFit fit_pooled(const TrackingData& data, double nominal_radius, double nom
     throw core::UsageError("motion fit: nominal wheel radius and separation must be > 0");
   }
   if (data.robots.empty()) throw core::UsageError(data.description + ": no robots to fit");
-  const auto started = std::chrono::steady_clock::now();
+}
 
-  TrackerNoise noise = tracker_noise(data);
-  double& sigma_position = noise.position;
-  double& sigma_yaw = noise.yaw;
-  std::size_t glitches = 0;
-  std::vector<std::unique_ptr<RobotTrajectory>> trajectories =
-      make_trajectories(data, noise, options, nominal_radius, glitches);
+ceres::Problem::Options shared_functions() {
+  ceres::Problem::Options options;
+  options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  return options;
+}
 
-  std::array<double, kParameterCount> u{};
-  std::vector<ParameterEstimate> estimates(kParameterCount);
-  auto define = [&](int i, std::string name, std::string unit, Transform t, double natural,
-                    std::string note) {
-    ParameterEstimate& e = estimates[i];
+// One pooled motion fit, step by step (run() says the order). The Ceres problems hold pointers
+// into the parameters u_ and the noise scales noise_, so a fitter is neither copied nor moved.
+class MotionFitter {
+ public:
+  MotionFitter(const TrackingData& data, double nominal_radius, double nominal_separation,
+               const MotionFitOptions& options)
+      : data_(data),
+        nominal_radius_(nominal_radius),
+        nominal_separation_(nominal_separation),
+        options_(options),
+        estimates_(kParameterCount),
+        blocks_{&u_[kSpeedFactor], &u_[kSeparation], &u_[kTimeConstant], &u_[kSlip]},
+        loss_(make_loss(options.fit)),
+        solver_(solver_options(options.fit)) {
+    summary_.title = "Motion fit";
+  }
+  MotionFitter(const MotionFitter&) = delete;
+  MotionFitter& operator=(const MotionFitter&) = delete;
+
+  MotionFit run() {
+    noise_ = tracker_noise(data_);
+    trajectories_ = make_trajectories(data_, noise_, options_, nominal_radius_, glitches_);
+    define_parameters();
+    add_residual_blocks();
+    bound(problem_);
+    solve_from_starting_points();
+    reestimate_noise_and_solve();
+    select_inliers();
+    solve_inliers();
+    summarise_residuals();
+    compute_uncertainty();
+    describe_solve();
+    return result();
+  }
+
+ private:
+  // One residual block: a predicted pose of a robot.
+  struct Residual {
+    int robot, sample;
+    ceres::CostFunction* cost;
+  };
+
+  void define(int i, std::string name, std::string unit, Transform t, double natural,
+              std::string note) {
+    ParameterEstimate& e = estimates_[i];
     e.name = std::move(name);
     e.unit = std::move(unit);
     e.transform = t;
     e.value = natural;
     e.note = std::move(note);
-    u[i] = to_internal(t, natural);
-  };
-  // The names are the robot model's (models/epuck.xml): the fit file's paths are epuck.NAME.
-  define(kSpeedFactor, "motor.speed_factor", "", Transform::kLog, 1.0, "");
-  define(kSeparation, "wheels.separation", "m", Transform::kLog, nominal_separation, "");
-  define(kTimeConstant, "motor.time_constant", "s", Transform::kLog, 0.03, "");
-  define(kSlip, "motor.lateral_slip", "s", Transform::kIdentity, 0.0, "");
+    u_[i] = to_internal(t, natural);
+  }
 
-  std::vector<std::unique_ptr<ceres::CostFunction>> costs;
-  struct Residual {
-    int robot, sample;
-    ceres::CostFunction* cost;
-  };
-  std::vector<Residual> residuals;
-  for (std::size_t r = 0; r < data.robots.size(); ++r) {
-    const auto& poses = data.robots[r].poses;
-    for (int i = trajectories[r]->first_start() + 1; i < static_cast<int>(poses.size()); ++i) {
-      // A window's start pose is its initial condition, not a residual: each observation's
-      // noise then enters exactly one window (one cluster of the covariance).
-      if (trajectories[r]->window_start()[i]) continue;
-      costs.push_back(std::make_unique<ceres::AutoDiffCostFunction<PoseResidual, 3, 1, 1, 1, 1>>(
-          new PoseResidual{trajectories[r].get(), i, poses[i].x, poses[i].y, poses[i].yaw,
-                           &sigma_position, &sigma_yaw}));
-      residuals.push_back({static_cast<int>(r), i, costs.back().get()});
+  void define_parameters() {
+    // The names are the robot model's (models/epuck.xml): the fit file's paths are epuck.NAME.
+    define(kSpeedFactor, "motor.speed_factor", "", Transform::kLog, 1.0, "");
+    define(kSeparation, "wheels.separation", "m", Transform::kLog, nominal_separation_, "");
+    define(kTimeConstant, "motor.time_constant", "s", Transform::kLog, 0.03, "");
+    define(kSlip, "motor.lateral_slip", "s", Transform::kIdentity, 0.0, "");
+  }
+
+  // One residual block of 3 per predicted pose, in the robust problem that is solved. Cost
+  // functions are shared with the inlier problem (select_inliers()), so neither problem owns
+  // them.
+  void add_residual_blocks() {
+    for (std::size_t r = 0; r < data_.robots.size(); ++r) {
+      const auto& poses = data_.robots[r].poses;
+      for (int i = trajectories_[r]->first_start() + 1; i < static_cast<int>(poses.size()); ++i) {
+        // A window's start pose is its initial condition, not a residual: each observation's
+        // noise then enters exactly one window (one cluster of the covariance).
+        if (trajectories_[r]->window_start()[i]) continue;
+        costs_.push_back(std::make_unique<ceres::AutoDiffCostFunction<PoseResidual, 3, 1, 1, 1, 1>>(
+            new PoseResidual{trajectories_[r].get(), i, poses[i].x, poses[i].y, poses[i].yaw,
+                             &noise_.position, &noise_.yaw}));
+        residuals_.push_back({static_cast<int>(r), i, costs_.back().get()});
+      }
     }
+    // Each residual block gives 3 numbers for 4 parameters: fewer than 2 blocks cannot determine
+    // them (a log of 3 poses with a window start in the middle has 1).
+    if (residuals_.size() < 2) {
+      throw core::UsageError(data_.description + ": " + std::to_string(data_.pose_count()) +
+                             " poses leave " + std::to_string(residuals_.size()) +
+                             " predicted pose(s) to compare with the model (window starts and "
+                             "tracker glitches are not compared); the motion fit needs at least "
+                             "2: record more poses");
+    }
+    for (const auto& r : residuals_) problem_.AddResidualBlock(r.cost, loss_.get(), blocks_);
   }
-  constexpr std::size_t kMinResidualsForOutliers = 10;
-  // Each residual block gives 3 numbers for 4 parameters: fewer than 2 blocks cannot determine
-  // them (a log of 3 poses with a window start in the middle has 1).
-  if (residuals.size() < 2) {
-    throw core::UsageError(data.description + ": " + std::to_string(data.pose_count()) +
-                           " poses leave " + std::to_string(residuals.size()) +
-                           " predicted pose(s) to compare with the model (window starts and "
-                           "tracker glitches are not compared); the motion fit needs at least 2: "
-                           "record more poses");
-  }
-  const std::vector<double*> blocks = {&u[kSpeedFactor], &u[kSeparation], &u[kTimeConstant],
-                                      &u[kSlip]};
-  ceres::Problem::Options problem_options;
-  problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  const auto loss = make_loss(options.fit);
-  ceres::Problem problem(problem_options);
-  for (const auto& r : residuals) problem.AddResidualBlock(r.cost, loss.get(), blocks);
-  // Below a tenth of a millisecond no tracker sees the lag; the bound keeps the search from
-  // running off to −∞ on the log scale when the data say "no lag".
-  problem.SetParameterLowerBound(&u[kTimeConstant], 0, std::log(options.min_time_constant));
-  // Far outside any e-puck, against overflow on wild trial steps.
-  // The robot model's admissible values (robots/epuck/epuck_model.cpp): a fit outside them
-  // would write a model no run can load.
-  problem.SetParameterUpperBound(&u[kTimeConstant], 0, std::log(2.0));
-  auto bound = [&](ceres::Problem& p) {
-    p.SetParameterLowerBound(&u[kSpeedFactor], 0, std::log(0.25));
-    p.SetParameterUpperBound(&u[kSpeedFactor], 0, std::log(4.0));
-    p.SetParameterLowerBound(&u[kSeparation], 0, std::log(0.01));
-    p.SetParameterUpperBound(&u[kSeparation], 0, std::log(0.4));
-    p.SetParameterLowerBound(&u[kSlip], 0, -0.1);
-    p.SetParameterUpperBound(&u[kSlip], 0, 0.1);
-  };
-  bound(problem);
 
-  FitSummary summary;
-  summary.title = "Motion fit";
-  const ceres::Solver::Options solver = solver_options(options.fit);
-  ceres::Solver::Summary solved;
-  auto solve_robust = [&]() {
-    solve(options.fit, solver, problem, solved);
-    summary.iterations += static_cast<int>(solved.iterations.size());
-    return solved.final_cost;
-  };
+  void bound(ceres::Problem& p) {
+    // Below a tenth of a millisecond no tracker sees the lag; the bound keeps the search from
+    // running off to −∞ on the log scale when the data say "no lag".
+    p.SetParameterLowerBound(&u_[kTimeConstant], 0, std::log(options_.min_time_constant));
+    // Far outside any e-puck, against overflow on wild trial steps.
+    // The robot model's admissible values (robots/epuck/epuck_model.cpp): a fit outside them
+    // would write a model no run can load.
+    p.SetParameterUpperBound(&u_[kTimeConstant], 0, std::log(2.0));
+    p.SetParameterLowerBound(&u_[kSpeedFactor], 0, std::log(0.25));
+    p.SetParameterUpperBound(&u_[kSpeedFactor], 0, std::log(4.0));
+    p.SetParameterLowerBound(&u_[kSeparation], 0, std::log(0.01));
+    p.SetParameterUpperBound(&u_[kSeparation], 0, std::log(0.4));
+    p.SetParameterLowerBound(&u_[kSlip], 0, -0.1);
+    p.SetParameterUpperBound(&u_[kSlip], 0, 0.1);
+  }
+
+  double solve_robust() {
+    solve(options_.fit, solver_, problem_, solved_);
+    summary_.iterations += static_cast<int>(solved_.iterations.size());
+    return solved_.final_cost;
+  }
+
   // Two starting lags, short and long: the cost is flat in the lag where it is far below the
   // command periods, and a start in the wrong basin can stall.
-  const auto start = u;
-  auto best = u;
-  double best_cost = std::numeric_limits<double>::infinity();
-  const double lags[] = {0.03, 0.3};
-  for (std::size_t k = 0; k < std::size(lags); ++k) {
-    u = start;
-    u[kTimeConstant] = std::log(lags[k]);
-    const double cost = solve_robust();
-    if (solved.termination_type != ceres::FAILURE && cost < best_cost) {
-      best_cost = cost;
-      best = u;
+  void solve_from_starting_points() {
+    start_ = u_;
+    auto best = u_;
+    double best_cost = std::numeric_limits<double>::infinity();
+    const double lags[] = {0.03, 0.3};
+    for (std::size_t k = 0; k < std::size(lags); ++k) {
+      u_ = start_;
+      u_[kTimeConstant] = std::log(lags[k]);
+      const double cost = solve_robust();
+      if (solved_.termination_type != ceres::FAILURE && cost < best_cost) {
+        best_cost = cost;
+        best = u_;
+      }
     }
+    summary_.starts = static_cast<int>(std::size(lags));
+    u_ = best;
   }
-  summary.starts = static_cast<int>(std::size(lags));
-  u = best;
 
-  auto raw = [&](const Residual& r) {
+  // The residual of block r in m, m and rad (not whitened).
+  std::array<double, 3> raw_residual(const Residual& r) const {
     std::array<double, 3> e{};
-    r.cost->Evaluate(blocks.data(), e.data(), nullptr);
-    return std::array<double, 3>{e[0] * sigma_position, e[1] * sigma_position, e[2] * sigma_yaw};
-  };
-  for (int round = 0; round < 2; ++round) {
-    std::vector<double> position, yaw;
-    for (const auto& r : residuals) {
-      const auto e = raw(r);
-      position.push_back(e[0]);
-      position.push_back(e[1]);
-      yaw.push_back(e[2]);
-    }
-    sigma_position = std::max(robust_sigma(position), kPositionFloor);
-    sigma_yaw = std::max(robust_sigma(yaw), kYawFloor);
-    solve_robust();
+    r.cost->Evaluate(blocks_.data(), e.data(), nullptr);
+    return std::array<double, 3>{e[0] * noise_.position, e[1] * noise_.position, e[2] * noise_.yaw};
   }
+
+  // The noise scales from the residuals of the best fit instead of the second differences,
+  // then solve again.
+  void reestimate_noise_and_solve() {
+    for (int round = 0; round < 2; ++round) {
+      std::vector<double> position, yaw;
+      for (const auto& r : residuals_) {
+        const auto e = raw_residual(r);
+        position.push_back(e[0]);
+        position.push_back(e[1]);
+        yaw.push_back(e[2]);
+      }
+      noise_.position = std::max(robust_sigma(position), kPositionFloor);
+      noise_.yaw = std::max(robust_sigma(yaw), kYawFloor);
+      solve_robust();
+    }
+  }
+
   // Outliers by the robust fit, then least squares on the inliers (as in the photochromic
-  // fit): the covariance then belongs to the estimate reported.
-  ceres::Problem inliers(problem_options);
-  ResidualClusters clusters;
-  std::vector<int> cluster_offset;
-  for (const auto& t : trajectories) {
-    cluster_offset.push_back(clusters.count);
-    clusters.count += t->windows();
-  }
-  std::vector<std::vector<bool>> outlier(data.robots.size());
-  for (std::size_t r = 0; r < data.robots.size(); ++r) {
-    outlier[r].assign(data.robots[r].poses.size(), false);
-  }
-  for (const auto& r : residuals) {
-    const auto e = raw(r);
-    const double worst = std::max({std::abs(e[0]) / sigma_position, std::abs(e[1]) / sigma_position,
-                                   std::abs(e[2]) / sigma_yaw});
-    // The robust scale of a handful of residuals says nothing about outliers (a 3-pose log's
-    // 2 residuals were both "outliers" of their own scale): a short log keeps every pose.
-    if (residuals.size() >= kMinResidualsForOutliers && worst > options.fit.outlier_threshold) {
-      outlier[r.robot][r.sample] = true;
-      continue;
+  // fit): the covariance then belongs to the estimate reported. The inliers go into the
+  // inlier problem, each with its cluster: its robot's prediction window.
+  void select_inliers() {
+    std::vector<int> cluster_offset;
+    for (const auto& t : trajectories_) {
+      cluster_offset.push_back(clusters_.count);
+      clusters_.count += t->windows();
     }
-    clusters.blocks.push_back(inliers.AddResidualBlock(r.cost, nullptr, blocks));
-    clusters.cluster.push_back(cluster_offset[r.robot] +
-                               trajectories[r.robot]->window_of(r.sample));
-  }
-  if (clusters.blocks.size() < 2) {
-    throw core::UsageError(
-        data.description + ": " + std::to_string(clusters.blocks.size()) + " of " +
-        std::to_string(residuals.size()) + " predicted poses are inliers (the others are more "
-        "than " + format_number(options.fit.outlier_threshold) + " robust sigmas off the "
-        "model); the motion fit needs at least 2: record more poses");
-  }
-  inliers.SetParameterLowerBound(&u[kTimeConstant], 0, std::log(options.min_time_constant));
-  inliers.SetParameterUpperBound(&u[kTimeConstant], 0, std::log(2.0));
-  bound(inliers);
-  solve(options.fit, solver, inliers, solved);
-  summary.iterations += static_cast<int>(solved.iterations.size());
-  if (solved.termination_type == ceres::FAILURE) {
-    throw std::runtime_error("motion fit failed: " + solved.message);
-  }
-
-  ResidualGroup position{"position", "m", sigma_position};
-  ResidualGroup heading{"heading", "rad", sigma_yaw};
-  double sum_position = 0, sum_position_in = 0, sum_yaw = 0, sum_yaw_in = 0;
-  for (const auto& r : residuals) {
-    const auto e = raw(r);
-    position.count += 2;
-    heading.count += 1;
-    sum_position += e[0] * e[0] + e[1] * e[1];
-    sum_yaw += e[2] * e[2];
-    if (outlier[r.robot][r.sample]) {
-      position.outliers += 2;
-      heading.outliers += 1;
-      continue;
+    outlier_.resize(data_.robots.size());
+    for (std::size_t r = 0; r < data_.robots.size(); ++r) {
+      outlier_[r].assign(data_.robots[r].poses.size(), false);
     }
-    sum_position_in += e[0] * e[0] + e[1] * e[1];
-    sum_yaw_in += e[2] * e[2];
-  }
-  auto rms = [](double sum, std::size_t n) {
-    return std::sqrt(sum / static_cast<double>(std::max<std::size_t>(n, 1)));
-  };
-  position.rms_all = rms(sum_position, position.count);
-  position.rms_inliers = rms(sum_position_in, position.count - position.outliers);
-  heading.rms_all = rms(sum_yaw, heading.count);
-  heading.rms_inliers = rms(sum_yaw_in, heading.count - heading.outliers);
-  summary.residuals = {position, heading};
-  summary.residual_count = position.count + heading.count;
-  summary.outlier_count = position.outliers + heading.outliers;
-
-  for (int i = 0; i < kParameterCount; ++i) {
-    estimates[i].value = to_natural(estimates[i].transform, u[i]);
-  }
-  summary.parameters = estimates;
-  // Windows share their start pose, so residuals are correlated inside a window: the
-  // cluster-robust covariance accounts for it (and for unmodelled wheel noise within a window).
-  {
-    const auto fitted_u = u;
-    u = start;
-    inliers.Evaluate(ceres::Problem::EvaluateOptions(), &summary.initial_cost, nullptr, nullptr,
-                     nullptr);
-    u = fitted_u;
-  }
-  analyse_uncertainty(inliers, blocks, options.fit, kNaN, summary, &clusters);
-  summary.final_cost = solved.final_cost;
-  summary.termination = ceres::TerminationTypeToString(solved.termination_type);
-  summary.converged = solved.termination_type == ceres::CONVERGENCE;
-  summary.solver_report = solved.FullReport();
-  summary.data = data.description + ": " + std::to_string(data.robots.size()) + " robots, " +
-                 std::to_string(data.pose_count()) + " poses";
-  summary.sources = data.sources;
-  summary.notes.push_back("commands are taken as m/s at the nominal wheel radius " +
-                          format_number(nominal_radius) + " m");
-  if (residuals.size() < kMinResidualsForOutliers) {
-    summary.notes.push_back("only " + std::to_string(residuals.size()) +
-                            " predicted poses: too few to tell outliers, all are used");
-  }
-  summary.notes.push_back("prediction windows of " + format_number(options.window) +
-                          " s restart from observed poses; " + std::to_string(glitches) +
-                          " tracker glitches were not used as window starts");
-  if (u[kTimeConstant] <= std::log(options.min_time_constant) + 1e-6) {
-    summary.notes.push_back("the motor time constant is at its lower bound " +
-                            format_number(options.min_time_constant) +
-                            " s: the data show no resolvable lag, its interval is not meaningful");
-    summary.ill_conditioned = true;
-    summary.conditioning =
-        "ILL-CONDITIONED: motor.time_constant at its bound; " + summary.conditioning;
-  }
-  if (!summary.converged) {
-    summary.notes.push_back("the solver stopped before converging (" + summary.termination +
-                            "): " + solved.message);
+    for (const auto& r : residuals_) {
+      const auto e = raw_residual(r);
+      const double worst =
+          std::max({std::abs(e[0]) / noise_.position, std::abs(e[1]) / noise_.position,
+                    std::abs(e[2]) / noise_.yaw});
+      // The robust scale of a handful of residuals says nothing about outliers (a 3-pose log's
+      // 2 residuals were both "outliers" of their own scale): a short log keeps every pose.
+      if (residuals_.size() >= kMinResidualsForOutliers && worst > options_.fit.outlier_threshold) {
+        outlier_[r.robot][r.sample] = true;
+        continue;
+      }
+      clusters_.blocks.push_back(inliers_.AddResidualBlock(r.cost, nullptr, blocks_));
+      clusters_.cluster.push_back(cluster_offset[r.robot] +
+                                  trajectories_[r.robot]->window_of(r.sample));
+    }
+    if (clusters_.blocks.size() < 2) {
+      throw core::UsageError(
+          data_.description + ": " + std::to_string(clusters_.blocks.size()) + " of " +
+          std::to_string(residuals_.size()) +
+          " predicted poses are inliers (the others are more than " +
+          format_number(options_.fit.outlier_threshold) +
+          " robust sigmas off the model); the motion fit needs at least 2: record more poses");
+    }
   }
 
-  MotionFit fit;
-  fit.nominal_radius = nominal_radius;
-  fit.nominal_separation = nominal_separation;
-  fit.parameters = {estimates[kSpeedFactor].value, estimates[kSeparation].value,
-                    estimates[kTimeConstant].value, estimates[kSlip].value};
-  for (std::size_t r = 0; r < data.robots.size(); ++r) {
-    fit.robots.push_back(prediction(data.robots[r], *trajectories[r], outlier[r], u.data()));
+  void solve_inliers() {
+    bound(inliers_);
+    solve(options_.fit, solver_, inliers_, solved_);
+    summary_.iterations += static_cast<int>(solved_.iterations.size());
+    if (solved_.termination_type == ceres::FAILURE) {
+      throw std::runtime_error("motion fit failed: " + solved_.message);
+    }
   }
-  summary.seconds =
+
+  // Residual RMS of positions and headings, with and without the outliers.
+  void summarise_residuals() {
+    ResidualGroup position{"position", "m", noise_.position};
+    ResidualGroup heading{"heading", "rad", noise_.yaw};
+    double sum_position = 0, sum_position_in = 0, sum_yaw = 0, sum_yaw_in = 0;
+    for (const auto& r : residuals_) {
+      const auto e = raw_residual(r);
+      position.count += 2;
+      heading.count += 1;
+      sum_position += e[0] * e[0] + e[1] * e[1];
+      sum_yaw += e[2] * e[2];
+      if (outlier_[r.robot][r.sample]) {
+        position.outliers += 2;
+        heading.outliers += 1;
+        continue;
+      }
+      sum_position_in += e[0] * e[0] + e[1] * e[1];
+      sum_yaw_in += e[2] * e[2];
+    }
+    auto rms = [](double sum, std::size_t n) {
+      return std::sqrt(sum / static_cast<double>(std::max<std::size_t>(n, 1)));
+    };
+    position.rms_all = rms(sum_position, position.count);
+    position.rms_inliers = rms(sum_position_in, position.count - position.outliers);
+    heading.rms_all = rms(sum_yaw, heading.count);
+    heading.rms_inliers = rms(sum_yaw_in, heading.count - heading.outliers);
+    summary_.residuals = {position, heading};
+    summary_.residual_count = position.count + heading.count;
+    summary_.outlier_count = position.outliers + heading.outliers;
+  }
+
+  // The estimates' natural values, the initial cost, and standard errors, intervals,
+  // correlations and conditioning from the inlier problem.
+  void compute_uncertainty() {
+    for (int i = 0; i < kParameterCount; ++i) {
+      estimates_[i].value = to_natural(estimates_[i].transform, u_[i]);
+    }
+    summary_.parameters = estimates_;
+    // Windows share their start pose, so residuals are correlated inside a window: the
+    // cluster-robust covariance accounts for it (and for unmodelled wheel noise within a window).
+    {
+      const auto fitted_u = u_;
+      u_ = start_;
+      inliers_.Evaluate(ceres::Problem::EvaluateOptions(), &summary_.initial_cost, nullptr, nullptr,
+                        nullptr);
+      u_ = fitted_u;
+    }
+    analyse_uncertainty(inliers_, blocks_, options_.fit, kNaN, summary_, &clusters_);
+  }
+
+  // The last solve, the data and the notes; a lag on its lower bound makes the fit
+  // ill-conditioned.
+  void describe_solve() {
+    summary_.final_cost = solved_.final_cost;
+    summary_.termination = ceres::TerminationTypeToString(solved_.termination_type);
+    summary_.converged = solved_.termination_type == ceres::CONVERGENCE;
+    summary_.solver_report = solved_.FullReport();
+    summary_.data = data_.description + ": " + std::to_string(data_.robots.size()) + " robots, " +
+                    std::to_string(data_.pose_count()) + " poses";
+    summary_.sources = data_.sources;
+    summary_.notes.push_back("commands are taken as m/s at the nominal wheel radius " +
+                             format_number(nominal_radius_) + " m");
+    if (residuals_.size() < kMinResidualsForOutliers) {
+      summary_.notes.push_back("only " + std::to_string(residuals_.size()) +
+                               " predicted poses: too few to tell outliers, all are used");
+    }
+    summary_.notes.push_back("prediction windows of " + format_number(options_.window) +
+                             " s restart from observed poses; " + std::to_string(glitches_) +
+                             " tracker glitches were not used as window starts");
+    if (u_[kTimeConstant] <= std::log(options_.min_time_constant) + 1e-6) {
+      summary_.notes.push_back(
+          "the motor time constant is at its lower bound " +
+          format_number(options_.min_time_constant) +
+          " s: the data show no resolvable lag, its interval is not meaningful");
+      summary_.ill_conditioned = true;
+      summary_.conditioning =
+          "ILL-CONDITIONED: motor.time_constant at its bound; " + summary_.conditioning;
+    }
+    if (!summary_.converged) {
+      summary_.notes.push_back("the solver stopped before converging (" + summary_.termination +
+                               "): " + solved_.message);
+    }
+  }
+
+  // The fitted parameters, the summary, and each robot's data and model.
+  MotionFit result() {
+    MotionFit fit;
+    fit.nominal_radius = nominal_radius_;
+    fit.nominal_separation = nominal_separation_;
+    fit.parameters = {estimates_[kSpeedFactor].value, estimates_[kSeparation].value,
+                      estimates_[kTimeConstant].value, estimates_[kSlip].value};
+    for (std::size_t r = 0; r < data_.robots.size(); ++r) {
+      fit.robots.push_back(prediction(data_.robots[r], *trajectories_[r], outlier_[r], u_.data()));
+    }
+    fit.summary = std::move(summary_);
+    return fit;
+  }
+
+  const TrackingData& data_;
+  const double nominal_radius_;
+  const double nominal_separation_;
+  const MotionFitOptions& options_;
+
+  TrackerNoise noise_;  // the residuals' whitening scales, re-estimated between solves
+  std::size_t glitches_ = 0;
+  std::vector<std::unique_ptr<RobotTrajectory>> trajectories_;
+
+  // Parameters on the internal scale (one Ceres block each) and what they are.
+  std::array<double, kParameterCount> u_{};
+  std::vector<ParameterEstimate> estimates_;
+  const std::vector<double*> blocks_;            // every residual block's parameters
+  std::array<double, kParameterCount> start_{};  // before the starting lags
+
+  std::vector<std::unique_ptr<ceres::CostFunction>> costs_;
+  std::vector<Residual> residuals_;
+  std::unique_ptr<ceres::LossFunction> loss_;
+  ceres::Problem problem_{shared_functions()};  // robust loss, every residual
+  ceres::Problem inliers_{shared_functions()};  // no loss, the residuals that are not outliers
+  ResidualClusters clusters_;                   // of the inlier problem's blocks
+  std::vector<std::vector<bool>> outlier_;      // [robot][pose]
+
+  const ceres::Solver::Options solver_;
+  ceres::Solver::Summary solved_;  // of the latest solve
+  FitSummary summary_;
+};
+
+// One fit of all robots of `data` together (fit_motion adds the per-robot fits).
+MotionFit fit_pooled(const TrackingData& data, double nominal_radius, double nominal_separation,
+                     const MotionFitOptions& options) {
+  check_inputs(data, nominal_radius, nominal_separation, options);
+  const auto started = std::chrono::steady_clock::now();
+  MotionFitter fitter(data, nominal_radius, nominal_separation, options);
+  MotionFit fit = fitter.run();
+  fit.summary.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  fit.summary = std::move(summary);
   return fit;
 }
 
@@ -606,11 +705,11 @@ std::string robot_model_xml(const MotionFit& fit, const std::string& robot_model
   c << "     fit: " << s.brief_report() << "\n";
   c << "     wheels separation " << format_number(old_separation) << " -> "
     << format_number(f.wheel_separation, 6) << " m; drive " << old_drive
-    << " -> contact, integration " << old_integration
-    << " -> arc (the fit's exact motion model)\n";
+    << " -> contact, integration " << old_integration << " -> arc (the fit's exact motion model)\n";
   for (const auto& p : s.parameters) c << "     " << estimate(p.name) << "\n";
   if (!fit.per_robot.empty()) {
-    c << "     each robot alone (the spread a perturbation file draws with <fit spread=\"robots\">):\n";
+    c << "     each robot alone (the spread a perturbation file draws with <fit "
+         "spread=\"robots\">):\n";
     for (const auto& r : fit.per_robot) {
       c << "       " << r.robot << ": ";
       if (r.summary.parameters.empty()) {
@@ -638,12 +737,11 @@ std::string robot_model_xml(const MotionFit& fit, const std::string& robot_model
   } else {
     doc.InsertFirstChild(comment);
   }
-  auto* note = doc.NewComment(
-      comment_safe(" calibrated: " + estimate("wheels.separation") + ";\n       " +
-                   estimate("motor.speed_factor") + ";\n       " +
-                   estimate("motor.time_constant") + ";\n       " +
-                   estimate("motor.lateral_slip") + " ")
-          .c_str());
+  auto* note = doc.NewComment(comment_safe(" calibrated: " + estimate("wheels.separation") +
+                                           ";\n       " + estimate("motor.speed_factor") +
+                                           ";\n       " + estimate("motor.time_constant") +
+                                           ";\n       " + estimate("motor.lateral_slip") + " ")
+                                  .c_str());
   if (tinyxml2::XMLNode* previous = wheels->PreviousSibling()) {
     root->InsertAfterChild(previous, note);
   } else {
