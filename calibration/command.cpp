@@ -154,10 +154,10 @@ int run_motion(const CalibrateOptions& o) {
       std::cout << "not fitted: " << r.reason << "\n";
       continue;
     }
-    std::cout << "speed_factor " << format_number(r.parameters.speed_factor, 5) << ", separation "
-              << format_number(r.parameters.wheel_separation, 5) << " m, time_constant "
-              << format_number(r.parameters.motor_time_constant, 3) << " s, lateral_slip "
-              << format_number(r.parameters.lateral_slip, 3) << " s"
+    std::cout << "speed_factor " << report_number(r.parameters.speed_factor, 5) << ", separation "
+              << report_number(r.parameters.wheel_separation, 5) << " m, time_constant "
+              << report_number(r.parameters.motor_time_constant, 3) << " s, lateral_slip "
+              << report_number(r.parameters.lateral_slip, 3) << " s"
               << (r.used ? "" : " (not in the spread: " + r.reason + ")") << "\n";
   }
   warn(fit.summary);
@@ -247,7 +247,7 @@ std::vector<std::string> CalibrateOptions::validate() const {
                                      : "video = '" + video.string() + "': needs --regions");
   }
   if (video_options.fps < 0) {
-    problems.push_back("video_options.fps = " + format_number(video_options.fps) +
+    problems.push_back("video_options.fps = " + report_number(video_options.fps) +
                        ": must be > 0 (or 0: from the video)");
   }
   for (const auto& [path, what] :

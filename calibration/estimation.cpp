@@ -48,7 +48,7 @@ double FitOptions::effective_loss_scale() const {
 
 std::vector<std::string> FitOptions::validate() const {
   std::vector<std::string> problems;
-  auto value = [](double v) { return format_number(v, 10); };
+  auto value = [](double v) { return report_number(v, 10); };
   if (!(loss_scale >= 0) || !std::isfinite(loss_scale)) {
     problems.push_back("loss_scale = " + value(loss_scale) + ": must be >= 0 (0: default)");
   }
@@ -128,6 +128,7 @@ class ProgressCallback : public ceres::IterationCallback {
     }
     return ceres::SOLVER_CONTINUE;
   }
+
  private:
   static double seconds_since(std::chrono::steady_clock::time_point t) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
@@ -174,7 +175,25 @@ double robust_sigma(std::vector<double> values) {
   return 1.4826 * median(values);
 }
 
-std::string format_number(double v, int digits) {
+ceres::Problem::Options unowned_functions() {
+  ceres::Problem::Options options;
+  options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  return options;
+}
+
+double define_parameter(ParameterEstimate& e, std::string name, std::string unit,
+                        Transform transform, double natural, bool fitted, std::string note) {
+  e.name = std::move(name);
+  e.unit = std::move(unit);
+  e.transform = transform;
+  e.fitted = fitted;
+  e.value = natural;
+  e.note = std::move(note);
+  return fitted ? to_internal(transform, natural) : kNaN;
+}
+
+std::string report_number(double v, int digits) {
   // The project's formatter, with "n/a" for a value a report does not have.
   return std::isnan(v) ? "n/a" : core::format_number(v, digits);
 }
@@ -266,7 +285,7 @@ void analyse_uncertainty(ceres::Problem& problem, const std::vector<double*>& bl
     for (const auto& [w, j] : parts) {
       if (w < 0.2) break;
       weakest += (weakest.empty() ? "" : " ") + std::string(v[j] < 0 ? "-" : "+") +
-                 format_number(w, 2) + " " + summary.parameters[fitted[j]].name;
+                 report_number(w, 2) + " " + summary.parameters[fitted[j]].name;
     }
   }
 
@@ -288,8 +307,9 @@ void analyse_uncertainty(ceres::Problem& problem, const std::vector<double*>& bl
   bool full_rank = n > 0;
   if (full_rank) {
     const Eigen::VectorXd raw = Eigen::JacobiSVD<Eigen::MatrixXd>(jacobian).singularValues();
-    full_rank = raw.size() > 0 &&
-                smallest(raw) > std::sqrt(covariance_options.min_reciprocal_condition_number) * raw[0];
+    full_rank =
+        raw.size() > 0 &&
+        smallest(raw) > std::sqrt(covariance_options.min_reciprocal_condition_number) * raw[0];
   }
   summary.covariance_available = full_rank && zero_columns.empty() && enough_clusters &&
                                  (clusters != nullptr || variance_factor > 0) &&
@@ -350,7 +370,8 @@ void analyse_uncertainty(ceres::Problem& problem, const std::vector<double*>& bl
     if (summary.covariance_available) {
       summary.internal_covariance = c;
       summary.internal_estimate.assign(free_blocks.size(), 0.0);
-      for (int a = 0; a < n; ++a) summary.internal_estimate[static_cast<std::size_t>(a)] = *free_blocks[a];
+      for (int a = 0; a < n; ++a)
+        summary.internal_estimate[static_cast<std::size_t>(a)] = *free_blocks[a];
     }
     for (int a = 0; a < n && summary.covariance_available; ++a) {
       ParameterEstimate& p = summary.parameters[fitted[a]];
@@ -373,8 +394,8 @@ void analyse_uncertainty(ceres::Problem& problem, const std::vector<double*>& bl
   } else if (!summary.covariance_available) {
     why = "rank-deficient: the covariance cannot be computed";
   } else if (summary.ill_conditioned) {
-    why = "condition number " + format_number(summary.condition_number, 3) + " > " +
-          format_number(options.max_condition_number, 3);
+    why = "condition number " + report_number(summary.condition_number, 3) + " > " +
+          report_number(options.max_condition_number, 3);
   }
   summary.conditioning =
       (summary.ill_conditioned ? "ILL-CONDITIONED: " + why : std::string("well-conditioned")) +
@@ -386,17 +407,17 @@ std::string FitSummary::brief_report() const {
   int fitted = 0;
   for (const auto& p : parameters) fitted += p.fitted ? 1 : 0;
   out << title << ": " << fitted << " of " << parameters.size() << " parameters, " << residual_count
-      << " residuals (" << outlier_count << " outliers), cost " << format_number(initial_cost, 4)
-      << " -> " << format_number(final_cost, 4) << ", " << iterations << " iterations, "
+      << " residuals (" << outlier_count << " outliers), cost " << report_number(initial_cost, 4)
+      << " -> " << report_number(final_cost, 4) << ", " << iterations << " iterations, "
       << termination << ", residual RMS without outliers";
   bool one_unit = true;
   for (const auto& g : residuals) one_unit = one_unit && g.unit == residuals.front().unit;
   for (std::size_t g = 0; g < residuals.size(); ++g) {
     out << (g ? "," : "") << " " << residuals[g].name << " "
-        << format_number(residuals[g].rms_inliers, 3) << (one_unit ? "" : " " + residuals[g].unit);
+        << report_number(residuals[g].rms_inliers, 3) << (one_unit ? "" : " " + residuals[g].unit);
   }
   if (!residuals.empty() && one_unit) out << " " << residuals.front().unit;
-  out << ", condition " << format_number(condition_number, 3) << ": "
+  out << ", condition " << report_number(condition_number, 3) << ": "
       << (ill_conditioned ? "ILL-CONDITIONED" : "well-conditioned");
   return out.str();
 }
@@ -407,7 +428,7 @@ std::string FitSummary::full_report() const {
   out << title << "\n\n";
   out << "Data: " << data << "\n";
   for (const auto& s : sources) out << "  " << s << "\n";
-  out << "\nParameters (" << format_number(100 * confidence, 3)
+  out << "\nParameters (" << report_number(100 * confidence, 3)
       << " % intervals computed on the log/logit scale the fit works on):\n";
   std::snprintf(line, sizeof line, "  %-3s %-28s %-13s %-12s %-29s %s\n", "#", "name", "value",
                 "std. error", "interval", "unit");
@@ -416,13 +437,13 @@ std::string FitSummary::full_report() const {
     const auto& p = parameters[i];
     if (p.fitted) {
       const std::string interval =
-          "[" + format_number(p.lower, 5) + ", " + format_number(p.upper, 5) + "]";
+          "[" + report_number(p.lower, 5) + ", " + report_number(p.upper, 5) + "]";
       std::snprintf(line, sizeof line, "  %-3zu %-28s %-13s %-12s %-29s %s\n", i + 1,
-                    p.name.c_str(), format_number(p.value, 6).c_str(),
-                    format_number(p.standard_error, 3).c_str(), interval.c_str(), p.unit.c_str());
+                    p.name.c_str(), report_number(p.value, 6).c_str(),
+                    report_number(p.standard_error, 3).c_str(), interval.c_str(), p.unit.c_str());
     } else {
       std::snprintf(line, sizeof line, "  %-3zu %-28s %-13s %-42s %s\n", i + 1, p.name.c_str(),
-                    format_number(p.value, 6).c_str(),
+                    report_number(p.value, 6).c_str(),
                     ("held: " + (p.note.empty() ? std::string("not fitted") : p.note)).c_str(),
                     p.unit.c_str());
     }
@@ -453,8 +474,8 @@ std::string FitSummary::full_report() const {
     std::snprintf(line, sizeof line,
                   "  %-9s sigma %-9s RMS %-9s RMS without outliers %-9s %s; %zu values, %zu "
                   "outliers\n",
-                  g.name.c_str(), format_number(g.sigma, 4).c_str(),
-                  format_number(g.rms_all, 4).c_str(), format_number(g.rms_inliers, 4).c_str(),
+                  g.name.c_str(), report_number(g.sigma, 4).c_str(),
+                  report_number(g.rms_all, 4).c_str(), report_number(g.rms_inliers, 4).c_str(),
                   g.unit.c_str(), g.count, g.outliers);
     out << line;
   }
@@ -463,15 +484,15 @@ std::string FitSummary::full_report() const {
         << " clusters, from C = (J'J)^-1 of the inliers by ceres::Covariance\n";
   } else {
     out << "\nCovariance: ceres::Covariance (J'J)^-1 of the inliers x variance factor "
-        << format_number(variance_factor, 4)
+        << report_number(variance_factor, 4)
         << " (M-estimator sandwich; 1 = residuals exactly at their noise scale)\n";
   }
-  out << "\nConditioning: condition number " << format_number(condition_number, 4) << " (threshold "
-      << format_number(max_condition_number, 3) << "): " << conditioning << "\n";
+  out << "\nConditioning: condition number " << report_number(condition_number, 4) << " (threshold "
+      << report_number(max_condition_number, 3) << "): " << conditioning << "\n";
   out << "\nSolver: " << starts << " starting point" << (starts == 1 ? "" : "s") << ", "
-      << iterations << " iterations in all, cost " << format_number(initial_cost, 6) << " -> "
-      << format_number(final_cost, 6) << ", termination " << termination << ", "
-      << format_number(seconds, 3) << " s\n";
+      << iterations << " iterations in all, cost " << report_number(initial_cost, 6) << " -> "
+      << report_number(final_cost, 6) << ", termination " << termination << ", "
+      << report_number(seconds, 3) << " s\n";
   if (!notes.empty()) {
     out << "\nNotes:\n";
     for (const auto& n : notes) out << "  - " << n << "\n";

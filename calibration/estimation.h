@@ -80,6 +80,9 @@ struct FitOptions {
 std::unique_ptr<ceres::LossFunction> make_loss(const FitOptions& options);
 /// Solver settings shared by the fits: dense (few parameters), silent, deterministic.
 ceres::Solver::Options solver_options(const FitOptions& options);
+/// Problem options for residual blocks whose cost and loss functions are owned by the fit (one
+/// loss shared by every block, cost functions shared by two problems).
+ceres::Problem::Options unowned_functions();
 
 /// Runs ceres::Solve, stopping when options.interrupted() says so: then throws
 /// core::Interrupted, so no half-fitted model is ever written.
@@ -157,6 +160,11 @@ struct ParameterEstimate {
   std::string note;  ///< why it is held, or where it comes from
   bool covers(double truth) const { return truth >= lower && truth <= upper; }
 };
+
+/// Fills `e` before a fit (name, unit, transform, starting value, held or fitted, note) and
+/// returns the starting point in internal coordinates (NaN for a held parameter).
+double define_parameter(ParameterEstimate& e, std::string name, std::string unit,
+                        Transform transform, double natural, bool fitted, std::string note);
 
 /// Residuals of one kind (a colour channel, position, heading) in the data's units.
 struct ResidualGroup {
@@ -247,7 +255,7 @@ void analyse_uncertainty(ceres::Problem& problem, const std::vector<double*>& bl
                          const FitOptions& options, double variance_factor, FitSummary& summary,
                          const ResidualClusters* clusters = nullptr);
 
-/// Number formatting for reports and model files: %.*g.
-std::string format_number(double v, int digits = 6);
+/// core::format_number (%.*g style), with "n/a" for a value a report does not have (NaN).
+std::string report_number(double v, int digits = 6);
 
 }  // namespace habanero::calibration

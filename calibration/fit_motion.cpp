@@ -145,12 +145,12 @@ std::string comment_safe(std::string s) {
 
 std::vector<std::string> MotionFitOptions::validate() const {
   auto problems = fit.validate();
-  if (!(window > 0)) problems.push_back("window = " + format_number(window) + ": must be > 0");
+  if (!(window > 0)) problems.push_back("window = " + report_number(window) + ": must be > 0");
   if (!(max_substep > 0)) {
-    problems.push_back("max_substep = " + format_number(max_substep) + ": must be > 0");
+    problems.push_back("max_substep = " + report_number(max_substep) + ": must be > 0");
   }
   if (!(min_time_constant > 0)) {
-    problems.push_back("min_time_constant = " + format_number(min_time_constant) + ": must be > 0");
+    problems.push_back("min_time_constant = " + report_number(min_time_constant) + ": must be > 0");
   }
   return problems;
 }
@@ -247,13 +247,6 @@ void check_inputs(const TrackingData& data, double nominal_radius, double nomina
   if (data.robots.empty()) throw core::UsageError(data.description + ": no robots to fit");
 }
 
-ceres::Problem::Options shared_functions() {
-  ceres::Problem::Options options;
-  options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  return options;
-}
-
 // One pooled motion fit, step by step (run() says the order). The Ceres problems hold pointers
 // into the parameters u_ and the noise scales noise_, so a fitter is neither copied nor moved.
 class MotionFitter {
@@ -298,13 +291,8 @@ class MotionFitter {
 
   void define(int i, std::string name, std::string unit, Transform t, double natural,
               std::string note) {
-    ParameterEstimate& e = estimates_[i];
-    e.name = std::move(name);
-    e.unit = std::move(unit);
-    e.transform = t;
-    e.value = natural;
-    e.note = std::move(note);
-    u_[i] = to_internal(t, natural);
+    u_[i] = define_parameter(estimates_[i], std::move(name), std::move(unit), t, natural, true,
+                             std::move(note));
   }
 
   void define_parameters() {
@@ -442,7 +430,7 @@ class MotionFitter {
           data_.description + ": " + std::to_string(clusters_.blocks.size()) + " of " +
           std::to_string(residuals_.size()) +
           " predicted poses are inliers (the others are more than " +
-          format_number(options_.fit.outlier_threshold) +
+          report_number(options_.fit.outlier_threshold) +
           " robust sigmas off the model); the motion fit needs at least 2: record more poses");
     }
   }
@@ -517,18 +505,18 @@ class MotionFitter {
                     std::to_string(data_.pose_count()) + " poses";
     summary_.sources = data_.sources;
     summary_.notes.push_back("commands are taken as m/s at the nominal wheel radius " +
-                             format_number(nominal_radius_) + " m");
+                             report_number(nominal_radius_) + " m");
     if (residuals_.size() < kMinResidualsForOutliers) {
       summary_.notes.push_back("only " + std::to_string(residuals_.size()) +
                                " predicted poses: too few to tell outliers, all are used");
     }
-    summary_.notes.push_back("prediction windows of " + format_number(options_.window) +
+    summary_.notes.push_back("prediction windows of " + report_number(options_.window) +
                              " s restart from observed poses; " + std::to_string(glitches_) +
                              " tracker glitches were not used as window starts");
     if (u_[kTimeConstant] <= std::log(options_.min_time_constant) + 1e-6) {
       summary_.notes.push_back(
           "the motor time constant is at its lower bound " +
-          format_number(options_.min_time_constant) +
+          report_number(options_.min_time_constant) +
           " s: the data show no resolvable lag, its interval is not meaningful");
       summary_.ill_conditioned = true;
       summary_.conditioning =
@@ -572,8 +560,8 @@ class MotionFitter {
   std::vector<std::unique_ptr<ceres::CostFunction>> costs_;
   std::vector<Residual> residuals_;
   std::unique_ptr<ceres::LossFunction> loss_;
-  ceres::Problem problem_{shared_functions()};  // robust loss, every residual
-  ceres::Problem inliers_{shared_functions()};  // no loss, the residuals that are not outliers
+  ceres::Problem problem_{unowned_functions()};  // robust loss, every residual
+  ceres::Problem inliers_{unowned_functions()};  // no loss, the residuals that are not outliers
   ResidualClusters clusters_;                   // of the inlier problem's blocks
   std::vector<std::vector<bool>> outlier_;      // [robot][pose]
 
@@ -673,17 +661,17 @@ std::string robot_model_xml(const MotionFit& fit, const std::string& robot_model
   const auto& s = fit.summary;
   auto estimate = [&](std::string_view name) {
     const ParameterEstimate* p = s.find(name);
-    return std::string(name) + " = " + format_number(p->value, 6) + " +/- " +
-           format_number(p->standard_error, 3) + " " + p->unit + " (" +
-           format_number(100 * s.confidence, 3) + " %: " + format_number(p->lower, 5) + " to " +
-           format_number(p->upper, 5) + ")";
+    return std::string(name) + " = " + report_number(p->value, 6) + " +/- " +
+           report_number(p->standard_error, 3) + " " + p->unit + " (" +
+           report_number(100 * s.confidence, 3) + " %: " + report_number(p->lower, 5) + " to " +
+           report_number(p->upper, 5) + ")";
   };
   const double old_separation = wheels->DoubleAttribute("separation");
   const std::string old_drive = wheels->Attribute("drive") ? wheels->Attribute("drive") : "contact";
   const std::string old_integration =
       wheels->Attribute("integration") ? wheels->Attribute("integration") : "ode";
   const MotionParameters& f = fit.parameters;
-  wheels->SetAttribute("separation", format_number(f.wheel_separation, 10).c_str());
+  wheels->SetAttribute("separation", report_number(f.wheel_separation, 10).c_str());
   // The motion model fitted is the contact drive's with exact arcs (docs/physics.md).
   wheels->SetAttribute("drive", "contact");
   wheels->SetAttribute("integration", "arc");
@@ -692,9 +680,9 @@ std::string robot_model_xml(const MotionFit& fit, const std::string& robot_model
     motor = doc.NewElement("motor");
     root->InsertAfterChild(wheels, motor);
   }
-  motor->SetAttribute("speed_factor", format_number(f.speed_factor, 10).c_str());
-  motor->SetAttribute("time_constant", format_number(f.motor_time_constant, 10).c_str());
-  motor->SetAttribute("lateral_slip", format_number(f.lateral_slip, 10).c_str());
+  motor->SetAttribute("speed_factor", report_number(f.speed_factor, 10).c_str());
+  motor->SetAttribute("time_constant", report_number(f.motor_time_constant, 10).c_str());
+  motor->SetAttribute("lateral_slip", report_number(f.lateral_slip, 10).c_str());
 
   std::ostringstream c;
   c << " provenance: habanero calibrate motion\n";
@@ -703,8 +691,8 @@ std::string robot_model_xml(const MotionFit& fit, const std::string& robot_model
   c << "     base model: " << robot_model_file << " (everything but wheels separation, drive "
     << "and integration and <motor> is kept from it)\n";
   c << "     fit: " << s.brief_report() << "\n";
-  c << "     wheels separation " << format_number(old_separation) << " -> "
-    << format_number(f.wheel_separation, 6) << " m; drive " << old_drive
+  c << "     wheels separation " << report_number(old_separation) << " -> "
+    << report_number(f.wheel_separation, 6) << " m; drive " << old_drive
     << " -> contact, integration " << old_integration << " -> arc (the fit's exact motion model)\n";
   for (const auto& p : s.parameters) c << "     " << estimate(p.name) << "\n";
   if (!fit.per_robot.empty()) {
@@ -716,18 +704,18 @@ std::string robot_model_xml(const MotionFit& fit, const std::string& robot_model
         c << "not fitted: " << r.reason << "\n";
         continue;
       }
-      c << "speed_factor " << format_number(r.parameters.speed_factor, 6) << ", separation "
-        << format_number(r.parameters.wheel_separation, 6) << " m, time_constant "
-        << format_number(r.parameters.motor_time_constant, 4) << " s, lateral_slip "
-        << format_number(r.parameters.lateral_slip, 4) << " s"
+      c << "speed_factor " << report_number(r.parameters.speed_factor, 6) << ", separation "
+        << report_number(r.parameters.wheel_separation, 6) << " m, time_constant "
+        << report_number(r.parameters.motor_time_constant, 4) << " s, lateral_slip "
+        << report_number(r.parameters.lateral_slip, 4) << " s"
         << (r.used ? "" : " (not in the spread: " + r.reason + ")") << "\n";
     }
   }
   for (const auto& g : s.residuals) {
-    c << "     residual " << g.name << ": RMS " << format_number(g.rms_all, 4)
-      << ", without outliers " << format_number(g.rms_inliers, 4) << " " << g.unit << "\n";
+    c << "     residual " << g.name << ": RMS " << report_number(g.rms_all, 4)
+      << ", without outliers " << report_number(g.rms_inliers, 4) << " " << g.unit << "\n";
   }
-  c << "     conditioning: condition number " << format_number(s.condition_number, 4) << ", "
+  c << "     conditioning: condition number " << report_number(s.condition_number, 4) << ", "
     << s.conditioning << " ";
   auto* comment = doc.NewComment(comment_safe(c.str()).c_str());
   // Before the root element, after the declaration and the model's own header comment.

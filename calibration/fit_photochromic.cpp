@@ -201,7 +201,7 @@ std::vector<std::string> PhotochromicFitOptions::validate() const {
   auto problems = fit.validate();
   for (double f : start_factors) {
     if (!(f > 0) || !std::isfinite(f)) {
-      problems.push_back("start_factors: " + format_number(f) + ": must be > 0");
+      problems.push_back("start_factors: " + report_number(f) + ": must be > 0");
     }
   }
   return problems;
@@ -222,13 +222,6 @@ void check_inputs(const FloorData& data, const photochromic::PhotochromicMateria
   if (data.spots.empty() || data.observation_count() == 0) {
     throw core::UsageError(data.description + ": no observations to fit");
   }
-}
-
-ceres::Problem::Options shared_functions() {
-  ceres::Problem::Options options;
-  options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  return options;
 }
 
 // One photochromic fit, step by step (run() says the order). The Ceres problems hold pointers
@@ -275,14 +268,8 @@ class PhotochromicFitter {
 
   void define(int i, std::string name, std::string unit, Transform t, double natural, bool fitted,
               std::string note) {
-    ParameterEstimate& e = estimates_[i];
-    e.name = std::move(name);
-    e.unit = std::move(unit);
-    e.transform = t;
-    e.fitted = fitted;
-    e.value = natural;
-    e.note = std::move(note);
-    u_[i] = fitted ? to_internal(t, natural) : kNaN;
+    u_[i] = define_parameter(estimates_[i], std::move(name), std::move(unit), t, natural, fitted,
+                             std::move(note));
   }
 
   // Parameters, their names in the material file and their starting values.
@@ -463,7 +450,7 @@ class PhotochromicFitter {
     const std::size_t stride = (residuals_.size() + kStartResiduals - 1) / kStartResiduals;
     std::optional<ceres::Problem> subset;
     if (stride > 1) {
-      subset.emplace(shared_functions());
+      subset.emplace(unowned_functions());
       for (std::size_t k = 0; k < residuals_.size(); ++k) {
         // A multiplicative hash, so that no channel or spot is left out by a regular stride.
         if ((static_cast<std::uint64_t>(k) * 11400714819323198485ull >> 40) % stride != 0) {
@@ -623,7 +610,7 @@ class PhotochromicFitter {
     summary_.notes.push_back(
         "temperature dependence not fitted: the rates are reference rates at the prior's "
         "reference temperature (" +
-        format_number(prior_.reference_temperature) + " K)");
+        report_number(prior_.reference_temperature) + " K)");
     if (!summary_.converged) {
       summary_.notes.push_back("the solver stopped before converging (" + summary_.termination +
                                "): " + solved_.message);
@@ -703,8 +690,8 @@ class PhotochromicFitter {
   std::vector<std::unique_ptr<ceres::CostFunction>> costs_;
   std::vector<Residual> residuals_;
   std::unique_ptr<ceres::LossFunction> loss_;
-  ceres::Problem problem_{shared_functions()};  // robust loss, every residual
-  ceres::Problem inliers_{shared_functions()};  // no loss, the residuals that are not outliers
+  ceres::Problem problem_{unowned_functions()};  // robust loss, every residual
+  ceres::Problem inliers_{unowned_functions()};  // no loss, the residuals that are not outliers
   std::vector<std::vector<std::array<bool, kChannels>>> outlier_;  // [spot][sample][channel]
   std::vector<double> inlier_norms_;                               // squared whitened residuals
 
@@ -731,15 +718,15 @@ std::string material_xml(const PhotochromicFit& fit, const FloorData& data,
                          const std::string& prior_file) {
   const auto& m = fit.material;
   const auto& s = fit.summary;
-  auto num = [](double v) { return format_number(v, 10); };
+  auto num = [](double v) { return report_number(v, 10); };
   auto estimate = [&](std::string_view name) -> std::string {
     const ParameterEstimate* p = s.find(name);
     if (p == nullptr) return "";
     if (!p->fitted) return std::string(name) + ": " + p->note;
-    return std::string(name) + " = " + format_number(p->value, 6) + " +/- " +
-           format_number(p->standard_error, 3) + " " + p->unit + " (" +
-           format_number(100 * s.confidence, 3) + " %: " + format_number(p->lower, 5) + " to " +
-           format_number(p->upper, 5) + ")";
+    return std::string(name) + " = " + report_number(p->value, 6) + " +/- " +
+           report_number(p->standard_error, 3) + " " + p->unit + " (" +
+           report_number(100 * s.confidence, 3) + " %: " + report_number(p->lower, 5) + " to " +
+           report_number(p->upper, 5) + ")";
   };
   std::ostringstream c;  // provenance comment
   c << "provenance: habanero calibrate photochromic\n";
@@ -756,8 +743,8 @@ std::string material_xml(const PhotochromicFit& fit, const FloorData& data,
   c << "fit: " << s.brief_report() << "\n";
   c << "residuals (data units):\n";
   for (const auto& g : s.residuals) {
-    c << "  " << g.name << ": RMS " << format_number(g.rms_all, 4) << ", without outliers "
-      << format_number(g.rms_inliers, 4) << ", noise sigma " << format_number(g.sigma, 4) << " "
+    c << "  " << g.name << ": RMS " << report_number(g.rms_all, 4) << ", without outliers "
+      << report_number(g.rms_inliers, 4) << ", noise sigma " << report_number(g.sigma, 4) << " "
       << g.unit << "; " << g.outliers << " outliers of " << g.count << "\n";
   }
   c << "parameters (standard errors by the delta method from ceres::Covariance on the inliers):\n";
@@ -769,13 +756,13 @@ std::string material_xml(const PhotochromicFit& fit, const FloorData& data,
       const double r = s.correlation(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b));
       if (std::abs(r) > 0.9) {
         c << "\n  " << s.parameters[s.correlated[a]].name << " ~ "
-          << s.parameters[s.correlated[b]].name << ": " << format_number(r, 3);
+          << s.parameters[s.correlated[b]].name << ": " << report_number(r, 3);
         any = true;
       }
     }
   }
   c << (any ? "\n" : (s.covariance_available ? " none\n" : " not available\n"));
-  c << "conditioning: condition number " << format_number(s.condition_number, 4) << ", "
+  c << "conditioning: condition number " << report_number(s.condition_number, 4) << ", "
     << s.conditioning << "\n";
   for (const auto& n : s.notes) c << "note: " << n << "\n";
 

@@ -40,7 +40,7 @@ std::string summary_text(const FitSummary& s) {
   return s.brief_report() + "\n\n" + s.full_report();
 }
 
-std::string num(double v) { return std::isnan(v) ? "" : format_number(v, 10); }
+std::string num(double v) { return std::isnan(v) ? "" : report_number(v, 10); }
 
 }  // namespace
 
