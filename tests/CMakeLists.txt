@@ -107,6 +107,16 @@ if(HABANERO_BUILD_PYTHON)
   set_tests_properties(Python.BindingTests PROPERTIES LABELS "api;python" TIMEOUT ${T300}
     ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:habanero_python>;HABANERO_CLI=$<TARGET_FILE:habanero>")
 endif()
+# Every citation in code, model files and docs resolves inside the repository.
+if(DEFINED Python3_EXECUTABLE)
+  set(HABANERO_TEST_PYTHON ${Python3_EXECUTABLE})
+else()
+  set(HABANERO_TEST_PYTHON python3)
+endif()
+add_test(NAME Docs.CitationsResolveInTheRepository
+         COMMAND ${HABANERO_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_citations.py
+                 ${PROJECT_SOURCE_DIR})
+set_tests_properties(Docs.CitationsResolveInTheRepository PROPERTIES LABELS "docs" TIMEOUT 60)
 add_subdirectory(calibration)
 # The seeded mutation fuzzer (docs/fuzzing.md): a brief run of each target with a fixed seed.
 add_executable(habanero-fuzz fuzz/fuzz.cpp)
