@@ -372,7 +372,7 @@ void run_models_on_ranks(const GapOptions& o, const std::vector<ControllerLine>&
         row.warnings = static_cast<int>(a[2]);
         row.wall_seconds = a[3];
         row.mission = set.scenario.name;
-        row.profile = set.profile_kind;
+        row.profile = profile_name(set.profile_kind);
         row.model_hash = set.hash;
         runs[m].push_back(row);
       }

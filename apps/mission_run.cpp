@@ -130,7 +130,7 @@ PreparedRun prepare_run(const ModelSet& models, const RunSetup& setup, bool came
     }
     swarm.robot_models = &models.robot_models;
   }
-  if (models.profile_kind == "physics") {
+  if (models.profile_kind == ProfileKind::kPhysics) {
     automode::PhysicsSetup ps;
     ps.physics = &models.physics;
     ps.robot = &models.robot;
@@ -140,13 +140,12 @@ PreparedRun prepare_run(const ModelSet& models, const RunSetup& setup, bool came
     ps.cameras = cameras || setup.cameras;
     run.sim = std::make_unique<automode::PhysicsSimulation>(ps, arena, models.scenario.start,
                                                             swarm);
-    run.profile = "physics";
   } else {
     run.sim = std::make_unique<automode::AbstractSimulation>(
         models.abstract, models.robot, arena, models.scenario.start, run.robots, setup.seed,
         setup.noise, poses, models.robot_models.empty() ? nullptr : &models.robot_models);
-    run.profile = "abstract";
   }
+  run.profile = profile_name(models.profile_kind);
   return run;
 }
 

@@ -70,7 +70,7 @@ void apply_overrides(std::vector<core::ModelDocument*> docs,
   }
 }
 
-std::string profile_kind(const core::ModelDocument& doc) {
+ProfileKind profile_kind(const core::ModelDocument& doc) {
   const char* kind = doc.root()->Attribute("kind");
   const std::string k = kind ? kind : "";
   if (doc.root_name() != "profile" || (k != "physics" && k != "abstract")) {
@@ -78,7 +78,7 @@ std::string profile_kind(const core::ModelDocument& doc) {
                            ": a profile is <profile kind=\"physics|abstract\">, found <" +
                            doc.root_name() + (kind ? " kind=\"" + core::printable(k) + "\"" : "") + ">");
   }
-  return k;
+  return k == "abstract" ? ProfileKind::kAbstract : ProfileKind::kPhysics;
 }
 
 automode::ModuleOptions load_physics_profile(const core::ModelDocument& doc) {
@@ -121,8 +121,12 @@ void check_abstract_ranges(const core::ModelDocument& doc) {
 
 }  // namespace
 
+const char* profile_name(ProfileKind kind) {
+  return kind == ProfileKind::kAbstract ? "abstract" : "physics";
+}
+
 void check_profile(const core::ModelDocument& doc) {
-  if (profile_kind(doc) == "abstract") {
+  if (profile_kind(doc) == ProfileKind::kAbstract) {
     automode::load_abstract_profile(doc);
     check_abstract_ranges(doc);
   } else {
@@ -210,7 +214,7 @@ ModelSet load_model_set(const ModelSources& sources) {
   set.uv = optics::load_uv_module_model(set.documents[kUv]);
   set.camera = optics::load_camera_model(set.documents[kCamera]);
   set.profile_kind = profile_kind(set.documents[kProfile]);
-  if (set.profile_kind == "abstract") {
+  if (set.profile_kind == ProfileKind::kAbstract) {
     set.abstract = automode::load_abstract_profile(set.documents[kProfile]);
     set.modules = set.abstract.modules;
     check_abstract_ranges(set.documents[kProfile]);
@@ -241,7 +245,7 @@ ModelSet load_model_set(const ModelSources& sources) {
     }
   }
 
-  const bool abstract = set.profile_kind == "abstract";
+  const bool abstract = set.profile_kind == ProfileKind::kAbstract;
   if (abstract) {
     // Calibrated motors are the physics profile's: the original ARGoS e-puck, which the abstract
     // profile is, has none (docs/physics.md, "Motors"). Said once, whichever robots have them.

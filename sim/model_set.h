@@ -46,6 +46,12 @@ struct ModelFile {
   friend bool operator==(const ModelFile&, const ModelFile&) = default;
 };
 
+/// The two fidelity profiles (docs/architecture.md): ODE e-pucks with a photochromic floor and a
+/// rendered camera, or the original ARGoS abstraction.
+enum class ProfileKind { kPhysics, kAbstract };
+/// "physics" or "abstract", as profile files, CSVs and JSON name them.
+const char* profile_name(ProfileKind kind);
+
 struct ModelSet {
   // physics, epuck, material, uv_module, camera, profile, mission, arena
   std::vector<core::ModelDocument> documents;
@@ -62,8 +68,9 @@ struct ModelSet {
   photochromic::PhotochromicMaterial material;
   optics::UvModuleModel uv;
   optics::CameraModel camera;
-  /// The profile's kind ("physics" or "abstract") and, for the abstract one, its parameters.
-  std::string profile_kind = "physics";
+  /// The profile's kind (<profile kind="physics|abstract">) and, for the abstract one, its
+  /// parameters.
+  ProfileKind profile_kind = ProfileKind::kPhysics;
   automode::AbstractProfile abstract;
   /// The profile's module semantics (<modules> of the profile file; both kinds).
   automode::ModuleOptions modules;
