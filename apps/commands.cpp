@@ -74,7 +74,9 @@ class SimulateCommand final : public Command {
     s->add_option("--events-out", sim.events_out,
                   "Write the mission's events as `score --events` reads them (STOP's light)");
     s->add_option("--video", sim.video,
-                  "Write a top-down MP4 of the run (30 frames/s, 3x real time)");
+                  "Write a top-down MP4 of the run (H.264 where OpenCV has it, else mp4v; 30 "
+                  "frames/s, 3x real time; a legend on the right)");
+    s->add_flag("--quiet", quiet, "No progress line while a video is written");
     s->add_option("--snapshot", sim.snapshot, "Write a top-down PNG of the end of the run");
     s->add_option("--floor-out", sim.floor_out,
                   "Write the floor's coloured fraction at the end as a 16-bit PNG, a pixel a cell");
@@ -155,6 +157,7 @@ class SimulateCommand final : public Command {
     if (*robots_opt) sim.run.robots = robots;
     if (*duration_opt) sim.run.duration = duration;
     sim.warnings_to_stderr = !json;
+    sim.progress = !quiet;
     const auto result = habanero::app::run_simulate(sim);
     if (json) {
       std::cout << result.dump() << "\n";
@@ -172,7 +175,7 @@ class SimulateCommand final : public Command {
  private:
   habanero::app::SimulateOptions sim;
   std::string wheels = "0,0", pose, noise = "on";
-  bool json = false;
+  bool json = false, quiet = false;
   int robots = 0;
   double duration = 0;
   CLI::App* s = nullptr;

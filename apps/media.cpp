@@ -1,15 +1,16 @@
 #include "apps/media.h"
 
-#include <zlib.h>
-
-#include <cstdint>
-
 #include <dlfcn.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include <algorithm>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <iterator>
 #include <mutex>
 
@@ -22,7 +23,7 @@ namespace {
 
 struct Plugin {
   bool (*encode_png)(const cv::Mat*, std::vector<unsigned char>*) = nullptr;
-  void* (*video_open)(const char*, int, int, double) = nullptr;
+  void* (*video_open)(const char*, int, int, double, const char*) = nullptr;
   void (*video_write)(void*, const cv::Mat*) = nullptr;
   void (*video_close)(void*) = nullptr;
 };
@@ -47,8 +48,10 @@ const Plugin& plugin() {
       error += "\n  " + c + ": " + (e ? e : "not loadable");
     }
     if (!handle) return;
-    p.encode_png = reinterpret_cast<decltype(p.encode_png)>(dlsym(handle, "habanero_media_encode_png"));
-    p.video_open = reinterpret_cast<decltype(p.video_open)>(dlsym(handle, "habanero_media_video_open"));
+    p.encode_png =
+        reinterpret_cast<decltype(p.encode_png)>(dlsym(handle, "habanero_media_encode_png"));
+    p.video_open =
+        reinterpret_cast<decltype(p.video_open)>(dlsym(handle, "habanero_media_video_open"));
     p.video_write =
         reinterpret_cast<decltype(p.video_write)>(dlsym(handle, "habanero_media_video_write"));
     p.video_close =
@@ -139,7 +142,8 @@ bool add_mp4_comment(std::vector<unsigned char>& mp4, const std::string& comment
   if (moov_header == 8) {
     if (new_size > 0xFFFFFFFFu) return false;
     for (int k = 0; k < 4; ++k) {
-      mp4[moov + static_cast<std::size_t>(k)] = static_cast<unsigned char>(new_size >> (8 * (3 - k)));
+      mp4[moov + static_cast<std::size_t>(k)] =
+          static_cast<unsigned char>(new_size >> (8 * (3 - k)));
     }
   } else {
     for (int k = 0; k < 8; ++k) {
@@ -159,12 +163,24 @@ VideoSink::VideoSink(const std::string& path, cv::Size size, double fps, std::st
   target_ = core::output_target(path).string();
   std::error_code ec;
   if (std::filesystem::exists(target_, ec) && !std::filesystem::is_regular_file(target_, ec)) {
-    throw core::UsageError("--video: '" + path + "' is not a regular file: an MP4 is written "
+    throw core::UsageError("--video: '" + path +
+                           "' is not a regular file: an MP4 is written "
                            "to a file, not to a device or FIFO");
   }
   tmp_ = target_ + ".tmp-" + std::to_string(::getpid()) + ".mp4";
   live_ = std::make_unique<core::LiveTemporary>(tmp_);
-  writer_ = plugin().video_open(tmp_.c_str(), size.width, size.height, fps);
+  // H.264 plays in browsers and slides; MPEG-4 Part 2 where this OpenCV build has no H.264
+  // encoder. HABANERO_VIDEO_CODEC chooses another four-character code (docs/pictures.md).
+  const char* asked = std::getenv("HABANERO_VIDEO_CODEC");
+  codec_ = asked != nullptr && std::strlen(asked) == 4 ? asked : "avc1";
+  writer_ = plugin().video_open(tmp_.c_str(), size.width, size.height, fps, codec_.c_str());
+  if (!writer_ && codec_ != "mp4v") {
+    std::cerr << "habanero: warning: --video: this OpenCV build cannot encode '" << codec_ << "'"
+              << (codec_ == "avc1" ? " (H.264)" : "")
+              << "; writing MPEG-4 Part 2 (mp4v), which some browsers do not play\n";
+    codec_ = "mp4v";
+    writer_ = plugin().video_open(tmp_.c_str(), size.width, size.height, fps, codec_.c_str());
+  }
   if (!writer_) {
     throw core::UsageError("--video: cannot write '" + path +
                            "' (no MP4 writer in OpenCV here, or the folder is not writable)");

@@ -22,8 +22,10 @@ std::vector<unsigned char> encode_png(const cv::Mat& image, const std::string& c
 /// A comment longer than 65,535 bytes is cut there (the box's 16-bit length).
 bool add_mp4_comment(std::vector<unsigned char>& mp4, const std::string& comment);
 
-/// An MP4 writer (codec mp4v) whose file is written under a temporary name and renamed by
-/// finish(), so an interrupted run leaves none. The file carries `comment` (add_mp4_comment).
+/// An MP4 writer, H.264 where the OpenCV build has an encoder (else MPEG-4 Part 2, with a
+/// warning; the environment variable HABANERO_VIDEO_CODEC=XXXX asks for another four-character
+/// code), whose file is written under a temporary name and renamed by finish(), so an
+/// interrupted run leaves none. The file carries `comment` (add_mp4_comment).
 class VideoSink {
  public:
   VideoSink(const std::string& path, cv::Size size, double fps, std::string comment = "");
@@ -32,9 +34,11 @@ class VideoSink {
   ~VideoSink();
   void add(const cv::Mat& frame);
   void finish();
+  /// The four-character code written: "avc1" (H.264) or "mp4v".
+  const std::string& codec() const { return codec_; }
 
  private:
-  std::string path_, target_, tmp_, comment_;
+  std::string path_, target_, tmp_, comment_, codec_;
   std::unique_ptr<core::LiveTemporary> live_;
   void* writer_ = nullptr;
   bool finished_ = false;

@@ -13,9 +13,13 @@ bool habanero_media_encode_png(const cv::Mat* image, std::vector<unsigned char>*
   return cv::imencode(".png", *image, *out);
 }
 
-void* habanero_media_video_open(const char* path, int width, int height, double fps) {
-  auto* w = new cv::VideoWriter(path, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), fps,
-                                cv::Size(width, height));
+// `codec`: a four-character code, "avc1" (H.264) or "mp4v" (MPEG-4 Part 2); null when this
+// OpenCV build cannot write it.
+void* habanero_media_video_open(const char* path, int width, int height, double fps,
+                                const char* codec) {
+  auto* w = new cv::VideoWriter(path, cv::CAP_FFMPEG,
+                                cv::VideoWriter::fourcc(codec[0], codec[1], codec[2], codec[3]),
+                                fps, cv::Size(width, height));
   if (!w->isOpened()) {
     delete w;
     return nullptr;

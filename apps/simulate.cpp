@@ -2,6 +2,7 @@
 #include "apps/simulate.h"
 #include "apps/score.h"
 #include "apps/media.h"
+#include "apps/progress.h"
 #include "apps/render.h"
 #include "sim/physics_sim.h"
 
@@ -198,18 +199,32 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
   std::unique_ptr<VideoSink> video;
   cv::Mat frame;
   if (!o.video.empty() || !o.snapshot.empty()) {
-    renderer = std::make_unique<TopDownRenderer>(run.sim->arena());
+    renderer = std::make_unique<TopDownRenderer>(run.sim->arena(), 400.0, models.scenario.name);
   }
   if (!o.video.empty()) video = std::make_unique<VideoSink>(o.video, renderer->size(), 30.0, provenance);
   std::vector<int> last_states;
   cv::Mat camera_image;
   long step = 0;
+  // A video takes long (a frame per control step): a progress line says how long.
+  ProgressLine progress;
+  const auto show_progress = [&](bool last) {
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    char text[160];
+    std::snprintf(text, sizeof text, "simulate: video, step %ld/%ld, %.0f s elapsed, ETA %.0f s",
+                  step, run.steps, elapsed,
+                  step > 0 ? elapsed / static_cast<double>(step) *
+                                 static_cast<double>(std::max(0L, run.steps - step))
+                           : 0.0);
+    progress.show(text, last);
+  };
   const auto observer = [&](const automode::SwarmSimulation& sim, const std::vector<int>& states) {
     ++step;
     last_states = states;
     if (video) {
       renderer->draw(sim, states, frame);
       video->add(frame);
+      if (o.progress && step % 10 == 0) show_progress(false);
     }
     if (!o.camera_dump.empty() && step % o.camera_every == 0) {
       physics->swarm().render_camera(o.camera_robot, camera_image);
@@ -262,7 +277,10 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
             : std::string();
     events_file->stream() << provenance << events_csv(models, run.events.event_time, block);
   }
-  if (video) video->finish();
+  if (video) {
+    if (o.progress) show_progress(true);
+    video->finish();
+  }
   if (trace) trace->commit();
   if (tracking) tracking->commit();
   if (events_file) events_file->commit();

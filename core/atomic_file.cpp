@@ -223,7 +223,8 @@ void remove_live_temporaries() noexcept {
 }
 
 void remove_temporaries_on_fatal_signals(bool termination) {
-  for (int sig : {SIGABRT, SIGSEGV, SIGBUS, SIGFPE, SIGILL}) std::signal(sig, on_fatal_signal);
+  // SIGPIPE: a reader of stdout or stderr went away (`habanero ... | head`).
+  for (int sig : {SIGABRT, SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGPIPE}) std::signal(sig, on_fatal_signal);
   if (termination) {
     for (int sig : {SIGINT, SIGTERM, SIGHUP}) std::signal(sig, on_fatal_signal);
   }

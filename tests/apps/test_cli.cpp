@@ -340,6 +340,64 @@ TEST(Cli, FloorOutCameraDumpSnapshotAndVideoAreWritten) {
   EXPECT_THAT(comment, HasSubstr("model_hash "));
 }
 
+// Videos are H.264 where OpenCV has an encoder (Debian's has), MPEG-4 Part 2 with a warning
+// otherwise (HABANERO_VIDEO_CODEC names a code OpenCV cannot write here); a progress line says
+// how far the video is (--quiet: none); pictures have a legend panel right of the arena.
+TEST(Cli, VideoCodecProgressAndLegend) {
+  const auto dir = scratch("codec");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string run_args =
+      "simulate --mission stop --fsm '--nstates 1 --s0 0 --rwm0 5 --phe0 2' --duration 2 ";
+  const auto contains = [](const fs::path& file, const std::string& what) {
+    std::ifstream in(file, std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+    return bytes.find(what) != std::string::npos;
+  };
+  const auto plain = run(run_args + "--video " + (dir / "h264.mp4").string());
+  ASSERT_EQ(plain.code, 0) << plain.out;
+  EXPECT_THAT(plain.out, HasSubstr("simulate: video, step 20/20"));
+  if (plain.out.find("cannot encode 'avc1'") == std::string::npos) {
+    EXPECT_TRUE(contains(dir / "h264.mp4", "avc1")) << "an H.264 sample entry";
+  } else {
+    EXPECT_TRUE(contains(dir / "h264.mp4", "mp4v"));
+  }
+  setenv("HABANERO_VIDEO_CODEC", "zzzz", 1);
+  const auto fallback = run(run_args + "--quiet --video " + (dir / "fallback.mp4").string() +
+                            " --snapshot " + (dir / "snap.png").string());
+  unsetenv("HABANERO_VIDEO_CODEC");
+  ASSERT_EQ(fallback.code, 0) << fallback.out;
+  EXPECT_THAT(fallback.out, HasSubstr("cannot encode 'zzzz'; writing MPEG-4 Part 2 (mp4v)"));
+  EXPECT_THAT(fallback.out, ::testing::Not(HasSubstr("simulate: video, step")));
+  EXPECT_TRUE(contains(dir / "fallback.mp4", "mp4v"));
+  // Only the three outputs: the failed attempt's temporary is gone.
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    ++files;
+    EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos) << e.path();
+  }
+  EXPECT_EQ(files, 3);
+  // The legend: 230 px right of the arena (STOP's arena is 480 px wide at 400 px/m), its light
+  // background with dark text in it.
+  const auto png = habanero::test::run_shell(
+      "python3 -c \"import struct,sys; d=open('" + (dir / "snap.png").string() +
+      "','rb').read(); print(struct.unpack('>II', d[16:24]))\"");
+  EXPECT_THAT(png.out, HasSubstr("(710, 680)")) << png.out;
+}
+
+// A reader of stderr that goes away (`| head`) kills the program with SIGPIPE; the video's
+// temporary goes with it.
+TEST(Cli, ClosedPipeLeavesNoTemporary) {
+  const auto dir = scratch("pipe");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const auto r = habanero::test::run_shell(
+      std::string(HABANERO_BINARY) + " simulate --mission stop --duration 3 --video " +
+      (dir / "v.mp4").string() + " 2>&1 | head -c 1 > /dev/null; echo done");
+  EXPECT_THAT(r.out, HasSubstr("done"));
+  for (const auto& e : fs::directory_iterator(dir)) ADD_FAILURE() << "left: " << e.path();
+}
+
 TEST(Cli, Mp4CommentGoesOnlyWhereTheLayoutAllows) {
   using habanero::app::add_mp4_comment;
   const auto box = [](const std::string& type, const std::string& content) {
