@@ -119,7 +119,9 @@ MissionResult run_one(const app::ModelSet& models, const app::RunSetup& setup,
   };
   if (record) snapshot(*run.sim);
   automode::StepObserver observer;
-  if (record) observer = [&](const automode::SwarmSimulation& sim, const std::vector<int>&) { snapshot(sim); };
+  if (record) observer = [&](const automode::SwarmSimulation& sim, const std::vector<int>&, double) {
+      snapshot(sim);
+    };
   const auto r = automode::run_mission(*run.sim, models.mission.objective, run.events,
                                        app::controller_factory(choice, models),
                                        setup.seed, run.steps, observer);

@@ -12,12 +12,14 @@ add_library(habanero_app
   realities.cpp
   report.cpp
   score.cpp
+  recording.cpp
   render.cpp
+  replay.cpp
   simulate.cpp
   threads.cpp
 )
 target_include_directories(habanero_app PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(habanero_app PRIVATE ZLIB::ZLIB)
+target_link_libraries(habanero_app PRIVATE ZLIB::ZLIB PkgConfig::LIBZIP)
 target_link_libraries(habanero_app PUBLIC habanero_epuck habanero_automode habanero_sim habanero_design habanero_photochromic habanero_study habanero_tables nlohmann_json::nlohmann_json
                       MPI::MPI_CXX ${CMAKE_DL_LIBS})
 # Pictures and videos: a plug-in loaded on demand (apps/media_plugin.cpp says why).

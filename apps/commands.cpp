@@ -21,6 +21,7 @@
 #include "apps/mission_run.h"
 #include "apps/model_draws.h"
 #include "apps/realities.h"
+#include "apps/replay.h"
 #include "apps/report.h"
 #include "apps/score.h"
 #include "apps/simulate.h"
@@ -77,6 +78,9 @@ class SimulateCommand final : public Command {
                   "Write a top-down MP4 of the run (H.264 where OpenCV has it, else mp4v; 30 "
                   "frames/s, 3x real time; a legend on the right)");
     s->add_flag("--quiet", quiet, "No progress line while a video is written");
+    s->add_option("--record", sim.record,
+                  "Write a recording of the run (ZIP of CSV tables and a JSON header: poses, FSM "
+                  "states, wheels, UV, lights, score; docs/recordings.md)");
     s->add_option("--snapshot", sim.snapshot, "Write a top-down PNG of the end of the run");
     s->add_option("--floor-out", sim.floor_out,
                   "Write the floor's coloured fraction at the end as a 16-bit PNG, a pixel a cell");
@@ -775,6 +779,40 @@ class ValidateCommand final : public Command {
   CLI::App* v = nullptr;
 };
 
+// replay
+class ReplayCommand final : public Command {
+ public:
+  explicit ReplayCommand(CLI::App& app) {
+    cmd = app.add_subcommand("replay",
+                             "What a recording (simulate --record) gives without simulating again: "
+                             "the trace (docs/recordings.md)");
+    cmd->add_option("recording", rp.recording, "Recording file")
+        ->required()
+        ->check(CLI::ExistingFile);
+    cmd->add_option("--trace", rp.trace_file,
+                    "Write the run's CSV trace, byte for byte as simulate --trace wrote it");
+    cmd->add_flag("--json", json, "Print the recording's summary as one JSON object");
+  }
+  bool selected() const override { return static_cast<bool>(*cmd); }
+  int run() override {
+    const auto j = habanero::app::run_replay(rp);
+    if (json) {
+      std::cout << j.dump() << "\n";
+    } else {
+      std::cout << "recording of mission " << j.value("mission", "?") << ", profile "
+                << j.value("profile", "?") << ", seed " << j.value("seed", "?") << ", "
+                << j.value("robots", 0) << " robots, " << j.value("steps", 0) << " steps, score "
+                << j.value("score", 0.0) << "\n";
+    }
+    return 0;
+  }
+
+ private:
+  habanero::app::ReplayOptions rp;
+  bool json = false;
+  CLI::App* cmd = nullptr;
+};
+
 }  // namespace
 
 std::vector<std::unique_ptr<Command>> make_commands(CLI::App& app) {
@@ -790,6 +828,7 @@ std::vector<std::unique_ptr<Command>> make_commands(CLI::App& app) {
   commands.push_back(std::make_unique<ScoreCommand>(app));
   commands.push_back(std::make_unique<ReportCommand>(app));
   commands.push_back(std::make_unique<ValidateCommand>(app));
+  commands.push_back(std::make_unique<ReplayCommand>(app));
   return commands;
 }
 

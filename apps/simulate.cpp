@@ -3,6 +3,8 @@
 #include "apps/score.h"
 #include "apps/media.h"
 #include "apps/progress.h"
+#include "apps/recording.h"
+#include "automode/fsm_string.h"
 #include "apps/render.h"
 #include "sim/physics_sim.h"
 
@@ -195,6 +197,11 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
   if (tracking) track(*run.sim);
   std::unique_ptr<core::AtomicFile> events_file;
   if (!o.events_out.empty()) events_file = std::make_unique<core::AtomicFile>(o.events_out);
+  std::unique_ptr<RecordingWriter> recording;
+  if (!o.record.empty()) {
+    recording = std::make_unique<RecordingWriter>(o.record);
+    recording->start(*run.sim);
+  }
   std::unique_ptr<TopDownRenderer> renderer;
   std::unique_ptr<VideoSink> video;
   cv::Mat frame;
@@ -218,8 +225,13 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
                            : 0.0);
     progress.show(text, last);
   };
-  const auto observer = [&](const automode::SwarmSimulation& sim, const std::vector<int>& states) {
+  static const std::vector<std::vector<core::Pose2>> kNoPaths;
+  const auto observer = [&](const automode::SwarmSimulation& sim, const std::vector<int>& states,
+                            double score) {
     ++step;
+    if (recording) {
+      recording->step(sim, states, score, physics ? physics->swarm().last_uv_paths() : kNoPaths);
+    }
     last_states = states;
     if (video) {
       renderer->draw(sim, states, frame);
@@ -249,6 +261,35 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
   const auto result =
       automode::run_mission(*run.sim, models.mission.objective, run.events,
                             controller_factory(c, models), o.run.seed, run.steps, observer, o.stop);
+  if (recording) {
+    nlohmann::json header = {
+        {"mission", models.scenario.name},
+        {"profile", run.profile},
+        {"seed", std::to_string(o.run.seed)},
+        {"noise", o.run.noise},
+        {"robots", run.robots},
+        {"control_step", models.physics.control_step},
+        {"duration", static_cast<double>(run.steps) * models.physics.control_step},
+        {"model_hash", models.hash},
+        {"models", nlohmann::json::array()},
+        {"objective", models.mission.objective.kind},
+        {"sense", automode::to_string(models.mission.objective.sense)},
+        {"score", result.score},
+        {"cost", result.cost},
+        {"provenance", provenance}};
+    for (const auto& f : models.files) {
+      header["models"].push_back({{"model", f.model}, {"file", f.file}, {"hash", f.hash}});
+    }
+    if (c.kind == ControllerChoice::Kind::kFsm) {
+      header["controller"] = {{"kind", "fsm"}, {"fsm", automode::to_fsm_string(c.fsm)}};
+    } else {
+      header["controller"] = {{"kind", c.kind == ControllerChoice::Kind::kNetwork ? "network"
+                                       : c.kind == ControllerChoice::Kind::kRandomWalk
+                                           ? "random-walk"
+                                           : "wheels"}};
+    }
+    recording->finish(std::move(header), run.sim->arena());
+  }
   // Everything is produced before anything is renamed into place.
   auto put_bytes = [](core::AtomicFile& f, const std::vector<unsigned char>& bytes) {
     f.stream().write(reinterpret_cast<const char*>(bytes.data()),
@@ -284,6 +325,7 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
   if (trace) trace->commit();
   if (tracking) tracking->commit();
   if (events_file) events_file->commit();
+  if (recording) recording->commit();
   // A camera dump's folder says what made its images.
   if (!o.camera_dump.empty()) {
     core::AtomicFile f((std::filesystem::path(o.camera_dump) / "provenance.txt").string());

@@ -27,6 +27,8 @@ struct SimulateOptions {
   /// top-down PNG of its end; empty for none.
   std::string video;
   std::string snapshot;
+  /// A recording of the run (docs/recordings.md); empty for none.
+  std::string record;
   /// A progress line on stderr while a video is written.
   bool progress = true;
   /// PNG of the floor's coloured fraction at the end (one pixel per cell); empty for none.

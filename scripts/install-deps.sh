@@ -13,6 +13,7 @@ packages=(
   nlohmann-json3-dev
   libopencv-dev       # camera rendering and perception, images, video
   zlib1g-dev          # CRC-32 of the provenance chunk in PNG pictures
+  libzip-dev          # run recordings (ZIP archives of CSV tables)
   libceres-dev        # calibration (issue 6)
   libboost-math-dev   # distributions for Iterated F-race
   r-cran-irace        # stock irace 3.5, driven through `habanero target-runner`

@@ -121,7 +121,7 @@ RunResult run_mission(SwarmSimulation& sim, const ObjectiveModel& objective_mode
     collect();
     objective.observe(sim.time(), positions);
     health.observe(sim, health_warnings);
-    if (observer) observer(sim, states);
+    if (observer) observer(sim, states, objective.score());
   }
   RunResult r;
   r.score = objective.score();

@@ -40,8 +40,10 @@ struct HealthLimits {
   double jump_slack = 0.01;    ///< m added to speed x step
 };
 
-/// Called after every control step (pictures, traces); the controllers' states are given.
-using StepObserver = std::function<void(const SwarmSimulation&, const std::vector<int>& states)>;
+/// Called after every control step (pictures, traces, recordings) with the controllers' states
+/// and the objective's value so far.
+using StepObserver =
+    std::function<void(const SwarmSimulation&, const std::vector<int>& states, double score)>;
 
 /// Runs `steps` control steps. Throws core::Interrupted when `stop` becomes true.
 RunResult run_mission(SwarmSimulation& sim, const ObjectiveModel& objective,

@@ -255,6 +255,7 @@ void Swarm::step(const ControlFn& control) {
       paths_[i].push_back({p.x, p.y, p.yaw});
     }
   };
+  laid_ = laying;
   if (laying) record(true);
   for (int k = 0; k < n; ++k) {
     world_->substep();

@@ -81,6 +81,13 @@ class Swarm {
   const optics::CameraModel* camera_model() const { return camera_model_; }
   /// Floor area the camera would detect as magenta now, m^2 (0 without a floor field).
   double coloured_area() const;
+  /// The sub-step poses the UV footprint was swept along in the last control step (the step's
+  /// start, every sub-step's end), per robot (the footprint is swept for those whose UV module
+  /// was on); empty when no robot laid. With the footprint, they give the floor's doses exactly
+  /// (recordings).
+  const std::vector<std::vector<optics::PlanarPose>>& last_uv_paths() const {
+    return laid_ ? paths_ : no_paths_;
+  }
   /// Cost split of the last steps, seconds accumulated since construction.
   struct Timing {
     double physics = 0, floor = 0, camera = 0, perception = 0;
@@ -108,6 +115,8 @@ class Swarm {
   optics::FloorGrid grid_;
   std::vector<photochromic::CellDose> doses_;
   std::vector<std::vector<optics::PlanarPose>> paths_;  // per robot: poses at each sub-step
+  bool laid_ = false;                                   // paths_ are the last step's
+  std::vector<std::vector<optics::PlanarPose>> no_paths_;
 
   // Cameras.
   const optics::CameraModel* camera_model_ = nullptr;

@@ -91,7 +91,7 @@ Outcome run(const std::string& mission, const std::string& fsm_string, bool alwa
   Outcome o;
   o.score = run_mission(*prepared.sim, models.mission.objective, prepared.events, factory,
                         setup.seed, prepared.steps,
-                        [&](const SwarmSimulation& sim, const std::vector<int>&) {
+                        [&](const SwarmSimulation& sim, const std::vector<int>&, double) {
                           for (int i = 0; i < sim.robots(); ++i) {
                             const auto v = sim.view(i);
                             o.trace.insert(o.trace.end(), {v.position.x(), v.position.y(), v.yaw});

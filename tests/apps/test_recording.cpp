@@ -1,0 +1,117 @@
+// Recordings (simulate --record, docs/recordings.md) and what replay makes of them.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "apps/recording.h"
+#include "core/error.h"
+#include "tests/apps/run_habanero.h"
+
+namespace {
+
+using ::testing::HasSubstr;
+namespace fs = std::filesystem;
+using habanero::test::run;
+
+fs::path scratch(const std::string& name) {
+  return habanero::test::scratch_file("recording", name);
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+long lines(const std::string& text) { return std::count(text.begin(), text.end(), '\n'); }
+
+// A laying physics run: the recording's tables have a row per robot per step (and t = 0), a
+// score per step, the UV paths of every sub-step; replay gives back the trace byte for byte;
+// the same seed gives the same archive.
+TEST(Recording, PhysicsRunReplaysItsTraceExactly) {
+  const auto rec = scratch("laying.zip"), again = scratch("again.zip");
+  const auto live = scratch("live.csv"), replayed = scratch("replayed.csv");
+  const std::string args =
+      "simulate --mission aggregation --fsm '--nstates 1 --s0 0 --rwm0 5 --phe0 2' --duration 3 "
+      "--seed 7 --set physics.step.substep=0.02 ";
+  const auto r = run(args + "--record " + rec.string() + " --trace " + live.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  ASSERT_EQ(run(args + "--record " + again.string()).code, 0);
+  EXPECT_EQ(slurp(rec), slurp(again)) << "same seed, same archive";
+  const auto rp = run("replay " + rec.string() + " --trace " + replayed.string() + " --json");
+  ASSERT_EQ(rp.code, 0) << rp.out;
+  EXPECT_EQ(slurp(live), slurp(replayed));
+  const auto summary = nlohmann::json::parse(rp.out);
+  EXPECT_EQ(summary["mission"], "aggregation");
+  EXPECT_EQ(summary["steps"], 30);
+  EXPECT_EQ(summary["version"], habanero::app::kRecordingVersion);
+
+  const auto recording = habanero::app::read_recording(rec.string());
+  const int robots = recording.header["robots"].get<int>();
+  EXPECT_EQ(robots, 8);
+  EXPECT_EQ(lines(recording.steps), 1 + robots * 31);  // header, t = 0 and 30 steps
+  EXPECT_EQ(lines(recording.score), 1 + 30);
+  EXPECT_THAT(recording.steps, HasSubstr(",0,9\n"));  // state 0, the thick trail
+  // Every robot lays at every step: the step's start and each of the 5 sub-steps' ends (20 ms
+  // sub-steps here; the shipped 100 ms sub-step gives 2 poses a step).
+  EXPECT_EQ(lines(recording.uv_paths), 1 + robots * 30 * 6);
+  EXPECT_EQ(recording.header["controller"]["kind"], "fsm");
+  EXPECT_THAT(recording.header["provenance"].get<std::string>(),
+              HasSubstr("# habanero simulate: mission aggregation, profile physics, seed 7"));
+  EXPECT_FALSE(recording.header["arena"]["boxes"].empty());
+}
+
+// The STOP mission's light is a lights.csv row when it comes on; the abstract profile has no UV
+// paths (its pheromone grid follows from the positions).
+TEST(Recording, LightsAndTheAbstractProfile) {
+  const auto rec = scratch("stop.zip");
+  const auto r =
+      run("simulate --mission stop --profile abstract --duration 100 --record " + rec.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto recording = habanero::app::read_recording(rec.string());
+  EXPECT_THAT(recording.lights, HasSubstr(",blue\n"));
+  EXPECT_EQ(lines(recording.uv_paths), 1);  // the header only
+  EXPECT_EQ(recording.header["profile"], "abstract");
+}
+
+// 8 robots laying a thick trail for 180 s, the most a physics run records: under 2 MB.
+TEST(Recording, EightRobotsForThreeMinutesTakeUnderTwoMegabytes) {
+  const auto rec = scratch("full.zip");
+  const auto r =
+      run("simulate --mission aggregation --fsm '--nstates 1 --s0 0 --rwm0 5 --phe0 2' "
+          "--record " +
+          rec.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto bytes = fs::file_size(rec);
+  RecordProperty("bytes", std::to_string(bytes));
+  EXPECT_LT(bytes, 2'000'000u);
+  EXPECT_GT(bytes, 100'000u);
+}
+
+TEST(Recording, BadRecordingsAreRefusedPrecisely) {
+  const auto text = scratch("not-a-zip.zip");
+  std::ofstream(text) << "hello\n";
+  auto r = run("replay " + text.string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.out, HasSubstr("not-a-zip.zip: not a recording"));
+  // A recording of a newer format: refused, naming both versions.
+  const auto rec = scratch("newer.zip");
+  ASSERT_EQ(run("simulate --mission stop --duration 1 --record " + rec.string()).code, 0);
+  r = habanero::test::run_shell("cd " + rec.parent_path().string() +
+                                " && unzip -o -q newer.zip recording.json && sed -i "
+                                "'s/\"version\": 1/\"version\": 99/' recording.json && zip -q "
+                                "newer.zip recording.json");
+  if (r.code == 0) {
+    r = run("replay " + rec.string());
+    EXPECT_EQ(r.code, 2);
+    EXPECT_THAT(r.out, HasSubstr("recording format version 99"));
+  } else {
+    GTEST_SKIP() << "zip/unzip not installed: " << r.out;
+  }
+}
+
+}  // namespace
