@@ -79,14 +79,6 @@ std::optional<double> ray_circle(const Eigen::Vector2d& p, const Eigen::Vector2d
 
 /// Indices i in [0, n) of the grid cells whose centres origin + (i + 1/2) pitch lie within
 /// [c - half, c + half]; empty (first > second) when none.
-std::pair<int, int> cells_within(double c, double half, double origin, double pitch, int n) {
-  // Clamped before the conversion so that a robot far off the floor cannot overflow an int.
-  const double lo =
-      std::clamp(std::ceil((c - half - origin) / pitch - 0.5), -1.0, static_cast<double>(n));
-  const double hi =
-      std::clamp(std::floor((c + half - origin) / pitch - 0.5), -1.0, static_cast<double>(n));
-  return {std::max(0, static_cast<int>(lo)), std::min(n - 1, static_cast<int>(hi))};
-}
 
 }  // namespace
 
@@ -119,8 +111,7 @@ AbstractProfile load_abstract_profile(const core::ModelDocument& document) {
   p.collision_iterations = collisions.integer("iterations", 1, 1000);
   p.contact_margin = collisions.number("margin", Range::non_negative());
   p.overlap_tolerance = collisions.number("tolerance", Range::positive());
-  p.blocked_pushing =
-      collisions.choice("pushing", {"shared", "blocked"}, "shared") == "blocked";
+  p.blocked_pushing = collisions.choice("pushing", {"shared", "blocked"}, "shared") == "blocked";
 
   auto pheromone = root.child("pheromone");
   p.pheromone_pitch = pheromone.number("pitch", Range::positive());
@@ -235,19 +226,11 @@ AbstractSimulation::AbstractSimulation(const AbstractProfile& profile,
   led_colour_.assign(leds_.size(), BlobColour::kRed);
   led_lit_.assign(leds_.size(), 0);
 
-  // Pheromone grid over the floor's extent; the last row and column may overhang it.
-  const double pitch = profile_.pheromone_pitch;
-  grid_x0_ = arena_.floor_x_min;
-  grid_y0_ = arena_.floor_y_min;
-  grid_nx_ = std::max(
-      0, static_cast<int>(std::ceil((arena_.floor_x_max - arena_.floor_x_min) / pitch - 1e-9)));
-  grid_ny_ = std::max(
-      0, static_cast<int>(std::ceil((arena_.floor_y_max - arena_.floor_y_min) / pitch - 1e-9)));
-  expiry_.assign(static_cast<std::size_t>(grid_nx_) * static_cast<std::size_t>(grid_ny_), 0);
+  grid_ = PheromoneGrid::over(arena_, profile_.pheromone_pitch);
 
   // Capacity for the worst case (every cell of the camera disc magenta, every LED seen), so
   // that the step never allocates.
-  const double cells_across = 2 * profile_.camera_range / pitch + 2;
+  const double cells_across = 2 * profile_.camera_range / profile_.pheromone_pitch + 2;
   const auto max_blobs = static_cast<std::size_t>(cells_across * cells_across) + leds_.size();
   for (auto& r : robots_) r.blobs.reserve(max_blobs);
   near_robots_.reserve(robots_.size());
@@ -508,26 +491,13 @@ double AbstractSimulation::push_out_of_cylinder(Eigen::Vector2d& p,
 }
 
 void AbstractSimulation::stamp_pheromone() {
-  const double pitch = profile_.pheromone_pitch;
   const long expiry = steps_ + profile_.pheromone_timer;
   for (const auto& r : robots_) {
     if (r.uv_leds == 0) continue;
     // The original lit the virtual floor LEDs around the robot centre, not under the rear UV
     // LEDs (docs/original.md §6).
-    const double radius = r.uv_leds == 9 ? profile_.thick_stamp_radius : profile_.thin_stamp_radius;
-    const double r2 = radius * radius;
-    const auto [iy0, iy1] = cells_within(r.position.y(), radius, grid_y0_, pitch, grid_ny_);
-    const auto [ix0, ix1] = cells_within(r.position.x(), radius, grid_x0_, pitch, grid_nx_);
-    for (int iy = iy0; iy <= iy1; ++iy) {
-      const double dy = grid_y0_ + (iy + 0.5) * pitch - r.position.y();
-      for (int ix = ix0; ix <= ix1; ++ix) {
-        const double dx = grid_x0_ + (ix + 0.5) * pitch - r.position.x();
-        if (dx * dx + dy * dy <= r2) {
-          expiry_[static_cast<std::size_t>(iy) * static_cast<std::size_t>(grid_nx_) +
-                  static_cast<std::size_t>(ix)] = expiry;
-        }
-      }
-    }
+    grid_.stamp(r.position,
+                r.uv_leds == 9 ? profile_.thick_stamp_radius : profile_.thin_stamp_radius, expiry);
   }
 }
 
@@ -583,8 +553,8 @@ void AbstractSimulation::sense_proximity(int i) {
     // Drawn whether or not anything is near, so the stream does not depend on the scene.
     if (noise_ && model_of(r).proximity_noise > 0) {
       v = std::clamp(
-          v + r.proximity_random.uniform(-model_of(r).proximity_noise, model_of(r).proximity_noise), 0.0,
-          1.0);
+          v + r.proximity_random.uniform(-model_of(r).proximity_noise, model_of(r).proximity_noise),
+          0.0, 1.0);
     }
     r.proximity[static_cast<std::size_t>(k)] = v;
   }
@@ -625,8 +595,9 @@ void AbstractSimulation::sense_ground(Robot& r) {
     // The pheromone is invisible to the ground sensors in this profile, as in the original.
     double v = arena_.reflectance_at(p);
     if (noise_ && model_of(r).ground_noise > 0) {
-      v = std::clamp(v + r.ground_random.uniform(-model_of(r).ground_noise, model_of(r).ground_noise), 0.0,
-                     1.0);
+      v = std::clamp(
+          v + r.ground_random.uniform(-model_of(r).ground_noise, model_of(r).ground_noise), 0.0,
+          1.0);
     }
     readings[static_cast<std::size_t>(j)] = v;
   }
@@ -651,16 +622,16 @@ void AbstractSimulation::sense_blobs(int i) {
   // Magenta cells: only the rows and columns of the camera's disc, not the whole grid.
   const double pitch = profile_.pheromone_pitch;
   const double x = r.position.x(), y = r.position.y();
-  const auto [iy0, iy1] = cells_within(y, range, grid_y0_, pitch, grid_ny_);
+  const auto [iy0, iy1] = cells_within(y, range, grid_.y0, pitch, grid_.ny);
   for (int iy = iy0; iy <= iy1; ++iy) {
-    const double dy = grid_y0_ + (iy + 0.5) * pitch - y;
+    const double dy = grid_.y0 + (iy + 0.5) * pitch - y;
     const double half = std::sqrt(std::max(0.0, range2 - dy * dy));
-    const auto [ix0, ix1] = cells_within(x, half, grid_x0_, pitch, grid_nx_);
+    const auto [ix0, ix1] = cells_within(x, half, grid_.x0, pitch, grid_.nx);
     const long* row =
-        expiry_.data() + static_cast<std::size_t>(iy) * static_cast<std::size_t>(grid_nx_);
+        grid_.expiry.data() + static_cast<std::size_t>(iy) * static_cast<std::size_t>(grid_.nx);
     for (int ix = ix0; ix <= ix1; ++ix) {
       if (row[ix] <= steps_) continue;
-      const double dx = grid_x0_ + (ix + 0.5) * pitch - x;
+      const double dx = grid_.x0 + (ix + 0.5) * pitch - x;
       const double d2 = dx * dx + dy * dy;
       if (d2 > range2) continue;  // rounding at the disc's edge
       // Floor cells are hidden only by the height test (the plane test never hides them).
@@ -713,9 +684,8 @@ void AbstractSimulation::gather_sight_obstacles(int i) {
   }
 }
 
-bool AbstractSimulation::line_of_sight_blocked(const Eigen::Vector2d& a,
-                                               const Eigen::Vector2d& b, double z_b,
-                                               int own_box) const {
+bool AbstractSimulation::line_of_sight_blocked(const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                                               double z_b, int own_box) const {
   const Eigen::Vector2d d = b - a;
   // The far end lies on the LED's own face; stop just short of it so that touching a
   // neighbouring block at that point is no occlusion.
@@ -763,30 +733,18 @@ bool AbstractSimulation::line_of_sight_blocked(const Eigen::Vector2d& a,
   return false;
 }
 
-int AbstractSimulation::cell_of(const Eigen::Vector2d& p) const {
-  const double pitch = profile_.pheromone_pitch;
-  const double fx = std::floor((p.x() - grid_x0_) / pitch);
-  const double fy = std::floor((p.y() - grid_y0_) / pitch);
-  if (!(fx >= 0 && fy >= 0 && fx < grid_nx_ && fy < grid_ny_)) return -1;
-  return static_cast<int>(fy) * grid_nx_ + static_cast<int>(fx);
-}
-
 bool AbstractSimulation::magenta_at(const Eigen::Vector2d& p) const {
-  const int cell = cell_of(p);
-  return cell >= 0 && cell_magenta(cell);
+  const int cell = grid_.cell_of(p);
+  return cell >= 0 && grid_.magenta(cell, steps_);
 }
 
 Eigen::Vector3d AbstractSimulation::floor_rgb(const Eigen::Vector2d& p) const {
-  // A display colour, not a physical quantity: the abstract floor has no optics, a cell is
-  // either magenta or not.
-  if (magenta_at(p)) return {0.8, 0.2, 0.8};
-  const double g = arena_.reflectance_at(p);
-  return {g, g, g};
+  return grid_.rgb(arena_, p, steps_);
 }
 
 double AbstractSimulation::floor_coloured_area() const {
-  const long count =
-      std::count_if(expiry_.begin(), expiry_.end(), [this](long e) { return e > steps_; });
+  const long count = std::count_if(grid_.expiry.begin(), grid_.expiry.end(),
+                                   [this](long e) { return e > steps_; });
   return static_cast<double>(count) * profile_.pheromone_pitch * profile_.pheromone_pitch;
 }
 

@@ -32,6 +32,7 @@
 #include "core/model.h"
 #include "core/random.h"
 #include "robots/epuck/epuck_model.h"
+#include "sim/pheromone_grid.h"
 #include "world/arena.h"
 #include "world/scenario.h"
 
@@ -186,8 +187,6 @@ class AbstractSimulation : public SwarmSimulation {
   bool line_of_sight_blocked(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double z_b,
                              int own_box) const;
   /// Grid index of the cell containing p, -1 off the grid.
-  int cell_of(const Eigen::Vector2d& p) const;
-  bool cell_magenta(int cell) const { return expiry_[static_cast<std::size_t>(cell)] > steps_; }
 
   AbstractProfile profile_;
   // Every robot's model (one, shared) or each robot's own (Robot::model indexes it).
@@ -212,9 +211,7 @@ class AbstractSimulation : public SwarmSimulation {
   // Pheromone grid: cell (ix, iy) has centre (x0 + (ix + 1/2) pitch, y0 + (iy + 1/2) pitch).
   // A cell is magenta while steps_ < expiry, which equals the original's per-tick countdown
   // of a 400-tick timer without touching every cell every step.
-  double grid_x0_ = 0.0, grid_y0_ = 0.0;
-  int grid_nx_ = 0, grid_ny_ = 0;
-  std::vector<long> expiry_;
+  PheromoneGrid grid_;
 
   long steps_ = 0;
   int warnings_ = 0;
