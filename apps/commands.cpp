@@ -785,16 +785,22 @@ class ReplayCommand final : public Command {
   explicit ReplayCommand(CLI::App& app) {
     cmd = app.add_subcommand("replay",
                              "What a recording (simulate --record) gives without simulating again: "
-                             "the trace (docs/recordings.md)");
+                             "the trace, the video, the snapshot (docs/recordings.md)");
     cmd->add_option("recording", rp.recording, "Recording file")
         ->required()
         ->check(CLI::ExistingFile);
     cmd->add_option("--trace", rp.trace_file,
                     "Write the run's CSV trace, byte for byte as simulate --trace wrote it");
+    cmd->add_option("--video", rp.video,
+                    "Write the run's top-down MP4, as simulate --video wrote it (the same models "
+                    "needed: model_hash is checked)");
+    cmd->add_option("--snapshot", rp.snapshot, "Write the top-down PNG of the run's end");
+    cmd->add_flag("--quiet", quiet, "No progress line while a video is written");
     cmd->add_flag("--json", json, "Print the recording's summary as one JSON object");
   }
   bool selected() const override { return static_cast<bool>(*cmd); }
   int run() override {
+    rp.progress = !quiet;
     const auto j = habanero::app::run_replay(rp);
     if (json) {
       std::cout << j.dump() << "\n";
@@ -809,7 +815,7 @@ class ReplayCommand final : public Command {
 
  private:
   habanero::app::ReplayOptions rp;
-  bool json = false;
+  bool json = false, quiet = false;
   CLI::App* cmd = nullptr;
 };
 

@@ -1,24 +1,24 @@
-#include "core/format.h"
 #include "apps/simulate.h"
-#include "apps/score.h"
-#include "apps/media.h"
-#include "apps/progress.h"
-#include "apps/recording.h"
-#include "automode/fsm_string.h"
-#include "apps/render.h"
-#include "sim/physics_sim.h"
 
 #include <algorithm>
 #include <charconv>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
-#include <sstream>
-#include <chrono>
 #include <memory>
+#include <sstream>
 
+#include "apps/media.h"
+#include "apps/progress.h"
+#include "apps/recording.h"
+#include "apps/render.h"
+#include "apps/score.h"
+#include "automode/fsm_string.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/format.h"
+#include "sim/physics_sim.h"
 
 namespace habanero::app {
 
@@ -31,8 +31,8 @@ void put(std::ostream& out, double v) { out << core::shortest_number(v); }
 void write_trace_row(std::ostream& out, const TraceRow& r) {
   put(out, r.t);
   out << ',' << r.robot;
-  for (double v : {r.pose.x, r.pose.y, r.pose.z, r.pose.yaw, r.pose.pitch, r.pose.roll,
-                   r.v_left, r.v_right}) {
+  for (double v :
+       {r.pose.x, r.pose.y, r.pose.z, r.pose.yaw, r.pose.pitch, r.pose.roll, r.v_left, r.v_right}) {
     out << ',';
     put(out, v);
   }
@@ -84,12 +84,13 @@ namespace {
 // run (when the trace was already written), and two outputs cannot be the same file.
 void check_outputs(const SimulateOptions& o) {
   std::vector<std::pair<std::string, std::filesystem::path>> seen;
-  for (const auto& [flag, path] : {std::pair<const char*, const std::string&>{"--trace", o.trace_file},
-                                   {"--video", o.video},
-                                   {"--snapshot", o.snapshot},
-                                   {"--floor-out", o.floor_out},
-                                   {"--tracking-out", o.tracking_out},
-                                   {"--events-out", o.events_out}}) {
+  for (const auto& [flag, path] :
+       {std::pair<const char*, const std::string&>{"--trace", o.trace_file},
+        {"--video", o.video},
+        {"--snapshot", o.snapshot},
+        {"--floor-out", o.floor_out},
+        {"--tracking-out", o.tracking_out},
+        {"--events-out", o.events_out}}) {
     if (path.empty()) continue;
     if (const auto problem = core::output_file_problem(path); !problem.empty()) {
       throw core::UsageError(std::string(flag) + ": " + problem);
@@ -97,8 +98,8 @@ void check_outputs(const SimulateOptions& o) {
     std::error_code ec;
     auto target = std::filesystem::weakly_canonical(core::output_target(path), ec);
     if (ec) target = core::output_target(path);
-    const bool device = std::filesystem::exists(target, ec) &&
-                        !std::filesystem::is_regular_file(target, ec);
+    const bool device =
+        std::filesystem::exists(target, ec) && !std::filesystem::is_regular_file(target, ec);
     for (const auto& [other, other_target] : seen) {
       if (!device && other_target == target) {
         throw core::UsageError(std::string(flag) + " '" + path + "' is the same file as " + other +
@@ -153,7 +154,8 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
     p << "# habanero simulate: mission " << models.scenario.name << ", profile " << run.profile
       << ", seed " << o.run.seed << ", noise " << (o.run.noise ? "on" : "off") << ", robots "
       << run.robots << ", model_hash " << models.hash << "\n";
-    for (const auto& f : models.files) p << "# model " << f.model << " " << f.hash << " " << f.file << "\n";
+    for (const auto& f : models.files)
+      p << "# model " << f.model << " " << f.hash << " " << f.file << "\n";
     provenance = p.str();
   }
   // The pictures' files are opened now, so a path that cannot be written fails before the run.
@@ -208,7 +210,8 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
   if (!o.video.empty() || !o.snapshot.empty()) {
     renderer = std::make_unique<TopDownRenderer>(run.sim->arena(), 400.0, models.scenario.name);
   }
-  if (!o.video.empty()) video = std::make_unique<VideoSink>(o.video, renderer->size(), 30.0, provenance);
+  if (!o.video.empty())
+    video = std::make_unique<VideoSink>(o.video, renderer->size(), 30.0, provenance);
   std::vector<int> last_states;
   cv::Mat camera_image;
   long step = 0;
@@ -249,10 +252,10 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
     if (trace || extra_sink) {
       for (int i = 0; i < sim.robots(); ++i) {
         const auto v = sim.view(i);
-        const TraceRow row{sim.time(), i,
-                           epuck::Pose3{v.position.x(), v.position.y(), v.z, v.yaw, v.pitch,
-                                        v.roll},
-                           v.v_left, v.v_right};
+        const TraceRow row{
+            sim.time(), i,
+            epuck::Pose3{v.position.x(), v.position.y(), v.z, v.yaw, v.pitch, v.roll}, v.v_left,
+            v.v_right};
         if (trace) write_trace_row(trace->stream(), row);
         if (extra_sink) extra_sink(row);
       }
@@ -262,6 +265,13 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
       automode::run_mission(*run.sim, models.mission.objective, run.events,
                             controller_factory(c, models), o.run.seed, run.steps, observer, o.stop);
   if (recording) {
+    const auto absolute = [](const std::string& p) {
+      return p.empty() ? p : std::filesystem::absolute(p).lexically_normal().string();
+    };
+    const auto absolute_if_file = [&](const std::string& p) {
+      std::error_code ec;
+      return std::filesystem::is_regular_file(p, ec) ? absolute(p) : p;
+    };
     nlohmann::json header = {
         {"mission", models.scenario.name},
         {"profile", run.profile},
@@ -276,7 +286,20 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
         {"sense", automode::to_string(models.mission.objective.sense)},
         {"score", result.score},
         {"cost", result.cost},
-        {"provenance", provenance}};
+        {"provenance", provenance},
+        // What replay needs to draw the run: the model files as given (checked against
+        // model_hash) and each robot's radius as drawn.
+        {"sources",
+         {{"models_dir", absolute(o.sources.models_dir.string())},
+          {"mission", absolute_if_file(o.sources.mission)},
+          {"profile", absolute_if_file(o.sources.profile)},
+          {"robot_file", absolute(o.sources.robot_file.string())},
+          {"physics_file", absolute(o.sources.physics_file.string())},
+          {"material_file", absolute(o.sources.material_file.string())},
+          {"overrides", o.sources.overrides},
+          {"robot_overrides", o.sources.robot_overrides}}},
+        {"radii", nlohmann::json::array()}};
+    for (int i = 0; i < run.sim->robots(); ++i) header["radii"].push_back(run.sim->view(i).radius);
     for (const auto& f : models.files) {
       header["models"].push_back({{"model", f.model}, {"file", f.file}, {"hash", f.hash}});
     }
@@ -299,7 +322,8 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
     renderer->draw(*run.sim, last_states, frame);
     put_bytes(*snapshot_file, encode_png(frame, provenance));
   }
-  if (floor_file) put_bytes(*floor_file, floor_png(physics->swarm().world(), physics->time(), provenance));
+  if (floor_file)
+    put_bytes(*floor_file, floor_png(physics->swarm().world(), physics->time(), provenance));
   if (snapshot_file) snapshot_file->commit();
   if (floor_file) floor_file->commit();
   if (tracking) {
@@ -364,8 +388,7 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
   j["duration"] = static_cast<double>(run.steps) * models.physics.control_step;
   j["noise"] = o.run.noise;
   j["wall_seconds"] = wall;
-  j["warnings"] =
-      result.warnings + static_cast<int>(models.warnings.size() + run.warnings.size());
+  j["warnings"] = result.warnings + static_cast<int>(models.warnings.size() + run.warnings.size());
   j["warning_messages"] = messages;
   // Sub-steps ODE's solver failed and the world redid with the wheels' other friction bound.
   j["redone_substeps"] = physics != nullptr ? physics->swarm().world().redone_substeps() : 0;

@@ -92,6 +92,54 @@ TEST(Recording, EightRobotsForThreeMinutesTakeUnderTwoMegabytes) {
   EXPECT_GT(bytes, 100'000u);
 }
 
+// replay draws the snapshot and the video byte for byte as the live run wrote them, in both
+// profiles: the physics floor dosed again along the recorded UV paths (5 sub-steps a step
+// here), the abstract grid stamped again, the lights from lights.csv.
+TEST(Recording, ReplayDrawsThePicturesOfTheLiveRun) {
+  for (const std::string profile : {"physics", "abstract"}) {
+    const auto rec = scratch(profile + ".zip");
+    const auto live_png = scratch(profile + "-live.png"), live_mp4 = scratch(profile + "-live.mp4");
+    const auto rep_png = scratch(profile + "-replay.png"),
+               rep_mp4 = scratch(profile + "-replay.mp4");
+    const auto r =
+        run("simulate --mission decision-making --profile " + profile +
+            " --fsm '--nstates 2 --s0 0 --rwm0 5 --phe0 2 --n0 1 --n0x0 0 --c0x0 0 "
+            "--p0x0 0.05 --s1 1 --phe1 1 --n1 1 --n1x0 0 --c1x0 0 --p1x0 0.05' "
+            "--duration 4 --seed 3 --set physics.step.substep=0.02 --quiet --record " +
+            rec.string() + " --snapshot " + live_png.string() + " --video " + live_mp4.string());
+    ASSERT_EQ(r.code, 0) << r.out;
+    const auto rp = run("replay " + rec.string() + " --snapshot " + rep_png.string() + " --video " +
+                        rep_mp4.string());
+    ASSERT_EQ(rp.code, 0) << rp.out;
+    EXPECT_THAT(rp.out, HasSubstr("replay: video, step 40/40"));
+    EXPECT_EQ(slurp(live_png), slurp(rep_png)) << profile;
+    EXPECT_EQ(slurp(live_mp4), slurp(rep_mp4)) << profile;
+    EXPECT_GT(fs::file_size(rep_png), 10'000u);
+  }
+}
+
+// Pictures need the run's models: a model file changed since is refused, naming both hashes.
+TEST(Recording, ReplayRefusesChangedModels) {
+  const auto material = scratch("material.xml"), rec = scratch("models.zip");
+  fs::copy_file(fs::path(HABANERO_MODELS_DIR) / "floor" / "phormica.xml", material,
+                fs::copy_options::overwrite_existing);
+  ASSERT_EQ(run("simulate --mission stop --duration 1 --material " + material.string() +
+                " --record " + rec.string())
+                .code,
+            0);
+  // The trace needs no models; the pictures do.
+  EXPECT_EQ(run("replay " + rec.string() + " --trace " + scratch("t.csv").string()).code, 0);
+  std::string text = slurp(material);
+  const auto at = text.find("per_irradiance=\"");
+  ASSERT_NE(at, std::string::npos);
+  text.insert(text.find('"', at + 16), "1");  // 0.5 -> 0.51
+  std::ofstream(material, std::ios::binary | std::ios::trunc) << text;
+  const auto r = run("replay " + rec.string() + " --snapshot " + scratch("s.png").string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("the model files have changed since the run was recorded"));
+  EXPECT_FALSE(fs::exists(scratch("s.png")));
+}
+
 TEST(Recording, BadRecordingsAreRefusedPrecisely) {
   const auto text = scratch("not-a-zip.zip");
   std::ofstream(text) << "hello\n";
