@@ -225,6 +225,11 @@ class EvaluateCommand final : public Command {
         ->check(CLI::ExistingFile);
     ev_cmd->add_option("--perturb-seed", ev_perturb_seed, "Seed of the model draws")
         ->capture_default_str();
+    ev_record_opt = ev_cmd->add_option("--record", ev.record_dir,
+                                       "Write recordings of the runs on --record-seeds into this "
+                                       "folder, LABEL-seedN.zip (docs/recordings.md)");
+    ev_cmd->add_option("--record-seeds", ev_record_seeds,
+                       "Seeds A..B recorded with --record (default: the first of --seeds)");
     add_model_options(ev_cmd, ev.sources);
   }
   bool selected() const override { return static_cast<bool>(*ev_cmd); }
@@ -237,6 +242,14 @@ class EvaluateCommand final : public Command {
     if (*ev_duration_opt) ev.run.duration = ev_duration;
     ev.progress = !ev_quiet;
     ev.perturb_seed = parse_seed(ev_perturb_seed);
+    if (!ev_record_seeds.empty() && !*ev_record_opt) {
+      throw UsageError("--record-seeds needs --record DIR");
+    }
+    if (*ev_record_opt) {
+      std::tie(ev.record_first, ev.record_last) =
+          ev_record_seeds.empty() ? std::pair{ev.first_seed, ev.first_seed}
+                                  : habanero::app::parse_seed_range(ev_record_seeds);
+    }
     // Open the output first so a bad path fails before hours of simulation.
     std::unique_ptr<habanero::core::AtomicFile> out;
     if (!ev.out.empty()) out = std::make_unique<habanero::core::AtomicFile>(ev.out);
@@ -261,6 +274,8 @@ class EvaluateCommand final : public Command {
   CLI::Option* ev_duration_opt = nullptr;
   bool ev_quiet = false;
   std::string ev_perturb_seed = "1";
+  std::string ev_record_seeds;
+  CLI::Option* ev_record_opt = nullptr;
 };
 
 // design
@@ -602,6 +617,9 @@ class GapCommand final : public Command {
     ga_robots_opt = ga_run.robots;
     ga_duration_opt = ga_run.duration;
     gap->add_flag("--quiet", ga_quiet, "No progress on stderr");
+    gap->add_option("--record-seeds", ga_record_seeds,
+                    "Write recordings of the runs on seeds A..B in every model, "
+                    "OUT/recordings/MODEL/LABEL-seedN.zip (docs/recordings.md)");
     add_model_options(gap, ga.sources);
     ga_realities_opt->excludes(ga_perturb_opt);
   }
@@ -630,6 +648,10 @@ class GapCommand final : public Command {
     if (*ga_robots_opt) ga.run.robots = ga_robots;
     if (*ga_duration_opt) ga.run.duration = ga_duration;
     ga.progress = !ga_quiet;
+    if (!ga_record_seeds.empty()) {
+      std::tie(ga.record_first, ga.record_last) = habanero::app::parse_seed_range(ga_record_seeds);
+      ga.record = true;
+    }
     std::unique_ptr<habanero::app::MpiSession> ga_mpi;
     if (habanero::app::launched_by_mpirun()) {
       ga_mpi = std::make_unique<habanero::app::MpiSession>();
@@ -658,6 +680,7 @@ class GapCommand final : public Command {
   int ga_robots = 0;
   double ga_duration = 0;
   bool ga_quiet = false;
+  std::string ga_record_seeds;
   CLI::App* gap = nullptr;
   CLI::Option* ga_realities_opt = nullptr;
   CLI::Option* ga_perturb_opt = nullptr;

@@ -1,20 +1,22 @@
 #include "apps/evaluate.h"
-#include "apps/model_draws.h"
-#include "apps/progress.h"
-#include "apps/threads.h"
 
+#include <cctype>
 #include <charconv>
 #include <chrono>
-#include <filesystem>
-#include <system_error>
 #include <cstdio>
-#include <cctype>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <mutex>
 #include <sstream>
+#include <system_error>
 #include <thread>
 
+#include "apps/model_draws.h"
+#include "apps/progress.h"
+#include "apps/recording.h"
+#include "apps/threads.h"
 #include "automode/evopheromone.h"
 #include "automode/fsm_string.h"
 #include "core/error.h"
@@ -49,7 +51,6 @@ bool split_label(const std::string& text, std::string& label, std::string& rest)
   rest = first == std::string::npos ? "" : text.substr(first);
   return true;
 }
-
 
 }  // namespace
 
@@ -108,7 +109,8 @@ std::vector<ControllerLine> read_controllers(const std::string& path) {
           letters += static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
       const bool walk = letters == "randomwalk" || letters == "rw" || letters == "random";
       throw core::UsageError(
-          path + ":" + std::to_string(n) + ": '" + core::printable(c.text, 60) + "' is not a controller" +
+          path + ":" + std::to_string(n) + ": '" + core::printable(c.text, 60) +
+          "' is not a controller" +
           (walk ? "; did you mean 'random-walk'?"
                 : " (one per line: an FSM string --nstates ..., random-walk or nn:FILE, each "
                   "optionally after 'LABEL: ')"));
@@ -160,16 +162,34 @@ std::pair<std::uint64_t, std::uint64_t> parse_seed_range(const std::string& text
   return {a, b};
 }
 
-EvaluationRow evaluate_one(const ModelSet& models, const RunSetup& base,
-                           const ControllerLine& line, int controller, std::uint64_t seed,
-                           const std::atomic<bool>* stop) {
+std::filesystem::path recording_file(const std::filesystem::path& dir, const std::string& label,
+                                     std::uint64_t seed) {
+  // Labels are letters, digits, '_', '.' and '-' (split_label), unique in a file: file names.
+  return dir / (label + "-seed" + std::to_string(seed) + ".zip");
+}
+
+EvaluationRow evaluate_one(const ModelSet& models, const RunSetup& base, const ControllerLine& line,
+                           int controller, std::uint64_t seed, const std::atomic<bool>* stop,
+                           const ModelSources* sources, const std::filesystem::path& record_file) {
   RunSetup setup = base;
   setup.seed = seed;
   const auto t0 = std::chrono::steady_clock::now();
   auto run = prepare_run(models, setup, line.choice.needs_camera());
-  const auto r = automode::run_mission(*run.sim, models.mission.objective, run.events,
-                                       controller_factory(line.choice, models), setup.seed,
-                                       run.steps, {}, stop);
+  std::unique_ptr<RecordingWriter> recording;
+  if (!record_file.empty()) {
+    recording = std::make_unique<RecordingWriter>(record_file.string());
+    recording->start(*run.sim);
+  }
+  const auto r = automode::run_mission(
+      *run.sim, models.mission.objective, run.events, controller_factory(line.choice, models),
+      setup.seed, run.steps, recording ? recording_observer(*recording, *run.sim) : nullptr, stop);
+  if (recording) {
+    ModelSources recorded = sources ? *sources : ModelSources{};
+    recording->finish(recording_header(models, recorded, setup, run, line.choice, r,
+                                       run_provenance("evaluate", models, run, setup)),
+                      run.sim->arena());
+    recording->commit();
+  }
   EvaluationRow row;
   row.label = line.label;
   row.controller = controller;
@@ -189,6 +209,13 @@ EvaluationRow evaluate_one(const ModelSet& models, const RunSetup& base,
 std::vector<EvaluationRow> run_evaluate(const EvaluateOptions& o) {
   check_jobs(o.jobs);
   const auto controllers = read_controllers(o.controllers_file);
+  if (!o.record_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(o.record_dir, ec);
+    if (ec || !std::filesystem::is_directory(o.record_dir)) {
+      throw core::UsageError("--record '" + o.record_dir.string() + "': cannot create the folder");
+    }
+  }
   ModelDraws draws(o.sources, o.perturb, o.perturb_seed, o.run.robots);
   const ModelSet& models = draws.base();
   for (const auto& w : models.warnings) std::cerr << "evaluate: warning: " << w << "\n";
@@ -212,8 +239,13 @@ std::vector<EvaluationRow> run_evaluate(const EvaluateOptions& o) {
       try {
         if (o.stop && o.stop->load()) throw core::Interrupted();
         const std::uint64_t seed = o.first_seed + k % seeds;
-        rows[k] = evaluate_one(*draws.for_instance(seed), o.run, controllers[k / seeds],
-                               static_cast<int>(k / seeds), seed, o.stop);
+        const std::string& label = controllers[k / seeds].label;
+        const bool record =
+            !o.record_dir.empty() && seed >= o.record_first && seed <= o.record_last;
+        rows[k] = evaluate_one(
+            *draws.for_instance(seed), o.run, controllers[k / seeds], static_cast<int>(k / seeds),
+            seed, o.stop, &o.sources,
+            record ? recording_file(o.record_dir, label, seed) : std::filesystem::path());
         const std::size_t d = done.fetch_add(1) + 1;
         if (o.progress) {
           const double el =
@@ -221,8 +253,8 @@ std::vector<EvaluationRow> run_evaluate(const EvaluateOptions& o) {
           const double eta = el / static_cast<double>(d) * static_cast<double>(total - d);
           std::lock_guard<std::mutex> lock(error_mutex);
           char text[160];
-          std::snprintf(text, sizeof text, "evaluate: %zu/%zu runs, %.0f s elapsed, ETA %.0f s",
-                        d, total, el, eta);
+          std::snprintf(text, sizeof text, "evaluate: %zu/%zu runs, %.0f s elapsed, ETA %.0f s", d,
+                        total, el, eta);
           line.show(text, d == total);
         }
       } catch (...) {
@@ -245,8 +277,8 @@ std::string evaluation_csv(const std::vector<EvaluationRow>& rows) {
   out.precision(17);
   for (const auto& r : rows) {
     out << csv_field(r.label) << ',' << r.controller << ',' << r.seed << ',' << r.score << ','
-        << r.cost << ',' << r.warnings << ',' << csv_field(r.mission) << ','
-        << csv_field(r.profile) << ',' << r.model_hash << ',' << r.wall_seconds << '\n';
+        << r.cost << ',' << r.warnings << ',' << csv_field(r.mission) << ',' << csv_field(r.profile)
+        << ',' << r.model_hash << ',' << r.wall_seconds << '\n';
   }
   return out.str();
 }

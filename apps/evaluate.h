@@ -43,6 +43,10 @@ struct EvaluateOptions {
   /// seed) as design draws them (apps/model_draws.h); empty: none.
   std::filesystem::path perturb;
   std::uint64_t perturb_seed = 1;
+  /// Recordings (docs/recordings.md) of the runs on seeds record_first..record_last, every
+  /// controller, into this folder as LABEL-seedN.zip; empty: none.
+  std::filesystem::path record_dir;
+  std::uint64_t record_first = 1, record_last = 0;
 };
 
 struct EvaluationRow {
@@ -58,7 +62,13 @@ struct EvaluationRow {
 /// is the row's 0-based controller index).
 EvaluationRow evaluate_one(const ModelSet& models, const RunSetup& base,
                            const ControllerLine& line, int controller, std::uint64_t seed,
-                           const std::atomic<bool>* stop = nullptr);
+                           const std::atomic<bool>* stop = nullptr,
+                           const ModelSources* sources = nullptr,
+                           const std::filesystem::path& record_file = {});
+
+/// The recording file of `label` on `seed` in `dir`: LABEL-seedN.zip.
+std::filesystem::path recording_file(const std::filesystem::path& dir, const std::string& label,
+                                     std::uint64_t seed);
 
 /// Runs the evaluation; rows in (controller, seed) order.
 std::vector<EvaluationRow> run_evaluate(const EvaluateOptions& options);

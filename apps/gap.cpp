@@ -405,6 +405,10 @@ std::vector<std::vector<EvaluationRow>> run_models(const GapOptions& o,
     }
   }
   if (o.mpi && !missing.empty()) {
+    if (o.record) {
+      throw UsageError("gap: --record-seeds is not available under mpirun (the ranks return "
+                       "scores only): record with a run without MPI, or with evaluate --record");
+    }
     run_models_on_ranks(o, controllers, models, missing, runs, result);
     return runs;
   }
@@ -424,6 +428,11 @@ std::vector<std::vector<EvaluationRow>> run_models(const GapOptions& o,
     e.jobs = o.jobs;
     e.progress = o.progress;
     e.stop = o.stop;
+    if (o.record) {
+      e.record_dir = o.out / "recordings" / models[m].name;
+      e.record_first = o.record_first;
+      e.record_last = o.record_last;
+    }
     runs[m] = run_evaluate(e);
     write_model_runs(o.out / "runs" / (models[m].name + ".csv"), runs[m]);
     ++result.simulated;

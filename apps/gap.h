@@ -39,6 +39,10 @@ struct GapOptions {
   const std::atomic<bool>* stop = nullptr;
   /// Rank 0 of `mpirun -np N habanero gap ...`: the runs go to ranks 1..N-1 (serve_gap).
   MpiSession* mpi = nullptr;
+  /// Recordings of the runs on seeds record_first..record_last in every model, into
+  /// OUT/recordings/MODEL/ (docs/recordings.md).
+  bool record = false;
+  std::uint64_t record_first = 1, record_last = 0;
 };
 
 /// One row of gap.csv.

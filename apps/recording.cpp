@@ -5,8 +5,10 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "automode/fsm_string.h"
 #include "core/error.h"
 #include "core/format.h"
+#include "sim/physics_sim.h"
 
 namespace habanero::app {
 
@@ -173,6 +175,78 @@ void RecordingWriter::finish(nlohmann::json header, const world::ArenaModel& are
 }
 
 void RecordingWriter::commit() { file_->commit(); }
+
+std::string run_provenance(const std::string& command, const ModelSet& models,
+                           const PreparedRun& run, const RunSetup& setup) {
+  std::ostringstream p;
+  p << "# habanero " << command << ": mission " << models.scenario.name << ", profile "
+    << run.profile << ", seed " << setup.seed << ", noise " << (setup.noise ? "on" : "off")
+    << ", robots " << run.robots << ", model_hash " << models.hash << "\n";
+  for (const auto& f : models.files)
+    p << "# model " << f.model << " " << f.hash << " " << f.file << "\n";
+  return p.str();
+}
+
+nlohmann::json recording_header(const ModelSet& models, const ModelSources& sources,
+                                const RunSetup& setup, const PreparedRun& run,
+                                const ControllerChoice& c, const automode::RunResult& result,
+                                const std::string& provenance) {
+  const auto absolute = [](const std::string& p) {
+    return p.empty() ? p : std::filesystem::absolute(p).lexically_normal().string();
+  };
+  const auto absolute_if_file = [&](const std::string& p) {
+    std::error_code ec;
+    return std::filesystem::is_regular_file(p, ec) ? absolute(p) : p;
+  };
+  nlohmann::json header = {
+      {"mission", models.scenario.name},
+      {"profile", run.profile},
+      {"seed", std::to_string(setup.seed)},
+      {"noise", setup.noise},
+      {"robots", run.robots},
+      {"control_step", models.physics.control_step},
+      {"duration", static_cast<double>(run.steps) * models.physics.control_step},
+      {"model_hash", models.hash},
+      {"models", nlohmann::json::array()},
+      {"objective", models.mission.objective.kind},
+      {"sense", automode::to_string(models.mission.objective.sense)},
+      {"score", result.score},
+      {"cost", result.cost},
+      {"provenance", provenance},
+      // What replay needs to draw the run: the model files as given (checked against
+      // model_hash) and each robot's radius as drawn.
+      {"sources",
+       {{"models_dir", absolute(sources.models_dir.string())},
+        {"mission", absolute_if_file(sources.mission)},
+        {"profile", absolute_if_file(sources.profile)},
+        {"robot_file", absolute(sources.robot_file.string())},
+        {"physics_file", absolute(sources.physics_file.string())},
+        {"material_file", absolute(sources.material_file.string())},
+        {"overrides", sources.overrides},
+        {"robot_overrides", sources.robot_overrides}}},
+      {"radii", nlohmann::json::array()}};
+  for (int i = 0; i < run.sim->robots(); ++i) header["radii"].push_back(run.sim->view(i).radius);
+  for (const auto& f : models.files) {
+    header["models"].push_back({{"model", f.model}, {"file", f.file}, {"hash", f.hash}});
+  }
+  if (c.kind == ControllerChoice::Kind::kFsm) {
+    header["controller"] = {{"kind", "fsm"}, {"fsm", automode::to_fsm_string(c.fsm)}};
+  } else {
+    header["controller"] = {{"kind", c.kind == ControllerChoice::Kind::kNetwork      ? "network"
+                                     : c.kind == ControllerChoice::Kind::kRandomWalk ? "random-walk"
+                                                                                     : "wheels"}};
+  }
+  return header;
+}
+
+automode::StepObserver recording_observer(RecordingWriter& writer, automode::SwarmSimulation& sim) {
+  auto* physics = dynamic_cast<automode::PhysicsSimulation*>(&sim);
+  return [&writer, physics](const automode::SwarmSimulation& s, const std::vector<int>& states,
+                            double score) {
+    static const std::vector<std::vector<core::Pose2>> kNoPaths;
+    writer.step(s, states, score, physics ? physics->swarm().last_uv_paths() : kNoPaths);
+  };
+}
 
 Recording read_recording(const std::string& path) {
   int code = 0;

@@ -9,8 +9,11 @@
 #include <string>
 #include <vector>
 
+#include "apps/mission_run.h"
 #include "core/atomic_file.h"
 #include "core/pose.h"
+#include "sim/model_set.h"
+#include "sim/run.h"
 #include "sim/simulation.h"
 #include "world/arena.h"
 
@@ -53,6 +56,22 @@ class RecordingWriter {
   std::vector<world::LedColour> colour_;  // each block's colour last written
   long step_ = 0;
 };
+
+/// The provenance comment lines of a run's outputs: "# habanero COMMAND: mission ..., profile
+/// ..., seed ..., noise ..., robots ..., model_hash ..." and "# model KIND HASH FILE" per file.
+std::string run_provenance(const std::string& command, const ModelSet& models,
+                           const PreparedRun& run, const RunSetup& setup);
+
+/// What a recording's header says of a run (recording.json's keys but the format, the
+/// version, the arena and the step count, which the writer adds): the models and where they
+/// came from, the set-up, the controller, the result.
+nlohmann::json recording_header(const ModelSet& models, const ModelSources& sources,
+                                const RunSetup& setup, const PreparedRun& run,
+                                const ControllerChoice& controller,
+                                const automode::RunResult& result, const std::string& provenance);
+
+/// The step observer that records `sim` into `writer` (with the physics profile's UV paths).
+automode::StepObserver recording_observer(RecordingWriter& writer, automode::SwarmSimulation& sim);
 
 /// A recording read back: the header and the tables' text.
 struct Recording {

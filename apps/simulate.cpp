@@ -148,16 +148,7 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
     throw core::UsageError("--floor-out: only the physics profile has a photochromic floor");
   }
 
-  std::string provenance;
-  {
-    std::ostringstream p;
-    p << "# habanero simulate: mission " << models.scenario.name << ", profile " << run.profile
-      << ", seed " << o.run.seed << ", noise " << (o.run.noise ? "on" : "off") << ", robots "
-      << run.robots << ", model_hash " << models.hash << "\n";
-    for (const auto& f : models.files)
-      p << "# model " << f.model << " " << f.hash << " " << f.file << "\n";
-    provenance = p.str();
-  }
+  const std::string provenance = run_provenance("simulate", models, run, o.run);
   // The pictures' files are opened now, so a path that cannot be written fails before the run.
   std::unique_ptr<core::AtomicFile> snapshot_file, floor_file;
   if (!o.snapshot.empty()) snapshot_file = std::make_unique<core::AtomicFile>(o.snapshot);
@@ -228,13 +219,11 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
                            : 0.0);
     progress.show(text, last);
   };
-  static const std::vector<std::vector<core::Pose2>> kNoPaths;
+  const auto record = recording ? recording_observer(*recording, *run.sim) : nullptr;
   const auto observer = [&](const automode::SwarmSimulation& sim, const std::vector<int>& states,
                             double score) {
     ++step;
-    if (recording) {
-      recording->step(sim, states, score, physics ? physics->swarm().last_uv_paths() : kNoPaths);
-    }
+    if (record) record(sim, states, score);
     last_states = states;
     if (video) {
       renderer->draw(sim, states, frame);
@@ -265,53 +254,8 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
       automode::run_mission(*run.sim, models.mission.objective, run.events,
                             controller_factory(c, models), o.run.seed, run.steps, observer, o.stop);
   if (recording) {
-    const auto absolute = [](const std::string& p) {
-      return p.empty() ? p : std::filesystem::absolute(p).lexically_normal().string();
-    };
-    const auto absolute_if_file = [&](const std::string& p) {
-      std::error_code ec;
-      return std::filesystem::is_regular_file(p, ec) ? absolute(p) : p;
-    };
-    nlohmann::json header = {
-        {"mission", models.scenario.name},
-        {"profile", run.profile},
-        {"seed", std::to_string(o.run.seed)},
-        {"noise", o.run.noise},
-        {"robots", run.robots},
-        {"control_step", models.physics.control_step},
-        {"duration", static_cast<double>(run.steps) * models.physics.control_step},
-        {"model_hash", models.hash},
-        {"models", nlohmann::json::array()},
-        {"objective", models.mission.objective.kind},
-        {"sense", automode::to_string(models.mission.objective.sense)},
-        {"score", result.score},
-        {"cost", result.cost},
-        {"provenance", provenance},
-        // What replay needs to draw the run: the model files as given (checked against
-        // model_hash) and each robot's radius as drawn.
-        {"sources",
-         {{"models_dir", absolute(o.sources.models_dir.string())},
-          {"mission", absolute_if_file(o.sources.mission)},
-          {"profile", absolute_if_file(o.sources.profile)},
-          {"robot_file", absolute(o.sources.robot_file.string())},
-          {"physics_file", absolute(o.sources.physics_file.string())},
-          {"material_file", absolute(o.sources.material_file.string())},
-          {"overrides", o.sources.overrides},
-          {"robot_overrides", o.sources.robot_overrides}}},
-        {"radii", nlohmann::json::array()}};
-    for (int i = 0; i < run.sim->robots(); ++i) header["radii"].push_back(run.sim->view(i).radius);
-    for (const auto& f : models.files) {
-      header["models"].push_back({{"model", f.model}, {"file", f.file}, {"hash", f.hash}});
-    }
-    if (c.kind == ControllerChoice::Kind::kFsm) {
-      header["controller"] = {{"kind", "fsm"}, {"fsm", automode::to_fsm_string(c.fsm)}};
-    } else {
-      header["controller"] = {{"kind", c.kind == ControllerChoice::Kind::kNetwork ? "network"
-                                       : c.kind == ControllerChoice::Kind::kRandomWalk
-                                           ? "random-walk"
-                                           : "wheels"}};
-    }
-    recording->finish(std::move(header), run.sim->arena());
+    recording->finish(recording_header(models, o.sources, o.run, run, c, result, provenance),
+                      run.sim->arena());
   }
   // Everything is produced before anything is renamed into place.
   auto put_bytes = [](core::AtomicFile& f, const std::vector<unsigned char>& bytes) {

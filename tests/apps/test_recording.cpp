@@ -140,6 +140,56 @@ TEST(Recording, ReplayRefusesChangedModels) {
   EXPECT_FALSE(fs::exists(scratch("s.png")));
 }
 
+// evaluate --record keeps the chosen seeds' runs, a file per controller and seed, each the
+// run the CSV scored (replay's trace is simulate's on that seed); gap keeps them per model.
+TEST(Recording, EvaluateAndGapRecordChosenSeeds) {
+  const auto dir = scratch("evaluate-recordings"), controllers = scratch("controllers.txt");
+  fs::remove_all(dir);
+  std::ofstream(controllers)
+      << "walk: random-walk\nlay-thick: --nstates 1 --s0 0 --rwm0 5 --phe0 2\n";
+  const auto r =
+      run("evaluate --mission stop --controllers " + controllers.string() +
+          " --seeds 1..3 --record " + dir.string() + " --record-seeds 2..2 --duration 3 --quiet");
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::vector<std::string> files;
+  for (const auto& e : fs::directory_iterator(dir)) files.push_back(e.path().filename().string());
+  std::sort(files.begin(), files.end());
+  EXPECT_EQ(files, (std::vector<std::string>{"lay-thick-seed2.zip", "walk-seed2.zip"}));
+  const auto recording = habanero::app::read_recording((dir / "lay-thick-seed2.zip").string());
+  // The CSV's row of that run: controller 1, seed 2.
+  const auto row = r.out.find("lay-thick,1,2,");
+  ASSERT_NE(row, std::string::npos) << r.out;
+  EXPECT_EQ(std::stod(r.out.substr(row + 14)), recording.header["score"].get<double>());
+  const auto replayed = scratch("evaluate-replayed.csv"), live = scratch("evaluate-live.csv");
+  ASSERT_EQ(
+      run("replay " + (dir / "lay-thick-seed2.zip").string() + " --trace " + replayed.string())
+          .code,
+      0);
+  ASSERT_EQ(run("simulate --mission stop --fsm '--nstates 1 --s0 0 --rwm0 5 --phe0 2' --seed 2 "
+                "--duration 3 --trace " +
+                live.string())
+                .code,
+            0);
+  const auto body = [](const std::string& text) { return text.substr(text.find('\n')); };
+  EXPECT_EQ(body(slurp(live)), body(slurp(replayed)));  // all but "# habanero simulate|evaluate"
+  EXPECT_THAT(slurp(replayed), HasSubstr("# habanero evaluate: mission stop"));
+
+  const auto study = scratch("gap-recordings");
+  fs::remove_all(study);
+  const auto g = run("gap --mission stop --profile abstract --controllers " + controllers.string() +
+                     " --perturb " + HABANERO_MODELS_DIR +
+                     "/perturbations/mild.xml --count 1 --seeds 1..2 --record-seeds 2..2 "
+                     "--duration 3 --quiet --out " +
+                     study.string());
+  ASSERT_EQ(g.code, 0) << g.out;
+  for (const char* model : {"design", "reality-001"}) {
+    for (const char* file : {"walk-seed2.zip", "lay-thick-seed2.zip"}) {
+      EXPECT_TRUE(fs::exists(study / "recordings" / model / file)) << model << "/" << file;
+    }
+    EXPECT_FALSE(fs::exists(study / "recordings" / model / "walk-seed1.zip"));
+  }
+}
+
 TEST(Recording, BadRecordingsAreRefusedPrecisely) {
   const auto text = scratch("not-a-zip.zip");
   std::ofstream(text) << "hello\n";
