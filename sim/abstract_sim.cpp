@@ -261,6 +261,13 @@ const AbstractSimulation::Robot& AbstractSimulation::robot_at(int i) const {
 }
 
 void AbstractSimulation::read(int i, Rm41Input& in, bool blobs) {
+  // Blobs are made when a controller reads them (sense_blobs draws no random numbers and reads
+  // only what no write() changes, so a late sense gives what sensing at the step's end gave).
+  check_index(i);
+  if (blobs && blobs_stale_[static_cast<std::size_t>(i)]) {
+    sense_blobs(i);
+    blobs_stale_[static_cast<std::size_t>(i)] = 0;
+  }
   const Robot& r = robot_at(i);
   in.proximity = r.proximity;
   in.proximity_angle = model_of(r).proximity_angles;
@@ -504,7 +511,8 @@ void AbstractSimulation::stamp_pheromone() {
 void AbstractSimulation::sense(int i) {
   sense_proximity(i);
   sense_ground(robots_[static_cast<std::size_t>(i)]);
-  sense_blobs(i);
+  blobs_stale_.resize(robots_.size(), 1);
+  blobs_stale_[static_cast<std::size_t>(i)] = 1;  // made by read() when asked for
 }
 
 void AbstractSimulation::sense_proximity(int i) {
@@ -618,6 +626,23 @@ void AbstractSimulation::sense_blobs(int i) {
     r.blobs.push_back({colour, a, d});
   };
   gather_sight_obstacles(i);
+  // The squared distance within which no box or cylinder of the sight lists lies (1 nm short
+  // of it: a segment that stays inside cannot enter one, whatever the rounding of the tests).
+  double clear = range + 1.0;
+  for (int b : sight_boxes_) {
+    const Box& box = boxes_[static_cast<std::size_t>(b)];
+    const Eigen::Vector2d p = r.position - box.centre;
+    const double ex = std::max(std::abs(p.dot(box.axis_x)) - box.half_x, 0.0);
+    const double ey = std::max(std::abs(p.dot(box.axis_y)) - box.half_y, 0.0);
+    clear = std::min(clear, std::sqrt(ex * ex + ey * ey));
+  }
+  for (int ci : sight_cylinders_) {
+    const auto& cyl = arena_.cylinders[static_cast<std::size_t>(ci)];
+    clear = std::min(
+        clear, std::max((Eigen::Vector2d(cyl.x, cyl.y) - r.position).norm() - cyl.radius, 0.0));
+  }
+  clear = std::max(clear - 1e-9, 0.0);
+  const double clear2 = clear * clear;
 
   // Magenta cells: only the rows and columns of the camera's disc, not the whole grid.
   const double pitch = profile_.pheromone_pitch;
@@ -634,9 +659,11 @@ void AbstractSimulation::sense_blobs(int i) {
       const double dx = grid_.x0 + (ix + 0.5) * pitch - x;
       const double d2 = dx * dx + dy * dy;
       if (d2 > range2) continue;  // rounding at the disc's edge
-      // Floor cells are hidden only by the height test (the plane test never hides them).
+      // Floor cells are hidden only by the height test (the plane test never hides them). A
+      // cell nearer than every box and cylinder can be hidden by a robot only.
       if (profile_.height_occlusion &&
-          line_of_sight_blocked(r.position, r.position + Eigen::Vector2d(dx, dy), 0.0, -1)) {
+          line_of_sight_blocked(r.position, r.position + Eigen::Vector2d(dx, dy), 0.0, -1,
+                                d2 >= clear2)) {
         continue;
       }
       add(BlobColour::kMagenta, dx, dy, std::sqrt(d2));
@@ -685,7 +712,7 @@ void AbstractSimulation::gather_sight_obstacles(int i) {
 }
 
 bool AbstractSimulation::line_of_sight_blocked(const Eigen::Vector2d& a, const Eigen::Vector2d& b,
-                                               double z_b, int own_box) const {
+                                               double z_b, int own_box, bool statics) const {
   const Eigen::Vector2d d = b - a;
   // The far end lies on the LED's own face; stop just short of it so that touching a
   // neighbouring block at that point is no occlusion.
@@ -709,6 +736,7 @@ bool AbstractSimulation::line_of_sight_blocked(const Eigen::Vector2d& a, const E
       if (hides(*t, 0.0, profile_.body_height)) return true;
     }
   }
+  if (!statics) return false;
   for (int ci : sight_cylinders_) {
     const auto& cyl = arena_.cylinders[static_cast<std::size_t>(ci)];
     if (const auto t = ray_circle(a, d, kEnd, Eigen::Vector2d(cyl.x, cyl.y), cyl.radius)) {

@@ -1,7 +1,7 @@
 #pragma once
 // The `abstract` fidelity profile: the ORIGINAL ARGoS abstraction of the Habanero experiments
-// (docs/original.md §1, §6; docs/sources.md §5), kept so that reality-gap studies can compare it with
-// the physics-accurate profile on the same controllers and missions.
+// (docs/original.md §1, §6; docs/sources.md §5), kept so that reality-gap studies can compare it
+// with the physics-accurate profile on the same controllers and missions.
 //
 // What it models, per 100 ms control step, and nothing more:
 //  - kinematic 2D differential drive with RM 4.1's multiplicative wheel noise, integrated
@@ -27,12 +27,12 @@
 #include <vector>
 
 #include "automode/modules.h"
-#include "robots/epuck/rm41.h"
-#include "sim/simulation.h"
 #include "core/model.h"
 #include "core/random.h"
 #include "robots/epuck/epuck_model.h"
+#include "robots/epuck/rm41.h"
 #include "sim/pheromone_grid.h"
+#include "sim/simulation.h"
 #include "world/arena.h"
 #include "world/scenario.h"
 
@@ -75,7 +75,7 @@ struct AbstractProfile {
   double thick_stamp_radius = 0.045;  ///< m around the robot centre, 9 UV LEDs
 
   // Omnidirectional camera oracle.
-  double camera_range = 0.335;  ///< horizontal distance from the robot centre, m
+  double camera_range = 0.335;   ///< horizontal distance from the robot centre, m
   double camera_height = 0.122;  ///< m above the floor (occlusion by heights)
   /// Occlusion as ARGoS's dynamics2d tests it: the line from the camera (camera_height above
   /// the robot centre) to the target (an LED at its height, a floor cell at 0) is blocked by a
@@ -130,7 +130,7 @@ class AbstractSimulation : public SwarmSimulation {
  private:
   struct Robot {
     Robot(std::uint64_t seed, int index, int ground_window);
-    std::size_t model = 0;  // index into models_
+    std::size_t model = 0;                               // index into models_
     Eigen::Vector2d position = Eigen::Vector2d::Zero();  // m
     double yaw = 0.0;                                    // rad
     double left = 0.0, right = 0.0;                      // commanded wheel speeds, m/s
@@ -184,8 +184,10 @@ class AbstractSimulation : public SwarmSimulation {
   /// or a box other than `own_box` (-1: none), among those gather_sight_obstacles listed:
   /// with height_occlusion, ARGoS's test at the point where the line enters each body; without,
   /// any body the 2D segment a-b crosses.
+  /// `statics` false: only the robots are tested (the caller knows no box or cylinder can
+  /// cut the segment).
   bool line_of_sight_blocked(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double z_b,
-                             int own_box) const;
+                             int own_box, bool statics = true) const;
   /// Grid index of the cell containing p, -1 off the grid.
 
   AbstractProfile profile_;
@@ -212,6 +214,7 @@ class AbstractSimulation : public SwarmSimulation {
   // A cell is magenta while steps_ < expiry, which equals the original's per-tick countdown
   // of a 400-tick timer without touching every cell every step.
   PheromoneGrid grid_;
+  std::vector<char> blobs_stale_;  // per robot: blobs not made since the last sense
 
   long steps_ = 0;
   int warnings_ = 0;
