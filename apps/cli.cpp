@@ -127,18 +127,22 @@ std::vector<std::string> suggestions(CLI::App& app, int argc, char** argv) {
   return out;
 }
 
-RunFlagOptions add_run_flags(CLI::App* cmd, std::string& profile, std::string& noise, int& robots,
-                             double& duration, const char* profile_help) {
+void RunFlags::add(CLI::App* cmd, const char* profile_help) {
   cmd->add_option("--profile", profile, profile_help)->capture_default_str();
   cmd->add_option("--noise", noise, "Sensor and actuator noise")
       ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
-  RunFlagOptions o;
-  o.robots = cmd->add_option("--robots", robots, "Number of robots (default: the mission's)")
-                 ->check(count_in(1, 1000));
-  o.duration = cmd->add_option("--duration", duration, "Run length, s (default: the mission's)")
-                   ->check(duration_check());
-  return o;
+  robots_opt = cmd->add_option("--robots", robots, "Number of robots (default: the mission's)")
+                   ->check(count_in(1, 1000));
+  duration_opt = cmd->add_option("--duration", duration, "Run length, s (default: the mission's)")
+                     ->check(duration_check());
+}
+
+void RunFlags::apply(app::ModelSources& sources, app::RunSetup& run) const {
+  sources.profile = profile;
+  run.noise = noise == "on";
+  if (*robots_opt) run.robots = robots;
+  if (*duration_opt) run.duration = duration;
 }
 
 void add_model_options(CLI::App* cmd, app::ModelSources& src) {

@@ -13,6 +13,10 @@
 #include "core/model.h"
 #include "sim/model_set.h"
 
+namespace habanero::app {
+struct RunSetup;  // apps/mission_run.h
+}  // namespace habanero::app
+
 namespace habanero::cli {
 
 /// A subcommand: its constructor registers its options on the app; run() executes it after a
@@ -44,13 +48,19 @@ CLI::Validator count_in(int lo, int hi);
 /// Run lengths: (0, kMaxDuration] of simulated time.
 CLI::Validator duration_check();
 
-/// The run flags of evaluate, design, target-runner, irace-setup and gap: one definition.
-struct RunFlagOptions {
-  CLI::Option* robots = nullptr;
-  CLI::Option* duration = nullptr;
+/// The run flags of evaluate, design, target-runner, irace-setup and gap (--profile, --noise,
+/// --robots, --duration): one definition, their values, and what they set.
+struct RunFlags {
+  std::string profile = "physics", noise = "on";
+  int robots = 0;
+  double duration = 0;
+  CLI::Option* robots_opt = nullptr;
+  CLI::Option* duration_opt = nullptr;
+
+  void add(CLI::App* cmd, const char* profile_help = "Fidelity profile");
+  /// The profile into `sources`; noise, and robots and duration when given, into `run`.
+  void apply(app::ModelSources& sources, app::RunSetup& run) const;
 };
-RunFlagOptions add_run_flags(CLI::App* cmd, std::string& profile, std::string& noise, int& robots,
-                             double& duration, const char* profile_help = "Fidelity profile");
 /// --models, --robot, --physics, --material and --set.
 void add_model_options(CLI::App* cmd, app::ModelSources& src);
 

@@ -214,10 +214,7 @@ class EvaluateCommand final : public Command {
     ev_cmd->add_option("-j,--jobs", ev.jobs, "Parallel runs (threads), 1 .. 256")
         ->capture_default_str();
     ev_cmd->add_option("--out", ev.out, "CSV file (default: stdout)");
-    const auto ev_run = add_run_flags(ev_cmd, ev_profile, ev_noise, ev_robots, ev_duration,
-                                      "Fidelity profile: physics, abstract or a file");
-    ev_robots_opt = ev_run.robots;
-    ev_duration_opt = ev_run.duration;
+    ev_run.add(ev_cmd, "Fidelity profile: physics, abstract or a file");
     ev_cmd->add_flag("--quiet", ev_quiet, "No progress on stderr");
     ev_cmd
         ->add_option("--perturb", ev.perturb,
@@ -236,10 +233,7 @@ class EvaluateCommand final : public Command {
   int run() override {
     ev.stop = stop;
     std::tie(ev.first_seed, ev.last_seed) = habanero::app::parse_seed_range(ev_seeds);
-    ev.sources.profile = ev_profile;
-    ev.run.noise = ev_noise == "on";
-    if (*ev_robots_opt) ev.run.robots = ev_robots;
-    if (*ev_duration_opt) ev.run.duration = ev_duration;
+    ev_run.apply(ev.sources, ev.run);
     ev.progress = !ev_quiet;
     ev.perturb_seed = parse_seed(ev_perturb_seed);
     if (!ev_record_seeds.empty() && !*ev_record_opt) {
@@ -266,12 +260,9 @@ class EvaluateCommand final : public Command {
 
  private:
   habanero::app::EvaluateOptions ev;
-  std::string ev_seeds = "1..10", ev_noise = "on", ev_profile = "physics";
-  int ev_robots = 0;
-  double ev_duration = 0;
+  std::string ev_seeds = "1..10";
+  RunFlags ev_run;
   CLI::App* ev_cmd = nullptr;
-  CLI::Option* ev_robots_opt = nullptr;
-  CLI::Option* ev_duration_opt = nullptr;
   bool ev_quiet = false;
   std::string ev_perturb_seed = "1";
   std::string ev_record_seeds;
@@ -296,9 +287,7 @@ class DesignCommand final : public Command {
     d->add_option("--resume", de_resume,
                   "Continue the design in this folder (with its design.json's options; other "
                   "design flags must agree with it, only -j may differ)");
-    const auto de_run = add_run_flags(d, de_profile, de_noise, de_robots, de_duration);
-    de_robots_opt = de_run.robots;
-    de_duration_opt = de_run.duration;
+    de_run.add(d);
     d->add_flag("--quiet", de_quiet, "No progress bar");
     d->add_option("--perturb", de.perturb,
                   "Noise injection: draw every simulation's model from this perturbation file "
@@ -334,10 +323,7 @@ class DesignCommand final : public Command {
     } else if (!*de_mission_opt || de.out.empty()) {
       throw UsageError("design: --mission and --out are required (or --resume DIR)");
     }
-    de.sources.profile = de_profile;
-    de.run.noise = de_noise == "on";
-    if (*de_robots_opt) de.run.robots = de_robots;
-    if (*de_duration_opt) de.run.duration = de_duration;
+    de_run.apply(de.sources, de.run);
     std::unique_ptr<habanero::app::MpiSession> mpi;
     if (habanero::app::launched_by_mpirun()) {
       mpi = std::make_unique<habanero::app::MpiSession>();
@@ -366,16 +352,13 @@ class DesignCommand final : public Command {
 
  private:
   habanero::app::DesignOptions de;
-  std::string de_profile = "physics", de_noise = "on", de_resume;
-  int de_robots = 0;
-  double de_duration = 0;
+  std::string de_resume;
+  RunFlags de_run;
   bool de_quiet = false;
   CLI::App* d = nullptr;
   CLI::Option* de_mission_opt = nullptr;
   std::string de_seed = "1";
   CLI::Option* de_out_opt = nullptr;
-  CLI::Option* de_robots_opt = nullptr;
-  CLI::Option* de_duration_opt = nullptr;
   std::string de_perturb_seed = "1";
 };
 
@@ -388,9 +371,7 @@ class TargetRunnerCommand final : public Command {
         "irace's target runner: [mission options] -- <config id> <instance id> <seed> "
         "<instance> <switches...>; prints only the cost (to minimise)");
     tr->add_option("--mission", tr_sources.mission, "Mission (when the instance is '-')");
-    const auto tr_run = add_run_flags(tr, tr_profile, tr_noise, tr_robots, tr_duration);
-    tr_robots_opt = tr_run.robots;
-    tr_duration_opt = tr_run.duration;
+    tr_run.add(tr);
     add_model_options(tr, tr_sources);
     tr->add_option("--perturb", tr_perturb, "Draw the run's model from this perturbation file")
         ->check(CLI::ExistingFile);
@@ -399,10 +380,7 @@ class TargetRunnerCommand final : public Command {
   }
   bool selected() const override { return static_cast<bool>(*tr); }
   int run() override {
-    tr_sources.profile = tr_profile;
-    tr_setup.noise = tr_noise == "on";
-    if (*tr_robots_opt) tr_setup.robots = tr_robots;
-    if (*tr_duration_opt) tr_setup.duration = tr_duration;
+    tr_run.apply(tr_sources, tr_setup);
     const double cost = habanero::app::run_target(tr_sources, tr_setup, tr_args, tr_perturb,
                                                   parse_seed(tr_perturb_seed));
     std::printf("%.17g\n", cost);
@@ -412,13 +390,9 @@ class TargetRunnerCommand final : public Command {
  private:
   habanero::app::ModelSources tr_sources;
   habanero::app::RunSetup tr_setup;
-  std::string tr_noise = "on", tr_profile = "physics";
-  int tr_robots = 0;
-  double tr_duration = 0;
+  RunFlags tr_run;
   std::vector<std::string> tr_args;
   CLI::App* tr = nullptr;
-  CLI::Option* tr_robots_opt = nullptr;
-  CLI::Option* tr_duration_opt = nullptr;
   std::filesystem::path tr_perturb;
   std::string tr_perturb_seed = "1";
 };
@@ -437,9 +411,7 @@ class IraceSetupCommand final : public Command {
     irs->add_option("--parallel", is.parallel, "irace's parallel runs (1 .. 256)")
         ->check(count_in(1, 256))
         ->capture_default_str();
-    const auto is_run = add_run_flags(irs, is_profile, is_noise, is_robots, is_duration);
-    is_robots_opt = is_run.robots;
-    is_duration_opt = is_run.duration;
+    is_run.add(irs);
     add_model_options(irs, is_sources);
     irs->add_option("--perturb", is_perturb,
                     "Noise injection: the target runner draws every run's "
@@ -462,16 +434,16 @@ class IraceSetupCommand final : public Command {
                                                         : text;
     };
     is.mission = absolute_if_file(is.mission);
-    is_profile = absolute_if_file(is_profile);
+    is_run.profile = absolute_if_file(is_run.profile);
     // The models are checked now, not at irace's first run.
     is_sources.mission = is.mission;
-    is_sources.profile = is_profile;
+    is_sources.profile = is_run.profile;
     habanero::app::load_model_set(is_sources);
     auto& a = is.runner_arguments;
-    a = {"--mission", is.mission, "--profile", is_profile, "--noise", is_noise};
-    if (*is_robots_opt) a.insert(a.end(), {"--robots", std::to_string(is_robots)});
-    if (*is_duration_opt)
-      a.insert(a.end(), {"--duration", habanero::core::format_number(is_duration, 17)});
+    a = {"--mission", is.mission, "--profile", is_run.profile, "--noise", is_run.noise};
+    if (*is_run.robots_opt) a.insert(a.end(), {"--robots", std::to_string(is_run.robots)});
+    if (*is_run.duration_opt)
+      a.insert(a.end(), {"--duration", habanero::core::format_number(is_run.duration, 17)});
     const auto abs = [](const std::filesystem::path& p) {
       return std::filesystem::absolute(p).string();
     };
@@ -497,14 +469,10 @@ class IraceSetupCommand final : public Command {
 
  private:
   habanero::app::IraceSetupOptions is;
-  std::string is_profile = "physics", is_noise = "on";
-  int is_robots = 0;
-  double is_duration = 0;
+  RunFlags is_run;
   std::string is_seed = "1";
   habanero::app::ModelSources is_sources;
   CLI::App* irs = nullptr;
-  CLI::Option* is_robots_opt = nullptr;
-  CLI::Option* is_duration_opt = nullptr;
   std::filesystem::path is_perturb;
   std::string is_perturb_seed = "1";
 };
@@ -612,10 +580,7 @@ class GapCommand final : public Command {
         ->capture_default_str();
     gap->add_option("--out", ga.out, "Output folder")->required();
     gap->add_flag("--resume", ga.resume, "Continue the study in --out (same options)");
-    const auto ga_run = add_run_flags(gap, ga_profile, ga_noise, ga_robots, ga_duration,
-                                      "Fidelity profile of every model");
-    ga_robots_opt = ga_run.robots;
-    ga_duration_opt = ga_run.duration;
+    ga_run.add(gap, "Fidelity profile of every model");
     gap->add_flag("--quiet", ga_quiet, "No progress on stderr");
     gap->add_option("--record-seeds", ga_record_seeds,
                     "Write recordings of the runs on seeds A..B in every model, "
@@ -643,10 +608,7 @@ class GapCommand final : public Command {
     ga.stop = stop;
     std::tie(ga.first_seed, ga.last_seed) = habanero::app::parse_seed_range(ga_seeds);
     ga.realities_seed = parse_seed(ga_realities_seed);
-    ga.sources.profile = ga_profile;
-    ga.run.noise = ga_noise == "on";
-    if (*ga_robots_opt) ga.run.robots = ga_robots;
-    if (*ga_duration_opt) ga.run.duration = ga_duration;
+    ga_run.apply(ga.sources, ga.run);
     ga.progress = !ga_quiet;
     if (!ga_record_seeds.empty()) {
       std::tie(ga.record_first, ga.record_last) = habanero::app::parse_seed_range(ga_record_seeds);
@@ -676,16 +638,13 @@ class GapCommand final : public Command {
 
  private:
   habanero::app::GapOptions ga;
-  std::string ga_seeds = "1..10", ga_noise = "on", ga_profile = "physics", ga_realities_seed = "1";
-  int ga_robots = 0;
-  double ga_duration = 0;
+  std::string ga_seeds = "1..10", ga_realities_seed = "1";
+  RunFlags ga_run;
   bool ga_quiet = false;
   std::string ga_record_seeds;
   CLI::App* gap = nullptr;
   CLI::Option* ga_realities_opt = nullptr;
   CLI::Option* ga_perturb_opt = nullptr;
-  CLI::Option* ga_robots_opt = nullptr;
-  CLI::Option* ga_duration_opt = nullptr;
 };
 
 // score
