@@ -4,6 +4,7 @@
 // end, so logs stay readable instead of holding thousands of overwritten updates.
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <string>
@@ -32,6 +33,20 @@ class ProgressLine {
     pending_.clear();
     shown_ = true;
     last_ = now;
+  }
+  /// "WHAT, step DONE/TOTAL, E s elapsed, ETA R s" since `started` (the last when done ==
+  /// total).
+  void show_steps(const char* what, long done, long total,
+                  std::chrono::steady_clock::time_point started) {
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    const double eta = done > 0 ? elapsed / static_cast<double>(done) *
+                                      static_cast<double>(std::max(0L, total - done))
+                                : 0.0;
+    char text[200];
+    std::snprintf(text, sizeof text, "%s, step %ld/%ld, %.0f s elapsed, ETA %.0f s", what, done,
+                  total, elapsed, eta);
+    show(text, done == total);
   }
   /// Ends the line: a newline on a terminal, the last update if it was held back otherwise.
   void finish() {

@@ -18,6 +18,7 @@
 #include "optics/uv_dose.h"
 #include "optics/uv_footprint.h"
 #include "photochromic/field.h"
+#include "robots/epuck/swarm.h"
 #include "sim/model_set.h"
 #include "sim/pheromone_grid.h"
 
@@ -118,8 +119,8 @@ class RecordedRun final : public automode::SwarmSimulation {
   std::optional<automode::PheromoneGrid> grid_;
 };
 
-// The CSV text's rows split at commas (no quoting: the tables' fields never need it, but the
-// lights' names are read through core::csv_field's rule by taking the last field as colour).
+// The CSV text's rows split at commas. Only a block's name in lights.csv may be quoted (and hold
+// commas): its rows are read by their first two fields and their last.
 std::vector<std::vector<std::string_view>> csv_rows(const std::string& text, std::size_t fields,
                                                     const std::string& where) {
   std::vector<std::vector<std::string_view>> rows;
@@ -226,16 +227,8 @@ RecordedRun::RecordedRun(const Recording& r, const ModelSet& models, const std::
   field_ = std::make_unique<photochromic::PhotochromicField>(
       models.material, arena_.floor_x_min, arena_.floor_x_max, arena_.floor_y_min,
       arena_.floor_y_max, models.physics.floor_cell_size);
-  // As the swarm builds its footprint (robots/epuck/swarm.cpp).
-  optics::RobotOccluder occluder;
-  occluder.body_radius = models.robot.body_radius;
-  occluder.body_bottom = models.robot.clearance;
-  occluder.body_top = models.robot.clearance + models.robot.body_height;
-  occluder.wheel_radius = models.robot.wheel_radius;
-  occluder.wheel_separation = models.robot.wheel_separation;
-  occluder.wheel_width = 0.0;
-  footprint_ =
-      std::make_unique<optics::UvFootprint>(models.uv, occluder, models.physics.floor_cell_size);
+  footprint_ = std::make_unique<optics::UvFootprint>(
+      models.uv, epuck::footprint_occluder(models.robot), models.physics.floor_cell_size);
   floor_grid_ = optics::FloorGrid::of(*field_);
   const double control = models.physics.control_step;
   for (const auto& f : csv_rows(r.uv_paths, 6, path + ": uv_paths.csv")) {
@@ -333,13 +326,7 @@ void draw_pictures(const ReplayOptions& o, const Recording& r) {
     renderer.draw(run, run.states(), frame);
     video->add(frame);
     if (o.progress && (k % 10 == 0 || k == run.steps())) {
-      const double elapsed =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-      char text[160];
-      std::snprintf(text, sizeof text, "replay: video, step %ld/%ld, %.0f s elapsed, ETA %.0f s", k,
-                    run.steps(), elapsed,
-                    elapsed / static_cast<double>(k) * static_cast<double>(run.steps() - k));
-      progress.show(text, k == run.steps());
+      progress.show_steps("replay: video", k, run.steps(), started);
     }
   }
   if (snapshot) {

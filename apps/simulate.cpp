@@ -208,17 +208,7 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
   long step = 0;
   // A video takes long (a frame per control step): a progress line says how long.
   ProgressLine progress;
-  const auto show_progress = [&](bool last) {
-    const double elapsed =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-    char text[160];
-    std::snprintf(text, sizeof text, "simulate: video, step %ld/%ld, %.0f s elapsed, ETA %.0f s",
-                  step, run.steps, elapsed,
-                  step > 0 ? elapsed / static_cast<double>(step) *
-                                 static_cast<double>(std::max(0L, run.steps - step))
-                           : 0.0);
-    progress.show(text, last);
-  };
+
   const auto record = recording ? recording_observer(*recording, *run.sim) : nullptr;
   const auto observer = [&](const automode::SwarmSimulation& sim, const std::vector<int>& states,
                             double score) {
@@ -228,7 +218,9 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
     if (video) {
       renderer->draw(sim, states, frame);
       video->add(frame);
-      if (o.progress && step % 10 == 0) show_progress(false);
+      if (o.progress && step % 10 == 0 && step < run.steps) {
+        progress.show_steps("simulate: video", step, run.steps, started);
+      }
     }
     if (!o.camera_dump.empty() && step % o.camera_every == 0) {
       physics->swarm().render_camera(o.camera_robot, camera_image);
@@ -287,7 +279,7 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
     events_file->stream() << provenance << events_csv(models, run.events.event_time, block);
   }
   if (video) {
-    if (o.progress) show_progress(true);
+    if (o.progress) progress.show_steps("simulate: video", step, run.steps, started);
     video->finish();
   }
   if (trace) trace->commit();

@@ -49,14 +49,7 @@ Swarm::Swarm(const world::PhysicsModel& physics, const world::ArenaModel& arena,
   for (auto& r : robots_) r->sense();
 
   if (optics.uv && world_->floor_field()) {
-    optics::RobotOccluder occluder;
-    occluder.body_radius = robot.body_radius;
-    occluder.body_bottom = robot.clearance;
-    occluder.body_top = robot.clearance + robot.body_height;
-    occluder.wheel_radius = robot.wheel_radius;
-    occluder.wheel_separation = robot.wheel_separation;
-    occluder.wheel_width = 0.0;  // discs in their mid-planes: the O-ring tyres are thin
-    footprint_ = std::make_unique<optics::UvFootprint>(*optics.uv, occluder,
+    footprint_ = std::make_unique<optics::UvFootprint>(*optics.uv, footprint_occluder(robot),
                                                        physics.floor_cell_size);
     grid_ = optics::FloorGrid::of(*world_->floor_field());
   }
@@ -121,14 +114,21 @@ optics::UvMode optics_mode(UvMode m) { return m; }
 
 std::optional<optics::BlobColour> blob_colour(world::LedColour c) {
   switch (c) {
-    case world::LedColour::kRed: return optics::BlobColour::kRed;
-    case world::LedColour::kGreen: return optics::BlobColour::kGreen;
-    case world::LedColour::kBlue: return optics::BlobColour::kBlue;
-    case world::LedColour::kCyan: return optics::BlobColour::kCyan;
-    case world::LedColour::kYellow: return optics::BlobColour::kYellow;
-    case world::LedColour::kMagenta: return optics::BlobColour::kMagenta;
+    case world::LedColour::kRed:
+      return optics::BlobColour::kRed;
+    case world::LedColour::kGreen:
+      return optics::BlobColour::kGreen;
+    case world::LedColour::kBlue:
+      return optics::BlobColour::kBlue;
+    case world::LedColour::kCyan:
+      return optics::BlobColour::kCyan;
+    case world::LedColour::kYellow:
+      return optics::BlobColour::kYellow;
+    case world::LedColour::kMagenta:
+      return optics::BlobColour::kMagenta;
     case world::LedColour::kOff:
-    case world::LedColour::kWhite: return std::nullopt;
+    case world::LedColour::kWhite:
+      return std::nullopt;
   }
   return std::nullopt;
 }
@@ -139,6 +139,17 @@ double seconds_since(Clock::time_point t0) {
 }
 
 }  // namespace
+
+optics::RobotOccluder footprint_occluder(const EpuckModel& robot) {
+  optics::RobotOccluder occluder;
+  occluder.body_radius = robot.body_radius;
+  occluder.body_bottom = robot.clearance;
+  occluder.body_top = robot.clearance + robot.body_height;
+  occluder.wheel_radius = robot.wheel_radius;
+  occluder.wheel_separation = robot.wheel_separation;
+  occluder.wheel_width = 0.0;  // discs in their mid-planes: the O-ring tyres are thin
+  return occluder;
+}
 
 void Swarm::lay_uv(double dt) {
   for (std::size_t i = 0; i < robots_.size(); ++i) {
@@ -183,14 +194,15 @@ void Swarm::render_camera(int i, cv::Mat& image) {
   scene.boxes = scene_boxes_;
   scene.cylinders = others_;
   scene.floor = mirrored_view_ ? static_cast<const optics::FloorAppearance*>(mirrored_view_.get())
-                : floor_view_   ? static_cast<const optics::FloorAppearance*>(floor_view_.get())
-                                : plain_floor_view_.get();
+                : floor_view_  ? static_cast<const optics::FloorAppearance*>(floor_view_.get())
+                               : plain_floor_view_.get();
   const Pose3 p = robots_[static_cast<std::size_t>(i)]->pose();
   const optics::ViewerPose viewer{p.x, p.y, p.yaw};
   if (noise_) {
     // The frame's own stream: robot i's camera seed mixed with the step count.
-    core::RandomStream noise(core::splitmix64(camera_seed_[static_cast<std::size_t>(i)] ^
-                                              core::splitmix64(static_cast<std::uint64_t>(steps_))));
+    core::RandomStream noise(
+        core::splitmix64(camera_seed_[static_cast<std::size_t>(i)] ^
+                         core::splitmix64(static_cast<std::uint64_t>(steps_))));
     camera_->render(scene, viewer, image, noise);
   } else {
     camera_->render(scene, viewer, image);

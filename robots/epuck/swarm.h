@@ -3,10 +3,9 @@
 // sub-steps, sensing. Controllers are callbacks so that this layer knows nothing of automode.
 #include <functional>
 #include <memory>
+#include <opencv2/core.hpp>
 #include <optional>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 #include "optics/camera_floor.h"
 #include "optics/camera_render.h"
@@ -45,13 +44,15 @@ struct SwarmOptics {
 /// the start of the step, seconds.
 using ControlFn = std::function<void(Epuck& robot, double t)>;
 
+/// The robot's body and wheels as the UV footprint's rays meet them (optics/uv_footprint.h).
+optics::RobotOccluder footprint_occluder(const EpuckModel& robot);
+
 class Swarm {
  public:
   /// `floor`: the photochromic coating (nullptr: the floor never colours).
-  Swarm(const world::PhysicsModel& physics, const world::ArenaModel& arena,
-        const EpuckModel& robot, const world::StartRegion& start, const SwarmSetup& setup,
-        const photochromic::PhotochromicMaterial* floor = nullptr,
-        const SwarmOptics& optics = {});
+  Swarm(const world::PhysicsModel& physics, const world::ArenaModel& arena, const EpuckModel& robot,
+        const world::StartRegion& start, const SwarmSetup& setup,
+        const photochromic::PhotochromicMaterial* floor = nullptr, const SwarmOptics& optics = {});
 
   world::World& world() { return *world_; }
   const world::World& world() const { return *world_; }
@@ -122,14 +123,14 @@ class Swarm {
   const optics::CameraModel* camera_model_ = nullptr;
   std::unique_ptr<optics::OmniCamera> camera_;
   std::unique_ptr<optics::BlobDetector> detector_;
-  std::unique_ptr<optics::PhotochromicFloor> floor_view_;            // huge floors
+  std::unique_ptr<optics::PhotochromicFloor> floor_view_;             // huge floors
   std::unique_ptr<optics::MirroredPhotochromicFloor> mirrored_view_;  // arenas
   std::unique_ptr<optics::FunctionFloor> plain_floor_view_;
   std::vector<optics::SceneBox> scene_boxes_;
   std::vector<optics::SceneCylinder> scene_robots_;
   std::vector<optics::SceneCylinder> others_;
   std::vector<std::uint64_t> camera_seed_;  // per robot: the seed its frames' streams derive from
-  std::vector<char> perceived_;              // per robot: blobs of the current step are ready
+  std::vector<char> perceived_;             // per robot: blobs of the current step are ready
   long frames_perceived_ = 0;
   cv::Mat image_;
   bool cameras_on_ = false;
