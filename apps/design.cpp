@@ -32,31 +32,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Paths in design.json are absolute, so that --resume finds the same files from any folder.
-std::string absolute_path(const std::string& p) {
-  if (p.empty()) return p;
-  std::error_code ec;
-  const auto a = fs::absolute(p, ec);
-  return (ec ? fs::path(p) : a).lexically_normal().string();
-}
-
-// A mission or profile given as a file (not a name) is recorded as an absolute path.
-std::string normalised_mission(const std::string& m) {
-  return m.find('/') != std::string::npos || m.ends_with(".xml") ? absolute_path(m) : m;
-}
-std::string normalised_profile(const std::string& p) {
-  return p == "physics" || p == "abstract" ? p : absolute_path(p);
-}
-
-void normalise_sources(ModelSources& s) {
-  s.models_dir = absolute_path(s.models_dir.string());
-  s.robot_file = absolute_path(s.robot_file.string());
-  s.physics_file = absolute_path(s.physics_file.string());
-  s.material_file = absolute_path(s.material_file.string());
-  s.mission = normalised_mission(s.mission);
-  s.profile = normalised_profile(s.profile);
-}
-
 nlohmann::json options_json(const DesignOptions& o, const ModelSet& models) {
   nlohmann::json j;
   j["method"] = o.method;
@@ -375,7 +350,7 @@ void DesignRun::prepare_folder() {
     }
     return;
   }
-  normalise_sources(o_.sources);
+  o_.sources = with_absolute_paths(o_.sources);
   std::error_code ec;
   fs::create_directories(o_.out, ec);
   if (ec || !fs::is_directory(o_.out)) {

@@ -191,13 +191,7 @@ nlohmann::json recording_header(const ModelSet& models, const ModelSources& sour
                                 const RunSetup& setup, const PreparedRun& run,
                                 const ControllerChoice& c, const automode::RunResult& result,
                                 const std::string& provenance) {
-  const auto absolute = [](const std::string& p) {
-    return p.empty() ? p : std::filesystem::absolute(p).lexically_normal().string();
-  };
-  const auto absolute_if_file = [&](const std::string& p) {
-    std::error_code ec;
-    return std::filesystem::is_regular_file(p, ec) ? absolute(p) : p;
-  };
+  const ModelSources s = with_absolute_paths(sources);
   nlohmann::json header = {
       {"mission", models.scenario.name},
       {"profile", run.profile},
@@ -216,12 +210,12 @@ nlohmann::json recording_header(const ModelSet& models, const ModelSources& sour
       // What replay needs to draw the run: the model files as given (checked against
       // model_hash) and each robot's radius as drawn.
       {"sources",
-       {{"models_dir", absolute(sources.models_dir.string())},
-        {"mission", absolute_if_file(sources.mission)},
-        {"profile", absolute_if_file(sources.profile)},
-        {"robot_file", absolute(sources.robot_file.string())},
-        {"physics_file", absolute(sources.physics_file.string())},
-        {"material_file", absolute(sources.material_file.string())},
+       {{"models_dir", s.models_dir.string()},
+        {"mission", s.mission},
+        {"profile", s.profile},
+        {"robot_file", s.robot_file.string()},
+        {"physics_file", s.physics_file.string()},
+        {"material_file", s.material_file.string()},
         {"overrides", sources.overrides},
         {"robot_overrides", sources.robot_overrides}}},
       {"radii", nlohmann::json::array()}};

@@ -1,12 +1,11 @@
 #include "sim/model_set.h"
 
 #include <algorithm>
-#include "core/format.h"
-
 #include <cstdio>
 #include <sstream>
 
 #include "core/error.h"
+#include "core/format.h"
 #include "core/random.h"
 
 namespace habanero::app {
@@ -48,7 +47,8 @@ void apply_overrides(std::vector<core::ModelDocument*> docs,
     const std::string& o = overrides[i];
     const auto eq = o.find('=');
     if (eq == std::string::npos || eq == 0) {
-      throw core::UsageError("--set '" + o + "': expected PATH=VALUE, e.g. epuck.wheels.radius=0.0205");
+      throw core::UsageError("--set '" + o +
+                             "': expected PATH=VALUE, e.g. epuck.wheels.radius=0.0205");
     }
     const std::string path = o.substr(0, eq);
     const std::string value = o.substr(eq + 1);
@@ -63,9 +63,10 @@ void apply_overrides(std::vector<core::ModelDocument*> docs,
       if (dot == std::string::npos) {
         throw core::UsageError("--set " + o + ": unknown path: expected ROOT.ELEMENT.ATTRIBUTE");
       }
-      throw core::UsageError("--set " + o + ": unknown path: '" + path.substr(0, dot) +
-                             "' is not a model (one of: physics, epuck, material, uv_module, camera, "
-                             "profile, mission, arena)");
+      throw core::UsageError(
+          "--set " + o + ": unknown path: '" + path.substr(0, dot) +
+          "' is not a model (one of: physics, epuck, material, uv_module, camera, "
+          "profile, mission, arena)");
     }
   }
 }
@@ -76,7 +77,8 @@ ProfileKind profile_kind(const core::ModelDocument& doc) {
   if (doc.root_name() != "profile" || (k != "physics" && k != "abstract")) {
     throw core::ModelError(doc.file() + ":" + std::to_string(doc.root()->GetLineNum()) +
                            ": a profile is <profile kind=\"physics|abstract\">, found <" +
-                           doc.root_name() + (kind ? " kind=\"" + core::printable(k) + "\"" : "") + ">");
+                           doc.root_name() + (kind ? " kind=\"" + core::printable(k) + "\"" : "") +
+                           ">");
   }
   return k == "abstract" ? ProfileKind::kAbstract : ProfileKind::kPhysics;
 }
@@ -121,6 +123,31 @@ void check_abstract_ranges(const core::ModelDocument& doc) {
 
 }  // namespace
 
+std::string absolute_path(const std::string& p) {
+  if (p.empty()) return p;
+  std::error_code ec;
+  const auto a = std::filesystem::absolute(p, ec);
+  return (ec ? std::filesystem::path(p) : a).lexically_normal().string();
+}
+
+std::string normalised_mission(const std::string& m) {
+  return m.find('/') != std::string::npos || m.ends_with(".xml") ? absolute_path(m) : m;
+}
+
+std::string normalised_profile(const std::string& p) {
+  return p == "physics" || p == "abstract" ? p : absolute_path(p);
+}
+
+ModelSources with_absolute_paths(ModelSources s) {
+  s.models_dir = absolute_path(s.models_dir.string());
+  s.robot_file = absolute_path(s.robot_file.string());
+  s.physics_file = absolute_path(s.physics_file.string());
+  s.material_file = absolute_path(s.material_file.string());
+  s.mission = normalised_mission(s.mission);
+  s.profile = normalised_profile(s.profile);
+  return s;
+}
+
 const char* profile_name(ProfileKind kind) {
   return kind == ProfileKind::kAbstract ? "abstract" : "physics";
 }
@@ -160,10 +187,9 @@ ModelSet load_model_set(const ModelSources& sources) {
   }
 
   ModelSet set;
-  for (const auto& f : {physics_file, robot_file, material_file,
-                        sources.models_dir / "optics" / "uv-ring.xml",
-                        sources.models_dir / "optics" / "camera.xml", profile_file,
-                        mission_file}) {
+  for (const auto& f :
+       {physics_file, robot_file, material_file, sources.models_dir / "optics" / "uv-ring.xml",
+        sources.models_dir / "optics" / "camera.xml", profile_file, mission_file}) {
     set.documents.push_back(core::ModelDocument::load_file(f));
   }
   enum { kPhysics, kRobot, kMaterial, kUv, kCamera, kProfile, kMission, kArena };
@@ -191,7 +217,8 @@ ModelSet load_model_set(const ModelSources& sources) {
     // Drawn per robot (apps/model_draws.h): the robot model with each robot's overrides. One
     // working copy takes each robot's values in turn (every robot overrides the same
     // parameters), so the document is parsed once, not once per robot.
-    auto doc = core::ModelDocument::parse(set.documents[kRobot].text(), set.documents[kRobot].file());
+    auto doc =
+        core::ModelDocument::parse(set.documents[kRobot].text(), set.documents[kRobot].file());
     for (const auto& list : sources.robot_overrides) {
       std::vector<bool> each(list.size(), false);
       apply_overrides({&doc}, list, true, each);
@@ -272,9 +299,8 @@ ModelSet load_model_set(const ModelSources& sources) {
     h = core::fnv1a64(canonical, h);
     std::error_code ec;
     auto file = std::filesystem::absolute(d.file(), ec);
-    set.files.push_back({d.root_name(), (ec ? std::filesystem::path(d.file()) : file)
-                                            .lexically_normal()
-                                            .string(),
+    set.files.push_back({d.root_name(),
+                         (ec ? std::filesystem::path(d.file()) : file).lexically_normal().string(),
                          hex(core::fnv1a64(canonical))});
   }
   // The per-robot models after the others (a folder without them hashes as before).
@@ -282,9 +308,8 @@ ModelSet load_model_set(const ModelSources& sources) {
     h = core::fnv1a64(canonical, h);
     std::error_code ec;
     auto file = std::filesystem::absolute(name, ec);
-    set.files.push_back({"epuck", (ec ? std::filesystem::path(name) : file)
-                                      .lexically_normal()
-                                      .string(),
+    set.files.push_back({"epuck",
+                         (ec ? std::filesystem::path(name) : file).lexically_normal().string(),
                          hex(core::fnv1a64(canonical))});
   }
   set.hash = hex(h);

@@ -6,12 +6,12 @@
 #include <vector>
 
 #include "core/model.h"
-#include "sim/abstract_sim.h"
 #include "missions/mission.h"
 #include "optics/camera_model.h"
 #include "optics/uv_module.h"
 #include "photochromic/material.h"
 #include "robots/epuck/epuck_model.h"
+#include "sim/abstract_sim.h"
 #include "world/arena.h"
 #include "world/physics_model.h"
 #include "world/scenario.h"
@@ -36,6 +36,16 @@ struct ModelSources {
   /// per-robot models (ModelSet::robot_models), the robot model with the robot's overrides.
   std::vector<std::vector<std::string>> robot_overrides;
 };
+
+/// `p` absolute and normal ("" stays ""): recorded paths (design.json, recordings) find the same
+/// files from any folder.
+std::string absolute_path(const std::string& p);
+/// A mission or profile given as a file (a path with '/' or ending in .xml; a profile other than
+/// the names physics and abstract) as an absolute path; a name as it is.
+std::string normalised_mission(const std::string& mission);
+std::string normalised_profile(const std::string& profile);
+/// `sources` with every folder and file absolute (mission and profile as above).
+ModelSources with_absolute_paths(ModelSources sources);
 
 /// One model document a run uses: its kind (root element), its file and the hash of its
 /// resolved content (FNV-1a 64 of the canonical form after --set, hex).
