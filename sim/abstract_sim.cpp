@@ -233,6 +233,7 @@ AbstractSimulation::AbstractSimulation(const AbstractProfile& profile,
   const double cells_across = 2 * profile_.camera_range / profile_.pheromone_pitch + 2;
   const auto max_blobs = static_cast<std::size_t>(cells_across * cells_across) + leds_.size();
   for (auto& r : robots_) r.blobs.reserve(max_blobs);
+  blobs_stale_.assign(robots_.size(), 1);
   near_robots_.reserve(robots_.size());
   contact_pairs_.reserve(robots_.size() * (robots_.size() - 1) / 2);
   contact_statics_.reserve(robots_.size() * (boxes_.size() + arena_.cylinders.size()));
@@ -511,7 +512,6 @@ void AbstractSimulation::stamp_pheromone() {
 void AbstractSimulation::sense(int i) {
   sense_proximity(i);
   sense_ground(robots_[static_cast<std::size_t>(i)]);
-  blobs_stale_.resize(robots_.size(), 1);
   blobs_stale_[static_cast<std::size_t>(i)] = 1;  // made by read() when asked for
 }
 
