@@ -571,6 +571,17 @@ std::string DesignRun::run_habanero(DesignOutcome& out) {
        << automode::to_fsm_string(space_, c.configuration) << "\"\n";
   }
   write_text(o_.out / "candidates.csv", ca.str());
+  // The last race's elites, best first (what `habanero serve` offers beside the best).
+  std::ostringstream el;
+  el << "rank,id,fsm\n";
+  for (std::size_t k = 0; k < result.elite_ids.size(); ++k) {
+    for (const auto& c : result.candidates) {
+      if (c.id != result.elite_ids[k]) continue;
+      el << k + 1 << ',' << c.id << ",\"" << automode::to_fsm_string(space_, c.configuration)
+         << "\"\n";
+    }
+  }
+  write_text(o_.out / "elites.csv", el.str());
   out.report = result.full_report();
   std::ostringstream ev;
   ev << "iteration,config_id,instance,instance_seed,cost\n";

@@ -133,7 +133,8 @@ TEST(DesignResume, ReplaysEveryJournalRowAndSimulatesOnlyTheRest) {
   for (const auto& row : rows) keys.insert(row.substr(0, row.rfind(',')));
   EXPECT_EQ(static_cast<long>(keys.size()), total) << "an evaluation is in the journal twice";
   // And the design is the uninterrupted one, bit for bit.
-  for (const char* f : {"evaluations.csv", "best.txt", "iterations.csv", "candidates.csv"}) {
+  for (const char* f :
+       {"evaluations.csv", "best.txt", "iterations.csv", "candidates.csv", "elites.csv"}) {
     EXPECT_EQ(slurp(whole / f), slurp(cut / f)) << f;
   }
 }
