@@ -339,7 +339,126 @@ void draw_pictures(const ReplayOptions& o, const Recording& r) {
   if (snapshot) snapshot->commit();
 }
 
+std::string base64(const std::vector<unsigned char>& bytes) {
+  static constexpr char kDigits[] =
+      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((bytes.size() + 2) / 3 * 4);
+  for (std::size_t k = 0; k < bytes.size(); k += 3) {
+    const std::uint32_t n = (static_cast<std::uint32_t>(bytes[k]) << 16) |
+                            (k + 1 < bytes.size() ? bytes[k + 1] << 8 : 0) |
+                            (k + 2 < bytes.size() ? bytes[k + 2] : 0);
+    out += kDigits[(n >> 18) & 63];
+    out += kDigits[(n >> 12) & 63];
+    out += k + 1 < bytes.size() ? kDigits[(n >> 6) & 63] : '=';
+    out += k + 2 < bytes.size() ? kDigits[n & 63] : '=';
+  }
+  return out;
+}
+
+// A value the viewer draws, rounded to 0.1 mm or 0.1 mrad: the JSON text stays short.
+double rounded(double v) { return std::round(v * 1e4) / 1e4; }
+
+// The floor pictures of the run: the floor rebuilt step by step, a picture every
+// `frame_every` steps (row 0 at the largest y, as the top-down renderer draws it).
+nlohmann::json floor_frames(const Recording& r, const ModelSet& models, const std::string& path,
+                            const ViewerOptions& o) {
+  RecordedRun run(r, models, path);
+  const auto& a = run.arena();
+  const double w = a.floor_x_max - a.floor_x_min, h = a.floor_y_max - a.floor_y_min;
+  const double pixel = std::max(w, h) / std::max(1, o.max_pixels);
+  const int cols = std::max(1, static_cast<int>(std::ceil(w / pixel)));
+  const int rows = std::max(1, static_cast<int>(std::ceil(h / pixel)));
+  nlohmann::json floor = {{"x_min", a.floor_x_min}, {"y_max", a.floor_y_min + rows * pixel},
+                          {"pixel", pixel},         {"width", cols},
+                          {"height", rows},         {"frames", nlohmann::json::array()}};
+  cv::Mat image(rows, cols, CV_8UC3);
+  const auto picture = [&] {
+    for (int row = 0; row < rows; ++row) {
+      auto* out = image.ptr<cv::Vec3b>(row);
+      for (int col = 0; col < cols; ++col) {
+        const Eigen::Vector2d p(a.floor_x_min + (col + 0.5) * pixel,
+                                a.floor_y_min + (rows - row - 0.5) * pixel);
+        const Eigen::Vector3d rgb = run.floor_rgb(p).cwiseMin(1.0).cwiseMax(0.0);
+        out[col] = cv::Vec3b(cv::saturate_cast<uchar>(rgb.z() * 255),
+                             cv::saturate_cast<uchar>(rgb.y() * 255),
+                             cv::saturate_cast<uchar>(rgb.x() * 255));
+      }
+    }
+    floor["frames"].push_back({{"t", rounded(run.time())}, {"png", base64(encode_png(image))}});
+  };
+  picture();
+  const long every = std::max(1L, o.frame_every);
+  for (long k = 1; k <= run.steps(); ++k) {
+    run.advance();
+    if (k % every == 0 || k == run.steps()) picture();
+  }
+  return floor;
+}
+
 }  // namespace
+
+nlohmann::json viewer_json(const std::string& path, const ViewerOptions& o) {
+  const Recording r = read_recording(path);
+  nlohmann::json j;
+  j["header"] = r.header;
+  for (const char* key : {"sources", "provenance"}) j["header"].erase(key);
+  const int robots = r.header.value("robots", 0);
+  const long steps = r.header.value("steps", 0L);
+  if (robots < 1 || steps < 0) {
+    throw core::UsageError(path + ": recording.json: robots or steps missing");
+  }
+  const auto rows = csv_rows(r.steps, 12, path + ": steps.csv");
+  if (rows.size() != static_cast<std::size_t>((steps + 1) * robots)) {
+    throw core::UsageError(path + ": steps.csv has " + std::to_string(rows.size()) + " rows, " +
+                           std::to_string((steps + 1) * robots) + " expected");
+  }
+  nlohmann::json t = nlohmann::json::array();
+  std::vector<nlohmann::json> x(robots), y(robots), yaw(robots), state(robots), uv(robots);
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const auto& f = rows[k];
+    const std::string where = path + ": steps.csv:" + std::to_string(k + 2);
+    const auto i = k % static_cast<std::size_t>(robots);
+    if (i == 0) t.push_back(number(f[0], where));
+    x[i].push_back(rounded(number(f[2], where)));
+    y[i].push_back(rounded(number(f[3], where)));
+    yaw[i].push_back(rounded(number(f[5], where)));
+    state[i].push_back(f[10].empty() ? -1 : static_cast<int>(number(f[10], where)));
+    uv[i].push_back(static_cast<int>(number(f[11], where)));
+  }
+  j["t"] = std::move(t);
+  j["robots"] = nlohmann::json::array();
+  for (int i = 0; i < robots; ++i) {
+    j["robots"].push_back({{"x", std::move(x[i])},
+                           {"y", std::move(y[i])},
+                           {"yaw", std::move(yaw[i])},
+                           {"state", std::move(state[i])},
+                           {"uv", std::move(uv[i])}});
+  }
+  j["lights"] = nlohmann::json::array();
+  for (const auto& f : csv_rows(r.lights, 4, path + ": lights.csv")) {
+    j["lights"].push_back({{"t", number(f[0], path + ": lights.csv")},
+                           {"block", static_cast<int>(number(f[1], path + ": lights.csv"))},
+                           {"colour", std::string(f.back())}});
+  }
+  nlohmann::json st = nlohmann::json::array(), sv = nlohmann::json::array();
+  for (const auto& f : csv_rows(r.score, 2, path + ": score.csv")) {
+    st.push_back(number(f[0], path + ": score.csv"));
+    sv.push_back(number(f[1], path + ": score.csv"));
+  }
+  j["score"] = {{"t", std::move(st)}, {"value", std::move(sv)}};
+  try {
+    const ModelSet models = recorded_models(r, path);
+    j["floor"] = floor_frames(r, models, path, o);
+  } catch (const core::UsageError& e) {
+    j["floor"] = nullptr;
+    j["floor_note"] = e.what();
+  } catch (const core::ModelError& e) {
+    j["floor"] = nullptr;
+    j["floor_note"] = path + ": the run's model files cannot be loaded: " + e.what();
+  }
+  return j;
+}
 
 nlohmann::json run_replay(const ReplayOptions& o) {
   // Outputs are opened first, so a path that cannot be written fails before any work.

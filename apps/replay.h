@@ -17,6 +17,21 @@ struct ReplayOptions {
   bool progress = true;
 };
 
+/// What the browser viewer (`habanero serve`) draws of a recording.
+struct ViewerOptions {
+  /// A floor picture every this many control steps (and at the end).
+  long frame_every = 10;
+  /// The floor pictures' longer side, pixels.
+  int max_pixels = 320;
+};
+
+/// The recording as the viewer reads it (docs/serve.md): the header (without the sources'
+/// paths), per robot its x, y, yaw, FSM state and UV module at every step, the lights, the
+/// score over time and the floor as PNG pictures (base64) rebuilt as replay rebuilds it. When
+/// the run's model files changed, the floor is left out and `floor_note` says why. Throws
+/// core::UsageError on a damaged recording.
+nlohmann::json viewer_json(const std::string& recording, const ViewerOptions& options = {});
+
 /// Reads the recording and writes what was asked; returns a summary (mission, profile, seed,
 /// robots, steps, score, format version). Throws core::UsageError on a damaged recording.
 nlohmann::json run_replay(const ReplayOptions& options);
