@@ -31,8 +31,21 @@ target_compile_definitions(habanero_app PRIVATE
   HABANERO_MEDIA_PLUGIN="$<TARGET_FILE:habanero_media>")
 add_dependencies(habanero_app habanero_media)
 
+# `habanero serve`: the web server and the browser viewer's files, built into it.
+set(web_files index.html app.js style.css)
+list(TRANSFORM web_files PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/web/ OUTPUT_VARIABLE web_paths)
+add_custom_command(
+  OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp
+  COMMAND ${CMAKE_COMMAND} -DDIR=${CMAKE_CURRENT_SOURCE_DIR}/web
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp -DFILES=index.html,app.js,style.css
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/web/embed.cmake
+  DEPENDS ${web_paths} ${CMAKE_CURRENT_SOURCE_DIR}/web/embed.cmake
+  COMMENT "Building the browser viewer's files into habanero serve")
+add_library(habanero_serve STATIC serve.cpp ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp)
+target_link_libraries(habanero_serve PUBLIC habanero_app PRIVATE PkgConfig::HTTPLIB Threads::Threads)
+
 add_executable(habanero main.cpp cli.cpp commands.cpp)
-target_link_libraries(habanero PRIVATE habanero_app CLI11::CLI11)
+target_link_libraries(habanero PRIVATE habanero_app habanero_serve CLI11::CLI11)
 
 # `habanero calibrate` runs this program (Ceres and OpenCV's codecs stay out of `habanero`).
 add_executable(habanero-calibrate calibrate_main.cpp)

@@ -20,6 +20,8 @@ packages=(
   openmpi-bin libopenmpi-dev  # MPI evaluation backend
   pybind11-dev python3-dev python3-numpy python3-pytest  # the Python binding and its tests
   python3-matplotlib  # the README's Python example plots a trajectory
+  libcpp-httplib-dev  # habanero serve (the browser viewer's local web server)
+  chromium fonts-dejavu-core  # the viewer's tests drive headless Chromium
 )
 
 missing=()

@@ -120,6 +120,18 @@ add_test(NAME Docs.CitationsResolveInTheRepository
          COMMAND ${HABANERO_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_citations.py
                  ${PROJECT_SOURCE_DIR})
 set_tests_properties(Docs.CitationsResolveInTheRepository PROPERTIES LABELS "docs" TIMEOUT 60)
+# habanero serve: its HTTP API in process, and the page driven by headless Chromium (skipped,
+# exit 77, where no Chromium is installed; .ci/run installs it). Screenshots are kept in
+# test-artifacts/viewer of the build folder.
+habanero_test(test_serve SOURCES apps/test_serve.cpp LIBS habanero_serve PkgConfig::HTTPLIB
+              LABELS "cli;serve")
+target_compile_definitions(test_serve PRIVATE HABANERO_BINARY="$<TARGET_FILE:habanero>")
+add_test(NAME Viewer.BrowserEditsRunsAndReplays
+         COMMAND ${HABANERO_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/browser/test_viewer.py
+                 --habanero $<TARGET_FILE:habanero>
+                 --artifacts ${PROJECT_BINARY_DIR}/test-artifacts/viewer)
+set_tests_properties(Viewer.BrowserEditsRunsAndReplays PROPERTIES LABELS "serve;browser"
+                     TIMEOUT ${T300} SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 add_subdirectory(calibration)
 # The seeded mutation fuzzer (docs/fuzzing.md): a brief run of each target with a fixed seed.
 add_executable(habanero-fuzz fuzz/fuzz.cpp)
