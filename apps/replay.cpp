@@ -388,7 +388,9 @@ nlohmann::json floor_frames(const Recording& r, const ModelSet& models, const st
     floor["frames"].push_back({{"t", rounded(run.time())}, {"png", base64(encode_png(image))}});
   };
   picture();
-  const long every = std::max(1L, o.frame_every);
+  const long second = std::max(1L, std::lround(1.0 / models.physics.control_step));
+  const long every = o.frame_every > 0 ? o.frame_every
+                                       : std::max(second, (run.steps() + 89) / 90);
   for (long k = 1; k <= run.steps(); ++k) {
     run.advance();
     if (k % every == 0 || k == run.steps()) picture();

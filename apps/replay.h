@@ -19,8 +19,9 @@ struct ReplayOptions {
 
 /// What the browser viewer (`habanero serve`) draws of a recording.
 struct ViewerOptions {
-  /// A floor picture every this many control steps (and at the end).
-  long frame_every = 10;
+  /// A floor picture every this many control steps (and at the end); 0: every second, or
+  /// fewer for long runs (at most about 90 pictures: a 180 s run's take 8 MB as base64).
+  long frame_every = 0;
   /// The floor pictures' longer side, pixels.
   int max_pixels = 320;
 };
