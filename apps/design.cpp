@@ -322,10 +322,11 @@ DesignRun::DesignRun(const DesignOptions& given) : o_(given) {
   if (o_.out.empty()) throw core::UsageError("--out: a folder is required");
   journal_path_ = o_.out / "journal.csv";
   json_path_ = o_.out / "design.json";
+  // Every check before the folder and design.json are made: a refused design leaves nothing.
   prepare_folder();
+  check_method_and_budget();
   draws_ = std::make_unique<ModelDraws>(o_.sources, o_.perturb, o_.perturb_seed, o_.run.robots);
   check_models_and_record_options();
-  check_method_and_budget();
   open_journal();
   started_ = std::chrono::steady_clock::now();
   jobs_ = o_.jobs;
@@ -352,9 +353,8 @@ void DesignRun::prepare_folder() {
   }
   o_.sources = with_absolute_paths(o_.sources);
   std::error_code ec;
-  fs::create_directories(o_.out, ec);
-  if (ec || !fs::is_directory(o_.out)) {
-    throw core::UsageError("--out: cannot create folder '" + o_.out.string() + "'");
+  if (fs::exists(o_.out, ec) && !fs::is_directory(o_.out, ec)) {
+    throw core::UsageError("--out: '" + o_.out.string() + "' is a file, not a folder");
   }
   if (fs::exists(journal_path_)) {
     throw core::UsageError("--out: '" + o_.out.string() +
@@ -374,6 +374,11 @@ void DesignRun::check_models_and_record_options() {
                              o_.recorded_perturb_hash + " (restore it, or start a new design)");
     }
   } else {
+    std::error_code ec;
+    fs::create_directories(o_.out, ec);
+    if (ec || !fs::is_directory(o_.out)) {
+      throw core::UsageError("--out: cannot create folder '" + o_.out.string() + "'");
+    }
     const std::string json_text = options_json(o_, models).dump(2) + "\n";
     write_text(json_path_, json_text);
     json_hash_ = content_hash(json_text);

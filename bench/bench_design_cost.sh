@@ -20,7 +20,7 @@ for mission in aggregation decision-making rendezvous-point stop; do
   out="$work/$mission"
   /usr/bin/time -f "%U %S %e" -o "$work/time" \
     "$bin" design --mission "$mission" --profile "$profile" --budget "$budget" --seed 1 -j 2 \
-    --quiet --out "$out" > /dev/null
+    --quiet --out "$out" > /dev/null 2> "$work/$mission.log"
   read -r user sys wall < "$work/time"
   runs=$(($(wc -l < "$out/evaluations.csv") - 1))
   cpu=$(echo "$user + $sys" | bc)

@@ -591,6 +591,15 @@ TEST(Hardening, DesignBudgetAndSeedAreCheckedBeforeTheRace) {
                                  "': expected an integer in 0 .. 18446744073709551615"));
   }
   EXPECT_FALSE(fs::exists(dir));
+  // Refused after the flags were read (a budget below irace's minimum, a model override out of
+  // range): no folder, no design.json left behind. design.json was written before these checks.
+  r = run("design --mission stop --budget 300 --out " + dir.string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("below irace's minimum"));
+  EXPECT_FALSE(fs::exists(dir)) << "a refused design left its folder";
+  r = run("design --mission stop --budget 5000 --set epuck.body.mass=200 --out " + dir.string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_FALSE(fs::exists(dir)) << "a design refused for its models left its folder";
 }
 
 TEST(Hardening, IraceSetupWritesAbsolutePathsAndChecksItsBudget) {
