@@ -25,8 +25,8 @@ ModuleOptions read_module_options(const core::ModelNode& profile_root) {
 Eigen::Vector2d proximity_vector(const Rm41Input& in) {
   Eigen::Vector2d v = Eigen::Vector2d::Zero();
   for (int i = 0; i < 8; ++i) {
-    v += in.proximity[i] * Eigen::Vector2d(std::cos(in.proximity_angle[i]),
-                                           std::sin(in.proximity_angle[i]));
+    v += in.proximity[i] *
+         Eigen::Vector2d(std::cos(in.proximity_angle[i]), std::sin(in.proximity_angle[i]));
   }
   const double n = v.norm();
   return n > 1.0 ? Eigen::Vector2d(v / n) : v;
@@ -53,14 +53,13 @@ void wheels_towards(const Eigen::Vector2d& direction, Rm41Output& out) {
 
 namespace {
 bool in_window(const Rm41Blob& b, FieldOfView fov) {
-  if (b.distance < kBlobMinDistance || b.distance > kBlobMaxDistance) return false;
-  return fov == FieldOfView::kOmnidirectional || std::abs(b.angle) <= kFrontFov;
+  return epuck::blob_in_window(b, fov == FieldOfView::kFront);
 }
 }  // namespace
 
 Eigen::Vector2d attraction(const Rm41Input& in, BlobColour colour, FieldOfView fov) {
   Eigen::Vector2d s = Eigen::Vector2d::Zero();
-  for (const auto& b : in.seen_blobs()) {
+  for (const auto& b : in.blobs_for({colour, fov == FieldOfView::kFront, false})) {
     if (b.colour != colour || !in_window(b, fov)) continue;
     const double w = 1.0 / (b.distance * 100.0 + 1.0);
     s += w * Eigen::Vector2d(std::cos(b.angle), std::sin(b.angle));
@@ -69,7 +68,7 @@ Eigen::Vector2d attraction(const Rm41Input& in, BlobColour colour, FieldOfView f
 }
 
 bool sees(const Rm41Input& in, BlobColour colour, FieldOfView fov) {
-  for (const auto& b : in.seen_blobs()) {
+  for (const auto& b : in.blobs_for({colour, fov == FieldOfView::kFront, true})) {
     if (b.colour == colour && in_window(b, fov)) return true;
   }
   return false;
@@ -98,7 +97,8 @@ void Behaviour::step(const Rm41Input& in, core::RandomStream& random, Rm41Output
         const double a = std::atan2(prox.y(), prox.x());
         if (prox.norm() >= 0.1 && a >= -std::numbers::pi / 2 && a <= std::numbers::pi / 2) {
           // Obstacle ahead: turn away from it, without looking again, for U{0..rwm-1} steps.
-          turn_steps_ = static_cast<int>(random.below(static_cast<std::uint64_t>(spec_.random_walk)));
+          turn_steps_ =
+              static_cast<int>(random.below(static_cast<std::uint64_t>(spec_.random_walk)));
           turn_direction_ = a < 0 ? 1 : -1;  // obstacle on the right: turn left
         }
       }
@@ -193,14 +193,26 @@ bool condition_fires(const ConditionSpec& spec, const Rm41Input& in, core::Rando
   if (!random.bernoulli(spec.probability)) return false;
   bool trigger = false;
   switch (spec.id) {
-    case ConditionId::kBlackFloor: trigger = in.ground <= 0.1; break;
-    case ConditionId::kGrayFloor: trigger = in.ground > 0.1 && in.ground < 0.95; break;
-    case ConditionId::kWhiteFloor: trigger = in.ground >= 0.95; break;
+    case ConditionId::kBlackFloor:
+      trigger = in.ground <= 0.1;
+      break;
+    case ConditionId::kGrayFloor:
+      trigger = in.ground > 0.1 && in.ground < 0.95;
+      break;
+    case ConditionId::kWhiteFloor:
+      trigger = in.ground >= 0.95;
+      break;
     case ConditionId::kFixedProbabilityAlt:
-    case ConditionId::kFixedProbability: trigger = true; break;
-    case ConditionId::kColourDetected: trigger = sees(in, blob_colour(spec.colour), spec.fov); break;
+    case ConditionId::kFixedProbability:
+      trigger = true;
+      break;
+    case ConditionId::kColourDetected:
+      trigger = sees(in, blob_colour(spec.colour), spec.fov);
+      break;
     // Magenta in the original too (only the behaviours ask for cyan there).
-    case ConditionId::kPheromoneDetected: trigger = sees(in, BlobColour::kMagenta, spec.fov); break;
+    case ConditionId::kPheromoneDetected:
+      trigger = sees(in, BlobColour::kMagenta, spec.fov);
+      break;
   }
   return trigger;
 }

@@ -234,6 +234,7 @@ AbstractSimulation::AbstractSimulation(const AbstractProfile& profile,
   const auto max_blobs = static_cast<std::size_t>(cells_across * cells_across) + leds_.size();
   for (auto& r : robots_) r.blobs.reserve(max_blobs);
   blobs_stale_.assign(robots_.size(), 1);
+  magenta_stale_.assign(robots_.size(), 1);
   near_robots_.reserve(robots_.size());
   contact_pairs_.reserve(robots_.size() * (robots_.size() - 1) / 2);
   contact_statics_.reserve(robots_.size() * (boxes_.size() + arena_.cylinders.size()));
@@ -262,23 +263,70 @@ const AbstractSimulation::Robot& AbstractSimulation::robot_at(int i) const {
 }
 
 void AbstractSimulation::read(int i, Rm41Input& in, bool blobs) {
-  // Blobs are made when a controller reads them (sense_blobs draws no random numbers and reads
-  // only what no write() changes, so a late sense gives what sensing at the step's end gave).
+  // Blobs are made when a module reads them, and only those it looks at (sense_blobs and the
+  // scans draw no random numbers and read only what no write() changes, so a late sense gives
+  // what sensing at the step's end gave).
   check_index(i);
-  if (blobs && blobs_stale_[static_cast<std::size_t>(i)]) {
-    sense_blobs(i);
-    blobs_stale_[static_cast<std::size_t>(i)] = 0;
-  }
   const Robot& r = robot_at(i);
   in.proximity = r.proximity;
   in.proximity_angle = model_of(r).proximity_angles;
   in.ground = r.ground;
+  in.blobs.clear();
   in.pending = {};
+  in.query_source = {};
   if (blobs) {
-    in.blobs.assign(r.blobs.begin(), r.blobs.end());
-  } else {
-    in.blobs.clear();
+    in.pending = {&AbstractSimulation::fetch_blobs, this, i, time()};
+    in.query_source = {&AbstractSimulation::fetch_query, this, i, time()};
   }
+}
+
+void AbstractSimulation::check_read_time(double read_time) const {
+  if (read_time != time()) {
+    throw std::logic_error(
+        "blobs read after the simulation stepped: they would be of another step");
+  }
+}
+
+void AbstractSimulation::fetch_blobs(void* self, int robot, double read_time,
+                                     std::vector<Rm41Blob>& out) {
+  auto& sim = *static_cast<AbstractSimulation*>(self);
+  sim.check_read_time(read_time);
+  const auto k = static_cast<std::size_t>(robot);
+  if (sim.blobs_stale_[k]) {
+    sim.sense_blobs(robot);
+    sim.blobs_stale_[k] = 0;
+  }
+  const auto& b = sim.robots_[k].blobs;
+  out.assign(b.begin(), b.end());
+}
+
+void AbstractSimulation::fetch_query(void* self, int robot, double read_time,
+                                     const Rm41Input::BlobQuery& query,
+                                     std::vector<Rm41Blob>& out) {
+  auto& sim = *static_cast<AbstractSimulation*>(self);
+  sim.check_read_time(read_time);
+  const auto k = static_cast<std::size_t>(robot);
+  out.clear();
+  if (query.colour != BlobColour::kMagenta) {
+    sim.scan_leds(robot, &query.colour, out);
+    return;
+  }
+  if (!sim.magenta_stale_[k]) {
+    const auto& m = sim.robots_[k].magenta;
+    out.assign(m.begin(), m.end());
+    return;
+  }
+  // A behaviour that follows or flees the trail all around reads every magenta blob: they are
+  // kept for the step's other modules. Other queries make only what they need.
+  if (!query.front_only && !query.first) {
+    auto& m = sim.robots_[k].magenta;
+    m.clear();
+    sim.scan_magenta(robot, nullptr, m);
+    sim.magenta_stale_[k] = 0;
+    out.assign(m.begin(), m.end());
+    return;
+  }
+  sim.scan_magenta(robot, &query, out);
 }
 
 void AbstractSimulation::write(int i, const Rm41Output& out) {
@@ -512,7 +560,8 @@ void AbstractSimulation::stamp_pheromone() {
 void AbstractSimulation::sense(int i) {
   sense_proximity(i);
   sense_ground(robots_[static_cast<std::size_t>(i)]);
-  blobs_stale_[static_cast<std::size_t>(i)] = 1;  // made by read() when asked for
+  blobs_stale_[static_cast<std::size_t>(i)] = 1;  // made when asked for
+  magenta_stale_[static_cast<std::size_t>(i)] = 1;
 }
 
 void AbstractSimulation::sense_proximity(int i) {
@@ -613,18 +662,35 @@ void AbstractSimulation::sense_ground(Robot& r) {
   r.ground = r.ground_filter.add(readings, m.ground_majority, m.ground_black, m.ground_white);
 }
 
+namespace {
+// A blob at offset (dx, dy) (world frame, m) from a robot of heading (cos, sin) = (c, s), d away:
+// its bearing in the robot frame (the offset rotated by -yaw, then one atan2).
+Rm41Blob blob_at(BlobColour colour, double c, double s, double dx, double dy, double d) {
+  double a = std::atan2(-s * dx + c * dy, c * dx + s * dy);
+  if (a <= -kPi) a = kPi;
+  return {colour, a, d};
+}
+}  // namespace
+
 void AbstractSimulation::sense_blobs(int i) {
+  // Every blob: the magenta cells (kept for the step's queries), then the lit LEDs.
   Robot& r = robots_[static_cast<std::size_t>(i)];
-  r.blobs.clear();
+  const auto k = static_cast<std::size_t>(i);
+  if (magenta_stale_[k]) {
+    r.magenta.clear();
+    scan_magenta(i, nullptr, r.magenta);
+    magenta_stale_[k] = 0;
+  }
+  r.blobs.assign(r.magenta.begin(), r.magenta.end());
+  scan_leds(i, nullptr, r.blobs);
+}
+
+void AbstractSimulation::scan_magenta(int i, const Rm41Input::BlobQuery* query,
+                                      std::vector<Rm41Blob>& out) {
+  const Robot& r = robots_[static_cast<std::size_t>(i)];
   const double range = profile_.camera_range;
   const double range2 = range * range;
   const double c = std::cos(r.yaw), s = std::sin(r.yaw);
-  auto add = [&](BlobColour colour, double dx, double dy, double d) {
-    // Bearing in the robot frame: rotate the offset by -yaw, then one atan2.
-    double a = std::atan2(-s * dx + c * dy, c * dx + s * dy);
-    if (a <= -kPi) a = kPi;
-    r.blobs.push_back({colour, a, d});
-  };
   gather_sight_obstacles(i);
   // The squared distance within which no box or cylinder of the sight lists lies (1 nm short
   // of it: a segment that stays inside cannot enter one, whatever the rounding of the tests).
@@ -643,6 +709,14 @@ void AbstractSimulation::sense_blobs(int i) {
   }
   clear = std::max(clear - 1e-9, 0.0);
   const double clear2 = clear * clear;
+  // A query's window, widened by a millionth so that a cell left out is outside it whatever
+  // the rounding of the blob's own distance and atan2: cells nearer than kBlobMinDistance or
+  // farther than kBlobMaxDistance, and with front_only those behind or wider than kFrontFov.
+  const double near2 = std::pow(kBlobMinDistance * (1.0 - 1e-6), 2);
+  const double far2 = std::pow(kBlobMaxDistance * (1.0 + 1e-6), 2);
+  static const double kFrontSlope = std::tan(kFrontFov) * (1.0 + 1e-6);
+  const bool front = query != nullptr && query->front_only;
+  const bool first = query != nullptr && query->first;
 
   // Magenta cells: only the rows and columns of the camera's disc, not the whole grid.
   const double pitch = profile_.pheromone_pitch;
@@ -659,6 +733,13 @@ void AbstractSimulation::sense_blobs(int i) {
       const double dx = grid_.x0 + (ix + 0.5) * pitch - x;
       const double d2 = dx * dx + dy * dy;
       if (d2 > range2) continue;  // rounding at the disc's edge
+      if (query != nullptr) {
+        if (d2 < near2 || d2 > far2) continue;
+        if (front) {
+          const double ahead = c * dx + s * dy, side = -s * dx + c * dy;
+          if (!(ahead > 0.0) || std::abs(side) > ahead * kFrontSlope) continue;
+        }
+      }
       // Floor cells are hidden only by the height test (the plane test never hides them). A
       // cell nearer than every box and cylinder can be hidden by a robot only.
       if (profile_.height_occlusion &&
@@ -666,21 +747,33 @@ void AbstractSimulation::sense_blobs(int i) {
                                 d2 >= clear2)) {
         continue;
       }
-      add(BlobColour::kMagenta, dx, dy, std::sqrt(d2));
+      out.push_back(blob_at(BlobColour::kMagenta, c, s, dx, dy, std::sqrt(d2)));
+      if (first && epuck::blob_in_window(out.back(), front)) return;
     }
   }
+}
 
+void AbstractSimulation::scan_leds(int i, const BlobColour* colour, std::vector<Rm41Blob>& out) {
   // LEDs of lit blocks, unless a robot or another obstacle stands in the line of sight.
+  const Robot& r = robots_[static_cast<std::size_t>(i)];
+  const double range2 = profile_.camera_range * profile_.camera_range;
+  const double c = std::cos(r.yaw), s = std::sin(r.yaw);
+  bool gathered = false;
   for (std::size_t k = 0; k < leds_.size(); ++k) {
     if (!led_lit_[k]) continue;
+    if (colour != nullptr && led_colour_[k] != *colour) continue;
     const Eigen::Vector2d d = leds_[k].position - r.position;
     const double d2 = d.squaredNorm();
     if (d2 > range2) continue;
+    if (!gathered) {
+      gather_sight_obstacles(i);
+      gathered = true;
+    }
     const bool blocked = line_of_sight_blocked(
         r.position, leds_[k].position,
         arena_.boxes[static_cast<std::size_t>(leds_[k].box)].led_height, leds_[k].box);
     if (blocked) continue;
-    add(led_colour_[k], d.x(), d.y(), std::sqrt(d2));
+    out.push_back(blob_at(led_colour_[k], c, s, d.x(), d.y(), std::sqrt(d2)));
   }
 }
 

@@ -142,7 +142,8 @@ class AbstractSimulation : public SwarmSimulation {
     std::array<double, 8> proximity{};
     epuck::GroundFilter ground_filter;
     double ground = 1.0;
-    std::vector<Rm41Blob> blobs;  // reused every step: no allocation once warm
+    std::vector<Rm41Blob> blobs;    // reused every step: no allocation once warm
+    std::vector<Rm41Blob> magenta;  // every magenta blob, when made this step
   };
   /// A box as the 2D geometry needs it.
   struct Box {
@@ -174,6 +175,17 @@ class AbstractSimulation : public SwarmSimulation {
   void sense_proximity(int i);
   void sense_ground(Robot& r);
   void sense_blobs(int i);
+  /// Robot i's magenta blobs after every earlier one of `out`: all of them (query nullptr), or
+  /// at least those `query` needs (Rm41Input::QuerySource), skipping the cells outside its
+  /// window before their occlusion test and, with query->first, stopping at the first in it.
+  void scan_magenta(int i, const Rm41Input::BlobQuery* query, std::vector<Rm41Blob>& out);
+  /// The blobs of robot i's lit LEDs, of `colour` only when given, appended to `out`.
+  void scan_leds(int i, const BlobColour* colour, std::vector<Rm41Blob>& out);
+  /// The sources read() gives a controller (Rm41Input::BlobSource and QuerySource).
+  static void fetch_blobs(void* self, int robot, double read_time, std::vector<Rm41Blob>& out);
+  static void fetch_query(void* self, int robot, double read_time,
+                          const Rm41Input::BlobQuery& query, std::vector<Rm41Blob>& out);
+  void check_read_time(double read_time) const;
   /// Distance along the ray o + t u (|u| = 1), t in [0, max], to the first of the obstacles
   /// gathered in near_robots_ / near_boxes_ / near_cylinders_; `max` when nothing is hit.
   double cast_ray(const Eigen::Vector2d& o, const Eigen::Vector2d& u, double max) const;
@@ -214,7 +226,8 @@ class AbstractSimulation : public SwarmSimulation {
   // A cell is magenta while steps_ < expiry, which equals the original's per-tick countdown
   // of a 400-tick timer without touching every cell every step.
   PheromoneGrid grid_;
-  std::vector<char> blobs_stale_;  // per robot: blobs not made since the last sense
+  std::vector<char> blobs_stale_;    // per robot: blobs not made since the last sense
+  std::vector<char> magenta_stale_;  // per robot: Robot::magenta not made since then
 
   long steps_ = 0;
   int warnings_ = 0;

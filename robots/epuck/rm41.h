@@ -33,8 +33,7 @@ struct Rm41Input {
   struct BlobSource {
     // Fills `out` with robot `robot`'s blobs; throws std::logic_error if the simulation has
     // stepped since the read that set the source (the blobs would be of another step).
-    void (*fetch)(void* context, int robot, double read_time, std::vector<Rm41Blob>& out) =
-        nullptr;
+    void (*fetch)(void* context, int robot, double read_time, std::vector<Rm41Blob>& out) = nullptr;
     void* context = nullptr;
     int robot = 0;
     double read_time = 0.0;  // simulated time of the read
@@ -49,6 +48,36 @@ struct Rm41Input {
     }
     return blobs;
   }
+
+  /// What a module asks of the blobs: those of one colour in its window (blob_in_window), or
+  /// with `first` only whether there is one.
+  struct BlobQuery {
+    BlobColour colour = BlobColour::kMagenta;
+    bool front_only = false;
+    bool first = false;
+  };
+  /// A source that answers a query itself (the abstract profile, whose blobs are made one by
+  /// one): it gives at least every blob of the colour in the window, in seen_blobs()'s order
+  /// (others of the colour may be left out, and with `first` every blob after the first in the
+  /// window), so a module's result is what it is from seen_blobs(), without making the blobs
+  /// it does not look at.
+  struct QuerySource {
+    void (*fetch)(void* context, int robot, double read_time, const BlobQuery& query,
+                  std::vector<Rm41Blob>& out) = nullptr;
+    void* context = nullptr;
+    int robot = 0;
+    double read_time = 0.0;
+  };
+  mutable QuerySource query_source;  // fetch == nullptr: blobs_for() gives seen_blobs()
+  mutable std::vector<Rm41Blob> queried;
+
+  /// The blobs a module asking `query` needs (it still filters them by colour and window).
+  const std::vector<Rm41Blob>& blobs_for(const BlobQuery& query) const {
+    if (query_source.fetch == nullptr) return seen_blobs();
+    query_source.fetch(query_source.context, query_source.robot, query_source.read_time, query,
+                       queried);
+    return queried;
+  }
 };
 
 struct Rm41Output {
@@ -59,10 +88,17 @@ struct Rm41Output {
 };
 
 /// RM 4.1 limits used by the modules.
-inline constexpr double kMaxWheelSpeed = 0.12;    ///< m/s
+inline constexpr double kMaxWheelSpeed = 0.12;     ///< m/s
 inline constexpr double kBlobMinDistance = 0.045;  ///< m: closer blobs are ignored
 inline constexpr double kBlobMaxDistance = 0.30;   ///< m: farther blobs are ignored
 inline constexpr double kFrontFov = 0.26;          ///< rad: half-width of the "front" window
+
+/// Whether a blob is in a module's window: kBlobMinDistance..kBlobMaxDistance away and, with
+/// `front_only`, within kFrontFov of straight ahead.
+inline bool blob_in_window(const Rm41Blob& b, bool front_only) {
+  if (b.distance < kBlobMinDistance || b.distance > kBlobMaxDistance) return false;
+  return !front_only || (b.angle <= kFrontFov && b.angle >= -kFrontFov);
+}
 
 /// The angles RM 4.1 reports for the 8 proximity sensors (docs/original.md §1).
 std::array<double, 8> rm41_proximity_angles();
@@ -78,7 +114,8 @@ class GroundFilter {
   /// Adds one reading of each sensor and returns the filtered value.
   double add(const std::array<double, 3>& readings, int majority, double black, double white) {
     for (int j = 0; j < 3; ++j) {
-      history_[static_cast<std::size_t>(j * window_ + head_)] = readings[static_cast<std::size_t>(j)];
+      history_[static_cast<std::size_t>(j * window_ + head_)] =
+          readings[static_cast<std::size_t>(j)];
     }
     head_ = (head_ + 1) % window_;
     int below = 0, above = 0;
@@ -104,8 +141,8 @@ using epuck::kBlobMaxDistance;
 using epuck::kBlobMinDistance;
 using epuck::kFrontFov;
 using epuck::kMaxWheelSpeed;
-using epuck::Rm41Blob;
 using epuck::rm41_proximity_angles;
+using epuck::Rm41Blob;
 using epuck::Rm41Input;
 using epuck::Rm41Output;
 }  // namespace habanero::automode

@@ -16,11 +16,11 @@
 #include <string>
 #include <vector>
 
-#include "sim/abstract_sim.h"
 #include "automode/controller.h"
 #include "automode/fsm_string.h"
-#include "missions/mission.h"
 #include "core/error.h"
+#include "missions/mission.h"
+#include "sim/abstract_sim.h"
 
 namespace habanero::automode {
 namespace {
@@ -327,8 +327,8 @@ TEST(AbstractProximity, SeesOtherRobotsAndNothingInOpenSpace) {
   const double r = profile().body_radius;
   const auto arena = arena_from("");
   // Robot 1 to the left of robot 0 (sensor 2, heading pi/2), 3 cm between the bodies.
-  auto sim = make(arena, {{0, 0, 0}, {0, 2 * r + 0.03, 0}, {0.4, 0.4, 0}}, false, 1,
-                  plane_profile());
+  auto sim =
+      make(arena, {{0, 0, 0}, {0, 2 * r + 0.03, 0}, {0.4, 0.4, 0}}, false, 1, plane_profile());
   Rm41Input in;
   sim.read(0, in);
   EXPECT_NEAR(in.proximity[2], m.proximity_response(0.03), 1e-9);
@@ -724,6 +724,89 @@ TEST(AbstractMission, EightRobotsFor180SecondsStayInsideTheOctagon) {
   ::testing::Test::RecordProperty("wall_seconds_8_robots_180_s", std::to_string(r.seconds));
   std::cout << "abstract profile: 8 robots, 180 s (1800 steps), example FSM: " << r.seconds
             << " s wall, " << r.blobs << " blobs read\n";
+}
+
+// A module's query (Rm41Input::blobs_for) gives, of its colour and window, exactly the blobs
+// seen_blobs() gives, in the same order, whether it is answered from the full scan of the step
+// or by a scan of its own that skips the cells outside the window (and, asked for the first
+// one, stops there): what makes the queries a speed-up with the same results.
+TEST(AbstractMission, BlobQueriesGiveTheBlobsOfTheirWindow) {
+  const auto m = lit_mission("decision-making", 4);
+  const int n = m.mission.scenario.robots;
+  AbstractSimulation sim(profile(), epuck_model(), m.arena, m.mission.scenario.start, n, 4, true);
+  std::vector<std::unique_ptr<Controller>> controllers;
+  for (int i = 0; i < n; ++i) {
+    controllers.push_back(std::make_unique<FsmController>(
+        parse_fsm("--nstates 1 --s0 0 --rwm0 20 --phe0 2"),
+        core::RandomStream(4, "robot/" + std::to_string(i) + "/controller")));
+  }
+  const auto in_window = [](const std::vector<Rm41Blob>& blobs, BlobColour colour, bool front) {
+    std::vector<std::pair<double, double>> w;
+    for (const auto& b : blobs) {
+      if (b.colour == colour && epuck::blob_in_window(b, front))
+        w.emplace_back(b.angle, b.distance);
+    }
+    return w;
+  };
+  const BlobColour colours[] = {BlobColour::kMagenta, BlobColour::kGreen, BlobColour::kBlue,
+                                BlobColour::kRed};
+  Rm41Input in;
+  Rm41Output out;
+  long compared = 0, magenta_seen = 0, leds_seen = 0, first_found = 0;
+  for (int k = 0; k < 900; ++k) {
+    for (int i = 0; i < n; ++i) {
+      if (k % 9 == 0) {
+        // Queries first (their own scans), then the full blobs, then the queries again (from
+        // the step's kept magenta blobs).
+        std::vector<std::vector<Rm41Blob>> answers;
+        sim.read(i, in);
+        for (const auto colour : colours) {
+          for (const bool front : {true, false}) {
+            for (const bool first : {true, false})
+              answers.push_back(in.blobs_for({colour, front, first}));
+          }
+        }
+        const std::vector<Rm41Blob> all = in.seen_blobs();
+        std::size_t a = 0;
+        for (int pass = 0; pass < 2; ++pass) {
+          for (const auto colour : colours) {
+            for (const bool front : {true, false}) {
+              for (const bool first : {true, false}) {
+                const auto expected = in_window(all, colour, front);
+                const auto got = in_window(
+                    pass == 0 ? answers[a++] : in.blobs_for({colour, front, first}), colour, front);
+                if (first) {
+                  ASSERT_EQ(got.empty(), expected.empty()) << "step " << k << " robot " << i;
+                  if (!got.empty()) {
+                    EXPECT_EQ(got.front(), expected.front());
+                    ++first_found;
+                  }
+                } else {
+                  ASSERT_EQ(got, expected) << "step " << k << " robot " << i;
+                }
+                ++compared;
+              }
+            }
+          }
+        }
+        magenta_seen += static_cast<long>(in_window(all, BlobColour::kMagenta, false).size());
+        leds_seen += static_cast<long>(in_window(all, BlobColour::kGreen, false).size() +
+                                       in_window(all, BlobColour::kBlue, false).size());
+      }
+      sim.read(i, in);
+      controllers[static_cast<std::size_t>(i)]->step(in, out);
+      sim.write(i, out);
+    }
+    sim.step();
+  }
+  EXPECT_GT(compared, 10000);
+  EXPECT_GT(magenta_seen, 1000) << "the robots laid and saw their trail";
+  EXPECT_GT(leds_seen, 50) << "the robots saw lit blocks";
+  EXPECT_GT(first_found, 500);
+  // A query after the simulation stepped would answer for another step.
+  sim.read(0, in);
+  sim.step();
+  EXPECT_THROW((void)in.blobs_for({BlobColour::kMagenta, false, false}), std::logic_error);
 }
 
 TEST(AbstractMission, StartPosesComeFromTheStartRegion) {
