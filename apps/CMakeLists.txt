@@ -45,7 +45,13 @@ add_library(habanero_serve STATIC serve.cpp ${CMAKE_CURRENT_BINARY_DIR}/web_asse
 target_link_libraries(habanero_serve PUBLIC habanero_app PRIVATE PkgConfig::HTTPLIB Threads::Threads)
 
 add_executable(habanero main.cpp cli.cpp commands.cpp)
-target_link_libraries(habanero PRIVATE habanero_app habanero_serve CLI11::CLI11)
+target_link_libraries(habanero PRIVATE habanero_app CLI11::CLI11)
+
+# `habanero serve` runs this program (the web server's libraries stay out of `habanero`).
+add_executable(habanero-serve serve_main.cpp)
+target_link_libraries(habanero-serve PRIVATE habanero_serve CLI11::CLI11)
+target_compile_definitions(habanero PRIVATE HABANERO_SERVE_BINARY="$<TARGET_FILE:habanero-serve>")
+add_dependencies(habanero habanero-serve)
 
 # `habanero calibrate` runs this program (Ceres and OpenCV's codecs stay out of `habanero`).
 add_executable(habanero-calibrate calibrate_main.cpp)

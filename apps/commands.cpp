@@ -24,7 +24,6 @@
 #include "apps/replay.h"
 #include "apps/report.h"
 #include "apps/score.h"
-#include "apps/serve.h"
 #include "apps/simulate.h"
 #include "apps/validate.h"
 #include "automode/fsm_string.h"
@@ -802,61 +801,33 @@ class ReplayCommand final : public Command {
   CLI::App* cmd = nullptr;
 };
 
-// serve
+// serve: a program of its own (apps/serve_main.cpp), which this one executes
 class ServeCommand final : public Command {
  public:
   explicit ServeCommand(CLI::App& app) {
     cmd = app.add_subcommand("serve",
                              "A local web server: the FSM editor and the run viewer in a browser "
-                             "(docs/serve.md)");
-    cmd->add_option("--host", so.host,
-                    "Interface to listen on (a loopback one unless --allow-remote)")
-        ->capture_default_str();
-    cmd->add_option("--port", so.port, "Port (0: any free one, printed)")
-        ->capture_default_str()
-        ->check(CLI::Range(0, 65535));
-    cmd->add_flag("--allow-remote", so.allow_remote,
-                  "Listen on other interfaces than loopback: whoever reaches the port can run "
-                  "simulations and read the folders given");
-    cmd->add_option("--recordings", so.recordings,
-                    "Folder of recordings (simulate --record) the browser may open; repeatable")
-        ->check(CLI::ExistingDirectory);
-    cmd->add_option("--designs", so.designs,
-                    "Design folder (design --out), or a folder of them; repeatable")
-        ->check(CLI::ExistingDirectory);
-    cmd->add_option("--runs", so.runs, "Where the browser's runs are recorded")
-        ->capture_default_str();
-    cmd->add_option("--models", models_dir, "Folder of the shipped model files")
-        ->capture_default_str();
-    cmd->add_option("--queue", so.queue, "Runs waiting or running at most")
-        ->capture_default_str()
-        ->check(CLI::Range(1, 1000));
-    cmd->add_option("--workers", so.workers, "Runs simulated at once")
-        ->capture_default_str()
-        ->check(CLI::Range(1, 64));
-    cmd->add_option("--max-robots", so.max_robots, "Most robots a run may ask for")
-        ->capture_default_str()
-        ->check(CLI::Range(1, 10000));
-    cmd->add_option("--max-duration", so.max_duration, "Longest run a browser may ask for, s")
-        ->capture_default_str()
-        ->check(CLI::Range(0.1, 1e6));
+                             "(docs/serve.md; --help after serve for its options)");
+    cmd->prefix_command();
+    cmd->set_help_flag();
   }
   bool selected() const override { return static_cast<bool>(*cmd); }
   int run() override {
-    so.models_dir = models_dir;
-    so.stop = stop;
-    so.on_listening = [](const std::string& url) {
-      std::cout << "habanero serve: listening on " << url << std::endl;
-      std::cerr << "habanero serve: open " << url << " in a browser; Ctrl-C stops" << std::endl;
-    };
-    habanero::app::run_serve(so);
-    std::cerr << "habanero serve: stopped\n";
-    return 0;
+    std::error_code ec;
+    const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+    std::string program =
+        ec ? std::string(HABANERO_SERVE_BINARY) : (exe.parent_path() / "habanero-serve").string();
+    if (!std::filesystem::exists(program)) program = HABANERO_SERVE_BINARY;
+    std::vector<std::string> rest = cmd->remaining();
+    std::vector<char*> args;
+    args.push_back(program.data());
+    for (auto& r : rest) args.push_back(r.data());
+    args.push_back(nullptr);
+    ::execv(program.c_str(), args.data());
+    throw UsageError("serve: cannot run " + program + ": " + std::strerror(errno));
   }
 
  private:
-  habanero::app::ServeOptions so;
-  std::string models_dir = HABANERO_MODELS_DIR;
   CLI::App* cmd = nullptr;
 };
 
