@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -25,7 +26,6 @@ using habanero::test::run;
 using habanero::test::slurp;
 
 fs::path scratch(const std::string& name) { return habanero::test::scratch_file("gap", name); }
-
 
 fs::path write(const std::string& name, const std::string& text) {
   return habanero::test::write_text(scratch(name), text);
@@ -105,8 +105,10 @@ TEST(Gap, AParameterTheControllerNeverReadsChangesNoneOfItsScores) {
   const auto out = scratch("camera-study");
   fs::remove_all(out);
   const auto r = run("gap --mission aggregation --controllers " + controllers.string() +
-                     " --perturb " + camera.string() + " --count 2 --seeds 1..2 --robots 4 "
-                     "--duration 3 --quiet --out " + out.string());
+                     " --perturb " + camera.string() +
+                     " --count 2 --seeds 1..2 --robots 4 "
+                     "--duration 3 --quiet --out " +
+                     out.string());
   ASSERT_EQ(r.code, 0) << r.out;
   const std::string csv = slurp(out / "gap.csv");
   const auto design = scores_of(csv, "design");
@@ -146,10 +148,10 @@ TEST(Gap, SameStudyAtAnyThreadCountAndWhenResumed) {
   EXPECT_EQ(slurp(two / "gap.csv"), csv);
   EXPECT_EQ(slurp(two / "report.json"), slurp(one / "report.json"));
   // A resumed study keeps its options; a new one does not overwrite an old folder.
-  const auto other = run("gap --mission aggregation --profile abstract --controllers " +
-                         controllers.string() + " --perturb " + mild +
-                         " --count 3 --seeds 1..4 --duration 30 --quiet --resume --out " +
-                         two.string());
+  const auto other =
+      run("gap --mission aggregation --profile abstract --controllers " + controllers.string() +
+          " --perturb " + mild + " --count 3 --seeds 1..4 --duration 30 --quiet --resume --out " +
+          two.string());
   EXPECT_EQ(other.code, 2);
   EXPECT_THAT(other.out, HasSubstr("seeds differs: the study ran with \"1..3\", now \"1..4\""));
   const auto again = run(args + two.string());
@@ -166,9 +168,9 @@ TEST(Gap, SameStudyAtAnyThreadCountAndWhenResumed) {
 TEST(Gap, FlagsThatWouldUndoThePerturbationAreRefused) {
   const auto controllers = write("controllers3.txt", kControllers);
   const std::string mild = std::string(HABANERO_MODELS_DIR) + "/perturbations/mild.xml";
-  const auto r = run("gap --mission aggregation --controllers " + controllers.string() +
-                     " --perturb " + mild + " --count 2 --set epuck.wheels.radius=0.02 --out " +
-                     scratch("refused").string());
+  const auto r =
+      run("gap --mission aggregation --controllers " + controllers.string() + " --perturb " + mild +
+          " --count 2 --set epuck.wheels.radius=0.02 --out " + scratch("refused").string());
   EXPECT_EQ(r.code, 2);
   EXPECT_THAT(r.out, HasSubstr("--set would apply to every reality too"));
   EXPECT_FALSE(fs::exists(scratch("refused")));
@@ -181,20 +183,21 @@ TEST(Gap, FlagsThatWouldUndoThePerturbationAreRefused) {
 // Real runs enter as the model "real": here "real" robots are the physics profile, their runs
 // written as tracking logs and scored; the design model is the abstract profile.
 TEST(Gap, ScoredRealRunsAreTheModelReal) {
-  const auto controllers = write("real-controllers.txt",
-                                 "walk: random-walk\nexplore: --nstates 1 --s0 0 --rwm0 5 --phe0 0\n");
+  const auto controllers = write(
+      "real-controllers.txt", "walk: random-walk\nexplore: --nstates 1 --s0 0 --rwm0 5 --phe0 0\n");
   std::ofstream list(scratch("real.csv"));
   list << "label,seed,tracking,events\n";
   std::map<std::string, double> physics_score;
   for (const std::string label : {"walk", "explore"}) {
     for (int seed : {1, 2}) {
       const std::string name = label + "-" + std::to_string(seed);
-      const std::string controller =
-          label == "walk" ? "--controller random-walk" : "--fsm '--nstates 1 --s0 0 --rwm0 5 --phe0 0'";
-      const auto sim = run("simulate --mission aggregation --duration 20 --seed " +
-                           std::to_string(seed) + " " + controller + " --json --tracking-out " +
-                           scratch(name + ".csv").string() + " --events-out " +
-                           scratch(name + "-events.csv").string());
+      const std::string controller = label == "walk"
+                                         ? "--controller random-walk"
+                                         : "--fsm '--nstates 1 --s0 0 --rwm0 5 --phe0 0'";
+      const auto sim =
+          run("simulate --mission aggregation --duration 20 --seed " + std::to_string(seed) + " " +
+              controller + " --json --tracking-out " + scratch(name + ".csv").string() +
+              " --events-out " + scratch(name + "-events.csv").string());
       ASSERT_EQ(sim.code, 0) << sim.out;
       physics_score[name] = nlohmann::json::parse(sim.out)["score"].get<double>();
       list << label << "," << seed << "," << name << ".csv," << name << "-events.csv\n";
@@ -219,19 +222,25 @@ TEST(Gap, ScoredRealRunsAreTheModelReal) {
   EXPECT_TRUE(report.contains("real_ranking"));
   EXPECT_THAT(slurp(out / "report.md"), HasSubstr("## Real runs"));
   // habanero report takes the real runs as the study's reality.
-  const auto rep = run("report --gap " + out.string() + " --out " + scratch("real-report").string());
+  const auto rep =
+      run("report --gap " + out.string() + " --out " + scratch("real-report").string());
   ASSERT_EQ(rep.code, 0) << rep.out;
   // A bad real-runs file is refused with its lines, before anything is written.
-  const auto bad = write("bad-real.csv", "label,seed,tracking\nwalk,1,walk-1.csv\nnobody,1,walk-1.csv\n"
-                                          "walk,9,walk-1.csv\nwalk,1,walk-1.csv\nexplore,2,missing.csv\n");
-  fs::copy_file(scratch("walk-1.csv"), scratch("walk-1-copy.csv"), fs::copy_options::overwrite_existing);
-  const auto b = run("gap --mission aggregation --profile abstract --controllers " +
-                     controllers.string() + " --real " + bad.string() +
-                     " --seeds 1..2 --duration 20 --quiet --out " + scratch("bad-real-out").string());
+  const auto bad = write("bad-real.csv",
+                         "label,seed,tracking\nwalk,1,walk-1.csv\nnobody,1,walk-1.csv\n"
+                         "walk,9,walk-1.csv\nwalk,1,walk-1.csv\nexplore,2,missing.csv\n");
+  fs::copy_file(scratch("walk-1.csv"), scratch("walk-1-copy.csv"),
+                fs::copy_options::overwrite_existing);
+  const auto b =
+      run("gap --mission aggregation --profile abstract --controllers " + controllers.string() +
+          " --real " + bad.string() + " --seeds 1..2 --duration 20 --quiet --out " +
+          scratch("bad-real-out").string());
   EXPECT_EQ(b.code, 2);
   EXPECT_THAT(b.out, HasSubstr("bad-real.csv:3: label 'nobody' is not a controller"));
   EXPECT_THAT(b.out, HasSubstr("bad-real.csv:4: seed '9' is not one of the study's seeds 1..2"));
-  EXPECT_THAT(b.out, HasSubstr("bad-real.csv:5: a second real run of 'walk' on seed 1 (the first at line 2)"));
+  EXPECT_THAT(
+      b.out,
+      HasSubstr("bad-real.csv:5: a second real run of 'walk' on seed 1 (the first at line 2)"));
   EXPECT_THAT(b.out, HasSubstr("bad-real.csv:6: no file"));
   EXPECT_FALSE(fs::exists(scratch("bad-real-out")));
 }
@@ -239,14 +248,21 @@ TEST(Gap, ScoredRealRunsAreTheModelReal) {
 // Killed for real (SIGINT part-way), then resumed: the same gap.csv as an uninterrupted study.
 TEST(Gap, KilledAndResumedGivesTheSameCsv) {
   const auto controllers = write("kill-controllers.txt", kControllers);
-  const std::string args = "gap --mission aggregation --profile abstract --controllers " +
-                           controllers.string() + " --perturb " + std::string(HABANERO_MODELS_DIR) +
-                           "/perturbations/mild.xml --count 4 --seeds 1..10 --duration 60 --quiet -j 1 --out ";
+  const std::string args =
+      "gap --mission aggregation --profile abstract --controllers " + controllers.string() +
+      " --perturb " + std::string(HABANERO_MODELS_DIR) +
+      "/perturbations/mild.xml --count 4 --seeds 1..10 --duration 60 --quiet -j 1 --out ";
   const auto whole = scratch("kill-whole"), killed = scratch("kill-killed");
   fs::remove_all(whole);
   fs::remove_all(killed);
+  // Interrupted at half the uninterrupted run's time, however fast the machine and the
+  // simulator are (a fixed delay let a faster build finish first).
+  const auto started = std::chrono::steady_clock::now();
   ASSERT_EQ(run(args + whole.string()).code, 0);
-  const auto k = run(args + killed.string(), "timeout --preserve-status -s INT 1.0 ");
+  const double half =
+      0.5 * std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  const auto k =
+      run(args + killed.string(), "timeout --preserve-status -s INT " + std::to_string(half) + " ");
   ASSERT_EQ(k.code, 130) << k.out;  // interrupted, not finished
   EXPECT_THAT(k.out, HasSubstr("continue with the same command and --resume"));
   EXPECT_FALSE(fs::exists(killed / "gap.csv"));

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -23,7 +24,6 @@ using habanero::test::run;
 using habanero::test::slurp;
 
 fs::path scratch(const std::string& name) { return habanero::test::scratch_file("noise", name); }
-
 
 fs::path write(const std::string& name, const std::string& text) {
   return habanero::test::write_text(scratch(name), text);
@@ -82,8 +82,9 @@ TEST(NoiseInjection, SameDesignAtAnyThreadCountAndResumed) {
 TEST(NoiseInjection, EvaluateDrawsPerSeedAndBadFilesAreRefused) {
   const std::string mild = std::string(HABANERO_MODELS_DIR) + "/perturbations/mild.xml";
   const auto controllers = write("c.txt", "walk: random-walk\n");
-  const auto r = run("evaluate --mission aggregation --profile abstract --controllers " +
-                     controllers.string() + " --seeds 1..3 --duration 10 --quiet --perturb " + mild);
+  const auto r =
+      run("evaluate --mission aggregation --profile abstract --controllers " +
+          controllers.string() + " --seeds 1..3 --duration 10 --quiet --perturb " + mild);
   ASSERT_EQ(r.code, 0) << r.out;
   // Each seed's model is its own: three model hashes.
   std::istringstream rows(r.out);
@@ -108,7 +109,8 @@ TEST(NoiseInjection, EvaluateDrawsPerSeedAndBadFilesAreRefused) {
   const auto negative = write("negative.xml", R"(<perturbations>
   <perturb path="epuck.body.mass" distribution="uniform" low="-1" high="-0.5" apply="add"/>
 </perturbations>)");
-  const auto n = run(kDesign + "--perturb " + negative.string() + " --out " + scratch("n").string());
+  const auto n =
+      run(kDesign + "--perturb " + negative.string() + " --out " + scratch("n").string());
   EXPECT_EQ(n.code, 2);
   EXPECT_THAT(n.out, HasSubstr("draws an invalid model"));
   EXPECT_THAT(n.out, HasSubstr("<body> attribute 'mass'"));
@@ -139,8 +141,14 @@ TEST(NoiseInjection, KilledAndResumedGivesTheSameDesign) {
   fs::remove_all(whole);
   fs::remove_all(killed);
   const std::string args = kDesign + "--perturb " + mild + " -j 1 --out ";
+  // Interrupted at half the uninterrupted run's time, however fast the machine and the
+  // simulator are (a fixed delay let a faster build finish first).
+  const auto started = std::chrono::steady_clock::now();
   ASSERT_EQ(run(args + whole.string()).code, 0);
-  const auto k = run(args + killed.string(), "timeout --preserve-status -s INT 1.5 ");
+  const double half =
+      0.5 * std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  const auto k =
+      run(args + killed.string(), "timeout --preserve-status -s INT " + std::to_string(half) + " ");
   ASSERT_EQ(k.code, 130) << k.out;
   EXPECT_TRUE(fs::exists(killed / "journal.csv"));
   EXPECT_FALSE(fs::exists(killed / "evaluations.csv"));
