@@ -477,6 +477,23 @@ class IraceSetupCommand final : public Command {
   std::string is_perturb_seed = "1";
 };
 
+// A subcommand that is a program of its own (calibrate, serve: their libraries stay out of
+// habanero's start): runs `name` beside this executable (else `built`, where the build put it)
+// with `arguments`; returns only by throwing.
+[[noreturn]] void exec_program(const char* command, const char* name, const char* built,
+                               std::vector<std::string> arguments) {
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  std::string program = ec ? std::string(built) : (exe.parent_path() / name).string();
+  if (!std::filesystem::exists(program)) program = built;
+  std::vector<char*> args;
+  args.push_back(program.data());
+  for (auto& a : arguments) args.push_back(a.data());
+  args.push_back(nullptr);
+  ::execv(program.c_str(), args.data());
+  throw UsageError(std::string(command) + ": cannot run " + program + ": " + std::strerror(errno));
+}
+
 // calibrate: a separate program (apps/calibrate_main.cpp says why), executed with the rest of
 // the command line.
 class CalibrateCommand final : public Command {
@@ -492,18 +509,7 @@ class CalibrateCommand final : public Command {
   }
   bool selected() const override { return static_cast<bool>(*cal); }
   int run() override {
-    std::error_code ec;
-    const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-    std::string program = ec ? std::string(HABANERO_CALIBRATE_BINARY)
-                             : (exe.parent_path() / "habanero-calibrate").string();
-    if (!std::filesystem::exists(program)) program = HABANERO_CALIBRATE_BINARY;
-    std::vector<std::string> rest = cal->remaining();
-    std::vector<char*> args;
-    args.push_back(program.data());
-    for (auto& r : rest) args.push_back(r.data());
-    args.push_back(nullptr);
-    ::execv(program.c_str(), args.data());
-    throw UsageError("calibrate: cannot run " + program + ": " + std::strerror(errno));
+    exec_program("calibrate", "habanero-calibrate", HABANERO_CALIBRATE_BINARY, cal->remaining());
   }
 
  private:
@@ -813,18 +819,7 @@ class ServeCommand final : public Command {
   }
   bool selected() const override { return static_cast<bool>(*cmd); }
   int run() override {
-    std::error_code ec;
-    const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-    std::string program =
-        ec ? std::string(HABANERO_SERVE_BINARY) : (exe.parent_path() / "habanero-serve").string();
-    if (!std::filesystem::exists(program)) program = HABANERO_SERVE_BINARY;
-    std::vector<std::string> rest = cmd->remaining();
-    std::vector<char*> args;
-    args.push_back(program.data());
-    for (auto& r : rest) args.push_back(r.data());
-    args.push_back(nullptr);
-    ::execv(program.c_str(), args.data());
-    throw UsageError("serve: cannot run " + program + ": " + std::strerror(errno));
+    exec_program("serve", "habanero-serve", HABANERO_SERVE_BINARY, cmd->remaining());
   }
 
  private:
