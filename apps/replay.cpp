@@ -109,6 +109,9 @@ class RecordedRun final : public automode::SwarmSimulation {
   std::vector<double> times_;
   std::vector<automode::RobotView> views_;  // [step * robots + robot], step 0 = t 0
   std::vector<std::vector<int>> states_;    // per step
+  // The floor takes one step's doses from the robots' paths (physics profile).
+  void dose(const std::vector<std::vector<core::Pose2>>& paths, double begin, double end);
+
   std::map<long, std::vector<std::vector<core::Pose2>>> paths_;  // step -> robot -> poses
   world::ArenaModel arena_;
   std::unique_ptr<photochromic::PhotochromicField> field_;
@@ -227,6 +230,7 @@ RecordedRun::RecordedRun(const Recording& r, const ModelSet& models, const std::
   field_ = std::make_unique<photochromic::PhotochromicField>(
       models.material, arena_.floor_x_min, arena_.floor_x_max, arena_.floor_y_min,
       arena_.floor_y_max, models.physics.floor_cell_size);
+  field_->set_release(models.physics.floor_white_fraction, models.physics.floor_release_interval);
   footprint_ = std::make_unique<optics::UvFootprint>(
       models.uv, epuck::footprint_occluder(models.robot), models.physics.floor_cell_size);
   floor_grid_ = optics::FloorGrid::of(*field_);
@@ -260,19 +264,26 @@ void RecordedRun::advance() {
     }
     return;
   }
-  const auto it = paths_.find(step_);
-  if (it == paths_.end()) return;
   // As Swarm::step: the world's clock counts sub-steps, the footprint is swept along every
-  // laying robot's path and the floor takes the step's doses at once.
+  // laying robot's path and the floor takes the step's doses at once; then faded cells are
+  // released, at every step.
   const int n = models_.physics.substeps_per_control_step();
   const double begin = static_cast<double>((step_ - 1) * n) * models_.physics.substep;
   const double end = static_cast<double>(step_ * n) * models_.physics.substep;
+  const auto it = paths_.find(step_);
+  if (it != paths_.end()) dose(it->second, begin, end);
+  field_->release_faded(end);
+}
+
+void RecordedRun::dose(const std::vector<std::vector<core::Pose2>>& paths, double begin,
+                       double end) {
+  const int n = models_.physics.substeps_per_control_step();
   const double dt = (end - begin) / n;
   doses_.clear();
   for (int i = 0; i < robots_; ++i) {
     const auto v = view(i);
     if (v.uv_leds == 0) continue;
-    const auto& path = it->second[static_cast<std::size_t>(i)];
+    const auto& path = paths[static_cast<std::size_t>(i)];
     const auto mode = v.uv_leds == 9 ? optics::UvMode::kThick : optics::UvMode::kThin;
     const auto kernel = footprint_->kernel(mode, v.pitch, v.roll);
     sweep_.sweep_path(*kernel, path, dt, floor_grid_, doses_);
@@ -389,8 +400,7 @@ nlohmann::json floor_frames(const Recording& r, const ModelSet& models, const st
   };
   picture();
   const long second = std::max(1L, std::lround(1.0 / models.physics.control_step));
-  const long every = o.frame_every > 0 ? o.frame_every
-                                       : std::max(second, (run.steps() + 89) / 90);
+  const long every = o.frame_every > 0 ? o.frame_every : std::max(second, (run.steps() + 89) / 90);
   for (long k = 1; k <= run.steps(); ++k) {
     run.advance();
     if (k % every == 0 || k == run.steps()) picture();

@@ -176,8 +176,8 @@ constexpr std::size_t kMaxListed = 500;               // recordings or designs l
 
 // An answer to the browser that says what is wrong: HTTP status and a message.
 struct Refusal : std::runtime_error {
-  Refusal(int status, const std::string& message, std::string field)
-      : std::runtime_error(message), status(status), field(std::move(field)) {}
+  Refusal(int http_status, const std::string& message, std::string at_field)
+      : std::runtime_error(message), status(http_status), field(std::move(at_field)) {}
   int status;
   std::string field;  // the request's field at fault, when there is one
 };

@@ -337,6 +337,11 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
   }
   j["profile"] = run.profile;
   j["floor_coloured_area_m2"] = result.floor_coloured_area;
+  // The photochromic field's cells: stored at the end, and released after fading to white
+  // (physics.floor_field.white_fraction); 0 in the abstract profile.
+  const auto* field = physics != nullptr ? physics->swarm().world().floor_field() : nullptr;
+  j["floor_cells_stored"] = field != nullptr ? field->touched_cells() : 0;
+  j["floor_cells_released"] = field != nullptr ? field->released_cells() : 0;
   return j;
 }
 

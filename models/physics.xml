@@ -46,6 +46,13 @@
        little more trail at its edges, 6 mm no more than 5 mm did. The trail still fades from
        the camera's view in 51 s (test TrailFade). A laying swarm's floor cost 9.4 us per
        robot-step at 6 mm against 14.3 at 5 mm (bench_swarm; 8.3 with the 3e-3 footprint
-       cutoff). -->
-  <floor_field cell_size="0.006"/>
+       cutoff).
+       white_fraction 1e-6, release_interval 10 s: a cell whose coloured fraction is at most
+       1e-6 in each population is forgotten (its memory freed; it reads as fresh white floor),
+       checked every 10 s; a change of reflectance of 2e-6 of white's, 1/1700 of an 8-bit grey
+       level and 1/45,000 of the detection threshold. The bound is reached from the last update
+       on after max_p ln(share_p / 1e-6) / k_p = 307 s with floor/phormica.xml's rates, so a
+       180 s run releases nothing; a one-hour run keeps only the last ~5 min of trail in memory
+       (bench_swarm --floor-memory). Chosen, not measured: 0 keeps every cell ever lit. -->
+  <floor_field cell_size="0.006" white_fraction="1e-6" release_interval="10"/>
 </physics>

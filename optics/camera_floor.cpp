@@ -55,11 +55,14 @@ struct MirrorLayout {
 // The lit read of 4 slots (both passes of reflectance()): x = A_0 D_0 + A_1 D_1 in float and
 // the table index from x in double (clamped to [0, 1]: NaN reads entry 0), as the portable code
 // computes them.
-__attribute__((target("avx2"), always_inline)) inline void lit_index4(
-    const char* amplitude, const std::uint32_t* slots, __m128 decay_0, __m128 decay_1, int steps,
-    std::int32_t* index) {
+__attribute__((target("avx2"), always_inline)) inline void lit_index4(const char* amplitude,
+                                                                      const std::uint32_t* slots,
+                                                                      __m128 decay_0,
+                                                                      __m128 decay_1, int steps,
+                                                                      std::int32_t* index) {
   auto pair = [&](std::uint32_t i) {  // A0 A1 of slot i in the low 8 bytes
-    return _mm_castsi128_ps(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(amplitude + 8 * std::size_t{i})));
+    return _mm_castsi128_ps(
+        _mm_loadl_epi64(reinterpret_cast<const __m128i*>(amplitude + 8 * std::size_t{i})));
   };
   const __m128 a01 = _mm_movelh_ps(pair(slots[0]), pair(slots[1]));  // A0 A1 of slots 0 and 1
   const __m128 a23 = _mm_movelh_ps(pair(slots[2]), pair(slots[3]));
@@ -88,9 +91,10 @@ __attribute__((target("avx2"), always_inline)) inline __m128 cell_grey4(
 // point, which on an unlit point give the first pass's dark value), so the same cells and
 // values. A block with a point off the field is left whole to the portable loops, its first
 // index appended to `blocks_left`. Returns the points covered.
-__attribute__((target("avx2"))) std::size_t locate_avx2(
-    const MirrorLayout& m, const Eigen::Vector2d* point, std::size_t n, Rgb* result,
-    std::uint32_t* blocks_left, std::size_t* n_left) {
+__attribute__((target("avx2"))) std::size_t locate_avx2(const MirrorLayout& m,
+                                                        const Eigen::Vector2d* point, std::size_t n,
+                                                        Rgb* result, std::uint32_t* blocks_left,
+                                                        std::size_t* n_left) {
   const __m256d x_min = _mm256_set1_pd(m.x_min), x_max = _mm256_set1_pd(m.x_max);
   const __m256d y_min = _mm256_set1_pd(m.y_min), y_max = _mm256_set1_pd(m.y_max);
   const __m256d inverse = _mm256_set1_pd(m.inverse_cell);
@@ -125,10 +129,10 @@ __attribute__((target("avx2"))) std::size_t locate_avx2(
     }
     const __m128i ix = _mm_min_epi32(
         last_column, _mm256_cvttpd_epi32(_mm256_mul_pd(_mm256_sub_pd(xs, x_min), inverse)));
-    const __m128i iy =
-        _mm_min_epi32(last_row, _mm256_cvttpd_epi32(_mm256_mul_pd(_mm256_sub_pd(ys, y_min), inverse)));
-    const __m128i tile = _mm_add_epi32(_mm_mullo_epi32(_mm_sra_epi32(iy, shift), tiles_x),
-                                       _mm_sra_epi32(ix, shift));
+    const __m128i iy = _mm_min_epi32(
+        last_row, _mm256_cvttpd_epi32(_mm256_mul_pd(_mm256_sub_pd(ys, y_min), inverse)));
+    const __m128i tile =
+        _mm_add_epi32(_mm_mullo_epi32(_mm_sra_epi32(iy, shift), tiles_x), _mm_sra_epi32(ix, shift));
     const __m128i slot = _mm_add_epi32(
         _mm_sll_epi32(tile, double_shift),
         _mm_or_si128(_mm_sll_epi32(_mm_and_si128(iy, in_tile), shift), _mm_and_si128(ix, in_tile)));
@@ -158,10 +162,15 @@ __attribute__((target("avx2"))) std::size_t locate_avx2(
     lit_index4(amplitude, slots, decay_0, decay_1, m.table_steps, index);
     // Entry and grey per point; the 16-byte stores overlap forward (each next one rewrites the
     // previous one's fourth float), the last one masked.
-    _mm_storeu_ps(out, _mm_mul_ps(_mm_shuffle_ps(grey, grey, 0x00), _mm_loadu_ps(&m.table[index[0]].r)));
-    _mm_storeu_ps(out + 3, _mm_mul_ps(_mm_shuffle_ps(grey, grey, 0x55), _mm_loadu_ps(&m.table[index[1]].r)));
-    _mm_storeu_ps(out + 6, _mm_mul_ps(_mm_shuffle_ps(grey, grey, 0xaa), _mm_loadu_ps(&m.table[index[2]].r)));
-    _mm_maskstore_ps(out + 9, rgb_lanes, _mm_mul_ps(_mm_shuffle_ps(grey, grey, 0xff), _mm_loadu_ps(&m.table[index[3]].r)));
+    _mm_storeu_ps(out,
+                  _mm_mul_ps(_mm_shuffle_ps(grey, grey, 0x00), _mm_loadu_ps(&m.table[index[0]].r)));
+    _mm_storeu_ps(out + 3,
+                  _mm_mul_ps(_mm_shuffle_ps(grey, grey, 0x55), _mm_loadu_ps(&m.table[index[1]].r)));
+    _mm_storeu_ps(out + 6,
+                  _mm_mul_ps(_mm_shuffle_ps(grey, grey, 0xaa), _mm_loadu_ps(&m.table[index[2]].r)));
+    _mm_maskstore_ps(
+        out + 9, rgb_lanes,
+        _mm_mul_ps(_mm_shuffle_ps(grey, grey, 0xff), _mm_loadu_ps(&m.table[index[3]].r)));
   }
   *n_left = left_count;
   return k;
@@ -170,10 +179,11 @@ __attribute__((target("avx2"))) std::size_t locate_avx2(
 // The second pass of reflectance() for the portable first pass's lit points, 4 at a time
 // (lit_index4, cell_grey4), then grey · entry in float, as the portable loop computes them.
 // `table` must have one entry of padding (a 16-byte load reads a whole Rgb and the next float).
-__attribute__((target("avx2"))) std::size_t shade_lit_avx2(
-    const std::array<std::uint32_t, 2>* lit, std::size_t n, const void* amplitude,
-    const std::uint8_t* cell_grey, const Rgb* table, float decay_0, float decay_1, int steps,
-    Rgb* result) {
+__attribute__((target("avx2"))) std::size_t shade_lit_avx2(const std::array<std::uint32_t, 2>* lit,
+                                                           std::size_t n, const void* amplitude,
+                                                           const std::uint8_t* cell_grey,
+                                                           const Rgb* table, float decay_0,
+                                                           float decay_1, int steps, Rgb* result) {
   const auto* amp = static_cast<const char*>(amplitude);  // 8 bytes (two floats) per slot
   const __m128 d0 = _mm_set1_ps(decay_0);
   const __m128 d1 = _mm_set1_ps(decay_1);
@@ -266,14 +276,16 @@ MirroredPhotochromicFloor::MirroredPhotochromicFloor(const photochromic::Photoch
   tile_info_.assign(static_cast<std::size_t>(tiles_x_) * tiles_y, 0);
   for (std::size_t k = 0; k < tile_info_.size(); ++k) {
     const std::uint8_t* g = &cell_grey_[k << (2 * kTileShift)];
-    const bool uniform = std::all_of(g, g + (1 << (2 * kTileShift)), [&](std::uint8_t v) { return v == g[0]; });
+    const bool uniform =
+        std::all_of(g, g + (1 << (2 * kTileShift)), [&](std::uint8_t v) { return v == g[0]; });
     tile_info_[k] = uniform ? g[0] : kTileMixed;
   }
   rebuild(t);
   set_time(t);
 }
 
-void MirroredPhotochromicFloor::store(photochromic::CellIndex cell, double t, const Growth& growth) {
+void MirroredPhotochromicFloor::store(photochromic::CellIndex cell, double t,
+                                      const Growth& growth) {
   // A cell named in a refresh but never lit (a zero dose) stays white and unseen, so the
   // mirror's count keeps matching the field's touched cells.
   if (!field_.touched(cell)) return;
@@ -300,7 +312,8 @@ MirroredPhotochromicFloor::Growth MirroredPhotochromicFloor::growth_at(double t)
   rebase_if_far(t);
   // e^{k_p (t − T)} once for a whole refresh: every cell of it is re-read at t.
   Growth growth{};
-  for (int p = 0; p < photochromic::kPopulations; ++p) growth[p] = std::exp(rate_[p] * (t - epoch_));
+  for (int p = 0; p < photochromic::kPopulations; ++p)
+    growth[p] = std::exp(rate_[p] * (t - epoch_));
   return growth;
 }
 
@@ -338,26 +351,40 @@ void MirroredPhotochromicFloor::refresh(std::span<const photochromic::CellDose> 
 
 void MirroredPhotochromicFloor::refresh_last_batch(double t_end) {
   if (!field_.last_batch_applied()) {
-    throw std::logic_error("MirroredPhotochromicFloor::refresh_last_batch: the field's last "
-                           "change was not a batch exposure (use refresh(doses) instead)");
+    throw std::logic_error(
+        "MirroredPhotochromicFloor::refresh_last_batch: the field's last "
+        "change was not a batch exposure (use refresh(doses) instead)");
   }
   const Growth growth = growth_at(t_end);
-  field_.for_each_last_exposed([&](photochromic::CellIndex cell,
-                                   const photochromic::CellState& state) {
-    if (state.time != t_end) {
-      throw std::logic_error("MirroredPhotochromicFloor::refresh_last_batch: the last exposure "
-                             "ended at " + std::to_string(state.time) + " s, not " +
-                             std::to_string(t_end) + " s");
-    }
-    Growth coloured{};
-    for (int p = 0; p < photochromic::kPopulations; ++p) coloured[p] = state.population[p].coloured;
-    put(slot(cell), coloured, growth);
-  });
+  field_.for_each_last_exposed(
+      [&](photochromic::CellIndex cell, const photochromic::CellState& state) {
+        if (state.time != t_end) {
+          throw std::logic_error(
+              "MirroredPhotochromicFloor::refresh_last_batch: the last exposure "
+              "ended at " +
+              std::to_string(state.time) + " s, not " + std::to_string(t_end) + " s");
+        }
+        Growth coloured{};
+        for (int p = 0; p < photochromic::kPopulations; ++p)
+          coloured[p] = state.population[p].coloured;
+        put(slot(cell), coloured, growth);
+      });
 }
 
 void MirroredPhotochromicFloor::refresh(photochromic::CellIndex cell, double t_end) {
   const photochromic::CellDose one{cell, 0.0};
   refresh(std::span<const photochromic::CellDose>(&one, 1), t_end);
+}
+
+void MirroredPhotochromicFloor::forget(std::span<const photochromic::CellIndex> released) {
+  for (const auto cell : released) {
+    const std::size_t i = slot(cell);
+    amplitude_[i] = {};
+    if (seen_[i]) {
+      seen_[i] = 0;
+      --seen_count_;
+    }
+  }
 }
 
 void MirroredPhotochromicFloor::set_time(double t) {
@@ -422,15 +449,27 @@ void MirroredPhotochromicFloor::reflectance(std::span<const Eigen::Vector2d> poi
   [[maybe_unused]] const bool wide = core::simd::avx2();
 #if defined(__x86_64__)
   if (wide) {
-    const MirrorLayout layout{x_min_,     x_max_,     y_min_,           y_max_,
-                              inverse_cell_, last_column, last_row,       tiles_x_,
-                              kTileShift, kTileMixed,       tile_info_.data(),
-                              cell_grey_.data(), amplitude_.data(), table_.data(),
-                              decay_f_[0],   decay_f_[1], kTableSteps};
+    const MirrorLayout layout{x_min_,
+                              x_max_,
+                              y_min_,
+                              y_max_,
+                              inverse_cell_,
+                              last_column,
+                              last_row,
+                              tiles_x_,
+                              kTileShift,
+                              kTileMixed,
+                              tile_info_.data(),
+                              cell_grey_.data(),
+                              amplitude_.data(),
+                              table_.data(),
+                              decay_f_[0],
+                              decay_f_[1],
+                              kTableSteps};
     blocks_left_.resize(points.size() / 4 + 1);
     std::size_t n_left = 0;
-    done = locate_avx2(layout, points.data(), points.size(), out.data(), blocks_left_.data(),
-                       &n_left);
+    done =
+        locate_avx2(layout, points.data(), points.size(), out.data(), blocks_left_.data(), &n_left);
     for (std::size_t b = 0; b < n_left; ++b) {
       for (std::size_t k = blocks_left_[b]; k < blocks_left_[b] + 4; ++k) locate(k);
     }

@@ -62,6 +62,8 @@ class MirroredPhotochromicFloor : public FloorAppearance {
   /// of that exposure).
   void refresh(std::span<const photochromic::CellDose> doses, double t_end);
   void refresh(photochromic::CellIndex cell, double t_end);
+  /// Must follow every field.release_faded(): the released cells read white again.
+  void forget(std::span<const photochromic::CellIndex> released);
   /// The same after a batch field.expose(doses, t_begin, t_end), without the doses: re-reads the
   /// cells that batch updated (PhotochromicField::for_each_last_exposed), no look-up per cell.
   /// Throws std::logic_error if the field changed otherwise since that batch.
@@ -125,7 +127,7 @@ class MirroredPhotochromicFloor : public FloorAppearance {
   static constexpr std::uint32_t kTileMixed = 1u << 8;
   static constexpr std::uint32_t kTileLit = 1u << 9;
   std::vector<std::uint32_t> tile_info_;
-  std::vector<std::uint8_t> seen_;       // 1 if the cell was mirrored after an exposure
+  std::vector<std::uint8_t> seen_;  // 1 if the cell was mirrored after an exposure
   std::size_t seen_count_ = 0;
   std::vector<Rgb> table_;
   // reflectance()'s scratch: (point, slot) of the points on lit tiles.

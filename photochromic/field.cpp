@@ -1,13 +1,15 @@
-#include "core/format.h"
 #include "photochromic/field.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+
+#include "core/format.h"
 #if defined(__x86_64__)
 #include <immintrin.h>
 #endif
@@ -31,7 +33,8 @@ int cells_along(double length, double cell, const char* axis) {
   const double n = length / cell;
   if (!(n <= kMaxCellsAlong)) {
     throw std::invalid_argument(std::string("photochromic field: ") + axis +
-                                " extent / cell size = " + core::format_number(n) + ": too many cells");
+                                " extent / cell size = " + core::format_number(n) +
+                                ": too many cells");
   }
   const double nearest = std::round(n);
   const double count = std::abs(n - nearest) <= 1e-9 * std::max(1.0, n) ? nearest : std::ceil(n);
@@ -42,13 +45,13 @@ int cells_along(double length, double cell, const char* axis) {
 // The lit piece without fatigue of 4 cells (each already brought through its dark piece), lane i
 // for cells[i]: the operations of combined_rise() and lit_without_fatigue() in their order
 // (no fused multiply-add), so the same bits as PhotochromicField::advance().
-__attribute__((target("avx2"))) void lit_piece_avx2(CellState* const cells[4], const double* k_uv,
-                                                    const double* rise_uv,
-                                                    const std::array<double, kPopulations>& dark_rise,
-                                                    const std::array<double, kPopulations>& fading_rate,
-                                                    double t_end) {
-  static_assert(kPopulations == 2 && sizeof(PopulationState) == 2 * sizeof(double),
-                "a cell's populations are the 4 doubles coloured, colourable, coloured, colourable");
+__attribute__((target("avx2"))) void lit_piece_avx2(
+    CellState* const cells[4], const double* k_uv, const double* rise_uv,
+    const std::array<double, kPopulations>& dark_rise,
+    const std::array<double, kPopulations>& fading_rate, double t_end) {
+  static_assert(
+      kPopulations == 2 && sizeof(PopulationState) == 2 * sizeof(double),
+      "a cell's populations are the 4 doubles coloured, colourable, coloured, colourable");
   // Rows c0 k0 c1 k1 of the 4 cells, transposed to one vector per quantity.
   const __m256d row0 = _mm256_loadu_pd(&cells[0]->population[0].coloured);
   const __m256d row1 = _mm256_loadu_pd(&cells[1]->population[0].coloured);
@@ -58,14 +61,16 @@ __attribute__((target("avx2"))) void lit_piece_avx2(CellState* const cells[4], c
   const __m256d k01 = _mm256_unpackhi_pd(row0, row1);
   const __m256d c23 = _mm256_unpacklo_pd(row2, row3);
   const __m256d k23 = _mm256_unpackhi_pd(row2, row3);
-  __m256d coloured[2] = {_mm256_permute2f128_pd(c01, c23, 0x20), _mm256_permute2f128_pd(c01, c23, 0x31)};
+  __m256d coloured[2] = {_mm256_permute2f128_pd(c01, c23, 0x20),
+                         _mm256_permute2f128_pd(c01, c23, 0x31)};
   const __m256d colourable[2] = {_mm256_permute2f128_pd(k01, k23, 0x20),
                                  _mm256_permute2f128_pd(k01, k23, 0x31)};
   const __m256d one = _mm256_set1_pd(1.0);
   const __m256d k = _mm256_loadu_pd(k_uv);
   const __m256d own = _mm256_loadu_pd(rise_uv);
   for (int p = 0; p < kPopulations; ++p) {
-    const __m256d rise = _mm256_add_pd(own, _mm256_mul_pd(_mm256_sub_pd(one, own), _mm256_set1_pd(dark_rise[p])));
+    const __m256d rise =
+        _mm256_add_pd(own, _mm256_mul_pd(_mm256_sub_pd(one, own), _mm256_set1_pd(dark_rise[p])));
     const __m256d decay = _mm256_sub_pd(one, rise);
     const __m256d stationary = _mm256_div_pd(_mm256_mul_pd(k, colourable[p]),
                                              _mm256_add_pd(k, _mm256_set1_pd(fading_rate[p])));
@@ -103,8 +108,9 @@ PhotochromicField::PhotochromicField(const PhotochromicMaterial& material, doubl
   const bool finite = std::isfinite(x_min) && std::isfinite(x_max) && std::isfinite(y_min) &&
                       std::isfinite(y_max) && std::isfinite(cell_size);
   if (!finite || !(x_max > x_min) || !(y_max > y_min) || !(cell_size > 0)) {
-    throw std::invalid_argument("photochromic field: rectangle [" + core::format_number(x_min) + ", " +
-                                core::format_number(x_max) + "] x [" + core::format_number(y_min) + ", " + core::format_number(y_max) +
+    throw std::invalid_argument("photochromic field: rectangle [" + core::format_number(x_min) +
+                                ", " + core::format_number(x_max) + "] x [" +
+                                core::format_number(y_min) + ", " + core::format_number(y_max) +
                                 "] with cell size " + core::format_number(cell_size) +
                                 ": needs finite x_min < x_max, y_min < y_max, cell size > 0");
   }
@@ -142,8 +148,8 @@ void PhotochromicField::throw_cell_outside(CellIndex cell) const {
 
 void PhotochromicField::throw_read_time(const CellState& state, double t) const {
   throw std::invalid_argument("photochromic field: time " + core::format_number(t) +
-                              " s is before the cell's last update at " + core::format_number(state.time) +
-                              " s (the field cannot look back)");
+                              " s is before the cell's last update at " +
+                              core::format_number(state.time) + " s (the field cannot look back)");
 }
 
 const CellState* PhotochromicField::find(CellIndex cell) const {
@@ -155,13 +161,81 @@ const CellState* PhotochromicField::find(CellIndex cell) const {
 }
 
 std::uint32_t PhotochromicField::block_index(CellIndex cell) {
-  const auto [it, inserted] =
-      block_of_.try_emplace(block_key(cell), static_cast<std::uint32_t>(blocks_.size()));
+  const std::uint32_t next =
+      free_blocks_.empty() ? static_cast<std::uint32_t>(blocks_.size()) : free_blocks_.back();
+  const auto [it, inserted] = block_of_.try_emplace(block_key(cell), next);
   if (inserted) {
-    blocks_.emplace_back();
-    blocks_.back().origin = {cell.ix & ~(kBlockSide - 1), cell.iy & ~(kBlockSide - 1)};
+    if (free_blocks_.empty()) {
+      blocks_.emplace_back();
+    } else {
+      free_blocks_.pop_back();
+      blocks_[next] = Block{};
+    }
+    blocks_[next].origin = {cell.ix & ~(kBlockSide - 1), cell.iy & ~(kBlockSide - 1)};
   }
   return it->second;
+}
+
+void PhotochromicField::set_release(double white_fraction, double interval) {
+  if (!(white_fraction >= 0.0 && white_fraction <= 0.01)) {
+    throw std::invalid_argument("photochromic field: white fraction " +
+                                core::format_number(white_fraction) +
+                                ": must be from 0 (release nothing) to 0.01");
+  }
+  if (!(interval > 0.0) || !std::isfinite(interval)) {
+    throw std::invalid_argument("photochromic field: release interval " +
+                                core::format_number(interval) + " s: must be finite and > 0");
+  }
+  white_fraction_ = white_fraction;
+  release_interval_ = interval;
+  next_release_ = -std::numeric_limits<double>::infinity();
+}
+
+double PhotochromicField::release_age() const {
+  if (!(white_fraction_ > 0.0)) return std::numeric_limits<double>::infinity();
+  double age = 0.0;
+  for (int p = 0; p < kPopulations; ++p) {
+    if (share_[p] > white_fraction_) {
+      age = std::max(age, std::log(share_[p] / white_fraction_) / fading_rate_[p]);
+    }
+  }
+  return age;
+}
+
+std::span<const CellIndex> PhotochromicField::release_faded(double t) {
+  released_.clear();
+  if (!(white_fraction_ > 0.0) || !(t >= next_release_)) return released_;
+  if (!std::isfinite(t)) {
+    throw std::invalid_argument("photochromic field: release time " + core::format_number(t));
+  }
+  next_release_ = t + release_interval_;
+  // x_p(t) = x_p(t0) e^{-k_p (t - t0)} <= share_p e^{-k_p (t - t0)} <= white_fraction once
+  // t - t0 >= ln(share_p / white_fraction) / k_p; the cell's own colourable fraction must still
+  // be the fresh share_p (no fatigue), or forgetting it would not be exact to white_fraction.
+  const double last_update = t - release_age();
+  for (std::uint32_t b = 0; b < blocks_.size(); ++b) {
+    Block& block = blocks_[b];
+    if (block.touched == 0) continue;
+    for (std::uint64_t bits = block.touched; bits != 0; bits &= bits - 1) {
+      const int k = std::countr_zero(bits);
+      const CellState& state = block.cells[k];
+      if (!(state.time <= last_update)) continue;
+      bool fresh = true;
+      for (int p = 0; p < kPopulations; ++p) fresh &= state.population[p].colourable == share_[p];
+      if (!fresh) continue;
+      block.touched &= ~(std::uint64_t{1} << k);
+      released_.push_back(
+          {block.origin.ix + (k & (kBlockSide - 1)), block.origin.iy + (k >> kBlockShift)});
+    }
+    if (block.touched == 0) {
+      block_of_.erase(block_key(block.origin));
+      free_blocks_.push_back(b);
+    }
+  }
+  if (!released_.empty()) last_batch_applied_ = false;
+  touched_ -= released_.size();
+  released_total_ += released_.size();
+  return released_;
 }
 
 CellState& PhotochromicField::touch(CellIndex cell, double t) {
@@ -208,9 +282,9 @@ void PhotochromicField::advance(CellState& state, double k_uv, double rise_uv, d
   const bool combine = !(beta > 0.0) && k_uv > 0.0;
   for (int p = 0; p < kPopulations; ++p) {
     const PopulationState& s = state.population[p];
-    state.population[p] =
-        combine ? lit_without_fatigue(s, k_uv, fading_rate_[p], combined_rise(rise_uv, dark_rise[p]))
-                : evolve_population(s, k_uv, fading_rate_[p], beta, duration);
+    state.population[p] = combine ? lit_without_fatigue(s, k_uv, fading_rate_[p],
+                                                        combined_rise(rise_uv, dark_rise[p]))
+                                  : evolve_population(s, k_uv, fading_rate_[p], beta, duration);
   }
   state.time = t_end;
   latest_update_ = std::max(latest_update_, t_end);
@@ -219,12 +293,14 @@ void PhotochromicField::advance(CellState& state, double k_uv, double rise_uv, d
 void PhotochromicField::expose(CellIndex cell, double irradiance, double t_begin, double t_end) {
   check_cell(cell);
   if (!(irradiance >= 0) || !std::isfinite(irradiance)) {
-    throw std::invalid_argument("photochromic field: irradiance " + core::format_number(irradiance) +
-                                " W/m^2 on cell " + describe(cell) + ": must be finite and >= 0");
+    throw std::invalid_argument("photochromic field: irradiance " +
+                                core::format_number(irradiance) + " W/m^2 on cell " +
+                                describe(cell) + ": must be finite and >= 0");
   }
   if (!std::isfinite(t_begin) || !std::isfinite(t_end) || !(t_end >= t_begin)) {
-    throw std::invalid_argument("photochromic field: exposure [" + core::format_number(t_begin) + ", " +
-                                core::format_number(t_end) + "] s: needs finite t_begin <= t_end");
+    throw std::invalid_argument("photochromic field: exposure [" + core::format_number(t_begin) +
+                                ", " + core::format_number(t_end) +
+                                "] s: needs finite t_begin <= t_end");
   }
   if (const CellState* existing = find(cell)) check_read_time(*existing, t_begin);
   last_batch_applied_ = false;
@@ -237,16 +313,18 @@ void PhotochromicField::expose(CellIndex cell, double irradiance, double t_begin
 
 void PhotochromicField::expose(std::span<const CellDose> doses, double t_begin, double t_end) {
   if (!std::isfinite(t_begin) || !std::isfinite(t_end) || !(t_end > t_begin)) {
-    throw std::invalid_argument("photochromic field: exposure [" + core::format_number(t_begin) + ", " +
-                                core::format_number(t_end) + "] s: needs finite t_begin < t_end");
+    throw std::invalid_argument("photochromic field: exposure [" + core::format_number(t_begin) +
+                                ", " + core::format_number(t_end) +
+                                "] s: needs finite t_begin < t_end");
   }
   pending_.clear();
   last_batch_applied_ = false;
   for (const CellDose& d : doses) {
     check_cell(d.cell);
     if (!(d.dose >= 0) || !std::isfinite(d.dose)) {
-      throw std::invalid_argument("photochromic field: dose " + core::format_number(d.dose) + " J/m^2 on cell " +
-                                  describe(d.cell) + ": must be finite and >= 0");
+      throw std::invalid_argument("photochromic field: dose " + core::format_number(d.dose) +
+                                  " J/m^2 on cell " + describe(d.cell) +
+                                  ": must be finite and >= 0");
     }
     if (d.dose == 0) continue;
     // Raster order (row, then column): a sweep's doses come in it already (optics/uv_dose.h).
@@ -363,7 +441,8 @@ void PhotochromicField::expose(std::span<const CellDose> doses, double t_begin, 
 #endif
   for (; i < n; ++i) {
     const Pending& p = pending_[i];
-    advance(touch_in(blocks_[p.block], p.cell, t_begin), k_uv[i], rises[i], t_begin, t_end, dark_rise);
+    advance(touch_in(blocks_[p.block], p.cell, t_begin), k_uv[i], rises[i], t_begin, t_end,
+            dark_rise);
   }
   last_batch_applied_ = true;
 }
@@ -419,9 +498,9 @@ std::array<double, kPopulations> PhotochromicField::population_fractions(CellInd
   for (int p = 0; p < kPopulations; ++p) {
     // The same dark step settle() applies, so lazy and eager reads agree to rounding; a read at
     // the cell's last update (a camera mirroring a fresh exposure) is the stored state itself.
-    x[p] = dt == 0.0 ? state->population[p].coloured
-                     : evolve_population(state->population[p], 0.0, fading_rate_[p], beta, dt)
-                           .coloured;
+    x[p] = dt == 0.0
+               ? state->population[p].coloured
+               : evolve_population(state->population[p], 0.0, fading_rate_[p], beta, dt).coloured;
   }
   return x;
 }
@@ -457,7 +536,8 @@ void PhotochromicField::settle(double t) {
 
 void PhotochromicField::set_temperature(double kelvin, double t) {
   if (!material_.arrhenius) {
-    throw std::invalid_argument("photochromic field: set_temperature(" + core::format_number(kelvin) +
+    throw std::invalid_argument("photochromic field: set_temperature(" +
+                                core::format_number(kelvin) +
                                 " K) on a material without Arrhenius parameters");
   }
   if (!(kelvin > 0) || !std::isfinite(kelvin)) {
@@ -473,11 +553,11 @@ std::size_t PhotochromicField::storage_bytes() const {
   // Hash nodes hold the key, the value and a next pointer; buckets are one pointer each.
   using Node = std::pair<const std::uint64_t, std::uint32_t>;
   return sizeof(*this) + blocks_.capacity() * sizeof(Block) +
-         block_of_.bucket_count() * sizeof(void*) +
+         free_blocks_.capacity() * sizeof(std::uint32_t) +
+         released_.capacity() * sizeof(CellIndex) + block_of_.bucket_count() * sizeof(void*) +
          block_of_.size() * (sizeof(Node) + sizeof(void*)) +
          (pending_.capacity() + merge_scratch_.capacity()) * sizeof(Pending) +
-         rise_scratch_.capacity() * sizeof(double) +
-         runs_.capacity() * sizeof(std::size_t);
+         rise_scratch_.capacity() * sizeof(double) + runs_.capacity() * sizeof(std::size_t);
 }
 
 Eigen::Vector3d reflectance(const PhotochromicMaterial& material, double coloured_fraction) {

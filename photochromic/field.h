@@ -5,7 +5,8 @@
 //
 // Storage is sparse: 8 × 8-cell blocks, allocated on a cell's first UV exposure, found through a
 // hash of block coordinates. Memory and time grow with the cells that received UV, not with the
-// arena area. A cell never exposed is white and fresh at every time.
+// arena area, and cells that have faded back to white can be released (set_release). A cell
+// never exposed (or released) is white and fresh at every time.
 //
 // Time: each cell keeps the time of its last update; exposures of a cell must come in time order
 // and reads must not look before a cell's last update (std::invalid_argument otherwise). Several
@@ -118,13 +119,39 @@ class PhotochromicField {
     for (const Pending& p : pending_) f(p.cell, blocks_[p.block].cells[slot(p.cell)]);
   }
 
+  // Releasing faded cells.
+  /// From now on release_faded() frees every cell whose coloured fraction has been at most
+  /// `white_fraction` in each population since its last update, at most every `interval`
+  /// seconds of field time: the cell is forgotten (touched() false, its block freed once empty
+  /// and reused), so it reads as fresh white pigment again — a change in x of at most
+  /// white_fraction per population. A cell is released only once its age since its last update
+  /// is at least max_p ln(colourable_p / white_fraction) / k_p, a bound that holds whatever its
+  /// dose (x_p <= colourable_p), so the test costs a comparison per cell. Cells that lost
+  /// colourability to fatigue are never released (forgetting them would undo the fatigue).
+  /// white_fraction 0 (the default) releases nothing. Throws std::invalid_argument unless
+  /// 0 <= white_fraction <= 0.01 and interval > 0 (both finite).
+  void set_release(double white_fraction, double interval);
+  double white_fraction() const { return white_fraction_; }
+  double release_interval() const { return release_interval_; }
+  /// Releases the faded cells (see set_release) if `interval` has passed since the last pass
+  /// (the first call passes), t >= every cell's last update; returns the cells released by this
+  /// call (valid until the next call), in for_each_touched's order. Deterministic for a given
+  /// history of exposures and calls. Anything released ends last_batch_applied().
+  std::span<const CellIndex> release_faded(double t);
+  /// Age since the last update from which a cell is released at the current rates, seconds
+  /// (infinite when nothing is released).
+  double release_age() const;
+  /// Cells released so far.
+  std::size_t released_cells() const { return released_total_; }
+
   // Bookkeeping.
-  /// Number of cells that have received UV.
+  /// Number of cells that have received UV (and have not been released since).
   std::size_t touched_cells() const { return touched_; }
   /// Estimate of the heap memory held by the field, bytes.
   std::size_t storage_bytes() const;
-  /// Calls f(CellIndex) for every touched cell, block by block in the order blocks were
-  /// allocated and row by row inside a block: deterministic for a given exposure history.
+  /// Calls f(CellIndex) for every touched cell, block by block in the order of their storage
+  /// slots (allocation order; a released block's slot is reused by the next new block) and row
+  /// by row inside a block: deterministic for a given history of exposures and releases.
   template <typename F>
   void for_each_touched(F&& f) const {
     for (const Block& block : blocks_) {
@@ -167,10 +194,12 @@ class PhotochromicField {
   CellState& touch_in(Block& block, CellIndex cell, double t);
   // Throw std::out_of_range / std::invalid_argument; inline tests, the throws out of line.
   void check_cell(CellIndex cell) const {
-    if (!contains(cell)) [[unlikely]] throw_cell_outside(cell);
+    if (!contains(cell)) [[unlikely]]
+      throw_cell_outside(cell);
   }
   void check_read_time(const CellState& state, double t) const {
-    if (!(t >= state.time) || !std::isfinite(t)) [[unlikely]] throw_read_time(state, t);
+    if (!(t >= state.time) || !std::isfinite(t)) [[unlikely]]
+      throw_read_time(state, t);
   }
   [[noreturn]] void throw_cell_outside(CellIndex cell) const;
   [[noreturn]] void throw_read_time(const CellState& state, double t) const;
@@ -212,9 +241,16 @@ class PhotochromicField {
   std::vector<Pending> pending_;
   std::vector<Pending> merge_scratch_;
   std::vector<double> rise_scratch_;  // the batch's k_uv, k_uv Δt and rises
-  std::vector<std::size_t> runs_;  // starts of the sorted runs of pending_, then its size
-  bool last_batch_applied_ = false;  // pending_ holds the cells the last batch updated
-  std::uint32_t batch_number_ = 0;   // batches applied (mod 2^32, never 0 once one was)
+  std::vector<std::size_t> runs_;     // starts of the sorted runs of pending_, then its size
+  bool last_batch_applied_ = false;   // pending_ holds the cells the last batch updated
+  std::uint32_t batch_number_ = 0;    // batches applied (mod 2^32, never 0 once one was)
+  // Release of faded cells (set_release).
+  double white_fraction_ = 0.0;
+  double release_interval_ = 10.0;  // s
+  double next_release_ = -std::numeric_limits<double>::infinity();
+  std::vector<std::uint32_t> free_blocks_;  // slots of blocks_ whose cells were all released
+  std::vector<CellIndex> released_;         // the last release_faded()'s cells
+  std::size_t released_total_ = 0;
 };
 
 // Appearance (docs/sources.md §3).

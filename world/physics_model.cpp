@@ -21,7 +21,7 @@ PhysicsModel load_physics_model(const core::ModelDocument& document) {
   m.control_step = step.number("control", Range{0.0, 10.0, true, false}.usual(0.01, 1.0));
   m.substep = step.number("substep", Range{1e-5, 1.0, false, false}.usual(1e-4, 0.1));
   m.solver = step.choice("solver", {"step", "quickstep"}, "step") == "step" ? Solver::kStep
-                                                                           : Solver::kQuickStep;
+                                                                            : Solver::kQuickStep;
   m.quickstep_iterations = step.integer("quickstep_iterations", 20, 1, 1000);
   m.quickstep_island_bodies = step.integer("quickstep_island_bodies", 0, 0, 100000);
   if (m.substep > 0 && m.control_step > 0) {
@@ -45,8 +45,8 @@ PhysicsModel load_physics_model(const core::ModelDocument& document) {
   m.contact_cfm = contact.number("cfm", Range::between(0, 1e-3).usual(0, 1e-5));
   m.contact_surface_layer =
       contact.number("surface_layer", 0.0, Range::between(0, 0.005).usual(0, 0.001));
-  m.max_correcting_velocity = contact.number(
-      "max_correcting_velocity", Range{0.0, 10.0, true, false}.usual(0.01, 1));
+  m.max_correcting_velocity =
+      contact.number("max_correcting_velocity", Range{0.0, 10.0, true, false}.usual(0.01, 1));
   m.robot_wall_friction =
       contact.number("robot_wall_friction", Range::between(0, 2).usual(0.05, 1.2));
   m.robot_robot_friction =
@@ -58,8 +58,16 @@ PhysicsModel load_physics_model(const core::ModelDocument& document) {
                                   Range::between(0, 0.01).usual(1e-4, 0.005));
   // The field's cells: 1 mm (finer than the camera resolves by far; a 1.2 x 1.7 m arena then
   // has 2 M cells) to 0.1 m.
+  auto floor_field = root.child("floor_field");
   m.floor_cell_size =
-      root.child("floor_field").number("cell_size", Range::between(0.001, 0.1).usual(0.002, 0.02));
+      floor_field.number("cell_size", Range::between(0.001, 0.1).usual(0.002, 0.02));
+  // Above 0.01 a released cell would read visibly whiter than it is (the camera's 8-bit grey
+  // levels are 0.004 of x apart at the shipped densities).
+  m.floor_white_fraction = floor_field.number("white_fraction", PhysicsModel{}.floor_white_fraction,
+                                              Range::between(0, 0.01).usual(0, 1e-4));
+  m.floor_release_interval =
+      floor_field.number("release_interval", PhysicsModel{}.floor_release_interval,
+                         Range{0.0, 3600.0, true, false}.usual(0.1, 100));
   reader.finish();
   return m;
 }

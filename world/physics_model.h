@@ -47,6 +47,11 @@ struct PhysicsModel {
   double floor_margin = 0.001;
   /// Cell side of the photochromic floor field, metres.
   double floor_cell_size = 0.006;
+  /// Faded cells are released (photochromic::PhotochromicField::set_release) once their
+  /// coloured fraction is at most this in each population; 0 keeps every cell ever lit.
+  double floor_white_fraction = 1e-6;
+  /// ... at most every this many seconds.
+  double floor_release_interval = 10.0;
 
   int substeps_per_control_step() const;
 };

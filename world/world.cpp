@@ -59,6 +59,7 @@ World::World(const PhysicsModel& physics, const ArenaModel& arena,
     floor_field_ = std::make_unique<photochromic::PhotochromicField>(
         *floor, arena_.floor_x_min, arena_.floor_x_max, arena_.floor_y_min, arena_.floor_y_max,
         physics_.floor_cell_size);
+    floor_field_->set_release(physics_.floor_white_fraction, physics_.floor_release_interval);
   }
   ensure_ode_ready();
   world_.reset(dWorldCreate());

@@ -290,6 +290,12 @@ void Swarm::step(const ControlFn& control) {
     }
     if (timing_on_) floor_seconds += seconds_since(f0);
   }
+  if (auto* field = world_->floor_field()) {
+    // Every control step, laying or not (replay does the same: apps/replay.cpp); the field
+    // itself spaces its passes by the model's release interval.
+    const auto released = field->release_faded(world_->time());
+    if (!released.empty() && mirrored_view_) mirrored_view_->forget(released);
+  }
   ++steps_;
   check_state();
   for (auto& r : robots_) r->sense();

@@ -103,6 +103,8 @@ TEST(Hardening, AbsurdModelValuesAreRefusedWithTheirRange) {
       {"uv_module.leds.power=1e300", "<leds> attribute 'power' = '1e300' (from --set uv_module.leds.power): must be in [0, 1]"},
       {"physics.floor_field.cell_size=1e-9", "'cell_size' = '1e-9' (from --set physics.floor_field.cell_size): must be in [0.001, 0.1]"},
       {"physics.floor_field.cell_size=1e-5", "must be in [0.001, 0.1]"},
+      {"physics.floor_field.white_fraction=0.5", "'white_fraction' = '0.5' (from --set physics.floor_field.white_fraction): must be in [0, 0.01]"},
+      {"physics.floor_field.release_interval=0", "'release_interval' = '0' (from --set physics.floor_field.release_interval): must be in (0, 3600]"},
       {"physics.contact.cfm=1e300", "<contact> attribute 'cfm' = '1e300' (from --set physics.contact.cfm): must be in [0, 0.001]"},
       {"epuck.wheels.radius=1e-9", "<wheels> attribute 'radius' = '1e-9' (from --set epuck.wheels.radius): must be in [0.005, 0.1]"},
       {"epuck.wheels.radius=20.5", "must be in [0.005, 0.1]"},

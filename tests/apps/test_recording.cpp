@@ -118,6 +118,30 @@ TEST(Recording, ReplayDrawsThePicturesOfTheLiveRun) {
   }
 }
 
+// Faded cells released during the run are released at the same steps in replay: the same
+// pictures. A fast-fading floor and the largest white fraction, 0.01 (released 3.7 s after their
+// last UV, checked every second), so that a released cell is visibly whiter than a kept one
+// (2 % in green) and the pictures would differ if replay kept them.
+TEST(Recording, ReplayReleasesFadedCellsAsTheLiveRunDid) {
+  const auto rec = scratch("released.zip"), live = scratch("released-live.png"),
+             replayed = scratch("released-replay.png");
+  const std::string floor =
+      " --set material.fading.fast_rate=2 --set material.fading.slow_rate=1"
+      " --set physics.floor_field.white_fraction=0.01 --set physics.floor_field.release_interval=1"
+      " --set physics.step.substep=0.02";
+  const auto r =
+      run("simulate --mission stop --robots 4 --fsm '--nstates 1 --s0 0 --rwm0 5 "
+          "--phe0 2' --duration 15 --seed 2 --quiet --json --record " +
+          rec.string() + " --snapshot " + live.string() + floor);
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out.substr(r.out.find('{')));
+  EXPECT_GT(j["floor_cells_released"].get<long>(), 1000) << r.out;
+  EXPECT_GT(j["floor_cells_stored"].get<long>(), 0) << r.out;
+  const auto rp = run("replay " + rec.string() + " --snapshot " + replayed.string());
+  ASSERT_EQ(rp.code, 0) << rp.out;
+  EXPECT_EQ(slurp(live), slurp(replayed));
+}
+
 // Pictures need the run's models: a model file changed since is refused, naming both hashes.
 TEST(Recording, ReplayRefusesChangedModels) {
   const auto material = scratch("material.xml"), rec = scratch("models.zip");

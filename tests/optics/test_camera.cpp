@@ -5,13 +5,12 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <numbers>
+#include <opencv2/imgproc.hpp>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -584,7 +583,8 @@ TEST(Noise, PixelNoiseIsTheSameOnBothPathsAtAnySampling) {
       EXPECT_TRUE(identical(view, whole)) << sampling[0] << " x " << sampling[1];
       cv::Mat outside = canvas.clone();
       outside(cv::Rect(3, 2, m.radial_bins, m.bearings)).setTo(cv::Scalar(7, 7, 7));
-      EXPECT_EQ(cv::countNonZero(outside.reshape(1) != 7), 0) << sampling[0] << " x " << sampling[1];
+      EXPECT_EQ(cv::countNonZero(outside.reshape(1) != 7), 0)
+          << sampling[0] << " x " << sampling[1];
     }
   }
   EXPECT_GT(zeros, 20);
@@ -834,7 +834,8 @@ TEST(MirroredPhotochromicFloor, Avx2AndPortableReadsAreBitIdentical) {
   for (int k = 0; k < 2001; ++k) {
     const double spread = k % 3 == 0 ? 0.05 : 0.7;
     const Eigen::Vector2d centre = k % 2 ? Eigen::Vector2d(0.01, 0.2) : Eigen::Vector2d(-0.3, -0.5);
-    points.push_back(centre + Eigen::Vector2d(rng.uniform(-spread, spread), rng.uniform(-spread, spread)));
+    points.push_back(centre +
+                     Eigen::Vector2d(rng.uniform(-spread, spread), rng.uniform(-spread, spread)));
   }
   long lit = 0, compared = 0;
   for (double t : {1.2, 10.0}) {
@@ -886,9 +887,9 @@ TEST(OmniCamera, Avx2AndPortableSlabTestsAgreeOnDegenerateRaysAndInsideABox) {
   };
   const ViewerPose origin{0.0, 0.0, 0.0};
   const std::vector<std::vector<SceneBox>> cases = {
-      {box(0.15, 0.0, 0.2, 0.2)},    // viewer inside the y slab of row 0, inside the x slab of row 15
-      {box(0.25, 0.12, 0.4, 0.1)},   // row 0 parallel to the box, outside its y slab: a miss
-      {box(0.0, 0.0, 0.2, 0.2)},     // the viewer inside the box
+      {box(0.15, 0.0, 0.2, 0.2)},  // viewer inside the y slab of row 0, inside the x slab of row 15
+      {box(0.25, 0.12, 0.4, 0.1)},  // row 0 parallel to the box, outside its y slab: a miss
+      {box(0.0, 0.0, 0.2, 0.2)},    // the viewer inside the box
       {box(0.15, 0.0, 0.2, 0.2), box(0.25, 0.12, 0.4, 0.1), box(-0.2, -0.01, 0.05, 0.3)}};
   for (std::size_t k = 0; k < cases.size(); ++k) {
     const CameraScene scene{cases[k], {}, &floor};
@@ -904,7 +905,8 @@ TEST(OmniCamera, Avx2AndPortableSlabTestsAgreeOnDegenerateRaysAndInsideABox) {
   // they say).
   cv::Mat image;
   camera.render(CameraScene{cases[0], {}, &floor}, origin, image);
-  const int column = camera.model().radial_bins / 3;  // the floor at ~12 cm: inside the box's x range
+  const int column =
+      camera.model().radial_bins / 3;  // the floor at ~12 cm: inside the box's x range
   const cv::Vec3b near_box = image.at<cv::Vec3b>(0, column);
   camera.render(CameraScene{cases[1], {}, &floor}, origin, image);
   const cv::Vec3b past_box = image.at<cv::Vec3b>(0, column);
@@ -919,7 +921,9 @@ TEST(OmniCamera, Avx2AndPortableFramesAreBitIdentical) {
   if (!core::simd::avx2()) GTEST_SKIP() << "this CPU has no AVX2: only the portable path runs";
   auto material = phormica();
   photochromic::PhotochromicField field(material, -0.6, 0.6, -0.85, 0.85, 0.006);
-  auto grey = [](const Eigen::Vector2d& p) { return p.x() > 0.25 ? 0.5 : (p.y() < -0.5 ? 0.0 : 1.0); };
+  auto grey = [](const Eigen::Vector2d& p) {
+    return p.x() > 0.25 ? 0.5 : (p.y() < -0.5 ? 0.0 : 1.0);
+  };
   MirroredPhotochromicFloor mirror(field, grey, 0.0);
   for (int k = 0; k < 12; ++k) {
     const Eigen::Vector2d c(-0.5 + 0.09 * k, 0.6 * std::sin(0.7 * k));
@@ -946,14 +950,16 @@ TEST(OmniCamera, Avx2AndPortableFramesAreBitIdentical) {
     boxes.push_back(wall);
   }
   std::vector<SceneCylinder> robots;
-  for (int k = 0; k < 7; ++k) robots.push_back(robot_at({-0.4 + 0.13 * k, 0.3 * std::cos(1.3 * k)}));
+  for (int k = 0; k < 7; ++k)
+    robots.push_back(robot_at({-0.4 + 0.13 * k, 0.3 * std::cos(1.3 * k)}));
   const CameraScene scene{boxes, robots, &mirror};
   OmniCamera camera(shipped_model());
   BlobDetector detector(camera.model());
   core::RandomStream poses(3, "test/avx2-frames");
   long magenta = 0;
   for (int trial = 0; trial < 60; ++trial) {
-    const ViewerPose pose{poses.uniform(-0.5, 0.5), poses.uniform(-0.7, 0.7), poses.uniform(-kPi, kPi)};
+    const ViewerPose pose{poses.uniform(-0.5, 0.5), poses.uniform(-0.7, 0.7),
+                          poses.uniform(-kPi, kPi)};
     cv::Mat wide, portable;
     std::vector<Blob> wide_blobs, portable_blobs;
     core::simd::allow_avx2(true);
@@ -966,8 +972,11 @@ TEST(OmniCamera, Avx2AndPortableFramesAreBitIdentical) {
     detector.detect(portable, portable_blobs);
     core::simd::allow_avx2(true);
     // The float levels bit for bit (a one-ulp difference would mostly vanish in 8 bits).
-    ASSERT_EQ(wide_levels.total() * wide_levels.elemSize(), portable_levels.total() * portable_levels.elemSize());
-    ASSERT_EQ(std::memcmp(wide_levels.data, portable_levels.data, wide_levels.total() * wide_levels.elemSize()), 0)
+    ASSERT_EQ(wide_levels.total() * wide_levels.elemSize(),
+              portable_levels.total() * portable_levels.elemSize());
+    ASSERT_EQ(std::memcmp(wide_levels.data, portable_levels.data,
+                          wide_levels.total() * wide_levels.elemSize()),
+              0)
         << "trial " << trial;
     ASSERT_TRUE(identical(wide, portable)) << "trial " << trial;
     ASSERT_EQ(describe(wide_blobs), describe(portable_blobs)) << "trial " << trial;
@@ -1022,6 +1031,37 @@ TEST(MirroredPhotochromicFloor, FollowsATemperatureChange) {
   EXPECT_NEAR(mirror.coloured_fraction(cell), field.coloured_fraction(cell, 10.0), 1e-6);
 }
 
+TEST(MirroredPhotochromicFloor, ForgetsTheCellsTheFieldReleases) {
+  auto material = phormica();
+  photochromic::PhotochromicField field(material, -0.5, 0.5, -0.5, 0.5, 0.01);
+  field.set_release(1e-6, 10.0);
+  MirroredPhotochromicFloor mirror(field, {}, 0.0);
+  mirror.refresh(expose_square(field, {0.0, 0.0}, 2, 0.0, 0.3), 0.3);
+  mirror.refresh(expose_square(field, {0.3, 0.3}, 1, 300.0, 300.3), 300.3);
+  const auto released = field.release_faded(400.0);  // the first square only: 25 cells
+  ASSERT_EQ(released.size(), 25u);
+  mirror.forget(released);
+  mirror.set_time(400.0);  // counts agree again: no "cells touched but not mirrored"
+  const auto first = *field.cell_at({0.0, 0.0});
+  const auto second = *field.cell_at({0.3, 0.3});
+  EXPECT_EQ(mirror.coloured_fraction(first), 0.0);
+  EXPECT_NEAR(mirror.coloured_fraction(second), field.coloured_fraction(second, 400.0), 1e-6);
+  EXPECT_GT(mirror.coloured_fraction(second), 1e-4);
+  // The released square reads white, as the field's own reads do.
+  const std::vector<Eigen::Vector2d> points = {{0.0, 0.0}, {0.5 * 0.01, 0.0}};
+  std::vector<Rgb> out(points.size());
+  mirror.reflectance(points, out);
+  PhotochromicFloor direct(field, {});
+  direct.set_time(400.0);
+  std::vector<Rgb> expected(points.size());
+  direct.reflectance(points, expected);
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    EXPECT_EQ(out[k].r, expected[k].r);
+    EXPECT_EQ(out[k].g, expected[k].g);
+    EXPECT_NEAR(out[k].g, material.white_reflectance[1], 1e-6);
+  }
+}
+
 TEST(MirroredPhotochromicFloor, AnExposureWithoutRefreshIsReported) {
   auto material = phormica();
   photochromic::PhotochromicField field(material, -0.5, 0.5, -0.5, 0.5, 0.01);
@@ -1066,7 +1106,8 @@ TEST(Perception, FusedMasksEqualCvtColorAndInRangeForEveryColour) {
   for (const bool avx2 : {true, false}) {
     SCOPED_TRACE(avx2 ? "AVX2 allowed" : "portable");
     core::simd::allow_avx2(avx2);
-    if (avx2 && !core::simd::avx2()) std::printf("this CPU has no AVX2: both rounds are portable\n");
+    if (avx2 && !core::simd::avx2())
+      std::printf("this CPU has no AVX2: both rounds are portable\n");
     CameraModel m = clean_model();
     BlobDetector detector(m);
     std::vector<ColourWindow> windows(m.windows.begin(), m.windows.end());
@@ -1080,8 +1121,9 @@ TEST(Perception, FusedMasksEqualCvtColorAndInRangeForEveryColour) {
     long mismatches = 0;
     for (int r = 0; r < 256; ++r) {
       for (int g = 0; g < 256; ++g) {
-        for (int b = 0; b < 256; ++b) image.at<cv::Vec3b>(g, b) = cv::Vec3b(static_cast<uchar>(r), static_cast<uchar>(g),
-                                                             static_cast<uchar>(b));
+        for (int b = 0; b < 256; ++b)
+          image.at<cv::Vec3b>(g, b) =
+              cv::Vec3b(static_cast<uchar>(r), static_cast<uchar>(g), static_cast<uchar>(b));
       }
       for (std::size_t w = 0; w < windows.size(); ++w) {
         CameraModel one = m;
@@ -1104,7 +1146,7 @@ TEST(Perception, Avx2AndPortableClassifyAgreeOnAnyWidthAndOnRoiViews) {
   // pixels: the same mask for every colour and the same blobs on both paths.
   if (!core::simd::avx2()) GTEST_SKIP() << "this CPU has no AVX2: only the portable path runs";
   core::RandomStream rng(5, "test/classify-avx2");
-  const cv::Vec3b palette[] = {{255, 0, 0}, {0, 255, 0}, {0, 0, 255}, {200, 120, 190},
+  const cv::Vec3b palette[] = {{255, 0, 0},     {0, 255, 0},     {0, 0, 255},   {200, 120, 190},
                                {217, 217, 217}, {120, 120, 120}, {255, 0, 255}, {30, 30, 30}};
   long set_pixels = 0;
   for (const int bins : {26, 31, 9, 7}) {
@@ -1125,7 +1167,8 @@ TEST(Perception, Avx2AndPortableClassifyAgreeOnAnyWidthAndOnRoiViews) {
         }
       }
       const bool view = trial % 2 == 1;
-      const cv::Mat image = view ? big(cv::Rect(2, 1, bins, m.bearings)) : big(cv::Rect(0, 0, bins, m.bearings)).clone();
+      const cv::Mat image = view ? big(cv::Rect(2, 1, bins, m.bearings))
+                                 : big(cv::Rect(0, 0, bins, m.bearings)).clone();
       ASSERT_EQ(image.isContinuous(), !view);
       for (int c = 0; c < kBlobColours; ++c) {
         cv::Mat wide, portable;
@@ -1133,7 +1176,8 @@ TEST(Perception, Avx2AndPortableClassifyAgreeOnAnyWidthAndOnRoiViews) {
         detector.colour_mask(image, static_cast<BlobColour>(c), wide);
         core::simd::allow_avx2(false);
         detector.colour_mask(image, static_cast<BlobColour>(c), portable);
-        ASSERT_TRUE(identical(wide, portable)) << bins << " bins, trial " << trial << ", colour " << c;
+        ASSERT_TRUE(identical(wide, portable))
+            << bins << " bins, trial " << trial << ", colour " << c;
         set_pixels += cv::countNonZero(wide);
       }
       if (!view) {  // detect() takes whole polar images only
@@ -1142,7 +1186,8 @@ TEST(Perception, Avx2AndPortableClassifyAgreeOnAnyWidthAndOnRoiViews) {
         detector.detect(image, wide_blobs);
         core::simd::allow_avx2(false);
         detector.detect(image, portable_blobs);
-        ASSERT_EQ(describe(wide_blobs), describe(portable_blobs)) << bins << " bins, trial " << trial;
+        ASSERT_EQ(describe(wide_blobs), describe(portable_blobs))
+            << bins << " bins, trial " << trial;
       }
       core::simd::allow_avx2(true);
     }
@@ -1235,7 +1280,7 @@ TEST(Perception, RunLabellingFindsTheComponentsOfOpenCvsLabelling) {
   // pixels and touching the seam, with 4 and 8 neighbours and with rows longer than 64 pixels:
   // the same blobs (set, area and centroid to rounding) as labelling the masks with
   // cv::connectedComponents.
-  const cv::Vec3b palette[] = {{255, 0, 0},   {0, 255, 0},     {0, 0, 255},     {255, 255, 0},
+  const cv::Vec3b palette[] = {{255, 0, 0},    {0, 255, 0},     {0, 0, 255},     {255, 255, 0},
                                {180, 90, 160}, {217, 217, 217}, {120, 120, 120}, {255, 0, 255}};
   core::RandomStream rng(7, "labelling");
   long compared = 0;
@@ -1267,14 +1312,16 @@ TEST(Perception, RunLabellingFindsTheComponentsOfOpenCvsLabelling) {
       auto theirs = blobs_by_opencv(image, m);
       // Every blob of ours matches one of theirs (colour, area, bearing and distance to
       // rounding), each used once.
-      ASSERT_EQ(ours.size(), theirs.size()) << "trial " << trial << ", " << connectivity << " neighbours";
+      ASSERT_EQ(ours.size(), theirs.size())
+          << "trial " << trial << ", " << connectivity << " neighbours";
       std::vector<bool> used(theirs.size(), false);
       for (const Blob& a : ours) {
         bool found = false;
         for (std::size_t k = 0; k < theirs.size() && !found; ++k) {
           const Blob& b = theirs[k];
           if (used[k] || a.colour != b.colour || std::abs(a.area - b.area) > 1e-9 * b.area ||
-              angle_error(a.angle, b.angle) > 1e-9 || std::abs(a.distance - b.distance) > 1e-9 * b.distance) {
+              angle_error(a.angle, b.angle) > 1e-9 ||
+              std::abs(a.distance - b.distance) > 1e-9 * b.distance) {
             continue;
           }
           used[k] = true;

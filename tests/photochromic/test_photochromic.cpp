@@ -395,6 +395,139 @@ TEST(PhotochromicField, MemoryGrowsWithTouchedCellsNotArea) {
   EXPECT_EQ(arena.storage_bytes(), huge.storage_bytes());
 }
 
+// ------------------------------------------------------------------------------------------
+// Field: releasing cells that have faded back to white
+
+// The age from which a cell is released: max_p ln(share_p / w) / k_p.
+double expected_release_age(const PhotochromicMaterial& m, double w) {
+  return std::max(std::log(m.fast_share / w) / m.fast_fading_rate,
+                  std::log((1.0 - m.fast_share) / w) / m.slow_fading_rate);
+}
+
+TEST(PhotochromicField, ReleasesACellOnceItHasFadedToTheWhiteFraction) {
+  const auto m = test_material();
+  auto field = small_field(m);
+  field.set_release(1e-6, 10.0);
+  const double age = expected_release_age(m, 1e-6);
+  EXPECT_NEAR(field.release_age(), age, 1e-9);
+  EXPECT_NEAR(age, 307.0, 0.5);  // the slow population: ln(0.4e6) / 0.042
+  const CellIndex lit{10, 20};
+  const CellIndex faint{11, 20};  // a tiny dose: below the white fraction at once, kept anyway
+  const CellDose doses[] = {{lit, 20.0 * 2.0}, {faint, 1e-9}};
+  field.expose(doses, 0.0, 2.0);  // saturating: x = 0.98 of the photostationary state
+  EXPECT_TRUE(field.release_faded(2.0).empty());
+  // Passes come at most every 10 s: one at 2 + age would be too early (its age is not reached),
+  // the next one due is the first at or after 2 + age that is 10 s after the last pass.
+  double t = 2.0;
+  double released_at = -1.0;
+  std::vector<CellIndex> released;
+  for (; t < 2.0 + age + 20.0; t += 0.1) {
+    const auto r = field.release_faded(t);
+    if (!r.empty()) {
+      released.assign(r.begin(), r.end());
+      released_at = t;
+      break;
+    }
+    // While stored, its reading is the exact fading one.
+    ASSERT_TRUE(field.touched(lit));
+  }
+  ASSERT_EQ(released.size(), 2u);
+  EXPECT_EQ(released[0], lit);
+  EXPECT_EQ(released[1], faint);
+  EXPECT_GE(released_at, 2.0 + age);
+  EXPECT_LT(released_at, 2.0 + age + 10.0 + 0.1 + 1e-9);
+  EXPECT_FALSE(field.touched(lit));
+  EXPECT_EQ(field.touched_cells(), 0u);
+  EXPECT_EQ(field.released_cells(), 2u);
+  EXPECT_EQ(field.coloured_fraction(lit, released_at), 0.0);
+  // What it read just before: at most the white fraction in each population.
+  auto kept = small_field(m);
+  kept.expose(doses, 0.0, 2.0);
+  const auto before = kept.population_fractions(lit, released_at);
+  EXPECT_LE(before[0], 1e-6);
+  EXPECT_LE(before[1], 1e-6);
+  EXPECT_GT(before[1], 0.1e-6);  // and not far below it: the bound is tight for a saturated cell
+}
+
+TEST(PhotochromicField, AReleasedCellIsLitAgainAsAFreshOne) {
+  const auto m = test_material();
+  auto field = small_field(m);
+  field.set_release(1e-6, 10.0);
+  const CellIndex cell{100, 100};
+  const CellDose first[] = {{cell, 6.0}};
+  field.expose(first, 0.0, 0.3);
+  ASSERT_EQ(field.release_faded(400.0).size(), 1u);
+  // Lit again at 500 s, and a neighbour in the same block: both as in a field never lit.
+  auto fresh = small_field(m);
+  const CellDose again[] = {{cell, 6.0}, {{101, 100}, 3.0}};
+  field.expose(again, 500.0, 500.3);
+  fresh.expose(again, 500.0, 500.3);
+  for (const auto c : {cell, CellIndex{101, 100}}) {
+    EXPECT_EQ(field.population_fractions(c, 510.0), fresh.population_fractions(c, 510.0));
+    EXPECT_EQ(field.colourable_fraction(c), fresh.colourable_fraction(c));
+  }
+  EXPECT_EQ(field.touched_cells(), 2u);
+}
+
+TEST(PhotochromicField, ReleaseKeepsFatiguedCellsAndCanBeOff) {
+  auto m = test_material();
+  m.fatigue_per_conversion = 0.01;
+  auto fatigued = small_field(m);
+  fatigued.set_release(1e-6, 10.0);
+  const CellDose dose[] = {{{5, 5}, 6.0}};
+  fatigued.expose(dose, 0.0, 0.3);
+  EXPECT_TRUE(fatigued.release_faded(2000.0).empty());  // forgetting would undo the fatigue
+  EXPECT_TRUE(fatigued.touched({5, 5}));
+
+  auto off = small_field(test_material());
+  off.expose(dose, 0.0, 0.3);
+  EXPECT_TRUE(off.release_faded(2000.0).empty());  // the default: nothing is released
+  EXPECT_EQ(off.release_age(), std::numeric_limits<double>::infinity());
+  EXPECT_THROW(off.set_release(-1e-6, 10.0), std::invalid_argument);
+  EXPECT_THROW(off.set_release(0.02, 10.0), std::invalid_argument);
+  EXPECT_THROW(off.set_release(1e-6, 0.0), std::invalid_argument);
+  EXPECT_THROW(off.set_release(1e-6, std::nan("")), std::invalid_argument);
+}
+
+// A spot laying a straight trail across a 20 m floor for an hour, one 0.1 s batch at a time:
+// without release the field keeps every cell ever lit; with it, only those lit in the last
+// release age + interval, and blocks freed by faded cells are reused, so storage stops growing.
+TEST(PhotochromicField, StorageStaysBoundedUnderConstantLaying) {
+  const auto m = test_material();
+  PhotochromicField released(m, -10.0, 10.0, -10.0, 10.0, 0.006);
+  PhotochromicField kept(m, -10.0, 10.0, -10.0, 10.0, 0.006);
+  released.set_release(1e-6, 10.0);
+  const double window = released.release_age() + 10.0;
+  std::vector<CellDose> doses;
+  std::size_t peak_cells = 0, peak_bytes = 0, bytes_at_window = 0;
+  const int steps = 36000;
+  for (int k = 0; k < steps; ++k) {
+    // 1 cm per step (0.1 m/s), a 6-cell-wide trail, back and forth over 2 km of rows.
+    const int along = (k * 10 / 6) % 3000;
+    const int row = (k * 10 / 6) / 3000 * 8;
+    doses.clear();
+    for (int w = 0; w < 6; ++w) doses.push_back({{200 + along, 200 + row + w}, 6.0});
+    for (auto* f : {&released, &kept}) f->expose(doses, 0.1 * k, 0.1 * (k + 1));
+    released.release_faded(0.1 * (k + 1));
+    peak_cells = std::max(peak_cells, released.touched_cells());
+    peak_bytes = std::max(peak_bytes, released.storage_bytes());
+    if (bytes_at_window == 0 && 0.1 * (k + 1) >= window) bytes_at_window = released.storage_bytes();
+  }
+  // Each step lights one new column of 6 cells (the spot moves 1.67 columns): the field keeps
+  // at most those of the last `window` seconds.
+  const std::size_t bound = static_cast<std::size_t>(std::ceil(window / 0.1)) * 6 + 6;
+  EXPECT_LE(peak_cells, bound);
+  EXPECT_GT(peak_cells, bound / 2);  // the bound is not loose: the window's trail is kept
+  EXPECT_GT(kept.touched_cells(), 5 * peak_cells);
+  // Memory: no more than at the first release plus the hash's and block list's slack.
+  EXPECT_LE(peak_bytes, 2 * bytes_at_window);
+  EXPECT_GT(kept.storage_bytes(), 5 * peak_bytes);
+  // What is kept reads as the unreleased field does (bit for bit: same states).
+  released.for_each_touched([&](CellIndex c) {
+    ASSERT_EQ(released.coloured_fraction(c, 3600.0), kept.coloured_fraction(c, 3600.0));
+  });
+}
+
 TEST(PhotochromicField, ForEachTouchedVisitsExactlyTheExposedCells) {
   auto field = small_field(test_material());
   const std::set<std::pair<int, int>> exposed = {{0, 0}, {7, 7}, {8, 7}, {499, 499}, {123, 45}};
@@ -422,13 +555,15 @@ TEST(PhotochromicField, LargeBatchesInAnyOrderEqualTheCellBySumsInAscendingDoseO
     const int runs = 1 + static_cast<int>(random.below(9));
     for (int r = 0; r < runs; ++r) {
       const int x0 = static_cast<int>(random.below(60)), y0 = static_cast<int>(random.below(60));
-      const int w = 1 + static_cast<int>(random.below(20)), h = 1 + static_cast<int>(random.below(20));
+      const int w = 1 + static_cast<int>(random.below(20)),
+                h = 1 + static_cast<int>(random.below(20));
       for (int iy = y0; iy < y0 + h; ++iy) {
         for (int ix = x0; ix < x0 + w; ++ix) doses.push_back({{ix, iy}, random.uniform(0.0, 0.5)});
       }
     }
     if (trial % 2 == 1) {  // any order at all
-      for (std::size_t k = doses.size(); k > 1; --k) std::swap(doses[k - 1], doses[random.below(k)]);
+      for (std::size_t k = doses.size(); k > 1; --k)
+        std::swap(doses[k - 1], doses[random.below(k)]);
     }
     auto batch = small_field(m);
     batch.expose(doses, 1.0, 1.1);
@@ -481,8 +616,8 @@ TEST(Rise, IsMinusExpm1OfMinusZWithinOneUlp) {
   // 1 − e^{−z} over its whole range: tiny doses (relative precision kept), the reduction's
   // steps (z near multiples of ln 2 / 2, where n changes), random z up to saturation, and
   // saturation itself.
-  std::vector<double> zs = {0.0, 5e-324, 1e-310, 1e-300, 1e-100, 1e-30, 1e-17, 1e-9, 1e-3,
-                            0.25, 0.5, 1.0, 2.0, 10.0, 37.0, 39.999, 40.0, 41.0, 700.0, 1e300};
+  std::vector<double> zs = {0.0, 5e-324, 1e-310, 1e-300, 1e-100, 1e-30,  1e-17, 1e-9, 1e-3,  0.25,
+                            0.5, 1.0,    2.0,    10.0,   37.0,   39.999, 40.0,  41.0, 700.0, 1e300};
   for (int k = 1; k < 120; ++k) {
     const double edge = 0.5 * k * std::log(2.0);
     for (double z : {std::nextafter(edge, 0.0), edge, std::nextafter(edge, 100.0)}) zs.push_back(z);
@@ -499,7 +634,8 @@ TEST(Rise, IsMinusExpm1OfMinusZWithinOneUlp) {
     ASSERT_GE(value, 0.0) << "z = " << z;
     ASSERT_LE(value, 1.0) << "z = " << z;
     worst = std::max(worst, ulps(value, reference));
-    ASSERT_LE(ulps(value, reference), 1.0) << "z = " << z << ": " << value << " against " << reference;
+    ASSERT_LE(ulps(value, reference), 1.0)
+        << "z = " << z << ": " << value << " against " << reference;
   }
   RecordProperty("worst_ulps", std::to_string(worst));
   EXPECT_EQ(photochromic::rise(INFINITY), 1.0);
@@ -563,7 +699,8 @@ TEST(PhotochromicField, BatchKineticsAreBitIdenticalOnBothPaths) {
   fields[0].for_each_touched([&](CellIndex c) {
     const auto a = fields[0].population_fractions(c, 4.0);
     const auto b = fields[1].population_fractions(c, 4.0);
-    ASSERT_EQ(std::memcmp(a.data(), b.data(), sizeof(a)), 0) << "cell (" << c.ix << ", " << c.iy << ")";
+    ASSERT_EQ(std::memcmp(a.data(), b.data(), sizeof(a)), 0)
+        << "cell (" << c.ix << ", " << c.iy << ")";
     ++compared;
   });
   EXPECT_GT(compared, 100u);
@@ -822,8 +959,9 @@ TEST(PhotochromicMaterialFile, NegativeRateNamesFileAndLine) {
   auto lines = valid_lines();
   lines[3] = R"(  <fading fast_share="0.6" fast_rate="0.2" slow_rate="-0.042"/>)";
   const std::string error = load_error(join(lines));
-  EXPECT_THAT(error,
-              HasSubstr("bad.xml:4: <fading> attribute 'slow_rate' = '-0.042': must be in (0, 1000]"));
+  EXPECT_THAT(
+      error,
+      HasSubstr("bad.xml:4: <fading> attribute 'slow_rate' = '-0.042': must be in (0, 1000]"));
 }
 
 TEST(PhotochromicMaterialFile, OutOfRangeValuesAreAllReported) {
@@ -899,7 +1037,8 @@ TEST(PhotochromicMaterialFile, OverrideErrorsSayTheyCameFromTheCommandLine) {
     FAIL() << "expected core::ModelError";
   } catch (const core::ModelError& e) {
     EXPECT_THAT(e.what(), HasSubstr("phormica.xml:"));
-    EXPECT_THAT(e.what(), HasSubstr("(from --set material.fading.slow_rate): must be in (0, 1000]"));
+    EXPECT_THAT(e.what(),
+                HasSubstr("(from --set material.fading.slow_rate): must be in (0, 1000]"));
   }
   auto warm = shipped_document();
   ASSERT_TRUE(warm.apply_override("material.arrhenius.enabled", "true"));
