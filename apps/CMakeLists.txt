@@ -21,7 +21,13 @@ add_library(habanero_app
 target_include_directories(habanero_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(habanero_app PRIVATE ZLIB::ZLIB PkgConfig::LIBZIP)
 target_link_libraries(habanero_app PUBLIC habanero_epuck habanero_automode habanero_sim habanero_design habanero_photochromic habanero_study habanero_tables nlohmann_json::nlohmann_json
-                      MPI::MPI_CXX ${CMAKE_DL_LIBS})
+                      ${CMAKE_DL_LIBS})
+# MPI: a plug-in loaded when mpirun started the program (apps/mpi_plugin.cpp says why).
+add_library(habanero_mpi MODULE mpi_plugin.cpp)
+target_link_libraries(habanero_mpi PRIVATE MPI::MPI_CXX)
+set_target_properties(habanero_mpi PROPERTIES PREFIX "lib")
+target_compile_definitions(habanero_app PRIVATE HABANERO_MPI_PLUGIN="$<TARGET_FILE:habanero_mpi>")
+add_dependencies(habanero_app habanero_mpi)
 # Pictures and videos: a plug-in loaded on demand (apps/media_plugin.cpp says why).
 add_library(habanero_media MODULE media_plugin.cpp)
 target_link_libraries(habanero_media PRIVATE opencv_core opencv_imgcodecs opencv_videoio)

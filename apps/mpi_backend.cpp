@@ -1,18 +1,64 @@
 #include "apps/mpi_backend.h"
 
-#include <mpi.h>
+#include <dlfcn.h>
 
 #include <chrono>
 #include <cstdlib>
-#include <thread>
 #include <cstring>
+#include <filesystem>
+#include <mutex>
+#include <thread>
 
 #include "core/error.h"
 
 namespace habanero::app {
 
 namespace {
+
 enum Tag { kTask = 1, kResult = 2, kStop = 3, kFailure = 4 };
+
+// apps/mpi_plugin.cpp's functions.
+struct Mpi {
+  void (*init)(int*, int*) = nullptr;
+  void (*finalize)() = nullptr;
+  void (*send)(const void*, int, int, int) = nullptr;
+  int (*probe)(int, int, int*, int*, int*) = nullptr;
+  void (*receive)(void*, int, int, int) = nullptr;
+};
+
+// The plug-in sits beside the executable (the build tree's apps/); HABANERO_MPI_PLUGIN, the path
+// CMake built it at, is the fallback for programs elsewhere (tests, benchmarks). Loaded with
+// RTLD_GLOBAL: OpenMPI's own components resolve libmpi's symbols from the global scope.
+const Mpi& mpi() {
+  static std::once_flag once;
+  static Mpi m;
+  static std::string error;
+  std::call_once(once, [] {
+    std::vector<std::string> candidates;
+    std::error_code ec;
+    const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+    if (!ec) candidates.push_back((exe.parent_path() / "libhabanero_mpi.so").string());
+    candidates.push_back(HABANERO_MPI_PLUGIN);
+    void* handle = nullptr;
+    for (const auto& c : candidates) {
+      handle = dlopen(c.c_str(), RTLD_NOW | RTLD_GLOBAL);
+      if (handle) break;
+      const char* e = dlerror();
+      error += "\n  " + c + ": " + (e ? e : "not loadable");
+    }
+    if (!handle) return;
+    m.init = reinterpret_cast<decltype(m.init)>(dlsym(handle, "habanero_mpi_init"));
+    m.finalize = reinterpret_cast<decltype(m.finalize)>(dlsym(handle, "habanero_mpi_finalize"));
+    m.send = reinterpret_cast<decltype(m.send)>(dlsym(handle, "habanero_mpi_send"));
+    m.probe = reinterpret_cast<decltype(m.probe)>(dlsym(handle, "habanero_mpi_probe"));
+    m.receive = reinterpret_cast<decltype(m.receive)>(dlsym(handle, "habanero_mpi_receive"));
+  });
+  if (!m.init || !m.finalize || !m.send || !m.probe || !m.receive) {
+    throw core::UsageError("cannot load the MPI plug-in (mpirun runs):" + error);
+  }
+  return m;
+}
+
 }  // namespace
 
 bool launched_by_mpirun() {
@@ -20,21 +66,17 @@ bool launched_by_mpirun() {
   return size && std::atoi(size) > 1;
 }
 
-MpiSession::MpiSession() {
-  MPI_Init(nullptr, nullptr);
-  MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
-  MPI_Comm_size(MPI_COMM_WORLD, &size_);
-}
+MpiSession::MpiSession() { mpi().init(&rank_, &size_); }
 
 MpiSession::~MpiSession() {
   if (rank_ == 0) release_workers();
-  MPI_Finalize();
+  mpi().finalize();
 }
 
 void MpiSession::release_workers() {
   if (released_ || rank_ != 0) return;
   released_ = true;
-  for (int w = 1; w < size_; ++w) MPI_Send(nullptr, 0, MPI_CHAR, w, kStop, MPI_COMM_WORLD);
+  for (int w = 1; w < size_; ++w) mpi().send(nullptr, 0, w, kStop);
 }
 
 std::vector<double> MpiSession::evaluate(const std::vector<MpiTask>& tasks) {
@@ -56,30 +98,23 @@ std::vector<std::vector<double>> MpiSession::evaluate_values(const std::vector<M
     std::memcpy(buffer.data(), &index, 8);
     std::memcpy(buffer.data() + 8, &t.seed, 8);
     std::memcpy(buffer.data() + 16, t.fsm.data(), t.fsm.size());
-    MPI_Send(buffer.data(), static_cast<int>(buffer.size()), MPI_CHAR, worker, kTask,
-             MPI_COMM_WORLD);
+    mpi().send(buffer.data(), static_cast<int>(buffer.size()), worker, kTask);
     ++next;
     ++pending;
   };
   for (int w = 1; w < size_ && next < tasks.size(); ++w) send(w);
   std::string failure;
   while (pending > 0) {
-    MPI_Status status;
     // Poll with short sleeps rather than MPI_Probe: OpenMPI's blocking calls spin, and a
     // spinning rank 0 took a core from the workers (2 workers on 2 cores ran at 72 % efficiency).
-    int arrived = 0;
-    while (true) {
-      MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &arrived, &status);
-      if (arrived) break;
+    int source = 0, tag = 0, bytes = 0;
+    while (!mpi().probe(-1, 0, &source, &tag, &bytes)) {
       std::this_thread::sleep_for(std::chrono::microseconds(200));
     }
-    int bytes = 0;
-    MPI_Get_count(&status, MPI_CHAR, &bytes);
     std::string message(static_cast<std::size_t>(bytes), '\0');
-    MPI_Recv(message.data(), bytes, MPI_CHAR, status.MPI_SOURCE, status.MPI_TAG, MPI_COMM_WORLD,
-             MPI_STATUS_IGNORE);
+    mpi().receive(message.data(), bytes, source, tag);
     --pending;
-    if (status.MPI_TAG == kFailure) {
+    if (tag == kFailure) {
       failure = message;
     } else {
       // Reply: index (8 bytes), then the answer's numbers (8 bytes each).
@@ -89,7 +124,7 @@ std::vector<std::vector<double>> MpiSession::evaluate_values(const std::vector<M
       if (!answer.empty()) std::memcpy(answer.data(), message.data() + 8, 8 * answer.size());
       costs[index] = std::move(answer);
     }
-    if (failure.empty() && next < tasks.size()) send(status.MPI_SOURCE);
+    if (failure.empty() && next < tasks.size()) send(source);
   }
   if (!failure.empty()) throw core::UsageError("MPI worker: " + failure);
   return costs;
@@ -101,14 +136,11 @@ void MpiSession::serve(const std::function<double(const MpiTask&)>& run) {
 
 void MpiSession::serve_values(const std::function<std::vector<double>(const MpiTask&)>& run) {
   while (true) {
-    MPI_Status status;
-    MPI_Probe(0, MPI_ANY_TAG, MPI_COMM_WORLD, &status);
-    int bytes = 0;
-    MPI_Get_count(&status, MPI_CHAR, &bytes);
+    int source = 0, tag = 0, bytes = 0;
+    mpi().probe(0, 1, &source, &tag, &bytes);
     std::string message(static_cast<std::size_t>(bytes), '\0');
-    MPI_Recv(message.data(), bytes, MPI_CHAR, 0, status.MPI_TAG, MPI_COMM_WORLD,
-             MPI_STATUS_IGNORE);
-    if (status.MPI_TAG == kStop) return;
+    mpi().receive(message.data(), bytes, 0, tag);
+    if (tag == kStop) return;
     MpiTask t;
     std::uint64_t index = 0;
     std::memcpy(&index, message.data(), 8);
@@ -119,11 +151,10 @@ void MpiSession::serve_values(const std::function<std::vector<double>(const MpiT
       std::string reply(8 + 8 * answer.size(), '\0');
       std::memcpy(reply.data(), &index, 8);
       if (!answer.empty()) std::memcpy(reply.data() + 8, answer.data(), 8 * answer.size());
-      MPI_Send(reply.data(), static_cast<int>(reply.size()), MPI_CHAR, 0, kResult, MPI_COMM_WORLD);
+      mpi().send(reply.data(), static_cast<int>(reply.size()), 0, kResult);
     } catch (const std::exception& e) {
       const std::string what = e.what();
-      MPI_Send(what.data(), static_cast<int>(what.size()), MPI_CHAR, 0, kFailure,
-               MPI_COMM_WORLD);
+      mpi().send(what.data(), static_cast<int>(what.size()), 0, kFailure);
     }
   }
 }
