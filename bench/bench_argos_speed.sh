@@ -2,9 +2,11 @@
 # Speed against the original (issue 22), per controller of the ARGoS3 reference tables: one
 # `habanero simulate` process per run (as the harness ran automode_main), seeds 1..SEEDS (5),
 # 8 robots, 180 s, one run at a time; prints per controller and mission the median wall time of
-# ours, the median wall_seconds the table recorded for ARGoS3 (tests/data/argos/, docs/argos.md;
-# not measured in this sitting) and their ratio, then the smallest and median ratio. Targets:
-# abstract >= 15x, physics >= 3x on every controller.
+# ours, the median wall_seconds the table recorded for ARGoS3 (tests/data/argos/, docs/argos.md)
+# and their ratio, then the smallest and median ratio. Targets: abstract >= 15x, physics >= 3x
+# on every controller. ARGOS_TIMES=FILE takes the ARGoS3 times from FILE instead, rows
+# `label,mission,seed,score,wall_seconds` (`#` lines skipped): the reference stack timed in the
+# same sitting (docs/argos.md says how it is built; docs/speed.md how it was timed).
 #   bash bench/bench_argos_speed.sh [PROFILE] [build/release/apps/habanero]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -30,7 +32,12 @@ for table in "$data"/*.csv; do
       echo "$(date +%s.%N) - $s" | bc
     done > "$work/t"
     ours=$(sort -g "$work/t" | awk '{a[NR] = $1} END {print (NR % 2) ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2}')
-    argos=$(grep "^$label," "$table" | cut -d, -f4 | grep -v NA | sort -g |
+    if [ -n "${ARGOS_TIMES:-}" ]; then
+      times=$(grep -v '^#' "$ARGOS_TIMES" | grep "^$label,$mission," | cut -d, -f5)
+    else
+      times=$(grep "^$label," "$table" | cut -d, -f4)
+    fi
+    argos=$(echo "$times" | grep -v NA | sort -g |
       awk '{a[NR] = $1} END {print (NR % 2) ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2}')
     echo "$label,$mission,$ours,$argos,$(echo "scale=1; $argos / $ours" | bc)"
   done < "$work/controllers"
