@@ -2,10 +2,10 @@
 
 #include <cmath>
 
-#include "sim/abstract_sim.h"
-#include "sim/physics_sim.h"
 #include "core/error.h"
 #include "core/format.h"
+#include "sim/abstract_sim.h"
+#include "sim/physics_sim.h"
 
 namespace habanero::app {
 
@@ -36,8 +36,8 @@ automode::ControllerFactory controller_factory(const ControllerChoice& choice,
   automode::ModuleOptions modules = models.modules;
   modules.legacy_waggle = modules.legacy_waggle || choice.modules.legacy_waggle;
   const double control_step = models.physics.control_step;
-  return [choice, modules, control_step](int, core::RandomStream random)
-             -> std::unique_ptr<automode::Controller> {
+  return [choice, modules, control_step](
+             int, core::RandomStream random) -> std::unique_ptr<automode::Controller> {
     switch (choice.kind) {
       case ControllerChoice::Kind::kWheels:
         return std::make_unique<ConstantController>(choice, control_step);
@@ -67,8 +67,7 @@ PreparedRun prepare_run(const ModelSet& models, const RunSetup& setup, bool came
   if (run.steps < 1) {
     throw core::UsageError("--duration " + core::format_number(duration) +
                            ": shorter than one control step (" +
-                           core::format_number(models.physics.control_step) +
-                           " s)");
+                           core::format_number(models.physics.control_step) + " s)");
   }
   run.events = automode::draw_events(models.mission, models.arena, setup.seed);
   // A run that ends before the mission's scheduled event never sees it: worth a warning.
@@ -86,7 +85,8 @@ PreparedRun prepare_run(const ModelSet& models, const RunSetup& setup, bool came
                                       core::format_number(r.at_min, 6) + ", " +
                                       core::format_number(r.at_max, 6) + "] s)");
   }
-  for (std::size_t g = 0; g < run.events.lights_off.size() && g < models.mission.lights.size(); ++g) {
+  for (std::size_t g = 0; g < run.events.lights_off.size() && g < models.mission.lights.size();
+       ++g) {
     const auto& l = models.mission.lights[g];
     before(run.events.lights_off[g], "light group " + std::to_string(g) +
                                          " switches off (drawn from U[" +
@@ -100,16 +100,27 @@ PreparedRun prepare_run(const ModelSet& models, const RunSetup& setup, bool came
   const double radius = models.robot.body_radius;
   const double height = models.robot.clearance + models.robot.body_height;
   core::RandomStream placement(setup.seed, "start/poses");
-  auto poses = world::place_robots(
-      models.scenario.start, run.robots, placement, [&](const world::Pose2& p) {
-        return world::start_pose_problem(models.arena, radius, height, p).empty();
-      });
+  std::vector<world::Pose2> poses;
+  if (models.profile_kind == ProfileKind::kAbstract && models.abstract.argos_start &&
+      models.scenario.start.shape != world::StartRegion::Shape::kEllipse) {
+    // The profile stands for ARGoS3: its start poses for this seed (32 bits, as ARGoS takes).
+    // An elliptical region (the validation scenes) has no counterpart in the original: it
+    // keeps this project's draw.
+    poses = world::argos_start_poses(models.scenario.start, run.robots,
+                                     static_cast<std::uint32_t>(setup.seed), models.arena,
+                                     *models.abstract.argos_start);
+  } else {
+    poses = world::place_robots(
+        models.scenario.start, run.robots, placement, [&](const world::Pose2& p) {
+          return world::start_pose_problem(models.arena, radius, height, p).empty();
+        });
+  }
   if (setup.pose) {
     const auto& p = *setup.pose;
     if (const auto problem = world::start_pose_problem(models.arena, radius, height, p);
         !problem.empty()) {
-      throw core::UsageError("--pose " + core::format_number(p.x) + "," +
-                             core::format_number(p.y) + "," + core::format_number(p.yaw) +
+      throw core::UsageError("--pose " + core::format_number(p.x) + "," + core::format_number(p.y) +
+                             "," + core::format_number(p.yaw) +
                              ": robot 0 cannot start there: " + problem);
     }
     poses[0] = p;
@@ -122,11 +133,11 @@ PreparedRun prepare_run(const ModelSet& models, const RunSetup& setup, bool came
   swarm.poses = poses;
   if (!models.robot_models.empty()) {
     if (static_cast<int>(models.robot_models.size()) < run.robots) {
-      throw core::UsageError(
-          "the models folder has per-robot models (robots/epuck-NNN.xml) for " +
-          std::to_string(models.robot_models.size()) + " robots; this run has " +
-          std::to_string(run.robots) + " (write the realities with `realities --robots " +
-          std::to_string(run.robots) + "`)");
+      throw core::UsageError("the models folder has per-robot models (robots/epuck-NNN.xml) for " +
+                             std::to_string(models.robot_models.size()) + " robots; this run has " +
+                             std::to_string(run.robots) +
+                             " (write the realities with `realities --robots " +
+                             std::to_string(run.robots) + "`)");
     }
     swarm.robot_models = &models.robot_models;
   }
@@ -138,8 +149,8 @@ PreparedRun prepare_run(const ModelSet& models, const RunSetup& setup, bool came
     ps.uv = &models.uv;
     ps.camera = &models.camera;
     ps.cameras = cameras || setup.cameras;
-    run.sim = std::make_unique<automode::PhysicsSimulation>(ps, arena, models.scenario.start,
-                                                            swarm);
+    run.sim =
+        std::make_unique<automode::PhysicsSimulation>(ps, arena, models.scenario.start, swarm);
   } else {
     run.sim = std::make_unique<automode::AbstractSimulation>(
         models.abstract, models.robot, arena, models.scenario.start, run.robots, setup.seed,

@@ -113,6 +113,19 @@ AbstractProfile load_abstract_profile(const core::ModelDocument& document) {
   p.overlap_tolerance = collisions.number("tolerance", Range::positive());
   p.blocked_pushing = collisions.choice("pushing", {"shared", "blocked"}, "shared") == "blocked";
 
+  if (const auto start = root.optional_child("start")) {
+    if (start->choice("stream", {"habanero", "argos"}, "habanero") == "argos") {
+      world::ArgosStartSetup a;
+      a.robot_radius = p.body_radius;
+      a.distribute_half = start->number("distribute_half", 1.0, Range::positive());
+      a.distribute_max_trials = start->integer("distribute_max_trials", 100, 1, 1000000);
+      a.generators_before = start->integer("generators_before", 0, 0, 1000000);
+      a.generators_per_trial = start->integer("generators_per_trial", 0, 0, 1000000);
+      a.generators_after = start->integer("generators_after", 0, 0, 1000000);
+      p.argos_start = a;
+    }
+  }
+
   auto pheromone = root.child("pheromone");
   p.pheromone_pitch = pheromone.number("pitch", Range::positive());
   p.pheromone_timer = pheromone.integer("timer", 1, 1000000);

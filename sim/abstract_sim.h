@@ -34,6 +34,7 @@
 #include "sim/pheromone_grid.h"
 #include "sim/simulation.h"
 #include "world/arena.h"
+#include "world/argos_start.h"
 #include "world/scenario.h"
 
 namespace habanero::automode {
@@ -90,6 +91,12 @@ struct AbstractProfile {
 
   /// The control software's module semantics in this profile (<modules>): the original's.
   ModuleOptions modules;
+
+  /// <start stream="argos">: robots start where ARGoS3 starts them for the run's seed
+  /// (world/argos_start.h; the seed taken modulo 2^32), instead of this project's draw, in the
+  /// missions whose start region is the original's (a ring or a rectangle; an ellipse keeps
+  /// this project's draw).
+  std::optional<world::ArgosStartSetup> argos_start;
 };
 
 /// Reads a <profile kind="abstract"> document; throws core::ModelError listing every problem

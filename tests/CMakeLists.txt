@@ -23,7 +23,8 @@ habanero_test(test_epuck SOURCES epuck/test_motion.cpp epuck/test_sensors.cpp
               epuck/test_determinism.cpp epuck/test_models.cpp
               epuck/test_calibrated_motion.cpp
               LIBS habanero_sim habanero_calibration LABELS epuck)
-habanero_test(test_world SOURCES world/test_arena.cpp LIBS habanero_sim LABELS world)
+habanero_test(test_world SOURCES world/test_arena.cpp world/test_argos_start.cpp LIBS habanero_sim LABELS world)
+target_compile_definitions(test_world PRIVATE HABANERO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 habanero_test(test_behaviours SOURCES automode/test_behaviours.cpp automode/test_trail_fade.cpp
               LIBS habanero_app
               LABELS automode)
@@ -79,7 +80,7 @@ set_tests_properties(Mpi.ThreeRanksDesignLikeOneThread PROPERTIES LABELS "mpi" T
 add_test(NAME ArgosReference.AbstractProfileAgreesOnASubset
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/argos_reference_test.sh $<TARGET_FILE:habanero>)
 set_tests_properties(ArgosReference.AbstractProfileAgreesOnASubset PROPERTIES
-  ENVIRONMENT "ARGOS_LABELS=scenario-decision scenario-rendezvous scenario-stop goto-blue avoid-pheromone-thick cond-white cond-pheromone-front"
+  ENVIRONMENT "ARGOS_LABELS=stop scenario-rendezvous scenario-stop goto-blue avoid-pheromone-thick cond-white cond-pheromone-front"
   TIMEOUT ${T300} LABELS cli)
 add_test(NAME Campaign.ScriptDesignsAssessesAndKeepsFinishedDesigns
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/campaign_test.sh $<TARGET_FILE:habanero>)

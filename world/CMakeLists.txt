@@ -2,6 +2,7 @@ add_library(habanero_world
   arena.cpp
   physics_model.cpp
   scenario.cpp
+  argos_start.cpp
   world.cpp
 )
 target_include_directories(habanero_world PUBLIC ${PROJECT_SOURCE_DIR})

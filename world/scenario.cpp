@@ -1,10 +1,9 @@
 #include "world/scenario.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <utility>
-
-#include <algorithm>
 
 #include "core/error.h"
 #include "core/format.h"
@@ -43,6 +42,12 @@ ScenarioModel read_scenario(const core::ModelNode& root, const std::string& file
     s.start.yaw = start.number("yaw");
   }
   s.start.min_separation = start.number("min_separation", 0.08, Range::non_negative());
+  if (s.start.shape == StartRegion::Shape::kRectangle) {
+    s.start.argos_draws =
+        start.choice("argos_draws", {"x-then-y", "y-then-x"}, "x-then-y") == "y-then-x"
+            ? StartRegion::ArgosDraws::kYThenX
+            : StartRegion::ArgosDraws::kXThenY;
+  }
   return s;
 }
 
@@ -82,10 +87,9 @@ std::vector<Pose2> place_robots(const StartRegion& region, int n, core::RandomSt
       if (placed) poses.push_back(p);
     }
     if (!placed) {
-      throw core::UsageError("cannot place " + std::to_string(n) +
-                             " robots in the start region without overlap" +
-                             std::string(allowed ? " or walls" : "") + " (placed " +
-                             std::to_string(i) + ")");
+      throw core::UsageError(
+          "cannot place " + std::to_string(n) + " robots in the start region without overlap" +
+          std::string(allowed ? " or walls" : "") + " (placed " + std::to_string(i) + ")");
     }
   }
   return poses;
@@ -103,6 +107,16 @@ std::string floor_extent(const ArenaModel& a) {
 }
 }  // namespace
 
+bool disc_overlaps_box(const BoxSpec& b, double x, double y, double radius) {
+  // The disc's centre in the box's frame, then the nearest point of its footprint.
+  const double c = std::cos(b.yaw), s = std::sin(b.yaw);
+  const double dx = x - b.x, dy = y - b.y;
+  const double u = c * dx + s * dy, v = -s * dx + c * dy;
+  const double nu = std::clamp(u, -b.size_x / 2, b.size_x / 2);
+  const double nv = std::clamp(v, -b.size_y / 2, b.size_y / 2);
+  return std::hypot(u - nu, v - nv) < radius;
+}
+
 std::string start_pose_problem(const ArenaModel& arena, double radius, double height,
                                const Pose2& pose) {
   if (!std::isfinite(pose.x) || !std::isfinite(pose.y) || !std::isfinite(pose.yaw)) {
@@ -116,13 +130,7 @@ std::string start_pose_problem(const ArenaModel& arena, double radius, double he
   }
   for (const auto& b : arena.boxes) {
     if (b.z - b.size_z / 2 >= height || b.z + b.size_z / 2 <= 0) continue;  // above or below
-    // The robot's centre in the box's frame, then the nearest point of its footprint.
-    const double c = std::cos(b.yaw), s = std::sin(b.yaw);
-    const double dx = pose.x - b.x, dy = pose.y - b.y;
-    const double u = c * dx + s * dy, v = -s * dx + c * dy;
-    const double nu = std::clamp(u, -b.size_x / 2, b.size_x / 2);
-    const double nv = std::clamp(v, -b.size_y / 2, b.size_y / 2);
-    if (std::hypot(u - nu, v - nv) < radius) {
+    if (disc_overlaps_box(b, pose.x, pose.y, radius)) {
       return "a robot (radius " + core::format_number(radius, 6) + " m) at " + at +
              " m overlaps box '" + b.name + "' of arena '" + arena.name + "' (centre " +
              point(b.x, b.y) + ")";
@@ -131,8 +139,7 @@ std::string start_pose_problem(const ArenaModel& arena, double radius, double he
   for (const auto& cy : arena.cylinders) {
     if (std::hypot(pose.x - cy.x, pose.y - cy.y) < radius + cy.radius) {
       return "a robot (radius " + core::format_number(radius, 6) + " m) at " + at +
-             " m overlaps the cylinder at " + point(cy.x, cy.y) + " of arena '" + arena.name +
-             "'";
+             " m overlaps the cylinder at " + point(cy.x, cy.y) + " of arena '" + arena.name + "'";
     }
   }
   return "";

@@ -35,6 +35,11 @@ struct StartRegion {
   double yaw = 0.0;
   /// Minimum distance between two robots' centres at the start, metres.
   double min_separation = 0.08;
+  /// kRectangle, for a profile that starts robots where ARGoS3 does (world/argos_start.h): the
+  /// order the original loop functions draw the coordinates in: x then y, each uniform in its
+  /// interval (DECISION MAKING), or y then x as y_min + 2 half_y U(0, 1), x + half_x U(-1, 1)
+  /// (RENDEZVOUS POINT). Same distribution either way.
+  enum class ArgosDraws { kXThenY, kYThenX } argos_draws = ArgosDraws::kXThenY;
   /// Line of <start> in its file, for messages (0 when built by hand).
   int line = 0;
 };
@@ -59,6 +64,9 @@ ScenarioModel read_scenario(const core::ModelNode& root, const std::string& file
 std::vector<Pose2> place_robots(const StartRegion& region, int n, core::RandomStream& random,
                                 const std::function<bool(const Pose2&)>& allowed = {});
 
+/// True if a disc of `radius` (m) centred at (x, y) overlaps the footprint of box `b`.
+bool disc_overlaps_box(const BoxSpec& b, double x, double y, double radius);
+
 /// Why a robot, a disc of `radius` and `height` (m) standing on the floor, cannot start at
 /// `pose` in `arena`: its centre is not a finite point, its disc leaves the floor's extent, or
 /// it overlaps a box or cylinder reaching below `height`. Empty when it can.
@@ -67,7 +75,6 @@ std::string start_pose_problem(const ArenaModel& arena, double radius, double he
 
 /// Why robots of `radius` drawn in `region` could leave the floor's extent (the region's
 /// bounding box grown by the radius is not inside it). Empty when they cannot.
-std::string start_region_problem(const ArenaModel& arena, const StartRegion& region,
-                                 double radius);
+std::string start_region_problem(const ArenaModel& arena, const StartRegion& region, double radius);
 
 }  // namespace habanero::world

@@ -8,8 +8,10 @@
 <mission name="rendezvous-point">
   <arena file="../arenas/octagon-gate.xml"/>
   <run robots="8" duration="180"/>
+  <!-- argos_draws: the original loop functions draw y first (0.5 + 0.3 U(0, 1)), then x
+       (0.35 U(-1, 1)); used only by a profile that starts robots where ARGoS3 does. -->
   <start shape="rectangle" x="0" y="0.65" half_x="0.35" half_y="0.15" yaw="random"
-         min_separation="0.08"/>
+         min_separation="0.08" argos_draws="y-then-x"/>
   <lights>
     <group blocks="sideE-0.50 sideE-0.25 cornerSE endS+0.25" colour="blue" off_min="70"
            off_max="90"/>

@@ -15,6 +15,17 @@
        1 mm), 0.05 m long; the controller is told RM 4.1's angles (epuck.xml) all the same, as
        in the original, so the vector it sums is slightly skewed to the left. -->
   <proximity ring_radius="0.036" ring_start="0.19634954084936207"/>
+  <!-- Start poses: stream="argos" starts every robot where ARGoS3 starts it for the run's seed
+       (world/argos_start.h): the scenario files' <distribute> (uniform in [-1, 1]^2, 100
+       trials a robot), then the loop functions' formula for the mission, with ARGoS3's
+       generators. generators_before 0, generators_per_trial 6: counted on the reference build
+       (the loop functions' generator is the 50th the seeder makes when <distribute> needs one
+       trial a robot, 6 more per extra trial: the first is the simulator's, then 6 for every
+       e-puck it creates); test ArgosStart.MatchesTheOriginalSeedForSeed
+       compares 20 seeds of the four missions with the poses the original printed
+       (tests/data/argos/start/poses.csv). stream="habanero": this project's own draw. -->
+  <start stream="argos" distribute_half="1" distribute_max_trials="100" generators_before="0"
+         generators_per_trial="6" generators_after="0"/>
   <!-- control 0.1 s: RM 4.1 control step (10 per second); the pheromone timer counts these. -->
   <step control="0.1"/>
   <!-- Overlaps of circles (robots) with rectangles (blocks) and circles (cylinders) are
