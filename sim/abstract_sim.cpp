@@ -95,6 +95,14 @@ AbstractProfile load_abstract_profile(const core::ModelDocument& document) {
   auto body = root.child("robot");
   p.body_radius = body.number("radius", Range::positive());
   p.wheel_separation = body.number("wheel_separation", Range::positive());
+  if (const auto dynamics = root.optional_child("dynamics")) {
+    const double linear = dynamics->number("linear_acceleration", Range::positive());
+    const double angular = dynamics->number("angular_acceleration", Range::positive());
+    if (dynamics->flag("enabled", true)) {
+      p.linear_acceleration = linear;
+      p.angular_acceleration = angular;
+    }
+  }
   p.body_height = body.number("height", p.body_height, Range::positive());
 
   p.proximity_ring_radius = p.body_radius;
@@ -394,6 +402,26 @@ void AbstractSimulation::update_leds() {
   }
 }
 
+namespace {
+
+// `current` moves toward `command` at `rate` (units/s^2) for dt; returns the mean over dt.
+double ramp(double& current, double command, double rate, double dt) {
+  const double gap = command - current;
+  const double t = std::abs(gap) / rate;  // time to reach the command
+  double mean = 0.0;
+  if (t >= dt) {
+    const double end = current + std::copysign(rate * dt, gap);
+    mean = 0.5 * (current + end);
+    current = end;
+  } else {
+    mean = (0.5 * (current + command) * t + command * (dt - t)) / dt;
+    current = command;
+  }
+  return mean;
+}
+
+}  // namespace
+
 void AbstractSimulation::move(Robot& r) {
   double vl = r.left, vr = r.right;
   if (noise_ && model_of(r).wheel_noise > 0) {
@@ -406,8 +434,15 @@ void AbstractSimulation::move(Robot& r) {
   // and length v dt has the chord v dt sinc(dtheta / 2) along the mean heading; written so, it
   // needs no special case for straight motion and loses no precision on large radii.
   const double dt = profile_.control_step;
-  const double v = 0.5 * (vl + vr);
-  const double dtheta = (vr - vl) / profile_.wheel_separation * dt;
+  double v = 0.5 * (vl + vr);
+  double w = (vr - vl) / profile_.wheel_separation;
+  if (profile_.linear_acceleration) {
+    // Bounded acceleration: each of speed and turn rate ramps to its command at its rate; the
+    // step's arc uses their means over the step.
+    v = ramp(r.speed, v, *profile_.linear_acceleration, dt);
+    w = ramp(r.turn_rate, w, *profile_.angular_acceleration, dt);
+  }
+  const double dtheta = w * dt;
   const double h = 0.5 * dtheta;
   const double sinc = std::abs(h) < 1e-4 ? 1.0 - h * h / 6.0 : std::sin(h) / h;
   const double chord = v * dt * sinc;

@@ -92,6 +92,12 @@ struct AbstractProfile {
   /// The control software's module semantics in this profile (<modules>): the original's.
   ModuleOptions modules;
 
+  /// <dynamics>: the body's forward speed and turn rate reach the commanded ones at these
+  /// constant rates (m/s^2, rad/s^2), as the original's dynamics2d e-puck (velocity constraints
+  /// of bounded force and torque) does; unset: at once.
+  std::optional<double> linear_acceleration;
+  std::optional<double> angular_acceleration;
+
   /// <start stream="argos">: robots start where ARGoS3 starts them for the run's seed
   /// (world/argos_start.h; the seed taken modulo 2^32), instead of this project's draw, in the
   /// missions whose start region is the original's (a ring or a rectangle; an ellipse keeps
@@ -141,6 +147,7 @@ class AbstractSimulation : public SwarmSimulation {
     Eigen::Vector2d position = Eigen::Vector2d::Zero();  // m
     double yaw = 0.0;                                    // rad
     double left = 0.0, right = 0.0;                      // commanded wheel speeds, m/s
+    double speed = 0.0, turn_rate = 0.0;                 // the body's, with <dynamics> (m/s, rad/s)
     Eigen::Vector2d moved = Eigen::Vector2d::Zero();     // this step's own motion, m
     int uv_leds = 0;
     core::RandomStream wheel_random;

@@ -10,6 +10,16 @@
   <!-- radius 0.035, wheel_separation 0.053, height 0.076: the geometry of the original
        simulator's e-puck (argos3-epuck's CEPuckEntity). -->
   <robot radius="0.035" wheel_separation="0.053" height="0.076"/>
+  <!-- Bounded acceleration of the original's dynamics2d e-puck, measured from its poses
+       (exploration-thick, DECISION MAKING, seeds 1-10, docs/argos.md): a robot that starts to
+       turn coasts 2.59 mm, one that starts forward after a turn falls 2.65 mm short of 12 mm
+       (v^2 / 2a, v = 0.12 m/s: a = 2.7 m/s^2); the first and last steps of a turn fall 0.048 and
+       0.046 rad short of 0.453 (w^2 / 2 alpha, w = 4.53 rad/s: alpha = 214 rad/s^2). With it,
+       those steps agree (2.99 mm, 9.23 mm, 0.393 and 0.048 rad), but the scores do not agree
+       better with the reference tables: 124 of 136 medians within tolerance against 131
+       without, 134 of 136 Mann-Whitney tests passed against 131 (docs/argos.md). Off by default;
+       --set profile.dynamics.enabled=true turns it on. -->
+  <dynamics enabled="false" linear_acceleration="2.7" angular_acceleration="214"/>
   <!-- Proximity rays as argos3-epuck's sensor ring casts them: 8 rays evenly spaced from
        pi/16 (11.25 degrees) in steps of pi/4, starting 0.036 m from the centre (body radius +
        1 mm), 0.05 m long; the controller is told RM 4.1's angles (epuck.xml) all the same, as

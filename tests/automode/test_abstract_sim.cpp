@@ -140,6 +140,34 @@ TEST(AbstractKinematics, SpinInPlaceAtTwoVOverAxle) {
   }
 }
 
+// <dynamics>: speed and turn rate ramp to the command at constant rates. From rest, a step at
+// 0.12 m/s covers v dt - v^2 / 2a (the ramp's deficit); the next a full v dt; a turn from a
+// standstill falls w^2 / 2 alpha short of w dt on its first step, then turns at w.
+TEST(AbstractKinematics, BoundedAccelerationRampsSpeedAndTurnRate) {
+  const auto arena = arena_from("");
+  AbstractProfile p = profile();
+  p.linear_acceleration = 2.7;
+  p.angular_acceleration = 214.0;
+  const double v = 0.12, dt = p.control_step;
+  auto sim = make(arena, {{0.0, 0.0, 0.0}}, false, 1, p);
+  drive(sim, 1, v, v);
+  EXPECT_NEAR(sim.pose(0).x, v * dt - v * v / (2 * 2.7), 1e-12);
+  drive(sim, 1, v, v);
+  EXPECT_NEAR(sim.pose(0).x, 2 * v * dt - v * v / (2 * 2.7), 1e-12);
+  // Stop, then spin: the forward speed ramps down (the robot coasts v^2 / 2a), the turn rate up.
+  drive(sim, 1, 0.0, 0.0);
+  EXPECT_NEAR(sim.pose(0).x, 2 * v * dt, 1e-12);
+  const double w = 2 * v / p.wheel_separation;
+  drive(sim, 1, -v, v);
+  EXPECT_NEAR(sim.pose(0).yaw, w * dt - w * w / (2 * 214.0), 1e-12);
+  drive(sim, 1, -v, v);
+  EXPECT_NEAR(sim.pose(0).yaw, std::remainder(2 * w * dt - w * w / (2 * 214.0), 2 * kPi), 1e-12);
+  // Without <dynamics> the first step is a full v dt.
+  auto instant = make(arena, {{0.0, 0.0, 0.0}});
+  drive(instant, 1, v, v);
+  EXPECT_NEAR(instant.pose(0).x, v * dt, 1e-12);
+}
+
 TEST(AbstractKinematics, ArcRadiusMatchesWheelSpeeds) {
   const auto arena = arena_from("");
   auto sim = make(arena, {{0.0, 0.0, 0.0}});
