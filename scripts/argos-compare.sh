@@ -12,7 +12,8 @@
 # out/argos-compare) and a summary of the acceptance counts. Environment: JOBS (2), OUT,
 # MISSIONS (the tables present), LABELS (a space-separated subset of the controllers' labels),
 # CHECK=1 (exit 1 unless every pair meets the abstract profile's tolerances), DATA (the tables'
-# folder, tests/data/argos), HABANERO (build/release/apps/habanero).
+# folder, tests/data/argos), HABANERO (build/release/apps/habanero), SET (space-separated
+# model overrides passed as --set to every run, e.g. SET="profile.dynamics.enabled=true").
 set -euo pipefail
 cd "$(dirname "$0")/.."
 profiles=("$@")
@@ -47,12 +48,15 @@ fi
 sed 's/: .*$//' "$out/labelled.txt" > "$out/labels.txt"
 
 for profile in "${profiles[@]}"; do
+  extra=()
+  for s in ${SET:-}; do extra+=(--set "$s"); done
   for mission in $missions; do
     csv="$out/$profile-$mission.csv"
     if [ ! -s "$csv" ]; then
       # shellcheck disable=SC2046
       "$bin" evaluate --mission "$mission" --profile "$profile" --controllers "$out/labelled.txt" \
-        --seeds 1..20 -j "$jobs" --robots 8 --duration 180 $(overrides "$mission") --out "$csv" >&2
+        --seeds 1..20 -j "$jobs" --robots 8 --duration 180 $(overrides "$mission") \
+        "${extra[@]}" --out "$csv" >&2
     fi
   done
   Rscript scripts/argos-compare.R "$data" "$out" "$profile" "$missions" "${CHECK:-0}"

@@ -120,6 +120,7 @@ AbstractProfile load_abstract_profile(const core::ModelDocument& document) {
   p.contact_margin = collisions.number("margin", Range::non_negative());
   p.overlap_tolerance = collisions.number("tolerance", Range::positive());
   p.blocked_pushing = collisions.choice("pushing", {"shared", "blocked"}, "shared") == "blocked";
+  p.wall_friction = collisions.number("wall_friction", 0.0, Range::between(0, 2));
 
   if (const auto start = root.optional_child("start")) {
     if (start->choice("stream", {"habanero", "argos"}, "habanero") == "argos") {
@@ -517,10 +518,28 @@ void AbstractSimulation::resolve_collisions() {
     }
     for (const auto& [i, k] : contact_statics_) {
       Robot& r = robots_[static_cast<std::size_t>(i)];
+      const Eigen::Vector2d before = r.position;
       const double overlap =
           k < n_boxes
               ? push_out_of_box(r.position, boxes_[static_cast<std::size_t>(k)])
               : push_out_of_cylinder(r.position, cylinders[static_cast<std::size_t>(k - n_boxes)]);
+      if (overlap > 0.0 && profile_.wall_friction > 0.0) {
+        // Coulomb friction against the obstacle: the step's motion along its surface is cut
+        // by friction x the push that held the robot out of it (position-based impulses).
+        const Eigen::Vector2d push = r.position - before;
+        const double depth = push.norm();
+        if (depth > 0.0) {
+          const Eigen::Vector2d normal = push / depth;
+          const Eigen::Vector2d along = r.moved - r.moved.dot(normal) * normal;
+          const double slide = along.norm();
+          if (slide > 0.0) {
+            const Eigen::Vector2d cut =
+                along * (std::min(slide, profile_.wall_friction * depth) / slide);
+            r.position -= cut;
+            r.moved -= cut;
+          }
+        }
+      }
       worst = std::max(worst, overlap);
     }
     if (worst < kConverged) return;

@@ -68,6 +68,10 @@ struct AbstractProfile {
   /// cannot push another that holds its place. (The second half of the sweeps shares equally,
   /// so that a wedged pile still comes apart.)
   bool blocked_pushing = false;
+  /// Coulomb friction coefficient of robots against boxes and cylinders (0: they slide along
+  /// them freely): a robot held out of an obstacle loses as much of its step's motion along
+  /// the surface as friction x the push (<collisions wall_friction>).
+  double wall_friction = 0.0;
 
   // Pheromone grid (docs/original.md §6).
   double pheromone_pitch = 0.03;      ///< cell side, m

@@ -50,7 +50,12 @@
        share of the correction it moved toward the other; argos3-epuck's dynamics2d e-puck is
        driven by velocity constraints whose maximum force, 1.5 N, equals the force that holds a
        standing robot in place); "shared": equal shares. -->
-  <collisions iterations="16" margin="0.035" tolerance="0.001" pushing="blocked"/>
+  <!-- wall_friction: Coulomb friction of robots against boxes and cylinders (0: they slide
+       freely along them). ARGoS3's chipmunk uses 0.7, but here 0.7 moved the comparison away
+       from the original (DECISION MAKING exploration-thick 0.81 -> 0.73 of its median; 128 of
+       136 medians within tolerance against 131, docs/argos.md), so it stays 0. -->
+  <collisions iterations="16" margin="0.035" tolerance="0.001" pushing="blocked"
+              wall_friction="0"/>
   <!-- The original's virtual floor LEDs at 3 cm pitch (the Phormica floor); here the grid
        covers the arena's floor extent (the original's rows are offset by 1 cm, docs/argos.md). Each tick every cell whose centre lies within thin_radius
        (3 UV LEDs) or thick_radius (9 UV LEDs) of the robot CENTRE is set to timer = 400 ticks

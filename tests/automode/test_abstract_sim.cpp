@@ -301,6 +301,28 @@ TEST(AbstractCollisions, WallBlockStopsRobot) {
   EXPECT_EQ(sim.warnings(), 0);
 }
 
+// <collisions wall_friction>: a robot driving into a long wall at 30 degrees from its normal
+// slides along it without friction (by sin 30 of its speed once in contact) and, with friction
+// 1 (more than tan 30), keeps its place along the wall.
+TEST(AbstractCollisions, WallFrictionHoldsARobotPressingIntoAWall) {
+  const auto arena =
+      arena_from("<box x=\"0.3\" y=\"0\" size_x=\"0.01\" size_y=\"1.0\" size_z=\"0.1\"/>");
+  const double yaw = kPi / 6;  // 30 degrees from the wall's normal (+x)
+  AbstractProfile sticky = profile();
+  sticky.wall_friction = 1.0;
+  auto free = make(arena, {{0.0, 0.0, yaw}});
+  auto held = make(arena, {{0.0, 0.0, yaw}}, false, 1, sticky);
+  drive(free, 40, 0.12, 0.12);
+  drive(held, 40, 0.12, 0.12);
+  // Both reach the wall after 0.26 m along x (25 steps of 1.04 cm), at y = 0.15; then 15 steps
+  // of 0.6 cm along it without friction (y = 0.24), none with it.
+  EXPECT_NEAR(free.pose(0).x, 0.295 - profile().body_radius, 1e-9);
+  EXPECT_NEAR(held.pose(0).x, 0.295 - profile().body_radius, 1e-9);
+  EXPECT_NEAR(free.pose(0).y, 0.24, 0.007);
+  EXPECT_NEAR(held.pose(0).y, 0.15, 0.007);
+  EXPECT_EQ(held.warnings(), 0);
+}
+
 TEST(AbstractCollisions, TurnedWallAndCylinderStopRobots) {
   // A block turned 45 degrees across robot 0's path (it slides along the face and round the
   // end) and a cylinder straight ahead of robot 1 (held one radius off, head-on).
