@@ -8,6 +8,7 @@ add_library(habanero_app
   mission_run.cpp
   validate.cpp
   mpi_backend.cpp
+  plugin.cpp
   model_draws.cpp
   realities.cpp
   report.cpp

@@ -14,6 +14,7 @@
 #include <iterator>
 #include <mutex>
 
+#include "apps/plugin.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
 
@@ -28,25 +29,14 @@ struct Plugin {
   void (*video_close)(void*) = nullptr;
 };
 
-// The plug-in sits beside the executable (the build tree's apps/); HABANERO_MEDIA_PLUGIN, the
-// path CMake built it at, is the fallback for programs elsewhere (tests, benchmarks).
+// HABANERO_MEDIA_PLUGIN: the path CMake built the plug-in at (apps/plugin.h).
 const Plugin& plugin() {
   static std::once_flag once;
   static Plugin p;
   static std::string error;
   std::call_once(once, [] {
-    std::vector<std::string> candidates;
-    std::error_code ec;
-    const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-    if (!ec) candidates.push_back((exe.parent_path() / "libhabanero_media.so").string());
-    candidates.push_back(HABANERO_MEDIA_PLUGIN);
-    void* handle = nullptr;
-    for (const auto& c : candidates) {
-      handle = dlopen(c.c_str(), RTLD_NOW | RTLD_LOCAL);
-      if (handle) break;
-      const char* e = dlerror();
-      error += "\n  " + c + ": " + (e ? e : "not loadable");
-    }
+    void* handle =
+        open_plugin("libhabanero_media.so", HABANERO_MEDIA_PLUGIN, RTLD_NOW | RTLD_LOCAL, error);
     if (!handle) return;
     p.encode_png =
         reinterpret_cast<decltype(p.encode_png)>(dlsym(handle, "habanero_media_encode_png"));

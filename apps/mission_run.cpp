@@ -99,7 +99,6 @@ PreparedRun prepare_run(const ModelSet& models, const RunSetup& setup, bool came
   // seed ("start/poses"), never on a wall or off the floor; robot 0's may be given instead.
   const double radius = models.robot.body_radius;
   const double height = models.robot.clearance + models.robot.body_height;
-  core::RandomStream placement(setup.seed, "start/poses");
   std::vector<world::Pose2> poses;
   if (models.profile_kind == ProfileKind::kAbstract && models.abstract.argos_start &&
       models.scenario.start.shape != world::StartRegion::Shape::kEllipse) {
@@ -110,6 +109,7 @@ PreparedRun prepare_run(const ModelSet& models, const RunSetup& setup, bool came
                                      static_cast<std::uint32_t>(setup.seed), models.arena,
                                      *models.abstract.argos_start);
   } else {
+    core::RandomStream placement(setup.seed, "start/poses");
     poses = world::place_robots(
         models.scenario.start, run.robots, placement, [&](const world::Pose2& p) {
           return world::start_pose_problem(models.arena, radius, height, p).empty();

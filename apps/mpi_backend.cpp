@@ -5,10 +5,10 @@
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
-#include <filesystem>
 #include <mutex>
 #include <thread>
 
+#include "apps/plugin.h"
 #include "core/error.h"
 
 namespace habanero::app {
@@ -26,26 +26,15 @@ struct Mpi {
   void (*receive)(void*, int, int, int) = nullptr;
 };
 
-// The plug-in sits beside the executable (the build tree's apps/); HABANERO_MPI_PLUGIN, the path
-// CMake built it at, is the fallback for programs elsewhere (tests, benchmarks). Loaded with
+// HABANERO_MPI_PLUGIN: the path CMake built the plug-in at (apps/plugin.h). Loaded with
 // RTLD_GLOBAL: OpenMPI's own components resolve libmpi's symbols from the global scope.
 const Mpi& mpi() {
   static std::once_flag once;
   static Mpi m;
   static std::string error;
   std::call_once(once, [] {
-    std::vector<std::string> candidates;
-    std::error_code ec;
-    const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-    if (!ec) candidates.push_back((exe.parent_path() / "libhabanero_mpi.so").string());
-    candidates.push_back(HABANERO_MPI_PLUGIN);
-    void* handle = nullptr;
-    for (const auto& c : candidates) {
-      handle = dlopen(c.c_str(), RTLD_NOW | RTLD_GLOBAL);
-      if (handle) break;
-      const char* e = dlerror();
-      error += "\n  " + c + ": " + (e ? e : "not loadable");
-    }
+    void* handle =
+        open_plugin("libhabanero_mpi.so", HABANERO_MPI_PLUGIN, RTLD_NOW | RTLD_GLOBAL, error);
     if (!handle) return;
     m.init = reinterpret_cast<decltype(m.init)>(dlsym(handle, "habanero_mpi_init"));
     m.finalize = reinterpret_cast<decltype(m.finalize)>(dlsym(handle, "habanero_mpi_finalize"));

@@ -1,0 +1,25 @@
+#include "apps/plugin.h"
+
+#include <dlfcn.h>
+
+#include <filesystem>
+#include <vector>
+
+namespace habanero::app {
+
+void* open_plugin(const std::string& file_name, const std::string& built_path, int flags,
+                  std::string& error) {
+  std::vector<std::string> candidates;
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) candidates.push_back((exe.parent_path() / file_name).string());
+  candidates.push_back(built_path);
+  for (const auto& c : candidates) {
+    if (void* handle = dlopen(c.c_str(), flags)) return handle;
+    const char* e = dlerror();
+    error += "\n  " + c + ": " + (e ? e : "not loadable");
+  }
+  return nullptr;
+}
+
+}  // namespace habanero::app
