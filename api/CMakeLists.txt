@@ -12,6 +12,6 @@ target_include_directories(habanero_api PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
 target_compile_features(habanero_api PUBLIC cxx_std_20)
-target_link_libraries(habanero_api PRIVATE habanero_app ${CMAKE_DL_LIBS})
+target_link_libraries(habanero_api PRIVATE habanero_physics_app ${CMAKE_DL_LIBS})
 target_compile_definitions(habanero_api PRIVATE HABANERO_VERSION="${PROJECT_VERSION}")
 add_library(Habanero::habanero ALIAS habanero_api)

@@ -15,6 +15,7 @@
 #include <opencv2/core.hpp>
 
 #include "apps/mission_run.h"
+#include "apps/physics_linked.h"
 #include "apps/threads.h"
 #include "sim/model_set.h"
 #include "automode/evopheromone.h"
@@ -25,6 +26,13 @@
 namespace habanero {
 
 namespace {
+
+// The library links the physics code in (an installed library has no plug-in beside a user's
+// program): the runs it prepares use it, at load time, before any call.
+const bool kLinkedPhysics = [] {
+  app::use_physics_plugin(app::linked_physics_plugin());
+  return true;
+}();
 
 // Every failure of the layers below reaches the caller as habanero::Error with its message.
 template <typename F>

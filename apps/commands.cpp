@@ -20,6 +20,7 @@
 #include "apps/irace.h"
 #include "apps/mission_run.h"
 #include "apps/model_draws.h"
+#include "apps/physics_plugin.h"
 #include "apps/realities.h"
 #include "apps/replay.h"
 #include "apps/report.h"
@@ -723,7 +724,7 @@ class ReportCommand final : public Command {
   }
   bool selected() const override { return static_cast<bool>(*report); }
   int run() override {
-    const auto r = habanero::app::run_report(rp);
+    const auto r = habanero::app::physics_plugin().run_report(rp);
     std::cerr << "report: " << r["missions"].size() << " missions"
               << (r.contains("friedman") ? ", Friedman ranks" : "") << "; "
               << (rp.out / "report.md").string() << "\n";
@@ -789,7 +790,7 @@ class ReplayCommand final : public Command {
   bool selected() const override { return static_cast<bool>(*cmd); }
   int run() override {
     rp.progress = !quiet;
-    const auto j = habanero::app::run_replay(rp);
+    const auto j = habanero::app::physics_plugin().run_replay(rp);
     if (json) {
       std::cout << j.dump() << "\n";
     } else {

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "apps/physics_plugin.h"
 #include "core/error.h"
 #include "core/format.h"
 #include "sim/abstract_sim.h"
@@ -149,8 +150,8 @@ PreparedRun prepare_run(const ModelSet& models, const RunSetup& setup, bool came
     ps.uv = &models.uv;
     ps.camera = &models.camera;
     ps.cameras = cameras || setup.cameras;
-    run.sim =
-        std::make_unique<automode::PhysicsSimulation>(ps, arena, models.scenario.start, swarm);
+    // The physics plug-in (apps/physics_plugin.h) makes it: loaded on the first physics run.
+    run.sim = physics_plugin().make_simulation(ps, arena, models.scenario.start, swarm);
   } else {
     run.sim = std::make_unique<automode::AbstractSimulation>(
         models.abstract, models.robot, arena, models.scenario.start, run.robots, setup.seed,

@@ -1,14 +1,16 @@
 #include "apps/recording.h"
 
-#include <zip.h>
+#include <dlfcn.h>
 
 #include <cstdio>
 #include <filesystem>
+#include <mutex>
+#include <utility>
 
+#include "apps/plugin.h"
 #include "automode/fsm_string.h"
 #include "core/error.h"
 #include "core/format.h"
-#include "sim/physics_sim.h"
 
 namespace habanero::app {
 
@@ -16,64 +18,41 @@ namespace {
 
 using core::shortest_number;
 
-// Every entry gets this modification time (1980-01-01, the ZIP format's epoch), so that the
-// same run gives the same bytes.
-constexpr time_t kEntryTime = 315532800;
 // A table larger than this is not a recording's (8 robots x 180 s take about 2 MB in all).
-constexpr zip_uint64_t kMaxEntryBytes = 1ULL << 30;
+constexpr unsigned long long kMaxEntryBytes = 1ULL << 30;
 
-std::string zip_problem(zip_error_t* error) {
-  const std::string text = zip_error_strerror(error);
-  zip_error_fini(error);
-  return text;
+// The ZIP plug-in (apps/zip_plugin.cpp), loaded on first use. HABANERO_ZIP_PLUGIN: the path
+// CMake built it at (apps/plugin.h).
+struct ZipPlugin {
+  bool (*write)(const std::vector<std::pair<std::string, std::string>>*,
+                std::vector<unsigned char>*, std::string*) = nullptr;
+  bool (*read)(const char*, const std::vector<std::pair<std::string, bool>>*, unsigned long long,
+               std::vector<std::string>*, std::string*) = nullptr;
+};
+
+const ZipPlugin& zip_plugin() {
+  static std::once_flag once;
+  static ZipPlugin p;
+  static std::string error;
+  std::call_once(once, [] {
+    void* handle =
+        open_plugin("libhabanero_zip.so", HABANERO_ZIP_PLUGIN, RTLD_NOW | RTLD_LOCAL, error);
+    if (!handle) return;
+    p.write = reinterpret_cast<decltype(p.write)>(dlsym(handle, "habanero_zip_write"));
+    p.read = reinterpret_cast<decltype(p.read)>(dlsym(handle, "habanero_zip_read"));
+  });
+  if (!p.write || !p.read) {
+    throw core::UsageError("cannot load the ZIP plug-in (recordings):" + error);
+  }
+  return p;
 }
 
 // The bytes of a ZIP archive (deflate) holding `files` in this order.
 std::vector<unsigned char> zip_archive(
     const std::vector<std::pair<std::string, std::string>>& files) {
-  zip_error_t error;
-  zip_error_init(&error);
-  zip_source_t* buffer = zip_source_buffer_create(nullptr, 0, 0, &error);
-  if (buffer == nullptr) throw core::UsageError("recording: " + zip_problem(&error));
-  zip_t* archive = zip_open_from_source(buffer, ZIP_TRUNCATE, &error);
-  if (archive == nullptr) {
-    zip_source_free(buffer);
-    throw core::UsageError("recording: " + zip_problem(&error));
-  }
-  zip_source_keep(buffer);  // read back after zip_close
-  const auto fail = [&](const std::string& what) {
-    const std::string message = "recording: " + what + ": " + zip_strerror(archive);
-    zip_discard(archive);
-    zip_source_free(buffer);
-    throw core::UsageError(message);
-  };
-  for (const auto& [name, data] : files) {
-    zip_source_t* source = zip_source_buffer(archive, data.data(), data.size(), 0);
-    if (source == nullptr) fail(name);
-    const zip_int64_t index = zip_file_add(archive, name.c_str(), source, ZIP_FL_ENC_UTF_8);
-    if (index < 0) {
-      zip_source_free(source);
-      fail(name);
-    }
-    const auto i = static_cast<zip_uint64_t>(index);
-    if (zip_set_file_compression(archive, i, ZIP_CM_DEFLATE, 9) < 0 ||
-        zip_file_set_mtime(archive, i, kEntryTime, 0) < 0) {
-      fail(name);
-    }
-  }
-  if (zip_close(archive) < 0) fail("writing the archive");
   std::vector<unsigned char> out;
-  if (zip_source_open(buffer) == 0) {
-    zip_source_seek(buffer, 0, SEEK_END);
-    const zip_int64_t size = zip_source_tell(buffer);
-    zip_source_seek(buffer, 0, SEEK_SET);
-    out.resize(static_cast<std::size_t>(std::max<zip_int64_t>(size, 0)));
-    const zip_int64_t got = zip_source_read(buffer, out.data(), out.size());
-    zip_source_close(buffer);
-    if (got != size) out.clear();
-  }
-  zip_source_free(buffer);
-  if (out.empty()) throw core::UsageError("recording: cannot read back the archive written");
+  std::string error;
+  if (!zip_plugin().write(&files, &out, &error)) throw core::UsageError("recording: " + error);
   return out;
 }
 
@@ -233,53 +212,28 @@ nlohmann::json recording_header(const ModelSet& models, const ModelSources& sour
   return header;
 }
 
-automode::StepObserver recording_observer(RecordingWriter& writer, automode::SwarmSimulation& sim) {
-  auto* physics = dynamic_cast<automode::PhysicsSimulation*>(&sim);
-  return [&writer, physics](const automode::SwarmSimulation& s, const std::vector<int>& states,
-                            double score) {
-    static const std::vector<std::vector<core::Pose2>> kNoPaths;
-    writer.step(s, states, score, physics ? physics->swarm().last_uv_paths() : kNoPaths);
-  };
+automode::StepObserver recording_observer(RecordingWriter& writer, automode::SwarmSimulation&) {
+  return [&writer](const automode::SwarmSimulation& s, const std::vector<int>& states,
+                   double score) { writer.step(s, states, score, s.last_uv_paths()); };
 }
 
 Recording read_recording(const std::string& path) {
-  int code = 0;
-  zip_t* archive = zip_open(path.c_str(), ZIP_RDONLY, &code);
-  if (archive == nullptr) {
-    zip_error_t error;
-    zip_error_init_with_code(&error, code);
-    throw core::UsageError(path + ": not a recording (" + zip_problem(&error) + ")");
+  const std::vector<std::pair<std::string, bool>> names = {{kRecordingHeader, true},
+                                                           {kRecordingSteps, true},
+                                                           {kRecordingLights, true},
+                                                           {kRecordingScore, true},
+                                                           {kRecordingUvPaths, false}};
+  std::vector<std::string> tables;
+  std::string error;
+  if (!zip_plugin().read(path.c_str(), &names, kMaxEntryBytes, &tables, &error)) {
+    throw core::UsageError(path + ": " + error);
   }
-  const auto read = [&](const char* name, bool required) -> std::string {
-    zip_stat_t st;
-    zip_stat_init(&st);
-    if (zip_stat(archive, name, 0, &st) < 0) {
-      if (!required) return {};
-      zip_close(archive);
-      throw core::UsageError(path + ": not a recording (no " + name + " in the archive)");
-    }
-    if (st.size > kMaxEntryBytes) {
-      zip_close(archive);
-      throw core::UsageError(path + ": " + name + " is " + std::to_string(st.size) +
-                             " bytes, more than a recording holds");
-    }
-    zip_file_t* f = zip_fopen(archive, name, 0);
-    std::string data(static_cast<std::size_t>(st.size), '\0');
-    const zip_int64_t got = f == nullptr ? -1 : zip_fread(f, data.data(), st.size);
-    if (f != nullptr) zip_fclose(f);
-    if (got < 0 || static_cast<zip_uint64_t>(got) != st.size) {
-      zip_close(archive);
-      throw core::UsageError(path + ": " + name + " is damaged in the archive");
-    }
-    return data;
-  };
   Recording r;
-  const std::string header = read(kRecordingHeader, true);
-  r.steps = read(kRecordingSteps, true);
-  r.lights = read(kRecordingLights, true);
-  r.score = read(kRecordingScore, true);
-  r.uv_paths = read(kRecordingUvPaths, false);
-  zip_close(archive);
+  const std::string header = std::move(tables[0]);
+  r.steps = std::move(tables[1]);
+  r.lights = std::move(tables[2]);
+  r.score = std::move(tables[3]);
+  r.uv_paths = std::move(tables[4]);
   try {
     r.header = nlohmann::json::parse(header);
   } catch (const std::exception& e) {

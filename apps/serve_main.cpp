@@ -6,6 +6,7 @@
 #include <csignal>
 #include <iostream>
 
+#include "apps/physics_linked.h"
 #include "apps/serve.h"
 #include "core/allocator.h"
 #include "core/atomic_file.h"
@@ -18,6 +19,8 @@ extern "C" void on_signal(int) { g_stop.store(true); }
 
 int main(int argc, char** argv) {
   habanero::core::keep_freed_memory();  // core/allocator.h
+  // The server links the physics code in (the viewer's pictures): nothing to load.
+  habanero::app::use_physics_plugin(habanero::app::linked_physics_plugin());
   habanero::app::ServeOptions so;
   std::string models_dir = HABANERO_MODELS_DIR;
   CLI::App app{

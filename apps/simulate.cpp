@@ -9,16 +9,13 @@
 #include <memory>
 #include <sstream>
 
-#include "apps/media.h"
-#include "apps/progress.h"
+#include "apps/physics_plugin.h"
 #include "apps/recording.h"
-#include "apps/render.h"
 #include "apps/score.h"
 #include "automode/fsm_string.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/format.h"
-#include "sim/physics_sim.h"
 
 namespace habanero::app {
 
@@ -38,46 +35,6 @@ void write_trace_row(std::ostream& out, const TraceRow& r) {
   }
   out << '\n';
 }
-
-std::vector<unsigned char> floor_png(const world::World& world, double t,
-                                     const std::string& comment) {
-  const auto* field = world.floor_field();
-  if (!field) throw core::UsageError("--floor-out: the run has no photochromic floor");
-  int c0 = 0, r0 = 0, c1 = field->columns() - 1, r1 = field->rows() - 1;
-  if (static_cast<long>(field->columns()) * field->rows() > 16'000'000L) {
-    c0 = field->columns();
-    r0 = field->rows();
-    c1 = r1 = -1;
-    field->for_each_touched([&](photochromic::CellIndex c) {
-      c0 = std::min(c0, c.ix);
-      c1 = std::max(c1, c.ix);
-      r0 = std::min(r0, c.iy);
-      r1 = std::max(r1, c.iy);
-    });
-    if (c1 < 0) c0 = r0 = c1 = r1 = 0;  // nothing lit: one white pixel
-    c0 = std::max(0, c0 - 8);
-    r0 = std::max(0, r0 - 8);
-    c1 = std::min(field->columns() - 1, c1 + 8);
-    r1 = std::min(field->rows() - 1, r1 + 8);
-  }
-  cv::Mat image(r1 - r0 + 1, c1 - c0 + 1, CV_16UC1, cv::Scalar(0));
-  field->for_each_touched([&](photochromic::CellIndex c) {
-    if (c.ix < c0 || c.ix > c1 || c.iy < r0 || c.iy > r1) return;
-    const double x = field->coloured_fraction(c, t);
-    image.at<std::uint16_t>(r1 - c.iy, c.ix - c0) =
-        static_cast<std::uint16_t>(std::lround(std::clamp(x, 0.0, 1.0) * 65535.0));
-  });
-  return encode_png(image, comment);
-}
-
-namespace {
-void write_bytes(const std::string& path, const std::vector<unsigned char>& bytes) {
-  core::AtomicFile f(path);
-  f.stream().write(reinterpret_cast<const char*>(bytes.data()),
-                   static_cast<std::streamsize>(bytes.size()));
-  f.commit();
-}
-}  // namespace
 
 namespace {
 // Every output path is checked before any work: a bad one fails in milliseconds, not after the
@@ -134,25 +91,40 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
     }
     if (o.camera_every < 1) throw core::UsageError("--camera-every: must be at least 1");
   }
+  const bool physics = models.profile_kind == ProfileKind::kPhysics;
+  if (!o.camera_dump.empty() && !physics) {
+    throw core::UsageError("--camera-dump: only the physics profile renders images");
+  }
+  if (!o.floor_out.empty() && !physics) {
+    throw core::UsageError("--floor-out: only the physics profile has a photochromic floor");
+  }
   PreparedRun run = prepare_run(models, o.run, c.needs_camera());
-  auto* physics = dynamic_cast<automode::PhysicsSimulation*>(run.sim.get());
   if (!o.camera_dump.empty()) {
-    if (!physics) throw core::UsageError("--camera-dump: only the physics profile renders images");
     std::error_code ec;
     std::filesystem::create_directories(o.camera_dump, ec);
     if (ec || !std::filesystem::is_directory(o.camera_dump)) {
       throw core::UsageError("--camera-dump: cannot create folder '" + o.camera_dump + "'");
     }
   }
-  if (!o.floor_out.empty() && !physics) {
-    throw core::UsageError("--floor-out: only the physics profile has a photochromic floor");
-  }
 
   const std::string provenance = run_provenance("simulate", models, run, o.run);
-  // The pictures' files are opened now, so a path that cannot be written fails before the run.
-  std::unique_ptr<core::AtomicFile> snapshot_file, floor_file;
-  if (!o.snapshot.empty()) snapshot_file = std::make_unique<core::AtomicFile>(o.snapshot);
-  if (!o.floor_out.empty()) floor_file = std::make_unique<core::AtomicFile>(o.floor_out);
+  // The pictures (the physics plug-in draws them) open their files now, so a path that cannot
+  // be written fails before the run.
+  std::unique_ptr<RunPictures> pictures;
+  if (!o.video.empty() || !o.snapshot.empty() || !o.floor_out.empty() || !o.camera_dump.empty()) {
+    PictureRequest p;
+    p.video = o.video;
+    p.snapshot = o.snapshot;
+    p.floor_out = o.floor_out;
+    p.camera_dump = o.camera_dump;
+    p.camera_robot = o.camera_robot;
+    p.camera_every = o.camera_every;
+    p.progress = o.progress;
+    p.steps = run.steps;
+    p.caption = models.scenario.name;
+    p.provenance = provenance;
+    pictures = physics_plugin().make_pictures(p, *run.sim);
+  }
   std::unique_ptr<core::AtomicFile> trace;
   if (!o.trace_file.empty()) {
     trace = std::make_unique<core::AtomicFile>(o.trace_file);
@@ -195,19 +167,8 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
     recording = std::make_unique<RecordingWriter>(o.record);
     recording->start(*run.sim);
   }
-  std::unique_ptr<TopDownRenderer> renderer;
-  std::unique_ptr<VideoSink> video;
-  cv::Mat frame;
-  if (!o.video.empty() || !o.snapshot.empty()) {
-    renderer = std::make_unique<TopDownRenderer>(run.sim->arena(), 400.0, models.scenario.name);
-  }
-  if (!o.video.empty())
-    video = std::make_unique<VideoSink>(o.video, renderer->size(), 30.0, provenance);
   std::vector<int> last_states;
-  cv::Mat camera_image;
   long step = 0;
-  // A video takes long (a frame per control step): a progress line says how long.
-  ProgressLine progress;
 
   const auto record = recording ? recording_observer(*recording, *run.sim) : nullptr;
   const auto observer = [&](const automode::SwarmSimulation& sim, const std::vector<int>& states,
@@ -215,20 +176,8 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
     ++step;
     if (record) record(sim, states, score);
     last_states = states;
-    if (video) {
-      renderer->draw(sim, states, frame);
-      video->add(frame);
-      if (o.progress && step % 10 == 0 && step < run.steps) {
-        progress.show_steps("simulate: video", step, run.steps, started);
-      }
-    }
-    if (!o.camera_dump.empty() && step % o.camera_every == 0) {
-      physics->swarm().render_camera(o.camera_robot, camera_image);
-      const auto png = encode_png(camera_image, provenance);
-      char name[64];
-      std::snprintf(name, sizeof name, "robot%d-step%06ld.png", o.camera_robot, step);
-      write_bytes((std::filesystem::path(o.camera_dump) / name).string(), png);
-    }
+    // A video takes long (a frame per control step): the pictures show a progress line.
+    if (pictures) pictures->step(sim, states, step);
     if (tracking) track(sim);
     if (trace || extra_sink) {
       for (int i = 0; i < sim.robots(); ++i) {
@@ -249,19 +198,8 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
     recording->finish(recording_header(models, o.sources, o.run, run, c, result, provenance),
                       run.sim->arena());
   }
-  // Everything is produced before anything is renamed into place.
-  auto put_bytes = [](core::AtomicFile& f, const std::vector<unsigned char>& bytes) {
-    f.stream().write(reinterpret_cast<const char*>(bytes.data()),
-                     static_cast<std::streamsize>(bytes.size()));
-  };
-  if (snapshot_file) {
-    renderer->draw(*run.sim, last_states, frame);
-    put_bytes(*snapshot_file, encode_png(frame, provenance));
-  }
-  if (floor_file)
-    put_bytes(*floor_file, floor_png(physics->swarm().world(), physics->time(), provenance));
-  if (snapshot_file) snapshot_file->commit();
-  if (floor_file) floor_file->commit();
+  // The pictures and the video (each produced before it is renamed into place).
+  if (pictures) pictures->finish(*run.sim, last_states);
   if (tracking) {
     // The last rows, with the last step's speeds.
     for (int i = 0; i < run.sim->robots(); ++i) {
@@ -278,31 +216,19 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
             : std::string();
     events_file->stream() << provenance << events_csv(models, run.events.event_time, block);
   }
-  if (video) {
-    if (o.progress) progress.show_steps("simulate: video", step, run.steps, started);
-    video->finish();
-  }
   if (trace) trace->commit();
   if (tracking) tracking->commit();
   if (events_file) events_file->commit();
   if (recording) recording->commit();
-  // A camera dump's folder says what made its images.
-  if (!o.camera_dump.empty()) {
-    core::AtomicFile f((std::filesystem::path(o.camera_dump) / "provenance.txt").string());
-    f.stream() << provenance;
-    f.commit();
-  }
 
   // Every warning, for whoever reads stderr and in --json's warning_messages: the models'
   // unusual values, what the world counted (numerical trouble, e.g. ODE's solver messages,
   // with its time) and the run's health (automode::RunResult::health).
   std::vector<std::string> messages = models.warnings;
   messages.insert(messages.end(), run.warnings.begin(), run.warnings.end());
-  if (physics != nullptr) {
-    for (const auto& w : physics->swarm().world().warning_messages()) {
-      std::cerr << "simulate: warning: " << w << "\n";
-      messages.push_back(w);
-    }
+  for (const auto& w : run.sim->world_messages()) {
+    std::cerr << "simulate: warning: " << w << "\n";
+    messages.push_back(w);
   }
   messages.insert(messages.end(), result.health.begin(), result.health.end());
   if (o.warnings_to_stderr) {
@@ -327,7 +253,7 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
   j["warnings"] = result.warnings + static_cast<int>(models.warnings.size() + run.warnings.size());
   j["warning_messages"] = messages;
   // Sub-steps ODE's solver failed and the world redid with the wheels' other friction bound.
-  j["redone_substeps"] = physics != nullptr ? physics->swarm().world().redone_substeps() : 0;
+  j["redone_substeps"] = run.sim->redone_substeps();
   j["model_hash"] = models.hash;
   // The resolved model set: every file the profile uses, with the hash of its content after
   // --set (model_hash combines them).
@@ -339,9 +265,8 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
   j["floor_coloured_area_m2"] = result.floor_coloured_area;
   // The photochromic field's cells: stored at the end, and released after fading to white
   // (physics.floor_field.white_fraction); 0 in the abstract profile.
-  const auto* field = physics != nullptr ? physics->swarm().world().floor_field() : nullptr;
-  j["floor_cells_stored"] = field != nullptr ? field->touched_cells() : 0;
-  j["floor_cells_released"] = field != nullptr ? field->released_cells() : 0;
+  j["floor_cells_stored"] = run.sim->floor_cells_stored();
+  j["floor_cells_released"] = run.sim->floor_cells_released();
   return j;
 }
 

@@ -7,8 +7,8 @@
 #include <string>
 
 #include "apps/mission_run.h"
-#include "sim/model_set.h"
 #include "robots/epuck/swarm.h"
+#include "sim/model_set.h"
 
 namespace habanero::app {
 
@@ -57,13 +57,6 @@ using TraceSink = std::function<void(const TraceRow&)>;
 /// Runs the simulation; returns the result object printed by --json. Throws UsageError or
 /// ModelError on bad input, before anything is written.
 nlohmann::json run_simulate(const SimulateOptions& options, const TraceSink& extra_sink = {});
-
-/// Encodes the coloured fraction of the floor at time t as a 16-bit grey PNG (65535 = fully
-/// coloured; north up: row 0 is the largest y). The whole floor when it has at most 16 M
-/// cells, else the box of the cells that received UV (plus 8 cells), so a 20 x 20 m floor does
-/// not make a 64 M-pixel file. Throws UsageError when there is no floor field.
-std::vector<unsigned char> floor_png(const world::World& world, double t,
-                                     const std::string& comment = "");
 
 /// Writes a trace row as CSV (shortest round-trip decimal form of each double).
 void write_trace_row(std::ostream& out, const TraceRow& row);

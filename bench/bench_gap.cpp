@@ -17,6 +17,7 @@
 #include <fstream>
 #include <string>
 
+#include "apps/physics_linked.h"
 #include "apps/gap.h"
 #include "apps/model_draws.h"
 #include "core/allocator.h"
@@ -24,6 +25,8 @@
 namespace fs = std::filesystem;
 
 int main(int argc, char** argv) {
+  // The physics code is linked in: runs use it rather than loading the plug-in.
+  habanero::app::use_physics_plugin(habanero::app::linked_physics_plugin());
   habanero::core::keep_freed_memory();
   std::string profile = "abstract";
   int realities = 10, seeds = 10;

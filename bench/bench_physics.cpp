@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/physics_linked.h"
 #include "bench/start.h"
 #include "core/allocator.h"
 #include "sim/model_set.h"
@@ -249,6 +250,8 @@ Accuracy accuracy(const app::ModelSet& m) {
 
 int main(int argc, char** argv) {
   if (!habanero::benchmark::environment_ok("bench_physics")) return 2;
+  // The physics code is linked in: runs use it rather than loading the plug-in.
+  habanero::app::use_physics_plugin(habanero::app::linked_physics_plugin());
   habanero::core::keep_freed_memory();  // as the habanero program does (core/allocator.h)
   const bool frontier = argc > 1 && std::strcmp(argv[1], "--frontier") == 0;
   const bool only_free = argc > 1 && std::strcmp(argv[1], "--free") == 0;

@@ -23,6 +23,7 @@
 #include <string>
 
 #include "apps/mission_run.h"
+#include "apps/physics_linked.h"
 #include "automode/fsm_string.h"
 #include "bench/start.h"
 #include "core/allocator.h"
@@ -298,6 +299,8 @@ void floor_memory(double seconds) {
 
 int main(int argc, char** argv) {
   if (!habanero::benchmark::environment_ok("bench_swarm")) return 2;
+  // The physics code is linked in: runs use it rather than loading the plug-in.
+  habanero::app::use_physics_plugin(habanero::app::linked_physics_plugin());
   bool mission_runs = false;
   double memory_seconds = 0;  // > 0: --floor-memory
   bool default_allocator = false;

@@ -81,4 +81,14 @@ Eigen::Vector3d PhysicsSimulation::floor_rgb(const Eigen::Vector2d& p) const {
   return swarm_.world().floor_rgb(p, swarm_.time());
 }
 
+std::size_t PhysicsSimulation::floor_cells_stored() const {
+  const auto* field = swarm_.world().floor_field();
+  return field != nullptr ? field->touched_cells() : 0;
+}
+
+std::size_t PhysicsSimulation::floor_cells_released() const {
+  const auto* field = swarm_.world().floor_field();
+  return field != nullptr ? field->released_cells() : 0;
+}
+
 }  // namespace habanero::automode

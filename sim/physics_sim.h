@@ -3,8 +3,8 @@
 // omnidirectional camera with the perception pipeline a real robot runs.
 #include <memory>
 
-#include "sim/simulation.h"
 #include "robots/epuck/swarm.h"
+#include "sim/simulation.h"
 
 namespace habanero::automode {
 
@@ -35,6 +35,15 @@ class PhysicsSimulation : public SwarmSimulation {
   Eigen::Vector3d floor_rgb(const Eigen::Vector2d& p) const override;
   double floor_coloured_area() const override { return swarm_.coloured_area(); }
   int warnings() const override { return swarm_.world().warnings(); }
+  const std::vector<std::vector<core::Pose2>>& last_uv_paths() const override {
+    return swarm_.last_uv_paths();
+  }
+  std::vector<std::string> world_messages() const override {
+    return swarm_.world().warning_messages();
+  }
+  int redone_substeps() const override { return swarm_.world().redone_substeps(); }
+  std::size_t floor_cells_stored() const override;
+  std::size_t floor_cells_released() const override;
 
   epuck::Swarm& swarm() { return swarm_; }
 

@@ -9,6 +9,11 @@
 
 namespace habanero::automode {
 
+const std::vector<std::vector<core::Pose2>>& SwarmSimulation::last_uv_paths() const {
+  static const std::vector<std::vector<core::Pose2>> kNone;
+  return kNone;
+}
+
 namespace {
 
 // Watches every robot after every control step; see RunResult::health.
@@ -37,8 +42,8 @@ class HealthWatch {
         report(t, i, kBelowFloor, "below the floor (z = " + mm(v.z) + ")", out);
       }
       if (std::abs(v.pitch) > limits_.tilt || std::abs(v.roll) > limits_.tilt) {
-        report(t, i, kTipped,
-               "tipped over (pitch " + deg(v.pitch) + ", roll " + deg(v.roll) + ")", out);
+        report(t, i, kTipped, "tipped over (pitch " + deg(v.pitch) + ", roll " + deg(v.roll) + ")",
+               out);
       }
       if (p.x() < a.floor_x_min - limits_.off_floor || p.x() > a.floor_x_max + limits_.off_floor ||
           p.y() < a.floor_y_min - limits_.off_floor || p.y() > a.floor_y_max + limits_.off_floor) {

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/pose.h"
 #include "robots/epuck/rm41.h"
 #include "world/arena.h"
 
@@ -47,6 +48,19 @@ class SwarmSimulation {
   virtual double floor_coloured_area() const = 0;
   /// Numerical problems seen so far.
   virtual int warnings() const = 0;
+
+  // What only the physics profile has (nothing, or 0, in the abstract one). They are here so
+  // that code outside the physics plug-in (apps/physics_plugin.h) never names its types.
+  /// The sub-step poses the UV footprint was swept along in the last control step, per robot
+  /// (empty when nobody laid).
+  virtual const std::vector<std::vector<core::Pose2>>& last_uv_paths() const;
+  /// The world's messages of numerical trouble so far (ODE's solver), with their times.
+  virtual std::vector<std::string> world_messages() const { return {}; }
+  /// Sub-steps the solver failed and the world redid.
+  virtual int redone_substeps() const { return 0; }
+  /// The photochromic field's cells stored now and released after fading to white so far.
+  virtual std::size_t floor_cells_stored() const { return 0; }
+  virtual std::size_t floor_cells_released() const { return 0; }
 };
 
 }  // namespace habanero::automode

@@ -15,6 +15,8 @@ function(habanero_test name)
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gmock GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}")
+  # The physics and ZIP plug-ins, which habanero_app loads on demand (apps/physics_plugin.h).
+  add_dependencies(${name} habanero_physics habanero_zip)
 endfunction()
 
 habanero_test(test_core SOURCES core/test_model.cpp core/test_random.cpp core/test_allocator.cpp
@@ -28,7 +30,7 @@ target_compile_definitions(test_world PRIVATE HABANERO_SOURCE_DIR="${PROJECT_SOU
 habanero_test(test_behaviours SOURCES automode/test_behaviours.cpp automode/test_trail_fade.cpp
               LIBS habanero_app
               LABELS automode)
-habanero_test(test_cli SOURCES apps/test_cli.cpp LIBS habanero_app ZLIB::ZLIB LABELS cli)
+habanero_test(test_cli SOURCES apps/test_cli.cpp LIBS habanero_physics_app ZLIB::ZLIB LABELS cli)
 target_compile_definitions(test_cli PRIVATE HABANERO_BINARY="$<TARGET_FILE:habanero>")
 add_dependencies(test_cli habanero)
 habanero_test(test_design_resume SOURCES apps/test_design_resume.cpp LIBS habanero_app LABELS cli)
@@ -76,6 +78,10 @@ set_tests_properties(Irace.StockIraceRunsTheTargetRunnerToCompletion PROPERTIES
 add_test(NAME Mpi.ThreeRanksDesignLikeOneThread
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/mpi_test.sh $<TARGET_FILE:habanero>)
 set_tests_properties(Mpi.ThreeRanksDesignLikeOneThread PROPERTIES LABELS "mpi" TIMEOUT ${T600})
+# The program starts without ODE, OpenCV and libzip; the plug-ins bring them when a run needs them.
+add_test(NAME HabaneroStart.NoPhysicsLibrariesAtStart
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/start_libraries_test.sh $<TARGET_FILE:habanero>)
+set_tests_properties(HabaneroStart.NoPhysicsLibrariesAtStart PROPERTIES TIMEOUT ${T300} LABELS cli)
 # The abstract profile against the ARGoS3 reference tables, on a subset (docs/argos.md).
 add_test(NAME ArgosReference.AbstractProfileAgreesOnASubset
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/argos_reference_test.sh $<TARGET_FILE:habanero>)
