@@ -123,16 +123,17 @@ AbstractProfile load_abstract_profile(const core::ModelDocument& document) {
   p.wall_friction = collisions.number("wall_friction", 0.0, Range::between(0, 2));
 
   if (const auto start = root.optional_child("start")) {
-    if (start->choice("stream", {"habanero", "argos"}, "habanero") == "argos") {
-      world::ArgosStartSetup a;
-      a.robot_radius = p.body_radius;
-      a.distribute_half = start->number("distribute_half", 1.0, Range::positive());
-      a.distribute_max_trials = start->integer("distribute_max_trials", 100, 1, 1000000);
-      a.generators_before = start->integer("generators_before", 0, 0, 1000000);
-      a.generators_per_trial = start->integer("generators_per_trial", 0, 0, 1000000);
-      a.generators_after = start->integer("generators_after", 0, 0, 1000000);
-      p.argos_start = a;
-    }
+    // The original's draw is read (and checked) whichever stream is chosen, so that
+    // `--set profile.start.stream=habanero` switches it off without refusing its attributes.
+    const bool argos = start->choice("stream", {"habanero", "argos"}, "habanero") == "argos";
+    world::ArgosStartSetup a;
+    a.robot_radius = p.body_radius;
+    a.distribute_half = start->number("distribute_half", 1.0, Range::positive());
+    a.distribute_max_trials = start->integer("distribute_max_trials", 100, 1, 1000000);
+    a.generators_before = start->integer("generators_before", 0, 0, 1000000);
+    a.generators_per_trial = start->integer("generators_per_trial", 0, 0, 1000000);
+    a.generators_after = start->integer("generators_after", 0, 0, 1000000);
+    if (argos) p.argos_start = a;
   }
 
   auto pheromone = root.child("pheromone");

@@ -134,6 +134,58 @@ TEST(Hardening, AbstractProfileValuesAreRefusedWithTheirRange) {
   }
 }
 
+// The abstract profile's options that make it the original (docs/argos.md): the start-pose
+// stream, the bounded accelerations, the wall friction and the mission's draw order.
+TEST(Hardening, AbstractProfileArgosOptionsAreRefusedWithTheirRule) {
+  const std::string a =
+      kStop + "--profile abstract --fsm \"--nstates 1 --s0 0 --rwm0 10 --phe0 0\" ";
+  const std::pair<const char*, const char*> cases[] = {
+      {"profile.start.stream=ode",
+       "'stream' = 'ode' (from --set profile.start.stream): must be one of: habanero, argos"},
+      {"profile.start.generators_before=-1",
+       "'generators_before' = '-1' (from --set profile.start.generators_before): must be in [0, "
+       "1000000]"},
+      {"profile.start.generators_per_trial=2.5",
+       "'generators_per_trial' = '2.5' (from --set profile.start.generators_per_trial): not an "
+       "integer"},
+      {"profile.start.distribute_half=0",
+       "'distribute_half' = '0' (from --set profile.start.distribute_half): must be > 0"},
+      {"profile.dynamics.enabled=perhaps",
+       "'enabled' = 'perhaps' (from --set profile.dynamics.enabled): must be true or false"},
+      {"profile.dynamics.linear_acceleration=0",
+       "'linear_acceleration' = '0' (from --set profile.dynamics.linear_acceleration): must be > "
+       "0"},
+      {"profile.dynamics.angular_acceleration=-3",
+       "'angular_acceleration' = '-3' (from --set profile.dynamics.angular_acceleration): must be "
+       "> 0"},
+      {"profile.collisions.wall_friction=5",
+       "'wall_friction' = '5' (from --set profile.collisions.wall_friction): must be in [0, 2]"},
+      {"profile.collisions.pushing=shove",
+       "'pushing' = 'shove' (from --set profile.collisions.pushing): must be one of: shared, "
+       "blocked"},
+  };
+  for (const auto& [set, message] : cases) {
+    const auto r = run(a + "--set " + set);
+    EXPECT_EQ(r.code, 2) << set << ": " << r.out;
+    EXPECT_THAT(r.out, HasSubstr(message)) << set;
+  }
+  // The same values, legal, run.
+  for (const char* set : {"profile.start.stream=habanero", "profile.dynamics.enabled=true",
+                          "profile.collisions.wall_friction=0.7"}) {
+    const auto r = run(a + "--set " + set);
+    EXPECT_EQ(r.code, 0) << set << ": " << r.out;
+  }
+  // RENDEZVOUS POINT's region draws y before x, as its original loop functions do.
+  const std::string rp =
+      "simulate --mission rendezvous-point --robots 2 --duration 1 --profile abstract --fsm "
+      "\"--nstates 1 --s0 0 --rwm0 10 --phe0 0\" --set mission.start.argos_draws=";
+  const auto bad = run(rp + "z-then-x");
+  EXPECT_EQ(bad.code, 2) << bad.out;
+  EXPECT_THAT(bad.out, HasSubstr("'argos_draws' = 'z-then-x' (from --set "
+                                 "mission.start.argos_draws): must be one of: x-then-y, y-then-x"));
+  EXPECT_EQ(run(rp + "x-then-y").code, 0);
+}
+
 TEST(Hardening, UnusualModelValuesRunWithAWarningInTheJson) {
   // floor_margin 0 lets the robots rock and tip: possible, but worth a warning.
   const auto r = run("simulate --duration 1 --json --set physics.contact.floor_margin=0");
