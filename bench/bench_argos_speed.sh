@@ -26,10 +26,13 @@ for table in "$data"/*.csv; do
     fsm=${line#*: }
     grep -q "^$label," "$table" || continue
     for seed in $(seq 1 "$seeds"); do
-      s=$(date +%s.%N)
+      # Bash's own clock (no process started to read it, as the ARGoS3 times were taken around
+      # the run's process only); $(date) would add the fork of a subshell, about 10 ms.
+      s=$EPOCHREALTIME
       "$bin" simulate --mission "$mission" --profile "$profile" --seed "$seed" --fsm "$fsm" \
         > /dev/null 2>&1
-      echo "$(date +%s.%N) - $s" | bc
+      e=$EPOCHREALTIME
+      echo "$e - $s" | bc
     done > "$work/t"
     ours=$(sort -g "$work/t" | awk '{a[NR] = $1} END {print (NR % 2) ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2}')
     if [ -n "${ARGOS_TIMES:-}" ]; then
