@@ -55,6 +55,8 @@ const Plugin& plugin() {
 
 }  // namespace
 
+void require_media_plugin() { plugin(); }
+
 std::vector<unsigned char> encode_png(const cv::Mat& image, const std::string& comment) {
   std::vector<unsigned char> out;
   if (!plugin().encode_png(&image, &out)) throw core::UsageError("PNG encoding failed");

@@ -9,6 +9,10 @@
 
 namespace habanero::app {
 
+/// Loads the media plug-in now (it is otherwise loaded at the first picture), so that a run whose
+/// pictures come at its end fails before it when the plug-in cannot be loaded.
+void require_media_plugin();
+
 /// PNG bytes of an 8-bit (1 or 3 channel) or 16-bit grey image, with `comment` (if not empty) as
 /// a tEXt chunk "Comment" (what made the picture: `exiftool` and `identify -verbose` show it).
 /// Throws UsageError naming the plug-in when it cannot be loaded.

@@ -13,7 +13,8 @@ void* open_plugin(const std::string& file_name, const std::string& built_path, i
   std::error_code ec;
   const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
   if (!ec) candidates.push_back((exe.parent_path() / file_name).string());
-  candidates.push_back(built_path);
+  // In the build tree both are the same file: tried (and reported) once.
+  if (candidates.empty() || candidates.front() != built_path) candidates.push_back(built_path);
   for (const auto& c : candidates) {
     if (void* handle = dlopen(c.c_str(), flags)) return handle;
     const char* e = dlerror();

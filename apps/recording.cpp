@@ -60,6 +60,7 @@ std::vector<unsigned char> zip_archive(
 
 RecordingWriter::RecordingWriter(const std::string& path)
     : path_(path), file_(std::make_unique<core::AtomicFile>(path)) {
+  zip_plugin();  // a plug-in that cannot be loaded fails before the run, not after it
   steps_ << "t,robot,x,y,z,yaw,pitch,roll,v_left,v_right,state,uv_leds\n";
   lights_ << "t,block,name,colour\n";
   score_ << "t,score\n";

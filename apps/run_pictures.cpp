@@ -74,6 +74,7 @@ class Pictures final : public RunPictures {
     if (!r.floor_out.empty() && !physics_) {
       throw core::UsageError("--floor-out: only the physics profile has a photochromic floor");
     }
+    require_media_plugin();  // the pictures are encoded at the end: fail before the run
     if (!r.snapshot.empty()) snapshot_file_ = std::make_unique<core::AtomicFile>(r.snapshot);
     if (!r.floor_out.empty()) floor_file_ = std::make_unique<core::AtomicFile>(r.floor_out);
     if (!r.video.empty() || !r.snapshot.empty()) {
