@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "apps/exit_code.h"
 #include "core/allocator.h"
 #include "core/atomic_file.h"
 #include "calibration/command.h"
@@ -45,21 +46,12 @@ int main(int argc, char** argv) {
   o.kind = kind == "motion" ? CalibrateOptions::Kind::kMotion : CalibrateOptions::Kind::kPhotochromic;
   // A fit does not poll for Ctrl-C: a signal removes the temporaries and ends the program.
   habanero::core::remove_temporaries_on_fatal_signals(/*termination=*/true);
-  try {
-    return habanero::calibration::run_calibrate(o);
-  } catch (const habanero::core::ModelError& e) {
-    // Problems of a data table (file.csv:LINE: ...) are not problems of a model file.
-    const std::string what = e.what();
-    const std::string first = what.substr(0, what.find(':'));
-    const bool model = first.size() >= 4 && first.compare(first.size() - 4, 4, ".xml") == 0;
-    std::cerr << "habanero calibrate: " << (model ? "invalid model" : "invalid data") << ":\n"
-              << what << "\n";
-    return 2;
-  } catch (const habanero::core::UsageError& e) {
-    std::cerr << "habanero calibrate: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "habanero calibrate: internal error: " << e.what() << "\n";
-    return 1;
-  }
+  return habanero::app::exit_code(
+      "habanero calibrate", [&] { return habanero::calibration::run_calibrate(o); },
+      [](const std::string& what) -> std::string {
+        // Problems of a data table (file.csv:LINE: ...) are not problems of a model file.
+        const std::string first = what.substr(0, what.find(':'));
+        const bool model = first.size() >= 4 && first.compare(first.size() - 4, 4, ".xml") == 0;
+        return model ? "invalid model" : "invalid data";
+      });
 }

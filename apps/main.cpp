@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "apps/cli.h"
+#include "apps/exit_code.h"
 #include "core/allocator.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
@@ -84,25 +85,13 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   start_stop_watchdog();
-  try {
+  return habanero::app::exit_code("habanero", [&] {
     for (const auto& command : commands) {
       if (!command->selected()) continue;
       command->stop = &g_stop;
       command->argv0 = argv[0];
       return command->run();
     }
-  } catch (const habanero::core::Interrupted&) {
-    std::cerr << "habanero: interrupted; partial outputs removed\n";
-    return 130;
-  } catch (const habanero::core::ModelError& e) {
-    std::cerr << "habanero: invalid model:\n" << e.what() << "\n";
-    return 2;
-  } catch (const habanero::core::UsageError& e) {
-    std::cerr << "habanero: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "habanero: internal error: " << e.what() << "\n";
-    return 1;
-  }
-  return 0;
+    return 0;
+  });
 }

@@ -6,6 +6,7 @@
 #include <csignal>
 #include <iostream>
 
+#include "apps/exit_code.h"
 #include "apps/physics_linked.h"
 #include "apps/serve.h"
 #include "core/allocator.h"
@@ -74,18 +75,9 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   habanero::core::remove_temporaries_on_fatal_signals();
-  try {
+  return habanero::app::exit_code("habanero serve", [&] {
     habanero::app::run_serve(so);
-  } catch (const habanero::core::ModelError& e) {
-    std::cerr << "habanero serve: invalid model:\n" << e.what() << "\n";
-    return 2;
-  } catch (const habanero::core::UsageError& e) {
-    std::cerr << "habanero serve: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "habanero serve: internal error: " << e.what() << "\n";
-    return 1;
-  }
-  std::cerr << "habanero serve: stopped\n";
-  return 0;
+    std::cerr << "habanero serve: stopped\n";
+    return 0;
+  });
 }
