@@ -78,6 +78,9 @@ add_library(habanero_serve STATIC serve.cpp ${CMAKE_CURRENT_BINARY_DIR}/web_asse
 target_link_libraries(habanero_serve PUBLIC habanero_physics_app PRIVATE PkgConfig::HTTPLIB Threads::Threads)
 
 add_executable(habanero main.cpp cli.cpp commands.cpp)
+if(HABANERO_SANITIZE)
+  target_sources(habanero PRIVATE asan_options.cpp)
+endif()
 target_link_libraries(habanero PRIVATE habanero_app CLI11::CLI11)
 # Only the shared libraries the program's own code calls: ODE, OpenCV and libzip are the
 # plug-ins' (test HabaneroStart.NoPhysicsLibrariesAtStart checks it).
