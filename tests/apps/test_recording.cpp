@@ -164,6 +164,23 @@ TEST(Recording, ReplayRefusesChangedModels) {
   EXPECT_FALSE(fs::exists(scratch("s.png")));
 }
 
+// --record-seeds alone (no folder to record into) and a reversed range are refused before any run.
+TEST(Recording, RecordSeedsNeedARecordFolderAndARange) {
+  const auto controllers = scratch("controllers-refused.txt");
+  std::ofstream(controllers) << "walk: random-walk\n";
+  const std::string base = "evaluate --mission stop --controllers " + controllers.string() +
+                           " --seeds 1..3 --duration 3 --quiet ";
+  const auto alone = run(base + "--record-seeds 2..2");
+  EXPECT_EQ(alone.code, 2) << alone.out;
+  EXPECT_THAT(alone.out, HasSubstr("--record-seeds needs --record DIR"));
+  const auto dir = scratch("evaluate-refused-recordings");
+  fs::remove_all(dir);
+  const auto reversed = run(base + "--record " + dir.string() + " --record-seeds 3..2");
+  EXPECT_EQ(reversed.code, 2) << reversed.out;
+  EXPECT_THAT(reversed.out, HasSubstr("3..2"));
+  EXPECT_FALSE(fs::exists(dir) && !fs::is_empty(dir)) << "a refused command recorded runs";
+}
+
 // evaluate --record keeps the chosen seeds' runs, a file per controller and seed, each the
 // run the CSV scored (replay's trace is simulate's on that seed); gap keeps them per model.
 TEST(Recording, EvaluateAndGapRecordChosenSeeds) {
