@@ -243,7 +243,7 @@ class EvaluateCommand final : public Command {
     if (*ev_record_opt) {
       std::tie(ev.record_first, ev.record_last) =
           ev_record_seeds.empty() ? std::pair{ev.first_seed, ev.first_seed}
-                                  : habanero::app::parse_seed_range(ev_record_seeds);
+                                  : habanero::app::parse_seed_range(ev_record_seeds, "--record-seeds");
     }
     // Open the output first so a bad path fails before hours of simulation.
     std::unique_ptr<habanero::core::AtomicFile> out;
@@ -618,7 +618,7 @@ class GapCommand final : public Command {
     ga_run.apply(ga.sources, ga.run);
     ga.progress = !ga_quiet;
     if (!ga_record_seeds.empty()) {
-      std::tie(ga.record_first, ga.record_last) = habanero::app::parse_seed_range(ga_record_seeds);
+      std::tie(ga.record_first, ga.record_last) = habanero::app::parse_seed_range(ga_record_seeds, "--record-seeds");
       ga.record = true;
     }
     std::unique_ptr<habanero::app::MpiSession> ga_mpi;

@@ -135,7 +135,8 @@ std::vector<ControllerLine> read_controllers(const std::string& path) {
   return out;
 }
 
-std::pair<std::uint64_t, std::uint64_t> parse_seed_range(const std::string& text) {
+std::pair<std::uint64_t, std::uint64_t> parse_seed_range(const std::string& text,
+                                                         const std::string& flag) {
   // Integers, not doubles: design instances are 64-bit seeds, and a double keeps only 53 bits
   // (2890028028148083096 became ...200, another run).
   auto number = [&](const std::string& raw) {
@@ -145,7 +146,7 @@ std::pair<std::uint64_t, std::uint64_t> parse_seed_range(const std::string& text
     std::uint64_t v = 0;
     const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
     if (s.empty() || ec != std::errc() || end != s.data() + s.size()) {
-      throw core::UsageError("--seeds '" + text + "': '" + raw +
+      throw core::UsageError(flag + " '" + text + "': '" + raw +
                              "' is not an integer in 0 .. 18446744073709551615 (expected A..B)");
     }
     return v;
@@ -153,10 +154,10 @@ std::pair<std::uint64_t, std::uint64_t> parse_seed_range(const std::string& text
   const auto dots = text.find("..");
   const std::uint64_t a = number(text.substr(0, dots));
   const std::uint64_t b = dots == std::string::npos ? a : number(text.substr(dots + 2));
-  if (b < a) throw core::UsageError("--seeds '" + text + "': the range is empty (B < A)");
+  if (b < a) throw core::UsageError(flag + " '" + text + "': the range is empty (B < A)");
   constexpr std::uint64_t kMaxSeeds = 100000000;  // a hundred million runs per controller
   if (b - a >= kMaxSeeds) {
-    throw core::UsageError("--seeds '" + text + "': " + std::to_string(b - a) +
+    throw core::UsageError(flag + " '" + text + "': " + std::to_string(b - a) +
                            " + 1 seeds; at most " + std::to_string(kMaxSeeds) + " per run");
   }
   return {a, b};

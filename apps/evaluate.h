@@ -27,8 +27,9 @@ struct ControllerLine {
 /// a bad line, a label used twice, or when the file holds no controller.
 std::vector<ControllerLine> read_controllers(const std::string& path);
 
-/// Parses "A..B" (inclusive, A <= B) or a single seed "A".
-std::pair<std::uint64_t, std::uint64_t> parse_seed_range(const std::string& text);
+/// Parses "A..B" (inclusive, A <= B) or a single seed "A"; errors name `flag` (the option given).
+std::pair<std::uint64_t, std::uint64_t> parse_seed_range(const std::string& text,
+                                                         const std::string& flag = "--seeds");
 
 struct EvaluateOptions {
   ModelSources sources;

@@ -177,7 +177,7 @@ TEST(Recording, RecordSeedsNeedARecordFolderAndARange) {
   fs::remove_all(dir);
   const auto reversed = run(base + "--record " + dir.string() + " --record-seeds 3..2");
   EXPECT_EQ(reversed.code, 2) << reversed.out;
-  EXPECT_THAT(reversed.out, HasSubstr("3..2"));
+  EXPECT_THAT(reversed.out, HasSubstr("--record-seeds '3..2': the range is empty (B < A)"));
   EXPECT_FALSE(fs::exists(dir) && !fs::is_empty(dir)) << "a refused command recorded runs";
 }
 
