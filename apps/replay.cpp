@@ -219,7 +219,7 @@ RecordedRun::RecordedRun(const Recording& r, const ModelSet& models, const std::
     }
   }
   if (models.profile_kind == ProfileKind::kAbstract) {
-    grid_ = automode::PheromoneGrid::over(arena_, models.abstract.pheromone_pitch);
+    grid_ = automode::PheromoneGrid::of(arena_, models.abstract.pheromone_pitch);
     return;
   }
   if (r.uv_paths.empty()) {
@@ -253,6 +253,7 @@ void RecordedRun::advance() {
   ++step_;
   if (grid_) {
     // As AbstractSimulation::stamp_pheromone after the step's motion.
+    if (step_ < models_.abstract.pheromone_stamp_from_step) return;
     const long until = step_ + models_.abstract.pheromone_timer;
     for (int i = 0; i < robots_; ++i) {
       const auto v = view(i);

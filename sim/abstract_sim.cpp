@@ -139,6 +139,7 @@ AbstractProfile load_abstract_profile(const core::ModelDocument& document) {
   auto pheromone = root.child("pheromone");
   p.pheromone_pitch = pheromone.number("pitch", Range::positive());
   p.pheromone_timer = pheromone.integer("timer", 1, 1000000);
+  p.pheromone_stamp_from_step = pheromone.integer("stamp_from_step", 1, 1, 1000000);
   p.thin_stamp_radius = pheromone.number("thin_radius", Range::non_negative());
   p.thick_stamp_radius = pheromone.number("thick_radius", Range::non_negative());
   if (pheromone.valid() && p.thin_stamp_radius > p.thick_stamp_radius) {
@@ -249,7 +250,7 @@ AbstractSimulation::AbstractSimulation(const AbstractProfile& profile,
   led_colour_.assign(leds_.size(), BlobColour::kRed);
   led_lit_.assign(leds_.size(), 0);
 
-  grid_ = PheromoneGrid::over(arena_, profile_.pheromone_pitch);
+  grid_ = PheromoneGrid::of(arena_, profile_.pheromone_pitch);
 
   // Capacity for the worst case (every cell of the camera disc magenta, every LED seen), so
   // that the step never allocates.
@@ -615,6 +616,7 @@ double AbstractSimulation::push_out_of_cylinder(Eigen::Vector2d& p,
 }
 
 void AbstractSimulation::stamp_pheromone() {
+  if (steps_ < profile_.pheromone_stamp_from_step) return;
   const long expiry = steps_ + profile_.pheromone_timer;
   for (const auto& r : robots_) {
     if (r.uv_leds == 0) continue;

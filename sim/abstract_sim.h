@@ -76,6 +76,10 @@ struct AbstractProfile {
   // Pheromone grid (docs/original.md §6).
   double pheromone_pitch = 0.03;      ///< cell side, m
   int pheromone_timer = 400;          ///< steps a stamped cell stays magenta
+  /// The first control step (from 1) whose laying stamps the grid: the original stamps from
+  /// its second (its loop functions clear the robots' UV state on the first, "to solve reset
+  /// bug").
+  long pheromone_stamp_from_step = 1;
   double thin_stamp_radius = 0.02;    ///< m around the robot centre, 3 UV LEDs
   double thick_stamp_radius = 0.045;  ///< m around the robot centre, 9 UV LEDs
 

@@ -30,6 +30,20 @@ struct PheromoneGrid {
   int nx = 0, ny = 0;
   std::vector<long> expiry;  ///< per cell (row-major from (x0, y0)): magenta while > the step
 
+  /// The arena's grid of virtual floor LEDs (world::PheromoneGridSpec, the original's), else
+  /// the grid over the floor's extent.
+  static PheromoneGrid of(const world::ArenaModel& arena, double pitch) {
+    if (!arena.pheromone_grid) return over(arena, pitch);
+    const auto& spec = *arena.pheromone_grid;
+    PheromoneGrid g;
+    g.pitch = pitch;
+    g.x0 = spec.x - 0.5 * pitch;
+    g.y0 = spec.y - 0.5 * pitch;
+    g.nx = spec.columns;
+    g.ny = spec.rows;
+    g.expiry.assign(static_cast<std::size_t>(g.nx) * static_cast<std::size_t>(g.ny), 0);
+    return g;
+  }
   /// The grid over the arena floor's extent; the last row and column may overhang it.
   static PheromoneGrid over(const world::ArenaModel& arena, double pitch) {
     PheromoneGrid g;

@@ -112,6 +112,14 @@ ArenaModel load_arena_model(const core::ModelDocument& document) {
   if (floor.valid() && a.floor_x_max <= a.floor_x_min) floor.attribute_error("x_max", "must be > x_min");
   if (floor.valid() && a.floor_y_max <= a.floor_y_min) floor.attribute_error("y_max", "must be > y_min");
   a.floor_reflectance = patch_reflectance(floor);
+  if (const auto grid = root.optional_child("pheromone_grid")) {
+    PheromoneGridSpec g;
+    g.x = grid->number("x", kCoordinate);
+    g.y = grid->number("y", kCoordinate);
+    g.columns = grid->integer("columns", 1, 100000);
+    g.rows = grid->integer("rows", 1, 100000);
+    a.pheromone_grid = g;
+  }
 
   for (const auto& p : root.children("patch")) {
     FloorPatch patch;

@@ -50,6 +50,14 @@ struct FloorPatch {
   bool contains(const Eigen::Vector2d& p) const;
 };
 
+/// The original's virtual floor LEDs (the Phormica floor of its scenario files): `columns` x
+/// `rows` cells at the abstract profile's pitch, the first centred at (x, y). The abstract
+/// profile's pheromone grid; without it the grid covers the floor's extent.
+struct PheromoneGridSpec {
+  double x = 0.0, y = 0.0;
+  int columns = 0, rows = 0;
+};
+
 struct ArenaModel {
   std::string name;
   /// Floor extent (the floor plane is infinite for contacts; this bounds colour and the
@@ -60,6 +68,7 @@ struct ArenaModel {
   std::vector<FloorPatch> patches;
   std::vector<BoxSpec> boxes;
   std::vector<CylinderSpec> cylinders;
+  std::optional<PheromoneGridSpec> pheromone_grid;
 
   /// Reflectance of the floor at p: the last patch containing p, else the bare floor; 0 off the
   /// floor's extent (nothing to reflect the ground sensors' light).

@@ -6,6 +6,11 @@
      photochromic floor. Written from the reference dimensions. -->
 <arena name="octagon">
   <floor x_min="-0.6" x_max="0.6" y_min="-0.85" y_max="0.85" colour="white"/>
+  <!-- The original's virtual floor LEDs (the Phormica entity of its four scenario files,
+       2052 LEDs): 38 columns x 54 rows at 3 cm, centres x = -0.555 .. 0.555, y = -0.795 ..
+       0.795. The abstract profile's pheromone grid (sim/pheromone_grid.h); the physics
+       profile's photochromic floor ignores it. -->
+  <pheromone_grid x="-0.555" y="-0.795" columns="38" rows="54"/>
   <box name="sideE+0.00" x="0.565" y="0" yaw="0.000000" size_x="0.01" size_y="0.25" size_z="0.1">
     <leds colour="off" height="0.067"/>
   </box>

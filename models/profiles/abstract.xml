@@ -56,11 +56,15 @@
        136 medians within tolerance against 131, docs/argos.md), so it stays 0. -->
   <collisions iterations="16" margin="0.035" tolerance="0.001" pushing="blocked"
               wall_friction="0"/>
-  <!-- The original's virtual floor LEDs at 3 cm pitch (the Phormica floor); here the grid
-       covers the arena's floor extent (the original's rows are offset by 1 cm, docs/argos.md). Each tick every cell whose centre lies within thin_radius
-       (3 UV LEDs) or thick_radius (9 UV LEDs) of the robot CENTRE is set to timer = 400 ticks
-       (40 s at 0.1 s) and shows magenta until the timer runs out: binary, no dose, no fade. -->
-  <pheromone pitch="0.03" timer="400" thin_radius="0.02" thick_radius="0.045"/>
+  <!-- The original's virtual floor LEDs at 3 cm pitch (the Phormica floor): where the arena
+       file gives their grid (<pheromone_grid>, the octagon's: the original's 38 x 54 LEDs),
+       those cells, else a grid over the arena's floor extent. Each tick every cell whose centre
+       lies within thin_radius (3 UV LEDs) or thick_radius (9 UV LEDs) of the robot CENTRE is
+       set to timer = 400 ticks (40 s at 0.1 s) and shows magenta until the timer runs out:
+       binary, no dose, no fade. stamp_from_step 2: the original lays nothing on the first
+       control step (its loop functions clear the robots' UV state at clock 1). -->
+  <pheromone pitch="0.03" timer="400" thin_radius="0.02" thick_radius="0.045"
+             stamp_from_step="2"/>
   <!-- Omnidirectional camera oracle: every magenta cell and every lit LED within `range`
        (horizontal distance from the robot centre) is a blob, exact, no pixels, no noise, as the
        e-puck plug-in's camera sensor reports them. range 0.335: the floor radius the ARGoS

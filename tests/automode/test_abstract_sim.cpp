@@ -503,6 +503,66 @@ TEST(AbstractPheromone, ThinTrailIsNarrowerThanThick) {
   EXPECT_LT(thin.floor_coloured_area(), thick.floor_coloured_area());
 }
 
+// The original's loop functions clear the robots' UV state on the first control step: nothing
+// is stamped then (profile <pheromone stamp_from_step="2">); from the second step on, as before.
+TEST(AbstractPheromone, NothingIsStampedOnTheFirstStep) {
+  const auto arena = arena_from("");
+  auto sim = make(arena, {{0.0, 0.003, 0.0}});
+  ASSERT_EQ(profile().pheromone_stamp_from_step, 2);
+  drive(sim, 1, 0.0, 0.0, 9);
+  EXPECT_EQ(sim.floor_coloured_area(), 0.0);
+  drive(sim, 1, 0.0, 0.0, 9);
+  EXPECT_GT(sim.floor_coloured_area(), 0.0);
+  EXPECT_TRUE(sim.magenta_at({0.0, 0.003}));
+  AbstractProfile every_step = profile();
+  every_step.pheromone_stamp_from_step = 1;
+  auto first = make(arena, {{0.0, 0.003, 0.0}}, false, 1, every_step);
+  drive(first, 1, 0.0, 0.0, 9);
+  EXPECT_EQ(first.floor_coloured_area(), sim.floor_coloured_area());
+}
+
+// The octagon's grid is the original's 38 x 54 virtual floor LEDs (centres x = -0.555 + 0.03 i,
+// y = -0.795 + 0.03 j), not a grid from the floor's corner (its rows would be 1 cm off).
+TEST(AbstractPheromone, TheOctagonsGridIsTheOriginalsFloorLeds) {
+  const auto octagon =
+      world::load_arena_model(core::ModelDocument::load_file(models_dir() + "/arenas/octagon.xml"));
+  ASSERT_TRUE(octagon.pheromone_grid.has_value());
+  EXPECT_EQ(octagon.pheromone_grid->columns, 38);
+  EXPECT_EQ(octagon.pheromone_grid->rows, 54);
+  const double cell = profile().pheromone_pitch * profile().pheromone_pitch;
+  // At the origin the thick stamp (0.045 m) covers the 4 cells centred at (+-0.015, +-0.015):
+  // the next ones are 0.047 m away.
+  auto centre = make(octagon, {{0.0, 0.0, 0.0}});
+  drive(centre, 2, 0.0, 0.0, 9);
+  EXPECT_NEAR(centre.floor_coloured_area(), 4 * cell, 1e-12);
+  EXPECT_TRUE(centre.magenta_at({0.015, 0.015}));
+  EXPECT_TRUE(centre.magenta_at({-0.015, -0.015}));
+  // Against the north wall (its face at y = 0.805): the last row is y = 0.795, nothing beyond.
+  auto north = make(octagon, {{0.003, 0.765, kPi / 2}});  // x = 0.003: off the cells' boundary
+  drive(north, 2, 0.0, 0.0, 9);
+  EXPECT_TRUE(north.magenta_at({0.015, 0.795}));
+  EXPECT_FALSE(north.magenta_at({0.015, 0.815}));  // past the last cell's edge (0.81)
+  EXPECT_NEAR(north.pose(0).y, 0.765, 1e-12);
+  // Cells within 0.045 m of (0.003, 0.765): rows 0.735 and 0.795 at x = +-0.015, row 0.765 at
+  // x = -0.015, 0.015, 0.045: 7 cells.
+  EXPECT_NEAR(north.floor_coloured_area(), 7 * cell, 1e-12);
+}
+
+TEST(AbstractPheromone, AnArenasGridIsCheckedWithFileAndLine) {
+  for (const auto& [grid, message] : std::vector<std::pair<std::string, std::string>>{
+           {"<pheromone_grid x=\"0\" y=\"0\" columns=\"0\" rows=\"5\"/>", "'columns' = '0'"},
+           {"<pheromone_grid x=\"0\" y=\"0\" columns=\"5\"/>", "rows"},
+           {"<pheromone_grid x=\"zero\" y=\"0\" columns=\"5\" rows=\"5\"/>", "'x' = 'zero'"}}) {
+    try {
+      (void)arena_from(grid);
+      ADD_FAILURE() << grid << " was accepted";
+    } catch (const core::ModelError& e) {
+      EXPECT_THAT(e.what(), HasSubstr("test-arena.xml:1")) << grid;
+      EXPECT_THAT(e.what(), HasSubstr(message)) << grid;
+    }
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Camera
 
@@ -573,8 +633,10 @@ TEST(AbstractCamera, FloorCellsBehindARobotAreHiddenByItsBody) {
   const std::vector<Pose2> poses{{0, 0, 0}, {0.1, 0, 0}, {0.21, 0, 0}};
   auto count = [&](const AbstractProfile& p) {
     auto sim = make(arena, poses, false, 1, p);
-    for (int i = 0; i < 3; ++i) sim.write(i, {0, 0, i == 2 ? 9 : 0});
-    sim.step();
+    for (int k = 0; k < 2; ++k) {  // the original stamps from the second step on
+      for (int i = 0; i < 3; ++i) sim.write(i, {0, 0, i == 2 ? 9 : 0});
+      sim.step();
+    }
     return blobs_of(sim, 0, BlobColour::kMagenta);
   };
   const auto plane = count(plane_profile());
