@@ -42,7 +42,8 @@ inline Rgb coating(const std::vector<Rgb>& table, double x, float grey) {
 struct MirrorLayout {
   double x_min, x_max, y_min, y_max, inverse_cell;
   int last_column, last_row, tiles_x, tile_shift;
-  std::uint32_t tile_mixed;  // the flag of tile_info
+  std::uint32_t tile_mixed;  // the flags of tile_info
+  std::uint32_t tile_lit;
   const std::uint32_t* tile_info;
   const std::uint8_t* cell_grey;
   const void* amplitude;  // 8 bytes per slot
@@ -104,6 +105,7 @@ __attribute__((target("avx2"))) std::size_t locate_avx2(const MirrorLayout& m,
   const __m128i in_tile = _mm_set1_epi32((1 << m.tile_shift) - 1);
   const __m128i low_byte = _mm_set1_epi32(0xff);
   const __m128i mixed_flag = _mm_set1_epi32(static_cast<int>(m.tile_mixed));
+  const __m128i lit_flag = _mm_set1_epi32(static_cast<int>(m.tile_lit));
   const __m128 grey_step = _mm_set1_ps(1.0f / 255.0f);
   const __m128i shift = _mm_cvtsi32_si128(m.tile_shift);
   const __m128i double_shift = _mm_cvtsi32_si128(2 * m.tile_shift);
@@ -154,12 +156,18 @@ __attribute__((target("avx2"))) std::size_t locate_avx2(const MirrorLayout& m,
       grey_level = _mm_blendv_epi8(grey_level, cells, mixed);
     }
     const __m128 grey = _mm_mul_ps(_mm_cvtepi32_ps(grey_level), grey_step);
-    // Every block is read as the second pass reads a lit point, with no branch on the tiles'
-    // lit flags (blocks on and off the trails alternate unpredictably): a point of an unlit tile,
-    // or an unlit cell, has zero amplitudes, and x = 0 gives entry 0, the white, times the grey:
-    // the portable dark value's bits.
+    // A block with a lit tile is read as the second pass reads a lit point, whatever each
+    // point's own tile (blocks on and off the trails alternate unpredictably): a point of an
+    // unlit tile, or an unlit cell, has zero amplitudes, and x = 0 gives entry 0, the white,
+    // times the grey: the portable dark value's bits. A block of four unlit tiles (the whole
+    // floor of a swarm that lays nothing; 8 % of such a run) takes entry 0 without loading the
+    // amplitudes, which miss the cache.
     alignas(16) std::int32_t index[4];
-    lit_index4(amplitude, slots, decay_0, decay_1, m.table_steps, index);
+    if (_mm_testz_si128(info, lit_flag)) {
+      _mm_store_si128(reinterpret_cast<__m128i*>(index), _mm_setzero_si128());
+    } else {
+      lit_index4(amplitude, slots, decay_0, decay_1, m.table_steps, index);
+    }
     // Entry and grey per point; the 16-byte stores overlap forward (each next one rewrites the
     // previous one's fourth float), the last one masked.
     _mm_storeu_ps(out,
@@ -459,6 +467,7 @@ void MirroredPhotochromicFloor::reflectance(std::span<const Eigen::Vector2d> poi
                               tiles_x_,
                               kTileShift,
                               kTileMixed,
+                              kTileLit,
                               tile_info_.data(),
                               cell_grey_.data(),
                               amplitude_.data(),
