@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 #if defined(__x86_64__)
@@ -92,10 +93,14 @@ __attribute__((target("avx2"), always_inline)) inline __m128 cell_grey4(
 // point, which on an unlit point give the first pass's dark value), so the same cells and
 // values. A block with a point off the field is left whole to the portable loops, its first
 // index appended to `blocks_left`. Returns the points covered.
+// With kBlobs (reflectance_for_blobs): a block of four points on unlit tiles whose greys
+// skip_grey marks is black, without its table look-ups.
+template <bool kBlobs>
 __attribute__((target("avx2"))) std::size_t locate_avx2(const MirrorLayout& m,
                                                         const Eigen::Vector2d* point, std::size_t n,
                                                         Rgb* result, std::uint32_t* blocks_left,
-                                                        std::size_t* n_left) {
+                                                        std::size_t* n_left,
+                                                        const std::uint8_t* skip_grey = nullptr) {
   const __m256d x_min = _mm256_set1_pd(m.x_min), x_max = _mm256_set1_pd(m.x_max);
   const __m256d y_min = _mm256_set1_pd(m.y_min), y_max = _mm256_set1_pd(m.y_max);
   const __m256d inverse = _mm256_set1_pd(m.inverse_cell);
@@ -164,6 +169,15 @@ __attribute__((target("avx2"))) std::size_t locate_avx2(const MirrorLayout& m,
     // amplitudes, which miss the cache.
     alignas(16) std::int32_t index[4];
     if (_mm_testz_si128(info, lit_flag)) {
+      if constexpr (kBlobs) {
+        alignas(16) std::int32_t level[4];
+        _mm_store_si128(reinterpret_cast<__m128i*>(level), grey_level);
+        if (skip_grey[level[0]] & skip_grey[level[1]] & skip_grey[level[2]] &
+            skip_grey[level[3]]) {
+          std::memset(out, 0, 4 * sizeof(Rgb));
+          continue;
+        }
+      }
       _mm_store_si128(reinterpret_cast<__m128i*>(index), _mm_setzero_si128());
     } else {
       lit_index4(amplitude, slots, decay_0, decay_1, m.table_steps, index);
@@ -210,6 +224,32 @@ __attribute__((target("avx2"))) std::size_t shade_lit_avx2(const std::array<std:
     }
   }
   return q;
+}
+#endif
+
+#if defined(__x86_64__)
+// reflectance_for_blobs()'s plain floor, 4 points at a time: black where all four lie on the
+// field (the portable loop's comparisons); a block with a point off it is left to the portable
+// loop, its first index appended to `blocks_left`. Returns the points covered.
+__attribute__((target("avx2"))) std::size_t black_on_field_avx2(
+    const Eigen::Vector2d* point, std::size_t n, double x_min, double x_max, double y_min,
+    double y_max, Rgb* result, std::uint32_t* blocks_left, std::size_t* n_left) {
+  const __m256d lo = _mm256_setr_pd(x_min, y_min, x_min, y_min);
+  const __m256d hi = _mm256_setr_pd(x_max, y_max, x_max, y_max);
+  std::size_t k = 0;
+  for (; k + 4 <= n; k += 4) {
+    const __m256d p01 = _mm256_loadu_pd(point[k].data());  // x0 y0 x1 y1
+    const __m256d p23 = _mm256_loadu_pd(point[k + 2].data());
+    const __m256d inside =
+        _mm256_and_pd(_mm256_and_pd(_mm256_cmp_pd(p01, lo, _CMP_GE_OQ), _mm256_cmp_pd(p01, hi, _CMP_LE_OQ)),
+                      _mm256_and_pd(_mm256_cmp_pd(p23, lo, _CMP_GE_OQ), _mm256_cmp_pd(p23, hi, _CMP_LE_OQ)));
+    if (_mm256_movemask_pd(inside) != 0xf) {
+      blocks_left[(*n_left)++] = static_cast<std::uint32_t>(k);
+      continue;
+    }
+    std::fill_n(result + k, 4, Rgb{});
+  }
+  return k;
 }
 #endif
 
@@ -288,6 +328,11 @@ MirroredPhotochromicFloor::MirroredPhotochromicFloor(const photochromic::Photoch
         std::all_of(g, g + (1 << (2 * kTileShift)), [&](std::uint8_t v) { return v == g[0]; });
     tile_info_[k] = uniform ? g[0] : kTileMixed;
   }
+  std::array<bool, 256> present{};
+  for (const std::uint8_t g : cell_grey_) present[g] = true;
+  for (int g = 0; g < 256; ++g) {
+    if (present[g]) greys_present_.push_back(static_cast<std::uint8_t>(g));
+  }
   rebuild(t);
   set_time(t);
 }
@@ -304,7 +349,11 @@ void MirroredPhotochromicFloor::put(std::size_t i, const Growth& coloured, const
   for (int p = 0; p < photochromic::kPopulations; ++p) {
     amplitude_[i][p] = static_cast<float>(coloured[p] * growth[p]);
   }
-  tile_info_[i >> (2 * kTileShift)] |= kTileLit;
+  std::uint32_t& info = tile_info_[i >> (2 * kTileShift)];
+  if (!(info & kTileLit)) {
+    info |= kTileLit;
+    ++lit_tiles_;
+  }
   if (!seen_[i]) {
     seen_[i] = 1;
     ++seen_count_;
@@ -333,6 +382,7 @@ void MirroredPhotochromicFloor::rebuild(double t) {
   std::fill(amplitude_.begin(), amplitude_.end(), std::array<float, photochromic::kPopulations>{});
   std::fill(seen_.begin(), seen_.end(), 0);
   for (auto& info : tile_info_) info &= ~kTileLit;
+  lit_tiles_ = 0;
   seen_count_ = 0;
   const Growth growth = growth_at(t);
   field_.for_each_touched([&](photochromic::CellIndex cell) { store(cell, t, growth); });
@@ -421,6 +471,51 @@ double MirroredPhotochromicFloor::coloured_fraction(photochromic::CellIndex cell
 
 void MirroredPhotochromicFloor::reflectance(std::span<const Eigen::Vector2d> points,
                                             std::span<Rgb> out) const {
+  shade(points, out, false);
+}
+
+void MirroredPhotochromicFloor::reflectance_for_blobs(std::span<const Eigen::Vector2d> points,
+                                                      std::span<Rgb> out,
+                                                      const BlobBound& bound) const {
+  constexpr float kGreyStep = 1.0f / 255.0f;
+  // The uncoloured coating on each grey of the field, as shade() computes it, against the
+  // frame's bound (a handful of greys: one on a plain white floor).
+  bool every_grey = true;
+  for (const std::uint8_t g : greys_present_) {
+    skip_grey_[g] = bound.excludes(coating(table_, 0.0, static_cast<float>(g) * kGreyStep)) ? 1 : 0;
+    every_grey = every_grey && skip_grey_[g];
+  }
+  if (lit_tiles_ != 0 || !every_grey) {
+    shade(points, out, true);
+    return;
+  }
+  // No robot has lit the floor and no grey of it can make a blob: black on the field, only the
+  // points off it shaded (a swarm that lays nothing on a white floor).
+  auto one = [&](std::size_t k) {
+    const Eigen::Vector2d& p = points[k];
+    if (p.x() >= x_min_ && p.x() <= x_max_ && p.y() >= y_min_ && p.y() <= y_max_) {
+      out[k] = Rgb{};
+    } else {
+      out[k] = coating(table_, 0.0, grey_ ? static_cast<float>(grey_(p)) : 1.0f);
+    }
+  };
+  std::size_t done = 0;
+#if defined(__x86_64__)
+  if (core::simd::avx2()) {
+    blocks_left_.resize(points.size() / 4 + 1);
+    std::size_t n_left = 0;
+    done = black_on_field_avx2(points.data(), points.size(), x_min_, x_max_, y_min_, y_max_,
+                               out.data(), blocks_left_.data(), &n_left);
+    for (std::size_t b = 0; b < n_left; ++b) {
+      for (std::size_t k = blocks_left_[b]; k < blocks_left_[b] + 4; ++k) one(k);
+    }
+  }
+#endif
+  for (std::size_t k = done; k < points.size(); ++k) one(k);
+}
+
+void MirroredPhotochromicFloor::shade(std::span<const Eigen::Vector2d> points,
+                                      std::span<Rgb> out, bool blobs) const {
   constexpr float kGreyStep = 1.0f / 255.0f;
   const int last_column = field_.columns() - 1;
   const int last_row = field_.rows() - 1;
@@ -447,7 +542,7 @@ void MirroredPhotochromicFloor::reflectance(std::span<const Eigen::Vector2d> poi
     if (!(info & kTileLit)) {
       // All amplitudes 0: the same value as below with x = 0, without touching them.
       const int g = (info & kTileMixed) ? cell_grey_[i] : static_cast<int>(info & 0xff);
-      out[k] = coating(table_, 0.0, static_cast<float>(g) * kGreyStep);
+      out[k] = blobs && skip_grey_[g] ? Rgb{} : coating(table_, 0.0, static_cast<float>(g) * kGreyStep);
       return;
     }
     __builtin_prefetch(&amplitude_[i]);
@@ -477,8 +572,10 @@ void MirroredPhotochromicFloor::reflectance(std::span<const Eigen::Vector2d> poi
                               kTableSteps};
     blocks_left_.resize(points.size() / 4 + 1);
     std::size_t n_left = 0;
-    done =
-        locate_avx2(layout, points.data(), points.size(), out.data(), blocks_left_.data(), &n_left);
+    done = blobs ? locate_avx2<true>(layout, points.data(), points.size(), out.data(),
+                                     blocks_left_.data(), &n_left, skip_grey_.data())
+                 : locate_avx2<false>(layout, points.data(), points.size(), out.data(),
+                                      blocks_left_.data(), &n_left);
     for (std::size_t b = 0; b < n_left; ++b) {
       for (std::size_t k = blocks_left_[b]; k < blocks_left_[b] + 4; ++k) locate(k);
     }

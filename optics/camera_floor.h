@@ -74,6 +74,11 @@ class MirroredPhotochromicFloor : public FloorAppearance {
   /// cells this mirror never saw (an exposure without refresh()).
   void set_time(double t);
   void reflectance(std::span<const Eigen::Vector2d> points, std::span<Rgb> out) const override;
+  /// Black without shading: blocks of four points on tiles no robot has lit whose greys the
+  /// bound excludes; while no tile is lit and the bound excludes every grey of the field, every
+  /// point on the field.
+  void reflectance_for_blobs(std::span<const Eigen::Vector2d> points, std::span<Rgb> out,
+                             const BlobBound& bound) const override;
 
   /// Coloured fraction of the mirrored cell at the time of set_time() (for tests).
   double coloured_fraction(photochromic::CellIndex cell) const;
@@ -101,6 +106,8 @@ class MirroredPhotochromicFloor : public FloorAppearance {
   void store(photochromic::CellIndex cell, double t, const Growth& growth);
   // Amplitudes coloured_p · growth_p into slot i, which becomes seen.
   void put(std::size_t i, const Growth& coloured, const Growth& growth);
+  // reflectance(); with `blobs`, reflectance_for_blobs() once skip_grey_ is set for the frame.
+  void shade(std::span<const Eigen::Vector2d> points, std::span<Rgb> out, bool blobs) const;
 
   const photochromic::PhotochromicField& field_;
   FloorGrey grey_;  // off the field only
@@ -127,6 +134,11 @@ class MirroredPhotochromicFloor : public FloorAppearance {
   static constexpr std::uint32_t kTileMixed = 1u << 8;
   static constexpr std::uint32_t kTileLit = 1u << 9;
   std::vector<std::uint32_t> tile_info_;
+  std::size_t lit_tiles_ = 0;  // tiles with kTileLit
+  // The distinct greys of the field's cells, and per grey whether this frame's BlobBound
+  // excludes the uncoloured coating on it (reflectance_for_blobs()).
+  std::vector<std::uint8_t> greys_present_;
+  mutable std::array<std::uint8_t, 256> skip_grey_{};
   std::vector<std::uint8_t> seen_;  // 1 if the cell was mirrored after an exposure
   std::size_t seen_count_ = 0;
   std::vector<Rgb> table_;

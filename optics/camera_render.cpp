@@ -164,6 +164,16 @@ OmniCamera::OmniCamera(const CameraModel& model) : model_(model) {
   floor_pixels_.reserve(pixels);
   floor_rgb_.reserve(pixels + 1);
   radiance_.create(model_.bearings, model_.radial_bins, CV_32FC3);
+  // BlobDetector::classify()'s first test, over every window: value >= the lowest value_min,
+  // spread · 255 >= (the lowest saturation_min − 1) · value.
+  saturation_floor_ = 255;
+  value_floor_ = 255;
+  for (const ColourWindow& w : model_.windows) {
+    saturation_floor_ = std::min(saturation_floor_, w.saturation_min);
+    value_floor_ = std::min(value_floor_, w.value_min);
+  }
+  saturation_floor_ = std::max(0, saturation_floor_ - 1);
+  for (const float v : noise_table_) noise_bound_ = std::max(noise_bound_, std::abs(v));
 }
 
 void OmniCamera::render(const CameraScene& scene, const ViewerPose& pose, cv::Mat& out) {
@@ -173,6 +183,15 @@ void OmniCamera::render(const CameraScene& scene, const ViewerPose& pose, cv::Ma
 void OmniCamera::render(const CameraScene& scene, const ViewerPose& pose, cv::Mat& out,
                         core::RandomStream& noise) {
   frame(scene, pose, out, model_.noise.enabled ? &noise : nullptr);
+}
+
+void OmniCamera::render_for_blobs(const CameraScene& scene, const ViewerPose& pose, cv::Mat& out,
+                                  core::RandomStream& noise) {
+  frame(scene, pose, out, model_.noise.enabled ? &noise : nullptr, true);
+}
+
+void OmniCamera::render_for_blobs(const CameraScene& scene, const ViewerPose& pose, cv::Mat& out) {
+  frame(scene, pose, out, nullptr, true);
 }
 
 void OmniCamera::render(const CameraScene& scene, const ViewerPose& pose, cv::Mat& out,
@@ -387,7 +406,7 @@ void OmniCamera::cast_cylinders(const CameraScene& scene, const ViewerPose& pose
   }
 }
 
-void OmniCamera::draw(const CameraScene& scene, const ViewerPose& pose) {
+void OmniCamera::draw(const CameraScene& scene, const ViewerPose& pose, bool blobs) {
   if (scene.floor == nullptr) throw std::invalid_argument("OmniCamera::render: scene has no floor");
   occluders_.clear();
   std::fill(hit_count_.begin(), hit_count_.end(), 0);
@@ -469,12 +488,19 @@ void OmniCamera::draw(const CameraScene& scene, const ViewerPose& pose) {
   floor_points_.resize(n_floor);
   floor_pixels_.resize(n_floor);
   floor_rgb_.resize(n_floor + 1);  // one of padding for scale_floor_avx2
-  scene.floor->reflectance(floor_points_, std::span<Rgb>(floor_rgb_.data(), n_floor));
   auto* base = radiance_.ptr<cv::Vec3f>(0);
   const float light = static_cast<float>(model_.illumination);
   const float sr = light * level_scale_[0];
   const float sg = light * level_scale_[1];
   const float sb = light * level_scale_[2];
+  const BlobBound bound{{sr, sg, sb}, frame_noise_bound_, saturation_floor_, value_floor_};
+  const std::span<Rgb> floor_rgb(floor_rgb_.data(), n_floor);
+  // A blobs frame may draw black where the bound excludes the floor: only if it excludes black.
+  if (blobs && bound.excludes(Rgb{})) {
+    scene.floor->reflectance_for_blobs(floor_points_, floor_rgb, bound);
+  } else {
+    scene.floor->reflectance(floor_points_, floor_rgb);
+  }
 #if defined(__x86_64__)
   if (wide) {
     scale_floor_avx2(floor_rgb_.data(), floor_pixels_.data(), n_floor, sr, sg, sb, base);
@@ -488,7 +514,7 @@ void OmniCamera::draw(const CameraScene& scene, const ViewerPose& pose) {
 }
 
 void OmniCamera::frame(const CameraScene& scene, const ViewerPose& pose, cv::Mat& out,
-                       core::RandomStream* noise) {
+                       core::RandomStream* noise, bool blobs) {
   const CameraNoise& nm = model_.noise;
   // Gains first: auto-exposure and white balance act on the whole frame.
   double gain[3] = {1.0, 1.0, 1.0};
@@ -501,7 +527,11 @@ void OmniCamera::frame(const CameraScene& scene, const ViewerPose& pose, cv::Mat
   for (int c = 0; c < 3; ++c) {
     level_scale_[c] = static_cast<float>(255.0 * model_.exposure * gain[c]);
   }
-  draw(scene, pose);
+  // The largest noise a level of this frame gets (render_for_blobs()): the blur mixes
+  // neighbours, so a blurred frame is drawn as render() draws it.
+  const bool blurred = noise != nullptr && nm.blur_sigma > 0.0;
+  frame_noise_bound_ = noise != nullptr && nm.pixel_sigma > 0.0 ? noise_bound_ : 0.0f;
+  draw(scene, pose, blobs && !blurred);
   cv::Mat* levels = &radiance_;
   if (noise != nullptr && nm.blur_sigma > 0.0) {
     blur();

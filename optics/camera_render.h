@@ -56,6 +56,18 @@ class OmniCamera {
   /// The same with a stream seeded by `seed` for this frame only.
   void render(const CameraScene& scene, const ViewerPose& pose, cv::Mat& out, std::uint64_t seed);
 
+  /// A frame for BlobDetector::detect() only: render()'s image with the same noise, except
+  /// that floor pixels no colour window can take whatever their noise (BlobBound: the white or
+  /// the black floor, mostly) may be drawn black instead, where the floor knows that cheaply
+  /// (FloorAppearance::reflectance_for_blobs). A black pixel plus its noise is in no window
+  /// either, so the image has the same pixels in each window and the same blobs, sooner. Where
+  /// the frame's bound does not exclude black itself (a window that takes dark pixels, or
+  /// noise reaching the lowest value_min) this is render().
+  void render_for_blobs(const CameraScene& scene, const ViewerPose& pose, cv::Mat& out,
+                        core::RandomStream& noise);
+  /// The same for the noise-free render().
+  void render_for_blobs(const CameraScene& scene, const ViewerPose& pose, cv::Mat& out);
+
   /// Floor samples the last frame asked the FloorAppearance for (for benchmarks).
   int last_floor_samples() const { return static_cast<int>(floor_points_.size()); }
   /// The last frame's levels before quantisation (CV_32FC3, bearings × radial bins; with noise,
@@ -86,11 +98,12 @@ class OmniCamera {
 
   // One frame: per-frame gains, radiance, blur, pixel noise, 8-bit conversion. No noise at all
   // when `noise` is null.
+  // `blobs`: a render_for_blobs() frame.
   void frame(const CameraScene& scene, const ViewerPose& pose, cv::Mat& out,
-             core::RandomStream* noise);
+             core::RandomStream* noise, bool blobs = false);
   // Fills radiance_ with each pixel's level before noise and quantisation (255 · exposure ·
-  // gains · radiance).
-  void draw(const CameraScene& scene, const ViewerPose& pose);
+  // gains · radiance); with `blobs`, floor pixels the bound excludes may be black.
+  void draw(const CameraScene& scene, const ViewerPose& pose, bool blobs);
   void cast_boxes(const CameraScene& scene, const ViewerPose& pose);
   void cast_cylinders(const CameraScene& scene, const ViewerPose& pose);
   void add_hit(int row, const Hit& hit);
@@ -120,6 +133,12 @@ class OmniCamera {
   std::vector<double> slab_t1_;
   std::vector<int> slab_axis_;
   std::vector<float> noise_table_;  // 4096 quantiles of N(0, pixel_sigma²)
+  // render_for_blobs(): BlobDetector::classify()'s widest window test (BlobBound) and the
+  // noise table's largest magnitude; this frame's noise bound (0 without pixel noise).
+  int saturation_floor_ = 0;
+  int value_floor_ = 0;
+  float noise_bound_ = 0.0f;
+  float frame_noise_bound_ = 0.0f;
 
   // Per-frame scratch, kept to avoid reallocating.
   std::vector<Occluder> occluders_;

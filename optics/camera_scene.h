@@ -4,6 +4,8 @@
 // whose reflectance the caller supplies (grey patches plus the photochromic coating's magenta).
 // world/ fills a CameraScene from its arena and the robots' poses once per control step.
 #include <Eigen/Core>
+#include <array>
+#include <cstdint>
 #include <functional>
 #include <span>
 
@@ -72,6 +74,24 @@ struct SceneCylinder {
   Rgb colour{0.4f, 0.4f, 0.4f};
 };
 
+/// What a perception frame (OmniCamera::render_for_blobs) may leave out: a surface whose 8-bit
+/// levels cannot enter any colour window of the camera model, whatever the frame's pixel noise.
+/// A surface of reflectance R has the noise-free levels L_c = R_c · scale_c (in float, as the
+/// renderer computes them: illumination, exposure and this frame's gains in 8-bit levels); the
+/// noise moves a level by at most `noise` (the largest magnitude of the noise table, 0 without
+/// noise), rounding by half a level more; and BlobDetector's first, widest test keeps a pixel only
+/// if its value v (largest channel) is at least `value_floor` and its spread (largest − smallest
+/// channel) · 255 is at least `saturation_floor` · v. A pixel no byte values within those bounds
+/// can pass is in no window, so it makes no blob whatever its noise.
+struct BlobBound {
+  std::array<float, 3> scale{};
+  float noise = 0.0f;
+  int saturation_floor = 0;
+  int value_floor = 0;
+  /// True if no pixel of reflectance `r` can enter a window (NaN levels: false).
+  bool excludes(const Rgb& r) const;
+};
+
 /// The floor's reflectance at world points. The renderer asks for every floor pixel of a frame
 /// in one call, so an implementation can amortise its look-ups.
 class FloorAppearance {
@@ -79,6 +99,12 @@ class FloorAppearance {
   virtual ~FloorAppearance() = default;
   /// out[k] = reflectance at points[k] (world frame, metres); out.size() == points.size().
   virtual void reflectance(std::span<const Eigen::Vector2d> points, std::span<Rgb> out) const = 0;
+  /// For a perception frame (OmniCamera::render_for_blobs, which calls this only when `bound`
+  /// excludes black too): as reflectance(), except that out[k] may be black (0, 0, 0) where
+  /// `bound` excludes the reflectance at points[k]. This one is reflectance(); a floor that knows
+  /// cheaply where it is plain skips its shading there (MirroredPhotochromicFloor).
+  virtual void reflectance_for_blobs(std::span<const Eigen::Vector2d> points, std::span<Rgb> out,
+                                     const BlobBound& bound) const;
 };
 
 /// A floor given by a function of the point (tests, simple arenas).

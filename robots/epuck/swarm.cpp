@@ -184,7 +184,7 @@ void Swarm::update_scene() {
   if (mirrored_view_) mirrored_view_->set_time(t);
 }
 
-void Swarm::render_camera(int i, cv::Mat& image) {
+void Swarm::render_camera(int i, cv::Mat& image, bool for_blobs) {
   if (!camera_) throw core::UsageError("no camera model");
   others_.clear();
   for (std::size_t k = 0; k < scene_robots_.size(); ++k) {
@@ -203,7 +203,13 @@ void Swarm::render_camera(int i, cv::Mat& image) {
     core::RandomStream noise(
         core::splitmix64(camera_seed_[static_cast<std::size_t>(i)] ^
                          core::splitmix64(static_cast<std::uint64_t>(steps_))));
-    camera_->render(scene, viewer, image, noise);
+    if (for_blobs) {
+      camera_->render_for_blobs(scene, viewer, image, noise);
+    } else {
+      camera_->render(scene, viewer, image, noise);
+    }
+  } else if (for_blobs) {
+    camera_->render_for_blobs(scene, viewer, image);
   } else {
     camera_->render(scene, viewer, image);
   }
@@ -225,7 +231,7 @@ const std::vector<optics::Blob>& Swarm::blobs(int i) {
 
 void Swarm::perceive(int i) {
   const auto t0 = Clock::now();
-  render_camera(i, image_);
+  render_camera(i, image_, true);
   const auto t1 = Clock::now();
   detector_->detect(image_, robots_[static_cast<std::size_t>(i)]->mutable_blobs());
   if (timing_on_) {

@@ -76,8 +76,10 @@ class Swarm {
   /// Camera frames rendered and perceived so far (lazy perception skips the others).
   long frames_perceived() const { return frames_perceived_; }
   /// Renders robot i's camera image now (a polar image, see optics/camera_render.h), with the
-  /// frame's camera noise if noise is on: the image blobs(i) perceives.
-  void render_camera(int i, cv::Mat& image);
+  /// frame's camera noise if noise is on: the image whose blobs blobs(i) perceives (blobs(i)
+  /// renders it with OmniCamera::render_for_blobs: the same blobs, without the pixels no
+  /// colour window can take).
+  void render_camera(int i, cv::Mat& image) { render_camera(i, image, false); }
   /// The arena's blocks, robots and floor as the camera sees them at the current time.
   const optics::CameraModel* camera_model() const { return camera_model_; }
   /// Floor area the camera would detect as magenta now, m^2 (0 without a floor field).
@@ -103,6 +105,7 @@ class Swarm {
   void lay_uv(double dt);
   void update_scene();
   void perceive(int i);
+  void render_camera(int i, cv::Mat& image, bool for_blobs);
 
   std::unique_ptr<world::World> world_;
   std::vector<std::unique_ptr<Epuck>> robots_;

@@ -914,45 +914,59 @@ TEST(OmniCamera, Avx2AndPortableSlabTestsAgreeOnDegenerateRaysAndInsideABox) {
   EXPECT_GT(past_box[0], 190) << "row 0 misses the second box";
 }
 
+// A swarm-like scene: walls (some lit, one with LED
+// patches), robots, a white floor with a mid-grey (0.5) and a black part, and with `trails`
+// twelve trails of different ages on the mirrored floor.
+struct SwarmScene {
+  photochromic::PhotochromicMaterial material = phormica();
+  photochromic::PhotochromicField field{material, -0.6, 0.6, -0.85, 0.85, 0.006};
+  MirroredPhotochromicFloor mirror{field,
+                                   [](const Eigen::Vector2d& p) {
+                                     return p.x() > 0.25 ? 0.5 : (p.y() < -0.5 ? 0.0 : 1.0);
+                                   },
+                                   0.0};
+  std::vector<SceneBox> boxes;
+  std::vector<SceneCylinder> robots;
+
+  explicit SwarmScene(bool trails) {
+    if (trails) {
+      for (int k = 0; k < 12; ++k) {
+        const Eigen::Vector2d c(-0.5 + 0.09 * k, 0.6 * std::sin(0.7 * k));
+        mirror.refresh(expose_square(field, c, 4 + k % 3, 0.1 * k, 0.1 * k + 0.3), 0.1 * k + 0.3);
+      }
+    }
+    mirror.set_time(5.0);
+    for (int k = 0; k < 8; ++k) {
+      SceneBox wall;
+      const double a = k * kPi / 4.0;
+      wall.x = 0.55 * std::cos(a);
+      wall.y = 0.8 * std::sin(a);
+      wall.z = 0.05;
+      wall.yaw = a + 0.5 * kPi;
+      wall.size_x = 0.4;
+      wall.size_y = 0.01;
+      wall.size_z = 0.1;
+      wall.has_leds = k % 3 == 0 || k == 5;
+      wall.led = led_emission(k % 2 ? BlobColour::kGreen : BlobColour::kBlue);
+      if (k == 5) {  // LED patches along the long side (the entry-face test)
+        wall.led_count = 3;
+        wall.led_width = 0.06;
+      }
+      boxes.push_back(wall);
+    }
+    for (int k = 0; k < 7; ++k)
+      robots.push_back(robot_at({-0.4 + 0.13 * k, 0.3 * std::cos(1.3 * k)}));
+  }
+  CameraScene scene() const { return {boxes, robots, &mirror}; }
+};
+
 TEST(OmniCamera, Avx2AndPortableFramesAreBitIdentical) {
   const Avx2Restore restore;
   // A swarm-like scene (walls, lit blocks, robots, grey patches, trails on the mirrored floor)
   // from 60 random poses, with the shipped noise: the same 8-bit frames and blobs on both paths.
   if (!core::simd::avx2()) GTEST_SKIP() << "this CPU has no AVX2: only the portable path runs";
-  auto material = phormica();
-  photochromic::PhotochromicField field(material, -0.6, 0.6, -0.85, 0.85, 0.006);
-  auto grey = [](const Eigen::Vector2d& p) {
-    return p.x() > 0.25 ? 0.5 : (p.y() < -0.5 ? 0.0 : 1.0);
-  };
-  MirroredPhotochromicFloor mirror(field, grey, 0.0);
-  for (int k = 0; k < 12; ++k) {
-    const Eigen::Vector2d c(-0.5 + 0.09 * k, 0.6 * std::sin(0.7 * k));
-    mirror.refresh(expose_square(field, c, 4 + k % 3, 0.1 * k, 0.1 * k + 0.3), 0.1 * k + 0.3);
-  }
-  mirror.set_time(5.0);
-  std::vector<SceneBox> boxes;
-  for (int k = 0; k < 8; ++k) {
-    SceneBox wall;
-    const double a = k * kPi / 4.0;
-    wall.x = 0.55 * std::cos(a);
-    wall.y = 0.8 * std::sin(a);
-    wall.z = 0.05;
-    wall.yaw = a + 0.5 * kPi;
-    wall.size_x = 0.4;
-    wall.size_y = 0.01;
-    wall.size_z = 0.1;
-    wall.has_leds = k % 3 == 0 || k == 5;
-    wall.led = led_emission(k % 2 ? BlobColour::kGreen : BlobColour::kBlue);
-    if (k == 5) {  // LED patches along the long side (the entry-face test)
-      wall.led_count = 3;
-      wall.led_width = 0.06;
-    }
-    boxes.push_back(wall);
-  }
-  std::vector<SceneCylinder> robots;
-  for (int k = 0; k < 7; ++k)
-    robots.push_back(robot_at({-0.4 + 0.13 * k, 0.3 * std::cos(1.3 * k)}));
-  const CameraScene scene{boxes, robots, &mirror};
+  const SwarmScene swarm(true);
+  const CameraScene scene = swarm.scene();
   OmniCamera camera(shipped_model());
   BlobDetector detector(camera.model());
   core::RandomStream poses(3, "test/avx2-frames");
@@ -1495,6 +1509,181 @@ TEST(CameraModelCode, ValidateNamesFieldValueAndRule) {
               ::testing::Contains(HasSubstr("windows.blue.value_min = 300: must be in [0, 255]")));
   EXPECT_THROW(OmniCamera camera(m), std::invalid_argument);
   EXPECT_THROW(BlobDetector detector(m), std::invalid_argument);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Frames for perception only (OmniCamera::render_for_blobs)
+
+// Whether two images have the same pixels in every colour's window.
+bool same_windows(BlobDetector& detector, const cv::Mat& a, const cv::Mat& b) {
+  for (int c = 0; c < kBlobColours; ++c) {
+    cv::Mat mask_a, mask_b;
+    detector.colour_mask(a, static_cast<BlobColour>(c), mask_a);
+    detector.colour_mask(b, static_cast<BlobColour>(c), mask_b);
+    if (!identical(mask_a, mask_b)) return false;
+  }
+  return true;
+}
+
+TEST(BlobFrames, HaveTheFullFramesWindowsAndBlobs) {
+  // 60 random poses in the swarm scene, without and with trails, with the shipped noise and
+  // without noise, on both paths: every pixel in the same windows as in render()'s image with
+  // the same noise, hence the same blobs; and the plain floor mostly left black.
+  const Avx2Restore restore;
+  for (const bool trails : {false, true}) {
+    SwarmScene swarm(trails);
+    const CameraScene scene = swarm.scene();
+    // The shipped noise, none, and a noisier camera whose noise often brings the mid-grey and
+    // the faded trails into the pheromone's window (so a bound that left them out would show).
+    for (const int noise : {1, 0, 2}) {
+      const bool noisy = noise > 0;
+      CameraModel model = noisy ? shipped_model() : clean_model();
+      if (noise == 2) {
+        model.noise.pixel_sigma = 5.0;
+        model.noise.white_balance_sigma = 0.03;
+      }
+      OmniCamera camera(model);
+      BlobDetector detector(camera.model());
+      core::RandomStream poses(5, "test/blob-frames");
+      long black = 0, pixels = 0, blobs = 0, in_windows = 0;
+      for (int trial = 0; trial < 60; ++trial) {
+        const ViewerPose pose{poses.uniform(-0.5, 0.5), poses.uniform(-0.7, 0.7),
+                              poses.uniform(-kPi, kPi)};
+        for (const bool wide : {true, false}) {
+          if (wide && !core::simd::avx2()) continue;
+          core::simd::allow_avx2(wide);
+          cv::Mat full, fast;
+          core::RandomStream a(static_cast<std::uint64_t>(trial)), b(static_cast<std::uint64_t>(trial));
+          if (noisy) {
+            camera.render(scene, pose, full, a);
+            camera.render_for_blobs(scene, pose, fast, b);
+          } else {
+            camera.render(scene, pose, full);
+            camera.render_for_blobs(scene, pose, fast);
+          }
+          const std::string where = "trails " + std::to_string(trails) + ", noise " +
+                                    std::to_string(noise) + ", avx2 " + std::to_string(wide) +
+                                    ", trial " + std::to_string(trial);
+          ASSERT_TRUE(same_windows(detector, full, fast)) << where;
+          std::vector<Blob> full_blobs, fast_blobs;
+          detector.detect(full, full_blobs);
+          detector.detect(fast, fast_blobs);
+          ASSERT_EQ(describe(full_blobs), describe(fast_blobs)) << where;
+          blobs += static_cast<long>(full_blobs.size());
+          for (int c = 0; c < kBlobColours; ++c) {
+            cv::Mat mask;
+            detector.colour_mask(full, static_cast<BlobColour>(c), mask);
+            in_windows += cv::countNonZero(mask);
+          }
+          // The pixels left out are black, noise and all (the noise-free frame: exactly black).
+          cv::Mat difference, differ;
+          cv::absdiff(full, fast, difference);
+          cv::reduce(difference.reshape(1, full.rows * full.cols), differ, 1, cv::REDUCE_MAX);
+          black += cv::countNonZero(differ);
+          pixels += full.rows * full.cols;
+        }
+        core::simd::allow_avx2(true);
+      }
+      EXPECT_GT(blobs, 60) << "trails " << trails;  // the frames show LEDs, and trails
+      if (noise == 2) {
+        EXPECT_GT(in_windows, 20 * 60) << "trails " << trails;
+      }
+      // Without trails the floor, white or black, is mostly left out; with them less of it.
+      // (The noisier camera's noise can tint the white floor: it is kept.)
+      if (noise < 2) {
+        EXPECT_GT(static_cast<double>(black), (trails ? 0.05 : 0.3) * static_cast<double>(pixels))
+            << "trails " << trails << ", noise " << noise;
+      }
+    }
+  }
+}
+
+TEST(BlobFrames, AreTheFullFrameWhereNothingCanBeLeftOut) {
+  SwarmScene swarm(true);
+  const ViewerPose pose{0.1, -0.2, 0.7};
+  // A floor that cannot tell where it is plain (the default reflectance_for_blobs).
+  const FunctionFloor plain([](const Eigen::Vector2d&) { return kWhite; });
+  OmniCamera camera(shipped_model());
+  cv::Mat full, fast;
+  camera.render(CameraScene{swarm.boxes, swarm.robots, &plain}, pose, full, 7);
+  core::RandomStream noise(7);
+  camera.render_for_blobs(CameraScene{swarm.boxes, swarm.robots, &plain}, pose, fast, noise);
+  EXPECT_TRUE(identical(full, fast));
+  // A blur mixes every pixel into its neighbours: the full frame.
+  CameraModel blurred = shipped_model();
+  blurred.noise.blur_sigma = 1.0;
+  OmniCamera soft(blurred);
+  soft.render(swarm.scene(), pose, full, 7);
+  core::RandomStream again(7);
+  soft.render_for_blobs(swarm.scene(), pose, fast, again);
+  EXPECT_TRUE(identical(full, fast));
+  // A window that takes black: the full frame.
+  CameraModel dark = shipped_model();
+  dark.windows[static_cast<int>(BlobColour::kBlue)].value_min = 0;
+  dark.windows[static_cast<int>(BlobColour::kBlue)].saturation_min = 0;
+  OmniCamera night(dark);
+  night.render(swarm.scene(), pose, full, 7);
+  core::RandomStream third(7);
+  night.render_for_blobs(swarm.scene(), pose, fast, third);
+  EXPECT_TRUE(identical(full, fast));
+}
+
+TEST(BlobBound, ExcludesOnlyWhatNoNoiseCanBringIntoAWindow) {
+  // Random surfaces, frame scales, noise bounds and window floors: whatever the noise within
+  // the bound adds to each channel (a grid of offsets to ±bound), an excluded surface's bytes,
+  // converted as the renderer converts them, fail BlobDetector's first test.
+  core::RandomStream rng(11, "test/blob-bound");
+  long excluded = 0, kept = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    BlobBound bound;
+    for (float& s : bound.scale) s = static_cast<float>(rng.uniform(150.0, 300.0));
+    bound.noise = trial % 3 == 0 ? 0.0f : static_cast<float>(rng.uniform(0.0, 8.0));
+    bound.saturation_floor = std::array<int, 4>{0, 28, 60, 99}[trial % 4];
+    bound.value_floor = std::array<int, 3>{1, 100, 120}[trial % 3];
+    const double grey = rng.uniform(0.0, 1.0);
+    const double tint = trial % 2 ? rng.uniform(0.0, 0.15) : rng.uniform(0.0, 1.0);
+    const Rgb r{static_cast<float>(grey), static_cast<float>(grey * (1.0 - tint)),
+                static_cast<float>(grey * (1.0 - 0.3 * tint))};
+    if (!bound.excludes(r)) {
+      ++kept;
+      continue;
+    }
+    ++excluded;
+    const float level[3] = {r.r * bound.scale[0], r.g * bound.scale[1], r.b * bound.scale[2]};
+    constexpr int kSteps = 6;
+    for (int i = 0; i <= kSteps; ++i) {
+      for (int j = 0; j <= kSteps; ++j) {
+        for (int k = 0; k <= kSteps; ++k) {
+          const int step[3] = {i, j, k};
+          int byte[3];
+          for (int c = 0; c < 3; ++c) {
+            const float n =
+                bound.noise * (2.0f * static_cast<float>(step[c]) / kSteps - 1.0f);
+            byte[c] = cv::saturate_cast<std::uint8_t>(level[c] + n);
+          }
+          const int v = std::max({byte[0], byte[1], byte[2]});
+          const int diff = v - std::min({byte[0], byte[1], byte[2]});
+          ASSERT_FALSE(v >= bound.value_floor && diff * 255 >= bound.saturation_floor * v)
+              << "trial " << trial << ": reflectance " << r.r << " " << r.g << " " << r.b;
+        }
+      }
+    }
+  }
+  EXPECT_GT(excluded, 2000);
+  EXPECT_GT(kept, 2000);
+  // The shipped camera at unit gains: the white floor can be left out, a 0.55 grey cannot (its
+  // noise alone reaches the pheromone's low saturation), black can; NaN never.
+  const CameraModel m = shipped_model();
+  BlobBound shipped;
+  shipped.scale = {255.0f, 255.0f, 255.0f};
+  shipped.noise = 7.0f;  // 3.5 sigma of the shipped pixel noise
+  shipped.saturation_floor = m.window(BlobColour::kMagenta).saturation_min - 1;  // the lowest
+  shipped.value_floor = m.window(BlobColour::kRed).value_min;                     // the lowest
+  EXPECT_TRUE(shipped.excludes(kWhite));
+  EXPECT_FALSE(shipped.excludes(Rgb{0.55f * 0.85f, 0.55f * 0.85f, 0.55f * 0.85f}));
+  EXPECT_TRUE(shipped.excludes(Rgb{}));
+  EXPECT_FALSE(shipped.excludes(Rgb{std::nanf(""), 0.85f, 0.85f}));
+  EXPECT_FALSE(shipped.excludes(magenta_coating()));
 }
 
 TEST(CameraModelCode, RenderNeedsAFloor) {
