@@ -38,14 +38,10 @@ const Plugin& plugin() {
     void* handle =
         open_plugin("libhabanero_media.so", HABANERO_MEDIA_PLUGIN, RTLD_NOW | RTLD_LOCAL, error);
     if (!handle) return;
-    p.encode_png =
-        reinterpret_cast<decltype(p.encode_png)>(dlsym(handle, "habanero_media_encode_png"));
-    p.video_open =
-        reinterpret_cast<decltype(p.video_open)>(dlsym(handle, "habanero_media_video_open"));
-    p.video_write =
-        reinterpret_cast<decltype(p.video_write)>(dlsym(handle, "habanero_media_video_write"));
-    p.video_close =
-        reinterpret_cast<decltype(p.video_close)>(dlsym(handle, "habanero_media_video_close"));
+    bind_plugin_function(handle, "habanero_media_encode_png", p.encode_png, error);
+    bind_plugin_function(handle, "habanero_media_video_open", p.video_open, error);
+    bind_plugin_function(handle, "habanero_media_video_write", p.video_write, error);
+    bind_plugin_function(handle, "habanero_media_video_close", p.video_close, error);
   });
   if (!p.encode_png || !p.video_open || !p.video_write || !p.video_close) {
     throw core::UsageError("cannot load the media plug-in (pictures, videos):" + error);

@@ -36,11 +36,11 @@ const Mpi& mpi() {
     void* handle =
         open_plugin("libhabanero_mpi.so", HABANERO_MPI_PLUGIN, RTLD_NOW | RTLD_GLOBAL, error);
     if (!handle) return;
-    m.init = reinterpret_cast<decltype(m.init)>(dlsym(handle, "habanero_mpi_init"));
-    m.finalize = reinterpret_cast<decltype(m.finalize)>(dlsym(handle, "habanero_mpi_finalize"));
-    m.send = reinterpret_cast<decltype(m.send)>(dlsym(handle, "habanero_mpi_send"));
-    m.probe = reinterpret_cast<decltype(m.probe)>(dlsym(handle, "habanero_mpi_probe"));
-    m.receive = reinterpret_cast<decltype(m.receive)>(dlsym(handle, "habanero_mpi_receive"));
+    bind_plugin_function(handle, "habanero_mpi_init", m.init, error);
+    bind_plugin_function(handle, "habanero_mpi_finalize", m.finalize, error);
+    bind_plugin_function(handle, "habanero_mpi_send", m.send, error);
+    bind_plugin_function(handle, "habanero_mpi_probe", m.probe, error);
+    bind_plugin_function(handle, "habanero_mpi_receive", m.receive, error);
   });
   if (!m.init || !m.finalize || !m.send || !m.probe || !m.receive) {
     throw core::UsageError("cannot load the MPI plug-in (mpirun runs):" + error);

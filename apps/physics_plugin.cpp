@@ -28,12 +28,9 @@ const PhysicsPlugin& physics_plugin() {
     void* handle = open_plugin("libhabanero_physics.so", HABANERO_PHYSICS_PLUGIN,
                                RTLD_NOW | RTLD_LOCAL, error);
     if (!handle) return;
-    using Entry = const PhysicsPlugin* (*)();
-    const auto entry = reinterpret_cast<Entry>(dlsym(handle, "habanero_physics_plugin"));
-    if (!entry) {
-      error += "\n  no entry point habanero_physics_plugin";
-      return;
-    }
+    const PhysicsPlugin* (*entry)() = nullptr;
+    bind_plugin_function(handle, "habanero_physics_plugin", entry, error);
+    if (!entry) return;
     const PhysicsPlugin* p = entry();
     if (p == nullptr || p->abi != kPhysicsPluginAbi) {
       error += "\n  the plug-in is of another version of habanero (interface " +

@@ -23,4 +23,10 @@ void* open_plugin(const std::string& file_name, const std::string& built_path, i
   return nullptr;
 }
 
+void* plugin_function(void* handle, const char* name, std::string& error) {
+  void* address = dlsym(handle, name);
+  if (address == nullptr) error += std::string("\n  no function ") + name + " in the plug-in";
+  return address;
+}
+
 }  // namespace habanero::app

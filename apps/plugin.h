@@ -11,4 +11,14 @@ namespace habanero::app {
 void* open_plugin(const std::string& file_name, const std::string& built_path, int flags,
                   std::string& error);
 
+/// The address of the function `name` in a plug-in's `handle`, or nullptr with
+/// "no function NAME" appended to `error` (a plug-in of another build).
+void* plugin_function(void* handle, const char* name, std::string& error);
+
+/// plugin_function() into a function pointer of its type: `bound` stays null on failure.
+template <class Function>
+void bind_plugin_function(void* handle, const char* name, Function*& bound, std::string& error) {
+  bound = reinterpret_cast<Function*>(plugin_function(handle, name, error));
+}
+
 }  // namespace habanero::app

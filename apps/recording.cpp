@@ -38,8 +38,8 @@ const ZipPlugin& zip_plugin() {
     void* handle =
         open_plugin("libhabanero_zip.so", HABANERO_ZIP_PLUGIN, RTLD_NOW | RTLD_LOCAL, error);
     if (!handle) return;
-    p.write = reinterpret_cast<decltype(p.write)>(dlsym(handle, "habanero_zip_write"));
-    p.read = reinterpret_cast<decltype(p.read)>(dlsym(handle, "habanero_zip_read"));
+    bind_plugin_function(handle, "habanero_zip_write", p.write, error);
+    bind_plugin_function(handle, "habanero_zip_read", p.read, error);
   });
   if (!p.write || !p.read) {
     throw core::UsageError("cannot load the ZIP plug-in (recordings):" + error);
@@ -213,7 +213,7 @@ nlohmann::json recording_header(const ModelSet& models, const ModelSources& sour
   return header;
 }
 
-automode::StepObserver recording_observer(RecordingWriter& writer, automode::SwarmSimulation&) {
+automode::StepObserver recording_observer(RecordingWriter& writer) {
   return [&writer](const automode::SwarmSimulation& s, const std::vector<int>& states,
                    double score) { writer.step(s, states, score, s.last_uv_paths()); };
 }
