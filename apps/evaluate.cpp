@@ -183,7 +183,7 @@ EvaluationRow evaluate_one(const ModelSet& models, const RunSetup& base, const C
   }
   const auto r = automode::run_mission(
       *run.sim, models.mission.objective, run.events, controller_factory(line.choice, models),
-      setup.seed, run.steps, recording ? recording_observer(*recording, *run.sim) : nullptr, stop);
+      setup.seed, run.steps, recording ? recording_observer(*recording) : nullptr, stop);
   if (recording) {
     ModelSources recorded = sources ? *sources : ModelSources{};
     recording->finish(recording_header(models, recorded, setup, run, line.choice, r,

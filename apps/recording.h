@@ -70,8 +70,9 @@ nlohmann::json recording_header(const ModelSet& models, const ModelSources& sour
                                 const ControllerChoice& controller,
                                 const automode::RunResult& result, const std::string& provenance);
 
-/// The step observer that records `sim` into `writer` (with the physics profile's UV paths).
-automode::StepObserver recording_observer(RecordingWriter& writer, automode::SwarmSimulation& sim);
+/// The step observer that records the simulation it observes into `writer` (with the physics
+/// profile's UV paths).
+automode::StepObserver recording_observer(RecordingWriter& writer);
 
 /// A recording read back: the header and the tables' text.
 struct Recording {

@@ -170,7 +170,7 @@ nlohmann::json run_simulate(const SimulateOptions& o, const TraceSink& extra_sin
   std::vector<int> last_states;
   long step = 0;
 
-  const auto record = recording ? recording_observer(*recording, *run.sim) : nullptr;
+  const auto record = recording ? recording_observer(*recording) : nullptr;
   const auto observer = [&](const automode::SwarmSimulation& sim, const std::vector<int>& states,
                             double score) {
     ++step;
