@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
+#include <set>
 #include <sstream>
 #include <string>
 
@@ -35,10 +37,17 @@ inline Result run(const std::string& args, const std::string& prefix = "") {
   return run_shell(prefix + std::string(HABANERO_BINARY) + " " + args);
 }
 
-/// The file `name` in this test program's scratch folder, /tmp/habanero-SUITE-PID/ (created).
+/// The file `name` in this test program's scratch folder, /tmp/habanero-SUITE-PID/, created, and
+/// emptied on the process's first use of it: a folder of that name left by a dead process (PIDs
+/// are reused, also from one CI run to the next where /tmp persists and the same sequence of
+/// processes starts) would hand its files to this one, and an output that "exists" is refused.
 inline std::filesystem::path scratch_file(const std::string& suite, const std::string& name) {
+  static std::mutex mutex;
+  static std::set<std::string> emptied;
   const auto dir = std::filesystem::temp_directory_path() /
                    ("habanero-" + suite + "-" + std::to_string(getpid()));
+  const std::lock_guard<std::mutex> lock(mutex);
+  if (emptied.insert(suite).second) std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir / name;
 }

@@ -27,11 +27,7 @@ namespace fs = std::filesystem;
 using habanero::test::Result;
 using habanero::test::run;
 
-fs::path scratch(const std::string& name) {
-  const auto dir = fs::temp_directory_path() / ("habanero-cli-" + std::to_string(getpid()));
-  fs::create_directories(dir);
-  return dir / name;
-}
+fs::path scratch(const std::string& name) { return habanero::test::scratch_file("cli", name); }
 
 TEST(Cli, SimdChoiceFromTheEnvironment) {
   // HABANERO_SIMD: 'portable' and 'auto' run (the same result: the AVX2 paths are

@@ -32,9 +32,7 @@ using habanero::test::Result;
 using habanero::test::run;
 
 fs::path scratch(const std::string& name) {
-  const auto dir = fs::temp_directory_path() / ("habanero-resume-" + std::to_string(getpid()));
-  fs::create_directories(dir);
-  const auto path = dir / name;
+  const auto path = habanero::test::scratch_file("resume", name);
   fs::remove_all(path);
   return path;
 }

@@ -30,11 +30,7 @@ namespace fs = std::filesystem;
 using habanero::test::Result;
 using habanero::test::run;
 
-fs::path scratch(const std::string& name) {
-  const auto dir = fs::temp_directory_path() / ("habanero-hardening-" + std::to_string(getpid()));
-  fs::create_directories(dir);
-  return dir / name;
-}
+fs::path scratch(const std::string& name) { return habanero::test::scratch_file("hardening", name); }
 
 const std::string kStop = "simulate --mission stop --robots 2 --duration 1 ";
 
