@@ -56,13 +56,14 @@ class OmniCamera {
   /// The same with a stream seeded by `seed` for this frame only.
   void render(const CameraScene& scene, const ViewerPose& pose, cv::Mat& out, std::uint64_t seed);
 
-  /// A frame for BlobDetector::detect() only: render()'s image with the same noise, except
-  /// that floor pixels no colour window can take whatever their noise (BlobBound: the white or
-  /// the black floor, mostly) may be drawn black instead, where the floor knows that cheaply
-  /// (FloorAppearance::reflectance_for_blobs). A black pixel plus its noise is in no window
-  /// either, so the image has the same pixels in each window and the same blobs, sooner. Where
-  /// the frame's bound does not exclude black itself (a window that takes dark pixels, or
-  /// noise reaching the lowest value_min) this is render().
+  /// A frame for BlobDetector::detect() with this camera's model only: render()'s image with
+  /// the same noise, except that floor pixels no colour window can take whatever their noise
+  /// (BlobBound: the white or the black floor, mostly) may be drawn black instead, where the
+  /// floor knows that cheaply (FloorAppearance::reflectance_for_blobs). A black pixel plus its
+  /// noise is in no window either, so the image has the same pixels in each window and the
+  /// same blobs, sooner. Where the frame's bound does not exclude black itself (a window that
+  /// takes dark pixels, or noise reaching the lowest value_min), or the frame is blurred, this
+  /// is render().
   void render_for_blobs(const CameraScene& scene, const ViewerPose& pose, cv::Mat& out,
                         core::RandomStream& noise);
   /// The same for the noise-free render().
