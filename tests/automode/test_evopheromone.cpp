@@ -256,6 +256,8 @@ class NetworkFile : public ::testing::Test {
         std::filesystem::temp_directory_path() /
         ("habanero-evo-test-" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
          "-" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    // Emptied first: a run killed before TearDown leaves its files, which a test counts.
+    std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_);
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }

@@ -162,6 +162,7 @@ class FitEntry : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = std::filesystem::temp_directory_path() / ("habanero-fit-" + std::to_string(::getpid()));
+    std::filesystem::remove_all(dir_);  // a dead process's of the same PID (tests/apps/run_habanero.h)
     std::filesystem::create_directories(dir_);
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }
