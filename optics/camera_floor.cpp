@@ -469,6 +469,10 @@ double MirroredPhotochromicFloor::coloured_fraction(photochromic::CellIndex cell
   return a[0] * decay_[0] + a[1] * decay_[1];
 }
 
+Rgb MirroredPhotochromicFloor::off_field(const Eigen::Vector2d& p) const {
+  return coating(table_, 0.0, grey_ ? static_cast<float>(grey_(p)) : 1.0f);
+}
+
 void MirroredPhotochromicFloor::reflectance(std::span<const Eigen::Vector2d> points,
                                             std::span<Rgb> out) const {
   shade(points, out, false);
@@ -491,14 +495,7 @@ void MirroredPhotochromicFloor::reflectance_for_blobs(std::span<const Eigen::Vec
   }
   // No robot has lit the floor and no grey of it can make a blob: black on the field, only the
   // points off it shaded (a swarm that lays nothing on a white floor).
-  auto one = [&](std::size_t k) {
-    const Eigen::Vector2d& p = points[k];
-    if (p.x() >= x_min_ && p.x() <= x_max_ && p.y() >= y_min_ && p.y() <= y_max_) {
-      out[k] = Rgb{};
-    } else {
-      out[k] = coating(table_, 0.0, grey_ ? static_cast<float>(grey_(p)) : 1.0f);
-    }
-  };
+  auto one = [&](std::size_t k) { out[k] = on_field(points[k]) ? Rgb{} : off_field(points[k]); };
   std::size_t done = 0;
 #if defined(__x86_64__)
   if (core::simd::avx2()) {
@@ -527,8 +524,8 @@ void MirroredPhotochromicFloor::shade(std::span<const Eigen::Vector2d> points,
   std::size_t n_lit = 0;
   auto locate = [&](std::size_t k) {
     const Eigen::Vector2d& p = points[k];
-    if (!(p.x() >= x_min_ && p.x() <= x_max_ && p.y() >= y_min_ && p.y() <= y_max_)) {
-      out[k] = coating(table_, 0.0, grey_ ? static_cast<float>(grey_(p)) : 1.0f);
+    if (!on_field(p)) {
+      out[k] = off_field(p);
       return;
     }
     // PhotochromicField::cell_at's arithmetic, with a multiplication for its division: a point

@@ -106,6 +106,12 @@ class MirroredPhotochromicFloor : public FloorAppearance {
   void store(photochromic::CellIndex cell, double t, const Growth& growth);
   // Amplitudes coloured_p · growth_p into slot i, which becomes seen.
   void put(std::size_t i, const Growth& coloured, const Growth& growth);
+  // Whether a point lies on the field (PhotochromicField::cell_at's bounds), and the
+  // uncoloured coating on the grey function off it.
+  bool on_field(const Eigen::Vector2d& p) const {
+    return p.x() >= x_min_ && p.x() <= x_max_ && p.y() >= y_min_ && p.y() <= y_max_;
+  }
+  Rgb off_field(const Eigen::Vector2d& p) const;
   // reflectance(); with `blobs`, reflectance_for_blobs() once skip_grey_ is set for the frame.
   void shade(std::span<const Eigen::Vector2d> points, std::span<Rgb> out, bool blobs) const;
 

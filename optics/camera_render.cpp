@@ -406,7 +406,8 @@ void OmniCamera::cast_cylinders(const CameraScene& scene, const ViewerPose& pose
   }
 }
 
-void OmniCamera::draw(const CameraScene& scene, const ViewerPose& pose, bool blobs) {
+void OmniCamera::draw(const CameraScene& scene, const ViewerPose& pose,
+                      std::optional<float> blob_noise) {
   if (scene.floor == nullptr) throw std::invalid_argument("OmniCamera::render: scene has no floor");
   occluders_.clear();
   std::fill(hit_count_.begin(), hit_count_.end(), 0);
@@ -493,10 +494,10 @@ void OmniCamera::draw(const CameraScene& scene, const ViewerPose& pose, bool blo
   const float sr = light * level_scale_[0];
   const float sg = light * level_scale_[1];
   const float sb = light * level_scale_[2];
-  const BlobBound bound{{sr, sg, sb}, frame_noise_bound_, saturation_floor_, value_floor_};
   const std::span<Rgb> floor_rgb(floor_rgb_.data(), n_floor);
   // A blobs frame may draw black where the bound excludes the floor: only if it excludes black.
-  if (blobs && bound.excludes(Rgb{})) {
+  const BlobBound bound{{sr, sg, sb}, blob_noise.value_or(0.0f), saturation_floor_, value_floor_};
+  if (blob_noise && bound.excludes(Rgb{})) {
     scene.floor->reflectance_for_blobs(floor_points_, floor_rgb, bound);
   } else {
     scene.floor->reflectance(floor_points_, floor_rgb);
@@ -527,17 +528,19 @@ void OmniCamera::frame(const CameraScene& scene, const ViewerPose& pose, cv::Mat
   for (int c = 0; c < 3; ++c) {
     level_scale_[c] = static_cast<float>(255.0 * model_.exposure * gain[c]);
   }
-  // The largest noise a level of this frame gets (render_for_blobs()): the blur mixes
-  // neighbours, so a blurred frame is drawn as render() draws it.
   const bool blurred = noise != nullptr && nm.blur_sigma > 0.0;
-  frame_noise_bound_ = noise != nullptr && nm.pixel_sigma > 0.0 ? noise_bound_ : 0.0f;
-  draw(scene, pose, blobs && !blurred);
+  const bool pixel_noise = noise != nullptr && nm.pixel_sigma > 0.0;
+  // A render_for_blobs() frame, with the largest noise a level of it gets; the blur mixes
+  // neighbours, so a blurred frame is drawn as render() draws it.
+  std::optional<float> blob_noise;
+  if (blobs && !blurred) blob_noise = pixel_noise ? noise_bound_ : 0.0f;
+  draw(scene, pose, blob_noise);
   cv::Mat* levels = &radiance_;
-  if (noise != nullptr && nm.blur_sigma > 0.0) {
+  if (blurred) {
     blur();
     levels = &blurred_;
   }
-  if (noise != nullptr && nm.pixel_sigma > 0.0) {
+  if (pixel_noise) {
     add_pixel_noise(*levels, out, *noise);
   } else {
     // Saturating, round-to-nearest conversion to 8 bits (SIMD in OpenCV).

@@ -16,6 +16,7 @@
 #include <array>
 #include <cstdint>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <vector>
 
 #include "core/random.h"
@@ -103,8 +104,9 @@ class OmniCamera {
   void frame(const CameraScene& scene, const ViewerPose& pose, cv::Mat& out,
              core::RandomStream* noise, bool blobs = false);
   // Fills radiance_ with each pixel's level before noise and quantisation (255 · exposure ·
-  // gains · radiance); with `blobs`, floor pixels the bound excludes may be black.
-  void draw(const CameraScene& scene, const ViewerPose& pose, bool blobs);
+  // gains · radiance). With `blob_noise` (a render_for_blobs() frame: the largest pixel noise
+  // it gets), floor pixels the BlobBound excludes may be black.
+  void draw(const CameraScene& scene, const ViewerPose& pose, std::optional<float> blob_noise);
   void cast_boxes(const CameraScene& scene, const ViewerPose& pose);
   void cast_cylinders(const CameraScene& scene, const ViewerPose& pose);
   void add_hit(int row, const Hit& hit);
@@ -135,11 +137,10 @@ class OmniCamera {
   std::vector<int> slab_axis_;
   std::vector<float> noise_table_;  // 4096 quantiles of N(0, pixel_sigma²)
   // render_for_blobs(): BlobDetector::classify()'s widest window test (BlobBound) and the
-  // noise table's largest magnitude; this frame's noise bound (0 without pixel noise).
+  // noise table's largest magnitude.
   int saturation_floor_ = 0;
   int value_floor_ = 0;
   float noise_bound_ = 0.0f;
-  float frame_noise_bound_ = 0.0f;
 
   // Per-frame scratch, kept to avoid reallocating.
   std::vector<Occluder> occluders_;
