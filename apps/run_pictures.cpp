@@ -87,6 +87,9 @@ class Pictures final : public RunPictures {
 
   void step(const automode::SwarmSimulation& sim, const std::vector<int>& states,
             long step) override {
+    // The video's ETA is timed from the run's first step, not from the set-up above (which
+    // loads the media plug-in and opens the video).
+    if (steps_ == 0) started_ = std::chrono::steady_clock::now();
     steps_ = step;
     if (video_) {
       renderer_->draw(sim, states, frame_);
@@ -136,7 +139,7 @@ class Pictures final : public RunPictures {
   std::unique_ptr<VideoSink> video_;
   cv::Mat frame_, camera_image_;
   ProgressLine progress_;
-  std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
+  std::chrono::steady_clock::time_point started_;  // at the first step()
   long steps_ = 0;
 };
 
