@@ -1,16 +1,29 @@
 #!/usr/bin/env bash
 # The abstract profile against ARGoS3 on a second set of seeds (docs/argos.md, "Another 20
-# seeds"): for each pair of tests/data/argos/seeds-21-40/scores.csv, ours on seeds 1-40 (with the
-# comparison's overrides, as scripts/argos-compare.sh), then, per pair, the ratio of medians (the
-# difference in RENDEZVOUS POINT) and the two-sided Mann-Whitney p on seeds 1-20 (the tables),
-# on seeds 21-40, ARGoS3 21-40 against ARGoS3 1-20, and all 40. Needs R (Rscript).
+# seeds"): for every pair of tests/data/argos/seeds-21-40/scores.csv (ARGoS3 on seeds 21-40),
+# ours on seeds 1-40 (with the comparison's overrides, as scripts/argos-compare.sh), then per
+# pair the ratio of medians (the difference in RENDEZVOUS POINT) and the two-sided Mann-Whitney
+# p on seeds 1-20 (the tables), on seeds 21-40, ARGoS3 21-40 against ARGoS3 1-20, and all 40;
+# and per comparison how many pairs meet the abstract profile's two criteria (medians within
+# 10 %, RENDEZVOUS POINT within 1 point; p >= 0.01). Needs R (Rscript).
 #   bash scripts/argos-seeds-check.sh [build/release/apps/habanero]
+# Environment: JOBS (2), OUT (a temporary folder, removed; set it to keep the tables:
+# OUT/pairs.csv, OUT/summary.csv), SET (space-separated model overrides passed as --set to every
+# run of ours, e.g. SET="profile.dynamics.enabled=true").
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin=${1:-build/release/apps/habanero}
 data=tests/data/argos
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
+jobs=${JOBS:-2}
+[ -x "$bin" ] || bash scripts/build.sh
+command -v Rscript > /dev/null || { echo "argos-seeds-check: needs Rscript (r-base-core)" >&2; exit 2; }
+if [ -n "${OUT:-}" ]; then
+  work=$OUT
+  mkdir -p "$work"
+else
+  work=$(mktemp -d)
+  trap 'rm -rf "$work"' EXIT
+fi
 grep -v '^#' "$data/seeds-21-40/scores.csv" > "$work/argos.csv"
 for m in decision-making rendezvous-point aggregation stop; do
   grep -v '^#' "$data/$m.csv" | tail -n +2 | awk -F, -v m="$m" '{print $1 "," m "," $2 "," $3}'
@@ -21,29 +34,74 @@ overrides() {
     decision-making) echo "--set mission.lights.group[0].off_min=85 --set mission.lights.group[1].off_min=85" ;;
   esac
 }
+extra=()
+for s in ${SET:-}; do extra+=(--set "$s"); done
+# Ours: per mission, the pairs' controllers on seeds 1-40 in one evaluate call.
 echo "label,mission,seed,score" > "$work/ours.csv"
-grep -v '^#' "$data/seeds-21-40/scores.csv" | tail -n +2 | cut -d, -f1,2 | sort -u | while IFS=, read -r label mission; do
-  fsm=$(grep "^$label: " "$data/controllers.txt" | cut -d' ' -f2-)
-  for seed in $(seq 1 40); do
-    # shellcheck disable=SC2046
-    score=$("$bin" simulate --mission "$mission" --profile abstract --seed "$seed" --fsm "$fsm" \
-      $(overrides "$mission") --json 2> /dev/null | sed -n 's/.*"score":\([^,}]*\).*/\1/p')
-    echo "$label,$mission,$seed,$score"
-  done
-done >> "$work/ours.csv"
-Rscript - "$work/argos.csv" "$work/ours.csv" <<'R'
+for mission in $(tail -n +2 "$work/argos.csv" | cut -d, -f2 | sort -u); do
+  grep -v '^#' "$data/seeds-21-40/scores.csv" | awk -F, -v m="$mission" '$2 == m {print $1}' |
+    sort -u > "$work/labels-$mission.txt"
+  [ -s "$work/labels-$mission.txt" ] || continue
+  while read -r label; do grep "^$label: " "$data/controllers.txt"; done \
+    < "$work/labels-$mission.txt" > "$work/controllers-$mission.txt"
+  # shellcheck disable=SC2046
+  "$bin" evaluate --mission "$mission" --profile abstract --controllers "$work/controllers-$mission.txt" \
+    --seeds 1..40 -j "$jobs" --robots 8 --duration 180 $(overrides "$mission") "${extra[@]}" \
+    --out "$work/ours-$mission.csv" 2> /dev/null
+  # evaluate's columns: label, controller, seed, score, ...
+  tail -n +2 "$work/ours-$mission.csv" | awk -F, -v m="$mission" '{print $1 "," m "," $3 "," $4}' \
+    >> "$work/ours.csv"
+done
+Rscript - "$work/argos.csv" "$work/ours.csv" "$work" <<'R'
 args <- commandArgs(TRUE)
-a <- read.csv(args[1]); o <- read.csv(args[2])
+a <- read.csv(args[1]); o <- read.csv(args[2]); out <- args[3]
+a$score <- suppressWarnings(as.numeric(a$score))
 f <- function(x) sprintf("%.3g", x)
-cat("label,mission,1-20 ours/argos,p,21-40 ours/argos,p,argos 21-40/argos 1-20,p,1-40 ours/argos,p\n")
-for (k in unique(paste(o$label, o$mission))) {
+pairs <- unique(paste(a$label[a$seed > 20], a$mission[a$seed > 20]))
+rows <- list()
+for (k in pairs) {
   lab <- sub(" .*", "", k); m <- sub(".* ", "", k)
-  A <- a[a$label == lab & a$mission == m, ]; O <- o[o$label == lab & o$mission == m, ]
+  A <- a[a$label == lab & a$mission == m & !is.na(a$score), ]
+  O <- o[o$label == lab & o$mission == m, ]
   a1 <- A$score[A$seed <= 20]; a2 <- A$score[A$seed > 20]
   o1 <- O$score[O$seed <= 20]; o2 <- O$score[O$seed > 20]
-  cmp <- function(x, y) if (m == "rendezvous-point") f(median(y) - median(x)) else f(median(y) / median(x))
-  p <- function(x, y) f(suppressWarnings(wilcox.test(x, y, exact = FALSE)$p.value))
-  cat(paste(lab, m, cmp(a1, o1), p(a1, o1), cmp(a2, o2), p(a2, o2), cmp(a1, a2), p(a1, a2),
-            cmp(c(a1, a2), c(o1, o2)), p(c(a1, a2), c(o1, o2)), sep = ","), "\n")
+  # (x: the reference, y: the one compared with it)
+  cmp <- function(x, y) if (m == "rendezvous-point") median(y) - median(x) else
+    ifelse(median(x) == 0, NA, median(y) / median(x))
+  ok <- function(x, y) {
+    v <- cmp(x, y)
+    if (m == "rendezvous-point") abs(v) <= 1 else !is.na(v) && abs(v - 1) <= 0.10
+  }
+  p <- function(x, y) {
+    q <- suppressWarnings(wilcox.test(x, y, exact = FALSE)$p.value)
+    ifelse(is.na(q), 1, q)
+  }
+  r <- data.frame(label = lab, mission = m)
+  for (c in list(list("s1_20", a1, o1), list("s21_40", a2, o2), list("argos", a1, a2),
+                 list("s1_40", c(a1, a2), c(o1, o2)))) {
+    r[[paste0(c[[1]], "_median")]] <- cmp(c[[2]], c[[3]])
+    r[[paste0(c[[1]], "_p")]] <- p(c[[2]], c[[3]])
+    r[[paste0(c[[1]], "_median_ok")]] <- ok(c[[2]], c[[3]])
+    r[[paste0(c[[1]], "_test_ok")]] <- p(c[[2]], c[[3]]) >= 0.01
+  }
+  rows[[length(rows) + 1]] <- r
 }
+t <- do.call(rbind, rows)
+write.csv(t, file.path(out, "pairs.csv"), row.names = FALSE)
+cat("label,mission,1-20 ours/argos,p,21-40 ours/argos,p,argos 21-40/argos 1-20,p,1-40 ours/argos,p\n")
+for (i in seq_len(nrow(t))) {
+  cat(paste(t$label[i], t$mission[i], f(t$s1_20_median[i]), f(t$s1_20_p[i]), f(t$s21_40_median[i]),
+            f(t$s21_40_p[i]), f(t$argos_median[i]), f(t$argos_p[i]), f(t$s1_40_median[i]),
+            f(t$s1_40_p[i]), sep = ","), "\n")
+}
+names <- c(s1_20 = "ours vs ARGoS3, seeds 1-20 (the tables)", s21_40 = "ours vs ARGoS3, seeds 21-40",
+           argos = "ARGoS3 21-40 vs ARGoS3 1-20", s1_40 = "ours vs ARGoS3, seeds 1-40")
+s <- data.frame(comparison = character(), pairs = integer(), median_ok = integer(), test_ok = integer())
+cat(sprintf("\n%d pairs; per comparison, pairs with medians within tolerance / Mann-Whitney not rejected at 1 %%:\n", nrow(t)))
+for (c in names(names)) {
+  mo <- sum(t[[paste0(c, "_median_ok")]]); to <- sum(t[[paste0(c, "_test_ok")]])
+  cat(sprintf("  %-42s %3d / %3d, %3d / %3d\n", names[[c]], mo, nrow(t), to, nrow(t)))
+  s[nrow(s) + 1, ] <- list(names[[c]], nrow(t), mo, to)
+}
+write.csv(s, file.path(out, "summary.csv"), row.names = FALSE)
 R
