@@ -9,7 +9,8 @@
 #   bash scripts/argos-seeds-check.sh [build/release/apps/habanero]
 # Environment: JOBS (2), OUT (a temporary folder, removed; set it to keep the tables:
 # OUT/pairs.csv, OUT/summary.csv), SET (space-separated model overrides passed as --set to every
-# run of ours, e.g. SET="profile.dynamics.enabled=true").
+# run of ours, e.g. SET="profile.dynamics.enabled=true"), LABELS (a space-separated subset of
+# the controllers' labels).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin=${1:-build/release/apps/habanero}
@@ -24,7 +25,19 @@ else
   work=$(mktemp -d)
   trap 'rm -rf "$work"' EXIT
 fi
-grep -v '^#' "$data/seeds-21-40/scores.csv" > "$work/argos.csv"
+# The second set of seeds, restricted to LABELS if given.
+grep -v '^#' "$data/seeds-21-40/scores.csv" > "$work/seeds-21-40.csv"
+if [ -n "${LABELS:-}" ]; then
+  for l in $LABELS; do
+    grep -q "^$l," "$work/seeds-21-40.csv" || { echo "argos-seeds-check: no pair of '$l' in $data/seeds-21-40/scores.csv" >&2; exit 2; }
+  done
+  # (unquoted: the labels' spaces become one each)
+  # shellcheck disable=SC2086
+  { head -n 1 "$work/seeds-21-40.csv"
+    grep -E "^($(echo $LABELS | tr ' ' '|'))," "$work/seeds-21-40.csv"; } > "$work/subset.csv"
+  mv "$work/subset.csv" "$work/seeds-21-40.csv"
+fi
+cp "$work/seeds-21-40.csv" "$work/argos.csv"
 for m in decision-making rendezvous-point aggregation stop; do
   grep -v '^#' "$data/$m.csv" | tail -n +2 | awk -F, -v m="$m" '{print $1 "," m "," $2 "," $3}'
 done >> "$work/argos.csv"
@@ -39,7 +52,7 @@ for s in ${SET:-}; do extra+=(--set "$s"); done
 # Ours: per mission, the pairs' controllers on seeds 1-40 in one evaluate call.
 echo "label,mission,seed,score" > "$work/ours.csv"
 for mission in $(tail -n +2 "$work/argos.csv" | cut -d, -f2 | sort -u); do
-  grep -v '^#' "$data/seeds-21-40/scores.csv" | awk -F, -v m="$mission" '$2 == m {print $1}' |
+  awk -F, -v m="$mission" 'NR > 1 && $2 == m {print $1}' "$work/seeds-21-40.csv" |
     sort -u > "$work/labels-$mission.txt"
   [ -s "$work/labels-$mission.txt" ] || continue
   while read -r label; do grep "^$label: " "$data/controllers.txt"; done \

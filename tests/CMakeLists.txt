@@ -89,6 +89,11 @@ add_test(NAME ArgosReference.AbstractProfileAgreesOnASubset
 set_tests_properties(ArgosReference.AbstractProfileAgreesOnASubset PROPERTIES
   ENVIRONMENT "ARGOS_LABELS=stop scenario-rendezvous scenario-stop goto-blue avoid-pheromone-thick cond-white cond-pheromone-front"
   TIMEOUT ${T300} LABELS cli)
+# The second set of ARGoS3 seeds (docs/argos.md, "Another 20 seeds"), on two controllers.
+add_test(NAME ArgosReference.SecondSeedsStartPosesAndTheLag
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/argos_seeds_test.sh $<TARGET_FILE:habanero>)
+set_tests_properties(ArgosReference.SecondSeedsStartPosesAndTheLag PROPERTIES
+  TIMEOUT ${T300} LABELS cli)
 add_test(NAME Campaign.ScriptDesignsAssessesAndKeepsFinishedDesigns
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/campaign_test.sh $<TARGET_FILE:habanero>)
 set_tests_properties(Campaign.ScriptDesignsAssessesAndKeepsFinishedDesigns PROPERTIES
