@@ -386,8 +386,23 @@ world::Pose2 AbstractSimulation::pose(int i) const {
 }
 
 void AbstractSimulation::step() {
-  for (auto& r : robots_) move(r);
+  for (auto& r : robots_) {
+    r.start = r.position;
+    move(r);
+    r.free = r.position;
+  }
   resolve_collisions();
+  if (profile_.linear_acceleration) {
+    // A robot held back by a contact ends the step at the speed it achieved along its heading,
+    // not the one it commanded: the original's contacts stop the body, so a robot that turns
+    // away from a wall it drove into starts the turn from rest instead of coasting on along it.
+    for (auto& r : robots_) {
+      if (r.position == r.free) continue;
+      const Eigen::Vector2d heading(std::cos(r.yaw), std::sin(r.yaw));
+      const double along = (r.position - r.start).dot(heading) / profile_.control_step;
+      r.speed = r.speed > 0.0 ? std::clamp(along, 0.0, r.speed) : std::clamp(along, r.speed, 0.0);
+    }
+  }
   ++steps_;
   stamp_pheromone();
   update_leds();

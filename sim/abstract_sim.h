@@ -157,6 +157,8 @@ class AbstractSimulation : public SwarmSimulation {
     double left = 0.0, right = 0.0;                      // commanded wheel speeds, m/s
     double speed = 0.0, turn_rate = 0.0;                 // the body's, with <dynamics> (m/s, rad/s)
     Eigen::Vector2d moved = Eigen::Vector2d::Zero();     // this step's own motion, m
+    Eigen::Vector2d start = Eigen::Vector2d::Zero();     // the step's starting position, m
+    Eigen::Vector2d free = Eigen::Vector2d::Zero();      // where its own motion took it, m
     int uv_leds = 0;
     core::RandomStream wheel_random;
     core::RandomStream proximity_random;

@@ -15,9 +15,12 @@
        turn coasts 2.59 mm, one that starts forward after a turn falls 2.65 mm short of 12 mm
        (v^2 / 2a, v = 0.12 m/s: a = 2.7 m/s^2); the first and last steps of a turn fall 0.048 and
        0.046 rad short of 0.453 (w^2 / 2 alpha, w = 4.53 rad/s: alpha = 214 rad/s^2). With it,
-       those steps agree (2.99 mm, 9.23 mm, 0.393 and 0.048 rad), but the scores do not agree
-       better with the reference tables: 124 of 136 medians within tolerance against 131
-       without, 134 of 136 Mann-Whitney tests passed against 131 (docs/argos.md). Off by default;
+       those steps agree (2.99 mm, 9.23 mm, 0.393 and 0.048 rad). A robot held back by a contact
+       keeps only the speed it achieved along its heading (the original's contacts stop the
+       body). Against ARGoS3 on seeds 1-40 (docs/argos.md, "Another 20 seeds") it brings five
+       STOP controllers from 3-8 % low to within 2 % and passes 135 of 136 Mann-Whitney tests
+       against 128 without; on the tables' seeds 1-20, 127 of 136 medians within tolerance
+       against 131 without. Off by default (a decision, docs/argos.md);
        --set profile.dynamics.enabled=true turns it on. -->
   <dynamics enabled="false" linear_acceleration="2.7" angular_acceleration="214"/>
   <!-- Proximity rays as argos3-epuck's sensor ring casts them: 8 rays evenly spaced from

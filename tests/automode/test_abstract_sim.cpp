@@ -168,6 +168,28 @@ TEST(AbstractKinematics, BoundedAccelerationRampsSpeedAndTurnRate) {
   EXPECT_NEAR(instant.pose(0).x, v * dt, 1e-12);
 }
 
+// <dynamics> against a wall: a robot held back by a contact keeps only the speed it achieved
+// along its heading, as the original's contacts stop the body. Pressed against a wall at 30
+// degrees, it slides along it at v sin 30 (0.03 m/s along its heading); told to stop, it
+// coasts from that speed (0.2 mm), within the 0.5 mm under which STOP counts a robot as
+// stopped, not from the commanded 0.12 m/s (2.7 mm forward, 1.3 mm of it along the wall).
+TEST(AbstractKinematics, BoundedAccelerationStartsFromTheSpeedAContactLeft) {
+  const auto arena =
+      arena_from("<box x=\"0.3\" y=\"0\" size_x=\"0.01\" size_y=\"1.0\" size_z=\"0.1\"/>");
+  AbstractProfile p = profile();
+  p.linear_acceleration = 2.7;
+  p.angular_acceleration = 214.0;
+  auto sim = make(arena, {{0.0, 0.0, kPi / 6}}, false, 1, p);
+  drive(sim, 40, 0.12, 0.12);
+  const V pressed = sim.view(0).position;
+  EXPECT_NEAR(pressed.x(), 0.295 - profile().body_radius, 1e-9);  // at the wall
+  drive(sim, 1, 0.0, 0.0);
+  const double coast = (sim.view(0).position - pressed).norm();
+  EXPECT_LT(coast, 0.0005);
+  EXPECT_GT(coast, 0.0);  // it did still move: from 0.03 m/s, 0.03^2 / (2 x 2.7) = 0.17 mm
+  EXPECT_EQ(sim.warnings(), 0);
+}
+
 TEST(AbstractKinematics, ArcRadiusMatchesWheelSpeeds) {
   const auto arena = arena_from("");
   auto sim = make(arena, {{0.0, 0.0, 0.0}});
