@@ -23,11 +23,10 @@ for (m in missions) {
   }
 }
 t <- do.call(rbind, rows)
-# Acceptance of the abstract profile: medians within 10 % (RENDEZVOUS POINT: within 1 point),
-# and a two-sided Mann-Whitney test of 20 vs 20 seeds not rejecting at 1 %.
-t$median_ok <- ifelse(t$mission == "rendezvous-point", abs(t$difference) <= 1,
-                      !is.na(t$ratio) & abs(t$ratio - 1) <= 0.10)
-t$test_ok <- t$p_value >= 0.01
+# Acceptance of the abstract profile (scripts/argos-criteria.R), 20 vs 20 seeds.
+source("scripts/argos-criteria.R")
+t$median_ok <- argos_median_ok(t$mission, t$ratio, t$difference)
+t$test_ok <- argos_test_ok(t$p_value)
 write.csv(t, file.path(out, paste0(profile, ".csv")), row.names = FALSE)
 options(width = 200)
 cat(sprintf("== profile %s: %d controller-mission pairs\n", profile, nrow(t)))

@@ -27,14 +27,8 @@ command -v Rscript > /dev/null || { echo "argos-compare: needs Rscript (r-base-c
 mkdir -p "$out"
 missions=${MISSIONS:-$(for f in "$data"/*.csv; do basename "$f" .csv; done | grep -v '^controllers$' || true)}
 
-# The original loop functions' mission code, where it differs from the paper's missions.
-overrides() {
-  case "$1" in
-    aggregation) echo "--set mission.objective.normalisation=robots" ;;
-    decision-making) echo "--set mission.lights.group[0].off_min=85 --set mission.lights.group[1].off_min=85" ;;
-    *) echo "" ;;
-  esac
-}
+# shellcheck source=scripts/argos-overrides.sh
+source scripts/argos-overrides.sh
 
 # The labelled controllers (evaluate names each row by its label).
 grep -v '^[[:space:]]*#' "$data/controllers.txt" | grep -v '^[[:space:]]*$' > "$out/labelled.txt"
@@ -55,7 +49,7 @@ for profile in "${profiles[@]}"; do
     if [ ! -s "$csv" ]; then
       # shellcheck disable=SC2046
       "$bin" evaluate --mission "$mission" --profile "$profile" --controllers "$out/labelled.txt" \
-        --seeds 1..20 -j "$jobs" --robots 8 --duration 180 $(overrides "$mission") \
+        --seeds 1..20 -j "$jobs" --robots 8 --duration 180 $(argos_overrides "$mission") \
         "${extra[@]}" --out "$csv" >&2
     fi
   done

@@ -41,12 +41,8 @@ cp "$work/seeds-21-40.csv" "$work/argos.csv"
 for m in decision-making rendezvous-point aggregation stop; do
   grep -v '^#' "$data/$m.csv" | tail -n +2 | awk -F, -v m="$m" '{print $1 "," m "," $2 "," $3}'
 done >> "$work/argos.csv"
-overrides() {
-  case $1 in
-    aggregation) echo "--set mission.objective.normalisation=robots" ;;
-    decision-making) echo "--set mission.lights.group[0].off_min=85 --set mission.lights.group[1].off_min=85" ;;
-  esac
-}
+# shellcheck source=scripts/argos-overrides.sh
+source scripts/argos-overrides.sh
 extra=()
 for s in ${SET:-}; do extra+=(--set "$s"); done
 # Ours: per mission, the pairs' controllers on seeds 1-40 in one evaluate call.
@@ -59,8 +55,9 @@ for mission in $(tail -n +2 "$work/argos.csv" | cut -d, -f2 | sort -u); do
     < "$work/labels-$mission.txt" > "$work/controllers-$mission.txt"
   # shellcheck disable=SC2046
   "$bin" evaluate --mission "$mission" --profile abstract --controllers "$work/controllers-$mission.txt" \
-    --seeds 1..40 -j "$jobs" --robots 8 --duration 180 $(overrides "$mission") "${extra[@]}" \
-    --out "$work/ours-$mission.csv" 2> /dev/null
+    --seeds 1..40 -j "$jobs" --robots 8 --duration 180 $(argos_overrides "$mission") "${extra[@]}" \
+    --out "$work/ours-$mission.csv" 2> "$work/evaluate-$mission.log" ||
+    { grep -v '^evaluate: ' "$work/evaluate-$mission.log" >&2; exit 1; }
   # evaluate's columns: label, controller, seed, score, ...
   tail -n +2 "$work/ours-$mission.csv" | awk -F, -v m="$mission" '{print $1 "," m "," $3 "," $4}' \
     >> "$work/ours.csv"
@@ -68,6 +65,7 @@ done
 Rscript - "$work/argos.csv" "$work/ours.csv" "$work" <<'R'
 args <- commandArgs(TRUE)
 a <- read.csv(args[1]); o <- read.csv(args[2]); out <- args[3]
+source("scripts/argos-criteria.R")
 a$score <- suppressWarnings(as.numeric(a$score))
 f <- function(x) sprintf("%.3g", x)
 pairs <- unique(paste(a$label[a$seed > 20], a$mission[a$seed > 20]))
@@ -81,9 +79,9 @@ for (k in pairs) {
   # (x: the reference, y: the one compared with it)
   cmp <- function(x, y) if (m == "rendezvous-point") median(y) - median(x) else
     ifelse(median(x) == 0, NA, median(y) / median(x))
-  ok <- function(x, y) {
+  ok <- function(x, y) {  # cmp() is the difference in RENDEZVOUS POINT, else the ratio
     v <- cmp(x, y)
-    if (m == "rendezvous-point") abs(v) <= 1 else !is.na(v) && abs(v - 1) <= 0.10
+    argos_median_ok(m, v, v)
   }
   p <- function(x, y) {
     q <- suppressWarnings(wilcox.test(x, y, exact = FALSE)$p.value)
@@ -95,7 +93,7 @@ for (k in pairs) {
     r[[paste0(c[[1]], "_median")]] <- cmp(c[[2]], c[[3]])
     r[[paste0(c[[1]], "_p")]] <- p(c[[2]], c[[3]])
     r[[paste0(c[[1]], "_median_ok")]] <- ok(c[[2]], c[[3]])
-    r[[paste0(c[[1]], "_test_ok")]] <- p(c[[2]], c[[3]]) >= 0.01
+    r[[paste0(c[[1]], "_test_ok")]] <- argos_test_ok(p(c[[2]], c[[3]]))
   }
   rows[[length(rows) + 1]] <- r
 }
