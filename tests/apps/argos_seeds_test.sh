@@ -18,6 +18,13 @@ run() {  # OUT-name, then environment assignments
     exit 1
   fi
 }
+# A label without a pair is refused, by name, before any run.
+if LABELS="stop no-such-controller" OUT="$work/bad" bash "$repo/scripts/argos-seeds-check.sh" \
+  "$habanero" > /dev/null 2> "$work/bad.err"; then
+  echo "a label without a pair was accepted"; exit 1
+fi
+grep -q "no pair of 'no-such-controller'" "$work/bad.err" || { cat "$work/bad.err"; exit 1; }
+[ ! -e "$work/bad/ours.csv" ] || { echo "runs started for a refused label"; exit 1; }
 run plain LABELS="stop sampled-16"
 grep -q '^8 pairs;' "$work/plain.txt" || { echo "expected 8 pairs:"; cat "$work/plain.txt"; exit 1; }
 # argos.csv and ours.csv: label,mission,seed,score
